@@ -1,0 +1,623 @@
+/* SPDX-License-Identifier: MIT
+ * Tapes: the thesis's recorder format (interfaces.md, docs/tapes.md).
+ *
+ *   # auvsim tape 1
+ *   init u=2.5 z=10 rpm=1989.4368
+ *   5.0 rudder=15
+ *   end 60.0
+ *
+ * Parsed line by line with line-numbered errors; angles are degrees in the
+ * file and radians in memory. The player applies events in file order, each
+ * at the first step whose start time reaches the event's stamp (within a
+ * millionth of a step, so that t = n dt meets an event stamped n dt despite
+ * the rounding of n dt). The writer flushes every line.
+ */
+#include "dyn.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#define DEG (DYN_PI / 180.0)
+
+/* Keys of a tape line. Actuator keys come first, in dyn_actuator order. */
+enum {
+    K_RUDDER, K_STERN, K_BOW_PORT, K_BOW_STBD, K_RPM, K_BOW,
+    K_X, K_Y, K_Z, K_PHI, K_THETA, K_PSI, K_U, K_V, K_W, K_P, K_Q, K_R,
+    K_COUNT
+};
+static const char *const key_names[K_COUNT] = {
+    "rudder", "stern", "bow_port", "bow_stbd", "rpm", "bow",
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"};
+/* Keys allowed on change lines: the actuators (and bow = both bow planes). */
+static int key_is_command(int k) { return k <= K_BOW; }
+
+static void verr(dyn_error *err, const char *path, int line, const char *fmt, ...)
+{
+    if (!err)
+        return;
+    char msg[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (line > 0)
+        snprintf(err->msg, sizeof err->msg, "%s:%d: %s", path, line, msg);
+    else
+        snprintf(err->msg, sizeof err->msg, "%s: %s", path, msg);
+}
+
+/* Levenshtein distance of short strings (did-you-mean). */
+static int lev(const char *a, const char *b)
+{
+    size_t la = strlen(a), lb = strlen(b);
+    if (la > 31 || lb > 31)
+        return 100;
+    int d[32][32];
+    for (size_t i = 0; i <= la; i++)
+        d[i][0] = (int)i;
+    for (size_t j = 0; j <= lb; j++)
+        d[0][j] = (int)j;
+    for (size_t i = 1; i <= la; i++) {
+        for (size_t j = 1; j <= lb; j++) {
+            int best = d[i - 1][j - 1] + (tolower((unsigned char)a[i - 1]) !=
+                                          tolower((unsigned char)b[j - 1]));
+            if (d[i - 1][j] + 1 < best)
+                best = d[i - 1][j] + 1;
+            if (d[i][j - 1] + 1 < best)
+                best = d[i][j - 1] + 1;
+            d[i][j] = best;
+        }
+    }
+    return d[la][lb];
+}
+
+static const char *suggest_key(const char *k, int commands_only)
+{
+    const char *best = NULL;
+    int best_d = 100;
+    for (int i = 0; i < K_COUNT; i++) {
+        if (commands_only && !key_is_command(i))
+            continue;
+        int d = lev(k, key_names[i]);
+        if (d < best_d) {
+            best_d = d;
+            best = key_names[i];
+        }
+    }
+    size_t len = strlen(k);
+    return best_d <= 2 && (size_t)best_d < len ? best : NULL;
+}
+
+static int find_key(const char *k)
+{
+    for (int i = 0; i < K_COUNT; i++)
+        if (strcmp(k, key_names[i]) == 0)
+            return i;
+    return -1;
+}
+
+/* 0 ok, -1 not a number, -2 NaN or infinite. */
+static int parse_number(const char *s, double *out)
+{
+    const char *p = s;
+    if (*p == '+' || *p == '-')
+        p++;
+    if (strncasecmp(p, "inf", 3) == 0 || strncasecmp(p, "nan", 3) == 0)
+        return -2;
+    if (!(isdigit((unsigned char)*p) || (*p == '.' && isdigit((unsigned char)p[1]))))
+        return -1;
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (*end != '\0')
+        return -1;
+    if (!isfinite(v) || (errno == ERANGE && fabs(v) > 1.0))
+        return -2;
+    *out = v;
+    return 0;
+}
+
+static int number_error(dyn_error *err, const char *path, int line, const char *what,
+                        const char *tok, int rc)
+{
+    if (rc == -2)
+        verr(err, path, line, "%s: '%.40s' is not a finite number (NaN or inf)", what, tok);
+    else if (*tok == '\0')
+        verr(err, path, line, "%s: missing number", what);
+    else
+        verr(err, path, line, "%s: '%.40s' is not a number", what, tok);
+    return -1;
+}
+
+int dyn_tape_push(dyn_tape *tape, double t, int key, double value, int line)
+{
+    if (tape->event_count == tape->event_capacity) {
+        int cap = tape->event_capacity ? tape->event_capacity * 2 : 32;
+        dyn_tape_event *ne = realloc(tape->events, (size_t)cap * sizeof *ne);
+        if (!ne)
+            return -1;
+        tape->events = ne;
+        tape->event_capacity = cap;
+    }
+    tape->events[tape->event_count++] = (dyn_tape_event){t, key, value, line};
+    return 0;
+}
+
+void dyn_tape_free(dyn_tape *tape)
+{
+    if (!tape)
+        return;
+    free(tape->events);
+    tape->events = NULL;
+    tape->event_count = tape->event_capacity = 0;
+}
+
+double dyn_tape_duration(const dyn_tape *tape)
+{
+    if (tape->has_end)
+        return tape->end;
+    double last = tape->event_count > 0 ? tape->events[tape->event_count - 1].t : 0.0;
+    return last + 10.0;
+}
+
+/* The parser's state between lines. */
+typedef struct tape_ctx {
+    const char *path;
+    dyn_error *err;
+    dyn_tape *tape;
+    int init_line, end_line, last_line;
+    double last_t;
+    int seen_content;
+} tape_ctx;
+
+/* Parse the key=value tokens of one line (tokens from *p on). vals gets the
+ * values in file units; set marks the keys given. */
+static int parse_pairs(tape_ctx *c, int line, char *p, int commands_only, double vals[K_COUNT],
+                       int set[K_COUNT], int *count)
+{
+    *count = 0;
+    for (;;) {
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '\0')
+            return 0;
+        char *tok = p;
+        while (*p && *p != ' ' && *p != '\t')
+            p++;
+        if (*p)
+            *p++ = '\0';
+        char *eq = strchr(tok, '=');
+        if (!eq) {
+            verr(c->err, c->path, line, "expected key=value, found '%.40s'", tok);
+            return -1;
+        }
+        *eq = '\0';
+        int k = find_key(tok);
+        if (k < 0) {
+            const char *s = suggest_key(tok, commands_only);
+            if (s)
+                verr(c->err, c->path, line, "unknown key '%.40s' (did you mean '%s'?)", tok, s);
+            else
+                verr(c->err, c->path, line, "unknown key '%.40s' (keys: %s)", tok,
+                     commands_only ? "rudder stern bow_port bow_stbd bow rpm"
+                                   : "x y z phi theta psi u v w p q r rudder stern bow_port "
+                                     "bow_stbd bow rpm");
+            return -1;
+        }
+        if (commands_only && !key_is_command(k)) {
+            verr(c->err, c->path, line,
+                 "'%s' may only be set on the init line (a change line sets the actuator "
+                 "commands: rudder stern bow_port bow_stbd bow rpm)",
+                 tok);
+            return -1;
+        }
+        double v = 0;
+        int rc = parse_number(eq + 1, &v);
+        if (rc != 0)
+            return number_error(c->err, c->path, line, tok, eq + 1, rc);
+        /* bow sets both bow planes; a plane set twice on one line is an error. */
+        int targets[2] = {k, -1};
+        if (k == K_BOW) {
+            targets[0] = K_BOW_PORT;
+            targets[1] = K_BOW_STBD;
+        }
+        for (int i = 0; i < 2 && targets[i] >= 0; i++) {
+            int t = targets[i];
+            if (set[t]) {
+                verr(c->err, c->path, line, "'%s' is set twice on this line%s", key_names[t],
+                     k == K_BOW || set[t] == 2 ? " (bow= sets both bow planes)" : "");
+                return -1;
+            }
+            set[t] = k == K_BOW ? 2 : 1;
+            vals[t] = v;
+        }
+        (*count)++;
+    }
+}
+
+static int parse_init(tape_ctx *c, int line, char *rest)
+{
+    double vals[K_COUNT] = {0};
+    int set[K_COUNT] = {0}, count = 0;
+    if (parse_pairs(c, line, rest, 0, vals, set, &count) != 0)
+        return -1;
+    dyn_state s = dyn_state_zero();
+    s.pos[0] = vals[K_X];
+    s.pos[1] = vals[K_Y];
+    s.pos[2] = vals[K_Z];
+    s.nu[0] = vals[K_U];
+    s.nu[1] = vals[K_V];
+    s.nu[2] = vals[K_W];
+    s.nu[3] = vals[K_P] * DEG;
+    s.nu[4] = vals[K_Q] * DEG;
+    s.nu[5] = vals[K_R] * DEG;
+    for (int a = 0; a < DYN_ACT_RPM; a++)
+        s.act[a] = vals[a] * DEG;
+    s.act[DYN_ACT_RPM] = vals[K_RPM];
+    dyn_state_set_euler(&s, vals[K_PHI] * DEG, vals[K_THETA] * DEG, vals[K_PSI] * DEG);
+    c->tape->init = s;
+    for (int a = 0; a < DYN_ACT_COUNT; a++)
+        c->tape->init_cmd.act[a] = s.act[a];
+    return 0;
+}
+
+static int parse_change(tape_ctx *c, int line, const char *ttok, char *rest)
+{
+    double t = 0;
+    int rc = parse_number(ttok, &t);
+    if (rc != 0)
+        return number_error(c->err, c->path, line, "time", ttok, rc);
+    if (t < 0) {
+        verr(c->err, c->path, line, "negative time %s", ttok);
+        return -1;
+    }
+    if (t < c->last_t) {
+        verr(c->err, c->path, line, "time %s is before %.17g on line %d (times must not "
+             "decrease)", ttok, c->last_t, c->last_line);
+        return -1;
+    }
+    double vals[K_COUNT] = {0};
+    int set[K_COUNT] = {0}, count = 0;
+    if (parse_pairs(c, line, rest, 1, vals, set, &count) != 0)
+        return -1;
+    if (count == 0) {
+        verr(c->err, c->path, line, "a change line needs at least one key=value after its time");
+        return -1;
+    }
+    /* Events in the order written; bow= expands to port then starboard. */
+    for (int a = 0; a < DYN_ACT_COUNT; a++) {
+        if (!set[a])
+            continue;
+        double v = a == DYN_ACT_RPM ? vals[a] : vals[a] * DEG;
+        if (dyn_tape_push(c->tape, t, a, v, line) != 0) {
+            verr(c->err, c->path, line, "out of memory");
+            return -1;
+        }
+    }
+    c->last_t = t;
+    c->last_line = line;
+    return 0;
+}
+
+/* One line, comment already removed. */
+static int parse_line(tape_ctx *c, int line, char *s)
+{
+    while (*s == ' ' || *s == '\t')
+        s++;
+    size_t n = strlen(s);
+    while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r'))
+        s[--n] = '\0';
+    if (n == 0)
+        return 0;
+    char *first = s;
+    while (*s && *s != ' ' && *s != '\t')
+        s++;
+    if (*s)
+        *s++ = '\0';
+    if (c->end_line && strcmp(first, "end") == 0) {
+        verr(c->err, c->path, line, "duplicate end (first on line %d)", c->end_line);
+        return -1;
+    }
+    if (c->end_line) {
+        verr(c->err, c->path, line, "nothing but comments may follow 'end' (line %d)",
+             c->end_line);
+        return -1;
+    }
+    if (strcmp(first, "init") == 0) {
+        if (c->init_line) {
+            verr(c->err, c->path, line, "duplicate init (first on line %d)", c->init_line);
+            return -1;
+        }
+        c->init_line = line;
+        return parse_init(c, line, s);
+    }
+    if (!c->init_line) {
+        verr(c->err, c->path, line, "the tape must start with an 'init' line (found '%.40s')",
+             first);
+        return -1;
+    }
+    if (strcmp(first, "end") == 0) {
+        while (*s == ' ' || *s == '\t')
+            s++;
+        char *tt = s;
+        while (*s && *s != ' ' && *s != '\t')
+            s++;
+        if (*s) {
+            *s++ = '\0';
+            while (*s == ' ' || *s == '\t')
+                s++;
+            if (*s) {
+                verr(c->err, c->path, line, "unexpected '%.40s' after 'end %s'", s, tt);
+                return -1;
+            }
+        }
+        double t = 0;
+        int rc = parse_number(tt, &t);
+        if (rc != 0)
+            return number_error(c->err, c->path, line, "end", tt, rc);
+        if (t < 0) {
+            verr(c->err, c->path, line, "negative time %s", tt);
+            return -1;
+        }
+        if (t < c->last_t) {
+            verr(c->err, c->path, line, "end %s is before the last change at %.17g (line %d)",
+                 tt, c->last_t, c->last_line);
+            return -1;
+        }
+        c->end_line = line;
+        c->tape->has_end = 1;
+        c->tape->end = t;
+        return 0;
+    }
+    if (isdigit((unsigned char)first[0]) || first[0] == '.' || first[0] == '-' ||
+        first[0] == '+')
+        return parse_change(c, line, first, s);
+    if (strchr(first, '=')) {
+        verr(c->err, c->path, line, "a change line starts with its time (found '%.40s')", first);
+        return -1;
+    }
+    verr(c->err, c->path, line, "expected 'init', a time or 'end', found '%.40s'", first);
+    return -1;
+}
+
+int dyn_tape_parse(const char *text, size_t len, const char *path, dyn_tape *tape,
+                   dyn_error *err)
+{
+    if (!path)
+        path = "<tape>";
+    memset(tape, 0, sizeof *tape);
+    tape->init = dyn_state_zero();
+    tape_ctx c = {path, err, tape, 0, 0, 0, 0.0, 0};
+    char *buf = malloc(len + 1);
+    if (!buf) {
+        verr(err, path, 0, "out of memory");
+        return -1;
+    }
+    memcpy(buf, text, len);
+    buf[len] = '\0';
+    int line = 1, rc = 0;
+    size_t pos = 0;
+    while (pos < len && rc == 0) {
+        char *s = buf + pos;
+        char *nl = memchr(s, '\n', len - pos);
+        size_t n = nl ? (size_t)(nl - s) : len - pos;
+        s[n] = '\0';
+        if (strlen(s) != n) {
+            verr(err, path, line, "a NUL byte: this is not a text file");
+            rc = -1;
+            break;
+        }
+        char *hash = strchr(s, '#');
+        if (hash) {
+            /* "# auvsim tape N" names the format version. */
+            int version = 0;
+            if (!c.init_line && sscanf(hash, "# auvsim tape %d", &version) == 1 && version != 1) {
+                verr(err, path, line, "tape format version %d is not supported (this auvsim "
+                     "reads version 1)", version);
+                rc = -1;
+                break;
+            }
+            *hash = '\0';
+        }
+        rc = parse_line(&c, line, s);
+        pos += n + 1;
+        line++;
+    }
+    if (rc == 0 && !c.init_line) {
+        verr(err, path, 0, "missing 'init' line (a tape starts with its initial state)");
+        rc = -1;
+    }
+    free(buf);
+    if (rc != 0) {
+        dyn_tape_free(tape);
+        memset(tape, 0, sizeof *tape);
+    }
+    return rc;
+}
+
+int dyn_tape_load(const char *path, dyn_tape *tape, dyn_error *err)
+{
+    memset(tape, 0, sizeof *tape);
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        verr(err, path, 0, "cannot open: %s", strerror(errno));
+        return -1;
+    }
+    size_t cap = 1 << 14, len = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (len == cap) {
+            char *nb = realloc(buf, cap * 2);
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = nb;
+            cap *= 2;
+        }
+        size_t n = fread(buf + len, 1, cap - len, f);
+        len += n;
+        if (n == 0)
+            break;
+    }
+    int bad = ferror(f);
+    fclose(f);
+    if (!buf || bad) {
+        verr(err, path, 0, bad ? "read error" : "out of memory");
+        free(buf);
+        return -1;
+    }
+    int rc = dyn_tape_parse(buf, len, path, tape, err);
+    free(buf);
+    return rc;
+}
+
+/* ------------------------------------------------------------------------
+ * Player
+ * ---------------------------------------------------------------------- */
+
+void dyn_tape_player_init(dyn_tape_player *p, const dyn_tape *tape)
+{
+    p->tape = tape;
+    p->next = 0;
+}
+
+int dyn_tape_player_advance(dyn_tape_player *p, double t, double dt, dyn_command *cmd)
+{
+    const dyn_tape *tape = p->tape;
+    double limit = t + 1e-6 * fabs(dt);
+    int n = 0;
+    while (p->next < tape->event_count && tape->events[p->next].t <= limit) {
+        const dyn_tape_event *ev = &tape->events[p->next++];
+        if (ev->key >= 0 && ev->key < DYN_ACT_COUNT)
+            cmd->act[ev->key] = ev->value;
+        n++;
+    }
+    return n;
+}
+
+/* ------------------------------------------------------------------------
+ * Writer
+ * ---------------------------------------------------------------------- */
+
+/* The shortest decimal that reads back as exactly v. */
+static void format_number(double v, char *buf, size_t size)
+{
+    if (v == 0)
+        v = 0; /* no "-0" */
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(buf, size, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v)
+            return;
+    }
+}
+
+/* An actuator value in file units (degrees or rpm). */
+static double file_units(int a, double v) { return a == DYN_ACT_RPM ? v : v / DEG; }
+
+static int put_pair(FILE *f, const char *key, double v)
+{
+    char num[40];
+    format_number(v, num, sizeof num);
+    return fprintf(f, " %s=%s", key, num) < 0 ? -1 : 0;
+}
+
+int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehicle_name,
+                         const dyn_state *init, dyn_error *err)
+{
+    memset(w, 0, sizeof *w);
+    w->f = fopen(path, "w");
+    if (!w->f) {
+        verr(err, path, 0, "cannot create: %s", strerror(errno));
+        return -1;
+    }
+    FILE *f = w->f;
+    int bad = 0;
+    bad |= fprintf(f, "# auvsim tape 1\n# vehicle: %s\n# recorded by auvsim %s\n",
+                   vehicle_name && vehicle_name[0] ? vehicle_name : "(unnamed)",
+                   AUVSIM_VERSION) < 0;
+    double phi, theta, psi;
+    dyn_state_euler(init, &phi, &theta, &psi);
+    double v[K_COUNT] = {0};
+    for (int a = 0; a < DYN_ACT_COUNT; a++)
+        v[a] = file_units(a, init->act[a]);
+    v[K_X] = init->pos[0];
+    v[K_Y] = init->pos[1];
+    v[K_Z] = init->pos[2];
+    v[K_PHI] = phi / DEG;
+    v[K_THETA] = theta / DEG;
+    v[K_PSI] = psi / DEG;
+    v[K_U] = init->nu[0];
+    v[K_V] = init->nu[1];
+    v[K_W] = init->nu[2];
+    v[K_P] = init->nu[3] / DEG;
+    v[K_Q] = init->nu[4] / DEG;
+    v[K_R] = init->nu[5] / DEG;
+    /* The state first, then the actuators, as interfaces.md lists them. */
+    static const int order[] = {K_X,   K_Y, K_Z, K_PHI, K_THETA,  K_PSI,    K_U,
+                                K_V,   K_W, K_P, K_Q,   K_R,      K_RUDDER, K_STERN,
+                                K_BOW_PORT, K_BOW_STBD, K_RPM};
+    bad |= fputs("init", f) < 0;
+    for (size_t i = 0; i < sizeof order / sizeof order[0]; i++)
+        if (v[order[i]] != 0)
+            bad |= put_pair(f, key_names[order[i]], v[order[i]]);
+    bad |= fputs("\n", f) < 0;
+    bad |= fflush(f) != 0;
+    for (int a = 0; a < DYN_ACT_COUNT; a++)
+        w->last_cmd[a] = init->act[a];
+    w->last_t = 0;
+    if (bad) {
+        verr(err, path, 0, "write error: %s", strerror(errno));
+        fclose(w->f);
+        w->f = NULL;
+        return -1;
+    }
+    return 0;
+}
+
+int dyn_tape_writer_command(dyn_tape_writer *w, double t, const dyn_command *cmd)
+{
+    if (!w->f || !isfinite(t))
+        return -1;
+    int changed = 0;
+    for (int a = 0; a < DYN_ACT_COUNT; a++)
+        changed |= isfinite(cmd->act[a]) && cmd->act[a] != w->last_cmd[a];
+    if (!changed)
+        return 0;
+    if (t < w->last_t)
+        t = w->last_t; /* a tape's times never decrease */
+    char num[40];
+    format_number(t, num, sizeof num);
+    int bad = fputs(num, w->f) < 0;
+    for (int a = 0; a < DYN_ACT_COUNT; a++) {
+        if (cmd->act[a] == w->last_cmd[a] || !isfinite(cmd->act[a]))
+            continue;
+        bad |= put_pair(w->f, key_names[a], file_units(a, cmd->act[a]));
+        w->last_cmd[a] = cmd->act[a];
+    }
+    bad |= fputs("\n", w->f) < 0;
+    bad |= fflush(w->f) != 0;
+    w->last_t = t;
+    return bad ? -1 : 0;
+}
+
+int dyn_tape_writer_close(dyn_tape_writer *w, double end_t)
+{
+    if (!w->f)
+        return -1;
+    if (!(end_t >= w->last_t))
+        end_t = w->last_t;
+    char num[40];
+    format_number(end_t, num, sizeof num);
+    int bad = fprintf(w->f, "end %s\n", num) < 0;
+    bad |= fflush(w->f) != 0;
+    bad |= fclose(w->f) != 0;
+    w->f = NULL;
+    return bad ? -1 : 0;
+}
