@@ -1,0 +1,74 @@
+# SPDX-License-Identifier: MIT
+# auvsim: a real-time 6-DOF AUV dynamic simulator (after Lewicz, NPS 1990).
+cmake_minimum_required(VERSION 3.25)
+project(auvsim VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 17)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(AUVSIM_WERROR "Treat warnings as errors" ON)
+option(AUVSIM_TESTS "Build the test suite" ON)
+option(AUVSIM_GDAL "Use GDAL for raster terrain import when found" ON)
+set(AUVSIM_SANITIZE "" CACHE STRING "Sanitizers: '', 'address;undefined' or 'thread'")
+
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
+pkg_check_modules(SDL2_TTF REQUIRED IMPORTED_TARGET SDL2_ttf)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(CGLM REQUIRED IMPORTED_TARGET cglm)
+pkg_check_modules(HWLOC REQUIRED IMPORTED_TARGET hwloc)
+pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+
+set(AUVSIM_HAVE_GDAL OFF)
+if(AUVSIM_GDAL)
+  pkg_check_modules(GDAL IMPORTED_TARGET gdal)
+  if(GDAL_FOUND)
+    set(AUVSIM_HAVE_GDAL ON)
+    message(STATUS "auvsim: GDAL ${GDAL_VERSION} found: GeoTIFF/DTED/NetCDF/ESRI ASCII import on")
+  else()
+    message(STATUS "auvsim: GDAL not found: terrain import limited to text grids and raw float32")
+  endif()
+else()
+  message(STATUS "auvsim: GDAL disabled (AUVSIM_GDAL=OFF)")
+endif()
+
+# Common flags for every auvsim target. -ffp-contract=off: a fused multiply-add
+# rounds differently from a multiply then an add, and the compiler may fuse in
+# one build and not another; determinism across thread counts and builds needs
+# every expression rounded the same way. Never -ffast-math for the same reason.
+add_library(auvsim_flags INTERFACE)
+target_compile_options(auvsim_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wmissing-prototypes -Wstrict-prototypes
+  -ffp-contract=off -fno-fast-math)
+if(AUVSIM_WERROR)
+  target_compile_options(auvsim_flags INTERFACE -Werror)
+endif()
+target_compile_definitions(auvsim_flags INTERFACE _POSIX_C_SOURCE=200809L
+  AUVSIM_VERSION="${PROJECT_VERSION}")
+if(AUVSIM_SANITIZE)
+  string(REPLACE ";" "," _san "${AUVSIM_SANITIZE}")
+  target_compile_options(auvsim_flags INTERFACE -fsanitize=${_san} -fno-omit-frame-pointer
+    -fno-sanitize-recover=all)
+  target_link_options(auvsim_flags INTERFACE -fsanitize=${_san})
+endif()
+
+# Library modules, in dependency order: dynamics and terrain use no graphics
+# and start no threads; render knows meshes and poses; ui draws through
+# render; engine owns the threads and wires them; bench measures them.
+add_subdirectory(dynamics)
+add_subdirectory(terrain)
+add_subdirectory(bench)
+add_subdirectory(engine/cli)
+
+if(AUVSIM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

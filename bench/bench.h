@@ -1,0 +1,36 @@
+/* SPDX-License-Identifier: MIT
+ * bench.h: auvsim's benchmarks, the contract. Each benchmark prints a table
+ * to stdout (headed by the command that made it, the date and the machine)
+ * and optionally writes it as CSV. Timings are medians of repeats; nothing
+ * here is used by tests to judge speed. */
+#ifndef AUVSIM_BENCH_H
+#define AUVSIM_BENCH_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct bench_opts {
+    int quick;              /* a small subset, for tests */
+    const char *csv_path;   /* write the table as CSV here, or NULL */
+    const char *vehicle;    /* vehicle file (dynamics, engine), or NULL for the default */
+    const char *command;    /* the command line that made the table, for its header */
+} bench_opts;
+
+/* Each returns 0, or 1 when its input could not be loaded (message on
+ * stderr). */
+int bench_dynamics(const bench_opts *o);
+int bench_terrain(const bench_opts *o);
+
+/* Shared helpers: monotonic seconds, and a header line naming the command,
+ * the date and the machine (CPU model, core count). */
+double bench_now(void);
+void bench_print_header(const bench_opts *o, const char *title);
+/* Median of n doubles (the array is sorted in place). */
+double bench_median(double *v, int n);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

@@ -1,0 +1,27 @@
+# dynamics: the NPS AUV 6-DOF equations of motion. No graphics, no threads.
+add_library(auvsim_dynamics STATIC
+  dyn_params.c
+  dyn_linalg.c
+  dyn_forces.c
+  dyn_integrate.c
+  dyn_vehfile.c
+  dyn_tape.c)
+add_library(auvsim::dynamics ALIAS auvsim_dynamics)
+target_include_directories(auvsim_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(auvsim_dynamics PRIVATE auvsim_flags PUBLIC m)
+
+# The default vehicle, vehicles/nps_auv2.h, compiled in, so that `auvsim run`
+# and the demo work from any directory without the source tree.
+set(_veh ${PROJECT_SOURCE_DIR}/vehicles/nps_auv2.h)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_veh})
+file(READ ${_veh} _hex HEX)
+string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," _bytes "${_hex}")
+file(SIZE ${_veh} _len)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/dyn_default_vehicle.c.in
+  "/* Generated from vehicles/nps_auv2.h by dynamics/CMakeLists.txt. */\n"
+  "#include \"dyn.h\"\n"
+  "static const char text[] = {${_bytes} 0};\n"
+  "const char *dyn_default_vehicle_text(size_t *len) { if (len) *len = ${_len}; return text; }\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/dyn_default_vehicle.c.in
+  ${CMAKE_CURRENT_BINARY_DIR}/dyn_default_vehicle.c COPYONLY)
+target_sources(auvsim_dynamics PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/dyn_default_vehicle.c)

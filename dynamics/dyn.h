@@ -1,0 +1,526 @@
+/* SPDX-License-Identifier: MIT
+ * dyn.h: auvsim's dynamics module, the contract.
+ *
+ * The full six-degree-of-freedom submarine equations of motion of the NPS AUV
+ * (Lewicz 1990, chapters V-VI) in the Gertler-Hagen form, with the NPS AUV II
+ * data set of Healey & Lienard (1993) as the default vehicle
+ * (shared/docs/vehicle-model.md is the reference for every term).
+ *
+ * Conventions, once for the whole module:
+ *   - SI inside: metres, seconds, radians, kilograms, newtons. The only
+ *     exceptions are the propeller speed (rpm, as the data set defines it) and
+ *     the vehicle file's fin limits (degrees, named *_DEG).
+ *   - Body axes: x forward, y starboard, z down; origin at the centre of
+ *     buoyancy. World frame: north-east-down, z = depth (positive down).
+ *   - nu = [u v w p q r] are velocities relative to the water.
+ *   - Attitude is a unit quaternion (body to world); Euler angles (zyx,
+ *     phi theta psi) are derived from it for display and output only.
+ *
+ * Threads: nothing here starts a thread or holds global state. Every function
+ * takes the objects it works on; a const dyn_vehicle may be read by many
+ * threads at once (the engine's six equation workers do exactly that).
+ */
+#ifndef AUVSIM_DYN_H
+#define AUVSIM_DYN_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define DYN_PI 3.14159265358979323846
+#define DYN_DEG (DYN_PI / 180.0) /* radians per degree */
+
+/* ------------------------------------------------------------------------
+ * Axes, force parts, actuators
+ * ---------------------------------------------------------------------- */
+
+/* The six equations of motion, in the thesis's order. */
+typedef enum dyn_axis {
+    DYN_SURGE, /* X, force along body x */
+    DYN_SWAY,  /* Y */
+    DYN_HEAVE, /* Z */
+    DYN_ROLL,  /* K, moment about body x */
+    DYN_PITCH, /* M */
+    DYN_YAW,   /* N */
+    DYN_AXIS_COUNT
+} dyn_axis;
+
+/* The six named parts each equation is computed in (thesis Figs 6.3-6.8). */
+typedef enum dyn_part {
+    DYN_PART_NEWTON_EULER,    /* rigid-body velocity products */
+    DYN_PART_ANGULAR_ANGULAR, /* hydrodynamic terms in p, q, r products */
+    DYN_PART_LINEAR_ANGULAR,  /* hydrodynamic terms in (u v w) x (p q r) */
+    DYN_PART_LINEAR_LINEAR,   /* hydrodynamic linear-linear, control surfaces, propeller */
+    DYN_PART_CROSS_FLOW,      /* cross-flow drag integrated over the hull stations */
+    DYN_PART_HYDROSTATIC,     /* weight and buoyancy */
+    DYN_PART_COUNT
+} dyn_part;
+
+/* Actuators: their states are part of the integrated state. */
+typedef enum dyn_actuator {
+    DYN_ACT_RUDDER,   /* dr, rad; + turns the vehicle to port */
+    DYN_ACT_STERN,    /* ds, rad; + pitches the nose down */
+    DYN_ACT_BOW_PORT, /* dbp, rad; + pitches the nose up */
+    DYN_ACT_BOW_STBD, /* dbs, rad */
+    DYN_ACT_RPM,      /* n, propeller speed in rpm */
+    DYN_ACT_COUNT
+} dyn_actuator;
+
+/* Human names: "surge" ... "yaw"; "Newton-Euler" ... "hydrostatic";
+ * "rudder", "stern", "bow_port", "bow_stbd", "rpm". */
+const char *dyn_axis_name(dyn_axis axis);
+const char *dyn_part_name(dyn_part part);
+const char *dyn_actuator_name(dyn_actuator act);
+
+/* ------------------------------------------------------------------------
+ * Vehicle parameters
+ * ---------------------------------------------------------------------- */
+
+/* Every scalar a vehicle file may set, as X(name, kind, default, doc).
+ * kind: DYN_PK_GEOM (required), DYN_PK_COEF (nondimensional coefficient,
+ * 0 when absent), DYN_PK_OPT (optional with the stated default).
+ * The names are exactly those of shared/docs/interfaces.md and
+ * vehicle-model.md. */
+#define DYN_PARAM_LIST(X)                                                          \
+    X(L, DYN_PK_GEOM, 0, "hull length, m")                                         \
+    X(g, DYN_PK_GEOM, 0, "gravity, m/s^2")                                         \
+    X(W, DYN_PK_GEOM, 0, "weight, N")                                              \
+    X(B, DYN_PK_GEOM, 0, "buoyancy, N")                                            \
+    X(rho, DYN_PK_GEOM, 0, "water density, kg/m^3")                                \
+    X(xG, DYN_PK_GEOM, 0, "centre of gravity x, m")                                \
+    X(yG, DYN_PK_GEOM, 0, "centre of gravity y, m")                                \
+    X(zG, DYN_PK_GEOM, 0, "centre of gravity z, m")                                \
+    X(xB, DYN_PK_GEOM, 0, "centre of buoyancy x, m")                               \
+    X(yB, DYN_PK_GEOM, 0, "centre of buoyancy y, m")                               \
+    X(zB, DYN_PK_GEOM, 0, "centre of buoyancy z, m")                               \
+    X(Ix, DYN_PK_GEOM, 0, "roll inertia about the origin, kg m^2")                 \
+    X(Iy, DYN_PK_GEOM, 0, "pitch inertia, kg m^2")                                 \
+    X(Iz, DYN_PK_GEOM, 0, "yaw inertia, kg m^2")                                   \
+    X(Ixy, DYN_PK_GEOM, 0, "product of inertia, kg m^2")                           \
+    X(Iyz, DYN_PK_GEOM, 0, "product of inertia, kg m^2")                           \
+    X(Ixz, DYN_PK_GEOM, 0, "product of inertia, kg m^2")                           \
+    X(Cdy, DYN_PK_GEOM, 0, "sway cross-flow drag coefficient")                     \
+    X(Cdz, DYN_PK_GEOM, 0, "heave cross-flow drag coefficient")                    \
+    X(Cd0, DYN_PK_GEOM, 0, "axial resistance/propulsion coefficient")              \
+    X(RPM_MAX, DYN_PK_GEOM, 0, "propeller speed limit, rpm (both directions)")     \
+    X(RUDDER_MAX_DEG, DYN_PK_OPT, 20, "rudder deflection limit, degrees")          \
+    X(STERN_MAX_DEG, DYN_PK_OPT, 20, "stern plane deflection limit, degrees")      \
+    X(BOW_MAX_DEG, DYN_PK_OPT, 20, "bow plane deflection limit, degrees")          \
+    X(T_FIN, DYN_PK_OPT, 0.1, "fin actuator time constant, s")                     \
+    X(T_RPM, DYN_PK_OPT, 0.1, "propeller speed time constant, s")                  \
+    X(Xudot, DYN_PK_COEF, 0, "")                                                   \
+    X(Xpp, DYN_PK_COEF, 0, "")                                                     \
+    X(Xqq, DYN_PK_COEF, 0, "")                                                     \
+    X(Xrr, DYN_PK_COEF, 0, "")                                                     \
+    X(Xpr, DYN_PK_COEF, 0, "")                                                     \
+    X(Xwq, DYN_PK_COEF, 0, "")                                                     \
+    X(Xvp, DYN_PK_COEF, 0, "")                                                     \
+    X(Xvr, DYN_PK_COEF, 0, "")                                                     \
+    X(Xvv, DYN_PK_COEF, 0, "")                                                     \
+    X(Xww, DYN_PK_COEF, 0, "")                                                     \
+    X(Xqds, DYN_PK_COEF, 0, "")                                                    \
+    X(Xqdb2, DYN_PK_COEF, 0, "")                                                   \
+    X(Xrdr, DYN_PK_COEF, 0, "")                                                    \
+    X(Xvdr, DYN_PK_COEF, 0, "")                                                    \
+    X(Xwds, DYN_PK_COEF, 0, "")                                                    \
+    X(Xwdb2, DYN_PK_COEF, 0, "")                                                   \
+    X(Xdsds, DYN_PK_COEF, 0, "")                                                   \
+    X(Xdrdr, DYN_PK_COEF, 0, "")                                                   \
+    X(Xqdsn, DYN_PK_COEF, 0, "")                                                   \
+    X(Xwdsn, DYN_PK_COEF, 0, "")                                                   \
+    X(Xdsdsn, DYN_PK_COEF, 0, "")                                                  \
+    X(Yvdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Ypdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Yrdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Ypq, DYN_PK_COEF, 0, "")                                                     \
+    X(Yqr, DYN_PK_COEF, 0, "")                                                     \
+    X(Yp, DYN_PK_COEF, 0, "")                                                      \
+    X(Yr, DYN_PK_COEF, 0, "")                                                      \
+    X(Yvq, DYN_PK_COEF, 0, "")                                                     \
+    X(Ywp, DYN_PK_COEF, 0, "")                                                     \
+    X(Ywr, DYN_PK_COEF, 0, "")                                                     \
+    X(Yv, DYN_PK_COEF, 0, "")                                                      \
+    X(Yvw, DYN_PK_COEF, 0, "")                                                     \
+    X(Ydr, DYN_PK_COEF, 0, "")                                                     \
+    X(Zwdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Zqdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Zpp, DYN_PK_COEF, 0, "")                                                     \
+    X(Zpr, DYN_PK_COEF, 0, "")                                                     \
+    X(Zrr, DYN_PK_COEF, 0, "")                                                     \
+    X(Zq, DYN_PK_COEF, 0, "")                                                      \
+    X(Zvp, DYN_PK_COEF, 0, "")                                                     \
+    X(Zvr, DYN_PK_COEF, 0, "")                                                     \
+    X(Zw, DYN_PK_COEF, 0, "")                                                      \
+    X(Zvv, DYN_PK_COEF, 0, "")                                                     \
+    X(Zds, DYN_PK_COEF, 0, "")                                                     \
+    X(Zdb2, DYN_PK_COEF, 0, "")                                                    \
+    X(Zqn, DYN_PK_COEF, 0, "")                                                     \
+    X(Zwn, DYN_PK_COEF, 0, "")                                                     \
+    X(Zdsn, DYN_PK_COEF, 0, "")                                                    \
+    X(Kpdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Kvdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Krdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Kpq, DYN_PK_COEF, 0, "")                                                     \
+    X(Kqr, DYN_PK_COEF, 0, "")                                                     \
+    X(Kp, DYN_PK_COEF, 0, "")                                                      \
+    X(Kr, DYN_PK_COEF, 0, "")                                                      \
+    X(Kvq, DYN_PK_COEF, 0, "")                                                     \
+    X(Kwp, DYN_PK_COEF, 0, "")                                                     \
+    X(Kwr, DYN_PK_COEF, 0, "")                                                     \
+    X(Kv, DYN_PK_COEF, 0, "")                                                      \
+    X(Kvw, DYN_PK_COEF, 0, "")                                                     \
+    X(Kdb2, DYN_PK_COEF, 0, "")                                                    \
+    X(Kpn, DYN_PK_COEF, 0, "")                                                     \
+    X(Kprop, DYN_PK_COEF, 0, "")                                                   \
+    X(Mqdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Mwdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Mpp, DYN_PK_COEF, 0, "")                                                     \
+    X(Mpr, DYN_PK_COEF, 0, "")                                                     \
+    X(Mrr, DYN_PK_COEF, 0, "")                                                     \
+    X(Muq, DYN_PK_COEF, 0, "")                                                     \
+    X(Mvp, DYN_PK_COEF, 0, "")                                                     \
+    X(Mvr, DYN_PK_COEF, 0, "")                                                     \
+    X(Muw, DYN_PK_COEF, 0, "")                                                     \
+    X(Mvv, DYN_PK_COEF, 0, "")                                                     \
+    X(Mds, DYN_PK_COEF, 0, "")                                                     \
+    X(Mdb2, DYN_PK_COEF, 0, "")                                                    \
+    X(Mqn, DYN_PK_COEF, 0, "")                                                     \
+    X(Mwn, DYN_PK_COEF, 0, "")                                                     \
+    X(Mdsn, DYN_PK_COEF, 0, "")                                                    \
+    X(Nrdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Nvdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Npdot, DYN_PK_COEF, 0, "")                                                   \
+    X(Npq, DYN_PK_COEF, 0, "")                                                     \
+    X(Nqr, DYN_PK_COEF, 0, "")                                                     \
+    X(Np, DYN_PK_COEF, 0, "")                                                      \
+    X(Nr, DYN_PK_COEF, 0, "")                                                      \
+    X(Nvq, DYN_PK_COEF, 0, "")                                                     \
+    X(Nwp, DYN_PK_COEF, 0, "")                                                     \
+    X(Nwr, DYN_PK_COEF, 0, "")                                                     \
+    X(Nv, DYN_PK_COEF, 0, "")                                                      \
+    X(Nvw, DYN_PK_COEF, 0, "")                                                     \
+    X(Ndr, DYN_PK_COEF, 0, "")                                                     \
+    X(Nprop, DYN_PK_COEF, 0, "")
+
+typedef enum dyn_param_kind { DYN_PK_GEOM, DYN_PK_COEF, DYN_PK_OPT } dyn_param_kind;
+
+/* Index of every scalar parameter: DYN_P_L, DYN_P_Xudot, ... */
+typedef enum dyn_param_id {
+#define DYN_PARAM_ENUM_(name, kind, def, doc) DYN_P_##name,
+    DYN_PARAM_LIST(DYN_PARAM_ENUM_)
+#undef DYN_PARAM_ENUM_
+    DYN_PARAM_COUNT
+} dyn_param_id;
+
+/* The most hull stations a vehicle may list (the cross-flow integral's
+ * resolution). A file with more is an error, not a truncation. */
+#define DYN_MAX_STATIONS 256
+
+/* A vehicle: its parameters as read from the file, plus what is derived from
+ * them (mass, mass matrix and its inverse). Plain data: copy it freely.
+ * Change parameters only through dyn_vehicle_set(), which re-derives. */
+typedef struct dyn_vehicle {
+    double p[DYN_PARAM_COUNT];   /* scalar parameters by dyn_param_id */
+    int station_count;           /* >= 2 */
+    double station_x[DYN_MAX_STATIONS]; /* m, strictly increasing */
+    double station_h[DYN_MAX_STATIONS]; /* strip height, m (sway cross-flow) */
+    double station_b[DYN_MAX_STATIONS]; /* strip breadth, m (heave cross-flow) */
+    char name[64];               /* VEHICLE_NAME, or "" */
+
+    /* Derived by dyn_vehicle_derive(). */
+    double mass;       /* W / g, kg */
+    double mass_matrix[6][6];  /* M = M_RB + M_A */
+    double mass_inverse[6][6]; /* M^-1 by Gaussian elimination, partial pivoting */
+    double mass_cond;          /* 1-norm condition estimate ||M|| ||M^-1|| */
+    double act_max[DYN_ACT_COUNT]; /* limits in rad and rpm */
+    double act_tau[DYN_ACT_COUNT]; /* time constants, s */
+    double r2, r3, r4, r5;     /* prime scaling rho L^k / 2, k = 2..5 */
+    double wake_ct1;           /* sqrt(Ct1 + 1) - 1 of the propeller wake factor */
+} dyn_vehicle;
+
+/* Name of a parameter ("Xudot") and its kind, default and doc text. */
+const char *dyn_param_name(dyn_param_id id);
+dyn_param_kind dyn_param_kind_of(dyn_param_id id);
+double dyn_param_default(dyn_param_id id);
+const char *dyn_param_doc(dyn_param_id id);
+/* Look a name up; returns DYN_PARAM_COUNT when unknown. Case-sensitive. */
+dyn_param_id dyn_param_find(const char *name);
+/* The known name closest to an unknown one (edit distance), for
+ * "did you mean" messages; NULL when nothing is close. Considers the
+ * scalar names and STATION_X/H/B, VEHICLE_NAME. */
+const char *dyn_param_suggest(const char *unknown);
+
+/* Errors of this module: a message "file:line: what is wrong" (or without
+ * the file part when there is no file). */
+typedef struct dyn_error {
+    char msg[512];
+} dyn_error;
+
+/* Compute everything derived from the parameters (mass, mass matrix and its
+ * inverse, actuator limits). Returns 0, or -1 with err set when the
+ * parameters are not physical (non-positive mass or length, inertia not
+ * positive definite, mass matrix singular or ill-conditioned, ...). */
+int dyn_vehicle_derive(dyn_vehicle *v, dyn_error *err);
+
+/* Set a parameter by name at run time (the thesis's on-line editing) and
+ * re-derive. Returns 0; -1 with err set (unknown name, non-finite value, or a
+ * value that makes the vehicle unphysical: then v is left unchanged). */
+int dyn_vehicle_set(dyn_vehicle *v, const char *name, double value, dyn_error *err);
+
+/* ------------------------------------------------------------------------
+ * Vehicle files
+ *
+ * A C header of `#define NAME VALUE` lines (VALUE a number, a { a, b, ... }
+ * list or a "string"), comments and blank lines. The document keeps the
+ * file's text so that saving an unchanged document reproduces it byte for
+ * byte; changed values are rewritten in place, comments and order kept.
+ * ---------------------------------------------------------------------- */
+
+typedef struct dyn_vehicle_doc dyn_vehicle_doc;
+
+/* Parse and validate a vehicle file into *out (derived quantities computed).
+ * Returns 0 and, when doc_out is not NULL, the document (for saving back);
+ * or -1 with err set to "path:line: message". */
+int dyn_vehicle_load(const char *path, dyn_vehicle *out, dyn_vehicle_doc **doc_out,
+                     dyn_error *err);
+/* The same from text in memory; `path` is used in messages only. */
+int dyn_vehicle_parse(const char *text, size_t len, const char *path, dyn_vehicle *out,
+                      dyn_vehicle_doc **doc_out, dyn_error *err);
+/* Write v through the document: every value that differs from the text's is
+ * rewritten, names absent from the file are appended; written to a
+ * temporary file in the same directory and renamed, so a failure leaves the
+ * old file intact. Returns 0 or -1 with err set. */
+int dyn_vehicle_save(const dyn_vehicle_doc *doc, const dyn_vehicle *v, const char *path,
+                     dyn_error *err);
+/* The default vehicle (vehicles/nps_auv2.h) as compiled into the program;
+ * parse it with the name DYN_DEFAULT_VEHICLE_NAME. */
+const char *dyn_default_vehicle_text(size_t *len);
+#define DYN_DEFAULT_VEHICLE_NAME "vehicles/nps_auv2.h"
+/* Load the vehicle file at path, or the built-in default when path is NULL. */
+int dyn_vehicle_load_or_default(const char *path, dyn_vehicle *out, dyn_error *err);
+
+/* Names in the file that were defaulted (coefficients absent from it), as
+ * a comma-separated list in buf; returns their count. */
+int dyn_vehicle_doc_defaulted(const dyn_vehicle_doc *doc, char *buf, size_t size);
+void dyn_vehicle_doc_free(dyn_vehicle_doc *doc);
+
+/* ------------------------------------------------------------------------
+ * State, commands, environment
+ * ---------------------------------------------------------------------- */
+
+/* The integrated state of one vehicle. */
+typedef struct dyn_state {
+    double pos[3];  /* world NED position of the body origin, m (z = depth) */
+    double quat[4]; /* attitude, unit quaternion w, x, y, z (body -> world) */
+    double nu[6];   /* u v w (m/s) p q r (rad/s), relative to the water */
+    double act[DYN_ACT_COUNT]; /* actuator states: rad, rad, rad, rad, rpm */
+} dyn_state;
+
+/* Commanded actuator values (rad and rpm); the states follow them with
+ * first-order lags. */
+typedef struct dyn_command {
+    double act[DYN_ACT_COUNT];
+} dyn_command;
+
+/* The water the vehicle moves in. */
+typedef struct dyn_env {
+    double current[3]; /* world-frame current velocity (north, east, down), m/s */
+} dyn_env;
+
+/* A state at rest at the origin, level, heading north. */
+dyn_state dyn_state_zero(void);
+/* Build a state from Euler angles (rad), body velocities and actuators. */
+void dyn_state_set_euler(dyn_state *s, double phi, double theta, double psi);
+/* Euler angles (zyx) of the attitude: phi in (-pi, pi], theta in [-pi/2, pi/2],
+ * psi in (-pi, pi]. Right at every attitude: at theta = +-pi/2 (where roll and
+ * yaw are one rotation) roll is reported 0 and the whole rotation as yaw. */
+void dyn_state_euler(const dyn_state *s, double *phi, double *theta, double *psi);
+/* Heading in [0, 2 pi) for display. */
+double dyn_heading(const dyn_state *s);
+/* psi brought next to prev (within pi), so that output angles are continuous
+ * through north rather than wrapping. */
+double dyn_angle_unwrap(double prev, double psi);
+/* Body-to-world rotation matrix R (world = R body), row-major. */
+void dyn_state_rotation(const dyn_state *s, double R[3][3]);
+/* The thesis's homogeneous transform (H-matrix): rotation and position,
+ * column-major 4x4 as OpenGL and cglm take it, world = H * [body; 1]. */
+void dyn_state_hmatrix(const dyn_state *s, double H[16]);
+/* Current expressed in body axes for this attitude. */
+void dyn_current_body(const dyn_state *s, const dyn_env *env, double out[3]);
+
+/* ------------------------------------------------------------------------
+ * Forces: the six equations in six parts
+ * ---------------------------------------------------------------------- */
+
+/* Everything one force evaluation needs, prepared once per evaluation by
+ * dyn_kin_prepare() and then read (only) by the six equations. */
+typedef struct dyn_kin {
+    double nu[6];               /* u v w p q r relative to water */
+    double act[DYN_ACT_COUNT];  /* actuator values used by the forces (clamped) */
+    /* Attitude as the hydrostatics use it: the world down axis in body
+     * coordinates, (-sin th, cos th sin ph, cos th cos ph). Taken from the
+     * rotation directly, so there is no Euler singularity. */
+    double sth, cth_sph, cth_cph;
+    double eps;                 /* propeller wake factor (vehicle-model.md) */
+    double xprop;               /* propulsion coefficient Xprop */
+} dyn_kin;
+
+/* Forces and moments of one evaluation, by equation and part. */
+typedef struct dyn_forces {
+    double part[DYN_AXIS_COUNT][DYN_PART_COUNT]; /* N or N m */
+    double tau[DYN_AXIS_COUNT];    /* sum of the parts, in part order */
+    double nu_dot[DYN_AXIS_COUNT]; /* M^-1 tau */
+} dyn_forces;
+
+void dyn_kin_prepare(const dyn_vehicle *v, const dyn_state *s, dyn_kin *k);
+/* One equation's six parts. Pure: reads v and k only, so the six equations
+ * may run on six threads at once. */
+void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
+                       double parts[DYN_PART_COUNT]);
+/* Sum the parts in fixed order and solve nu_dot = M^-1 tau. */
+void dyn_forces_finish(const dyn_vehicle *v, dyn_forces *f);
+/* All six equations, serially. */
+void dyn_forces_eval(const dyn_vehicle *v, const dyn_state *s, dyn_forces *f);
+
+/* How the six equations of one evaluation are run: serially by default, or by
+ * the engine's equation workers. The callback must fill parts[axis][part] for
+ * every axis with exactly dyn_equation_eval()'s results. */
+typedef void dyn_equations_fn(void *ctx, const dyn_vehicle *v, const dyn_kin *k,
+                              double parts[DYN_AXIS_COUNT][DYN_PART_COUNT]);
+
+/* ------------------------------------------------------------------------
+ * Integration
+ * ---------------------------------------------------------------------- */
+
+typedef enum dyn_integrator {
+    DYN_EULER,          /* explicit Euler */
+    DYN_MODIFIED_EULER, /* the thesis's Fig 6.11: v += a dt; dx = v dt + a dt^2 / 2 */
+    DYN_RK4,            /* classical fourth-order Runge-Kutta */
+    DYN_INTEGRATOR_COUNT
+} dyn_integrator;
+
+const char *dyn_integrator_name(dyn_integrator i);
+/* "rk4", "euler", "modified-euler"; returns DYN_INTEGRATOR_COUNT if unknown. */
+dyn_integrator dyn_integrator_find(const char *name);
+/* Force evaluations per step: 1, 1, 4. */
+int dyn_integrator_stages(dyn_integrator i);
+
+/* Outcome of a step. */
+typedef enum dyn_status {
+    DYN_OK = 0,
+    DYN_NONFINITE, /* a NaN or inf appeared: the state is left as it was */
+} dyn_status;
+
+/* Time derivative of the state: what an integrator stage evaluates. f gets
+ * the force breakdown (may be NULL). eq NULL means serial. */
+typedef struct dyn_deriv {
+    double pos_dot[3];
+    double quat_dot[4];
+    double nu_dot[6];
+    double act_dot[DYN_ACT_COUNT];
+} dyn_deriv;
+void dyn_derivative(const dyn_vehicle *v, const dyn_state *s, const dyn_command *cmd,
+                    const dyn_env *env, dyn_deriv *d, dyn_forces *f, dyn_equations_fn *eq,
+                    void *eq_ctx);
+
+/* Advance *s by dt with the given integrator. forces_out (may be NULL) gets
+ * the breakdown at the start of the step (the first stage). On a NaN or inf
+ * the state is not changed and err (may be NULL) names the time-independent
+ * cause: the equation and part that produced it, or the state component. */
+dyn_status dyn_step(const dyn_vehicle *v, dyn_state *s, const dyn_command *cmd,
+                    const dyn_env *env, double dt, dyn_integrator integ, dyn_forces *forces_out,
+                    dyn_equations_fn *eq, void *eq_ctx, dyn_error *err);
+
+/* Kinetic energy 1/2 nu^T M nu (J) with the given mass matrix: tests use it
+ * with the rigid-body matrix alone for the torque-free checks. */
+double dyn_kinetic_energy(const double *M6x6, const double nu[6]);
+/* Rigid-body mass matrix M_RB alone (no added mass). */
+void dyn_rigid_body_matrix(const dyn_vehicle *v, double M[6][6]);
+
+/* ------------------------------------------------------------------------
+ * Linear algebra used by the mass matrix (exposed for tests and the UI)
+ * ---------------------------------------------------------------------- */
+
+/* Invert an n x n row-major matrix (n <= 6) by Gauss-Jordan elimination with
+ * partial pivoting. Returns 0, or -1 when a pivot is zero or tiny relative
+ * to the matrix (singular). */
+int dyn_mat_invert(int n, const double *a, double *inv);
+
+/* ------------------------------------------------------------------------
+ * Tapes: the thesis's recorder format (interfaces.md)
+ * ---------------------------------------------------------------------- */
+
+/* Keys a tape line may set. */
+typedef enum dyn_tape_key {
+    DYN_TK_RUDDER = DYN_ACT_RUDDER,
+    DYN_TK_STERN = DYN_ACT_STERN,
+    DYN_TK_BOW_PORT = DYN_ACT_BOW_PORT,
+    DYN_TK_BOW_STBD = DYN_ACT_BOW_STBD,
+    DYN_TK_RPM = DYN_ACT_RPM,
+    DYN_TK_COUNT
+} dyn_tape_key;
+
+/* One command change: at time t, actuator key takes value (rad or rpm). */
+typedef struct dyn_tape_event {
+    double t;
+    int key; /* dyn_actuator */
+    double value;
+    int line; /* source line, for messages */
+} dyn_tape_event;
+
+typedef struct dyn_tape {
+    dyn_state init;      /* initial state (actuator states included) */
+    dyn_command init_cmd; /* initial commands = initial actuator states */
+    dyn_tape_event *events;
+    int event_count;
+    int event_capacity;
+    int has_end;
+    double end; /* the `end T` line, when has_end */
+} dyn_tape;
+
+/* Parse a tape; 0, or -1 with err "path:line: message". Degrees and deg/s in
+ * the file become radians here. */
+int dyn_tape_load(const char *path, dyn_tape *tape, dyn_error *err);
+int dyn_tape_parse(const char *text, size_t len, const char *path, dyn_tape *tape,
+                   dyn_error *err);
+void dyn_tape_free(dyn_tape *tape);
+/* The run length a tape implies: its end line, else last event + 10 s. */
+double dyn_tape_duration(const dyn_tape *tape);
+/* Append an event (used by the parser and the recorder). 0 or -1 (no memory). */
+int dyn_tape_push(dyn_tape *tape, double t, int key, double value, int line);
+
+/* Recorder: writes the tape format, flushed line by line. */
+typedef struct dyn_tape_writer {
+    FILE *f;
+    double last_cmd[DYN_ACT_COUNT];
+    double last_t; /* time of the last change line written (times never decrease) */
+} dyn_tape_writer;
+int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehicle_name,
+                         const dyn_state *init, dyn_error *err);
+/* Write the commands of cmd that differ from the last written ones, at t. */
+int dyn_tape_writer_command(dyn_tape_writer *w, double t, const dyn_command *cmd);
+int dyn_tape_writer_close(dyn_tape_writer *w, double end_t);
+
+/* Plays a tape into commands: call with the start time of each integration
+ * step, in order; applies every event stamped at or before t (within a
+ * millionth of a step, so that t = n dt meets an event stamped n dt). */
+typedef struct dyn_tape_player {
+    const dyn_tape *tape;
+    int next;
+} dyn_tape_player;
+void dyn_tape_player_init(dyn_tape_player *p, const dyn_tape *tape);
+/* Returns the number of events applied to cmd. */
+int dyn_tape_player_advance(dyn_tape_player *p, double t, double dt, dyn_command *cmd);
+
+/* FNV-1a hash of a state's bytes: the determinism checks compare these. */
+uint64_t dyn_state_hash(const dyn_state *s, uint64_t h);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* AUVSIM_DYN_H */

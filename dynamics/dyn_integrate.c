@@ -1,0 +1,366 @@
+/* SPDX-License-Identifier: MIT
+ * State, kinematics and the three integrators.
+ *
+ * Attitude is a unit quaternion integrated as part of the ODE and
+ * re-normalised after every step, so the vehicle can loop, stand on its nose
+ * or roll over without the Euler-angle singularity; Euler angles are only
+ * extracted for output. The actuator lags are in the same ODE and use the
+ * same integrator as the vehicle (vehicle-model.md section 3). */
+#include "dyn.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+dyn_state dyn_state_zero(void)
+{
+    dyn_state s;
+    memset(&s, 0, sizeof s);
+    s.quat[0] = 1;
+    return s;
+}
+
+void dyn_state_set_euler(dyn_state *s, double phi, double theta, double psi)
+{
+    const double cr = cos(phi / 2), sr = sin(phi / 2);
+    const double cp = cos(theta / 2), sp = sin(theta / 2);
+    const double cy = cos(psi / 2), sy = sin(psi / 2);
+    /* q = q_z(psi) q_y(theta) q_x(phi): the zyx convention. */
+    s->quat[0] = cy * cp * cr + sy * sp * sr;
+    s->quat[1] = cy * cp * sr - sy * sp * cr;
+    s->quat[2] = cy * sp * cr + sy * cp * sr;
+    s->quat[3] = sy * cp * cr - cy * sp * sr;
+}
+
+void dyn_state_rotation(const dyn_state *s, double R[3][3])
+{
+    const double w = s->quat[0], x = s->quat[1], y = s->quat[2], z = s->quat[3];
+    R[0][0] = 1 - 2 * (y * y + z * z);
+    R[0][1] = 2 * (x * y - w * z);
+    R[0][2] = 2 * (x * z + w * y);
+    R[1][0] = 2 * (x * y + w * z);
+    R[1][1] = 1 - 2 * (x * x + z * z);
+    R[1][2] = 2 * (y * z - w * x);
+    R[2][0] = 2 * (x * z - w * y);
+    R[2][1] = 2 * (y * z + w * x);
+    R[2][2] = 1 - 2 * (x * x + y * y);
+}
+
+void dyn_state_euler(const dyn_state *s, double *phi, double *theta, double *psi)
+{
+    double R[3][3];
+    dyn_state_rotation(s, R);
+    /* theta from atan2 of the full vector, not asin: exact near +-90 deg. */
+    const double horiz = sqrt(R[0][0] * R[0][0] + R[1][0] * R[1][0]);
+    const double th = atan2(-R[2][0], horiz);
+    double ph, ps;
+    if (horiz > 1e-9) {
+        ph = atan2(R[2][1], R[2][2]);
+        ps = atan2(R[1][0], R[0][0]);
+    } else {
+        /* Nose straight up or down: roll and yaw are the same rotation.
+         * Report it all as yaw (roll 0), from the body y axis's direction. */
+        ph = 0;
+        ps = atan2(-R[0][1], R[1][1]);
+    }
+    if (phi)
+        *phi = ph;
+    if (theta)
+        *theta = th;
+    if (psi)
+        *psi = ps;
+}
+
+double dyn_heading(const dyn_state *s)
+{
+    double psi;
+    dyn_state_euler(s, NULL, NULL, &psi);
+    if (psi < 0)
+        psi += 2 * DYN_PI;
+    if (psi >= 2 * DYN_PI)
+        psi -= 2 * DYN_PI;
+    return psi;
+}
+
+double dyn_angle_unwrap(double prev, double psi)
+{
+    double d = psi - prev;
+    d -= 2 * DYN_PI * floor((d + DYN_PI) / (2 * DYN_PI));
+    return prev + d;
+}
+
+void dyn_state_hmatrix(const dyn_state *s, double H[16])
+{
+    double R[3][3];
+    dyn_state_rotation(s, R);
+    for (int c = 0; c < 3; c++)
+        for (int r = 0; r < 3; r++)
+            H[c * 4 + r] = R[r][c];
+    H[3] = H[7] = H[11] = 0;
+    H[12] = s->pos[0];
+    H[13] = s->pos[1];
+    H[14] = s->pos[2];
+    H[15] = 1;
+}
+
+void dyn_current_body(const dyn_state *s, const dyn_env *env, double out[3])
+{
+    double R[3][3];
+    dyn_state_rotation(s, R);
+    for (int i = 0; i < 3; i++)
+        out[i] = R[0][i] * env->current[0] + R[1][i] * env->current[1] +
+                 R[2][i] * env->current[2];
+}
+
+const char *dyn_integrator_name(dyn_integrator i)
+{
+    static const char *const n[] = {"euler", "modified-euler", "rk4"};
+    return i >= 0 && i < DYN_INTEGRATOR_COUNT ? n[i] : "?";
+}
+
+dyn_integrator dyn_integrator_find(const char *name)
+{
+    for (int i = 0; i < DYN_INTEGRATOR_COUNT; i++)
+        if (strcmp(name, dyn_integrator_name((dyn_integrator)i)) == 0)
+            return (dyn_integrator)i;
+    return DYN_INTEGRATOR_COUNT;
+}
+
+int dyn_integrator_stages(dyn_integrator i) { return i == DYN_RK4 ? 4 : 1; }
+
+static void eval_serial(void *ctx, const dyn_vehicle *v, const dyn_kin *k,
+                        double parts[DYN_AXIS_COUNT][DYN_PART_COUNT])
+{
+    (void)ctx;
+    for (int a = 0; a < DYN_AXIS_COUNT; a++)
+        dyn_equation_eval(v, k, (dyn_axis)a, parts[a]);
+}
+
+void dyn_derivative(const dyn_vehicle *v, const dyn_state *s, const dyn_command *cmd,
+                    const dyn_env *env, dyn_deriv *d, dyn_forces *f, dyn_equations_fn *eq,
+                    void *eq_ctx)
+{
+    dyn_forces local;
+    dyn_forces *F = f ? f : &local;
+    dyn_kin k;
+    dyn_kin_prepare(v, s, &k);
+    (eq ? eq : eval_serial)(eq_ctx, v, &k, F->part);
+    dyn_forces_finish(v, F);
+    memcpy(d->nu_dot, F->nu_dot, sizeof d->nu_dot);
+
+    /* Kinematics: world velocity = R nu_r + current (the vehicle moves with
+     * the water); quaternion rate = q (x) (0, omega) / 2. */
+    double R[3][3];
+    dyn_state_rotation(s, R);
+    for (int i = 0; i < 3; i++)
+        d->pos_dot[i] = R[i][0] * s->nu[0] + R[i][1] * s->nu[1] + R[i][2] * s->nu[2] +
+                        env->current[i];
+    const double w = s->quat[0], x = s->quat[1], y = s->quat[2], z = s->quat[3];
+    const double p = s->nu[3], q = s->nu[4], r = s->nu[5];
+    d->quat_dot[0] = 0.5 * (-x * p - y * q - z * r);
+    d->quat_dot[1] = 0.5 * (w * p + y * r - z * q);
+    d->quat_dot[2] = 0.5 * (w * q + z * p - x * r);
+    d->quat_dot[3] = 0.5 * (w * r + x * q - y * p);
+    for (int a = 0; a < DYN_ACT_COUNT; a++)
+        d->act_dot[a] = (cmd->act[a] - s->act[a]) / v->act_tau[a];
+}
+
+/* y = s + h * d, component by component. */
+static void axpy(dyn_state *y, const dyn_state *s, double h, const dyn_deriv *d)
+{
+    for (int i = 0; i < 3; i++)
+        y->pos[i] = s->pos[i] + h * d->pos_dot[i];
+    for (int i = 0; i < 4; i++)
+        y->quat[i] = s->quat[i] + h * d->quat_dot[i];
+    for (int i = 0; i < 6; i++)
+        y->nu[i] = s->nu[i] + h * d->nu_dot[i];
+    for (int i = 0; i < DYN_ACT_COUNT; i++)
+        y->act[i] = s->act[i] + h * d->act_dot[i];
+}
+
+static void normalise_quat(dyn_state *s)
+{
+    const double n = sqrt(s->quat[0] * s->quat[0] + s->quat[1] * s->quat[1] +
+                          s->quat[2] * s->quat[2] + s->quat[3] * s->quat[3]);
+    for (int i = 0; i < 4; i++)
+        s->quat[i] /= n;
+}
+
+/* q (x) r, Hamilton product. */
+static void quat_mul(const double a[4], const double b[4], double out[4])
+{
+    out[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+    out[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+    out[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+    out[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+}
+
+/* The thesis's Fig 6.11 and its incremental H-matrix (Fig 6.12): velocities
+ * first (v1 = v0 + a0 dt), then the body-frame position and angle change
+ * dx = v1 dt + a0 dt^2 / 2 applied to the H-matrix from the body side. The
+ * angle change is applied as one rotation about its axis (the thesis rotated
+ * yaw, pitch, roll in turn; for small steps they agree). */
+static void step_modified_euler(const dyn_vehicle *v, dyn_state *s, const dyn_deriv *d,
+                                const dyn_env *env, double dt)
+{
+    (void)v;
+    double dx[6];
+    double R[3][3];
+    dyn_state_rotation(s, R);
+    for (int i = 0; i < 6; i++) {
+        const double v1 = s->nu[i] + dt * d->nu_dot[i];
+        dx[i] = dt * v1 + dt * dt * d->nu_dot[i] / 2;
+        s->nu[i] = v1;
+    }
+    for (int i = 0; i < 3; i++)
+        s->pos[i] += R[i][0] * dx[0] + R[i][1] * dx[1] + R[i][2] * dx[2] + dt * env->current[i];
+    const double ang = sqrt(dx[3] * dx[3] + dx[4] * dx[4] + dx[5] * dx[5]);
+    double dq[4] = {1, 0, 0, 0};
+    if (ang > 0) {
+        const double sh = sin(ang / 2) / ang;
+        dq[0] = cos(ang / 2);
+        dq[1] = dx[3] * sh;
+        dq[2] = dx[4] * sh;
+        dq[3] = dx[5] * sh;
+    }
+    double q1[4];
+    quat_mul(s->quat, dq, q1);
+    memcpy(s->quat, q1, sizeof q1);
+    for (int a = 0; a < DYN_ACT_COUNT; a++)
+        s->act[a] += dt * d->act_dot[a];
+}
+
+static int state_finite(const dyn_state *s)
+{
+    const double *x = (const double *)s;
+    for (size_t i = 0; i < sizeof *s / sizeof(double); i++)
+        if (!isfinite(x[i]))
+            return 0;
+    return 1;
+}
+
+/* Name the first non-finite term of an evaluation, or 0 when all are finite. */
+static int blame_forces(const dyn_forces *f, const char *stage, dyn_error *err)
+{
+    for (int a = 0; a < DYN_AXIS_COUNT; a++) {
+        for (int p = 0; p < DYN_PART_COUNT; p++) {
+            if (!isfinite(f->part[a][p])) {
+                if (err)
+                    snprintf(err->msg, sizeof err->msg,
+                             "non-finite %s term of the %s equation (%s)",
+                             dyn_part_name((dyn_part)p), dyn_axis_name((dyn_axis)a), stage);
+                return 1;
+            }
+        }
+    }
+    for (int a = 0; a < DYN_AXIS_COUNT; a++) {
+        if (!isfinite(f->nu_dot[a])) {
+            if (err)
+                snprintf(err->msg, sizeof err->msg,
+                         "non-finite %s acceleration from M^-1 tau (%s)",
+                         dyn_axis_name((dyn_axis)a), stage);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static void blame_state(const dyn_state *s, const char *what, dyn_error *err)
+{
+    static const char *const names[] = {"x", "y", "z", "q0", "q1", "q2", "q3", "u", "v",
+                                        "w", "p", "q", "r", "rudder", "stern", "bow_port",
+                                        "bow_stbd", "rpm"};
+    const double *x = (const double *)s;
+    for (size_t i = 0; i < sizeof *s / sizeof(double); i++) {
+        if (!isfinite(x[i])) {
+            if (err)
+                snprintf(err->msg, sizeof err->msg, "non-finite %s (%s) in %s", names[i],
+                         isnan(x[i]) ? "NaN" : "inf", what);
+            return;
+        }
+    }
+}
+
+dyn_status dyn_step(const dyn_vehicle *v, dyn_state *s, const dyn_command *cmd,
+                    const dyn_env *env, double dt, dyn_integrator integ, dyn_forces *forces_out,
+                    dyn_equations_fn *eq, void *eq_ctx, dyn_error *err)
+{
+    if (!state_finite(s)) {
+        blame_state(s, "the state before the step", err);
+        return DYN_NONFINITE;
+    }
+    dyn_forces f0, fk;
+    dyn_deriv k1, k2, k3, k4;
+    dyn_state y = *s;
+    dyn_derivative(v, s, cmd, env, &k1, &f0, eq, eq_ctx);
+    if (blame_forces(&f0, "first stage", err))
+        return DYN_NONFINITE;
+    switch (integ) {
+    case DYN_EULER:
+        axpy(&y, s, dt, &k1);
+        normalise_quat(&y);
+        break;
+    case DYN_MODIFIED_EULER:
+        step_modified_euler(v, &y, &k1, env, dt);
+        normalise_quat(&y);
+        break;
+    case DYN_RK4: {
+        dyn_state t;
+        axpy(&t, s, dt / 2, &k1);
+        dyn_derivative(v, &t, cmd, env, &k2, &fk, eq, eq_ctx);
+        if (blame_forces(&fk, "rk4 stage 2", err))
+            return DYN_NONFINITE;
+        axpy(&t, s, dt / 2, &k2);
+        dyn_derivative(v, &t, cmd, env, &k3, &fk, eq, eq_ctx);
+        if (blame_forces(&fk, "rk4 stage 3", err))
+            return DYN_NONFINITE;
+        axpy(&t, s, dt, &k3);
+        dyn_derivative(v, &t, cmd, env, &k4, &fk, eq, eq_ctx);
+        if (blame_forces(&fk, "rk4 stage 4", err))
+            return DYN_NONFINITE;
+        /* Weighted sum in a fixed order: (k1 + 2 k2 + 2 k3 + k4) dt / 6. */
+        dyn_deriv sum;
+        const double *a = (const double *)&k1, *b = (const double *)&k2,
+                     *c = (const double *)&k3, *e = (const double *)&k4;
+        double *o = (double *)&sum;
+        for (size_t i = 0; i < sizeof sum / sizeof(double); i++)
+            o[i] = (a[i] + 2 * b[i] + 2 * c[i] + e[i]) / 6;
+        axpy(&y, s, dt, &sum);
+        normalise_quat(&y);
+        break;
+    }
+    default:
+        if (err)
+            snprintf(err->msg, sizeof err->msg, "unknown integrator %d", (int)integ);
+        return DYN_NONFINITE;
+    }
+    if (!state_finite(&y)) {
+        blame_state(&y, "the new state", err);
+        return DYN_NONFINITE;
+    }
+    *s = y;
+    if (forces_out)
+        *forces_out = f0;
+    return DYN_OK;
+}
+
+double dyn_kinetic_energy(const double *M, const double nu[6])
+{
+    double e = 0;
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++)
+            e += nu[i] * M[i * 6 + j] * nu[j];
+    return e / 2;
+}
+
+uint64_t dyn_state_hash(const dyn_state *s, uint64_t h)
+{
+    if (h == 0)
+        h = 1469598103934665603ULL;
+    const unsigned char *b = (const unsigned char *)s;
+    for (size_t i = 0; i < sizeof *s; i++) {
+        h ^= b[i];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}

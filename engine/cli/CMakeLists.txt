@@ -1,0 +1,12 @@
+# The auvsim program: argument parsing and dispatch only; the work is in the
+# libraries.
+add_executable(auvsim
+  main.c
+  cli_util.c
+  cmd_run.c
+  cmd_vehicle.c
+  cmd_terrain.c
+  cmd_bench.c
+  cmd_pilot.c)
+target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_bench)
+set_target_properties(auvsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

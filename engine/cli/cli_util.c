@@ -1,0 +1,98 @@
+/* SPDX-License-Identifier: MIT */
+#include "cli_util.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void cli_print_usage(FILE *f, const char *usage, const cli_flag *flags, int nflags)
+{
+    fprintf(f, "usage: %s\n", usage);
+    if (nflags > 0)
+        fprintf(f, "\noptions:\n");
+    for (int i = 0; i < nflags; i++) {
+        char left[64];
+        snprintf(left, sizeof left, "%s%s%s", flags[i].name, flags[i].arg ? " " : "",
+                 flags[i].arg ? flags[i].arg : "");
+        fprintf(f, "  %-22s %s\n", left, flags[i].help);
+    }
+    fprintf(f, "  %-22s %s\n", "--help", "show this help and exit");
+}
+
+int cli_parse(int argc, char **argv, int first, const char *usage, const cli_flag *flags,
+              int nflags, const char **pos, int max_pos, int *npos)
+{
+    *npos = 0;
+    for (int i = first; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            cli_print_usage(stdout, usage, flags, nflags);
+            return -1;
+        }
+        if (strncmp(a, "--", 2) == 0) {
+            /* Accept both "--flag value" and "--flag=value". */
+            const char *eq = strchr(a, '=');
+            size_t nlen = eq ? (size_t)(eq - a) : strlen(a);
+            int found = -1;
+            for (int k = 0; k < nflags; k++)
+                if (strlen(flags[k].name) == nlen && strncmp(flags[k].name, a, nlen) == 0)
+                    found = k;
+            if (found < 0) {
+                fprintf(stderr, "auvsim: unknown option '%.*s'\n", (int)nlen, a);
+                cli_print_usage(stderr, usage, flags, nflags);
+                return CLI_USAGE;
+            }
+            if (flags[found].arg) {
+                const char *val = eq ? eq + 1 : (i + 1 < argc ? argv[++i] : NULL);
+                if (!val) {
+                    fprintf(stderr, "auvsim: option '%s' needs a value (%s)\n", flags[found].name,
+                            flags[found].arg);
+                    cli_print_usage(stderr, usage, flags, nflags);
+                    return CLI_USAGE;
+                }
+                *flags[found].value = val;
+            } else {
+                if (eq) {
+                    fprintf(stderr, "auvsim: option '%s' takes no value\n", flags[found].name);
+                    return CLI_USAGE;
+                }
+                *flags[found].value = "1";
+            }
+            continue;
+        }
+        if (*npos >= max_pos) {
+            fprintf(stderr, "auvsim: unexpected argument '%s'\n", a);
+            cli_print_usage(stderr, usage, flags, nflags);
+            return CLI_USAGE;
+        }
+        pos[(*npos)++] = a;
+    }
+    return 0;
+}
+
+int cli_double(const char *flag, const char *text, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v)) {
+        fprintf(stderr, "auvsim: %s: '%s' is not a finite number\n", flag, text);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int cli_int(const char *flag, const char *text, long *out)
+{
+    char *end = NULL;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (end == text || *end != '\0' || errno == ERANGE || v < 0) {
+        fprintf(stderr, "auvsim: %s: '%s' is not a non-negative integer\n", flag, text);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}

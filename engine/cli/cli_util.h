@@ -1,0 +1,44 @@
+/* SPDX-License-Identifier: MIT
+ * Shared helpers of the auvsim program's subcommands: flag parsing with the
+ * exit codes of shared/docs/interfaces.md (0 ok, 1 bad input file, 2 usage,
+ * 3 no display). */
+#ifndef AUVSIM_CLI_UTIL_H
+#define AUVSIM_CLI_UTIL_H
+
+#include <stdio.h>
+
+enum { CLI_OK = 0, CLI_BAD_INPUT = 1, CLI_USAGE = 2, CLI_NO_DISPLAY = 3 };
+
+/* One flag of a subcommand. `value` receives the flag's argument (or "1" for
+ * a switch) when it is given; it is left alone otherwise. */
+typedef struct cli_flag {
+    const char *name;  /* "--dt" */
+    const char *arg;   /* "S" for flags with a value, NULL for switches */
+    const char **value;
+    const char *help;
+} cli_flag;
+
+/* Parse argv[first..argc-1] against flags; positionals (arguments not
+ * starting with "--") go to pos[] (at most max_pos). `--help` prints the
+ * usage (`usage` line, then the flag table) on stdout and returns -1 (the
+ * caller exits 0). An unknown flag, a missing value or too many positionals
+ * prints a message and the usage on stderr and returns CLI_USAGE. */
+int cli_parse(int argc, char **argv, int first, const char *usage, const cli_flag *flags,
+              int nflags, const char **pos, int max_pos, int *npos);
+void cli_print_usage(FILE *f, const char *usage, const cli_flag *flags, int nflags);
+
+/* Numbers from flags: a clear message and -1 when text is not a finite
+ * number (or not a positive integer for cli_int). */
+int cli_double(const char *flag, const char *text, double *out);
+int cli_int(const char *flag, const char *text, long *out);
+
+/* Subcommands (each in its own cmd_*.c): argv[0] is the subcommand name. */
+int cmd_run(int argc, char **argv);
+int cmd_demo(int argc, char **argv);
+int cmd_vehicle(int argc, char **argv);
+int cmd_terrain(int argc, char **argv);
+int cmd_bench(int argc, char **argv);
+int cmd_pilot(int argc, char **argv);
+int cmd_stress(int argc, char **argv);
+
+#endif

@@ -1,0 +1,264 @@
+/* SPDX-License-Identifier: MIT
+ * auvsim run: a vehicle through a tape, headless, as fast as possible, with
+ * the CSV of shared/docs/interfaces.md and a summary on stdout. */
+#include "cli_util.h"
+
+#include "dyn.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+/* Steps of dt that make up `span`, or -1 when span is not a whole number of
+ * steps (to a millionth of a step). */
+static long whole_steps(double span, double dt)
+{
+    double n = span / dt;
+    long k = lround(n);
+    if (fabs(n - (double)k) > 1e-6)
+        return -1;
+    return k;
+}
+
+static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont)
+{
+    double phi, theta, psi;
+    dyn_state_euler(s, &phi, &theta, &psi);
+    (void)psi;
+    fprintf(f, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,"
+               "%.10g,%.10g,%.10g,%.10g,%.10g\n",
+            t, s->pos[0], s->pos[1], s->pos[2], phi, theta, psi_cont, s->nu[0], s->nu[1],
+            s->nu[2], s->nu[3], s->nu[4], s->nu[5], s->act[0], s->act[1], s->act[2], s->act[3],
+            s->act[4]);
+}
+
+/* A command beyond the vehicle's limits is not an error (the actuator
+ * saturates, as on the real vehicle) but the user is told once per key. */
+static void warn_clipped(const char *tape_path, const dyn_vehicle *v, const dyn_tape *tape)
+{
+    int warned[DYN_ACT_COUNT] = {0};
+    for (int a = 0; a < DYN_ACT_COUNT; a++) {
+        double val = tape->init_cmd.act[a];
+        if (fabs(val) > v->act_max[a] * (1 + 1e-12) && !warned[a]) {
+            warned[a] = 1;
+            fprintf(stderr, "%s: warning: init %s=%g is beyond the vehicle's limit %g: the "
+                            "forces use the limit\n",
+                    tape_path, dyn_actuator_name((dyn_actuator)a),
+                    a == DYN_ACT_RPM ? val : val / DYN_DEG,
+                    a == DYN_ACT_RPM ? v->act_max[a] : v->act_max[a] / DYN_DEG);
+        }
+    }
+    for (int i = 0; i < tape->event_count; i++) {
+        const dyn_tape_event *e = &tape->events[i];
+        int a = e->key;
+        if (fabs(e->value) > v->act_max[a] * (1 + 1e-12) && !warned[a]) {
+            warned[a] = 1;
+            fprintf(stderr, "%s:%d: warning: %s=%g is beyond the vehicle's limit %g: the "
+                            "actuator saturates there\n",
+                    tape_path, e->line, dyn_actuator_name((dyn_actuator)a),
+                    a == DYN_ACT_RPM ? e->value : e->value / DYN_DEG,
+                    a == DYN_ACT_RPM ? v->act_max[a] : v->act_max[a] / DYN_DEG);
+        }
+    }
+}
+
+int cmd_run(int argc, char **argv)
+{
+    const char *vehicle = NULL, *tape_path = NULL, *dt_s = NULL, *integ_s = NULL,
+               *dur_s = NULL, *csv_path = NULL, *every_s = NULL, *workers_s = NULL,
+               *world = NULL, *quiet = NULL;
+    const cli_flag flags[] = {
+        {"--vehicle", "F", &vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
+        {"--tape", "F", &tape_path, "the tape to run (required)"},
+        {"--dt", "S", &dt_s, "integration step, s (default 0.01)"},
+        {"--integrator", "NAME", &integ_s, "rk4 | euler | modified-euler (default rk4)"},
+        {"--duration", "S", &dur_s, "run length, s (default: the tape's end, else last event + 10)"},
+        {"--csv", "F", &csv_path, "write the CSV of interfaces.md here ('-' for stdout)"},
+        {"--csv-every", "S", &every_s, "CSV row interval, s, a multiple of dt (default 0.1)"},
+        {"--workers", "N", &workers_s, "equation workers: 0 = serial (default auto)"},
+        {"--world", "W", &world, "open (default) | sea | pool | bay | terrain:FILE"},
+        {"--quiet", NULL, &quiet, "no summary on stdout"},
+    };
+    const char *usage = "auvsim run --vehicle F --tape F [--dt S] [--integrator rk4|euler|"
+                        "modified-euler] [--duration S] [--csv F] [--csv-every S] [--workers N] "
+                        "[--world W]";
+    const char *pos[1];
+    int npos;
+    int rc = cli_parse(argc, argv, 1, usage, flags, (int)(sizeof flags / sizeof flags[0]), pos,
+                       0, &npos);
+    if (rc < 0)
+        return CLI_OK;
+    if (rc)
+        return rc;
+    if (!tape_path) {
+        fprintf(stderr, "auvsim run: --tape F is required\n");
+        cli_print_usage(stderr, usage, flags, (int)(sizeof flags / sizeof flags[0]));
+        return CLI_USAGE;
+    }
+    double dt = 0.01, every = 0.1, duration = -1;
+    if (dt_s && cli_double("--dt", dt_s, &dt))
+        return CLI_USAGE;
+    if (every_s && cli_double("--csv-every", every_s, &every))
+        return CLI_USAGE;
+    if (dur_s && cli_double("--duration", dur_s, &duration))
+        return CLI_USAGE;
+    if (!(dt > 0) || dt > 1.0) {
+        fprintf(stderr, "auvsim run: --dt must be in (0, 1] s (got %g)\n", dt);
+        return CLI_USAGE;
+    }
+    dyn_integrator integ = DYN_RK4;
+    if (integ_s) {
+        integ = dyn_integrator_find(integ_s);
+        if (integ == DYN_INTEGRATOR_COUNT) {
+            fprintf(stderr, "auvsim run: unknown integrator '%s' (rk4, euler, modified-euler)\n",
+                    integ_s);
+            return CLI_USAGE;
+        }
+    }
+    if (world && strcmp(world, "open") != 0) {
+        if (strcmp(world, "sea") == 0 || strcmp(world, "pool") == 0 ||
+            strcmp(world, "bay") == 0 || strncmp(world, "terrain:", 8) == 0) {
+            fprintf(stderr, "auvsim run: --world %s: not built yet (the free surface, pool and "
+                            "sea-floor constraints are issue 8); only 'open' runs today\n",
+                    world);
+            return CLI_USAGE;
+        }
+        fprintf(stderr, "auvsim run: unknown world '%s' (open, sea, pool, bay, terrain:FILE)\n",
+                world);
+        return CLI_USAGE;
+    }
+    if (workers_s && strcmp(workers_s, "auto") != 0 && strcmp(workers_s, "0") != 0) {
+        long w;
+        if (cli_int("--workers", workers_s, &w))
+            return CLI_USAGE;
+        fprintf(stderr, "auvsim run: --workers %ld: not built yet (the engine's equation "
+                        "workers are issue 4); runs are serial today (--workers 0)\n",
+                w);
+        return CLI_USAGE;
+    }
+
+    dyn_error err;
+    static dyn_vehicle v; /* large (stations); keep it off the stack */
+    if (dyn_vehicle_load_or_default(vehicle, &v, &err) != 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        return CLI_BAD_INPUT;
+    }
+    dyn_tape tape;
+    if (dyn_tape_load(tape_path, &tape, &err) != 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        return CLI_BAD_INPUT;
+    }
+    if (duration < 0)
+        duration = dyn_tape_duration(&tape);
+    long nsteps = whole_steps(duration, dt);
+    long nevery = whole_steps(every, dt);
+    if (nsteps < 0) {
+        fprintf(stderr, "auvsim run: the duration %g s is not a whole number of steps of %g s\n",
+                duration, dt);
+        dyn_tape_free(&tape);
+        return CLI_USAGE;
+    }
+    if (nevery <= 0) {
+        fprintf(stderr, "auvsim run: --csv-every %g s is not a positive multiple of --dt %g s\n",
+                every, dt);
+        dyn_tape_free(&tape);
+        return CLI_USAGE;
+    }
+    warn_clipped(tape_path, &v, &tape);
+
+    FILE *csv = NULL;
+    char tmp_path[4096] = "";
+    if (csv_path) {
+        if (strcmp(csv_path, "-") == 0) {
+            csv = stdout;
+        } else {
+            /* Written to a temporary file and renamed at the end, so that a
+             * failed run leaves no half-written CSV under the asked name. */
+            snprintf(tmp_path, sizeof tmp_path, "%s.tmp.%ld", csv_path, (long)getpid());
+            csv = fopen(tmp_path, "w");
+            if (!csv) {
+                fprintf(stderr, "%s: cannot write: ", csv_path);
+                perror(NULL);
+                dyn_tape_free(&tape);
+                return CLI_BAD_INPUT;
+            }
+        }
+        fputs("t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm\n", csv);
+    }
+
+    dyn_state s = tape.init;
+    dyn_command cmd = tape.init_cmd;
+    dyn_env env = {{0, 0, 0}};
+    dyn_tape_player player;
+    dyn_tape_player_init(&player, &tape);
+    double psi_cont;
+    dyn_state_euler(&s, NULL, NULL, &psi_cont);
+    const double t0 = now_s();
+    int failed = 0;
+    long n = 0;
+    for (n = 0; n <= nsteps; n++) {
+        const double t = (double)n * dt;
+        double psi;
+        dyn_state_euler(&s, NULL, NULL, &psi);
+        psi_cont = dyn_angle_unwrap(psi_cont, psi);
+        if (csv && n % nevery == 0)
+            csv_row(csv, t, &s, psi_cont);
+        if (n == nsteps)
+            break;
+        dyn_tape_player_advance(&player, t, dt, &cmd);
+        if (dyn_step(&v, &s, &cmd, &env, dt, integ, NULL, NULL, NULL, &err) != DYN_OK) {
+            fprintf(stderr, "auvsim run: t = %.6g s: the simulation blew up: %s; stopped\n", t,
+                    err.msg);
+            failed = 1;
+            break;
+        }
+    }
+    const double wall = now_s() - t0;
+    dyn_tape_free(&tape);
+    if (csv && csv != stdout) {
+        int bad = fflush(csv) != 0 || ferror(csv);
+        bad |= fclose(csv) != 0;
+        if (failed || bad) {
+            if (bad)
+                fprintf(stderr, "%s: write failed\n", csv_path);
+            remove(tmp_path);
+            return CLI_BAD_INPUT;
+        }
+        if (rename(tmp_path, csv_path) != 0) {
+            fprintf(stderr, "%s: cannot rename the finished CSV into place: ", csv_path);
+            perror(NULL);
+            remove(tmp_path);
+            return CLI_BAD_INPUT;
+        }
+    }
+    if (failed)
+        return CLI_BAD_INPUT;
+    if (!quiet) {
+        double phi, theta, psi;
+        dyn_state_euler(&s, &phi, &theta, &psi);
+        double speed = sqrt(s.nu[0] * s.nu[0] + s.nu[1] * s.nu[1] + s.nu[2] * s.nu[2]);
+        FILE *o = csv == stdout ? stderr : stdout;
+        fprintf(o, "auvsim run: %s, %s, dt %g s, %ld steps, %g s simulated\n",
+                v.name[0] ? v.name : "vehicle", dyn_integrator_name(integ), dt, nsteps,
+                (double)nsteps * dt);
+        fprintf(o, "final pose: x %.3f m, y %.3f m, z %.3f m, roll %.2f deg, pitch %.2f deg, "
+                   "heading %.2f deg\n",
+                s.pos[0], s.pos[1], s.pos[2], phi / DYN_DEG, theta / DYN_DEG,
+                dyn_heading(&s) / DYN_DEG);
+        fprintf(o, "final speed: %.4f m/s (%.3f kn), u %.4f m/s\n", speed, speed / 0.514444,
+                s.nu[0]);
+        fprintf(o, "wall time %.4f s, real-time factor %.0fx\n", wall,
+                wall > 0 ? (double)nsteps * dt / wall : 0.0);
+    }
+    return CLI_OK;
+}

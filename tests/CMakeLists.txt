@@ -1,0 +1,39 @@
+# One test binary, one test source per module, one ctest entry per module.
+add_executable(auvsim_tests
+  main.c
+  test_dynamics.c
+  test_dynamics_io.c
+  test_terrain.c
+  test_bench.c)
+target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(auvsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
+  ${PROJECT_SOURCE_DIR}/terrain)
+target_link_libraries(auvsim_tests PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_bench)
+
+foreach(mod dynamics terrain bench)
+  add_test(NAME ${mod} COMMAND auvsim_tests ${mod})
+endforeach()
+set_tests_properties(dynamics terrain bench PROPERTIES LABELS "unit")
+
+# The command line as a user meets it: exit codes, messages, files.
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
+  $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli PROPERTIES LABELS "cli")
+
+# Every public header compiles on its own (it includes what it uses).
+set(AUVSIM_PUBLIC_HEADERS
+  ${PROJECT_SOURCE_DIR}/dynamics/dyn.h
+  ${PROJECT_SOURCE_DIR}/terrain/ter.h
+  ${PROJECT_SOURCE_DIR}/bench/bench.h)
+set(_hdr_srcs)
+foreach(h ${AUVSIM_PUBLIC_HEADERS})
+  get_filename_component(_n ${h} NAME_WE)
+  set(_src ${CMAKE_CURRENT_BINARY_DIR}/header_alone_${_n}.c)
+  file(WRITE ${_src} "#include \"${h}\"\nint header_alone_${_n}(void);\nint header_alone_${_n}(void) { return 0; }\n")
+  list(APPEND _hdr_srcs ${_src})
+endforeach()
+add_library(auvsim_header_alone OBJECT ${_hdr_srcs})
+target_link_libraries(auvsim_header_alone PRIVATE auvsim_flags)
+add_test(NAME headers_compile_alone
+  COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target auvsim_header_alone)
+set_tests_properties(headers_compile_alone PROPERTIES LABELS "unit")

@@ -1,0 +1,48 @@
+/* SPDX-License-Identifier: MIT
+ * auvsim's test harness: a tiny Box2D-style set of macros.
+ * A test is `static int test_name(void)` returning 0 on success; ENSURE
+ * prints file:line and the failed expression and returns 1. */
+#ifndef AUVSIM_TEST_HARNESS_H
+#define AUVSIM_TEST_HARNESS_H
+
+#include <math.h>
+#include <stdio.h>
+
+#define ENSURE(cond)                                                                  \
+    do {                                                                              \
+        if (!(cond)) {                                                                \
+            fprintf(stderr, "%s:%d: ENSURE failed: %s\n", __FILE__, __LINE__, #cond); \
+            return 1;                                                                 \
+        }                                                                             \
+    } while (0)
+
+/* |a - b| <= tol, printing both values when it fails. */
+#define ENSURE_NEAR(a, b, tol)                                                          \
+    do {                                                                                \
+        double ensure_a_ = (a), ensure_b_ = (b), ensure_t_ = (tol);                     \
+        if (!(fabs(ensure_a_ - ensure_b_) <= ensure_t_)) {                              \
+            fprintf(stderr, "%s:%d: ENSURE_NEAR failed: %s = %.17g, %s = %.17g, tol %g\n", \
+                    __FILE__, __LINE__, #a, ensure_a_, #b, ensure_b_, ensure_t_);       \
+            return 1;                                                                   \
+        }                                                                               \
+    } while (0)
+
+typedef int test_fn(void);
+
+typedef struct test_case {
+    const char *name;
+    test_fn *fn;
+} test_case;
+
+/* Each module's test source defines one table, ending in {NULL, NULL}. */
+extern const test_case test_dynamics_cases[];
+extern const test_case test_dynamics_io_cases[]; /* vehicle files and tapes */
+extern const test_case test_terrain_cases[];
+extern const test_case test_bench_cases[];
+
+/* Directory holding the source tree (for vehicles/ and ../shared/data). */
+const char *test_source_dir(void);
+/* A fresh temporary directory for this test run (removed at exit). */
+const char *test_tmp_dir(void);
+
+#endif
