@@ -35,6 +35,11 @@ static const char *const key_names[K_COUNT] = {
     "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"};
 /* Keys allowed on change lines: the actuators (and bow = both bow planes). */
 static int key_is_command(int k) { return k <= K_BOW; }
+/* Keys in degrees (or deg/s) in the file. */
+static int key_is_angle(int k)
+{
+    return k <= K_BOW_STBD || k == K_BOW || (k >= K_PHI && k <= K_PSI) || k >= K_P;
+}
 
 static void verr(dyn_error *err, const char *path, int line, const char *fmt, ...)
 {
@@ -375,7 +380,7 @@ static int parse_line(tape_ctx *c, int line, char *s)
         return 0;
     }
     if (isdigit((unsigned char)first[0]) || first[0] == '.' || first[0] == '-' ||
-        first[0] == '+')
+        first[0] == '+' || strncasecmp(first, "inf", 3) == 0 || strncasecmp(first, "nan", 3) == 0)
         return parse_change(c, line, first, s);
     if (strchr(first, '=')) {
         verr(c->err, c->path, line, "a change line starts with its time (found '%.40s')", first);
@@ -514,17 +519,48 @@ static void format_number(double v, char *buf, size_t size)
     for (int prec = 1; prec <= 17; prec++) {
         snprintf(buf, size, "%.*g", prec, v);
         if (strtod(buf, NULL) == v)
-            return;
+            break;
+    }
+    /* Whole numbers below 1e17 without an exponent: 60, not 6e+01. */
+    const char *e = strchr(buf, 'e');
+    if (e) {
+        int exp10 = atoi(e + 1);
+        if (exp10 >= 0 && exp10 < 17)
+            snprintf(buf, size, "%.*g", exp10 + 1, v);
     }
 }
 
-/* An actuator value in file units (degrees or rpm). */
-static double file_units(int a, double v) { return a == DYN_ACT_RPM ? v : v / DEG; }
+/* An angle in radians as the shortest decimal of degrees that the parser
+ * turns back into exactly the same radians (when one exists). */
+static void format_degrees(double rad, char *buf, size_t size)
+{
+    double deg = rad / DEG;
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(buf, size, "%.*g", prec, deg);
+        if (strtod(buf, NULL) * DEG == rad) {
+            /* 60, not 6e+01, when that reads back the same. */
+            const char *e = strchr(buf, 'e');
+            int exp10 = e ? atoi(e + 1) : -1;
+            if (exp10 >= 0 && exp10 < 17) {
+                char plain[40];
+                snprintf(plain, sizeof plain, "%.*g", exp10 + 1, deg);
+                if (strtod(plain, NULL) * DEG == rad)
+                    snprintf(buf, size, "%s", plain);
+            }
+            return;
+        }
+    }
+    format_number(deg, buf, size);
+}
 
-static int put_pair(FILE *f, const char *key, double v)
+/* key=value with the value in file units: degrees when `angle`, else as is. */
+static int put_pair(FILE *f, const char *key, double v, int angle)
 {
     char num[40];
-    format_number(v, num, sizeof num);
+    if (angle)
+        format_degrees(v, num, sizeof num);
+    else
+        format_number(v, num, sizeof num);
     return fprintf(f, " %s=%s", key, num) < 0 ? -1 : 0;
 }
 
@@ -544,21 +580,18 @@ int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehic
                    AUVSIM_VERSION) < 0;
     double phi, theta, psi;
     dyn_state_euler(init, &phi, &theta, &psi);
+    /* Values in SI (radians); put_pair writes angles in degrees. */
     double v[K_COUNT] = {0};
     for (int a = 0; a < DYN_ACT_COUNT; a++)
-        v[a] = file_units(a, init->act[a]);
+        v[a] = init->act[a];
     v[K_X] = init->pos[0];
     v[K_Y] = init->pos[1];
     v[K_Z] = init->pos[2];
-    v[K_PHI] = phi / DEG;
-    v[K_THETA] = theta / DEG;
-    v[K_PSI] = psi / DEG;
-    v[K_U] = init->nu[0];
-    v[K_V] = init->nu[1];
-    v[K_W] = init->nu[2];
-    v[K_P] = init->nu[3] / DEG;
-    v[K_Q] = init->nu[4] / DEG;
-    v[K_R] = init->nu[5] / DEG;
+    v[K_PHI] = phi;
+    v[K_THETA] = theta;
+    v[K_PSI] = psi;
+    for (int i = 0; i < 6; i++)
+        v[K_U + i] = init->nu[i];
     /* The state first, then the actuators, as interfaces.md lists them. */
     static const int order[] = {K_X,   K_Y, K_Z, K_PHI, K_THETA,  K_PSI,    K_U,
                                 K_V,   K_W, K_P, K_Q,   K_R,      K_RUDDER, K_STERN,
@@ -566,7 +599,7 @@ int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehic
     bad |= fputs("init", f) < 0;
     for (size_t i = 0; i < sizeof order / sizeof order[0]; i++)
         if (v[order[i]] != 0)
-            bad |= put_pair(f, key_names[order[i]], v[order[i]]);
+            bad |= put_pair(f, key_names[order[i]], v[order[i]], key_is_angle(order[i]));
     bad |= fputs("\n", f) < 0;
     bad |= fflush(f) != 0;
     for (int a = 0; a < DYN_ACT_COUNT; a++)
@@ -598,7 +631,7 @@ int dyn_tape_writer_command(dyn_tape_writer *w, double t, const dyn_command *cmd
     for (int a = 0; a < DYN_ACT_COUNT; a++) {
         if (cmd->act[a] == w->last_cmd[a] || !isfinite(cmd->act[a]))
             continue;
-        bad |= put_pair(w->f, key_names[a], file_units(a, cmd->act[a]));
+        bad |= put_pair(w->f, key_names[a], cmd->act[a], key_is_angle(a));
         w->last_cmd[a] = cmd->act[a];
     }
     bad |= fputs("\n", w->f) < 0;

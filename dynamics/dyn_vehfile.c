@@ -792,7 +792,14 @@ static void format_number(double v, char *buf, size_t size)
     for (int prec = 1; prec <= 17; prec++) {
         snprintf(buf, size, "%.*g", prec, v);
         if (strtod(buf, NULL) == v)
-            return;
+            break;
+    }
+    /* Whole numbers below 1e17 without an exponent: 60, not 6e+01. */
+    const char *e = strchr(buf, 'e');
+    if (e) {
+        int exp10 = atoi(e + 1);
+        if (exp10 >= 0 && exp10 < 17)
+            snprintf(buf, size, "%.*g", exp10 + 1, v);
     }
 }
 
