@@ -997,7 +997,8 @@ static int render(const dyn_vehicle_doc *doc, const dyn_vehicle *v, sbuf *out)
     free(block.s);
 
     int rc = E.oom || block.oom ? -1 : 0;
-    qsort(E.e, (size_t)E.n, sizeof *E.e, edit_cmp);
+    if (E.n > 1)
+        qsort(E.e, (size_t)E.n, sizeof *E.e, edit_cmp);
     size_t pos = 0;
     for (int i = 0; i < E.n; i++) {
         sb_add(out, text + pos, E.e[i].start - pos);
