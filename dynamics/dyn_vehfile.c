@@ -326,8 +326,12 @@ static int parse_string(parse_ctx *c, const char *name, int def_line, char *buf,
             else if (ch == 't')
                 ch = '\t';
         }
-        if (n + 1 < size)
-            buf[n++] = ch;
+        if (n + 1 >= size) {
+            verr(lx->err, lx->path, def_line, "%s is longer than %zu characters", name,
+                 size - 1);
+            return -1;
+        }
+        buf[n++] = ch;
         lx->pos++;
     }
     verr(lx->err, lx->path, def_line, "%s: unterminated string (no closing '\"' on the line)",
@@ -524,6 +528,9 @@ static int parse_text(parse_ctx *c)
                 if (peek(lx, 0) == '/' && peek(lx, 1) == '*') {
                     if (skip_block_comment(lx) != 0)
                         return -1;
+                } else if (peek(lx, 0) == '/' && peek(lx, 1) == '/') {
+                    while (!at_end(lx) && peek(lx, 0) != '\n')
+                        lx->pos++;
                 } else if (peek(lx, 0) == '\\' && peek(lx, 1) == '\n') {
                     lx->pos += 2;
                     lx->line++;

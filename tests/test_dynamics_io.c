@@ -485,6 +485,11 @@ static int test_vehicle_error_not_a_define(void)
                         "v.h:27: expected a '#define NAME VALUE' line, found 'L = 5'") == 0);
     ENSURE(expect_error_prefix(0, NULL, "#include <stdio.h>\n",
                                "v.h:25: unsupported preprocessor line '#include'") == 0);
+    ENSURE(expect_error(0, NULL, "#define VEHICLE_NAME \"0123456789012345678901234567890123456789"
+                                 "012345678901234567890123\"\n",
+                        "v.h:25: VEHICLE_NAME is longer than 63 characters") == 0);
+    ENSURE(parse_text("#ifndef A // not /* a comment\n#endif // x /* y\n") == -1);
+    ENSURE(strncmp(g_err.msg, "v.h: missing required names: L,", 31) == 0);
     ENSURE(expect_error(0, NULL, "#define SQ(x) ((x)*(x))\n",
                         "v.h:25: 'SQ' is a function-like macro, not a vehicle value") == 0);
     /* A line continued by a backslash counts its lines for later messages. */
