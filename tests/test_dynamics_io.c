@@ -259,6 +259,23 @@ static int test_vehicle_default_file_values(void)
     return 0;
 }
 
+/* The compiled-in default vehicle is the file, byte for byte. */
+static int test_vehicle_builtin_default_is_the_file(void)
+{
+    char path[512];
+    nps_path(path, sizeof path);
+    size_t flen = 0, blen = 0;
+    char *file = read_all(path, &flen);
+    const char *builtin = dyn_default_vehicle_text(&blen);
+    ENSURE(file && builtin && flen == blen && memcmp(file, builtin, flen) == 0);
+    free(file);
+    dyn_vehicle a, b;
+    ENSURE(dyn_vehicle_load_or_default(NULL, &a, &g_err) == 0);
+    ENSURE(dyn_vehicle_load(path, &b, NULL, &g_err) == 0);
+    ENSURE(memcmp(a.p, b.p, sizeof a.p) == 0 && strcmp(a.name, b.name) == 0);
+    return 0;
+}
+
 /* The default vehicle is a C header: every name it defines is usable. This
  * is compiled into the test itself. */
 static int test_vehicle_default_file_is_c(void)
@@ -1071,6 +1088,7 @@ const test_case test_dynamics_io_cases[] = {
     {"vehicle_accepts_c_header_forms", test_vehicle_accepts_c_header_forms},
     {"vehicle_default_file_values", test_vehicle_default_file_values},
     {"vehicle_default_file_is_c", test_vehicle_default_file_is_c},
+    {"vehicle_builtin_default_is_the_file", test_vehicle_builtin_default_is_the_file},
     {"vehicle_error_unknown_name", test_vehicle_error_unknown_name},
     {"vehicle_error_duplicate", test_vehicle_error_duplicate},
     {"vehicle_error_not_a_number", test_vehicle_error_not_a_number},
