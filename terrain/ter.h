@@ -1,0 +1,356 @@
+/* SPDX-License-Identifier: MIT
+ * ter.h: auvsim's terrain module, the contract. Real bathymetry grids, the
+ * built-in `bay` world, and the Variable Terrain Resolution Algorithm (VTRA)
+ * of Lewicz (NPS 1990, ch. III-IV), extended with outer-band morphing,
+ * incremental update, per-block frustum culling and cell paging.
+ *
+ * Conventions, once for the whole header:
+ *   - World frame: x north, y east, z depth (positive down), metres, from the
+ *     grid's centre (ter_grid.x0/y0 say where post (0,0) sits). depth is
+ *     -elevation. World positions are double; mesh vertices are float offsets
+ *     from a double origin (camera-relative floats for the GPU).
+ *   - Grid posts: `row` counts north (row 0 is the southernmost row), `col`
+ *     counts east. Post (row, col) sits at x = x0 + row*dy, y = y0 + col*dx.
+ *   - Angles: headings in degrees clockwise from north in the CLI, radians in
+ *     this API unless a name ends in _deg.
+ *   - Triangles wind counter-clockwise seen from above on a map (east right,
+ *     north up), i.e. clockwise in (x north, y east) coordinates.
+ *   - Threads: everything here is pure and re-entrant on the data passed in,
+ *     except the pager (ter_pager_*), which owns ONE background loader thread;
+ *     its functions must be called from one thread (the engine's terrain
+ *     thread). A ter_grid is read-only after loading and may be shared by any
+ *     number of readers.
+ *   - Errors: functions that can fail on input return a ter_status and fill a
+ *     ter_error with "file:line: message" or "file: message".
+ */
+#ifndef AUVSIM_TER_H
+#define AUVSIM_TER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TER_PI 3.14159265358979323846
+#define TER_DEG (TER_PI / 180.0) /* radians per degree */
+
+/* ---------------------------------------------------------------- errors */
+
+typedef enum ter_status {
+    TER_OK = 0,
+    TER_ERR_IO,       /* cannot open / read / write */
+    TER_ERR_FORMAT,   /* malformed, corrupt or truncated file */
+    TER_ERR_ARG,      /* bad parameter (horizon not a power of two, ...) */
+    TER_ERR_NOMEM,    /* allocation failed */
+    TER_ERR_CAPACITY, /* caller buffer too small */
+    TER_ERR_UNSUPPORTED /* format needs GDAL, which is not built in */
+} ter_status;
+
+typedef struct ter_error {
+    ter_status status;
+    char msg[512]; /* "file:line: message" or "file: message" */
+} ter_error;
+
+/* ------------------------------------------------------------------ grids */
+
+typedef enum ter_crs {
+    TER_CRS_NONE = 0,   /* local metres only */
+    TER_CRS_GEOGRAPHIC, /* lon/lat degrees */
+    TER_CRS_PROJECTED   /* easting/northing in CRS units (usually metres) */
+} ter_crs;
+
+/* Georeference of the posts, after any flip: post (row, col) is at CRS
+ * coordinate (east0 + col*step_e, north0 + row*step_n); step_e, step_n > 0. */
+typedef struct ter_georef {
+    ter_crs crs;
+    double east0, north0;   /* CRS coordinate of post (0,0), the SW post */
+    double step_e, step_n;  /* CRS units per column / per row */
+    char name[96];          /* e.g. "EPSG:4326" or "WGS 84 / Pseudo-Mercator" */
+} ter_georef;
+
+/* What loading found and did ("data hygiene"). */
+typedef struct ter_report {
+    char format[32];       /* "text", "raw-f32", "esri-ascii", "GTiff", "DTED", ... */
+    long voids_filled;     /* NoData/void posts filled by neighbour diffusion */
+    int void_passes;       /* diffusion passes the fill needed */
+    long spikes_fixed;     /* posts replaced by their 7x7 median (see docs/terrain.md) */
+    long land_posts;       /* posts with elevation > 0 (flagged TER_POST_LAND) */
+    bool flipped;          /* the file stored rows north first (or south-up flag) and was flipped */
+    bool has_nodata;
+    double nodata;
+} ter_report;
+
+/* Per-post flags. */
+enum {
+    TER_POST_LAND = 1,   /* elevation > 0 */
+    TER_POST_FILLED = 2, /* was a void / NoData, filled */
+    TER_POST_SPIKE = 4   /* was an outlier, replaced */
+};
+
+typedef struct ter_grid {
+    int cols, rows;      /* posts east, posts north (each >= 2) */
+    double dx, dy;       /* metres between columns (east) and rows (north) */
+    double x0, y0;       /* world x (north) of row 0, world y (east) of col 0 */
+    float *elev;         /* rows*cols elevations, metres, positive up, row-major */
+    int16_t *nrm;        /* 2 per post: unit normal's north, east parts * 32767 */
+    uint8_t *flags;      /* TER_POST_* per post */
+    float emin, emax;    /* elevation range after hygiene */
+    ter_georef geo;
+    ter_report report;
+} ter_grid;
+
+/* Allocate a grid of rows x cols posts at spacing dx (east) x dy (north),
+ * elevations 0, centred on the world origin. ter_grid_free releases it. */
+ter_status ter_grid_create(ter_grid *g, int cols, int rows, double dx, double dy);
+void ter_grid_free(ter_grid *g);
+/* A flat floor at `depth` metres (a pool or test tank floor). */
+ter_status ter_grid_flat(ter_grid *g, int cols, int rows, double dx, double dy, double depth);
+/* After writing elev[] (NAN marks a void): fill voids, fix spikes (when
+ * fix_spikes), flag land, compute normals (four adjacent facets, once) and
+ * the range. Loaders call it; call it yourself after filling a grid. */
+void ter_grid_finish(ter_grid *g, bool fix_spikes);
+
+static inline long ter_post_index(const ter_grid *g, int row, int col)
+{
+    return (long)row * g->cols + col;
+}
+/* Depth (positive down) and unit normal (world frame, pointing up: nz < 0) of
+ * one post. */
+double ter_post_depth(const ter_grid *g, int row, int col);
+void ter_post_normal(const ter_grid *g, int row, int col, float n[3]);
+
+/* ---------------------------------------------------------------- loaders */
+
+/* Load any supported file: the auvsim text grid (first line "auvsim-grid 1"),
+ * ESRI ASCII (.asc, built in), raw float32 (.f32/.raw with a "FILE.hdr"
+ * sidecar in text-grid header syntax), and with GDAL everything GDAL reads
+ * (GeoTIFF, DTED .dt0/.dt1/.dt2, NetCDF, GMT ...). The result is north-aligned
+ * (row 0 south), hygienic, with normals, centred on the world origin. */
+ter_status ter_load(ter_grid *g, const char *path, ter_error *err);
+ter_status ter_load_text(ter_grid *g, const char *path, ter_error *err);
+ter_status ter_load_esri_ascii(ter_grid *g, const char *path, ter_error *err);
+
+typedef struct ter_raw_desc {
+    int cols, rows;
+    double dx, dy;       /* metres */
+    bool north_first;    /* first row in the file is the northernmost */
+    bool depth_positive; /* values are depths (positive down) rather than elevations */
+    bool has_nodata;
+    double nodata;
+} ter_raw_desc;
+/* Raw little-endian float32, rows*cols values, dims given explicitly. */
+ter_status ter_load_raw(ter_grid *g, const char *path, const ter_raw_desc *d, ter_error *err);
+/* GDAL path (TER_ERR_UNSUPPORTED when built without GDAL). */
+ter_status ter_load_gdal(ter_grid *g, const char *path, ter_error *err);
+bool ter_have_gdal(void);
+/* Write the auvsim text grid (for tools and tests); `%.9g` per value. */
+ter_status ter_save_text(const ter_grid *g, const char *path, ter_error *err);
+
+/* Worlds by name: "bay" (built in), "flat" (a 1025x1025 flat floor at 100 m),
+ * "terrain:FILE" or a bare file path. */
+ter_status ter_world(ter_grid *g, const char *name, ter_error *err);
+
+/* The built-in Monterey-Bay-like bathymetry: coast on the east, shelf, a
+ * canyon cutting the shelf, a deep fan. Deterministic (integer hash noise). */
+typedef struct ter_bay_desc {
+    int posts;        /* posts per side (default 4097) */
+    double spacing;   /* metres (default 75) */
+    uint32_t seed;    /* default 1990 */
+} ter_bay_desc;
+ter_bay_desc ter_bay_default(void);
+ter_status ter_bay_generate(ter_grid *g, const ter_bay_desc *d);
+
+/* ---------------------------------------------------------------- queries */
+
+/* Sea-floor depth at world (x north, y east), bilinear between posts; NAN
+ * outside the grid. */
+double ter_depth(const ter_grid *g, double x, double y);
+/* Same, clamped to the grid's edge instead of NAN, plus the bilinear normal. */
+double ter_depth_normal(const ter_grid *g, double x, double y, float n[3]);
+/* Distance along a ray from world point o (x, y, z=depth) in unit direction d
+ * to the first crossing of the floor (the bilinear surface), within max_dist.
+ * Returns true and *dist on a hit; false when none (or o is outside). Marches
+ * at a quarter post spacing then bisects to 1 mm. */
+bool ter_ray(const ter_grid *g, const double o[3], const double d[3], double max_dist,
+             double *dist);
+
+/* ------------------------------------------------------------------- VTRA */
+
+#define TER_MAX_LEVELS 12
+
+/* VTRA parameters: horizon in posts (power of two), levels L >= 1, finest
+ * step max_res M (1, 2, 4 ...). r0 = horizon / (M * 2^(L-1)) must be >= 2.
+ * Level 0 (the core) is a 2r0 x 2r0 block at step M; level k is a 2r0 x 2r0
+ * block at step M*2^k minus the r0 x r0 posts the finer level covers. */
+typedef struct ter_vtra_params {
+    int horizon;
+    int levels;
+    int max_res;
+    bool morph;        /* blend each level's outer band toward the coarser level */
+    float morph_band;  /* band width as a fraction of r0 (default 0.3) */
+} ter_vtra_params;
+ter_vtra_params ter_vtra_default(void); /* 256, 4, 1 (the thesis defaults), morph on */
+
+/* Exact count of the formula: r0^2 (3L + 1). */
+long ter_vtra_formula(int horizon, int levels, int max_res);
+/* Validates params; fills the capacities a build needs. */
+ter_status ter_vtra_capacity(const ter_vtra_params *p, size_t *verts, size_t *tris,
+                             size_t *blocks);
+
+typedef struct ter_vertex {
+    float x, y, z;     /* offset from mesh origin (x north, y east), z = drawn depth */
+    float nx, ny, nz;  /* unit normal, world frame, pointing up */
+    float z0, z1;      /* the post's own depth and its coarse-level morph target */
+    float morph;       /* 0..1: z = z0 + morph*(z1 - z0) */
+    int32_t row, col;  /* the grid post */
+    uint16_t level;    /* 0 = core */
+    uint16_t flags;    /* TER_VERT_* */
+} ter_vertex;
+enum { TER_VERT_VISIBLE = 1 };
+
+/* A block: a contiguous run of triangles with its bounds, for culling. */
+typedef struct ter_block {
+    uint32_t first_tri, tri_count;
+    int32_t rmin, rmax, cmin, cmax; /* post bounds */
+    float zmin, zmax;               /* depth bounds over z0 and z1 */
+} ter_block;
+
+/* A mesh in caller-owned buffers (sizes from ter_vtra_capacity). Indexed
+ * triangles, 3 uint32 per triangle into verts. The rest is the builder's
+ * state for ter_vtra_update; treat it as read-only. */
+typedef struct ter_mesh {
+    ter_vertex *verts;
+    size_t vert_cap;
+    uint32_t *index;
+    size_t tri_cap;
+    ter_block *blocks;
+    size_t block_cap;
+    /* outputs */
+    size_t vert_count, tri_count, block_count;
+    double origin_x, origin_y; /* world position the vertex x, y are relative to */
+    bool clipped;              /* the grid was smaller than the horizon: mesh clipped */
+    /* builder state */
+    ter_vtra_params p;
+    int r0;
+    double pr, pc;                   /* placement point, post units (clamped observer) */
+    int br[TER_MAX_LEVELS], bc[TER_MAX_LEVELS]; /* block origins, level-step units */
+    uint32_t vbase[TER_MAX_LEVELS + 1];
+    uint32_t tbase[TER_MAX_LEVELS + 1]; /* cells of level k, then zipper k-1|k */
+    uint32_t bbase[TER_MAX_LEVELS + 1];
+    const ter_grid *grid;
+} ter_mesh;
+
+/* Build the whole mesh around world (x, y). */
+ter_status ter_vtra_build(const ter_grid *g, const ter_vtra_params *p, double x, double y,
+                          ter_mesh *m);
+/* Move the observer: rebuild only the levels whose placement changed and
+ * re-blend morph bands. Same result as ter_vtra_build at (x, y) (a full
+ * rebuild happens when the outer level moves far or the mesh is clipped).
+ * *levels_rebuilt (optional) counts the levels whose vertices were rewritten. */
+ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt);
+
+/* ---------------------------------------------------------------- culling */
+
+typedef struct ter_frustum {
+    double x, y, z;              /* camera, world */
+    double heading, pitch;       /* radians; pitch up positive */
+    double hfov, vfov;           /* full angles, radians */
+    double far_dist;             /* metres */
+} ter_frustum;
+
+typedef struct ter_cull_stats {
+    size_t tris_in, tris_out;
+    size_t verts_in, verts_out;         /* referenced vertices */
+    size_t verts_removed_sector;        /* by the heading-sector clip */
+    size_t verts_removed_frustum;       /* further removed by the block frustum test */
+    int sector;                         /* 0 N, 1 E, 2 S, 3 W */
+    double rmin, rmax, cmin, cmax;      /* sector clip box, post units */
+} ter_cull_stats;
+
+/* Cull into out_index (capacity out_cap triangles): the thesis's heading-
+ * sector row/column clip (Fig 3.4, generalised to any FOV: the box bounding
+ * the view wedge within the horizon square) when sector is true, then a
+ * frustum test per block with its depth range when fr is non-NULL. Sets
+ * TER_VERT_VISIBLE on kept vertices. Returns the kept triangle count. */
+size_t ter_cull(ter_mesh *m, bool sector, double heading, double fov, const ter_frustum *fr,
+                uint32_t *out_index, size_t out_cap, ter_cull_stats *st);
+
+/* -------------------------------------------------------- auto-resolution */
+
+typedef struct ter_auto_params {
+    int h_min, h_max;          /* horizon bounds, posts, powers of two */
+    double alt0;               /* altitude (m above floor) where horizon doubles from h_min */
+    double hysteresis;         /* fraction, e.g. 0.15 */
+    double steep_slope;        /* |grad| above which the horizon halves (e.g. 0.3) */
+    int l_min, l_max;          /* level bounds */
+    double target_ms;          /* frame time target */
+    double band;               /* dead band fraction around target (e.g. 0.2) */
+    double ema_alpha;          /* smoothing of the frame time (e.g. 0.2) */
+    double min_dwell_s;        /* at least this long between level changes (1 s) */
+} ter_auto_params;
+ter_auto_params ter_auto_default(void);
+
+typedef struct ter_auto_state {
+    int horizon, levels;
+    double ema_ms;
+    double since_change_s;
+} ter_auto_state;
+
+/* Horizon for an altitude above the floor and the local slope, with
+ * hysteresis around each doubling altitude. Pure. */
+int ter_auto_horizon(const ter_auto_params *p, int current, double altitude, double slope);
+/* One frame: new state from the old, the measured frame time and dt. Pure. */
+ter_auto_state ter_auto_step(const ter_auto_params *p, ter_auto_state s, double altitude,
+                             double slope, double frame_ms, double dt_s);
+
+/* ---------------------------------------------------------------- paging */
+
+/* A mosaic of square cells of `cell_posts` posts per side; neighbours share
+ * their edge row/column (DTED style), so cell (ci, cj) starts at post
+ * (ci*(cell_posts-1), cj*(cell_posts-1)) of the mosaic. The loader callback
+ * runs on the pager's thread and fills `out` (any ter_load*), or returns
+ * non-zero when the cell is absent (filled with `absent_depth`). */
+typedef int ter_cell_load_fn(void *user, int ci, int cj, ter_grid *out, ter_error *err);
+
+typedef struct ter_pager_desc {
+    int cell_posts;          /* e.g. 1201 */
+    int cells_north, cells_east; /* mosaic size in cells */
+    double dx, dy;           /* metres */
+    double x0, y0;           /* world position of mosaic post (0,0) */
+    ter_cell_load_fn *load;
+    void *user;
+    int max_cells;           /* resident cell cache bound (>= 18: two 3x3 windows) */
+    double absent_depth;
+    double horizon_m;        /* the VTRA horizon in metres (for the trigger) */
+} ter_pager_desc;
+
+typedef struct ter_pager ter_pager;
+typedef struct ter_pager_stats {
+    int resident, loading, loads_done, loads_failed, evictions, windows_built;
+    double load_ms_ema;      /* measured per-cell load time */
+    double trigger_m;        /* horizon + speed * load time * 2 */
+} ter_pager_stats;
+
+ter_pager *ter_pager_create(const ter_pager_desc *d, ter_error *err);
+void ter_pager_destroy(ter_pager *p);
+/* Tell the pager where the observer is and how fast it moves (m/s). Queues
+ * loads of cells within the trigger distance and, when the observer has
+ * left the centre cell, a new 3x3 window; never blocks. */
+void ter_pager_update(ter_pager *p, double x, double y, double speed);
+/* The current window (3x3 cells, shared edges de-duplicated) as a grid in
+ * world coordinates, or NULL before the first one is ready. Valid until the
+ * next ter_pager_update or ter_pager_wait that returns a new one. Returns the
+ * window's generation in *gen when gen is non-NULL. */
+const ter_grid *ter_pager_window(ter_pager *p, unsigned *gen);
+/* Block until the queue is empty (tests, start-up). */
+void ter_pager_wait(ter_pager *p);
+ter_pager_stats ter_pager_get_stats(ter_pager *p);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

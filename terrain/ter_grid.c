@@ -1,0 +1,396 @@
+/* SPDX-License-Identifier: MIT
+ * ter_grid.c: grid storage, data hygiene, normals and queries. */
+#include "ter.h"
+#include "ter_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+ter_status ter_grid_create(ter_grid *g, int cols, int rows, double dx, double dy)
+{
+    memset(g, 0, sizeof *g);
+    if (cols < 2 || rows < 2 || !(dx > 0) || !(dy > 0) || (long)cols * rows > 400000000L)
+        return TER_ERR_ARG;
+    size_t n = (size_t)cols * (size_t)rows;
+    g->elev = calloc(n, sizeof *g->elev);
+    g->nrm = calloc(2 * n, sizeof *g->nrm);
+    g->flags = calloc(n, 1);
+    if (!g->elev || !g->nrm || !g->flags) {
+        ter_grid_free(g);
+        return TER_ERR_NOMEM;
+    }
+    g->cols = cols;
+    g->rows = rows;
+    g->dx = dx;
+    g->dy = dy;
+    g->x0 = -0.5 * (rows - 1) * dy;
+    g->y0 = -0.5 * (cols - 1) * dx;
+    g->geo.crs = TER_CRS_NONE;
+    g->geo.step_e = dx;
+    g->geo.step_n = dy;
+    snprintf(g->geo.name, sizeof g->geo.name, "local metres");
+    return TER_OK;
+}
+
+void ter_grid_free(ter_grid *g)
+{
+    free(g->elev);
+    free(g->nrm);
+    free(g->flags);
+    memset(g, 0, sizeof *g);
+}
+
+ter_status ter_grid_flat(ter_grid *g, int cols, int rows, double dx, double dy, double depth)
+{
+    ter_status s = ter_grid_create(g, cols, rows, dx, dy);
+    if (s != TER_OK)
+        return s;
+    size_t n = (size_t)cols * rows;
+    for (size_t i = 0; i < n; i++)
+        g->elev[i] = (float)-depth;
+    snprintf(g->report.format, sizeof g->report.format, "flat");
+    ter_grid_finish(g, false);
+    return TER_OK;
+}
+
+/* Voids: every pass gives each void post with at least one valid 8-neighbour
+ * the mean of its valid neighbours, so the fill diffuses inward from the rim. */
+static void fill_voids(ter_grid *g)
+{
+    const int R = g->rows, C = g->cols;
+    long nvoid = 0;
+    for (long i = 0; i < (long)R * C; i++)
+        if (!isfinite(g->elev[i])) {
+            g->flags[i] |= TER_POST_FILLED;
+            nvoid++;
+        }
+    g->report.voids_filled = nvoid;
+    g->report.void_passes = 0;
+    if (nvoid == 0)
+        return;
+    if (nvoid == (long)R * C) {
+        for (long i = 0; i < (long)R * C; i++)
+            g->elev[i] = 0.0f;
+        g->report.void_passes = 1;
+        return;
+    }
+    long *list = malloc(sizeof *list * (size_t)nvoid);
+    float *val = malloc(sizeof *val * (size_t)nvoid);
+    if (!list || !val) { /* fall back: zero */
+        for (long i = 0; i < (long)R * C; i++)
+            if (!isfinite(g->elev[i]))
+                g->elev[i] = 0.0f;
+        free(list);
+        free(val);
+        return;
+    }
+    long n = 0;
+    for (long i = 0; i < (long)R * C; i++)
+        if (!isfinite(g->elev[i]))
+            list[n++] = i;
+    while (n > 0) {
+        long m = 0, done = 0;
+        /* compute new values from the state before the pass */
+        for (long k = 0; k < n; k++) {
+            long i = list[k];
+            int r = (int)(i / C), c = (int)(i % C);
+            double s = 0;
+            int cnt = 0;
+            for (int dr = -1; dr <= 1; dr++)
+                for (int dc = -1; dc <= 1; dc++) {
+                    int rr = r + dr, cc = c + dc;
+                    if ((dr || dc) && rr >= 0 && rr < R && cc >= 0 && cc < C) {
+                        float v = g->elev[(long)rr * C + cc];
+                        if (isfinite(v)) {
+                            s += v;
+                            cnt++;
+                        }
+                    }
+                }
+            val[k] = cnt ? (float)(s / cnt) : NAN;
+        }
+        for (long k = 0; k < n; k++) {
+            if (isfinite(val[k])) {
+                g->elev[list[k]] = val[k];
+                done++;
+            } else {
+                list[m] = list[k];
+                m++;
+            }
+        }
+        g->report.void_passes++;
+        n = m;
+        if (done == 0)
+            break; /* cannot happen with at least one valid post */
+    }
+    free(list);
+    free(val);
+}
+
+static int cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+/* Spikes: a post is an outlier when it differs from the median of its 7x7
+ * window by more than max(150 m, 10 x 1.4826 x MAD) of that window. A cheap
+ * pre-test (|z - mean of 3x3 ring| > 100 m) keeps big grids fast. Clusters up
+ * to about 20 posts (the GEBCO 2021 Elkhorn Slough artifact is ~15) stay a
+ * minority of the 49-post window, so the median is not pulled. */
+static long fix_spikes_pass(ter_grid *g)
+{
+    const int R = g->rows, C = g->cols, W = 3;
+    if (R < 2 * W + 1 || C < 2 * W + 1)
+        return 0;
+    float win[49], dev[49];
+    long fixed = 0;
+    float *out = NULL;
+    long *where = NULL;
+    size_t cap = 0, n = 0;
+    for (int r = 0; r < R; r++)
+        for (int c = 0; c < C; c++) {
+            float z = g->elev[(long)r * C + c];
+            double s = 0;
+            int cnt = 0;
+            for (int dr = -1; dr <= 1; dr++)
+                for (int dc = -1; dc <= 1; dc++) {
+                    int rr = r + dr, cc = c + dc;
+                    if ((dr || dc) && rr >= 0 && rr < R && cc >= 0 && cc < C) {
+                        s += g->elev[(long)rr * C + cc];
+                        cnt++;
+                    }
+                }
+            if (fabs(z - s / cnt) <= 100.0)
+                continue;
+            int k = 0;
+            for (int dr = -W; dr <= W; dr++)
+                for (int dc = -W; dc <= W; dc++) {
+                    int rr = r + dr, cc = c + dc;
+                    if (rr >= 0 && rr < R && cc >= 0 && cc < C)
+                        win[k++] = g->elev[(long)rr * C + cc];
+                }
+            qsort(win, (size_t)k, sizeof win[0], cmp_float);
+            float med = win[k / 2];
+            for (int i = 0; i < k; i++)
+                dev[i] = fabsf(win[i] - med);
+            qsort(dev, (size_t)k, sizeof dev[0], cmp_float);
+            double mad = 1.4826 * dev[k / 2];
+            double thr = fmax(150.0, 10.0 * mad);
+            if (fabs(z - med) > thr) {
+                if (n == cap) {
+                    cap = cap ? 2 * cap : 64;
+                    float *o2 = realloc(out, cap * sizeof *out);
+                    long *w2 = realloc(where, cap * sizeof *where);
+                    if (!o2 || !w2) {
+                        free(o2 ? o2 : out);
+                        free(w2 ? w2 : where);
+                        return fixed;
+                    }
+                    out = o2;
+                    where = w2;
+                }
+                out[n] = med;
+                where[n] = (long)r * C + c;
+                n++;
+            }
+        }
+    for (size_t i = 0; i < n; i++) {
+        g->elev[where[i]] = out[i];
+        g->flags[where[i]] |= TER_POST_SPIKE;
+        fixed++;
+    }
+    free(out);
+    free(where);
+    return fixed;
+}
+
+/* Passes until nothing changes (at most 4): a post inside a cluster passes
+ * the 3x3 pre-test until its neighbours are fixed. */
+static void fix_spikes(ter_grid *g)
+{
+    long total = 0, n;
+    for (int pass = 0; pass < 4 && (n = fix_spikes_pass(g)) > 0; pass++)
+        total += n;
+    g->report.spikes_fixed = total;
+}
+
+/* Normals from the four facets around each post (the thesis's
+ * compute_bay_normals): the cross products of consecutive neighbour vectors,
+ * summed and normalised. In (north, east, up) coordinates; stored as the
+ * north and east parts of the world-frame unit normal (whose z = -up). */
+void ter__compute_normals(ter_grid *g, int r_lo, int r_hi)
+{
+    const int R = g->rows, C = g->cols;
+    const double dx = g->dx, dy = g->dy;
+    for (int r = r_lo; r < r_hi; r++) {
+        const float *row = g->elev + (long)r * C;
+        const float *up = r + 1 < R ? row + C : NULL;
+        const float *dn = r > 0 ? row - C : NULL;
+        for (int c = 0; c < C; c++) {
+            double z = row[c];
+            /* neighbour height differences; missing neighbours mirror */
+            double hn = up ? up[c] - z : (dn ? z - dn[c] : 0);
+            double hs = dn ? dn[c] - z : -hn;
+            double he = c + 1 < C ? row[c + 1] - z : (c > 0 ? z - row[c - 1] : 0);
+            double hw = c > 0 ? row[c - 1] - z : -he;
+            /* facet normals (n, e, u) of the four quadrants:
+             * N x E style cross products of (dy,0,hn) and (0,dx,he) etc. */
+            double nn = 0, ne = 0, nu = 0;
+            /* NE quadrant: a=(dy,0,hn) north, b=(0,dx,he) east; b x a gives up */
+            nn += -hn * dx; ne += -he * dy; nu += dx * dy;
+            /* NW: north (dy,0,hn), west (0,-dx,hw) */
+            nn += -hn * dx; ne += hw * dy; nu += dx * dy;
+            /* SE: south (-dy,0,hs), east (0,dx,he) */
+            nn += hs * dx; ne += -he * dy; nu += dx * dy;
+            /* SW */
+            nn += hs * dx; ne += hw * dy; nu += dx * dy;
+            double len = sqrt(nn * nn + ne * ne + nu * nu);
+            nn /= len;
+            ne /= len;
+            long i = (long)r * C + c;
+            g->nrm[2 * i] = (int16_t)lrint(nn * 32767.0);
+            g->nrm[2 * i + 1] = (int16_t)lrint(ne * 32767.0);
+        }
+    }
+}
+
+void ter__finish_range(ter_grid *g)
+{
+    long n = (long)g->rows * g->cols, land = 0;
+    float lo = INFINITY, hi = -INFINITY;
+    for (long i = 0; i < n; i++) {
+        float z = g->elev[i];
+        if (z < lo)
+            lo = z;
+        if (z > hi)
+            hi = z;
+        if (z > 0.0f) {
+            g->flags[i] |= TER_POST_LAND;
+            land++;
+        } else {
+            g->flags[i] &= (uint8_t)~TER_POST_LAND;
+        }
+    }
+    g->emin = lo;
+    g->emax = hi;
+    g->report.land_posts = land;
+}
+
+void ter_grid_finish(ter_grid *g, bool spikes)
+{
+    fill_voids(g);
+    if (spikes)
+        fix_spikes(g);
+    ter__finish_range(g);
+    ter__compute_normals(g, 0, g->rows);
+}
+
+double ter_post_depth(const ter_grid *g, int row, int col)
+{
+    return -(double)g->elev[(long)row * g->cols + col];
+}
+
+void ter_post_normal(const ter_grid *g, int row, int col, float n[3])
+{
+    long i = (long)row * g->cols + col;
+    float a = g->nrm[2 * i] * (1.0f / 32767.0f), b = g->nrm[2 * i + 1] * (1.0f / 32767.0f);
+    float s = 1.0f - a * a - b * b;
+    n[0] = a;
+    n[1] = b;
+    n[2] = -sqrtf(s > 0 ? s : 0);
+}
+
+/* ---------------------------------------------------------------- queries */
+
+static double bilinear(const ter_grid *g, double fr, double fc, float *n)
+{
+    int r = (int)floor(fr), c = (int)floor(fc);
+    if (r > g->rows - 2)
+        r = g->rows - 2;
+    if (c > g->cols - 2)
+        c = g->cols - 2;
+    if (r < 0)
+        r = 0;
+    if (c < 0)
+        c = 0;
+    double tr = fr - r, tc = fc - c;
+    const float *p = g->elev + (long)r * g->cols + c;
+    double z00 = p[0], z01 = p[1], z10 = p[g->cols], z11 = p[g->cols + 1];
+    double e = (z00 * (1 - tc) + z01 * tc) * (1 - tr) + (z10 * (1 - tc) + z11 * tc) * tr;
+    if (n) {
+        float a[3], b[3], cc[3], d[3];
+        ter_post_normal(g, r, c, a);
+        ter_post_normal(g, r, c + 1, b);
+        ter_post_normal(g, r + 1, c, cc);
+        ter_post_normal(g, r + 1, c + 1, d);
+        double len = 0, v[3];
+        for (int k = 0; k < 3; k++) {
+            v[k] = (a[k] * (1 - tc) + b[k] * tc) * (1 - tr) + (cc[k] * (1 - tc) + d[k] * tc) * tr;
+            len += v[k] * v[k];
+        }
+        len = sqrt(len);
+        for (int k = 0; k < 3; k++)
+            n[k] = (float)(v[k] / len);
+    }
+    return -e;
+}
+
+double ter_depth(const ter_grid *g, double x, double y)
+{
+    double fr = (x - g->x0) / g->dy, fc = (y - g->y0) / g->dx;
+    if (!(fr >= 0 && fr <= g->rows - 1 && fc >= 0 && fc <= g->cols - 1))
+        return NAN;
+    return bilinear(g, fr, fc, NULL);
+}
+
+double ter_depth_normal(const ter_grid *g, double x, double y, float n[3])
+{
+    double fr = (x - g->x0) / g->dy, fc = (y - g->y0) / g->dx;
+    if (!(fr >= 0))
+        fr = 0;
+    if (fr > g->rows - 1)
+        fr = g->rows - 1;
+    if (!(fc >= 0))
+        fc = 0;
+    if (fc > g->cols - 1)
+        fc = g->cols - 1;
+    return bilinear(g, fr, fc, n);
+}
+
+bool ter_ray(const ter_grid *g, const double o[3], const double d[3], double max_dist,
+             double *dist)
+{
+    double step = 0.25 * fmin(g->dx, g->dy);
+    double f0 = o[2] - ter_depth(g, o[0], o[1]); /* > 0: below the floor */
+    if (!isfinite(f0) || !(max_dist > 0))
+        return false;
+    if (f0 >= 0) {
+        *dist = 0;
+        return true;
+    }
+    double t0 = 0, t = 0;
+    while (t < max_dist) {
+        t0 = t;
+        t = fmin(t + step, max_dist);
+        double z = ter_depth(g, o[0] + d[0] * t, o[1] + d[1] * t);
+        if (!isfinite(z))
+            return false; /* left the grid */
+        double f = o[2] + d[2] * t - z;
+        if (f >= 0) {
+            double a = t0, b = t;
+            while (b - a > 1e-3) {
+                double m = 0.5 * (a + b);
+                double fm = o[2] + d[2] * m - ter_depth(g, o[0] + d[0] * m, o[1] + d[1] * m);
+                if (fm >= 0)
+                    b = m;
+                else
+                    a = m;
+            }
+            *dist = b;
+            return true;
+        }
+    }
+    return false;
+}

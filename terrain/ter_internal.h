@@ -1,0 +1,23 @@
+/* SPDX-License-Identifier: MIT
+ * ter_internal.h: helpers shared by the terrain sources; not public. */
+#ifndef AUVSIM_TER_INTERNAL_H
+#define AUVSIM_TER_INTERNAL_H
+
+#include "ter.h"
+
+#include <stdio.h>
+
+
+void ter__compute_normals(ter_grid *g, int r_lo, int r_hi);
+void ter__finish_range(ter_grid *g);
+/* Fill err (may be NULL) with a printf-style message; returns status. */
+ter_status ter__err(ter_error *err, ter_status s, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+/* Metres per degree of latitude / longitude at latitude lat (degrees, WGS 84). */
+double ter__m_per_deg_lat(double lat);
+double ter__m_per_deg_lon(double lat);
+
+#endif

@@ -1,0 +1,738 @@
+/* SPDX-License-Identifier: MIT
+ * ter_vtra.c: the Variable Terrain Resolution Algorithm.
+ *
+ * Layout (all in grid posts; one axis shown, the other is the same):
+ *
+ *   level k has step s_k = M * 2^k and a block of 2*r0 posts at indices
+ *   b_k .. b_k + 2r0 - 1 (in units of s_k), so post coordinate = index * s_k.
+ *   Level k >= 1 leaves out the r0 x r0 posts of its lattice that fall inside
+ *   level k-1's block (the "inner horizon blocking" of the thesis), so it
+ *   holds 3 r0^2 posts and the core 4 r0^2: V = r0^2 (3L + 1) exactly, with
+ *   no extra seam vertex at all.
+ *
+ *   Placement is geographic: b_k = round(p / s_k) - r0 for the (clamped)
+ *   observer p, so every vertex is a grid post whose index is a multiple of
+ *   its level's step, and nothing swims. The outer block is clamped inside
+ *   the grid; each finer block is clamped to leave at least one coarse post
+ *   between it and its parent's edge (b_k in [2 b_{k+1} + 1, 2 b_{k+1} + 2r0 - 2]).
+ *
+ *   Seams: between the outer boundary loop of level k-1 (fine posts) and the
+ *   loop of level-k posts just outside the hole (coarse posts) lies a square
+ *   annulus. It is cut into four trapezoids at the corners, and each
+ *   trapezoid is zipped: two parallel chains merged in order of their segment
+ *   midpoints, one triangle per chain segment. Every fine boundary edge and
+ *   every coarse loop edge is then used by exactly one seam triangle and one
+ *   cell triangle, and no vertex lies inside another edge: no crack, no
+ *   T-junction, whatever the morph factor.
+ *
+ *   Buffers: each level has a fixed vertex range, triangle range (its cells,
+ *   then the seam with the level inside it) and block range, so the
+ *   incremental update rewrites only the levels that moved.
+ *
+ *   Morphing: a vertex of level k < L-1 has a coarse target z1: its own depth
+ *   on even/even posts, the mean of its two coarse neighbours on edge posts,
+ *   and the mean along the cell diagonal (the one the coarse level draws) on
+ *   odd/odd posts. morph = clamp((d - (r0 - 1.5 - w)) / w), with d the
+ *   Chebyshev distance from the observer in level steps and w = band * r0:
+ *   1 on every boundary post (which is always at d >= r0 - 1.5), and a
+ *   continuous function of the observer's position, so there is no pop.
+ */
+#include "ter.h"
+#include "ter_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+#define TILE 4 /* cells per block side */
+#define ZCH 12 /* seam triangles per block */
+enum { TER_VERT_SECTOR = 2 };
+
+ter_vtra_params ter_vtra_default(void)
+{
+    ter_vtra_params p = {256, 4, 1, true, 0.3f};
+    return p;
+}
+
+static int is_pow2(long x) { return x > 0 && (x & (x - 1)) == 0; }
+
+long ter_vtra_formula(int horizon, int levels, int max_res)
+{
+    if (levels < 1 || levels > 30 || max_res < 1)
+        return 0;
+    long den = (long)max_res << (levels - 1);
+    long r0 = horizon / den;
+    return r0 * r0 * (3L * levels + 1);
+}
+
+static ter_status check_params(const ter_vtra_params *p, int *r0)
+{
+    if (!is_pow2(p->horizon) || p->levels < 1 || p->levels > TER_MAX_LEVELS ||
+        !is_pow2(p->max_res) || p->horizon > (1 << 20))
+        return TER_ERR_ARG;
+    long den = (long)p->max_res << (p->levels - 1);
+    if (p->horizon / den < 2 || p->horizon % den)
+        return TER_ERR_ARG;
+    *r0 = (int)(p->horizon / den);
+    if (p->morph && !(p->morph_band > 0 && p->morph_band <= 1))
+        return TER_ERR_ARG;
+    return TER_OK;
+}
+
+static int tiles_per_side(int r0) { return (2 * r0 - 1 + TILE - 1) / TILE; }
+/* seam blocks per side: each side has (2 r0 - 1) + (r0 + 1) = 3 r0 triangles */
+static int seam_blocks(int r0) { return (3 * r0 + ZCH - 1) / ZCH; }
+
+static void layout(int r0, int L, uint32_t *vb, uint32_t *tb, uint32_t *bb)
+{
+    uint32_t n = 2u * (uint32_t)r0;
+    uint32_t cells_core = (n - 1) * (n - 1), cells_ring = cells_core - (uint32_t)(r0 + 1) * (r0 + 1);
+    uint32_t seam = 4 * (n - 1) + 4 * (uint32_t)(r0 + 1);
+    uint32_t tps = (uint32_t)tiles_per_side(r0);
+    vb[0] = tb[0] = bb[0] = 0;
+    for (int k = 0; k < L; k++) {
+        vb[k + 1] = vb[k] + (k == 0 ? n * n : 3u * (uint32_t)r0 * (uint32_t)r0);
+        tb[k + 1] = tb[k] + (k == 0 ? 2 * cells_core : 2 * cells_ring + seam);
+        bb[k + 1] = bb[k] + tps * tps + (k == 0 ? 0 : 4u * (uint32_t)seam_blocks(r0));
+    }
+}
+
+ter_status ter_vtra_capacity(const ter_vtra_params *p, size_t *verts, size_t *tris,
+                             size_t *blocks)
+{
+    int r0;
+    if (check_params(p, &r0) != TER_OK)
+        return TER_ERR_ARG;
+    uint32_t vb[TER_MAX_LEVELS + 1], tb[TER_MAX_LEVELS + 1], bb[TER_MAX_LEVELS + 1];
+    layout(r0, p->levels, vb, tb, bb);
+    if (verts)
+        *verts = vb[p->levels];
+    if (tris)
+        *tris = tb[p->levels];
+    if (blocks)
+        *blocks = bb[p->levels];
+    return TER_OK;
+}
+
+static inline long floor_div(long a, long b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+static inline long ceil_div(long a, long b) { return -floor_div(-a, b); }
+static inline long clampl(long v, long lo, long hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+/* Placement on one axis of n posts. Returns 1 when the grid is smaller than
+ * the outer block (clipped). *pp gets the clamped placement point. */
+static int place_axis(int n, double p, int r0, int L, int M, int b[], double *pp)
+{
+    long S = (long)M << (L - 1);
+    long bmax = (n - 1) / S - (2 * r0 - 1);
+    int clipped = bmax < 0;
+    if (!clipped) {
+        double lo = (double)r0 * S, hi = (double)(bmax + r0) * S;
+        p = p < lo ? lo : (p > hi ? hi : p);
+    } else {
+        p = p < 0 ? 0 : (p > n - 1 ? n - 1 : p);
+    }
+    if (!(p == p))
+        p = 0.5 * (n - 1);
+    *pp = p;
+    long bk = lround(p / (double)S) - r0;
+    if (!clipped)
+        bk = clampl(bk, 0, bmax);
+    b[L - 1] = (int)bk;
+    for (int k = L - 2; k >= 0; k--) {
+        long s = (long)M << k;
+        long want = lround(p / (double)s) - r0;
+        b[k] = (int)clampl(want, 2L * b[k + 1] + 1, 2L * b[k + 1] + 2 * r0 - 2);
+    }
+    return clipped;
+}
+
+/* Hole of level k (k >= 1) in its own block coordinates, one axis. */
+static inline int hole_lo(const int b[], int k) { return (int)(ceil_div(b[k - 1], 2) - b[k]); }
+
+typedef struct lev {
+    int k, s, r0, n;       /* n = 2 r0 */
+    int br, bc;            /* block origin, level units */
+    int hi0, hj0;          /* hole in block coords (k >= 1), else -big */
+    uint32_t vbase;
+} lev;
+
+static lev make_lev(const ter_mesh *m, int k)
+{
+    lev l;
+    l.k = k;
+    l.s = m->p.max_res << k;
+    l.r0 = m->r0;
+    l.n = 2 * m->r0;
+    l.br = m->br[k];
+    l.bc = m->bc[k];
+    if (k > 0) {
+        l.hi0 = hole_lo(m->br, k);
+        l.hj0 = hole_lo(m->bc, k);
+    } else {
+        l.hi0 = l.hj0 = -1000000;
+    }
+    l.vbase = m->vbase[k];
+    return l;
+}
+
+static inline int in_hole(const lev *l, int i, int j)
+{
+    return i >= l->hi0 && i < l->hi0 + l->r0 && j >= l->hj0 && j < l->hj0 + l->r0;
+}
+
+/* Vertex index of block post (i, j) of a level (must not be in the hole). */
+static inline uint32_t vidx(const lev *l, int i, int j)
+{
+    if (l->k == 0)
+        return l->vbase + (uint32_t)(i * l->n + j);
+    int hb = i - l->hi0;
+    hb = hb < 0 ? 0 : (hb > l->r0 ? l->r0 : hb);
+    uint32_t base = l->vbase + (uint32_t)(i * l->n - hb * l->r0);
+    if (i >= l->hi0 && i < l->hi0 + l->r0 && j >= l->hj0 + l->r0)
+        return base + (uint32_t)(j - l->r0);
+    return base + (uint32_t)j;
+}
+
+static inline float zat(const ter_grid *g, long r, long c)
+{
+    r = clampl(r, 0, g->rows - 1);
+    c = clampl(c, 0, g->cols - 1);
+    return -g->elev[r * g->cols + c];
+}
+
+static inline float morph_of(const ter_mesh *m, int k, int row, int col)
+{
+    if (!m->p.morph || k >= m->p.levels - 1)
+        return 0.0f;
+    double s = (double)(m->p.max_res << k);
+    double d = fmax(fabs(row - m->pr), fabs(col - m->pc)) / s;
+    double w = m->p.morph_band * m->r0;
+    double t = (d - (m->r0 - 1.5 - w)) / w;
+    return (float)(t <= 0 ? 0 : (t >= 1 ? 1 : t));
+}
+
+static void fill_level_verts(ter_mesh *m, int k)
+{
+    const ter_grid *g = m->grid;
+    lev l = make_lev(m, k);
+    const int last = k == m->p.levels - 1;
+    const double ox = m->origin_x, oy = m->origin_y;
+    ter_vertex *v = m->verts + l.vbase;
+    for (int i = 0; i < l.n; i++) {
+        long row = (long)(l.br + i) * l.s;
+        float x = (float)(g->x0 + row * g->dy - ox);
+        int rodd = ((l.br + i) & 1) != 0;
+        for (int j = 0; j < l.n; j++) {
+            if (in_hole(&l, i, j)) {
+                j = l.hj0 + l.r0 - 1;
+                continue;
+            }
+            long col = (long)(l.bc + j) * l.s;
+            long rr = clampl(row, 0, g->rows - 1), cc = clampl(col, 0, g->cols - 1);
+            long pi = rr * g->cols + cc;
+            float z0 = -g->elev[pi];
+            float z1 = z0;
+            if (!last) {
+                int codd = ((l.bc + j) & 1) != 0;
+                if (rodd && codd)
+                    z1 = 0.5f * (zat(g, row - l.s, col - l.s) + zat(g, row + l.s, col + l.s));
+                else if (rodd)
+                    z1 = 0.5f * (zat(g, row - l.s, col) + zat(g, row + l.s, col));
+                else if (codd)
+                    z1 = 0.5f * (zat(g, row, col - l.s) + zat(g, row, col + l.s));
+            }
+            float a = g->nrm[2 * pi] * (1.0f / 32767.0f), b = g->nrm[2 * pi + 1] * (1.0f / 32767.0f);
+            float q = 1.0f - a * a - b * b;
+            float mo = morph_of(m, k, (int)row, (int)col);
+            v->x = x;
+            v->y = (float)(g->y0 + col * g->dx - oy);
+            v->z0 = z0;
+            v->z1 = z1;
+            v->morph = mo;
+            v->z = z0 + mo * (z1 - z0);
+            v->nx = a;
+            v->ny = b;
+            v->nz = -sqrtf(q > 0 ? q : 0);
+            v->row = (int32_t)row;
+            v->col = (int32_t)col;
+            v->level = (uint16_t)k;
+            v->flags = 0;
+            v++;
+        }
+    }
+}
+
+static inline void bound_post(ter_block *b, const ter_vertex *v)
+{
+    float lo = v->z0 < v->z1 ? v->z0 : v->z1, hi = v->z0 < v->z1 ? v->z1 : v->z0;
+    if (lo < b->zmin)
+        b->zmin = lo;
+    if (hi > b->zmax)
+        b->zmax = hi;
+    if (v->row < b->rmin)
+        b->rmin = v->row;
+    if (v->row > b->rmax)
+        b->rmax = v->row;
+    if (v->col < b->cmin)
+        b->cmin = v->col;
+    if (v->col > b->cmax)
+        b->cmax = v->col;
+}
+
+static void block_init(ter_block *b, uint32_t first)
+{
+    b->first_tri = first;
+    b->tri_count = 0;
+    b->rmin = b->cmin = INT32_MAX;
+    b->rmax = b->cmax = INT32_MIN;
+    b->zmin = INFINITY;
+    b->zmax = -INFINITY;
+}
+
+static inline void emit(ter_mesh *m, uint32_t *t, uint32_t a, uint32_t b, uint32_t c)
+{
+    uint32_t *ix = m->index + 3 * (size_t)(*t);
+    ix[0] = a;
+    ix[1] = b;
+    ix[2] = c;
+    (*t)++;
+}
+
+/* Seam triangle with its winding fixed to counter-clockwise in (col, row). */
+static inline void emit_ccw(ter_mesh *m, uint32_t *t, uint32_t a, uint32_t b, uint32_t c)
+{
+    const ter_vertex *A = m->verts + a, *B = m->verts + b, *C = m->verts + c;
+    long area = (long)(B->col - A->col) * (C->row - A->row) - (long)(C->col - A->col) * (B->row - A->row);
+    if (area < 0)
+        emit(m, t, a, c, b);
+    else
+        emit(m, t, a, b, c);
+}
+
+/* Zip one trapezoid side: fine chain fi[0..nf-1], coarse chain ci[0..nc-1],
+ * both ordered along the side; pos arrays give their coordinates. */
+static void zip(ter_mesh *m, uint32_t *t, const uint32_t *fi, const long *fp, int nf,
+                const uint32_t *ci, const long *cp, int nc)
+{
+    int a = 0, b = 0;
+    while (a < nf - 1 || b < nc - 1) {
+        int adv_fine;
+        if (b == nc - 1)
+            adv_fine = 1;
+        else if (a == nf - 1)
+            adv_fine = 0;
+        else
+            adv_fine = fp[a] + fp[a + 1] < cp[b] + cp[b + 1];
+        if (adv_fine) {
+            emit_ccw(m, t, fi[a], fi[a + 1], ci[b]);
+            a++;
+        } else {
+            emit_ccw(m, t, fi[a], ci[b], ci[b + 1]);
+            b++;
+        }
+    }
+}
+
+static void fill_level_tris(ter_mesh *m, int k)
+{
+    lev l = make_lev(m, k);
+    uint32_t t = m->tbase[k];
+    ter_block *blk = m->blocks + m->bbase[k];
+    int tps = tiles_per_side(l.r0);
+    const ter_vertex *V = m->verts;
+    for (int ti = 0; ti < tps; ti++)
+        for (int tj = 0; tj < tps; tj++) {
+            ter_block *b = blk++;
+            block_init(b, t);
+            int i1 = (ti + 1) * TILE < l.n - 1 ? (ti + 1) * TILE : l.n - 1;
+            int j1 = (tj + 1) * TILE < l.n - 1 ? (tj + 1) * TILE : l.n - 1;
+            for (int i = ti * TILE; i < i1; i++)
+                for (int j = tj * TILE; j < j1; j++) {
+                    if (k > 0 && i + 1 >= l.hi0 && i < l.hi0 + l.r0 && j + 1 >= l.hj0 &&
+                        j < l.hj0 + l.r0)
+                        continue;
+                    uint32_t A = vidx(&l, i, j), B = vidx(&l, i, j + 1);
+                    uint32_t C = vidx(&l, i + 1, j + 1), D = vidx(&l, i + 1, j);
+                    emit(m, &t, A, B, C);
+                    emit(m, &t, A, C, D);
+                    bound_post(b, V + A);
+                    bound_post(b, V + B);
+                    bound_post(b, V + C);
+                    bound_post(b, V + D);
+                }
+            b->tri_count = t - b->first_tri;
+        }
+    if (k == 0)
+        return;
+    /* the seam with level k-1 */
+    lev f = make_lev(m, k - 1);
+    const int n = l.n, r0 = l.r0;
+    enum { MAXC = 4096 }; /* chain lengths: 2 r0 <= MAXC is checked at build */
+    uint32_t fidx[MAXC], cidx[MAXC];
+    long fpos[MAXC], cpos[MAXC];
+    const int nsb = seam_blocks(r0);
+    for (int side = 0; side < 4; side++) {
+        uint32_t t_side = t;
+        int nf = n, nc = r0 + 2;
+        for (int u = 0; u < nf; u++) {
+            int i, j;
+            switch (side) {
+            case 0: i = 0; j = u; break;            /* south */
+            case 1: i = n - 1; j = u; break;        /* north */
+            case 2: i = u; j = 0; break;            /* west */
+            default: i = u; j = n - 1; break;       /* east */
+            }
+            fidx[u] = vidx(&f, i, j);
+            fpos[u] = side < 2 ? V[fidx[u]].col : V[fidx[u]].row;
+        }
+        for (int u = 0; u < nc; u++) {
+            int i, j;
+            switch (side) {
+            case 0: i = l.hi0 - 1; j = l.hj0 - 1 + u; break;
+            case 1: i = l.hi0 + r0; j = l.hj0 - 1 + u; break;
+            case 2: i = l.hi0 - 1 + u; j = l.hj0 - 1; break;
+            default: i = l.hi0 - 1 + u; j = l.hj0 + r0; break;
+            }
+            cidx[u] = vidx(&l, i, j);
+            cpos[u] = side < 2 ? V[cidx[u]].col : V[cidx[u]].row;
+        }
+        zip(m, &t, fidx, fpos, nf, cidx, cpos, nc);
+        /* cut the side's triangles into blocks of ZCH */
+        for (int q = 0; q < nsb; q++) {
+            ter_block *b = blk++;
+            uint32_t a = t_side + (uint32_t)(q * ZCH), e = a + ZCH < t ? a + ZCH : t;
+            block_init(b, a);
+            for (uint32_t tt = a; tt < e; tt++)
+                for (int c = 0; c < 3; c++)
+                    bound_post(b, V + m->index[3 * (size_t)tt + c]);
+            b->tri_count = e > a ? e - a : 0;
+        }
+    }
+}
+
+/* Clipped meshes: drop triangles touching posts outside the grid and the
+ * vertices no triangle uses; fix the block ranges and remap the indices. */
+static void compact_clipped(ter_mesh *m)
+{
+    const ter_grid *g = m->grid;
+    size_t nv = m->vbase[m->p.levels];
+    for (size_t i = 0; i < nv; i++) {
+        ter_vertex *v = m->verts + i;
+        v->flags = (v->row < 0 || v->row >= g->rows || v->col < 0 || v->col >= g->cols) ? 0x8000 : 0;
+    }
+    size_t nt = 0, nb = m->bbase[m->p.levels];
+    for (size_t bi = 0; bi < nb; bi++) {
+        ter_block *b = m->blocks + bi;
+        uint32_t first = (uint32_t)nt;
+        for (uint32_t t = b->first_tri; t < b->first_tri + b->tri_count; t++) {
+            uint32_t *ix = m->index + 3 * (size_t)t;
+            if ((m->verts[ix[0]].flags | m->verts[ix[1]].flags | m->verts[ix[2]].flags) & 0x8000)
+                continue;
+            uint32_t *o = m->index + 3 * nt;
+            o[0] = ix[0];
+            o[1] = ix[1];
+            o[2] = ix[2];
+            for (int q = 0; q < 3; q++)
+                m->verts[ix[q]].flags |= 0x4000;
+            nt++;
+        }
+        b->first_tri = first;
+        b->tri_count = (uint32_t)nt - first;
+    }
+    /* new index of each kept vertex, kept in its (float) morph slot as bits */
+    uint32_t w = 0;
+    for (size_t i = 0; i < nv; i++) {
+        if (m->verts[i].flags & 0x4000) {
+            memcpy(&m->verts[i].morph, &w, sizeof w);
+            w++;
+        }
+    }
+    for (size_t t = 0; t < 3 * nt; t++) {
+        uint32_t ni;
+        memcpy(&ni, &m->verts[m->index[t]].morph, sizeof ni);
+        m->index[t] = ni;
+    }
+    w = 0;
+    for (size_t i = 0; i < nv; i++) {
+        if (m->verts[i].flags & 0x4000) {
+            ter_vertex v = m->verts[i];
+            v.flags = 0;
+            v.morph = morph_of(m, v.level, v.row, v.col);
+            v.z = v.z0 + v.morph * (v.z1 - v.z0);
+            m->verts[w++] = v;
+        }
+    }
+    m->vert_count = w;
+    m->tri_count = nt;
+}
+
+static void place_all(const ter_grid *g, const ter_vtra_params *p, int r0, double x, double y,
+                      int br[], int bc[], double *pr, double *pc, int *clipped)
+{
+    double fr = (x - g->x0) / g->dy, fc = (y - g->y0) / g->dx;
+    int a = place_axis(g->rows, fr, r0, p->levels, p->max_res, br, pr);
+    int b = place_axis(g->cols, fc, r0, p->levels, p->max_res, bc, pc);
+    *clipped = a || b;
+}
+
+ter_status ter_vtra_build(const ter_grid *g, const ter_vtra_params *p, double x, double y,
+                          ter_mesh *m)
+{
+    int r0;
+    if (check_params(p, &r0) != TER_OK || !g || !g->elev || !(x == x) || !(y == y))
+        return TER_ERR_ARG;
+    size_t nv, nt, nb;
+    ter_vtra_capacity(p, &nv, &nt, &nb);
+    if (m->vert_cap < nv || m->tri_cap < nt || m->block_cap < nb || !m->verts || !m->index ||
+        !m->blocks)
+        return TER_ERR_CAPACITY;
+    if (2 * r0 + 2 > 4096)
+        return TER_ERR_ARG;
+    m->p = *p;
+    m->r0 = r0;
+    m->grid = g;
+    layout(r0, p->levels, m->vbase, m->tbase, m->bbase);
+    int clipped;
+    place_all(g, p, r0, x, y, m->br, m->bc, &m->pr, &m->pc, &clipped);
+    m->clipped = clipped != 0;
+    /* origin: the outer block's centre post, in world metres */
+    long S = (long)p->max_res << (p->levels - 1);
+    m->origin_x = g->x0 + (double)(m->br[p->levels - 1] + r0) * S * g->dy;
+    m->origin_y = g->y0 + (double)(m->bc[p->levels - 1] + r0) * S * g->dx;
+    for (int k = 0; k < p->levels; k++)
+        fill_level_verts(m, k);
+    for (int k = 0; k < p->levels; k++)
+        fill_level_tris(m, k);
+    m->vert_count = nv;
+    m->tri_count = nt;
+    m->block_count = nb;
+    if (m->clipped)
+        compact_clipped(m);
+    return TER_OK;
+}
+
+ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
+{
+    const ter_grid *g = m->grid;
+    const int L = m->p.levels;
+    if (levels_rebuilt)
+        *levels_rebuilt = 0;
+    if (!g || !(x == x) || !(y == y))
+        return TER_ERR_ARG;
+    int br[TER_MAX_LEVELS], bc[TER_MAX_LEVELS], clipped;
+    double pr, pc;
+    place_all(g, &m->p, m->r0, x, y, br, bc, &pr, &pc, &clipped);
+    long S = (long)m->p.max_res << (L - 1);
+    double far_r = fabs(g->x0 + pr * g->dy - m->origin_x) / g->dy;
+    double far_c = fabs(g->y0 + pc * g->dx - m->origin_y) / g->dx;
+    if (clipped || m->clipped || far_r > 4.0 * S * m->r0 || far_c > 4.0 * S * m->r0) {
+        ter_vtra_params p = m->p;
+        if (levels_rebuilt)
+            *levels_rebuilt = L;
+        return ter_vtra_build(g, &p, x, y, m);
+    }
+    int moved[TER_MAX_LEVELS], vch[TER_MAX_LEVELS];
+    for (int k = 0; k < L; k++)
+        moved[k] = br[k] != m->br[k] || bc[k] != m->bc[k];
+    for (int k = 0; k < L; k++)
+        vch[k] = moved[k] || (k > 0 && moved[k - 1]);
+    int pmoved = pr != m->pr || pc != m->pc;
+    memcpy(m->br, br, sizeof br);
+    memcpy(m->bc, bc, sizeof bc);
+    m->pr = pr;
+    m->pc = pc;
+    int n = 0;
+    for (int k = 0; k < L; k++)
+        if (vch[k]) {
+            fill_level_verts(m, k);
+            n++;
+        }
+    for (int k = 0; k < L; k++)
+        if (vch[k] || (k > 0 && vch[k - 1]))
+            fill_level_tris(m, k);
+    if (m->p.morph && pmoved) {
+        for (int k = 0; k < L - 1; k++) {
+            if (vch[k])
+                continue;
+            ter_vertex *v = m->verts + m->vbase[k], *e = m->verts + m->vbase[k + 1];
+            const double s = (double)(m->p.max_res << k);
+            const double w = m->p.morph_band * m->r0, a0 = m->r0 - 1.5 - w;
+            const double inv = 1.0 / s, iw = 1.0 / w;
+            for (; v < e; v++) {
+                double d = fmax(fabs(v->row - pr), fabs(v->col - pc)) * inv;
+                double t = (d - a0) * iw;
+                float mo = (float)(t <= 0 ? 0 : (t >= 1 ? 1 : t));
+                v->morph = mo;
+                v->z = v->z0 + mo * (v->z1 - v->z0);
+            }
+        }
+    }
+    if (levels_rebuilt)
+        *levels_rebuilt = n;
+    return TER_OK;
+}
+
+/* ---------------------------------------------------------------- culling */
+
+static double wrap_pi(double a)
+{
+    while (a > TER_PI)
+        a -= 2 * TER_PI;
+    while (a < -TER_PI)
+        a += 2 * TER_PI;
+    return a;
+}
+
+/* Box bounding the view wedge [heading - fov/2, heading + fov/2] within the
+ * horizon square of half-width H around (pr, pc). For fov <= 90 deg this is
+ * exactly the thesis's Fig 3.4 row/column limits (the sector's own side is
+ * cut at the observer's row or column, the other two at H tan(az)). */
+static void sector_box(double pr, double pc, double H, double heading, double fov, double box[4])
+{
+    double r[8], c[8];
+    int n = 0;
+    r[n] = pr;
+    c[n] = pc;
+    n++;
+    double az[2] = {heading - 0.5 * fov, heading + 0.5 * fov};
+    for (int e = 0; e < 2; e++) {
+        double cn = cos(az[e]), se = sin(az[e]);
+        double t = H / fmax(fabs(cn), fabs(se));
+        r[n] = pr + t * cn;
+        c[n] = pc + t * se;
+        n++;
+    }
+    static const double corner_az[4] = {TER_PI / 4, 3 * TER_PI / 4, -3 * TER_PI / 4, -TER_PI / 4};
+    for (int q = 0; q < 4; q++) {
+        double rel = wrap_pi(corner_az[q] - heading);
+        if (fabs(rel) <= 0.5 * fov) {
+            r[n] = pr + H * (q < 2 ? (q == 0 ? 1 : -1) : (q == 2 ? -1 : 1));
+            c[n] = pc + H * (q < 2 ? 1 : -1);
+            n++;
+        }
+    }
+    box[0] = box[1] = r[0];
+    box[2] = box[3] = c[0];
+    for (int i = 1; i < n; i++) {
+        box[0] = fmin(box[0], r[i]);
+        box[1] = fmax(box[1], r[i]);
+        box[2] = fmin(box[2], c[i]);
+        box[3] = fmax(box[3], c[i]);
+    }
+}
+
+typedef struct plane {
+    double n[3], d;
+} plane;
+
+static int make_planes(const ter_frustum *f, plane pl[5])
+{
+    double cp = cos(f->pitch), sp = sin(f->pitch), ch = cos(f->heading), sh = sin(f->heading);
+    double F[3] = {cp * ch, cp * sh, -sp}, R[3] = {-sh, ch, 0};
+    double D[3] = {F[1] * R[2] - F[2] * R[1], F[2] * R[0] - F[0] * R[2], F[0] * R[1] - F[1] * R[0]};
+    double a = 0.5 * f->hfov, b = 0.5 * f->vfov;
+    for (int i = 0; i < 3; i++) {
+        pl[0].n[i] = cos(a) * R[i] + sin(a) * F[i];
+        pl[1].n[i] = -cos(a) * R[i] + sin(a) * F[i];
+        pl[2].n[i] = cos(b) * D[i] + sin(b) * F[i];
+        pl[3].n[i] = -cos(b) * D[i] + sin(b) * F[i];
+        pl[4].n[i] = -F[i];
+    }
+    for (int k = 0; k < 4; k++)
+        pl[k].d = 0;
+    pl[4].d = f->far_dist > 0 ? f->far_dist : 1e30;
+    return 5;
+}
+
+/* Is the box [lo, hi] (camera-relative) entirely outside one plane? */
+static int box_outside(const plane *pl, int np, const double lo[3], const double hi[3])
+{
+    for (int k = 0; k < np; k++) {
+        double s = pl[k].d;
+        for (int i = 0; i < 3; i++)
+            s += pl[k].n[i] * (pl[k].n[i] >= 0 ? hi[i] : lo[i]);
+        if (s < 0)
+            return 1;
+    }
+    return 0;
+}
+
+size_t ter_cull(ter_mesh *m, bool sector, double heading, double fov, const ter_frustum *fr,
+                uint32_t *out, size_t out_cap, ter_cull_stats *st)
+{
+    ter_cull_stats s;
+    memset(&s, 0, sizeof s);
+    const ter_grid *g = m->grid;
+    for (size_t i = 0; i < m->vert_count; i++)
+        m->verts[i].flags = 0;
+    s.tris_in = m->tri_count;
+    s.verts_in = m->vert_count;
+    double H = m->p.horizon;
+    double hd = wrap_pi(heading);
+    s.sector = (int)floor(wrap_pi(hd + TER_PI / 4) / (TER_PI / 2) + 4) % 4;
+    double box[4] = {-1e30, 1e30, -1e30, 1e30};
+    if (sector && fov < 2 * TER_PI)
+        sector_box(m->pr, m->pc, H, hd, fov, box);
+    s.rmin = box[0];
+    s.rmax = box[1];
+    s.cmin = box[2];
+    s.cmax = box[3];
+    plane pl[5];
+    int np = fr ? make_planes(fr, pl) : 0;
+    size_t kept = 0;
+    for (size_t bi = 0; bi < m->block_count; bi++) {
+        const ter_block *b = m->blocks + bi;
+        if (b->tri_count == 0)
+            continue;
+        int vis = 1;
+        if (b->rmax < box[0] || b->rmin > box[1] || b->cmax < box[2] || b->cmin > box[3])
+            continue; /* no triangle of it can pass the sector box */
+        if (np) {
+            double lo[3] = {g->x0 + b->rmin * g->dy - fr->x, g->y0 + b->cmin * g->dx - fr->y,
+                            b->zmin - fr->z};
+            double hi[3] = {g->x0 + b->rmax * g->dy - fr->x, g->y0 + b->cmax * g->dx - fr->y,
+                            b->zmax - fr->z};
+            vis = !box_outside(pl, np, lo, hi);
+        }
+        for (uint32_t t = b->first_tri; t < b->first_tri + b->tri_count; t++) {
+            const uint32_t *ix = m->index + 3 * (size_t)t;
+            ter_vertex *A = m->verts + ix[0], *B = m->verts + ix[1], *C = m->verts + ix[2];
+            int rmin = A->row, rmax = A->row, cmin = A->col, cmax = A->col;
+            rmin = B->row < rmin ? B->row : rmin;
+            rmin = C->row < rmin ? C->row : rmin;
+            rmax = B->row > rmax ? B->row : rmax;
+            rmax = C->row > rmax ? C->row : rmax;
+            cmin = B->col < cmin ? B->col : cmin;
+            cmin = C->col < cmin ? C->col : cmin;
+            cmax = B->col > cmax ? B->col : cmax;
+            cmax = C->col > cmax ? C->col : cmax;
+            if (rmax < box[0] || rmin > box[1] || cmax < box[2] || cmin > box[3])
+                continue;
+            A->flags |= TER_VERT_SECTOR;
+            B->flags |= TER_VERT_SECTOR;
+            C->flags |= TER_VERT_SECTOR;
+            if (!vis || kept >= out_cap)
+                continue;
+            A->flags |= TER_VERT_VISIBLE;
+            B->flags |= TER_VERT_VISIBLE;
+            C->flags |= TER_VERT_VISIBLE;
+            if (out) {
+                out[3 * kept] = ix[0];
+                out[3 * kept + 1] = ix[1];
+                out[3 * kept + 2] = ix[2];
+            }
+            kept++;
+        }
+    }
+    size_t nsec = 0, nvis = 0;
+    for (size_t i = 0; i < m->vert_count; i++) {
+        nsec += (m->verts[i].flags & TER_VERT_SECTOR) != 0;
+        nvis += (m->verts[i].flags & TER_VERT_VISIBLE) != 0;
+    }
+    s.tris_out = kept;
+    s.verts_out = nvis;
+    s.verts_removed_sector = s.verts_in - nsec;
+    s.verts_removed_frustum = nsec - nvis;
+    if (st)
+        *st = s;
+    return kept;
+}
