@@ -65,6 +65,7 @@ endif()
 # render; engine owns the threads and wires them; bench measures them.
 add_subdirectory(dynamics)
 add_subdirectory(terrain)
+add_subdirectory(engine)
 add_subdirectory(bench)
 add_subdirectory(engine/cli)
 

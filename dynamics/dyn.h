@@ -291,9 +291,11 @@ int dyn_vehicle_load(const char *path, dyn_vehicle *out, dyn_vehicle_doc **doc_o
 int dyn_vehicle_parse(const char *text, size_t len, const char *path, dyn_vehicle *out,
                       dyn_vehicle_doc **doc_out, dyn_error *err);
 /* Write v through the document: every value that differs from the text's is
- * rewritten, names absent from the file are appended; written to a
- * temporary file in the same directory and renamed, so a failure leaves the
- * old file intact. Returns 0 or -1 with err set. */
+ * rewritten, names absent from the file are appended (only when their value
+ * differs from the default they were given, so an unchanged vehicle is
+ * reproduced byte for byte); doc NULL writes a complete new file. Written
+ * to a temporary file in the same directory, fsync'd and renamed, so a
+ * failure leaves the old file intact. Returns 0 or -1 with err set. */
 int dyn_vehicle_save(const dyn_vehicle_doc *doc, const dyn_vehicle *v, const char *path,
                      dyn_error *err);
 /* The default vehicle (vehicles/nps_auv2.h) as compiled into the program;
@@ -303,8 +305,9 @@ const char *dyn_default_vehicle_text(size_t *len);
 /* Load the vehicle file at path, or the built-in default when path is NULL. */
 int dyn_vehicle_load_or_default(const char *path, dyn_vehicle *out, dyn_error *err);
 
-/* Names in the file that were defaulted (coefficients absent from it), as
- * a comma-separated list in buf; returns their count. */
+/* Names that were defaulted (coefficients and options absent from the
+ * file), as a ", "-separated list in buf (truncated to size); returns their
+ * count. */
 int dyn_vehicle_doc_defaulted(const dyn_vehicle_doc *doc, char *buf, size_t size);
 void dyn_vehicle_doc_free(dyn_vehicle_doc *doc);
 
@@ -434,6 +437,34 @@ void dyn_derivative(const dyn_vehicle *v, const dyn_state *s, const dyn_command 
 dyn_status dyn_step(const dyn_vehicle *v, dyn_state *s, const dyn_command *cmd,
                     const dyn_env *env, double dt, dyn_integrator integ, dyn_forces *forces_out,
                     dyn_equations_fn *eq, void *eq_ctx, dyn_error *err);
+
+/* The same step taken apart, for callers that schedule the work themselves
+ * (the engine runs the six equations of many vehicles on worker threads):
+ *
+ *   dyn_stepper_begin(&st, v, s);
+ *   for (k = 0; k < dyn_integrator_stages(integ); k++) {
+ *       for each axis: dyn_equation_eval(v, &st.kin, axis, st.f.part[axis]);
+ *       if (dyn_stepper_stage(&st, v, cmd, env, dt, integ, err)) -> blow-up
+ *   }
+ *   dyn_stepper_finish(&st, v, env, dt, integ, s, forces_out, err);
+ *
+ * dyn_step() is exactly this loop, so both give the same bits. */
+typedef struct dyn_stepper {
+    dyn_state s0;     /* state at the start of the step */
+    dyn_state y;      /* state the current stage is evaluated at */
+    dyn_kin kin;      /* prepared from y: what the equations read */
+    dyn_forces f;     /* the current stage's parts (written by the equations) */
+    dyn_forces f0;    /* the first stage's forces, for display */
+    dyn_deriv k[4];   /* stage derivatives */
+    int stage;
+} dyn_stepper;
+void dyn_stepper_begin(dyn_stepper *st, const dyn_vehicle *v, const dyn_state *s);
+dyn_status dyn_stepper_stage(dyn_stepper *st, const dyn_vehicle *v, const dyn_command *cmd,
+                             const dyn_env *env, double dt, dyn_integrator integ,
+                             dyn_error *err);
+dyn_status dyn_stepper_finish(dyn_stepper *st, const dyn_vehicle *v, const dyn_env *env,
+                              double dt, dyn_integrator integ, dyn_state *out,
+                              dyn_forces *forces_out, dyn_error *err);
 
 /* Kinetic energy 1/2 nu^T M nu (J) with the given mass matrix: tests use it
  * with the rigid-body matrix alone for the torque-free checks. */

@@ -136,20 +136,11 @@ static void eval_serial(void *ctx, const dyn_vehicle *v, const dyn_kin *k,
         dyn_equation_eval(v, k, (dyn_axis)a, parts[a]);
 }
 
-void dyn_derivative(const dyn_vehicle *v, const dyn_state *s, const dyn_command *cmd,
-                    const dyn_env *env, dyn_deriv *d, dyn_forces *f, dyn_equations_fn *eq,
-                    void *eq_ctx)
+/* Kinematics: world velocity = R nu_r + current (the vehicle moves with
+ * the water); quaternion rate = q (x) (0, omega) / 2; actuator lags. */
+static void kinematics(const dyn_vehicle *v, const dyn_state *s, const dyn_command *cmd,
+                       const dyn_env *env, dyn_deriv *d)
 {
-    dyn_forces local;
-    dyn_forces *F = f ? f : &local;
-    dyn_kin k;
-    dyn_kin_prepare(v, s, &k);
-    (eq ? eq : eval_serial)(eq_ctx, v, &k, F->part);
-    dyn_forces_finish(v, F);
-    memcpy(d->nu_dot, F->nu_dot, sizeof d->nu_dot);
-
-    /* Kinematics: world velocity = R nu_r + current (the vehicle moves with
-     * the water); quaternion rate = q (x) (0, omega) / 2. */
     double R[3][3];
     dyn_state_rotation(s, R);
     for (int i = 0; i < 3; i++)
@@ -163,6 +154,20 @@ void dyn_derivative(const dyn_vehicle *v, const dyn_state *s, const dyn_command 
     d->quat_dot[3] = 0.5 * (w * r + x * q - y * p);
     for (int a = 0; a < DYN_ACT_COUNT; a++)
         d->act_dot[a] = (cmd->act[a] - s->act[a]) / v->act_tau[a];
+}
+
+void dyn_derivative(const dyn_vehicle *v, const dyn_state *s, const dyn_command *cmd,
+                    const dyn_env *env, dyn_deriv *d, dyn_forces *f, dyn_equations_fn *eq,
+                    void *eq_ctx)
+{
+    dyn_forces local;
+    dyn_forces *F = f ? f : &local;
+    dyn_kin k;
+    dyn_kin_prepare(v, s, &k);
+    (eq ? eq : eval_serial)(eq_ctx, v, &k, F->part);
+    dyn_forces_finish(v, F);
+    memcpy(d->nu_dot, F->nu_dot, sizeof d->nu_dot);
+    kinematics(v, s, cmd, env, d);
 }
 
 /* y = s + h * d, component by component. */
@@ -281,6 +286,78 @@ static void blame_state(const dyn_state *s, const char *what, dyn_error *err)
     }
 }
 
+void dyn_stepper_begin(dyn_stepper *st, const dyn_vehicle *v, const dyn_state *s)
+{
+    st->s0 = *s;
+    st->y = *s;
+    st->stage = 0;
+    dyn_kin_prepare(v, &st->y, &st->kin);
+}
+
+static const char *const stage_names[4] = {"first stage", "rk4 stage 2", "rk4 stage 3",
+                                           "rk4 stage 4"};
+
+dyn_status dyn_stepper_stage(dyn_stepper *st, const dyn_vehicle *v, const dyn_command *cmd,
+                             const dyn_env *env, double dt, dyn_integrator integ,
+                             dyn_error *err)
+{
+    const int k = st->stage;
+    dyn_forces_finish(v, &st->f);
+    if (blame_forces(&st->f, stage_names[k & 3], err))
+        return DYN_NONFINITE;
+    if (k == 0)
+        st->f0 = st->f;
+    dyn_deriv *d = &st->k[k];
+    memcpy(d->nu_dot, st->f.nu_dot, sizeof d->nu_dot);
+    kinematics(v, &st->y, cmd, env, d);
+    st->stage = k + 1;
+    if (integ == DYN_RK4 && st->stage < 4) {
+        /* Classical RK4 stage points: s0 + dt/2 k1, s0 + dt/2 k2, s0 + dt k3. */
+        axpy(&st->y, &st->s0, st->stage == 3 ? dt : dt / 2, d);
+        dyn_kin_prepare(v, &st->y, &st->kin);
+    }
+    return DYN_OK;
+}
+
+dyn_status dyn_stepper_finish(dyn_stepper *st, const dyn_vehicle *v, const dyn_env *env,
+                              double dt, dyn_integrator integ, dyn_state *out,
+                              dyn_forces *forces_out, dyn_error *err)
+{
+    dyn_state y = st->s0;
+    switch (integ) {
+    case DYN_EULER:
+        axpy(&y, &st->s0, dt, &st->k[0]);
+        break;
+    case DYN_MODIFIED_EULER:
+        step_modified_euler(v, &y, &st->k[0], env, dt);
+        break;
+    case DYN_RK4: {
+        /* Weighted sum in a fixed order: (k1 + 2 k2 + 2 k3 + k4) / 6. */
+        dyn_deriv sum;
+        const double *a = (const double *)&st->k[0], *b = (const double *)&st->k[1],
+                     *c = (const double *)&st->k[2], *e = (const double *)&st->k[3];
+        double *o = (double *)&sum;
+        for (size_t i = 0; i < sizeof sum / sizeof(double); i++)
+            o[i] = (a[i] + 2 * b[i] + 2 * c[i] + e[i]) / 6;
+        axpy(&y, &st->s0, dt, &sum);
+        break;
+    }
+    default:
+        if (err)
+            snprintf(err->msg, sizeof err->msg, "unknown integrator %d", (int)integ);
+        return DYN_NONFINITE;
+    }
+    normalise_quat(&y);
+    if (!state_finite(&y)) {
+        blame_state(&y, "the new state", err);
+        return DYN_NONFINITE;
+    }
+    *out = y;
+    if (forces_out)
+        *forces_out = st->f0;
+    return DYN_OK;
+}
+
 dyn_status dyn_step(const dyn_vehicle *v, dyn_state *s, const dyn_command *cmd,
                     const dyn_env *env, double dt, dyn_integrator integ, dyn_forces *forces_out,
                     dyn_equations_fn *eq, void *eq_ctx, dyn_error *err)
@@ -289,59 +366,20 @@ dyn_status dyn_step(const dyn_vehicle *v, dyn_state *s, const dyn_command *cmd,
         blame_state(s, "the state before the step", err);
         return DYN_NONFINITE;
     }
-    dyn_forces f0, fk;
-    dyn_deriv k1, k2, k3, k4;
-    dyn_state y = *s;
-    dyn_derivative(v, s, cmd, env, &k1, &f0, eq, eq_ctx);
-    if (blame_forces(&f0, "first stage", err))
-        return DYN_NONFINITE;
-    switch (integ) {
-    case DYN_EULER:
-        axpy(&y, s, dt, &k1);
-        normalise_quat(&y);
-        break;
-    case DYN_MODIFIED_EULER:
-        step_modified_euler(v, &y, &k1, env, dt);
-        normalise_quat(&y);
-        break;
-    case DYN_RK4: {
-        dyn_state t;
-        axpy(&t, s, dt / 2, &k1);
-        dyn_derivative(v, &t, cmd, env, &k2, &fk, eq, eq_ctx);
-        if (blame_forces(&fk, "rk4 stage 2", err))
-            return DYN_NONFINITE;
-        axpy(&t, s, dt / 2, &k2);
-        dyn_derivative(v, &t, cmd, env, &k3, &fk, eq, eq_ctx);
-        if (blame_forces(&fk, "rk4 stage 3", err))
-            return DYN_NONFINITE;
-        axpy(&t, s, dt, &k3);
-        dyn_derivative(v, &t, cmd, env, &k4, &fk, eq, eq_ctx);
-        if (blame_forces(&fk, "rk4 stage 4", err))
-            return DYN_NONFINITE;
-        /* Weighted sum in a fixed order: (k1 + 2 k2 + 2 k3 + k4) dt / 6. */
-        dyn_deriv sum;
-        const double *a = (const double *)&k1, *b = (const double *)&k2,
-                     *c = (const double *)&k3, *e = (const double *)&k4;
-        double *o = (double *)&sum;
-        for (size_t i = 0; i < sizeof sum / sizeof(double); i++)
-            o[i] = (a[i] + 2 * b[i] + 2 * c[i] + e[i]) / 6;
-        axpy(&y, s, dt, &sum);
-        normalise_quat(&y);
-        break;
-    }
-    default:
+    if (integ < 0 || integ >= DYN_INTEGRATOR_COUNT) {
         if (err)
             snprintf(err->msg, sizeof err->msg, "unknown integrator %d", (int)integ);
         return DYN_NONFINITE;
     }
-    if (!state_finite(&y)) {
-        blame_state(&y, "the new state", err);
-        return DYN_NONFINITE;
+    dyn_stepper st;
+    dyn_stepper_begin(&st, v, s);
+    const int stages = dyn_integrator_stages(integ);
+    for (int k = 0; k < stages; k++) {
+        (eq ? eq : eval_serial)(eq_ctx, v, &st.kin, st.f.part);
+        if (dyn_stepper_stage(&st, v, cmd, env, dt, integ, err) != DYN_OK)
+            return DYN_NONFINITE;
     }
-    *s = y;
-    if (forces_out)
-        *forces_out = f0;
-    return DYN_OK;
+    return dyn_stepper_finish(&st, v, env, dt, integ, s, forces_out, err);
 }
 
 double dyn_kinetic_energy(const double *M, const double nu[6])

@@ -3,17 +3,20 @@ add_executable(auvsim_tests
   main.c
   test_dynamics.c
   test_dynamics_io.c
-  test_terrain.c
-  test_bench.c)
+  test_engine.c
+  test_terrain.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(auvsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
   ${PROJECT_SOURCE_DIR}/terrain)
-target_link_libraries(auvsim_tests PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_bench)
+target_link_libraries(auvsim_tests PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain
+  auvsim_engine auvsim_bench)
 
-foreach(mod dynamics terrain bench)
+foreach(mod dynamics terrain)
   add_test(NAME ${mod} COMMAND auvsim_tests ${mod})
 endforeach()
-set_tests_properties(dynamics terrain bench PROPERTIES LABELS "unit")
+set_tests_properties(dynamics terrain PROPERTIES LABELS "unit")
+add_test(NAME engine COMMAND auvsim_tests engine)
+set_tests_properties(engine PROPERTIES LABELS "threads")
 
 # The command line as a user meets it: exit codes, messages, files.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
@@ -24,6 +27,7 @@ set_tests_properties(cli PROPERTIES LABELS "cli")
 set(AUVSIM_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/dynamics/dyn.h
   ${PROJECT_SOURCE_DIR}/terrain/ter.h
+  ${PROJECT_SOURCE_DIR}/engine/eng.h
   ${PROJECT_SOURCE_DIR}/bench/bench.h)
 set(_hdr_srcs)
 foreach(h ${AUVSIM_PUBLIC_HEADERS})
@@ -34,6 +38,8 @@ foreach(h ${AUVSIM_PUBLIC_HEADERS})
 endforeach()
 add_library(auvsim_header_alone OBJECT ${_hdr_srcs})
 target_link_libraries(auvsim_header_alone PRIVATE auvsim_flags)
+target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
+  ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench)
 add_test(NAME headers_compile_alone
   COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target auvsim_header_alone)
 set_tests_properties(headers_compile_alone PROPERTIES LABELS "unit")

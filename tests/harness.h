@@ -38,7 +38,7 @@ typedef struct test_case {
 extern const test_case test_dynamics_cases[];
 extern const test_case test_dynamics_io_cases[]; /* vehicle files and tapes */
 extern const test_case test_terrain_cases[];
-extern const test_case test_bench_cases[];
+extern const test_case test_engine_cases[]; /* threaded: run under TSan in CI */
 
 /* Directory holding the source tree (for vehicles/ and ../shared/data). */
 const char *test_source_dir(void);

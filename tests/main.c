@@ -42,7 +42,7 @@ static const struct {
     {"dynamics", test_dynamics_cases},
     {"dynamics", test_dynamics_io_cases},
     {"terrain", test_terrain_cases},
-    {"bench", test_bench_cases},
+    {"engine", test_engine_cases},
 };
 
 int main(int argc, char **argv)
@@ -73,7 +73,7 @@ int main(int argc, char **argv)
         }
     }
     if (!matched_module) {
-        fprintf(stderr, "usage: auvsim_tests [all|dynamics|terrain|bench] [FILTER]\n");
+        fprintf(stderr, "usage: auvsim_tests [all|dynamics|terrain|engine] [FILTER]\n");
         return 2;
     }
     printf("%d passed, %d failed\n", passed, failed);

@@ -4,9 +4,10 @@ add_executable(auvsim
   main.c
   cli_util.c
   cmd_run.c
+  cmd_demo.c
   cmd_vehicle.c
   cmd_terrain.c
   cmd_bench.c
   cmd_pilot.c)
-target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_bench)
+target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_engine auvsim_bench)
 set_target_properties(auvsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

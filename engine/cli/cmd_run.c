@@ -4,6 +4,7 @@
 #include "cli_util.h"
 
 #include "dyn.h"
+#include "eng.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -42,6 +43,28 @@ static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont)
             s->act[4]);
 }
 
+/* What the dynamics thread's per-step hook writes to. */
+typedef struct run_out {
+    FILE *csv;
+    long every;
+    double dt;
+    double psi_cont;
+    dyn_state last;
+} run_out;
+
+/* On the dynamics thread, after every step: psi kept continuous through
+ * north, a CSV row every `every` steps. */
+static void run_hook(void *user, uint64_t n, const dyn_state *s)
+{
+    run_out *o = user;
+    double psi;
+    dyn_state_euler(s, NULL, NULL, &psi);
+    o->psi_cont = dyn_angle_unwrap(o->psi_cont, psi);
+    if (o->csv && n % (uint64_t)o->every == 0)
+        csv_row(o->csv, (double)n * o->dt, s, o->psi_cont);
+    o->last = *s;
+}
+
 /* A command beyond the vehicle's limits is not an error (the actuator
  * saturates, as on the real vehicle) but the user is told once per key. */
 static void warn_clipped(const char *tape_path, const dyn_vehicle *v, const dyn_tape *tape)
@@ -76,7 +99,7 @@ int cmd_run(int argc, char **argv)
 {
     const char *vehicle = NULL, *tape_path = NULL, *dt_s = NULL, *integ_s = NULL,
                *dur_s = NULL, *csv_path = NULL, *every_s = NULL, *workers_s = NULL,
-               *world = NULL, *quiet = NULL;
+               *world = NULL, *quiet = NULL, *scale_s = NULL, *pin = NULL, *verbose = NULL;
     const cli_flag flags[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
         {"--tape", "F", &tape_path, "the tape to run (required)"},
@@ -85,7 +108,13 @@ int cmd_run(int argc, char **argv)
         {"--duration", "S", &dur_s, "run length, s (default: the tape's end, else last event + 10)"},
         {"--csv", "F", &csv_path, "write the CSV of interfaces.md here ('-' for stdout)"},
         {"--csv-every", "S", &every_s, "CSV row interval, s, a multiple of dt (default 0.1)"},
-        {"--workers", "N", &workers_s, "equation workers: 0 = serial (default auto)"},
+        {"--workers", "N", &workers_s,
+         "equation workers: 0 = serial, N = the six equations on N worker threads, "
+         "auto = chosen from measured costs (default)"},
+        {"--time-scale", "X", &scale_s,
+         "0 = as fast as possible (default); X = X times real time (0.01 to 1000)"},
+        {"--pin", NULL, &pin, "place the threads on cores (hwloc)"},
+        {"--verbose", NULL, &verbose, "say how the run was executed and where threads ran"},
         {"--world", "W", &world, "open (default) | sea | pool | bay | terrain:FILE"},
         {"--quiet", NULL, &quiet, "no summary on stdout"},
     };
@@ -137,13 +166,22 @@ int cmd_run(int argc, char **argv)
                 world);
         return CLI_USAGE;
     }
-    if (workers_s && strcmp(workers_s, "auto") != 0 && strcmp(workers_s, "0") != 0) {
-        long w;
-        if (cli_int("--workers", workers_s, &w))
+    eng_mode mode = ENG_MODE_AUTO;
+    long workers = -1;
+    if (workers_s && strcmp(workers_s, "auto") != 0) {
+        if (cli_int("--workers", workers_s, &workers))
             return CLI_USAGE;
-        fprintf(stderr, "auvsim run: --workers %ld: not built yet (the engine's equation "
-                        "workers are issue 4); runs are serial today (--workers 0)\n",
-                w);
+        if (workers > 255) {
+            fprintf(stderr, "auvsim run: --workers %ld: at most 255\n", workers);
+            return CLI_USAGE;
+        }
+        mode = workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
+    }
+    double scale = 0;
+    if (scale_s && cli_double("--time-scale", scale_s, &scale))
+        return CLI_USAGE;
+    if (scale != 0 && !(scale >= 0.01 && scale <= 1000)) {
+        fprintf(stderr, "auvsim run: --time-scale %g: use 0.01 to 1000, or 0\n", scale);
         return CLI_USAGE;
     }
 
@@ -196,33 +234,46 @@ int cmd_run(int argc, char **argv)
         fputs("t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm\n", csv);
     }
 
-    dyn_state s = tape.init;
-    dyn_command cmd = tape.init_cmd;
-    dyn_env env = {{0, 0, 0}};
-    dyn_tape_player player;
-    dyn_tape_player_init(&player, &tape);
-    double psi_cont;
-    dyn_state_euler(&s, NULL, NULL, &psi_cont);
+    run_out out = {csv, nevery, dt, 0, dyn_state_zero()};
+    dyn_state_euler(&tape.init, NULL, NULL, &out.psi_cont);
+    eng_sim_def d = eng_sim_default_def();
+    d.fleet.vehicle = &v;
+    d.fleet.count = 1;
+    d.fleet.mode = mode;
+    d.fleet.workers = (int)workers;
+    d.fleet.pin = pin != NULL;
+    d.fleet.integrator = integ;
+    d.fleet.dt = dt;
+    d.init = tape.init;
+    d.init_cmd = tape.init_cmd;
+    d.tape = &tape;
+    d.time_scale = scale;
+    d.stop_at = (double)nsteps * dt;
+    d.hook = run_hook;
+    d.hook_user = &out;
     const double t0 = now_s();
+    eng_error eerr;
+    eng_sim *sim = nsteps > 0 ? eng_sim_create(&d, &eerr) : NULL;
     int failed = 0;
-    long n = 0;
-    for (n = 0; n <= nsteps; n++) {
-        const double t = (double)n * dt;
-        double psi;
-        dyn_state_euler(&s, NULL, NULL, &psi);
-        psi_cont = dyn_angle_unwrap(psi_cont, psi);
-        if (csv && n % nevery == 0)
-            csv_row(csv, t, &s, psi_cont);
-        if (n == nsteps)
-            break;
-        dyn_tape_player_advance(&player, t, dt, &cmd);
-        if (dyn_step(&v, &s, &cmd, &env, dt, integ, NULL, NULL, NULL, &err) != DYN_OK) {
-            fprintf(stderr, "auvsim run: t = %.6g s: the simulation blew up: %s; stopped\n", t,
-                    err.msg);
+    char reason[600] = "", placement[700] = "";
+    if (nsteps == 0) {
+        run_hook(&out, 0, &tape.init);
+        out.last = tape.init;
+    } else if (!sim) {
+        fprintf(stderr, "auvsim run: %s\n", eerr.msg);
+        failed = 1;
+    } else {
+        eng_sim_wait(sim);
+        const char *why = eng_sim_failure(sim);
+        if (why[0]) {
+            fprintf(stderr, "auvsim run: the simulation blew up: %s; stopped\n", why);
             failed = 1;
-            break;
         }
+        snprintf(reason, sizeof reason, "%s", eng_fleet_reason(eng_sim_fleet(sim)));
+        snprintf(placement, sizeof placement, "%s", eng_fleet_placement(eng_sim_fleet(sim)));
+        eng_sim_destroy(sim);
     }
+    dyn_state s = out.last;
     const double wall = now_s() - t0;
     dyn_tape_free(&tape);
     if (csv && csv != stdout) {
@@ -243,6 +294,10 @@ int cmd_run(int argc, char **argv)
     }
     if (failed)
         return CLI_BAD_INPUT;
+    if (verbose) {
+        fprintf(stderr, "auvsim run: execution: %s\n", reason);
+        fprintf(stderr, "auvsim run: threads: %s\n", placement);
+    }
     if (!quiet) {
         double phi, theta, psi;
         dyn_state_euler(&s, &phi, &theta, &psi);
@@ -259,6 +314,7 @@ int cmd_run(int argc, char **argv)
                 s.nu[0]);
         fprintf(o, "wall time %.4f s, real-time factor %.0fx\n", wall,
                 wall > 0 ? (double)nsteps * dt / wall : 0.0);
+        fprintf(o, "execution: %s\n", reason[0] ? reason : "no steps");
     }
     return CLI_OK;
 }

@@ -1,0 +1,284 @@
+/* SPDX-License-Identifier: MIT
+ * eng.h: auvsim's engine, the contract. The only module that starts threads.
+ *
+ * The shape is the thesis's Fig 6.15: six equation-of-motion workers meet at
+ * barriers and feed a dynamics thread, which hands a triple-buffered snapshot
+ * (the H-matrix and everything the panels show) to the render thread one
+ * frame behind, while a terrain thread builds the VTRA meshes.
+ *
+ *   - eng_fleet: N vehicles stepped together by one calling thread plus
+ *     worker threads, in one of three modes (serial, equation workers, fleet
+ *     blocks). Results are bit-identical in every mode and for any worker
+ *     count: each vehicle's arithmetic is the same dyn_ functions on the same
+ *     inputs in the same order, whoever runs them; no float is ever reduced
+ *     across threads.
+ *   - eng_sim: the real-time simulator around one fleet: a dynamics thread
+ *     pacing fixed steps against the monotonic clock, a lock-free command
+ *     queue in, snapshots out, pause / single step / time scale, messages to
+ *     the main thread.
+ *
+ * Units and frames as in dyn.h (SI, NED world, body x forward z down).
+ * Threads: every eng_ function is called from one owning thread unless its
+ * comment says otherwise.
+ */
+#ifndef AUVSIM_ENG_H
+#define AUVSIM_ENG_H
+
+#include "dyn.h"
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct eng_error {
+    char msg[512];
+} eng_error;
+
+/* ------------------------------------------------------------------------
+ * Topology and placement (hwloc)
+ * ---------------------------------------------------------------------- */
+
+typedef struct eng_topology {
+    int cores;     /* physical cores hwloc sees */
+    int pus;       /* processing units (hardware threads) */
+    int numa;      /* NUMA nodes */
+    char desc[160];
+} eng_topology;
+
+/* A loaded hwloc topology, shared read-only by the threads it places. */
+typedef struct eng_topo eng_topo;
+eng_topo *eng_topo_create(void); /* never NULL: falls back to sysconf */
+void eng_topo_destroy(eng_topo *t);
+eng_topology eng_topo_info(const eng_topo *t);
+
+/* Roles a thread can be placed for with --pin. */
+typedef enum eng_role {
+    ENG_ROLE_DYNAMICS, /* the dynamics thread (also the fleet's thread 0) */
+    ENG_ROLE_WORKER,   /* equation / fleet workers 1.. */
+    ENG_ROLE_RENDER,
+    ENG_ROLE_TERRAIN,
+    ENG_ROLE_COUNT
+} eng_role;
+
+/* Bind the calling thread to a core chosen for (role, index): the dynamics
+ * thread and workers go round the cores from core 0, render and terrain from
+ * the last core down. Returns the core index, or -1 when binding was refused
+ * (containers may refuse): then `why` says so and the thread runs unbound.
+ * Any thread may call it. */
+int eng_topo_pin_self(eng_topo *t, eng_role role, int index, char *why, size_t why_size);
+
+/* ------------------------------------------------------------------------
+ * Fleets
+ * ---------------------------------------------------------------------- */
+
+typedef enum eng_mode {
+    ENG_MODE_AUTO,      /* choose from the measured costs (see eng_fleet_reason) */
+    ENG_MODE_SERIAL,    /* the calling thread steps every vehicle */
+    ENG_MODE_EQUATIONS, /* per integrator stage: the six equations of every
+                           vehicle as tasks (equation x vehicle block) on the
+                           workers, the stage sums and integration by blocks:
+                           the thesis's six workers meeting at barriers */
+    ENG_MODE_FLEET,     /* whole vehicle steps by blocks of vehicles, one
+                           barrier per step */
+    ENG_MODE_COUNT
+} eng_mode;
+
+const char *eng_mode_name(eng_mode m);   /* "auto", "serial", "equations", "fleet" */
+eng_mode eng_mode_find(const char *name); /* ENG_MODE_COUNT if unknown */
+
+typedef struct eng_fleet_def {
+    const dyn_vehicle *vehicle; /* shared, read-only while the fleet lives */
+    int count;                  /* vehicles, 1 .. 100000 */
+    eng_mode mode;
+    int workers;        /* threads besides the caller; 0 = serial. For
+                           ENG_MODE_AUTO a negative value means "as many as
+                           the cores allow" */
+    bool pin;           /* bind threads to cores (hwloc) */
+    dyn_integrator integrator;
+    double dt;          /* s */
+    dyn_env env;
+    int block;          /* vehicles per block (0: chosen) */
+} eng_fleet_def;
+
+eng_fleet_def eng_fleet_default_def(void);
+
+typedef struct eng_fleet eng_fleet;
+
+/* Create the fleet (all vehicles at dyn_state_zero(), commands zero) and
+ * start its workers. NULL with err set on bad parameters. */
+eng_fleet *eng_fleet_create(const eng_fleet_def *def, eng_error *err);
+/* Join the workers and free everything. Safe at any time between steps. */
+void eng_fleet_destroy(eng_fleet *f);
+
+/* Contiguous per-vehicle arrays, count long: write initial states and
+ * commands between steps. */
+dyn_state *eng_fleet_states(eng_fleet *f);
+dyn_command *eng_fleet_commands(eng_fleet *f);
+/* Forces at the start of the last step, per vehicle. */
+const dyn_forces *eng_fleet_forces(const eng_fleet *f);
+int eng_fleet_count(const eng_fleet *f);
+
+/* One step of dt for every vehicle. A vehicle whose state turns NaN or inf
+ * is frozen (left as it was, skipped from then on) and its message kept;
+ * the rest go on. Returns the number of vehicles frozen by this step. */
+int eng_fleet_step(eng_fleet *f);
+/* Replace the vehicle parameters (an on-line coefficient edit); between
+ * steps only. */
+void eng_fleet_set_vehicle(eng_fleet *f, const dyn_vehicle *v);
+/* Frozen vehicles: the count, and vehicle i's message (NULL if not frozen). */
+int eng_fleet_frozen_count(const eng_fleet *f);
+const char *eng_fleet_frozen_reason(const eng_fleet *f, int i);
+
+/* What the fleet runs as: the mode after AUTO was resolved, the thread
+ * count, and one sentence saying why. */
+eng_mode eng_fleet_mode(const eng_fleet *f);
+int eng_fleet_threads(const eng_fleet *f); /* threads stepping, caller included */
+const char *eng_fleet_reason(const eng_fleet *f);
+/* Where each thread runs after --pin ("dynamics on core 0, ..."), or why not. */
+const char *eng_fleet_placement(const eng_fleet *f);
+
+/* Barrier statistics: rounds waited and the mean time per round measured by
+ * the coordinating thread (s). */
+typedef struct eng_barrier_stats {
+    uint64_t rounds;
+    double mean_wait_s;
+} eng_barrier_stats;
+eng_barrier_stats eng_fleet_barrier_stats(const eng_fleet *f);
+
+/* Hash of every vehicle's state bytes, in vehicle order (FNV-1a). */
+uint64_t eng_fleet_hash(const eng_fleet *f);
+
+/* ------------------------------------------------------------------------
+ * Commands in: a lock-free single-producer single-consumer queue
+ * ---------------------------------------------------------------------- */
+
+typedef enum eng_cmd_kind {
+    ENG_CMD_ACTUATOR, /* set actuator `key` (dyn_actuator) to value (rad / rpm) */
+    ENG_CMD_PAUSE,    /* value != 0 pauses, 0 resumes */
+    ENG_CMD_STEP,     /* while paused: take one step */
+    ENG_CMD_TIME_SCALE, /* value: 0.1 .. 100, or 0 for as fast as possible */
+    ENG_CMD_SET_PARAM,  /* set vehicle parameter `key` (dyn_param_id) to value */
+} eng_cmd_kind;
+
+typedef struct eng_cmd {
+    eng_cmd_kind kind;
+    int key;
+    double value;
+    double t; /* sim time it is stamped with; it acts from the first step
+                 starting at or after t (negative: as soon as possible) */
+} eng_cmd;
+
+#define ENG_QUEUE_CAPACITY 1024 /* a power of two */
+
+typedef struct eng_queue {
+    eng_cmd slots[ENG_QUEUE_CAPACITY];
+    _Alignas(64) _Atomic uint32_t head; /* written by the consumer */
+    _Alignas(64) _Atomic uint32_t tail; /* written by the producer */
+} eng_queue;
+
+void eng_queue_init(eng_queue *q);
+/* Producer side. false when full (the command is not queued). */
+bool eng_queue_push(eng_queue *q, const eng_cmd *c);
+/* Consumer side: the oldest command, without removing it. */
+bool eng_queue_peek(eng_queue *q, eng_cmd *out);
+void eng_queue_pop(eng_queue *q);
+
+/* ------------------------------------------------------------------------
+ * Snapshots out: a lock-free triple buffer
+ * ---------------------------------------------------------------------- */
+
+/* Everything the render thread and the panels read of one step. */
+typedef struct eng_snapshot {
+    uint64_t step;      /* steps taken since start */
+    double t;           /* sim time, s */
+    double hmatrix[16]; /* world = H body, column-major (dyn_state_hmatrix) */
+    dyn_state state;
+    double phi, theta, psi; /* Euler angles, rad */
+    double heading;         /* [0, 2 pi) */
+    dyn_forces forces;      /* at the start of the step: parts, tau, nu_dot */
+    dyn_command cmd;        /* commands in force */
+    bool paused;
+    bool frozen;            /* the vehicle blew up and is held */
+    double time_scale;      /* 0: as fast as possible */
+    double real_time_factor; /* measured: sim seconds per wall second */
+    uint64_t late_steps;    /* steps that ran late (host stalls) */
+    double slipped_s;       /* sim time given up after stalls */
+} eng_snapshot;
+
+/* Three slots; the writer always has one, the reader one, and the third is
+ * the newest complete one. An atomic exchange swaps them, so neither side
+ * ever waits and a reader never sees a torn snapshot. */
+typedef struct eng_triple {
+    eng_snapshot slot[3];
+    _Atomic unsigned middle; /* index of the shared slot | ENG_TRIPLE_FRESH */
+    unsigned back;           /* writer's slot */
+    unsigned front;          /* reader's slot */
+    bool reader_has;         /* the reader has taken at least one snapshot */
+} eng_triple;
+
+void eng_triple_init(eng_triple *tb);
+/* Writer: the slot to fill, then publish it. */
+eng_snapshot *eng_triple_write_slot(eng_triple *tb);
+void eng_triple_publish(eng_triple *tb);
+/* Reader: takes the newest published snapshot if there is a new one (true),
+ * and returns the reader's slot either way (NULL before the first). */
+const eng_snapshot *eng_triple_read(eng_triple *tb, bool *fresh);
+
+/* ------------------------------------------------------------------------
+ * The real-time simulator
+ * ---------------------------------------------------------------------- */
+
+typedef struct eng_sim_def {
+    eng_fleet_def fleet;   /* count 1 for piloting */
+    dyn_state init;        /* initial state of vehicle 0 (and of all, for fleets) */
+    dyn_command init_cmd;
+    double time_scale;     /* 1 = real time; 0 = as fast as possible */
+    int max_catch_up;      /* steps taken at once after a stall before time slips (default 10) */
+    bool start_paused;
+    const dyn_tape *tape;  /* replayed into the command stream, or NULL */
+    const char *record_path; /* record every applied command to this tape, or NULL */
+    const char *vehicle_name; /* for the recorder's header comment */
+    double stop_at;        /* stop stepping at this sim time (<= 0: never) */
+    /* Called on the dynamics thread before the first step (n = 0) and after
+     * every step n with the state of vehicle 0 at t = n dt: `auvsim run`
+     * writes its CSV from here. May be NULL. */
+    void (*hook)(void *user, uint64_t n, const dyn_state *s);
+    void *hook_user;
+} eng_sim_def;
+
+eng_sim_def eng_sim_default_def(void);
+
+typedef struct eng_sim eng_sim;
+
+/* Create and start the dynamics thread (and the fleet's workers). */
+eng_sim *eng_sim_create(const eng_sim_def *def, eng_error *err);
+/* Stop at the next step boundary, join every thread, free everything. */
+void eng_sim_destroy(eng_sim *s);
+
+/* Main/UI thread (the queue's single producer): */
+bool eng_sim_command(eng_sim *s, const eng_cmd *c);
+/* Render thread: the newest complete snapshot (one frame behind). */
+const eng_snapshot *eng_sim_snapshot(eng_sim *s, bool *fresh);
+/* Main thread: the next message from any engine thread, or false. */
+bool eng_sim_message(eng_sim *s, char *buf, size_t size);
+/* True once the dynamics thread has stopped (stop_at reached or error). */
+bool eng_sim_finished(eng_sim *s);
+/* Block until finished (stop_at must be set, or another thread stops it). */
+void eng_sim_wait(eng_sim *s);
+
+/* Why the simulation stopped early (a blow-up, a recorder write error), or
+ * "" when it has not. */
+const char *eng_sim_failure(eng_sim *s);
+/* The fleet the dynamics thread steps: its mode, reason and placement (read
+ * them only; valid from create to destroy). */
+const eng_fleet *eng_sim_fleet(const eng_sim *s);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* AUVSIM_ENG_H */

@@ -1,0 +1,63 @@
+/* SPDX-License-Identifier: MIT */
+#define _GNU_SOURCE
+#include "eng_barrier.h"
+
+#include <linux/futex.h>
+#include <limits.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+static void futex_wait(_Atomic uint32_t *addr, uint32_t expected)
+{
+    syscall(SYS_futex, (uint32_t *)addr, FUTEX_WAIT_PRIVATE, expected, NULL, NULL, 0);
+}
+
+static void futex_wake_all(_Atomic uint32_t *addr)
+{
+    syscall(SYS_futex, (uint32_t *)addr, FUTEX_WAKE_PRIVATE, INT_MAX, NULL, NULL, 0);
+}
+
+static inline void cpu_relax(void)
+{
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+}
+
+void eng_barrier_init(eng_barrier *b, uint32_t count, int spin)
+{
+    atomic_init(&b->arrived, 0);
+    atomic_init(&b->generation, 0);
+    atomic_init(&b->sleepers, 0);
+    b->count = count;
+    b->spin = spin;
+}
+
+void eng_barrier_wait(eng_barrier *b)
+{
+    if (b->count <= 1)
+        return;
+    const uint32_t gen = atomic_load_explicit(&b->generation, memory_order_acquire);
+    if (atomic_fetch_add_explicit(&b->arrived, 1, memory_order_acq_rel) + 1 == b->count) {
+        /* Last to arrive: reset for the next round, then release everyone.
+         * The seq_cst store and load order the release against a sleeper's
+         * registration (see the waiter below). */
+        atomic_store_explicit(&b->arrived, 0, memory_order_relaxed);
+        atomic_store_explicit(&b->generation, gen + 1, memory_order_seq_cst);
+        if (atomic_load_explicit(&b->sleepers, memory_order_seq_cst) > 0)
+            futex_wake_all(&b->generation);
+        return;
+    }
+    for (int i = 0; i < b->spin; i++) {
+        if (atomic_load_explicit(&b->generation, memory_order_acquire) != gen)
+            return;
+        cpu_relax();
+    }
+    /* Sleep. Registering as a sleeper before re-checking the generation
+     * means the releaser either sees us (and wakes us) or stored the new
+     * generation before our check (and FUTEX_WAIT returns at once). */
+    atomic_fetch_add_explicit(&b->sleepers, 1, memory_order_seq_cst);
+    while (atomic_load_explicit(&b->generation, memory_order_seq_cst) == gen)
+        futex_wait(&b->generation, gen);
+    atomic_fetch_sub_explicit(&b->sleepers, 1, memory_order_relaxed);
+}

@@ -1,0 +1,166 @@
+#!/usr/bin/env bash
+# The command line as a user meets it: exit codes and messages of
+# shared/docs/interfaces.md. Usage: test_cli.sh AUVSIM_BINARY SOURCE_DIR
+set -u
+AUVSIM=$1
+SRC=$2
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+
+# expect RC DESCRIPTION -- command...: runs it, checks the exit code, keeps
+# stdout in $T/out and stderr in $T/err.
+expect() {
+  local want=$1 desc=$2
+  shift 3
+  "$@" >"$T/out" 2>"$T/err"
+  local rc=$?
+  if [ "$rc" = "$want" ]; then
+    pass=$((pass + 1))
+  else
+    fail=$((fail + 1))
+    echo "FAIL: $desc: exit $rc, wanted $want"
+    sed 's/^/  stderr: /' "$T/err" | head -5
+  fi
+}
+# grep_in FILE PATTERN DESCRIPTION
+grep_in() {
+  if grep -qE -- "$2" "$T/$1"; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL: $3: /$2/ not in $1"; sed 's/^/  /' "$T/$1" | head -5
+  fi
+}
+
+expect 0 "auvsim --help" -- "$AUVSIM" --help
+grep_in out "run " "help lists run"
+grep_in out "pilot" "help lists pilot"
+expect 2 "no subcommand" -- "$AUVSIM"
+expect 2 "unknown subcommand" -- "$AUVSIM" nosuch
+grep_in err "unknown subcommand 'nosuch'" "unknown subcommand message"
+for sub in pilot run demo bench stress terrain vehicle; do
+  expect 0 "auvsim $sub --help" -- "$AUVSIM" $sub --help
+done
+expect 2 "unknown flag" -- "$AUVSIM" run --nosuch
+grep_in err "unknown option '--nosuch'" "unknown flag message"
+
+# pilot with no display: message, exit 3.
+expect 3 "pilot without a display" -- env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot
+grep_in err "no display" "pilot says there is no display"
+
+# run: the interfaces.md example tape, default vehicle, CSV.
+cat >"$T/ex.tape" <<'TAPE'
+# auvsim tape 1
+init u=1.5 z=10 rpm=1193.662
+5.0 rudder=15
+5.0 stern=10 bow_port=-2 bow_stbd=-2
+15.0 stern=0
+end 30.0
+TAPE
+expect 0 "run the example tape" -- "$AUVSIM" run --tape "$T/ex.tape" --csv "$T/ex.csv"
+grep_in out "final pose" "run prints the final pose"
+grep_in out "real-time factor" "run prints the real-time factor"
+head -1 "$T/ex.csv" >"$T/hdr"
+grep_in hdr "^t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm$" "CSV header"
+rows=$(($(wc -l <"$T/ex.csv") - 1))
+if [ "$rows" = 301 ]; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: CSV rows $rows, wanted 301 (0..30 s every 0.1 s)"; fi
+tail -1 "$T/ex.csv" | cut -d, -f1 >"$T/last"
+grep_in last "^30$" "last CSV row at t = 30"
+expect 0 "run with the vehicle file given" -- "$AUVSIM" run --vehicle "$SRC/vehicles/nps_auv2.h" --tape "$T/ex.tape" --csv "$T/ex2.csv"
+if cmp -s "$T/ex.csv" "$T/ex2.csv"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: built-in and file vehicle differ"; fi
+for integ in euler modified-euler rk4; do
+  expect 0 "run --integrator $integ" -- "$AUVSIM" run --tape "$T/ex.tape" --integrator $integ --dt 0.1 --quiet
+done
+expect 2 "bad integrator" -- "$AUVSIM" run --tape "$T/ex.tape" --integrator nosuch
+expect 2 "csv-every not a multiple of dt" -- "$AUVSIM" run --tape "$T/ex.tape" --dt 0.03 --csv-every 0.1
+expect 2 "run without --tape" -- "$AUVSIM" run
+
+# A bad tape: file:line: message, exit 1, and no CSV left behind.
+printf 'init u=1.5\n3.0 rudder=abc\n' >"$T/bad.tape"
+expect 1 "bad tape" -- "$AUVSIM" run --tape "$T/bad.tape" --csv "$T/bad.csv"
+grep_in err "bad.tape:2:" "bad tape message names file and line"
+if [ ! -e "$T/bad.csv" ] && ! ls "$T"/bad.csv.tmp.* >/dev/null 2>&1; then pass=$((pass + 1)); else
+  fail=$((fail + 1)); echo "FAIL: a failed run left a CSV behind"; fi
+expect 1 "missing tape" -- "$AUVSIM" run --tape "$T/none.tape"
+
+# Not built yet: honest, exit 2.
+expect 2 "stress not built yet" -- "$AUVSIM" stress --vehicles 1 --seconds 1 --seed 1
+grep_in err "not built yet" "stress says not built yet"
+
+# demo runs and prints telemetry.
+expect 0 "demo" -- "$AUVSIM" demo --seconds 60 --every 20
+grep_in out "mission complete" "demo completes"
+
+# bench dynamics --quick prints its table.
+expect 0 "bench dynamics --quick" -- "$AUVSIM" bench dynamics --quick --csv "$T/bd.csv"
+grep_in out "rk4" "bench dynamics table"
+grep_in bd.csv "^table,integrator" "bench dynamics CSV header"
+
+
+# --- vehicle ---
+# auvsim vehicle check / save / set (docs/vehicle-files.md). Counts into the
+# same pass/fail totals and closes with its own summary and status.
+V="$SRC/vehicles/nps_auv2.h"
+expect 0 "vehicle check the default vehicle" -- "$AUVSIM" vehicle check "$V"
+grep_in out "^name: NPS AUV II$" "vehicle check prints the name"
+grep_in out "^mass: 5443\.425 kg" "vehicle check prints the mass"
+grep_in out "^stations: 11 " "vehicle check prints the station count"
+grep_in out "6023\.301 +0\.000 +0\.000 +0\.000 +332\.049 +0\.000$" "vehicle check prints the mass matrix"
+grep_in out "^condition number" "vehicle check prints the condition number"
+grep_in out "^defaulted: none$" "the default vehicle defaults nothing"
+expect 0 "vehicle save round trip" -- "$AUVSIM" vehicle save "$V" "$T/rt.h"
+if cmp -s "$V" "$T/rt.h"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: vehicle save is not byte for byte"; fi
+expect 0 "vehicle set" -- "$AUVSIM" vehicle set "$V" Xpp=0.008 T_FIN=0.2 --out "$T/ed.h"
+grep_in ed.h "^#define Xpp 0\.008 +/\* angular-angular \*/$" "vehicle set rewrites the value in place"
+grep_in ed.h "^#define T_FIN 0\.2 " "vehicle set rewrites a second value"
+expect 0 "vehicle check the edited file" -- "$AUVSIM" vehicle check "$T/ed.h"
+expect 2 "vehicle set with an unknown name" -- "$AUVSIM" vehicle set "$V" Xpq=1 --out "$T/x.h"
+grep_in err "unknown name 'Xpq' \(did you mean 'Xpp'\?\)" "vehicle set suggests a name"
+expect 1 "vehicle set to an unphysical value" -- "$AUVSIM" vehicle set "$V" W=-1 --out "$T/x.h"
+expect 2 "vehicle set without --out" -- "$AUVSIM" vehicle set "$V" Xpp=1
+for sub in check save set; do
+  expect 0 "auvsim vehicle $sub --help" -- "$AUVSIM" vehicle $sub --help
+done
+expect 2 "vehicle without a subcommand" -- "$AUVSIM" vehicle
+expect 2 "vehicle unknown subcommand" -- "$AUVSIM" vehicle frob
+grep_in err "unknown subcommand 'frob'" "vehicle names the unknown subcommand"
+expect 2 "vehicle check unknown flag" -- "$AUVSIM" vehicle check --nosuch "$V"
+expect 2 "vehicle check without a file" -- "$AUVSIM" vehicle check
+expect 1 "vehicle check a missing file" -- "$AUVSIM" vehicle check "$T/none.h"
+grep_in err "none\.h: cannot open" "missing vehicle file message"
+# Malformed files: file:line: message on stderr, exit 1.
+vbad() { # vbad NAME 'file text' 'expected stderr regex'
+  printf '%b' "$2" >"$T/$1.h"
+  expect 1 "vehicle check $1" -- "$AUVSIM" vehicle check "$T/$1.h"
+  grep_in err "$3" "vehicle check $1 message"
+}
+sed 's/^#define Xpp .*/#define Xpq 7.0e-3/' "$V" >"$T/unknown.h"
+expect 1 "vehicle check unknown name" -- "$AUVSIM" vehicle check "$T/unknown.h"
+grep_in err "unknown\.h:66: unknown name 'Xpq' \(did you mean 'Xpp'\?\)" "unknown name message"
+sed 's/^#define Ix 2038/#define Ix -2038/' "$V" >"$T/inertia.h"
+expect 1 "vehicle check inertia" -- "$AUVSIM" vehicle check "$T/inertia.h"
+grep_in err "inertia\.h:31: the inertia matrix .* is not positive definite" "inertia message"
+sed 's/^#define W 53400 /#define W -53400 /' "$V" >"$T/negmass.h"
+expect 1 "vehicle check negative mass" -- "$AUVSIM" vehicle check "$T/negmass.h"
+grep_in err "negmass\.h:22: W \(weight\) must be positive" "negative mass message"
+grep -v '^#define rho\|^#define L ' "$V" >"$T/missing.h"
+expect 1 "vehicle check missing names" -- "$AUVSIM" vehicle check "$T/missing.h"
+grep_in err "missing\.h: missing required names: L, rho$" "missing names message"
+vbad dup '#define L 5.3\n#define L 5\n' "dup\.h:2: duplicate definition of 'L' \(first defined on line 1\)"
+vbad nan '#define L nan\n' "nan\.h:1: L: 'nan' is not a finite number"
+vbad notnum '#define L 5.3m\n' "notnum\.h:1: L: '5\.3m' is not a number"
+vbad comment '#define L 5.3\n/* open\n' "comment\.h:2: unterminated comment"
+vbad notdef '#define L 5.3\nL = 5;\n' "notdef\.h:2: expected a '#define NAME VALUE' line"
+vbad list '#define L { 1, 2 }\n' "list\.h:1: 'L' needs a number, not a list"
+sed 's/^#define STATION_H { 0.53, /#define STATION_H { /' "$V" >"$T/unequal.h"
+expect 1 "vehicle check unequal stations" -- "$AUVSIM" vehicle check "$T/unequal.h"
+grep_in err "unequal\.h:45: STATION_H has 10 values but STATION_X has 11" "unequal station lists message"
+sed 's/^#define STATION_X { -2.65, -2.12,/#define STATION_X { -2.12, -2.65,/' "$V" >"$T/unsorted.h"
+expect 1 "vehicle check unsorted stations" -- "$AUVSIM" vehicle check "$T/unsorted.h"
+grep_in err "unsorted\.h:43: STATION_X must increase strictly" "unsorted stations message"
+expect 1 "vehicle save a bad file" -- "$AUVSIM" vehicle save "$T/dup.h" "$T/dup-out.h"
+if [ ! -e "$T/dup-out.h" ]; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: a failed save wrote its output"; fi
+expect 1 "vehicle save into a missing directory" -- "$AUVSIM" vehicle save "$V" "$T/no/such/dir/v.h"
+grep_in err "no/such/dir/v\.h: cannot save" "failed save names the path"
+
+echo "cli: $pass passed, $fail failed"
+[ "$fail" = 0 ]
