@@ -40,10 +40,11 @@ int bench_terrain(const bench_opts *o)
             return 1;
         }
         fprintf(csv, "horizon,levels,max_res,r0,vertices,formula,seam,triangles,culled_vertices,"
-                     "removed_sector,removed_frustum,full_us,incr_us\n");
+                     "removed_sector,removed_frustum,full_us,incr_us,cruise_us\n");
     }
-    printf("%5s %2s %4s %9s %9s %5s %9s %9s %7s %9s %9s\n", "H", "L", "r0", "vertices", "formula",
-           "seam", "triangles", "culled", "culled%", "full_us", "incr_us");
+    printf("# cruise: observer moves 2 m/s at 60 Hz (0.033 m per frame)\n");
+    printf("%5s %2s %4s %9s %9s %5s %9s %9s %7s %9s %9s %9s\n", "H", "L", "r0", "vertices",
+           "formula", "seam", "triangles", "culled", "culled%", "full_us", "incr_us", "cruise_us");
     double *tf = malloc(sizeof *tf * MAXREP), *ti = malloc(sizeof *ti * MAXREP);
     int rc = 0;
     const int hmax = o->quick ? 256 : 1024;
@@ -90,22 +91,31 @@ int bench_terrain(const bench_opts *o)
                 ter_vtra_update(&m, x, y, NULL);
                 ti[r] = (bench_now() - a) * 1e6;
             }
+            /* a cruising AUV: 2 m/s at 60 Hz */
+            double *ts = tf; /* reuse: full times already reduced below */
+            double full = bench_median(tf, reps), incr = bench_median(ti, reps);
+            for (int r = 0; r < reps; r++) {
+                x += 2.0 / 60;
+                a = bench_now();
+                ter_vtra_update(&m, x, y, NULL);
+                ts[r] = (bench_now() - a) * 1e6;
+            }
+            double cruise = bench_median(ts, reps);
             long f = ter_vtra_formula(H, L, 1);
             double fz = ter_depth(&g, x, y) - 50;
             ter_frustum fr = {x, y, fz, 30 * TER_DEG, -10 * TER_DEG, 90 * TER_DEG, 60 * TER_DEG, 1e12};
             ter_cull_stats st;
             ter_cull(&m, true, 30 * TER_DEG, 90 * TER_DEG, &fr, vis, nt, &st);
-            double full = bench_median(tf, reps), incr = bench_median(ti, reps);
-            printf("%5d %2d %4d %9zu %9ld %5ld %9zu %9zu %6.1f%% %9.1f %9.1f\n", H, L, r0,
+            printf("%5d %2d %4d %9zu %9ld %5ld %9zu %9zu %6.1f%% %9.1f %9.1f %9.1f\n", H, L, r0,
                    m.vert_count, f, (long)m.vert_count - f, m.tri_count, st.verts_out,
-                   100.0 * st.verts_out / m.vert_count, full, incr);
+                   100.0 * st.verts_out / m.vert_count, full, incr, cruise);
             if (csv)
-                fprintf(csv, "%d,%d,1,%d,%zu,%ld,%ld,%zu,%zu,%zu,%zu,%.2f,%.2f\n", H, L, r0,
+                fprintf(csv, "%d,%d,1,%d,%zu,%ld,%ld,%zu,%zu,%zu,%zu,%.2f,%.2f,%.2f\n", H, L, r0,
                         m.vert_count, f, (long)m.vert_count - f, m.tri_count, st.verts_out,
-                        st.verts_removed_sector, st.verts_removed_frustum, full, incr);
+                        st.verts_removed_sector, st.verts_removed_frustum, full, incr, cruise);
             if (H == 512 && L == 5)
-                printf("# G5: H 512 L 5 full %.1f us (target < 500), incremental %.1f us "
-                       "(target < 100)\n", full, incr);
+                printf("# G5: H 512 L 5 full %.1f us (target < 500), incremental %.1f us at "
+                       "fast flight, %.1f us cruising (target < 100)\n", full, incr, cruise);
             free(m.verts);
             free(m.index);
             free(m.blocks);

@@ -102,7 +102,7 @@ ter_status ter_bay_generate(ter_grid *g, const ter_bay_desc *d)
         ter_grid_free(g);
         return TER_ERR_NOMEM;
     }
-    const double head_y = coast0 - 0.5 * E + bay_in; /* coast east coordinate at x = 0 */
+    const double head_y = coast0 + bay_in; /* coast east coordinate at x = 0 */
     for (int c = 0; c < N; c++) {
         double y = (g->y0 + c * sp) / 1000.0;
         yk[c] = y;
@@ -128,7 +128,7 @@ ter_status ter_bay_generate(ter_grid *g, const ter_bay_desc *d)
     for (int r = 0; r < N; r++) {
         double x = (g->x0 + r * sp) / 1000.0;
         /* the coast: bay indentation, a peninsula at its south end, wiggles */
-        double yc = coast0 - 0.5 * E + bay_in * exp(-(x / bay_w) * (x / bay_w)) -
+        double yc = coast0 + bay_in * exp(-(x / bay_w) * (x / bay_w)) -
                     9 * k * exp(-((x + 1.05 * bay_w) / (0.22 * bay_w)) * ((x + 1.05 * bay_w) / (0.22 * bay_w))) +
                     2.5 * k * noise1(x / (12 * k), seed + 11u, 4);
         /* fBm for this row, post by post, octave by octave */

@@ -768,16 +768,18 @@ static int test_bay(void)
     ENSURE(ter_depth(&a, 0, 0.45 * 1024 * 300) < 0);
     ENSURE(ter_depth(&a, 0, -0.45 * 1024 * 300) > 3000);
     ENSURE(a.report.land_posts > 100000);
-    /* the canyon: deeper on its axis than on the shelf beside it, west of
-     * the bay head (x = 0) */
-    double best = 0;
-    for (double x = -8000; x <= 8000; x += 300) {
-        double z = ter_depth(&a, x, 13000);
-        if (z > best)
+    /* the canyon: 10 km off the bay head (x = 0, y = 86 km) it is at least
+     * 200 m deeper on its axis than the shelf 5 km to either side */
+    double best = 0, xb = 0;
+    for (double x = -15000; x <= 15000; x += 150) {
+        double z = ter_depth(&a, x, 76000);
+        if (z > best) {
             best = z;
+            xb = x;
+        }
     }
-    double shelf = ter_depth(&a, 40000, 13000);
-    ENSURE(best > shelf + 200);
+    ENSURE(best > ter_depth(&a, xb - 5000, 76000) + 200);
+    ENSURE(best > ter_depth(&a, xb + 5000, 76000) + 200);
     ENSURE(isfinite(a.emin) && a.emax > 100);
     ter_grid_free(&a);
     return 0;
