@@ -43,3 +43,9 @@ target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/dyn
 add_test(NAME headers_compile_alone
   COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target auvsim_header_alone)
 set_tests_properties(headers_compile_alone PROPERTIES LABELS "unit")
+
+# The independent Python model of the same vehicle (written from
+# vehicle-model.md alone) against auvsim run, manoeuvre by manoeuvre.
+add_test(NAME reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_reference.sh
+  $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(reference PROPERTIES LABELS "cli")

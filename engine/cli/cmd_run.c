@@ -47,6 +47,7 @@ static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont)
 typedef struct run_out {
     FILE *csv;
     long every;
+    uint64_t last_n; /* the final step: its row is written even off the grid */
     double dt;
     double psi_cont;
     dyn_state last;
@@ -60,7 +61,7 @@ static void run_hook(void *user, uint64_t n, const dyn_state *s)
     double psi;
     dyn_state_euler(s, NULL, NULL, &psi);
     o->psi_cont = dyn_angle_unwrap(o->psi_cont, psi);
-    if (o->csv && n % (uint64_t)o->every == 0)
+    if (o->csv && (n % (uint64_t)o->every == 0 || n == o->last_n))
         csv_row(o->csv, (double)n * o->dt, s, o->psi_cont);
     o->last = *s;
 }
@@ -201,10 +202,10 @@ int cmd_run(int argc, char **argv)
     long nsteps = whole_steps(duration, dt);
     long nevery = whole_steps(every, dt);
     if (nsteps < 0) {
-        fprintf(stderr, "auvsim run: the duration %g s is not a whole number of steps of %g s\n",
-                duration, dt);
-        dyn_tape_free(&tape);
-        return CLI_USAGE;
+        nsteps = lround(duration / dt);
+        fprintf(stderr, "auvsim run: note: the duration %g s is not a whole number of %g s "
+                        "steps: running %ld steps (%g s)\n",
+                duration, dt, nsteps, (double)nsteps * dt);
     }
     if (nevery <= 0) {
         fprintf(stderr, "auvsim run: --csv-every %g s is not a positive multiple of --dt %g s\n",
@@ -234,7 +235,7 @@ int cmd_run(int argc, char **argv)
         fputs("t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm\n", csv);
     }
 
-    run_out out = {csv, nevery, dt, 0, dyn_state_zero()};
+    run_out out = {csv, nevery, (uint64_t)nsteps, dt, 0, dyn_state_zero()};
     dyn_state_euler(&tape.init, NULL, NULL, &out.psi_cont);
     eng_sim_def d = eng_sim_default_def();
     d.fleet.vehicle = &v;
