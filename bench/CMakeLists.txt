@@ -2,7 +2,8 @@
 add_library(auvsim_bench STATIC
   bench_common.c
   bench_dynamics.c
+  bench_engine.c
   bench_terrain.c)
 add_library(auvsim::bench ALIAS auvsim_bench)
 target_include_directories(auvsim_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(auvsim_bench PRIVATE auvsim_flags PUBLIC auvsim_dynamics auvsim_terrain)
+target_link_libraries(auvsim_bench PRIVATE auvsim_flags PUBLIC auvsim_dynamics auvsim_terrain auvsim_engine)

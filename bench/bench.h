@@ -21,6 +21,7 @@ typedef struct bench_opts {
  * stderr). */
 int bench_dynamics(const bench_opts *o);
 int bench_terrain(const bench_opts *o);
+int bench_engine(const bench_opts *o);
 
 /* Shared helpers: monotonic seconds, and a header line naming the command,
  * the date and the machine (CPU model, core count). */

@@ -5,6 +5,7 @@
 #include <linux/futex.h>
 #include <limits.h>
 #include <sys/syscall.h>
+#include <time.h>
 #include <unistd.h>
 
 static void futex_wait(_Atomic uint32_t *addr, uint32_t expected)
@@ -48,10 +49,22 @@ void eng_barrier_wait(eng_barrier *b)
             futex_wake_all(&b->generation);
         return;
     }
-    for (int i = 0; i < b->spin; i++) {
-        if (atomic_load_explicit(&b->generation, memory_order_acquire) != gen)
-            return;
-        cpu_relax();
+    if (b->spin > 0) {
+        /* Spin for at most b->spin nanoseconds (the clock read every 32
+         * turns costs ~26 ns), so the spin is the same length on any CPU. */
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        for (unsigned i = 1;; i++) {
+            if (atomic_load_explicit(&b->generation, memory_order_acquire) != gen)
+                return;
+            cpu_relax();
+            if ((i & 31) == 0) {
+                clock_gettime(CLOCK_MONOTONIC, &t1);
+                long ns = (t1.tv_sec - t0.tv_sec) * 1000000000L + (t1.tv_nsec - t0.tv_nsec);
+                if (ns > b->spin)
+                    break;
+            }
+        }
     }
     /* Sleep. Registering as a sleeper before re-checking the generation
      * means the releaser either sees us (and wakes us) or stored the new

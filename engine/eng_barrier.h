@@ -18,10 +18,10 @@ typedef struct eng_barrier {
     _Alignas(64) _Atomic uint32_t generation;
     _Atomic uint32_t sleepers;
     uint32_t count;
-    int spin; /* iterations to spin before sleeping */
+    int spin; /* nanoseconds to spin before sleeping (0: sleep at once) */
 } eng_barrier;
 
-void eng_barrier_init(eng_barrier *b, uint32_t count, int spin);
+void eng_barrier_init(eng_barrier *b, uint32_t count, int spin_ns);
 /* Returns once all `count` threads have called it for this round. */
 void eng_barrier_wait(eng_barrier *b);
 

@@ -393,8 +393,8 @@ eng_fleet *eng_fleet_create(const eng_fleet_def *def, eng_error *err)
     }
     f->block = block;
     f->nblocks = (f->count + block - 1) / block;
-    /* Spin only when every thread can have a core of its own. */
-    eng_barrier_init(&f->bar, (uint32_t)f->threads, f->threads <= topo.cores ? 4000 : 0);
+    /* Spin (up to 20 us) only when every thread can have a core of its own. */
+    eng_barrier_init(&f->bar, (uint32_t)f->threads, f->threads <= topo.cores ? 20000 : 0);
     if (def->pin) {
         char why[160];
         eng_topo_pin_self(f->topo, ENG_ROLE_DYNAMICS, 0, why, sizeof why);

@@ -37,9 +37,10 @@ int cmd_bench(int argc, char **argv)
         return bench_dynamics(&o);
     if (strcmp(pos[0], "terrain") == 0)
         return bench_terrain(&o);
-    if (strcmp(pos[0], "engine") == 0 || strcmp(pos[0], "frames") == 0) {
-        fprintf(stderr, "auvsim bench %s: not built yet (%s)\n", pos[0],
-                pos[0][0] == 'e' ? "the engine is issue 4" : "the frame-rate benchmark is issue 7");
+    if (strcmp(pos[0], "engine") == 0)
+        return bench_engine(&o);
+    if (strcmp(pos[0], "frames") == 0) {
+        fprintf(stderr, "auvsim bench frames: not built yet (the frame-rate benchmark is issue 7)\n");
         return CLI_USAGE;
     }
     fprintf(stderr, "auvsim bench: unknown benchmark '%s' (dynamics, engine, terrain, frames)\n",

@@ -1,0 +1,201 @@
+/* SPDX-License-Identifier: MIT
+ * auvsim bench engine: fleets of vehicles stepped serially, by the six
+ * equation workers and by fleet blocks, pinned and unpinned; the barrier's
+ * cost; and whether the six-worker mode holds 1 kHz real time for one
+ * vehicle, and at what CPU cost. */
+#include "bench.h"
+
+#include "dyn.h"
+#include "eng.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static void fleet_init(eng_fleet *f)
+{
+    dyn_state *s = eng_fleet_states(f);
+    dyn_command *c = eng_fleet_commands(f);
+    for (int i = 0; i < eng_fleet_count(f); i++) {
+        s[i].pos[0] = 10.0 * i;
+        s[i].pos[2] = 20;
+        s[i].nu[0] = 1.5;
+        s[i].act[DYN_ACT_RPM] = 1193.662;
+        c[i].act[DYN_ACT_RUDDER] = (i % 9 - 4) * 4 * DYN_DEG;
+        c[i].act[DYN_ACT_STERN] = (i % 5 - 2) * 4 * DYN_DEG;
+        c[i].act[DYN_ACT_RPM] = 1193.662;
+    }
+}
+
+typedef struct result {
+    double us_per_step; /* one step of the whole fleet */
+    double bar_us;      /* mean barrier round seen by the coordinator */
+    int threads;
+    int ok;
+} result;
+
+static result measure(const dyn_vehicle *v, int count, eng_mode mode, int workers, bool pin,
+                      double budget_s)
+{
+    result r = {0, 0, 0, 0};
+    eng_fleet_def d = eng_fleet_default_def();
+    d.vehicle = v;
+    d.count = count;
+    d.mode = mode;
+    d.workers = workers;
+    d.pin = pin;
+    eng_error err;
+    eng_fleet *f = eng_fleet_create(&d, &err);
+    if (!f) {
+        fprintf(stderr, "bench engine: %s\n", err.msg);
+        return r;
+    }
+    fleet_init(f);
+    eng_fleet_step(f); /* warm up: first touches of the arrays */
+    /* Steps per repeat sized to about budget_s / 5; the median of 5. */
+    double t0 = bench_now();
+    eng_fleet_step(f);
+    double one = bench_now() - t0;
+    long steps = (long)(budget_s / 5 / (one > 1e-7 ? one : 1e-7));
+    if (steps < 1)
+        steps = 1;
+    if (steps > 200000)
+        steps = 200000;
+    double rep[5];
+    for (int k = 0; k < 5; k++) {
+        t0 = bench_now();
+        for (long i = 0; i < steps; i++)
+            eng_fleet_step(f);
+        rep[k] = (bench_now() - t0) / (double)steps;
+    }
+    r.us_per_step = bench_median(rep, 5) * 1e6;
+    eng_barrier_stats bs = eng_fleet_barrier_stats(f);
+    r.bar_us = bs.mean_wait_s * 1e6;
+    r.threads = eng_fleet_threads(f);
+    r.ok = 1;
+    eng_fleet_destroy(f);
+    return r;
+}
+
+/* One vehicle at 1 kHz, real time, for `seconds`: CPU time used (all
+ * threads) as a fraction of one core, and the steps that ran late. */
+static void realtime(const dyn_vehicle *v, eng_mode mode, int workers, double seconds,
+                     FILE *csv)
+{
+    eng_sim_def d = eng_sim_default_def();
+    d.fleet.vehicle = v;
+    d.fleet.mode = mode;
+    d.fleet.workers = workers;
+    d.fleet.dt = 0.001;
+    d.init.nu[0] = 1.5;
+    d.init.pos[2] = 20;
+    d.init.act[DYN_ACT_RPM] = 1193.662;
+    d.init_cmd.act[DYN_ACT_RPM] = 1193.662;
+    d.init_cmd.act[DYN_ACT_RUDDER] = 10 * DYN_DEG;
+    d.time_scale = 1;
+    d.stop_at = seconds;
+    eng_error err;
+    double c0 = cpu_now(), w0 = bench_now();
+    eng_sim *s = eng_sim_create(&d, &err);
+    if (!s) {
+        fprintf(stderr, "bench engine: %s\n", err.msg);
+        return;
+    }
+    eng_sim_wait(s);
+    double wall = bench_now() - w0, cpu = cpu_now() - c0;
+    const eng_snapshot *sn = eng_sim_snapshot(s, NULL);
+    unsigned long long steps = sn ? (unsigned long long)sn->step : 0;
+    unsigned long long late = sn ? (unsigned long long)sn->late_steps : 0;
+    double slipped = sn ? sn->slipped_s : 0;
+    printf("%-24s %8d %10llu %12.3f %10llu %10.4f %12.1f%%\n", eng_mode_name(mode), workers,
+           steps, wall, late, slipped, 100 * cpu / wall);
+    if (csv)
+        fprintf(csv, "realtime,%s,1,%d,%llu,%.4f,%llu,%.4f,%.2f\n", eng_mode_name(mode), workers,
+                steps, wall, late, slipped, 100 * cpu / wall);
+    eng_sim_destroy(s);
+}
+
+int bench_engine(const bench_opts *o)
+{
+    static dyn_vehicle v;
+    dyn_error derr;
+    if (dyn_vehicle_load_or_default(o->vehicle, &v, &derr) != 0) {
+        fprintf(stderr, "%s\n", derr.msg);
+        return 1;
+    }
+    FILE *csv = NULL;
+    if (o->csv_path) {
+        csv = fopen(o->csv_path, "w");
+        if (!csv) {
+            perror(o->csv_path);
+            return 1;
+        }
+        fprintf(csv, "table,mode,vehicles,workers,pinned,threads,us_per_step,"
+                     "vehicle_steps_per_s,barrier_us,speedup\n");
+    }
+    eng_topo *topo = eng_topo_create();
+    eng_topology info = eng_topo_info(topo);
+    eng_topo_destroy(topo);
+    int fleet_workers = info.cores > 1 ? info.cores - 1 : 1;
+    bench_print_header(o, "auvsim bench engine: fleet stepping (rk4, dt 0.01 s)");
+    printf("# %s; fleet mode uses %d worker%s plus the caller, the equation mode 6 workers\n\n",
+           info.desc, fleet_workers, fleet_workers == 1 ? "" : "s");
+    static const int full_counts[] = {1, 16, 256, 4096, 65536};
+    static const int quick_counts[] = {1, 16, 256};
+    const int *counts = o->quick ? quick_counts : full_counts;
+    const int ncounts = o->quick ? 3 : 5;
+    const double budget = o->quick ? 0.05 : 1.0;
+    printf("%8s %-10s %4s %7s %12s %16s %12s %9s\n", "vehicles", "mode", "pin", "threads",
+           "us/step", "vehicle-steps/s", "barrier us", "speed-up");
+    for (int c = 0; c < ncounts; c++) {
+        int n = counts[c];
+        double serial_us = 0;
+        for (int m = ENG_MODE_SERIAL; m < ENG_MODE_COUNT; m++) {
+            for (int pin = 0; pin < 2; pin++) {
+                if (m == ENG_MODE_SERIAL && pin)
+                    continue; /* one thread: placement is moot */
+                int workers = m == ENG_MODE_SERIAL ? 0 : (m == ENG_MODE_EQUATIONS ? 6 : fleet_workers);
+                double b = budget;
+                if (m == ENG_MODE_EQUATIONS && n >= 4096)
+                    b = budget * 2;
+                result r = measure(&v, n, (eng_mode)m, workers, pin, b);
+                if (!r.ok)
+                    continue;
+                if (m == ENG_MODE_SERIAL)
+                    serial_us = r.us_per_step;
+                double speedup = serial_us > 0 ? serial_us / r.us_per_step : 0;
+                printf("%8d %-10s %4s %7d %12.2f %16.0f %12.2f %8.2fx\n", n,
+                       eng_mode_name((eng_mode)m), pin ? "yes" : "no", r.threads,
+                       r.us_per_step, n / (r.us_per_step * 1e-6), r.bar_us, speedup);
+                if (csv)
+                    fprintf(csv, "fleet,%s,%d,%d,%d,%d,%.4f,%.0f,%.4f,%.4f\n",
+                            eng_mode_name((eng_mode)m), n, workers, pin, r.threads,
+                            r.us_per_step, n / (r.us_per_step * 1e-6), r.bar_us, speedup);
+            }
+        }
+    }
+    printf("\nbarrier us: mean time the stepping thread waits per barrier round (serial mode has "
+           "none);\nthe equation mode meets 10 times per rk4 step, the fleet mode twice.\n");
+
+    const double secs = o->quick ? 0.3 : 3.0;
+    printf("\nreal time: one vehicle at 1 kHz (dt 0.001 s) for %.1f s\n", secs);
+    printf("%-24s %8s %10s %12s %10s %10s %13s\n", "mode", "workers", "steps", "wall s",
+           "late", "slipped s", "CPU of 1 core");
+    if (csv)
+        fprintf(csv, "table,mode,vehicles,workers,steps,wall_s,late_steps,slipped_s,"
+                     "cpu_percent_of_one_core\n");
+    realtime(&v, ENG_MODE_SERIAL, 0, secs, csv);
+    realtime(&v, ENG_MODE_EQUATIONS, 6, secs, csv);
+    if (csv)
+        fclose(csv);
+    return 0;
+}
