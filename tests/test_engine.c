@@ -304,7 +304,7 @@ static const char *k_tape =
 /* Committed constant: the per-step state hash of k_tape (rk4, dt 0.01) on
  * the default vehicle. Re-bless it (and say why in the commit) only when
  * the physics changes on purpose. */
-#define K_TAPE_HASH 0x0ULL
+#define K_TAPE_HASH 0xf54a92c6fbf633b7ULL
 
 static int run_tape_sim(const dyn_tape *tape, eng_mode mode, int workers, bool pin,
                         double scale, uint64_t *hash_out)
@@ -352,8 +352,7 @@ static int test_sim_tape_runs_are_bit_identical(void)
         ref = dyn_state_hash(&st, ref);
     }
     printf("    reference per-step hash %016llx\n", (unsigned long long)ref);
-    if (K_TAPE_HASH != 0)
-        ENSURE(ref == K_TAPE_HASH);
+    ENSURE(ref == K_TAPE_HASH);
     static const int workers[] = {0, 1, 2, 3, 6, 12};
     for (size_t w = 0; w < sizeof workers / sizeof workers[0]; w++) {
         for (int pin = 0; pin < 2; pin++) {
