@@ -25,6 +25,7 @@
 #define AUVSIM_ENG_H
 
 #include "dyn.h"
+#include "ter.h"
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -276,6 +277,80 @@ const char *eng_sim_failure(eng_sim *s);
 /* The fleet the dynamics thread steps: its mode, reason and placement (read
  * them only; valid from create to destroy). */
 const eng_fleet *eng_sim_fleet(const eng_sim *s);
+
+/* ------------------------------------------------------------------------
+ * The terrain thread
+ *
+ * Builds VTRA meshes around the observer with the current settings and
+ * hands finished meshes to the render thread through a triple buffer: the
+ * render thread takes the newest one and never waits; the terrain thread
+ * always has a free buffer to build into. Auto-resolution chooses the level
+ * count (and the horizon from the altitude) from the frame times the render
+ * thread reports, through terrain/'s pure controller. With a pager, cells
+ * are paged in around the observer and the mesh is built on its window.
+ * ---------------------------------------------------------------------- */
+
+/* Where the camera is, as the render thread last drew it. */
+typedef struct eng_observer {
+    double x, y, z;       /* world, m (z = depth) */
+    double heading, pitch; /* rad; pitch up positive */
+    double hfov, vfov;    /* full angles, rad */
+    double far_dist;      /* m */
+    double speed;         /* m/s, for the pager's trigger */
+} eng_observer;
+
+typedef struct eng_terrain_settings {
+    ter_vtra_params vtra; /* horizon, levels, finest step, morph */
+    bool auto_res;        /* let the controller choose horizon and levels */
+    bool cull;            /* heading-sector clip and per-block frustum test */
+} eng_terrain_settings;
+
+/* One finished mesh: read-only for the render thread until it acquires the
+ * next one. */
+typedef struct eng_terrain_mesh {
+    ter_mesh mesh;           /* vertices relative to mesh.origin_x/y */
+    const uint32_t *draw_index; /* triangles to draw: culled or all */
+    size_t draw_tris;
+    ter_cull_stats cull;     /* when culling was on */
+    eng_terrain_settings used; /* the settings it was built with (levels as chosen) */
+    eng_observer at;         /* the observer it was built for */
+    uint64_t generation;     /* increases with every mesh */
+    double build_ms;         /* measured build (+ cull) time */
+    bool incremental;        /* built by ter_vtra_update */
+    const ter_grid *grid;    /* the grid it was built on (pager window or the world) */
+} eng_terrain_mesh;
+
+typedef struct eng_terrain_def {
+    const ter_grid *grid;     /* the world; read-only while the thread runs */
+    ter_pager *pager;         /* or a pager (then grid may be NULL); driven by the thread */
+    eng_terrain_settings settings;
+    ter_auto_params auto_params;
+    bool pin;                 /* place the thread (hwloc), ENG_ROLE_TERRAIN */
+} eng_terrain_def;
+
+eng_terrain_def eng_terrain_default_def(void);
+
+typedef struct eng_terrain eng_terrain;
+
+eng_terrain *eng_terrain_create(const eng_terrain_def *def, eng_error *err);
+/* Stops and joins the thread; frees every buffer (acquired meshes too). */
+void eng_terrain_destroy(eng_terrain *t);
+/* Render thread: where the camera is now. Never blocks on the builder. */
+void eng_terrain_set_observer(eng_terrain *t, const eng_observer *o);
+/* UI/render thread: new settings (the terrain panel). */
+void eng_terrain_set_settings(eng_terrain *t, const eng_terrain_settings *s);
+/* Render thread: the last frame's time, for auto-resolution. */
+void eng_terrain_frame_time(eng_terrain *t, double frame_ms);
+/* Render thread: the newest finished mesh (NULL before the first); *fresh
+ * says whether it is new since the last call. Valid until the next call. */
+const eng_terrain_mesh *eng_terrain_acquire(eng_terrain *t, bool *fresh);
+/* Block until a mesh for the current observer and settings is published
+ * (tests, --frames runs that want a deterministic first frame). */
+void eng_terrain_wait_current(eng_terrain *t);
+/* The level count and horizon auto-resolution chose last (for the panel). */
+void eng_terrain_chosen(eng_terrain *t, int *horizon, int *levels);
+/* The last build error ("" when none), e.g. settings the grid cannot take. */
+void eng_terrain_error(eng_terrain *t, char *buf, size_t size);
 
 #ifdef __cplusplus
 }

@@ -541,7 +541,116 @@ static int test_topology_and_pinning_do_not_fail(void)
     return 0;
 }
 
+/* ---- the terrain thread -------------------------------------------------- */
+
+/* A 1025 x 1025 grid of rolling hills at 50 m spacing. */
+static int make_hills(ter_grid *g)
+{
+    if (ter_grid_create(g, 1025, 1025, 50, 50) != TER_OK)
+        return -1;
+    for (int r = 0; r < g->rows; r++)
+        for (int c = 0; c < g->cols; c++)
+            g->elev[ter_post_index(g, r, c)] =
+                (float)(-200 + 40 * sin(r * 0.05) * cos(c * 0.037));
+    ter_grid_finish(g, false);
+    return 0;
+}
+
+static int test_terrain_thread_builds_for_the_observer(void)
+{
+    ter_grid g;
+    ENSURE(make_hills(&g) == 0);
+    eng_terrain_def d = eng_terrain_default_def();
+    d.grid = &g;
+    d.settings.vtra.horizon = 256;
+    d.settings.vtra.levels = 4;
+    d.settings.cull = false;
+    eng_error err;
+    eng_terrain *t = eng_terrain_create(&d, &err);
+    ENSURE(t != NULL);
+    bool fresh;
+    ENSURE(eng_terrain_acquire(t, &fresh) == NULL); /* nothing before an observer */
+    eng_observer o = {0, 0, 50, 0, 0, 1.5, 1.0, 20000, 2};
+    eng_terrain_set_observer(t, &o);
+    eng_terrain_wait_current(t);
+    const eng_terrain_mesh *m = eng_terrain_acquire(t, &fresh);
+    ENSURE(m && fresh);
+    ENSURE(m->mesh.vert_count == (size_t)ter_vtra_formula(256, 4, 1));
+    ENSURE(m->draw_tris == m->mesh.tri_count);
+    uint64_t g1 = m->generation;
+    /* Moving the observer gives a newer mesh centred nearer the new place;
+     * the reader keeps its mesh untouched meanwhile. */
+    ter_vertex first = m->mesh.verts[0];
+    for (int i = 1; i <= 20; i++) {
+        o.x = 100.0 * i;
+        eng_terrain_set_observer(t, &o);
+    }
+    ENSURE(memcmp(&first, &m->mesh.verts[0], sizeof first) == 0);
+    eng_terrain_wait_current(t);
+    m = eng_terrain_acquire(t, &fresh);
+    ENSURE(m && fresh && m->generation > g1);
+    ENSURE(m->at.x == 2000.0);
+    ENSURE(fabs(m->mesh.origin_x - 2000.0) <= 8 * 50 * 2);
+    /* New settings: levels 5, culling on. */
+    eng_terrain_settings st = d.settings;
+    st.vtra.levels = 5;
+    st.cull = true;
+    eng_terrain_set_settings(t, &st);
+    eng_terrain_wait_current(t);
+    m = eng_terrain_acquire(t, &fresh);
+    ENSURE(m && m->used.vtra.levels == 5);
+    ENSURE(m->mesh.vert_count == (size_t)ter_vtra_formula(256, 5, 1));
+    ENSURE(m->draw_tris < m->mesh.tri_count); /* a 57 deg view keeps a part */
+    ENSURE(m->draw_index != m->mesh.index);
+    /* Settings the thesis does not allow are refused with a message. */
+    st.vtra.horizon = 300;
+    eng_terrain_set_settings(t, &st);
+    eng_terrain_wait_current(t);
+    char msg[256];
+    eng_terrain_error(t, msg, sizeof msg);
+    ENSURE(strstr(msg, "horizon 300") != NULL);
+    eng_terrain_destroy(t);
+    ter_grid_free(&g);
+    return 0;
+}
+
+/* Auto-resolution: slow frames make the controller add levels (fewer
+ * vertices), within the allowed range, and it says what it chose. */
+static int test_terrain_thread_auto_resolution(void)
+{
+    ter_grid g;
+    ENSURE(make_hills(&g) == 0);
+    eng_terrain_def d = eng_terrain_default_def();
+    d.grid = &g;
+    d.settings.vtra.horizon = 256;
+    d.settings.vtra.levels = 2;
+    d.settings.auto_res = true;
+    d.auto_params.min_dwell_s = 0; /* react at once, for the test */
+    eng_error err;
+    eng_terrain *t = eng_terrain_create(&d, &err);
+    ENSURE(t);
+    eng_observer o = {0, 0, 150, 0, 0, 1.5, 1.0, 20000, 2};
+    eng_terrain_set_observer(t, &o);
+    int h0, l0, h1, l1;
+    eng_terrain_wait_current(t);
+    eng_terrain_chosen(t, &h0, &l0);
+    for (int i = 0; i < 40; i++) {
+        eng_terrain_frame_time(t, 100.0); /* 10 fps: far too slow */
+        eng_terrain_wait_current(t);
+    }
+    eng_terrain_chosen(t, &h1, &l1);
+    printf("    auto-resolution: horizon %d levels %d -> horizon %d levels %d\n", h0, l0, h1,
+           l1);
+    ENSURE(l1 > l0);
+    ENSURE(h1 / (1 << (l1 - 1)) >= 4);
+    eng_terrain_destroy(t);
+    ter_grid_free(&g);
+    return 0;
+}
+
 const test_case test_engine_cases[] = {
+    {"terrain_thread_builds_for_the_observer", test_terrain_thread_builds_for_the_observer},
+    {"terrain_thread_auto_resolution", test_terrain_thread_auto_resolution},
     {"queue_is_fifo_across_threads", test_queue_is_fifo_across_threads},
     {"triple_buffer_never_torn", test_triple_buffer_never_torn},
     {"fleet_modes_are_bit_identical", test_fleet_modes_are_bit_identical},
