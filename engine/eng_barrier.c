@@ -74,3 +74,92 @@ void eng_barrier_wait(eng_barrier *b)
         futex_wait(&b->generation, gen);
     atomic_fetch_sub_explicit(&b->sleepers, 1, memory_order_relaxed);
 }
+
+/* Spin on `pred` for up to spin_ns; true when it became true. */
+static int spin_for(_Atomic uint32_t *addr, uint32_t unwanted, int spin_ns)
+{
+    if (spin_ns <= 0)
+        return 0;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (unsigned i = 1;; i++) {
+        if (atomic_load_explicit(addr, memory_order_acquire) != unwanted)
+            return 1;
+        cpu_relax();
+        if ((i & 31) == 0) {
+            clock_gettime(CLOCK_MONOTONIC, &t1);
+            long ns = (t1.tv_sec - t0.tv_sec) * 1000000000L + (t1.tv_nsec - t0.tv_nsec);
+            if (ns > spin_ns)
+                return 0;
+        }
+    }
+}
+
+void eng_event_init(eng_event *e, int spin_ns)
+{
+    atomic_init(&e->gen, 0);
+    atomic_init(&e->sleepers, 0);
+    e->spin = spin_ns;
+}
+
+void eng_event_post(eng_event *e)
+{
+    atomic_fetch_add_explicit(&e->gen, 1, memory_order_seq_cst);
+    if (atomic_load_explicit(&e->sleepers, memory_order_seq_cst) > 0)
+        futex_wake_all(&e->gen);
+}
+
+uint32_t eng_event_wait(eng_event *e, uint32_t seen)
+{
+    if (!spin_for(&e->gen, seen, e->spin)) {
+        atomic_fetch_add_explicit(&e->sleepers, 1, memory_order_seq_cst);
+        while (atomic_load_explicit(&e->gen, memory_order_seq_cst) == seen)
+            futex_wait(&e->gen, seen);
+        atomic_fetch_sub_explicit(&e->sleepers, 1, memory_order_relaxed);
+    }
+    return atomic_load_explicit(&e->gen, memory_order_acquire);
+}
+
+void eng_count_init(eng_count *c, uint32_t target, int spin_ns)
+{
+    atomic_init(&c->n, 0);
+    atomic_init(&c->sleeping, 0);
+    c->target = target;
+    c->spin = spin_ns;
+}
+
+void eng_count_arrive(eng_count *c)
+{
+    uint32_t now = atomic_fetch_add_explicit(&c->n, 1, memory_order_seq_cst) + 1;
+    if (now == c->target && atomic_load_explicit(&c->sleeping, memory_order_seq_cst))
+        futex_wake_all(&c->n);
+}
+
+void eng_count_wait(eng_count *c)
+{
+    if (c->spin > 0) {
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        for (unsigned i = 1;; i++) {
+            if (atomic_load_explicit(&c->n, memory_order_acquire) >= c->target)
+                return;
+            cpu_relax();
+            if ((i & 31) == 0) {
+                clock_gettime(CLOCK_MONOTONIC, &t1);
+                long ns = (t1.tv_sec - t0.tv_sec) * 1000000000L + (t1.tv_nsec - t0.tv_nsec);
+                if (ns > c->spin)
+                    break;
+            }
+        }
+    }
+    atomic_store_explicit(&c->sleeping, 1, memory_order_seq_cst);
+    for (;;) {
+        uint32_t v = atomic_load_explicit(&c->n, memory_order_seq_cst);
+        if (v >= c->target)
+            break;
+        futex_wait(&c->n, v);
+    }
+    atomic_store_explicit(&c->sleeping, 0, memory_order_relaxed);
+}
+
+void eng_count_reset(eng_count *c) { atomic_store_explicit(&c->n, 0, memory_order_relaxed); }

@@ -25,4 +25,33 @@ void eng_barrier_init(eng_barrier *b, uint32_t count, int spin_ns);
 /* Returns once all `count` threads have called it for this round. */
 void eng_barrier_wait(eng_barrier *b);
 
+
+
+/* An event: a generation number that one thread bumps and others wait to
+ * see change. Waiters spin up to spin_ns, then sleep on a futex. */
+typedef struct eng_event {
+    _Alignas(64) _Atomic uint32_t gen;
+    _Atomic uint32_t sleepers;
+    int spin;
+} eng_event;
+
+void eng_event_init(eng_event *e, int spin_ns);
+void eng_event_post(eng_event *e);
+/* Returns the generation seen once it differs from `seen`. */
+uint32_t eng_event_wait(eng_event *e, uint32_t seen);
+
+/* A counter that threads arrive at and one thread waits on until it reaches
+ * a target; reset by the waiter between rounds. */
+typedef struct eng_count {
+    _Alignas(64) _Atomic uint32_t n;
+    _Atomic uint32_t sleeping;
+    uint32_t target;
+    int spin;
+} eng_count;
+
+void eng_count_init(eng_count *c, uint32_t target, int spin_ns);
+void eng_count_arrive(eng_count *c);
+void eng_count_wait(eng_count *c);
+void eng_count_reset(eng_count *c);
+
 #endif

@@ -65,6 +65,14 @@ struct eng_fleet {
     fleet_thread *pool;
     failure_list *fail; /* one per thread */
     eng_barrier bar;
+    /* The one-block equation mode (one vehicle, or a few): instead of full
+     * barriers, thread 0 posts "stage inputs ready" and waits for the
+     * workers' "equations done" count; each worker sleeps once per stage
+     * instead of twice, and thread 0 does the sums and integration as in
+     * the thesis. */
+    bool event_path;
+    eng_event kin_ready;
+    eng_count eq_done;
     _Atomic int quit;
     eng_topo *topo;
     char reason[400];
@@ -226,6 +234,60 @@ static void step_equations(eng_fleet *f, int thread)
     }
 }
 
+/* The equations this worker owns for the one block, at the current stage. */
+static void eq_tasks_one_block(eng_fleet *f, int thread)
+{
+    const dyn_vehicle *v = &f->vehicle;
+    const int eq_threads = f->threads - 1;
+    for (int axis = thread - 1; axis < DYN_AXIS_COUNT; axis += eq_threads) {
+        for (int i = 0; i < f->count; i++) {
+            if (f->frozen[i] || f->failing[i])
+                continue;
+            dyn_stepper *st = &f->steppers[i];
+            dyn_equation_eval(v, &st->kin, (dyn_axis)axis, st->f.part[axis]);
+        }
+    }
+}
+
+/* Thread 0's whole step on the event path. */
+static void step_one_block(eng_fleet *f)
+{
+    const dyn_vehicle *v = &f->vehicle;
+    const int stages = dyn_integrator_stages(f->def.integrator);
+    int live = 0;
+    for (int i = 0; i < f->count; i++) {
+        f->failing[i] = 0;
+        if (!f->frozen[i]) {
+            dyn_stepper_begin(&f->steppers[i], v, &f->states[i]);
+            live++;
+        }
+    }
+    for (int k = 0; k < stages && live > 0; k++) {
+        eng_count_reset(&f->eq_done);
+        eng_event_post(&f->kin_ready);
+        double t0 = now_s();
+        eng_count_wait(&f->eq_done);
+        f->bar_wait_s += now_s() - t0;
+        f->bar_rounds++;
+        for (int i = 0; i < f->count; i++) {
+            if (f->frozen[i] || f->failing[i])
+                continue;
+            dyn_error err;
+            dyn_stepper *st = &f->steppers[i];
+            dyn_status rc = dyn_stepper_stage(st, v, &f->cmds[i], &f->def.env, f->def.dt,
+                                              f->def.integrator, &err);
+            if (rc == DYN_OK && k == stages - 1)
+                rc = dyn_stepper_finish(st, v, &f->def.env, f->def.dt, f->def.integrator,
+                                        &f->states[i], &f->forces[i], &err);
+            if (rc != DYN_OK) {
+                f->failing[i] = 1;
+                live--;
+                record_failure(f, 0, i, err.msg);
+            }
+        }
+    }
+}
+
 static void step_part(eng_fleet *f, int thread)
 {
     if (f->mode == ENG_MODE_EQUATIONS)
@@ -252,6 +314,18 @@ static void *worker_main(void *arg)
         eng_topo_pin_self(f->topo, ENG_ROLE_WORKER, t->index, why, sizeof why);
         snprintf(who, sizeof who, "worker %d", t->index);
         note_placement(f, who, why);
+    }
+    if (f->event_path) {
+        /* Generation 0 is the initial value: only thread 0 posts. */
+        uint32_t seen = 0;
+        for (;;) {
+            seen = eng_event_wait(&f->kin_ready, seen);
+            if (atomic_load_explicit(&f->quit, memory_order_acquire))
+                break;
+            eq_tasks_one_block(f, t->index);
+            eng_count_arrive(&f->eq_done);
+        }
+        return NULL;
     }
     for (;;) {
         eng_barrier_wait(&f->bar); /* step start */
@@ -394,7 +468,11 @@ eng_fleet *eng_fleet_create(const eng_fleet_def *def, eng_error *err)
     f->block = block;
     f->nblocks = (f->count + block - 1) / block;
     /* Spin (up to 20 us) only when every thread can have a core of its own. */
-    eng_barrier_init(&f->bar, (uint32_t)f->threads, f->threads <= topo.cores ? 20000 : 0);
+    const int spin = f->threads <= topo.cores ? 20000 : 0;
+    eng_barrier_init(&f->bar, (uint32_t)f->threads, spin);
+    f->event_path = f->mode == ENG_MODE_EQUATIONS && f->nblocks == 1 && f->threads > 1;
+    eng_event_init(&f->kin_ready, spin);
+    eng_count_init(&f->eq_done, (uint32_t)(f->threads - 1), spin);
     if (def->pin) {
         char why[160];
         eng_topo_pin_self(f->topo, ENG_ROLE_DYNAMICS, 0, why, sizeof why);
@@ -430,7 +508,10 @@ void eng_fleet_destroy(eng_fleet *f)
         return;
     if (f->pool && f->threads > 1) {
         atomic_store_explicit(&f->quit, 1, memory_order_release);
-        eng_barrier_wait(&f->bar);
+        if (f->event_path)
+            eng_event_post(&f->kin_ready);
+        else
+            eng_barrier_wait(&f->bar);
         for (int t = 1; t < f->threads; t++)
             pthread_join(f->pool[t].thread, NULL);
     }
@@ -479,11 +560,15 @@ eng_barrier_stats eng_fleet_barrier_stats(const eng_fleet *f)
 
 int eng_fleet_step(eng_fleet *f)
 {
-    if (f->threads > 1)
-        wait_bar(f, 0); /* release the workers */
-    step_part(f, 0);
-    if (f->threads > 1)
-        wait_bar(f, 0); /* all done */
+    if (f->event_path) {
+        step_one_block(f);
+    } else {
+        if (f->threads > 1)
+            wait_bar(f, 0); /* release the workers */
+        step_part(f, 0);
+        if (f->threads > 1)
+            wait_bar(f, 0); /* all done */
+    }
     /* Merge the failures in vehicle order (each vehicle fails on one thread). */
     int newly = 0;
     for (int t = 0; t < f->threads; t++) {
