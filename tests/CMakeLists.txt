@@ -17,6 +17,9 @@ endforeach()
 set_tests_properties(dynamics terrain PROPERTIES LABELS "unit")
 add_test(NAME engine COMMAND auvsim_tests engine)
 set_tests_properties(engine PROPERTIES LABELS "threads")
+# The terrain pager owns a loader thread: its test runs under TSan too.
+add_test(NAME terrain_paging COMMAND auvsim_tests terrain paging)
+set_tests_properties(terrain_paging PROPERTIES LABELS "threads")
 
 # The command line as a user meets it: exit codes, messages, files.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
