@@ -370,6 +370,10 @@ typedef struct dyn_kin {
     double sth, cth_sph, cth_cph;
     double eps;                 /* propeller wake factor (vehicle-model.md) */
     double xprop;               /* propulsion coefficient Xprop */
+    /* Cross-flow drag integrals over the stations, for sway, heave, pitch
+     * and yaw: like the thesis, computed once before the equations (one
+     * pass over the stations instead of four). */
+    double cross_flow[4];
 } dyn_kin;
 
 /* Forces and moments of one evaluation, by equation and part. */

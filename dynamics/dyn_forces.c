@@ -18,6 +18,8 @@
 
 static double sgn(double x) { return (x > 0) - (x < 0); }
 
+static void cross_flow_all(const dyn_vehicle *v, const double nu[6], double out[4]);
+
 static double clampd(double x, double lim)
 {
     return x > lim ? lim : (x < -lim ? -lim : x);
@@ -57,42 +59,58 @@ void dyn_kin_prepare(const dyn_vehicle *v, const dyn_state *s, dyn_kin *k)
         ct = -1;
     const double su = ug > 0 ? 1.0 : -1.0;
     k->eps = -1 + sgn(n) / su * (sqrt(ct + 1) - 1) / v->wake_ct1;
+    cross_flow_all(v, s->nu, k->cross_flow);
 }
 
 /* Trapezoid rule over the stations of the cross-flow integrands
- * f_Y = D a / U and f_Z = D b / U (and x times them for the moments). */
-static double cross_flow(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis)
+ * f_Y = D a / U, f_Z = D b / U, x f_Z and x f_Y, in station order. */
+static void cross_flow_all(const dyn_vehicle *v, const double nu[6], double out[4])
 {
-    const double vv = k->nu[1], w = k->nu[2], q = k->nu[4], r = k->nu[5];
+    const double vv = nu[1], w = nu[2], q = nu[4], r = nu[5];
     const double cdy = P(Cdy), cdz = P(Cdz);
-    double sum = 0, fprev = 0, xprev = 0;
+    double sy = 0, sz = 0, sm = 0, sn = 0;
+    double py = 0, pz = 0, pm = 0, pn = 0, xprev = 0;
     for (int i = 0; i < v->station_count; i++) {
         const double x = v->station_x[i];
         const double a = vv + x * r;
         const double b = w - x * q;
         const double U = sqrt(a * a + b * b);
-        double f = 0;
+        double fy = 0, fz = 0, fm = 0, fn = 0;
         if (U > 1e-12) {
             const double D = cdy * v->station_h[i] * a * a + cdz * v->station_b[i] * b * b;
-            switch (axis) {
-            case DYN_SWAY: f = D * a / U; break;
-            case DYN_HEAVE: f = D * b / U; break;
-            case DYN_PITCH: f = x * D * b / U; break;
-            case DYN_YAW: f = x * D * a / U; break;
-            default: f = 0; break;
-            }
+            fy = D * a / U;
+            fz = D * b / U;
+            fm = x * D * b / U;
+            fn = x * D * a / U;
         }
-        if (i > 0)
-            sum += (x - xprev) * (f + fprev) / 2;
-        fprev = f;
+        if (i > 0) {
+            const double h = x - xprev;
+            sy += h * (fy + py) / 2;
+            sz += h * (fz + pz) / 2;
+            sm += h * (fm + pm) / 2;
+            sn += h * (fn + pn) / 2;
+        }
+        py = fy;
+        pz = fz;
+        pm = fm;
+        pn = fn;
         xprev = x;
     }
     const double half_rho = P(rho) / 2;
+    out[0] = -half_rho * sy; /* Y */
+    out[1] = -half_rho * sz; /* Z */
+    out[2] = half_rho * sm;  /* M = -x dZ */
+    out[3] = -half_rho * sn; /* N = x dY */
+}
+
+static double cross_flow(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis)
+{
+    (void)v;
     switch (axis) {
-    case DYN_SWAY: return -half_rho * sum;
-    case DYN_HEAVE: return -half_rho * sum;
-    case DYN_PITCH: return half_rho * sum;
-    case DYN_YAW: return -half_rho * sum;
+    case DYN_SWAY: return k->cross_flow[0];
+    case DYN_HEAVE: return k->cross_flow[1];
+    case DYN_PITCH: return k->cross_flow[2];
+    case DYN_YAW: return k->cross_flow[3];
     default: return 0;
     }
 }
