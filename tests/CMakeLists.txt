@@ -52,3 +52,9 @@ set_tests_properties(headers_compile_alone PROPERTIES LABELS "unit")
 add_test(NAME reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_reference.sh
   $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(reference PROPERTIES LABELS "cli")
+
+# Byte-identical CSV across worker counts, pinning and time scales: a
+# threaded test (TSan in CI).
+add_test(NAME determinism COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_determinism.sh
+  $<TARGET_FILE:auvsim>)
+set_tests_properties(determinism PROPERTIES LABELS "threads")
