@@ -43,6 +43,36 @@ static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont)
             s->act[4]);
 }
 
+/* "S,DIR[,W]": speed, the direction the water flows toward (degrees
+ * clockwise from north), and an optional vertical speed (down positive). */
+static int parse_current(const char *text, dyn_env *env)
+{
+    double v[3] = {0, 0, 0};
+    int n = 0;
+    const char *p = text;
+    while (n < 3) {
+        char *end;
+        v[n] = strtod(p, &end);
+        if (end == p || !isfinite(v[n]))
+            break;
+        n++;
+        p = end;
+        if (*p != ',')
+            break;
+        p++;
+    }
+    if (n < 2 || *p != '\0' || v[0] < 0) {
+        fprintf(stderr, "auvsim run: --current '%s': expected SPEED,DIRECTION[,VERTICAL] "
+                        "(m/s, degrees, m/s), speed >= 0\n",
+                text);
+        return -1;
+    }
+    env->current[0] = v[0] * cos(v[1] * DYN_DEG);
+    env->current[1] = v[0] * sin(v[1] * DYN_DEG);
+    env->current[2] = v[2];
+    return 0;
+}
+
 /* What the dynamics thread's per-step hook writes to. */
 typedef struct run_out {
     FILE *csv;
@@ -100,7 +130,8 @@ int cmd_run(int argc, char **argv)
 {
     const char *vehicle = NULL, *tape_path = NULL, *dt_s = NULL, *integ_s = NULL,
                *dur_s = NULL, *csv_path = NULL, *every_s = NULL, *workers_s = NULL,
-               *world = NULL, *quiet = NULL, *scale_s = NULL, *pin = NULL, *verbose = NULL;
+               *world = NULL, *quiet = NULL, *scale_s = NULL, *pin = NULL, *verbose = NULL,
+               *current_s = NULL;
     const cli_flag flags[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
         {"--tape", "F", &tape_path, "the tape to run (required)"},
@@ -117,6 +148,9 @@ int cmd_run(int argc, char **argv)
         {"--pin", NULL, &pin, "place the threads on cores (hwloc)"},
         {"--verbose", NULL, &verbose, "say how the run was executed and where threads ran"},
         {"--world", "W", &world, "open (default) | sea | pool | bay | terrain:FILE"},
+        {"--current", "S,DIR[,W]", &current_s,
+         "ocean current: speed m/s, direction it flows toward (deg from north), "
+         "optional vertical m/s (down +)"},
         {"--quiet", NULL, &quiet, "no summary on stdout"},
     };
     const char *usage = "auvsim run --vehicle F --tape F [--dt S] [--integrator rk4|euler|"
@@ -178,6 +212,9 @@ int cmd_run(int argc, char **argv)
         }
         mode = workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
     }
+    dyn_env env = {{0, 0, 0}};
+    if (current_s && parse_current(current_s, &env) != 0)
+        return CLI_USAGE;
     double scale = 0;
     if (scale_s && cli_double("--time-scale", scale_s, &scale))
         return CLI_USAGE;
@@ -245,6 +282,7 @@ int cmd_run(int argc, char **argv)
     d.fleet.pin = pin != NULL;
     d.fleet.integrator = integ;
     d.fleet.dt = dt;
+    d.fleet.env = env;
     d.init = tape.init;
     d.init_cmd = tape.init_cmd;
     d.tape = &tape;
