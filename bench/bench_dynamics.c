@@ -43,7 +43,7 @@ static double time_forces(const dyn_vehicle *v, long n)
 static double time_steps(const dyn_vehicle *v, dyn_integrator integ, long n)
 {
     dyn_state s = turn_start();
-    dyn_env env = {{0, 0, 0}};
+    dyn_env env = {.current = {0, 0, 0}};
     double t0 = bench_now();
     for (long i = 0; i < n; i++)
         dyn_step(v, &s, &turn_cmd, &env, 0.01, integ, NULL, NULL, NULL, NULL);
@@ -55,7 +55,7 @@ static double time_steps(const dyn_vehicle *v, dyn_integrator integ, long n)
 static dyn_state fly_turn(const dyn_vehicle *v, dyn_integrator integ, double dt, double t_end)
 {
     dyn_state s = turn_start();
-    dyn_env env = {{0, 0, 0}};
+    dyn_env env = {.current = {0, 0, 0}};
     long n = lround(t_end / dt);
     for (long i = 0; i < n; i++)
         dyn_step(v, &s, &turn_cmd, &env, dt, integ, NULL, NULL, NULL, NULL);
@@ -131,7 +131,7 @@ int bench_dynamics(const bench_opts *o)
         }
         printf("\n");
     }
-    printf("(distance flown: %.1f m; final heading %.1f deg)\n",
+    printf("(final distance from the start: %.1f m; final heading %.1f deg)\n",
            sqrt(ref.pos[0] * ref.pos[0] + ref.pos[1] * ref.pos[1]), dyn_heading(&ref) / DYN_DEG);
     if (csv)
         fclose(csv);

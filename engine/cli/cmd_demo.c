@@ -83,7 +83,7 @@ int cmd_demo(int argc, char **argv)
     s.nu[0] = speed;
     s.act[DYN_ACT_RPM] = rpm;
     dyn_command cmd = {{0, 0, 0, 0, rpm}};
-    dyn_env env = {{0.05, 0.02, 0}}; /* a gentle current to the north-north-east */
+    dyn_env env = {.current = {0.05, 0.02, 0}}; /* a gentle current to the north-north-east */
     int wp = 1;
     printf("auvsim demo: %s over the built-in bay (%d x %d posts, %.0f m spacing), "
            "current 0.05 m/s N, 0.02 m/s E\n",
