@@ -269,7 +269,9 @@ static void *dynamics_main(void *arg)
         states[i] = s->def.init;
         cmds[i] = s->def.init_cmd;
     }
-    s->recorded = cmds[0];
+    /* A tape's init line sets the actuator states and, with them, the
+     * commands; a different initial command is recorded at t = 0. */
+    memcpy(s->recorded.act, s->def.init.act, sizeof s->recorded.act);
     pacing pc = {.scale = s->def.time_scale};
     pacing_reset(&pc, 0);
     pc.rtf_wall = pc.wall_ref;
