@@ -3,6 +3,7 @@ add_library(auvsim_dynamics STATIC
   dyn_params.c
   dyn_linalg.c
   dyn_forces.c
+  dyn_constraints.c
   dyn_integrate.c
   dyn_vehfile.c
   dyn_tape.c)
@@ -25,3 +26,8 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/dyn_default_vehicle.c.in
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/dyn_default_vehicle.c.in
   ${CMAKE_CURRENT_BINARY_DIR}/dyn_default_vehicle.c COPYONLY)
 target_sources(auvsim_dynamics PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/dyn_default_vehicle.c)
+
+# dyn_env grew the world description (issue 8); the zero-filled
+# `dyn_env env = {{0, 0, 0}}` initialisers written before it still mean the
+# open world, so initialisers that name only the current must not warn.
+target_compile_options(auvsim_dynamics INTERFACE -Wno-missing-field-initializers)

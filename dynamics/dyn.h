@@ -56,7 +56,10 @@ typedef enum dyn_part {
     DYN_PART_LINEAR_ANGULAR,  /* hydrodynamic terms in (u v w) x (p q r) */
     DYN_PART_LINEAR_LINEAR,   /* hydrodynamic linear-linear, control surfaces, propeller */
     DYN_PART_CROSS_FLOW,      /* cross-flow drag integrated over the hull stations */
-    DYN_PART_HYDROSTATIC,     /* weight and buoyancy */
+    DYN_PART_HYDROSTATIC,     /* weight and buoyancy (from the submerged stations
+                                 when the hull reaches the free surface) */
+    DYN_PART_CONSTRAINT,      /* constraints and contact: walls, floor, surface
+                                 ceiling (dyn_constraints.c, docs/constraints.md) */
     DYN_PART_COUNT
 } dyn_part;
 
@@ -329,10 +332,79 @@ typedef struct dyn_command {
     double act[DYN_ACT_COUNT];
 } dyn_command;
 
-/* The water the vehicle moves in. */
+/* Bottom and wall materials (docs/constraints.md has their contact
+ * parameters: stiffness, damping, restitution, friction). */
+typedef enum dyn_material {
+    DYN_MAT_SAND,
+    DYN_MAT_ROCK,
+    DYN_MAT_SILT,     /* soft and sticky: the hull sinks in and is held */
+    DYN_MAT_CONCRETE, /* the pool's walls and floor */
+    DYN_MAT_SURFACE,  /* the free surface's ceiling (broaching beyond the freeboard) */
+    DYN_MAT_COUNT
+} dyn_material;
+/* "sand", "rock", "silt", "concrete", "surface". */
+const char *dyn_material_name(dyn_material m);
+
+/* The sea floor under world (x north, y east): writes its depth (m, positive
+ * down), its unit normal (world NED, pointing up out of the floor: n[2] < 0)
+ * and its material (dyn_material); returns 0 where there is no floor. Called
+ * from every thread that steps vehicles, at once: it must be pure (read-only
+ * data behind ctx). */
+typedef int dyn_floor_fn(void *ctx, double x, double y, double *depth, double normal[3],
+                         int *material);
+
+/* Contact features: which obstacle a contact is with. */
+typedef enum dyn_feature {
+    DYN_FEAT_WALL_SOUTH, /* pool wall at x = pool_min[0] */
+    DYN_FEAT_WALL_NORTH, /* x = pool_max[0] */
+    DYN_FEAT_WALL_WEST,  /* y = pool_min[1] */
+    DYN_FEAT_WALL_EAST,  /* y = pool_max[1] */
+    DYN_FEAT_POOL_FLOOR, /* z = pool_floor */
+    DYN_FEAT_FLOOR,      /* the sea floor of env->floor */
+    DYN_FEAT_SURFACE,    /* the surface ceiling */
+    DYN_FEAT_COUNT
+} dyn_feature;
+const char *dyn_feature_name(dyn_feature f); /* "south wall", ..., "surface" */
+
+/* The water the vehicle moves in, and the world it is bounded by. All zero
+ * (as `dyn_env e = {{0}}` makes it) is the open world of interfaces.md: no
+ * surface, no floor, no walls, exactly the textbook equations. The world is
+ * shared read-only by every thread during steps. */
 typedef struct dyn_env {
     double current[3]; /* world-frame current velocity (north, east, down), m/s */
+    /* The free surface at z = 0: buoyancy from the submerged part of each
+     * station when the hull reaches it, and a ceiling at z = -freeboard
+     * that no part of the vehicle passes (docs/constraints.md). */
+    int surface;
+    double freeboard;  /* m: dyn_vehicle_freeboard() of the vehicle */
+    /* A box of walls and a floor (the NPS pool): x in [pool_min[0],
+     * pool_max[0]], y in [pool_min[1], pool_max[1]], floor at depth
+     * pool_floor; concrete. */
+    int pool;
+    double pool_min[2], pool_max[2], pool_floor;
+    /* A sea floor (bathymetry) by callback, NULL for none. */
+    dyn_floor_fn *floor;
+    void *floor_ctx;
 } dyn_env;
+
+/* The NPS pool of interfaces.md (120 x 60 x 8 ft, origin at its centre at
+ * the surface). */
+#define DYN_POOL_LENGTH_M 36.576 /* 120 ft, along x (north) */
+#define DYN_POOL_WIDTH_M 18.288  /* 60 ft, along y (east) */
+#define DYN_POOL_DEPTH_M 2.4384  /* 8 ft */
+
+/* Fill *env for a world: `surface` on or off, `pool` the NPS pool or not,
+ * floor callback (may be NULL); current zero; the freeboard from v. */
+void dyn_env_world(dyn_env *env, const dyn_vehicle *v, int surface, int pool,
+                   dyn_floor_fn *floor, void *floor_ctx);
+/* True when env bounds the vehicle (surface, pool or floor). */
+int dyn_env_constrained(const dyn_env *env);
+/* The largest step env allows with integrator i: 1 s for the open world;
+ * in a constrained world the contact springs need dt <= 0.1 s (rk4,
+ * modified-euler) or 0.02 s (euler) to stay stable, and at the vehicle's
+ * top speed a step then moves the hull less than its radius, so no
+ * contact is stepped over (docs/constraints.md, "No tunnelling"). */
+double dyn_env_max_dt(const dyn_env *env, int integrator /* dyn_integrator */);
 
 /* A state at rest at the origin, level, heading north. */
 dyn_state dyn_state_zero(void);
@@ -359,6 +431,30 @@ void dyn_current_body(const dyn_state *s, const dyn_env *env, double out[3]);
  * Forces: the six equations in six parts
  * ---------------------------------------------------------------------- */
 
+/* One contact point of the hull or a fin with an obstacle. */
+typedef struct dyn_contact {
+    double point[3];  /* world position of the deepest point, m */
+    double normal[3]; /* world unit normal, out of the obstacle into the water */
+    double depth;     /* penetration along the normal, m (> 0) */
+    double speed;     /* approach speed along the normal, m/s (> 0: closing) */
+    double force;     /* normal force, N (negative: silt holding the hull) */
+    int material;     /* dyn_material */
+    int feature;      /* dyn_feature */
+    int body_point;   /* station index, or DYN_MAX_STATIONS + fin index */
+} dyn_contact;
+
+/* Contacts kept per evaluation, the deepest first (the force sums use all). */
+#define DYN_KIN_CONTACTS 4
+
+/* What the constraints found at one state: kept in dyn_kin for the
+ * equations and copied into dyn_forces for display and events. */
+typedef struct dyn_contact_set {
+    int count;             /* contact points found (all of them) */
+    unsigned features;     /* bit per dyn_feature in contact */
+    int kept;              /* entries of c[] filled (<= DYN_KIN_CONTACTS) */
+    dyn_contact c[DYN_KIN_CONTACTS];
+} dyn_contact_set;
+
 /* Everything one force evaluation needs, prepared once per evaluation by
  * dyn_kin_prepare() and then read (only) by the six equations. */
 typedef struct dyn_kin {
@@ -374,6 +470,14 @@ typedef struct dyn_kin {
      * and yaw: like the thesis, computed once before the equations (one
      * pass over the stations instead of four). */
     double cross_flow[4];
+    /* Constraints (dyn_constraints.c), prepared from the world. */
+    int surface_active; /* the hull reaches the free surface: the hydrostatic
+                           part uses the per-station buoyancy below */
+    double buoy_f[3];   /* buoyancy of the submerged stations, body axes, N */
+    double buoy_m[3];   /* its moment about the body origin, N m */
+    double contact_f[3]; /* resultant of the contact forces, body axes, N */
+    double contact_m[3]; /* their moment about the body origin, N m */
+    dyn_contact_set contacts;
 } dyn_kin;
 
 /* Forces and moments of one evaluation, by equation and part. */
@@ -381,9 +485,12 @@ typedef struct dyn_forces {
     double part[DYN_AXIS_COUNT][DYN_PART_COUNT]; /* N or N m */
     double tau[DYN_AXIS_COUNT];    /* sum of the parts, in part order */
     double nu_dot[DYN_AXIS_COUNT]; /* M^-1 tau */
+    dyn_contact_set contacts;      /* the contacts of this evaluation */
 } dyn_forces;
 
-void dyn_kin_prepare(const dyn_vehicle *v, const dyn_state *s, dyn_kin *k);
+/* env NULL is the open world. */
+void dyn_kin_prepare(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
+                     dyn_kin *k);
 /* One equation's six parts. Pure: reads v and k only, so the six equations
  * may run on six threads at once. */
 void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
@@ -445,7 +552,7 @@ dyn_status dyn_step(const dyn_vehicle *v, dyn_state *s, const dyn_command *cmd,
 /* The same step taken apart, for callers that schedule the work themselves
  * (the engine runs the six equations of many vehicles on worker threads):
  *
- *   dyn_stepper_begin(&st, v, s);
+ *   dyn_stepper_begin(&st, v, s, env);
  *   for (k = 0; k < dyn_integrator_stages(integ); k++) {
  *       for each axis: dyn_equation_eval(v, &st.kin, axis, st.f.part[axis]);
  *       if (dyn_stepper_stage(&st, v, cmd, env, dt, integ, err)) -> blow-up
@@ -462,13 +569,72 @@ typedef struct dyn_stepper {
     dyn_deriv k[4];   /* stage derivatives */
     int stage;
 } dyn_stepper;
-void dyn_stepper_begin(dyn_stepper *st, const dyn_vehicle *v, const dyn_state *s);
+void dyn_stepper_begin(dyn_stepper *st, const dyn_vehicle *v, const dyn_state *s,
+                       const dyn_env *env);
 dyn_status dyn_stepper_stage(dyn_stepper *st, const dyn_vehicle *v, const dyn_command *cmd,
                              const dyn_env *env, double dt, dyn_integrator integ,
                              dyn_error *err);
 dyn_status dyn_stepper_finish(dyn_stepper *st, const dyn_vehicle *v, const dyn_env *env,
                               double dt, dyn_integrator integ, dyn_state *out,
                               dyn_forces *forces_out, dyn_error *err);
+
+/* ------------------------------------------------------------------------
+ * Constraints: free surface, pool, sea floor (dyn_constraints.c,
+ * docs/constraints.md)
+ * ---------------------------------------------------------------------- */
+
+/* The fin tips the contacts test besides the hull stations (the vehicle
+ * file has no fin geometry: four stern fins at the aftmost station and two
+ * bow planes at the second station from the bow, their tips at 1.5 times
+ * the local hull radius). */
+#define DYN_FIN_POINTS 6
+void dyn_fin_points(const dyn_vehicle *v, double pts[DYN_FIN_POINTS][3]);
+
+/* How far the highest part of the vehicle (hull or fin tip) stands above
+ * the water when it floats level and at rest: from the station volumes and
+ * W / B; 0 when the vehicle is heavier than its buoyancy would float. */
+double dyn_vehicle_freeboard(const dyn_vehicle *v);
+
+/* Buoyancy of the submerged part of each station (the surface at z = 0):
+ * force and moment about the body origin in body axes, and the submerged
+ * fraction of the hull (0..1). Continuous in the state. With the hull fully
+ * submerged it is -B times the world down axis at (xB, yB, zB), which is
+ * what the hydrostatic part uses then. */
+void dyn_buoyancy_stations(const dyn_vehicle *v, const dyn_state *s, double force[3],
+                           double moment[3], double *fraction);
+
+/* The contacts of the vehicle at state s in env, with their forces (what
+ * dyn_kin_prepare computes). Returns the contact count. */
+int dyn_contacts_find(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
+                      dyn_contact_set *out);
+
+/* The lowest and highest world z of any part of the vehicle (hull sections
+ * and fin tips), and the largest distance any part reaches beyond the pool
+ * walls (<= 0 inside) and below env's floor (<= 0 above): what the stress
+ * test checks. */
+typedef struct dyn_extent {
+    double z_top;        /* m, world z of the highest point (negative: above the surface) */
+    double z_bottom;     /* m */
+    double beyond_wall;  /* m, the most any point is outside a pool wall */
+    double below_floor;  /* m, the most any point is below the floor (pool or sea) */
+    int floor_material;  /* material under the point deepest below the floor */
+} dyn_extent;
+void dyn_vehicle_extent(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
+                        dyn_extent *out);
+
+/* Mechanical energy of a fully submerged vehicle: 1/2 nu^T M nu (with the
+ * added mass) plus the potential of weight and buoyancy at their centres,
+ * J. Without input (propeller stopped) it must not grow. */
+double dyn_mechanical_energy(const dyn_vehicle *v, const dyn_state *s);
+
+/* Actuator limits. A command beyond the vehicle's limit is clipped (the
+ * actuator saturates there). Returns 1 and writes the message the UI shows
+ * ("rudder 25.0 deg clipped to the limit 20.0 deg") when value (rad or rpm)
+ * is beyond the limit of actuator act, else 0 (buf untouched). */
+int dyn_command_clip_message(const dyn_vehicle *v, int act, double value, char *buf,
+                             size_t size);
+/* How many of cmd's actuators are beyond their limits. */
+int dyn_command_clipped_count(const dyn_vehicle *v, const dyn_command *cmd);
 
 /* Kinetic energy 1/2 nu^T M nu (J) with the given mass matrix: tests use it
  * with the rigid-body matrix alone for the torque-free checks. */

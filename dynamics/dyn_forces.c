@@ -10,6 +10,7 @@
  * dyn_equation_eval() reads only its arguments, so the same inputs give the
  * same bits on whichever thread evaluates an equation. */
 #include "dyn.h"
+#include "dyn_constraints.h"
 
 #include <math.h>
 #include <string.h>
@@ -25,7 +26,8 @@ static double clampd(double x, double lim)
     return x > lim ? lim : (x < -lim ? -lim : x);
 }
 
-void dyn_kin_prepare(const dyn_vehicle *v, const dyn_state *s, dyn_kin *k)
+void dyn_kin_prepare(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
+                     dyn_kin *k)
 {
     memcpy(k->nu, s->nu, sizeof k->nu);
     for (int a = 0; a < DYN_ACT_COUNT; a++)
@@ -60,6 +62,7 @@ void dyn_kin_prepare(const dyn_vehicle *v, const dyn_state *s, dyn_kin *k)
     const double su = ug > 0 ? 1.0 : -1.0;
     k->eps = -1 + sgn(n) / su * (sqrt(ct + 1) - 1) / v->wake_ct1;
     cross_flow_all(v, s->nu, k->cross_flow);
+    dyn_constraints_prepare(v, s, env, k);
 }
 
 /* Trapezoid rule over the stations of the cross-flow integrands
@@ -111,6 +114,23 @@ static double cross_flow(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis)
     case DYN_HEAVE: return k->cross_flow[1];
     case DYN_PITCH: return k->cross_flow[2];
     case DYN_YAW: return k->cross_flow[3];
+    default: return 0;
+    }
+}
+
+/* Weight W along the world down axis d = (-sin th, cos th sin ph,
+ * cos th cos ph) at the CG, plus the stations' buoyancy force and moment. */
+static double hydrostatic_surface(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis)
+{
+    const double W = P(W), xG = P(xG), yG = P(yG), zG = P(zG);
+    const double fx = -W * k->sth, fy = W * k->cth_sph, fz = W * k->cth_cph;
+    switch (axis) {
+    case DYN_SURGE: return fx + k->buoy_f[0];
+    case DYN_SWAY: return fy + k->buoy_f[1];
+    case DYN_HEAVE: return fz + k->buoy_f[2];
+    case DYN_ROLL: return (yG * fz - zG * fy) + k->buoy_m[0];
+    case DYN_PITCH: return (zG * fx - xG * fz) + k->buoy_m[1];
+    case DYN_YAW: return (xG * fy - yG * fx) + k->buoy_m[2];
     default: return 0;
     }
 }
@@ -215,8 +235,14 @@ void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
     default:
         for (int i = 0; i < DYN_PART_COUNT; i++)
             out[i] = 0;
-        break;
+        return;
     }
+    /* Near the free surface the buoyancy comes from the submerged part of
+     * each station (dyn_constraints.c): weight at the CG plus that. Fully
+     * submerged, the textbook terms above are used unchanged (bit for bit). */
+    if (k->surface_active)
+        out[DYN_PART_HYDROSTATIC] = hydrostatic_surface(v, k, axis);
+    out[DYN_PART_CONSTRAINT] = axis < 3 ? k->contact_f[axis] : k->contact_m[axis - 3];
 }
 
 void dyn_forces_finish(const dyn_vehicle *v, dyn_forces *f)
@@ -238,8 +264,9 @@ void dyn_forces_finish(const dyn_vehicle *v, dyn_forces *f)
 void dyn_forces_eval(const dyn_vehicle *v, const dyn_state *s, dyn_forces *f)
 {
     dyn_kin k;
-    dyn_kin_prepare(v, s, &k);
+    dyn_kin_prepare(v, s, NULL, &k);
     for (int a = 0; a < DYN_AXIS_COUNT; a++)
         dyn_equation_eval(v, &k, (dyn_axis)a, f->part[a]);
     dyn_forces_finish(v, f);
+    f->contacts = k.contacts;
 }

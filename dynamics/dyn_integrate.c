@@ -163,9 +163,10 @@ void dyn_derivative(const dyn_vehicle *v, const dyn_state *s, const dyn_command 
     dyn_forces local;
     dyn_forces *F = f ? f : &local;
     dyn_kin k;
-    dyn_kin_prepare(v, s, &k);
+    dyn_kin_prepare(v, s, env, &k);
     (eq ? eq : eval_serial)(eq_ctx, v, &k, F->part);
     dyn_forces_finish(v, F);
+    F->contacts = k.contacts;
     memcpy(d->nu_dot, F->nu_dot, sizeof d->nu_dot);
     kinematics(v, s, cmd, env, d);
 }
@@ -286,12 +287,13 @@ static void blame_state(const dyn_state *s, const char *what, dyn_error *err)
     }
 }
 
-void dyn_stepper_begin(dyn_stepper *st, const dyn_vehicle *v, const dyn_state *s)
+void dyn_stepper_begin(dyn_stepper *st, const dyn_vehicle *v, const dyn_state *s,
+                       const dyn_env *env)
 {
     st->s0 = *s;
     st->y = *s;
     st->stage = 0;
-    dyn_kin_prepare(v, &st->y, &st->kin);
+    dyn_kin_prepare(v, &st->y, env, &st->kin);
 }
 
 static const char *const stage_names[4] = {"first stage", "rk4 stage 2", "rk4 stage 3",
@@ -303,6 +305,7 @@ dyn_status dyn_stepper_stage(dyn_stepper *st, const dyn_vehicle *v, const dyn_co
 {
     const int k = st->stage;
     dyn_forces_finish(v, &st->f);
+    st->f.contacts = st->kin.contacts;
     if (blame_forces(&st->f, stage_names[k & 3], err))
         return DYN_NONFINITE;
     if (k == 0)
@@ -314,7 +317,7 @@ dyn_status dyn_stepper_stage(dyn_stepper *st, const dyn_vehicle *v, const dyn_co
     if (integ == DYN_RK4 && st->stage < 4) {
         /* Classical RK4 stage points: s0 + dt/2 k1, s0 + dt/2 k2, s0 + dt k3. */
         axpy(&st->y, &st->s0, st->stage == 3 ? dt : dt / 2, d);
-        dyn_kin_prepare(v, &st->y, &st->kin);
+        dyn_kin_prepare(v, &st->y, env, &st->kin);
     }
     return DYN_OK;
 }
@@ -372,7 +375,7 @@ dyn_status dyn_step(const dyn_vehicle *v, dyn_state *s, const dyn_command *cmd,
         return DYN_NONFINITE;
     }
     dyn_stepper st;
-    dyn_stepper_begin(&st, v, s);
+    dyn_stepper_begin(&st, v, s, env);
     const int stages = dyn_integrator_stages(integ);
     for (int k = 0; k < stages; k++) {
         (eq ? eq : eval_serial)(eq_ctx, v, &st.kin, st.f.part);

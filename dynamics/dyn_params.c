@@ -97,7 +97,7 @@ const char *dyn_part_name(dyn_part part)
 {
     static const char *const n[] = {"Newton-Euler", "angular-angular", "linear-angular",
                                     "linear-linear and control", "cross-flow drag",
-                                    "hydrostatic"};
+                                    "hydrostatic", "constraints and contact"};
     return part >= 0 && part < DYN_PART_COUNT ? n[part] : "?";
 }
 

@@ -186,7 +186,7 @@ static void step_equations(eng_fleet *f, int thread)
         for (int i = lo; i < hi; i++) {
             f->failing[i] = 0;
             if (!f->frozen[i])
-                dyn_stepper_begin(&f->steppers[i], v, &f->states[i]);
+                dyn_stepper_begin(&f->steppers[i], v, &f->states[i], &f->def.env);
         }
     }
     wait_bar(f, thread);
@@ -258,7 +258,7 @@ static void step_one_block(eng_fleet *f)
     for (int i = 0; i < f->count; i++) {
         f->failing[i] = 0;
         if (!f->frozen[i]) {
-            dyn_stepper_begin(&f->steppers[i], v, &f->states[i]);
+            dyn_stepper_begin(&f->steppers[i], v, &f->states[i], &f->def.env);
             live++;
         }
     }

@@ -382,7 +382,7 @@ static int test_actuator_lag_and_limit(void)
     ENSURE_NEAR(s.act[0], 40 * DYN_DEG * (1 - exp(-1)), 1e-9);
     dyn_kin k;
     run(nps(), &s, &c, 0.001, 1.0, DYN_RK4);
-    dyn_kin_prepare(nps(), &s, &k);
+    dyn_kin_prepare(nps(), &s, NULL, &k);
     ENSURE_NEAR(k.act[0], 20 * DYN_DEG, 1e-15);
     ENSURE(s.act[0] > 39 * DYN_DEG);
     return 0;

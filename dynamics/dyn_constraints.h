@@ -1,0 +1,13 @@
+/* SPDX-License-Identifier: MIT
+ * Internal to dynamics/: the constraint preparation dyn_kin_prepare calls. */
+#ifndef AUVSIM_DYN_CONSTRAINTS_H
+#define AUVSIM_DYN_CONSTRAINTS_H
+
+#include "dyn.h"
+
+/* Fill k's surface buoyancy and contact fields for state s in env (NULL:
+ * the open world, everything zero). */
+void dyn_constraints_prepare(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
+                             dyn_kin *k);
+
+#endif
