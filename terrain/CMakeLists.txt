@@ -15,3 +15,6 @@ if(AUVSIM_HAVE_GDAL)
   target_link_libraries(auvsim_terrain PRIVATE PkgConfig::GDAL)
   target_compile_definitions(auvsim_terrain PRIVATE AUVSIM_HAVE_GDAL=1)
 endif()
+# The bay generator, the normals and the VTRA fill loops are written to be
+# vectorised; -O2 in GCC 12 vectorises only the cheapest loops.
+set_source_files_properties(ter_bay.c ter_grid.c ter_vtra.c PROPERTIES COMPILE_OPTIONS "-O3")

@@ -153,15 +153,38 @@ ter_status ter_save_text(const ter_grid *g, const char *path, ter_error *err);
  * "terrain:FILE" or a bare file path. */
 ter_status ter_world(ter_grid *g, const char *name, ter_error *err);
 
-/* The built-in Monterey-Bay-like bathymetry: coast on the east, shelf, a
- * canyon cutting the shelf, a deep fan. Deterministic (integer hash noise). */
+/* The built-in Monterey-Bay-like bathymetry. The world origin (the grid's
+ * centre, where the pilot and the demo start) is on the inner shelf, about
+ * 80 m deep, ~2.5 km south and 3 km west of the canyon head; the coast (a
+ * bay between two headlands) is ~10 km east. The canyon runs west-south-west
+ * across the shelf and the slope to a raised fan on the abyssal plain ~90 km
+ * west; about two thirds of the grid is sea. Deterministic (integer hash
+ * noise); features scale with the extent, (posts - 1) * spacing. */
 typedef struct ter_bay_desc {
-    int posts;        /* posts per side (default 4097) */
+    int posts;        /* posts per side (default 4097, at most 20001) */
     double spacing;   /* metres (default 75) */
     uint32_t seed;    /* default 1990 */
 } ter_bay_desc;
 ter_bay_desc ter_bay_default(void);
 ter_status ter_bay_generate(ter_grid *g, const ter_bay_desc *d);
+
+/* Named points of a bay (world metres), in this order: "origin" (the start),
+ * "canyon_head", then down the canyon axis "canyon_shelf" (8 km from the
+ * head), "canyon_shelf_break" (16 km), "canyon_slope" (35 km),
+ * "canyon_mouth" (72 km), then "fan" (the fan's centre) and "coast_east"
+ * (the beach due east of the origin). Flying them in order follows the
+ * canyon seaward. The along-axis distances scale with the extent like the
+ * bay. Writes at most cap points; returns TER_BAY_LANDMARKS. */
+#define TER_BAY_LANDMARKS 8
+typedef struct ter_bay_landmark {
+    const char *name; /* static string */
+    double x, y;      /* world metres, x north, y east */
+} ter_bay_landmark;
+int ter_bay_landmarks(const ter_bay_desc *d, ter_bay_landmark *out, int cap);
+/* The same points for the default bay (ter_bay_default()), rounded to 1 m,
+ * with their depths there in the comments (see docs/terrain.md). */
+#define TER_BAY_CANYON_HEAD_X 2500.0
+#define TER_BAY_CANYON_HEAD_Y 3000.0
 
 /* ---------------------------------------------------------------- queries */
 

@@ -1,11 +1,38 @@
 /* SPDX-License-Identifier: MIT
  * ter_grid.c: grid storage, data hygiene, normals and queries. */
+#if defined(__linux__) && !defined(_DEFAULT_SOURCE)
+#define _DEFAULT_SOURCE /* madvise(MADV_HUGEPAGE) */
+#endif
 #include "ter.h"
 #include "ter_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+/* Zeroed storage for a grid array. Big arrays (the 4097^2 bay is 151 MB)
+ * are 2 MiB aligned and marked for transparent huge pages where Linux
+ * offers them: first touch then faults 512x fewer pages, which on the dev VM
+ * was a quarter of the bay's generation time. Freed with free(). */
+static void *grid_calloc(size_t n, size_t size)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const size_t big = (size_t)8 << 20, align = (size_t)2 << 20;
+    if (size && n <= SIZE_MAX / size && n * size >= big) {
+        size_t bytes = (n * size + align - 1) / align * align;
+        void *p = NULL;
+        if (posix_memalign(&p, align, bytes) != 0)
+            return NULL;
+        (void)madvise(p, bytes, MADV_HUGEPAGE);
+        memset(p, 0, n * size);
+        return p;
+    }
+#endif
+    return calloc(n, size);
+}
 
 ter_status ter_grid_create(ter_grid *g, int cols, int rows, double dx, double dy)
 {
@@ -13,9 +40,9 @@ ter_status ter_grid_create(ter_grid *g, int cols, int rows, double dx, double dy
     if (cols < 2 || rows < 2 || !(dx > 0) || !(dy > 0) || (long)cols * rows > 400000000L)
         return TER_ERR_ARG;
     size_t n = (size_t)cols * (size_t)rows;
-    g->elev = calloc(n, sizeof *g->elev);
-    g->nrm = calloc(2 * n, sizeof *g->nrm);
-    g->flags = calloc(n, 1);
+    g->elev = grid_calloc(n, sizeof *g->elev);
+    g->nrm = grid_calloc(2 * n, sizeof *g->nrm);
+    g->flags = grid_calloc(n, 1);
     if (!g->elev || !g->nrm || !g->flags) {
         ter_grid_free(g);
         return TER_ERR_NOMEM;
@@ -220,15 +247,16 @@ static void fix_spikes(ter_grid *g)
  * compute_bay_normals): the cross products of consecutive neighbour vectors,
  * summed and normalised. In (north, east, up) coordinates; stored as the
  * north and east parts of the world-frame unit normal (whose z = -up). */
-void ter__compute_normals(ter_grid *g, int r_lo, int r_hi)
+/* One post, any position (edges mirror their missing neighbours). */
+static void normal_post(ter_grid *g, int r, int c)
 {
     const int R = g->rows, C = g->cols;
     const double dx = g->dx, dy = g->dy;
-    for (int r = r_lo; r < r_hi; r++) {
+    {
         const float *row = g->elev + (long)r * C;
         const float *up = r + 1 < R ? row + C : NULL;
         const float *dn = r > 0 ? row - C : NULL;
-        for (int c = 0; c < C; c++) {
+        {
             double z = row[c];
             /* neighbour height differences; missing neighbours mirror */
             double hn = up ? up[c] - z : (dn ? z - dn[c] : 0);
@@ -253,6 +281,35 @@ void ter__compute_normals(ter_grid *g, int r_lo, int r_hi)
             g->nrm[2 * i] = (int16_t)lrint(nn * 32767.0);
             g->nrm[2 * i + 1] = (int16_t)lrint(ne * 32767.0);
         }
+    }
+}
+
+/* Interior posts have all four neighbours, and the four facet normals sum to
+ * (2 dx (s - n), 2 dy (w - e), 4 dx dy) with n, s, e, w the neighbours'
+ * heights: a straight float loop the compiler vectorises. Rounding is to
+ * nearest, ties away from zero (the edge path's lrint rounds ties to even;
+ * the two differ only on exact ties). */
+void ter__compute_normals(ter_grid *g, int r_lo, int r_hi)
+{
+    const int R = g->rows, C = g->cols;
+    const float dx = (float)g->dx, dy = (float)g->dy, nu = 2.0f * dx * dy;
+    for (int r = r_lo; r < r_hi; r++) {
+        if (r == 0 || r == R - 1 || C < 3) {
+            for (int c = 0; c < C; c++)
+                normal_post(g, r, c);
+            continue;
+        }
+        const float *row = g->elev + (long)r * C, *up = row + C, *dn = row - C;
+        int16_t *out = g->nrm + 2 * (long)r * C;
+        normal_post(g, r, 0);
+        for (int c = 1; c < C - 1; c++) {
+            float a = dx * (dn[c] - up[c]), b = dy * (row[c - 1] - row[c + 1]);
+            float inv = 32767.0f / sqrtf(a * a + b * b + nu * nu);
+            float qa = a * inv, qb = b * inv;
+            out[2 * c] = (int16_t)(qa + (qa >= 0 ? 0.5f : -0.5f));
+            out[2 * c + 1] = (int16_t)(qb + (qb >= 0 ? 0.5f : -0.5f));
+        }
+        normal_post(g, r, C - 1);
     }
 }
 

@@ -758,28 +758,60 @@ static int test_bay(void)
 {
     ter_bay_desc d = ter_bay_default();
     ENSURE(d.posts >= 4097 && d.spacing >= 50 && d.spacing <= 100);
+    /* the default bay's landmarks are the documented constants */
+    ter_bay_landmark lm[TER_BAY_LANDMARKS];
+    ENSURE(ter_bay_landmarks(&d, lm, TER_BAY_LANDMARKS) == TER_BAY_LANDMARKS);
+    ENSURE(!strcmp(lm[0].name, "origin") && lm[0].x == 0 && lm[0].y == 0);
+    ENSURE(!strcmp(lm[1].name, "canyon_head"));
+    ENSURE_NEAR(lm[1].x, TER_BAY_CANYON_HEAD_X, 0.5);
+    ENSURE_NEAR(lm[1].y, TER_BAY_CANYON_HEAD_Y, 0.5);
+    ENSURE(ter_bay_landmarks(&d, NULL, 0) == TER_BAY_LANDMARKS);
     d.posts = 1025;
     d.spacing = 300; /* the same bay, coarser */
     ter_grid a, b;
     ENSURE(ter_bay_generate(&a, &d) == TER_OK && ter_bay_generate(&b, &d) == TER_OK);
     ENSURE(memcmp(a.elev, b.elev, sizeof(float) * 1025 * 1025) == 0); /* deterministic */
     ter_grid_free(&b);
-    /* land in the east, deep water in the west, shelf in between */
+    ENSURE(ter_bay_landmarks(&d, lm, TER_BAY_LANDMARKS) == TER_BAY_LANDMARKS);
+    for (int i = 0; i < TER_BAY_LANDMARKS; i++)
+        printf("  %-18s %9.0f %9.0f m: depth %7.1f m\n", lm[i].name, lm[i].x, lm[i].y,
+               ter_depth(&a, lm[i].x, lm[i].y));
+    /* the start is in the water over the shelf, 50-150 m deep, and the whole
+     * 1.2 km box the demo flies is sea */
+    double z0 = ter_depth(&a, 0, 0);
+    ENSURE(z0 > 50 && z0 < 150);
+    for (double x = -600; x <= 1200; x += 300)
+        for (double y = -600; y <= 1200; y += 300)
+            ENSURE(ter_depth(&a, x, y) > 30);
+    /* the coast is east of the start, within 15 km; land beyond it */
+    double coast = 0;
+    for (double y = 0; y < 30000; y += 100)
+        if (ter_depth(&a, 0, y) < 0) {
+            coast = y;
+            break;
+        }
+    ENSURE(coast > 5000 && coast < 15000);
     ENSURE(ter_depth(&a, 0, 0.45 * 1024 * 300) < 0);
+    /* deep water in the west, and most of the grid is sea */
     ENSURE(ter_depth(&a, 0, -0.45 * 1024 * 300) > 3000);
-    ENSURE(a.report.land_posts > 100000);
-    /* the canyon: 10 km off the bay head (x = 0, y = 86 km) it is at least
-     * 200 m deeper on its axis than the shelf 5 km to either side */
-    double best = 0, xb = 0;
-    for (double x = -15000; x <= 15000; x += 150) {
-        double z = ter_depth(&a, x, 76000);
-        if (z > best) {
-            best = z;
-            xb = x;
+    ENSURE(a.report.land_posts > 100000 && a.report.land_posts < 1025L * 1025 * 45 / 100);
+    /* the canyon: its head is near the start and deeper than the shelf
+     * around it; down the axis every landmark is deeper than the one before
+     * and at least 150 m deeper than the floor 5 km to either side */
+    ENSURE(hypot(lm[1].x, lm[1].y) < 5000);
+    double prev = z0;
+    for (int i = 1; i <= 5; i++) {
+        double z = ter_depth(&a, lm[i].x, lm[i].y);
+        ENSURE(z > prev);
+        prev = z;
+        if (i >= 2 && i <= 4) {
+            ENSURE(z > ter_depth(&a, lm[i].x - 5000, lm[i].y) + 150);
+            ENSURE(z > ter_depth(&a, lm[i].x + 5000, lm[i].y) + 150);
         }
     }
-    ENSURE(best > ter_depth(&a, xb - 5000, 76000) + 200);
-    ENSURE(best > ter_depth(&a, xb + 5000, 76000) + 200);
+    ENSURE(ter_depth(&a, lm[1].x, lm[1].y) > z0 + 60);
+    ENSURE(ter_depth(&a, lm[6].x, lm[6].y) > 2800); /* the fan, on the abyssal plain */
+    ENSURE(ter_depth(&a, lm[7].x, lm[7].y) < 30);  /* the beach east of the start */
     ENSURE(isfinite(a.emin) && a.emax > 100);
     ter_grid_free(&a);
     return 0;
