@@ -65,7 +65,9 @@ endif()
 # render; engine owns the threads and wires them; bench measures them.
 add_subdirectory(dynamics)
 add_subdirectory(terrain)
+add_subdirectory(render)
 add_subdirectory(engine)
+add_subdirectory(ui)
 add_subdirectory(bench)
 add_subdirectory(engine/cli)
 
