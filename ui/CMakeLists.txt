@@ -1,0 +1,1 @@
+# ui: the piloting window (filled in by the next commit).
