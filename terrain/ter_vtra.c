@@ -41,6 +41,7 @@
 #include "ter_internal.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define TILE 4 /* cells per block side */
@@ -155,23 +156,35 @@ typedef struct lev {
     uint32_t vbase;
 } lev;
 
-static lev make_lev(const ter_mesh *m, int k)
+static lev make_lev_at(const ter_mesh *m, int k, const int br[], const int bc[])
 {
     lev l;
     l.k = k;
     l.s = m->p.max_res << k;
     l.r0 = m->r0;
     l.n = 2 * m->r0;
-    l.br = m->br[k];
-    l.bc = m->bc[k];
+    l.br = br[k];
+    l.bc = bc[k];
     if (k > 0) {
-        l.hi0 = hole_lo(m->br, k);
-        l.hj0 = hole_lo(m->bc, k);
+        l.hi0 = hole_lo(br, k);
+        l.hj0 = hole_lo(bc, k);
     } else {
         l.hi0 = l.hj0 = -1000000;
     }
     l.vbase = m->vbase[k];
     return l;
+}
+
+static lev make_lev(const ter_mesh *m, int k) { return make_lev_at(m, k, m->br, m->bc); }
+
+/* First vertex slot of block row i (rows in the hole are r0 shorter). */
+static inline uint32_t row_base(const lev *l, int i)
+{
+    if (l->k == 0)
+        return l->vbase + (uint32_t)(i * l->n);
+    int hb = i - l->hi0;
+    hb = hb < 0 ? 0 : (hb > l->r0 ? l->r0 : hb);
+    return l->vbase + (uint32_t)(i * l->n - hb * l->r0);
 }
 
 static inline int in_hole(const lev *l, int i, int j)
@@ -199,66 +212,163 @@ static inline float zat(const ter_grid *g, long r, long c)
     return -g->elev[r * g->cols + c];
 }
 
+/* The morph factor from the Chebyshev distance in posts (dr, dc) to the
+ * observer, at level step s: t = (d / s - a0) / w clamped, with a0 =
+ * r0 - 1.5 - w. One formula for the build and the update (1/s is exact, s
+ * being a power of two), so both give the same bits. */
+typedef struct morph_k {
+    double inv_s, a0, iw;
+} morph_k;
+
+static inline morph_k morph_consts(const ter_mesh *m, int k)
+{
+    morph_k c;
+    double w = m->p.morph_band * m->r0;
+    c.inv_s = 1.0 / (double)(m->p.max_res << k);
+    c.a0 = m->r0 - 1.5 - w;
+    c.iw = 1.0 / w;
+    return c;
+}
+
+static inline float morph_t(const morph_k *c, double dr, double dc)
+{
+    double d = (dr > dc ? dr : dc) * c->inv_s;
+    double t = (d - c->a0) * c->iw;
+    t = t < 0 ? 0 : t;
+    t = t > 1 ? 1 : t;
+    return (float)t;
+}
+
 static inline float morph_of(const ter_mesh *m, int k, int row, int col)
 {
     if (!m->p.morph || k >= m->p.levels - 1)
         return 0.0f;
-    double s = (double)(m->p.max_res << k);
-    double d = fmax(fabs(row - m->pr), fabs(col - m->pc)) / s;
-    double w = m->p.morph_band * m->r0;
-    double t = (d - (m->r0 - 1.5 - w)) / w;
-    return (float)(t <= 0 ? 0 : (t >= 1 ? 1 : t));
+    morph_k c = morph_consts(m, k);
+    return morph_t(&c, fabs(row - m->pr), fabs(col - m->pc));
+}
+
+/* The vertex of block post (i, j) of level l (not in its hole). */
+static inline void make_vertex(const ter_mesh *m, const lev *l, int i, int j, ter_vertex *v)
+{
+    const ter_grid *g = m->grid;
+    const int last = l->k == m->p.levels - 1;
+    long row = (long)(l->br + i) * l->s, col = (long)(l->bc + j) * l->s;
+    long rr = clampl(row, 0, g->rows - 1), cc = clampl(col, 0, g->cols - 1);
+    long pi = rr * g->cols + cc;
+    float z0 = -g->elev[pi];
+    float z1 = z0;
+    if (!last) {
+        int rodd = ((l->br + i) & 1) != 0, codd = ((l->bc + j) & 1) != 0;
+        if (rodd && codd)
+            z1 = 0.5f * (zat(g, row - l->s, col - l->s) + zat(g, row + l->s, col + l->s));
+        else if (rodd)
+            z1 = 0.5f * (zat(g, row - l->s, col) + zat(g, row + l->s, col));
+        else if (codd)
+            z1 = 0.5f * (zat(g, row, col - l->s) + zat(g, row, col + l->s));
+    }
+    float a = g->nrm[2 * pi] * (1.0f / 32767.0f), b = g->nrm[2 * pi + 1] * (1.0f / 32767.0f);
+    float q = 1.0f - a * a - b * b;
+    float mo = morph_of(m, l->k, (int)row, (int)col);
+    v->x = (float)(g->x0 + row * g->dy - m->origin_x);
+    v->y = (float)(g->y0 + col * g->dx - m->origin_y);
+    v->z0 = z0;
+    v->z1 = z1;
+    v->morph = mo;
+    v->z = z0 + mo * (z1 - z0);
+    v->nx = a;
+    v->ny = b;
+    v->nz = -sqrtf(q > 0 ? q : 0);
+    v->row = (int32_t)row;
+    v->col = (int32_t)col;
+    v->level = (uint16_t)l->k;
+    v->flags = 0;
 }
 
 static void fill_level_verts(ter_mesh *m, int k)
 {
-    const ter_grid *g = m->grid;
     lev l = make_lev(m, k);
-    const int last = k == m->p.levels - 1;
-    const double ox = m->origin_x, oy = m->origin_y;
     ter_vertex *v = m->verts + l.vbase;
-    for (int i = 0; i < l.n; i++) {
-        long row = (long)(l.br + i) * l.s;
-        float x = (float)(g->x0 + row * g->dy - ox);
-        int rodd = ((l.br + i) & 1) != 0;
+    for (int i = 0; i < l.n; i++)
         for (int j = 0; j < l.n; j++) {
             if (in_hole(&l, i, j)) {
                 j = l.hj0 + l.r0 - 1;
                 continue;
             }
-            long col = (long)(l.bc + j) * l.s;
-            long rr = clampl(row, 0, g->rows - 1), cc = clampl(col, 0, g->cols - 1);
-            long pi = rr * g->cols + cc;
-            float z0 = -g->elev[pi];
-            float z1 = z0;
-            if (!last) {
-                int codd = ((l.bc + j) & 1) != 0;
-                if (rodd && codd)
-                    z1 = 0.5f * (zat(g, row - l.s, col - l.s) + zat(g, row + l.s, col + l.s));
-                else if (rodd)
-                    z1 = 0.5f * (zat(g, row - l.s, col) + zat(g, row + l.s, col));
-                else if (codd)
-                    z1 = 0.5f * (zat(g, row, col - l.s) + zat(g, row, col + l.s));
+            make_vertex(m, &l, i, j, v++);
+        }
+}
+
+/* Incremental: level k's block or hole moved from placement (obr, obc) to
+ * the mesh's current one. Posts that stay in the level keep their vertex
+ * (moved to its new slot); only the posts the move exposed are made. Rows
+ * go through a row buffer, in the order (ascending or descending) in which
+ * no row's new slots overwrite an old row still to be read; when neither
+ * order is safe (it never happens for moves of less than a block, but the
+ * check is cheap) or the row is too long for the buffer, the level is
+ * filled whole. Returns the number of vertices made. */
+#define ROWBUF 1024
+static long shift_level(ter_mesh *m, int k, const int obr[], const int obc[])
+{
+    lev nl = make_lev(m, k), ol = make_lev_at(m, k, obr, obc);
+    const int n = nl.n, r0 = nl.r0;
+    const int di = nl.br - ol.br, dj = nl.bc - ol.bc;
+    if (n > ROWBUF || abs(di) >= n || abs(dj) >= n) {
+        fill_level_verts(m, k);
+        return 3L * r0 * r0;
+    }
+    int asc = 1, desc = 1;
+    for (int i = 0; i < n; i++) {
+        /* ascending: after new row i, old rows from o + 1 up are still to be
+         * read; descending: old rows below o are */
+        int o = i + di, up = o + 1 < 0 ? 0 : o + 1, dn = o > n ? n : o;
+        if (up < n && row_base(&nl, i + 1) > row_base(&ol, up))
+            asc = 0;
+        if (dn > 0 && row_base(&nl, i) < row_base(&ol, dn))
+            desc = 0;
+    }
+    if (!asc && !desc) {
+        fill_level_verts(m, k);
+        return 3L * r0 * r0;
+    }
+    ter_vertex buf[ROWBUF];
+    long made = 0;
+    /* only the hole moved: rows clear of both holes keep their slots */
+    int rlo = 0, rhi = n - 1;
+    if (di == 0 && dj == 0 && k > 0) {
+        rlo = nl.hi0 < ol.hi0 ? nl.hi0 : ol.hi0;
+        rhi = (nl.hi0 > ol.hi0 ? nl.hi0 : ol.hi0) + r0 - 1;
+    }
+    for (int q = 0; q < n; q++) {
+        int i = asc ? q : n - 1 - q, o = i + di;
+        if (i < rlo || i > rhi)
+            continue;
+        int have = o >= 0 && o < n;
+        if (have) { /* the old row into buf, by old column */
+            const ter_vertex *src = m->verts + row_base(&ol, o);
+            int in_h = k > 0 && o >= ol.hi0 && o < ol.hi0 + r0;
+            if (in_h) {
+                memcpy(buf, src, sizeof *buf * (size_t)ol.hj0);
+                memcpy(buf + ol.hj0 + r0, src + ol.hj0, sizeof *buf * (size_t)(n - ol.hj0 - r0));
+            } else {
+                memcpy(buf, src, sizeof *buf * (size_t)n);
             }
-            float a = g->nrm[2 * pi] * (1.0f / 32767.0f), b = g->nrm[2 * pi + 1] * (1.0f / 32767.0f);
-            float q = 1.0f - a * a - b * b;
-            float mo = morph_of(m, k, (int)row, (int)col);
-            v->x = x;
-            v->y = (float)(g->y0 + col * g->dx - oy);
-            v->z0 = z0;
-            v->z1 = z1;
-            v->morph = mo;
-            v->z = z0 + mo * (z1 - z0);
-            v->nx = a;
-            v->ny = b;
-            v->nz = -sqrtf(q > 0 ? q : 0);
-            v->row = (int32_t)row;
-            v->col = (int32_t)col;
-            v->level = (uint16_t)k;
-            v->flags = 0;
-            v++;
+        }
+        ter_vertex *dst = m->verts + row_base(&nl, i);
+        for (int j = 0; j < n; j++) {
+            if (in_hole(&nl, i, j)) {
+                j = nl.hj0 + r0 - 1;
+                continue;
+            }
+            int oj = j + dj;
+            if (have && oj >= 0 && oj < n && !in_hole(&ol, o, oj)) {
+                *dst++ = buf[oj];
+            } else {
+                make_vertex(m, &nl, i, j, dst++);
+                made++;
+            }
         }
     }
+    return made;
 }
 
 static inline void bound_post(ter_block *b, const ter_vertex *v)
@@ -332,44 +442,120 @@ static void zip(ter_mesh *m, uint32_t *t, const uint32_t *fi, const long *fp, in
     }
 }
 
-static void fill_level_tris(ter_mesh *m, int k)
+/* Bounds of one cell tile of level l: the four corners of each of its cells
+ * (those not touching the hole). A tile clear of the hole covers a full
+ * patch of posts, read row by row from their consecutive slots. */
+static void bound_tile(const ter_mesh *m, const lev *l, ter_block *b, int i0, int i1, int j0,
+                       int j1)
+{
+    const ter_vertex *V = m->verts;
+    int touches = l->k > 0 && i1 >= l->hi0 && i0 < l->hi0 + l->r0 && j1 >= l->hj0 &&
+                  j0 < l->hj0 + l->r0;
+    if (!touches) {
+        float zlo = b->zmin, zhi = b->zmax;
+        for (int i = i0; i <= i1; i++) {
+            const ter_vertex *v = V + vidx(l, i, j0);
+            for (int j = j0; j <= j1; j++, v++) {
+                float lo = v->z0 < v->z1 ? v->z0 : v->z1, hi = v->z0 < v->z1 ? v->z1 : v->z0;
+                zlo = lo < zlo ? lo : zlo;
+                zhi = hi > zhi ? hi : zhi;
+            }
+        }
+        const ter_vertex *a = V + vidx(l, i0, j0), *c = V + vidx(l, i1, j1);
+        b->zmin = zlo;
+        b->zmax = zhi;
+        b->rmin = a->row;
+        b->cmin = a->col;
+        b->rmax = c->row;
+        b->cmax = c->col;
+        return;
+    }
+    for (int i = i0; i < i1; i++)
+        for (int j = j0; j < j1; j++) {
+            if (i + 1 >= l->hi0 && i < l->hi0 + l->r0 && j + 1 >= l->hj0 && j < l->hj0 + l->r0)
+                continue;
+            bound_post(b, V + vidx(l, i, j));
+            bound_post(b, V + vidx(l, i, j + 1));
+            bound_post(b, V + vidx(l, i + 1, j + 1));
+            bound_post(b, V + vidx(l, i + 1, j));
+        }
+}
+
+/* Level k's triangles and blocks. cells / seam: 0 leave them, 1 recompute
+ * the blocks' bounds only (the vertices moved, the indices did not), 2 emit
+ * the triangles too. The seam is the zipper between level k-1 and k. */
+enum { TRI_KEEP = 0, TRI_BOUNDS = 1, TRI_EMIT = 2 };
+/* Cells of tile rows ti0..ti1 only (the rest are kept as they are). */
+static void fill_level_tris_rows(ter_mesh *m, int k, int cells, int seam, int ti0, int ti1)
 {
     lev l = make_lev(m, k);
-    uint32_t t = m->tbase[k];
+    uint32_t t;
     ter_block *blk = m->blocks + m->bbase[k];
     int tps = tiles_per_side(l.r0);
     const ter_vertex *V = m->verts;
-    for (int ti = 0; ti < tps; ti++)
-        for (int tj = 0; tj < tps; tj++) {
-            ter_block *b = blk++;
-            block_init(b, t);
-            int i1 = (ti + 1) * TILE < l.n - 1 ? (ti + 1) * TILE : l.n - 1;
-            int j1 = (tj + 1) * TILE < l.n - 1 ? (tj + 1) * TILE : l.n - 1;
-            for (int i = ti * TILE; i < i1; i++)
-                for (int j = tj * TILE; j < j1; j++) {
-                    if (k > 0 && i + 1 >= l.hi0 && i < l.hi0 + l.r0 && j + 1 >= l.hj0 &&
-                        j < l.hj0 + l.r0)
-                        continue;
-                    uint32_t A = vidx(&l, i, j), B = vidx(&l, i, j + 1);
-                    uint32_t C = vidx(&l, i + 1, j + 1), D = vidx(&l, i + 1, j);
-                    emit(m, &t, A, B, C);
-                    emit(m, &t, A, C, D);
-                    bound_post(b, V + A);
-                    bound_post(b, V + B);
-                    bound_post(b, V + C);
-                    bound_post(b, V + D);
+    {
+        uint32_t n = 2u * (uint32_t)l.r0, cc = (n - 1) * (n - 1);
+        if (k > 0)
+            cc -= (uint32_t)(l.r0 + 1) * (uint32_t)(l.r0 + 1);
+        t = m->tbase[k] + 2 * cc; /* where the seam starts */
+    }
+    if (cells != TRI_KEEP) {
+        ti0 = ti0 < 0 ? 0 : ti0;
+        ti1 = ti1 > tps - 1 ? tps - 1 : ti1;
+        /* tile rows before ti0 are unchanged, so the band starts where they end */
+        uint32_t tc = ti0 == 0 ? m->tbase[k] : blk[ti0 * tps].first_tri;
+        for (int ti = ti0; ti <= ti1; ti++)
+            for (int tj = 0; tj < tps; tj++) {
+                ter_block *b = blk + ti * tps + tj;
+                int i1 = (ti + 1) * TILE < l.n - 1 ? (ti + 1) * TILE : l.n - 1;
+                int j1 = (tj + 1) * TILE < l.n - 1 ? (tj + 1) * TILE : l.n - 1;
+                if (cells == TRI_BOUNDS) {
+                    uint32_t first = b->first_tri, cnt = b->tri_count;
+                    block_init(b, first);
+                    b->tri_count = cnt;
+                    if (cnt)
+                        bound_tile(m, &l, b, ti * TILE, i1, tj * TILE, j1);
+                    continue;
                 }
-            b->tri_count = t - b->first_tri;
-        }
-    if (k == 0)
+                uint32_t t0c = tc;
+                block_init(b, tc);
+                for (int i = ti * TILE; i < i1; i++)
+                    for (int j = tj * TILE; j < j1; j++) {
+                        if (k > 0 && i + 1 >= l.hi0 && i < l.hi0 + l.r0 && j + 1 >= l.hj0 &&
+                            j < l.hj0 + l.r0)
+                            continue;
+                        uint32_t A = vidx(&l, i, j), B = vidx(&l, i, j + 1);
+                        uint32_t C = vidx(&l, i + 1, j + 1), D = vidx(&l, i + 1, j);
+                        emit(m, &tc, A, B, C);
+                        emit(m, &tc, A, C, D);
+                    }
+                b->tri_count = tc - t0c;
+                if (b->tri_count)
+                    bound_tile(m, &l, b, ti * TILE, i1, tj * TILE, j1);
+            }
+    }
+    blk += tps * tps;
+    if (k == 0 || seam == TRI_KEEP)
         return;
+    const int n = l.n, r0 = l.r0;
+    const int nsb = seam_blocks(r0);
+    if (seam == TRI_BOUNDS) {
+        for (int q = 0; q < 4 * nsb; q++) {
+            ter_block *b = blk++;
+            uint32_t a = b->first_tri, e = a + b->tri_count;
+            block_init(b, a);
+            b->tri_count = e - a;
+            for (uint32_t tt = a; tt < e; tt++)
+                for (int c = 0; c < 3; c++)
+                    bound_post(b, V + m->index[3 * (size_t)tt + c]);
+        }
+        return;
+    }
     /* the seam with level k-1 */
     lev f = make_lev(m, k - 1);
-    const int n = l.n, r0 = l.r0;
     enum { MAXC = 4096 }; /* chain lengths: 2 r0 <= MAXC is checked at build */
     uint32_t fidx[MAXC], cidx[MAXC];
     long fpos[MAXC], cpos[MAXC];
-    const int nsb = seam_blocks(r0);
     for (int side = 0; side < 4; side++) {
         uint32_t t_side = t;
         int nf = n, nc = r0 + 2;
@@ -408,6 +594,13 @@ static void fill_level_tris(ter_mesh *m, int k)
         }
     }
 }
+
+static void fill_level_tris_sel(ter_mesh *m, int k, int cells, int seam)
+{
+    fill_level_tris_rows(m, k, cells, seam, 0, 1 << 30);
+}
+
+static void fill_level_tris(ter_mesh *m, int k) { fill_level_tris_sel(m, k, TRI_EMIT, TRI_EMIT); }
 
 /* Clipped meshes: drop triangles touching posts outside the grid and the
  * vertices no triangle uses; fix the block ranges and remap the indices. */
@@ -510,6 +703,57 @@ ter_status ter_vtra_build(const ter_grid *g, const ter_vtra_params *p, double x,
     return TER_OK;
 }
 
+/* Re-blend level k's morph after the observer moved from (opr, opc). The
+ * morph is exactly 0 wherever the Chebyshev distance in level steps is at
+ * most a0 = r0 - 1.5 - w; posts that close (with a post to spare) to both
+ * the old and the new observer kept their 0 (copied or made with it), so
+ * each row skips its central run of them, and the hole. */
+static void blend_run(ter_vertex *v, int count, double dr, double col0, double s, double pc,
+                      const morph_k *c)
+{
+    for (int q = 0; q < count; q++, v++) {
+        float mo = morph_t(c, dr, fabs(col0 + q * s - pc));
+        v->morph = mo;
+        v->z = v->z0 + mo * (v->z1 - v->z0);
+    }
+}
+
+static void reblend_level(ter_mesh *m, int k, double opr, double opc)
+{
+    lev l = make_lev(m, k);
+    const morph_k mc = morph_consts(m, k);
+    const double s = (double)l.s, a0 = mc.a0 * s - 1.0; /* posts, one to spare */
+    const double pr = m->pr, pc = m->pc;
+    /* block columns of the central run: |col - pc| <= a0 and |col - opc| <= a0 */
+    const double clo = fmax(pc, opc) - a0, chi = fmin(pc, opc) + a0;
+    const int jlo = (int)ceil(clo / s) - l.bc, jhi = (int)floor(chi / s) - l.bc;
+    for (int i = 0; i < l.n; i++) {
+        ter_vertex *v0 = m->verts + row_base(&l, i);
+        int hrow = k > 0 && i >= l.hi0 && i < l.hi0 + l.r0;
+        double row = (double)(l.br + i) * s, dr = fabs(row - pr);
+        int inner = a0 > 0 && dr <= a0 && fabs(row - opr) <= a0 && jlo <= jhi;
+        int j = 0;
+        while (j < l.n) {
+            if (hrow && j >= l.hj0 && j < l.hj0 + l.r0) {
+                j = l.hj0 + l.r0;
+                continue;
+            }
+            if (inner && j >= jlo && j <= jhi) {
+                j = jhi + 1;
+                continue;
+            }
+            int end = l.n;
+            if (hrow && l.hj0 > j && l.hj0 < end)
+                end = l.hj0;
+            if (inner && jlo > j && jlo < end)
+                end = jlo;
+            int slot = hrow && j >= l.hj0 + l.r0 ? j - l.r0 : j;
+            blend_run(v0 + slot, end - j, dr, (double)(l.bc + j) * s, s, pc, &mc);
+            j = end;
+        }
+    }
+}
+
 ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
 {
     const ter_grid *g = m->grid;
@@ -530,12 +774,29 @@ ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
             *levels_rebuilt = L;
         return ter_vtra_build(g, &p, x, y, m);
     }
-    int moved[TER_MAX_LEVELS], vch[TER_MAX_LEVELS];
-    for (int k = 0; k < L; k++)
-        moved[k] = br[k] != m->br[k] || bc[k] != m->bc[k];
-    for (int k = 0; k < L; k++)
-        vch[k] = moved[k] || (k > 0 && moved[k - 1]);
+    /* What the move changes, level by level:
+     *   - vertices of level k: when its block moved or its hole moved (the
+     *     hole is where level k-1 sits); only the exposed posts are made;
+     *   - cell triangles of level k: only when its hole moved relative to
+     *     its block (the slots are row-major around the hole), never for
+     *     the core; otherwise only the blocks' bounds are redone;
+     *   - the seam between k-1 and k: when their relative placement changed
+     *     (it decides the zipper); otherwise its bounds, if either side's
+     *     vertices changed. */
+    int obr[TER_MAX_LEVELS], obc[TER_MAX_LEVELS];
+    memcpy(obr, m->br, sizeof obr);
+    memcpy(obc, m->bc, sizeof obc);
+    int vch[TER_MAX_LEVELS], hch[TER_MAX_LEVELS], rel[TER_MAX_LEVELS];
+    for (int k = 0; k < L; k++) {
+        int moved = br[k] != obr[k] || bc[k] != obc[k];
+        hch[k] = k > 0 && (hole_lo(br, k) != hole_lo(obr, k) || hole_lo(bc, k) != hole_lo(obc, k));
+        vch[k] = moved || hch[k];
+        rel[k] = k > 0 && (br[k - 1] - 2 * br[k] != obr[k - 1] - 2 * obr[k] ||
+                           bc[k - 1] - 2 * bc[k] != obc[k - 1] - 2 * obc[k] ||
+                           (k > 1 && (hch[k - 1])));
+    }
     int pmoved = pr != m->pr || pc != m->pc;
+    const double opr = m->pr, opc = m->pc;
     memcpy(m->br, br, sizeof br);
     memcpy(m->bc, bc, sizeof bc);
     m->pr = pr;
@@ -543,28 +804,32 @@ ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
     int n = 0;
     for (int k = 0; k < L; k++)
         if (vch[k]) {
-            fill_level_verts(m, k);
+            shift_level(m, k, obr, obc);
             n++;
         }
-    for (int k = 0; k < L; k++)
-        if (vch[k] || (k > 0 && vch[k - 1]))
-            fill_level_tris(m, k);
-    if (m->p.morph && pmoved) {
-        for (int k = 0; k < L - 1; k++) {
-            if (vch[k])
-                continue;
-            ter_vertex *v = m->verts + m->vbase[k], *e = m->verts + m->vbase[k + 1];
-            const double s = (double)(m->p.max_res << k);
-            const double w = m->p.morph_band * m->r0, a0 = m->r0 - 1.5 - w;
-            const double inv = 1.0 / s, iw = 1.0 / w;
-            for (; v < e; v++) {
-                double d = fmax(fabs(v->row - pr), fabs(v->col - pc)) * inv;
-                double t = (d - a0) * iw;
-                float mo = (float)(t <= 0 ? 0 : (t >= 1 ? 1 : t));
-                v->morph = mo;
-                v->z = v->z0 + mo * (v->z1 - v->z0);
-            }
+    /* morph: the observer moved, so every band is re-blended (the shifted
+     * vertices carry their old factor) */
+    if (m->p.morph && (pmoved || n))
+        for (int k = 0; k < L - 1; k++)
+            reblend_level(m, k, opr, opc);
+    for (int k = 0; k < L; k++) {
+        int cells = hch[k] ? TRI_EMIT : (vch[k] ? TRI_BOUNDS : TRI_KEEP);
+        int seam = k == 0 ? TRI_KEEP
+                          : (rel[k] || hch[k] ? TRI_EMIT
+                                              : (vch[k] || vch[k - 1] ? TRI_BOUNDS : TRI_KEEP));
+        int ti0 = 0, ti1 = 1 << 30;
+        if (hch[k] && br[k] == obr[k] && bc[k] == obc[k]) {
+            /* only the hole moved: the cells that change (and the tiles whose
+             * triangle count does) are in the rows next to either hole; the
+             * prefix before them and, the hole's cell count being fixed, the
+             * tiles after them keep their triangles and their bounds */
+            int h0 = hole_lo(br, k), h1 = hole_lo(obr, k);
+            int lo = (h0 < h1 ? h0 : h1) - 1, hi = (h0 > h1 ? h0 : h1) + m->r0 - 1;
+            ti0 = lo / TILE;
+            ti1 = hi / TILE;
         }
+        if (cells != TRI_KEEP || seam != TRI_KEEP)
+            fill_level_tris_rows(m, k, cells, seam, ti0, ti1);
     }
     if (levels_rebuilt)
         *levels_rebuilt = n;

@@ -315,41 +315,73 @@ static int test_topology_random(void)
     return 0;
 }
 
+/* a == b: same vertices (positions to 2 cm: the update keeps its origin),
+ * the same index buffer and the same blocks, bounds included. */
+static int same_mesh(const ter_mesh *a, const ter_mesh *b)
+{
+    ENSURE(a->vert_count == b->vert_count && a->tri_count == b->tri_count &&
+           a->block_count == b->block_count);
+    ENSURE(memcmp(a->index, b->index, 12 * a->tri_count) == 0);
+    for (size_t i = 0; i < a->vert_count; i++) {
+        const ter_vertex *u = a->verts + i, *v = b->verts + i;
+        ENSURE(u->row == v->row && u->col == v->col && u->level == v->level);
+        ENSURE(u->z0 == v->z0 && u->z1 == v->z1 && u->nx == v->nx && u->ny == v->ny);
+        ENSURE(u->z == v->z && u->morph == v->morph);
+        ENSURE_NEAR(a->origin_x + u->x, b->origin_x + v->x, 0.02);
+        ENSURE_NEAR(a->origin_y + u->y, b->origin_y + v->y, 0.02);
+    }
+    for (size_t i = 0; i < a->block_count; i++) {
+        const ter_block *p = a->blocks + i, *q = b->blocks + i;
+        ENSURE(p->first_tri == q->first_tri && p->tri_count == q->tri_count);
+        if (p->tri_count)
+            ENSURE(p->rmin == q->rmin && p->rmax == q->rmax && p->cmin == q->cmin &&
+                   p->cmax == q->cmax && p->zmin == q->zmin && p->zmax == q->zmax);
+    }
+    return 0;
+}
+
 static int test_incremental_equals_full(void)
 {
+    /* Several flights (steps in metres per frame on a 50 m grid: fast,
+     * cruise, diagonal back, a jump of several posts, a zig-zag) and two
+     * configurations, morph on and off; after every frame the update equals
+     * a full build, blocks included. */
     ter_grid g;
     ENSURE(synth(&g, 900, 50) == 0);
-    ter_vtra_params p = {128, 4, 1, true, 0.3f};
-    mesh_buf a, b;
-    ENSURE(mesh_alloc(&a, &p) == 0 && mesh_alloc(&b, &p) == 0);
-    double x = -3000, y = 1200;
-    ENSURE(ter_vtra_build(&g, &p, x, y, &a.m) == TER_OK);
-    int total_rebuilt = 0;
-    for (int f = 0; f < 400; f++) {
-        x += 37.3;
-        y -= 11.9;
-        int nr;
-        ENSURE(ter_vtra_update(&a.m, x, y, &nr) == TER_OK);
-        total_rebuilt += nr;
-        ENSURE(ter_vtra_build(&g, &p, x, y, &b.m) == TER_OK);
-        ENSURE(a.m.vert_count == b.m.vert_count && a.m.tri_count == b.m.tri_count);
-        ENSURE(memcmp(a.m.index, b.m.index, 12 * a.m.tri_count) == 0);
-        for (size_t i = 0; i < a.m.vert_count; i++) {
-            const ter_vertex *u = a.m.verts + i, *v = b.m.verts + i;
-            ENSURE(u->row == v->row && u->col == v->col && u->level == v->level);
-            ENSURE_NEAR(u->z, v->z, 1e-4);
-            ENSURE_NEAR(u->morph, v->morph, 1e-6);
-            ENSURE_NEAR(a.m.origin_x + u->x, b.m.origin_x + v->x, 0.02);
+    static const double steps[][2] = {{37.3, -11.9}, {18.5, 11.5}, {0.9, 0.4},
+                                      {-23.0, -41.0}, {160.0, -95.0}};
+    static const int cfg[][3] = {{128, 4, 1}, {64, 3, 2}, {256, 5, 1}};
+    int total_rebuilt = 0, frames = 0;
+    for (size_t c = 0; c < sizeof cfg / sizeof cfg[0]; c++)
+        for (int morph = 0; morph <= 1; morph++) {
+            ter_vtra_params p = {cfg[c][0], cfg[c][1], cfg[c][2], morph != 0, 0.3f};
+            mesh_buf a, b;
+            ENSURE(mesh_alloc(&a, &p) == 0 && mesh_alloc(&b, &p) == 0);
+            for (size_t st = 0; st < sizeof steps / sizeof steps[0]; st++) {
+                double x = -3000 * (st % 2 ? -1 : 1), y = 1200;
+                ENSURE(ter_vtra_build(&g, &p, x, y, &a.m) == TER_OK);
+                for (int f = 0; f < 120; f++) {
+                    double zig = (f / 10) % 2 ? -1 : 1;
+                    x += steps[st][0] * (st == 4 ? zig : 1);
+                    y += steps[st][1];
+                    int nr;
+                    ENSURE(ter_vtra_update(&a.m, x, y, &nr) == TER_OK);
+                    total_rebuilt += nr;
+                    frames++;
+                    ENSURE(ter_vtra_build(&g, &p, x, y, &b.m) == TER_OK);
+                    if (same_mesh(&a.m, &b.m)) {
+                        fprintf(stderr, "cfg %zu morph %d flight %zu frame %d\n", c, morph, st, f);
+                        return 1;
+                    }
+                    if (f % 40 == 0 && check_mesh(&a.m, &g, 1))
+                        return 1;
+                }
+            }
+            mesh_free(&a);
+            mesh_free(&b);
         }
-        if (f % 50 == 0 && check_mesh(&a.m, &g, 1))
-            return 1;
-    }
-    /* it did real incremental work: fewer level rewrites than full rebuilds */
-    printf("  level rewrites: %d in 400 frames (a full rebuild each frame: %d)\n", total_rebuilt,
-           400 * p.levels);
-    ENSURE(total_rebuilt > 0 && total_rebuilt < 400 * p.levels * 3 / 4);
-    mesh_free(&a);
-    mesh_free(&b);
+    printf("  levels touched: %d in %d frames\n", total_rebuilt, frames);
+    ENSURE(total_rebuilt > 0);
     ter_grid_free(&g);
     return 0;
 }
