@@ -56,6 +56,15 @@ bool ter_have_gdal(void)
 }
 
 /* Flip rows so row 0 is the south row. */
+/* Length of the token at p (up to whitespace), at most 20, for messages. */
+static int token_len(const char *p)
+{
+    int n = 0;
+    while (n < 20 && p[n] && !isspace((unsigned char)p[n]))
+        n++;
+    return n;
+}
+
 static void flip_rows(ter_grid *g)
 {
     const int C = g->cols;
@@ -282,8 +291,8 @@ ter_status ter_load_text(ter_grid *g, const char *path, ter_error *err)
                     s = ter__err(err, TER_ERR_FORMAT,
                                  "%s:%d: expected %d values, found %d", path, l->line, h.cols, c);
                 else
-                    s = ter__err(err, TER_ERR_FORMAT, "%s:%d: bad number '%.20s'", path,
-                                 l->line, p);
+                    s = ter__err(err, TER_ERR_FORMAT, "%s:%d: bad number '%.*s'", path,
+                                 l->line, token_len(p), p);
                 goto done;
             }
             p = end;
@@ -466,8 +475,8 @@ ter_status ter_load_esri_ascii(ter_grid *g, const char *path, ter_error *err)
                 while (isspace((unsigned char)*p))
                     p++;
                 if (*p) {
-                    s = ter__err(err, TER_ERR_FORMAT, "%s:%d: bad number '%.20s'", path,
-                                 l->line, p);
+                    s = ter__err(err, TER_ERR_FORMAT, "%s:%d: bad number '%.*s'", path,
+                                 l->line, token_len(p), p);
                     goto done;
                 }
                 break;

@@ -162,5 +162,52 @@ if [ ! -e "$T/dup-out.h" ]; then pass=$((pass + 1)); else fail=$((fail + 1)); ec
 expect 1 "vehicle save into a missing directory" -- "$AUVSIM" vehicle save "$V" "$T/no/such/dir/v.h"
 grep_in err "no/such/dir/v\.h: cannot save" "failed save names the path"
 
+# --- terrain ---
+# auvsim terrain info / mesh (docs/terrain.md): a text grid, a corrupt one,
+# a VTRA mesh of the built-in bay written as OBJ, a bad horizon.
+cat >"$T/g.grid" <<'GRID'
+auvsim-grid 1
+cols 4
+rows 3
+dx 50
+dy 25
+data
+-10 -11 -12 -13
+-20 -21 -22 -23
+-30 -31 -32 5
+GRID
+expect 0 "terrain info a text grid" -- "$AUVSIM" terrain info "$T/g.grid"
+grep_in out "^format: text$" "terrain info prints the format"
+grep_in out "^grid: 4 x 3 posts" "terrain info prints the size"
+grep_in out "^spacing: 50\.000 m east x 25\.000 m north$" "terrain info prints the spacing"
+grep_in out "^z range: elevation -32\.00 \.\. 5\.00 m" "terrain info prints the z range"
+grep_in out "^land: 1 posts" "terrain info counts the land posts"
+grep_in out "^rows: stored north first, flipped" "terrain info says the rows were flipped"
+printf 'auvsim-grid 1\ncols 4\nrows 3\ndx 50\ndy 50\ndata\n1 2 3 4\n5 x 7 8\n' >"$T/bad.grid"
+expect 1 "terrain info a corrupt grid" -- "$AUVSIM" terrain info "$T/bad.grid"
+grep_in err "bad\.grid:8: bad number 'x'$" "corrupt grid message names file and line"
+printf 'auvsim-grid 1\ncols 4\nrows 3\ndx 50\ndy 50\ndata\n1 2 3 4\n' >"$T/short.grid"
+expect 1 "terrain info a truncated grid" -- "$AUVSIM" terrain info "$T/short.grid"
+grep_in err "short\.grid:[0-9]+: truncated" "truncated grid message names file and line"
+expect 1 "terrain info a missing file" -- "$AUVSIM" terrain info "$T/none.grid"
+grep_in err "none\.grid: " "missing grid message names the file"
+expect 0 "terrain mesh of the bay as OBJ" -- "$AUVSIM" terrain mesh --terrain bay --horizon 512 --levels 5 --at 0,0 --obj "$T/m.obj"
+grep_in out "^vertices: 16384$" "terrain mesh prints the vertex count"
+grep_in out "^formula: r0\^2 \(3L\+1\) = 16384 \(exact\)$" "terrain mesh prints the formula"
+grep_in out "^triangles: [0-9]+$" "terrain mesh prints the triangle count"
+ntri=$(sed -n 's/^triangles: //p' "$T/out")
+nv=$(grep -c '^v ' "$T/m.obj")
+if [ "$nv" = 16384 ]; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: OBJ has $nv v lines, wanted 16384"; fi
+# faces: three 1-based indices each, all within the vertex list, one per triangle
+if awk -v nv="$nv" -v nt="$ntri" '
+  /^f / { nf++; if (NF != 4) bad++; for (i = 2; i <= 4; i++) if ($i !~ /^[0-9]+$/ || $i < 1 || $i > nv) bad++;
+          if ($2 == 1 || $3 == 1 || $4 == 1) one++ }
+  END { exit !(nf == nt && nf > 0 && bad == 0 && one > 0) }' "$T/m.obj"; then
+  pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: OBJ faces are not $ntri triangles of 1-based indices"; fi
+expect 2 "terrain mesh with a horizon that is not a power of two" -- "$AUVSIM" terrain mesh --terrain bay --horizon 500 --levels 5 --at 0,0
+grep_in err "powers of two" "bad horizon message"
+expect 2 "terrain mesh without --at" -- "$AUVSIM" terrain mesh --terrain bay --horizon 512 --levels 5
+expect 2 "terrain unknown subcommand" -- "$AUVSIM" terrain frob
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]
