@@ -373,11 +373,13 @@ static long shift_level(ter_mesh *m, int k, const int obr[], const int obc[])
 
 static inline void bound_post(ter_block *b, const ter_vertex *v)
 {
-    float lo = v->z0 < v->z1 ? v->z0 : v->z1, hi = v->z0 < v->z1 ? v->z1 : v->z0;
-    if (lo < b->zmin)
-        b->zmin = lo;
-    if (hi > b->zmax)
-        b->zmax = hi;
+    float z0 = v->z0, z1 = v->z1, lo = b->zmin, hi = b->zmax;
+    lo = z0 < lo ? z0 : lo;
+    lo = z1 < lo ? z1 : lo;
+    hi = z0 > hi ? z0 : hi;
+    hi = z1 > hi ? z1 : hi;
+    b->zmin = lo;
+    b->zmax = hi;
     if (v->row < b->rmin)
         b->rmin = v->row;
     if (v->row > b->rmax)
@@ -455,10 +457,12 @@ static void bound_tile(const ter_mesh *m, const lev *l, ter_block *b, int i0, in
         float zlo = b->zmin, zhi = b->zmax;
         for (int i = i0; i <= i1; i++) {
             const ter_vertex *v = V + vidx(l, i, j0);
-            for (int j = j0; j <= j1; j++, v++) {
-                float lo = v->z0 < v->z1 ? v->z0 : v->z1, hi = v->z0 < v->z1 ? v->z1 : v->z0;
-                zlo = lo < zlo ? lo : zlo;
-                zhi = hi > zhi ? hi : zhi;
+            for (int j = j0; j <= j1; j++, v++) { /* branch-free min/max */
+                float za = v->z0, zb = v->z1;
+                zlo = za < zlo ? za : zlo;
+                zlo = zb < zlo ? zb : zlo;
+                zhi = za > zhi ? za : zhi;
+                zhi = zb > zhi ? zb : zhi;
             }
         }
         const ter_vertex *a = V + vidx(l, i0, j0), *c = V + vidx(l, i1, j1);
