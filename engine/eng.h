@@ -352,6 +352,34 @@ void eng_terrain_chosen(eng_terrain *t, int *horizon, int *levels);
 /* The last build error ("" when none), e.g. settings the grid cannot take. */
 void eng_terrain_error(eng_terrain *t, char *buf, size_t size);
 
+/* ------------------------------------------------------------------------
+ * The render thread (issue 6; engine/eng_render_thread.c)
+ *
+ * engine/ is the only module that starts threads, so the piloting window's
+ * render thread is started here, while what it does belongs to ui/: the
+ * thread calls start(user) once (ui makes its GL context current there and
+ * creates the renderer), then frame(user) until frame returns false or
+ * eng_render_destroy asks it to stop, then stop(user) (the renderer is
+ * destroyed on the thread that owns the context).
+ * ---------------------------------------------------------------------- */
+
+typedef struct eng_render_def {
+    void (*start)(void *user);  /* may be NULL */
+    bool (*frame)(void *user);  /* one frame; false: stop */
+    void (*stop)(void *user);   /* may be NULL */
+    void *user;
+    bool pin;                   /* place the thread (hwloc), ENG_ROLE_RENDER */
+} eng_render_def;
+
+typedef struct eng_render eng_render;
+
+/* Start the render thread (main thread). NULL with err set on failure. */
+eng_render *eng_render_create(const eng_render_def *def, eng_error *err);
+/* Ask it to stop after the frame in progress and join it. */
+void eng_render_destroy(eng_render *r);
+/* True once frame() has returned false (or stop() has run). Any thread. */
+bool eng_render_finished(const eng_render *r);
+
 #ifdef __cplusplus
 }
 #endif

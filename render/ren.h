@@ -200,7 +200,7 @@ typedef struct ren_scene {
 } ren_scene;
 
 /* A scene with the defaults: everything on, sky and water colours,
- * visibility 250 m, ramp 0..3200 m, the identity pose. */
+ * visibility 400 m, ramp 0..3200 m, the identity pose. */
 ren_scene ren_scene_default(void);
 
 /* Clear the target: sky above water, fog colour below. */

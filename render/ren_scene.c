@@ -52,7 +52,12 @@ static const char *fs_terrain =
     "  if (u_mode == 2) { c = vec3(0.05, 0.08, 0.10); }\n"
     "  else {\n"
     "    if (depth < 0.0) c = mix(vec3(0.42, 0.55, 0.25), vec3(0.55, 0.45, 0.32), clamp(-depth / 300.0, 0.0, 1.0));\n"
-    "    else if (u_mode == 0) c = ramp(sqrt(max(depth - u_rmin, 0.0) / max(u_rmax - u_rmin, 1e-3)));\n"
+    "    else if (u_mode == 0) {\n"
+    "      c = ramp(sqrt(max(depth - u_rmin, 0.0) / max(u_rmax - u_rmin, 1e-3)));\n"
+    "      float q = depth / 10.0;\n" /* a contour line every 10 m */
+    "      float line = 1.0 - min(abs(fract(q - 0.5) - 0.5) / max(fwidth(q), 1e-4), 1.0);\n"
+    "      c *= 1.0 - 0.35 * line;\n"
+    "    }\n"
     "    else c = vec3(0.76, 0.70, 0.52);\n"
     "    float diff = max(dot(normalize(v_nrm), u_light), 0.0);\n"
     "    c *= 0.30 + 0.75 * diff;\n"
@@ -126,7 +131,7 @@ ren_scene ren_scene_default(void)
     memset(&s, 0, sizeof s);
     s.sky = ren_rgb(0.55f, 0.72f, 0.90f);
     s.water = ren_rgb(0.05f, 0.20f, 0.30f);
-    s.visibility_m = 250;
+    s.visibility_m = 400;
     s.terrain = true;
     s.terrain_colour = true;
     s.terrain_grid = false;

@@ -6,6 +6,9 @@
  * back buffer. The caller's thread only queues wishes and swaps the finished
  * window in at ter_pager_update, so it never waits on a disk. Memory: at most
  * max_cells cells plus two windows. */
+#if defined(__linux__) && !defined(_DEFAULT_SOURCE)
+#define _DEFAULT_SOURCE /* syscall(SYS_gettid) */
+#endif
 #include "ter.h"
 #include "ter_internal.h"
 
@@ -14,6 +17,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#if defined(__linux__)
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 enum { C_EMPTY, C_READY, C_ABSENT };
 enum { W_FREE, W_BUILDING, W_READY };
@@ -149,6 +157,14 @@ static void build_window(ter_pager *p, ter_grid *w, int wi, int wj)
 static void *worker(void *arg)
 {
     ter_pager *p = arg;
+#if defined(__linux__)
+    /* G9: the loader is CPU-bound (copies, normals) for milliseconds per
+     * window. Where the cores are all busy it would take whole scheduler
+     * slices from the thread that calls ter_pager_update and stall its frame;
+     * at nice +10 it gets about a tenth of a contended core instead. Best
+     * effort: failure leaves the default priority. */
+    (void)setpriority(PRIO_PROCESS, (id_t)syscall(SYS_gettid), 10);
+#endif
     pthread_mutex_lock(&p->mu);
     for (;;) {
         while (!p->quit && p->nq == 0 &&

@@ -4,12 +4,14 @@ add_executable(auvsim_tests
   test_dynamics.c
   test_dynamics_io.c
   test_engine.c
-  test_terrain.c)
+  test_terrain.c
+  test_render.c
+  test_ui.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(auvsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
   ${PROJECT_SOURCE_DIR}/terrain)
 target_link_libraries(auvsim_tests PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain
-  auvsim_engine auvsim_bench)
+  auvsim_engine auvsim_bench auvsim_ui PkgConfig::SDL2)
 
 foreach(mod dynamics terrain)
   add_test(NAME ${mod} COMMAND auvsim_tests ${mod})
@@ -17,6 +19,15 @@ endforeach()
 set_tests_properties(dynamics terrain PROPERTIES LABELS "unit")
 add_test(NAME engine COMMAND auvsim_tests engine)
 set_tests_properties(engine PROPERTIES LABELS "threads")
+
+# render/ and ui/ draw headless (EGL surfaceless on Mesa: no X server) and
+# take synthetic SDL events. LeakSanitizer (ASan builds) is told to ignore
+# what Mesa, LLVM and fontconfig keep for the process's life.
+foreach(mod render ui)
+  add_test(NAME ${mod} COMMAND auvsim_tests ${mod})
+  set_tests_properties(${mod} PROPERTIES LABELS "gl" ENVIRONMENT
+    "MESA_SHADER_CACHE_DISABLE=true;SDL_VIDEODRIVER=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp;GLIBC_TUNABLES=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=1073741824")
+endforeach()
 # The terrain pager owns a loader thread: its test runs under TSan too.
 add_test(NAME terrain_paging COMMAND auvsim_tests terrain paging)
 set_tests_properties(terrain_paging PROPERTIES LABELS "threads")
@@ -31,6 +42,8 @@ set(AUVSIM_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/dynamics/dyn.h
   ${PROJECT_SOURCE_DIR}/terrain/ter.h
   ${PROJECT_SOURCE_DIR}/engine/eng.h
+  ${PROJECT_SOURCE_DIR}/render/ren.h
+  ${PROJECT_SOURCE_DIR}/ui/ui.h
   ${PROJECT_SOURCE_DIR}/bench/bench.h)
 set(_hdr_srcs)
 foreach(h ${AUVSIM_PUBLIC_HEADERS})
@@ -42,7 +55,8 @@ endforeach()
 add_library(auvsim_header_alone OBJECT ${_hdr_srcs})
 target_link_libraries(auvsim_header_alone PRIVATE auvsim_flags)
 target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
-  ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench)
+  ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench
+  ${PROJECT_SOURCE_DIR}/render ${PROJECT_SOURCE_DIR}/ui)
 add_test(NAME headers_compile_alone
   COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target auvsim_header_alone)
 set_tests_properties(headers_compile_alone PROPERTIES LABELS "unit")

@@ -43,6 +43,8 @@ static const struct {
     {"dynamics", test_dynamics_io_cases},
     {"terrain", test_terrain_cases},
     {"engine", test_engine_cases},
+    {"render", test_render_cases},
+    {"ui", test_ui_cases},
 };
 
 int main(int argc, char **argv)

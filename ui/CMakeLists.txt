@@ -1,1 +1,14 @@
-# ui: the piloting window (filled in by the next commit).
+# ui: the piloting window. SDL2 only in ui_platform_sdl.c; drawing only
+# through render/; threads only through engine/ (the render thread is
+# engine/eng_render_thread.c, added to the engine library here so that the
+# engine's own list stays its owner's).
+target_sources(auvsim_engine PRIVATE ${PROJECT_SOURCE_DIR}/engine/eng_render_thread.c)
+
+add_library(auvsim_ui STATIC
+  ui_app.c
+  ui_panels.c
+  ui_platform_sdl.c)
+add_library(auvsim::ui ALIAS auvsim_ui)
+target_include_directories(auvsim_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(auvsim_ui PRIVATE auvsim_flags PkgConfig::SDL2
+  PUBLIC auvsim_render auvsim_engine Threads::Threads m)

@@ -1,40 +1,137 @@
 /* SPDX-License-Identifier: MIT
- * auvsim pilot: the desktop piloting window (issue 6). The window is not
- * built yet; what is here is the contract's display check, so that the
- * README's main-job command falls back to the demo. */
+ * auvsim pilot: the desktop piloting window (issue 6). The work is in ui/
+ * (window, panels, input) and render/ (drawing); this is the command line. */
 #include "cli_util.h"
+#include "ui.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
+
+static int parse_panels(const char *panels, unsigned *out)
+{
+    if (strcmp(panels, "all") == 0) {
+        *out = (1u << UI_PANEL_COUNT) - 1;
+        return 0;
+    }
+    if (strcmp(panels, "none") == 0) {
+        *out = 1u << 31; /* no panel bit, but not "the default layout" */
+        return 0;
+    }
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", panels);
+    *out = 0;
+    char *save = NULL;
+    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        ui_panel_id p = ui_panel_find(t);
+        if (p == UI_PANEL_COUNT) {
+            fprintf(stderr, "auvsim pilot: --panels: unknown panel '%s' (master, controls, "
+                            "performance, frames, recorder, velocities, contour, terrain, "
+                            "coefficients, forces, all, none)\n", t);
+            return -1;
+        }
+        *out |= 1u << p;
+    }
+    return 0;
+}
 
 int cmd_pilot(int argc, char **argv)
 {
     const char *vehicle = NULL, *world = NULL, *tape = NULL, *record = NULL, *frames = NULL,
-               *shot = NULL;
+               *shot = NULL, *view = NULL, *size = NULL, *panels = NULL, *novsync = NULL,
+               *full = NULL, *bay_posts = NULL, *help = NULL;
     const cli_flag flags[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default vehicles/nps_auv2.h)"},
-        {"--world", "W", &world, "open | sea | pool | bay | terrain:FILE (default bay)"},
+        {"--world", "W", &world, "bay | pool | flat | terrain:FILE (default bay)"},
         {"--tape", "F", &tape, "replay this tape"},
         {"--record", "F", &record, "record the run to this tape"},
-        {"--frames", "N", &frames, "render N frames, then exit (tests)"},
+        {"--frames", "N", &frames, "render N frames, print the median frame time, exit"},
         {"--screenshot", "F.png", &shot, "with --frames: write the last frame as PNG"},
+        {"--view", "V", &view, "orbit | detached | cockpit | satellite (default orbit)"},
+        {"--size", "WxH", &size, "window size in pixels (default 1280x720)"},
+        {"--panels", "LIST", &panels, "panels shown: all, none, or names joined by commas"},
+        {"--show-help", NULL, &help, "start with the help overlay shown"},
+        {"--no-vsync", NULL, &novsync, "do not wait for the display's refresh"},
+        {"--fullscreen", NULL, &full, "start full screen"},
+        {"--bay-posts", "N", &bay_posts, "posts per side of the built-in bay (default 4097)"},
     };
     const char *pos[1];
     int npos;
-    int rc = cli_parse(argc, argv, 1, "auvsim pilot [--vehicle F] [--world W] [--tape F] "
-                       "[--record F] [--frames N --screenshot F.png]",
+    int rc = cli_parse(argc, argv, 1,
+                       "auvsim pilot [--vehicle F] [--world W] [--tape F] [--record F] "
+                       "[--frames N --screenshot F.png] [--view V] [--size WxH]",
                        flags, (int)(sizeof flags / sizeof flags[0]), pos, 0, &npos);
     if (rc < 0)
         return CLI_OK;
     if (rc != 0)
         return rc;
     const char *x = getenv("DISPLAY"), *wl = getenv("WAYLAND_DISPLAY");
-    if ((!x || !*x) && (!wl || !*wl) && !frames) {
+    const bool have_display = (x && *x) || (wl && *wl);
+    if (!have_display && !frames) {
         fprintf(stderr, "auvsim pilot: no display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
                         "run 'auvsim demo' for the headless mission\n");
         return CLI_NO_DISPLAY;
     }
-    fprintf(stderr, "auvsim pilot: not built yet (the piloting window is issue 6)\n");
-    return CLI_USAGE;
+    ui_def d = ui_default_def();
+    d.vehicle_path = vehicle;
+    d.world = world ? world : "bay";
+    d.tape_path = tape;
+    d.record_path = record;
+    d.vsync = !novsync && !frames;
+    d.fullscreen = full != NULL;
+    d.help = help != NULL;
+    long nframes = 0;
+    if (frames && cli_int("--frames", frames, &nframes) != 0)
+        return CLI_USAGE;
+    if (bay_posts) {
+        long bp;
+        if (cli_int("--bay-posts", bay_posts, &bp) != 0)
+            return CLI_USAGE;
+        d.bay_posts = (int)bp;
+    }
+    if (view) {
+        d.view = ren_view_find(view);
+        if (d.view == REN_VIEW_COUNT) {
+            fprintf(stderr,
+                    "auvsim pilot: unknown view '%s' (orbit, detached, cockpit, satellite)\n", view);
+            return CLI_USAGE;
+        }
+    }
+    if (size) {
+        int w, h;
+        char tail;
+        if (sscanf(size, "%dx%d%c", &w, &h, &tail) != 2 || w < 64 || h < 64 || w > 8192 ||
+            h > 8192) {
+            fprintf(stderr, "auvsim pilot: --size: '%s' is not WxH (64..8192)\n", size);
+            return CLI_USAGE;
+        }
+        d.width = w;
+        d.height = h;
+    }
+    if (panels && parse_panels(panels, &d.panels) != 0)
+        return CLI_USAGE;
+    /* Without a display, --frames draws headless (EGL surfaceless, no X
+     * server needed); with one, in a window. */
+    d.window = have_display;
+    d.threaded = true;
+    char err[1024];
+    ui_app *app = ui_create(&d, err, sizeof err);
+    if (!app) {
+        fprintf(stderr, "auvsim pilot: %s\n", err);
+        return CLI_BAD_INPUT;
+    }
+    double median = NAN;
+    int r = ui_run(app, (int)nframes, shot, frames ? &median : NULL);
+    if (frames) {
+        printf("frames %ld at %dx%d, median frame time %.2f ms (%.1f fps); %s\n", nframes,
+               d.width, d.height, median, median > 0 ? 1000.0 / median : 0.0,
+               ui_renderer_info(app));
+        if (shot && r == 0)
+            printf("screenshot %s\n", shot);
+    }
+    ui_destroy(app);
+    return r == 0 ? CLI_OK : CLI_BAD_INPUT;
 }
 
 /* auvsim stress: the constraint stress test (issue 8). */

@@ -1,0 +1,175 @@
+/* SPDX-License-Identifier: MIT
+ * ui.h: auvsim's piloting window, the contract (issue 6; thesis ch. VII).
+ *
+ * What it is: the SDL2 window and its event loop, the thesis's panels
+ * (master selection, controls, performance, frames, recorder, velocities,
+ * bottom contour, terrain, coefficients, forces) drawn through render/'s
+ * 2-D batch (never gl*), the views, keyboard / mouse / game-controller
+ * input, a help overlay, and the recorder buttons. It wires an eng_sim (the
+ * dynamics thread) and an eng_terrain (the VTRA builder) to the renderer.
+ *
+ * Threads (the clean split the design card asks for: engine/ starts every
+ * thread, ui/ only supplies the work):
+ *   - main thread: ui_create, ui_pump (SDL events -> panels -> commands
+ *     into the sim's SPSC queue; the main thread is its single producer),
+ *     ui_run, ui_destroy;
+ *   - render thread: started by ui_run through eng_render_create (engine/
+ *     eng_render_thread.c) when ui_def.threaded; it owns the GL context and
+ *     calls ui_frame, which draws the newest snapshot (one frame behind),
+ *     hands the camera to the terrain thread and takes its newest mesh.
+ *   The two share the panel state under one mutex, held by the main thread
+ *   while it handles an event and by the render thread while it draws the
+ *   panels; the 3-D scene is drawn from a copy, outside the lock.
+ *   Without `threaded` (tests), ui_frame runs on the calling thread.
+ *
+ * SDL lives in one file, ui/ui_platform_sdl.c, behind ui_platform.h; the
+ * rest of ui/ sees only ui_event.
+ */
+#ifndef AUVSIM_UI_H
+#define AUVSIM_UI_H
+
+#include "eng.h"
+#include "ren.h"
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Panels (thesis VII.B-I). */
+typedef enum ui_panel_id {
+    UI_PANEL_MASTER,
+    UI_PANEL_CONTROLS,
+    UI_PANEL_PERFORMANCE,
+    UI_PANEL_FRAMES,
+    UI_PANEL_RECORDER,
+    UI_PANEL_VELOCITIES,
+    UI_PANEL_CONTOUR,
+    UI_PANEL_TERRAIN,
+    UI_PANEL_COEFFICIENTS,
+    UI_PANEL_FORCES,
+    UI_PANEL_COUNT
+} ui_panel_id;
+
+const char *ui_panel_name(ui_panel_id p); /* "master", "controls", ... */
+ui_panel_id ui_panel_find(const char *name); /* UI_PANEL_COUNT if unknown */
+
+/* Keys: printable ASCII as itself (letters lower case), the rest here. */
+enum {
+    UI_KEY_ESCAPE = 27,
+    UI_KEY_RETURN = 13,
+    UI_KEY_BACKSPACE = 8,
+    UI_KEY_TAB = 9,
+    UI_KEY_LEFT = 256,
+    UI_KEY_RIGHT,
+    UI_KEY_UP,
+    UI_KEY_DOWN,
+    UI_KEY_PAGEUP,
+    UI_KEY_PAGEDOWN,
+    UI_KEY_HOME,
+    UI_KEY_END,
+    UI_KEY_F1, /* F1 .. F12 consecutive */
+    UI_KEY_F12 = UI_KEY_F1 + 11,
+};
+enum { UI_MOD_SHIFT = 1, UI_MOD_CTRL = 2, UI_MOD_ALT = 4 };
+
+typedef enum ui_event_kind {
+    UI_EV_NONE,
+    UI_EV_QUIT,
+    UI_EV_KEY,        /* key, mods */
+    UI_EV_TEXT,       /* text: typed characters (UTF-8) */
+    UI_EV_MOUSE_DOWN, /* x, y, button 1 left 2 middle 3 right */
+    UI_EV_MOUSE_UP,
+    UI_EV_MOUSE_MOVE, /* x, y, dx, dy, buttons held (bit 0 left, 2 right) */
+    UI_EV_WHEEL,      /* x, y (pointer), value: notches, + away from the user */
+    UI_EV_RESIZE,     /* x, y: new size in pixels */
+    UI_EV_AXIS,       /* controller axis 0..5 (see ui_pump), value -1..1 */
+    UI_EV_BUTTON,     /* controller button, key = index */
+} ui_event_kind;
+
+typedef struct ui_event {
+    ui_event_kind kind;
+    int key, mods;
+    int x, y, dx, dy, button;
+    float value;
+    char text[32];
+} ui_event;
+
+#define UI_DEF_COOKIE 0x55494446
+
+typedef struct ui_def {
+    int cookie;                /* from ui_default_def */
+    const char *vehicle_path;  /* NULL: the built-in NPS AUV II */
+    const char *world;         /* "bay" (default), "pool", "flat", "terrain:FILE" */
+    int bay_posts;             /* 0: the full 4097-post bay; tests use 513 */
+    const char *tape_path;     /* replay this tape from the start (or NULL) */
+    const char *record_path;   /* record from the start to this tape (or NULL) */
+    int width, height;         /* window / target pixels */
+    ren_view view;
+    bool window;               /* an SDL window (false: headless EGL, events only) */
+    bool threaded;             /* draw on the engine's render thread */
+    bool vsync;
+    bool fullscreen;
+    bool help;                 /* start with the help overlay */
+    unsigned panels;           /* visible panels: bit per ui_panel_id */
+    double time_scale;         /* 1 = real time */
+} ui_def;
+
+ui_def ui_default_def(void);
+
+typedef struct ui_app ui_app;
+
+/* Load the vehicle and the world, start the sim and the terrain thread,
+ * open the window (or the headless target), set up the renderer (when not
+ * threaded). NULL with err set. */
+ui_app *ui_create(const ui_def *def, char *err, size_t err_size);
+void ui_destroy(ui_app *a);
+
+/* Main thread: run until the window closes or `frames` frames have been
+ * drawn (0 = no limit); then write `screenshot` (PNG) if not NULL. Fills
+ * *median_ms with the median frame time when not NULL. Returns 0, or -1
+ * with a message on stderr. */
+int ui_run(ui_app *a, int frames, const char *screenshot, double *median_ms);
+
+/* Main thread: poll the platform's events and handle them; false once a
+ * quit was asked for. */
+bool ui_pump(ui_app *a);
+/* Main thread: one event (what ui_pump does for each). */
+void ui_handle_event(ui_app *a, const ui_event *e);
+/* Render thread (or the caller when not threaded): draw one frame.
+ * Returns 0. */
+int ui_frame(ui_app *a);
+/* Render thread / caller: write the last frame as a PNG. */
+int ui_screenshot(ui_app *a, const char *path, char *err, size_t err_size);
+
+/* For tests and the CLI: the sim, the app's copy of the vehicle (kept in
+ * step with every coefficient edit it sends), the renderer (NULL until the
+ * render thread made it), the recording path in use, and whether a quit
+ * was asked. */
+eng_sim *ui_sim(ui_app *a);
+const dyn_vehicle *ui_vehicle(const ui_app *a);
+ren_ctx *ui_ren(ui_app *a);
+/* "llvmpipe ..., OpenGL 4.5 ..." once a renderer was made (kept after it is gone). */
+const char *ui_renderer_info(const ui_app *a);
+const char *ui_recording(const ui_app *a); /* NULL when not recording */
+bool ui_quit_requested(const ui_app *a);
+/* The screen rectangle of a panel (x, y, w, h) and of row `row` of it, in
+ * pixels; false when hidden. For tests that click on controls. */
+bool ui_panel_rect(const ui_app *a, ui_panel_id p, int rect[4]);
+bool ui_row_rect(const ui_app *a, ui_panel_id p, int row, int rect[4]);
+/* Row index of a named row ("rudder", "record", "Xudot", ...), or -1. */
+int ui_row_find(const ui_app *a, ui_panel_id p, const char *name);
+/* The status line (the newest engine message or UI notice), and the
+ * snapshot the last frame drew. */
+const char *ui_status(const ui_app *a);
+const eng_snapshot *ui_snapshot(const ui_app *a);
+/* Commands the UI has sent since create (for tests and the frames panel). */
+unsigned long ui_commands_sent(const ui_app *a);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* AUVSIM_UI_H */

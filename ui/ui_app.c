@@ -1,0 +1,1269 @@
+/* SPDX-License-Identifier: MIT
+ * The piloting app: the world (vehicle, terrain or pool), the sim and the
+ * terrain thread, input -> commands, the frame, and the run loop.
+ *
+ * Recording and playing restart the sim: eng_sim takes its recorder and its
+ * tape at creation, so pressing Record starts a new eng_sim from the state
+ * shown (the newest snapshot) with record_path set, and its tape starts
+ * with that state as its init line, which is what makes a replay exact.
+ * Stop restarts it once more without recorder or tape (closing the tape
+ * with its end line); Play starts one from the tape's own init line. */
+#define _GNU_SOURCE
+#include "ui_internal.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+ui_def ui_default_def(void)
+{
+    ui_def d;
+    memset(&d, 0, sizeof d);
+    d.cookie = UI_DEF_COOKIE;
+    d.world = "bay";
+    d.width = 1280;
+    d.height = 720;
+    d.view = REN_VIEW_ORBIT;
+    d.window = true;
+    d.threaded = true;
+    d.vsync = true;
+    d.time_scale = 1.0;
+    return d;
+}
+
+static void status(ui_app *a, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void status(ui_app *a, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(a->status, sizeof a->status, fmt, ap);
+    va_end(ap);
+}
+
+double ui_floor_depth(const ui_app *a, double x, double y)
+{
+    if (a->pool)
+        return fabs(x) <= REN_POOL_LENGTH_M / 2 && fabs(y) <= REN_POOL_WIDTH_M / 2 ? REN_POOL_DEPTH_M
+                                                                                   : NAN;
+    return a->have_grid ? ter_depth(&a->grid, x, y) : NAN;
+}
+
+/* ------------------------------------------------------------ the sim */
+
+static void snapshot_from_state(ui_app *a, const dyn_state *st, const dyn_command *cmd)
+{
+    memset(&a->snap, 0, sizeof a->snap);
+    a->snap.state = *st;
+    a->snap.cmd = *cmd;
+    dyn_state_hmatrix(st, a->snap.hmatrix);
+    dyn_state_euler(st, &a->snap.phi, &a->snap.theta, &a->snap.psi);
+    a->snap.heading = dyn_heading(st);
+}
+
+/* Start a sim from (init, cmd) with an optional tape and recorder and
+ * swap it in; the old one is stopped (its tape closed). Main thread. */
+static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
+                       const dyn_tape *tape, const char *record)
+{
+    eng_sim_def d = eng_sim_default_def();
+    d.fleet.vehicle = &a->veh;
+    d.fleet.count = 1;
+    d.fleet.mode = ENG_MODE_SERIAL;
+    d.init = *init;
+    d.init_cmd = *cmd;
+    d.time_scale = a->time_scale;
+    d.start_paused = a->paused;
+    d.tape = tape;
+    d.record_path = record;
+    d.vehicle_name = a->veh.name[0] ? a->veh.name : "NPS AUV II";
+    eng_error err;
+    eng_sim *s = eng_sim_create(&d, &err);
+    if (!s) {
+        status(a, "sim: %s", err.msg);
+        return -1;
+    }
+    pthread_mutex_lock(&a->lock);
+    eng_sim *old = a->sim;
+    a->sim = s;
+    a->cmd = *cmd;
+    a->recording = record != NULL;
+    a->playing = tape != NULL;
+    snapshot_from_state(a, init, cmd);
+    pthread_mutex_unlock(&a->lock);
+    eng_sim_destroy(old);
+    return 0;
+}
+
+static void send(ui_app *a, eng_cmd_kind kind, int key, double value)
+{
+    eng_cmd c = {kind, key, value, -1.0};
+    if (a->sim && eng_sim_command(a->sim, &c))
+        a->commands_sent++;
+    else
+        status(a, "command queue full: command dropped");
+}
+
+static void set_act(ui_app *a, int act, double v)
+{
+    const double lim = a->veh.act_max[act];
+    if (!isfinite(v))
+        return;
+    v = v > lim ? lim : v < -lim ? -lim : v;
+    a->cmd.act[act] = v;
+    send(a, ENG_CMD_ACTUATOR, act, v);
+}
+
+static void set_slider(ui_app *a, int key, double v)
+{
+    if (key == DYN_ACT_COUNT) {
+        set_act(a, DYN_ACT_BOW_PORT, v);
+        set_act(a, DYN_ACT_BOW_STBD, v);
+    } else {
+        set_act(a, key, v);
+    }
+}
+
+static void nudge(ui_app *a, int key, double step)
+{
+    int act = key == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : key;
+    set_slider(a, key, a->cmd.act[act] + step);
+}
+
+static void default_record_path(ui_app *a)
+{
+    time_t t = time(NULL);
+    struct tm tm;
+    localtime_r(&t, &tm);
+    strftime(a->record_path, sizeof a->record_path, "pilot-%Y%m%d-%H%M%S.tape", &tm);
+}
+
+static void do_record(ui_app *a, bool on)
+{
+    if (on == a->recording)
+        return;
+    if (!a->record_path[0])
+        default_record_path(a);
+    if (restart_sim(a, &a->snap.state, &a->cmd, NULL, on ? a->record_path : NULL) == 0)
+        status(a, on ? "recording to %s" : "recorded %s", a->record_path);
+}
+
+static void do_stop(ui_app *a)
+{
+    bool was_rec = a->recording;
+    restart_sim(a, &a->snap.state, &a->cmd, NULL, NULL);
+    status(a, was_rec ? "recorded %s" : "stopped", a->record_path);
+}
+
+static void do_play(ui_app *a)
+{
+    const char *path = a->tape_path[0] ? a->tape_path : a->record_path;
+    if (!path[0]) {
+        status(a, "no tape to play: set the tape path in the recorder");
+        return;
+    }
+    if (a->recording)
+        do_stop(a);
+    if (a->have_tape)
+        dyn_tape_free(&a->tape);
+    a->have_tape = false;
+    dyn_error err;
+    if (dyn_tape_load(path, &a->tape, &err) != 0) {
+        status(a, "%s", err.msg);
+        return;
+    }
+    a->have_tape = true;
+    if (restart_sim(a, &a->tape.init, &a->tape.init_cmd, &a->tape, NULL) == 0) {
+        if (a->ren)
+            ren_trail_clear(a->ren);
+        status(a, "playing %s at x%g", path, a->time_scale);
+    }
+}
+
+static void set_param(ui_app *a, int id, double v)
+{
+    dyn_vehicle copy = a->veh;
+    dyn_error err;
+    if (dyn_vehicle_set(&copy, dyn_param_name((dyn_param_id)id), v, &err) != 0) {
+        status(a, "refused: %s", err.msg);
+        return;
+    }
+    a->veh = copy;
+    send(a, ENG_CMD_SET_PARAM, id, v);
+    status(a, "%s = %g sent", dyn_param_name((dyn_param_id)id), v);
+}
+
+static void vehicle_save(ui_app *a, const char *path)
+{
+    dyn_error err;
+    if (dyn_vehicle_save(a->doc, &a->veh, path, &err) != 0)
+        status(a, "%s", err.msg);
+    else
+        status(a, "vehicle saved to %s", path);
+}
+
+static void vehicle_load(ui_app *a, const char *path)
+{
+    dyn_vehicle v;
+    dyn_vehicle_doc *doc = NULL;
+    dyn_error err;
+    if (dyn_vehicle_load(path, &v, &doc, &err) != 0) {
+        status(a, "%s", err.msg);
+        return;
+    }
+    int changed = 0;
+    for (int i = 0; i < DYN_PARAM_COUNT; i++)
+        if (v.p[i] != a->veh.p[i]) {
+            send(a, ENG_CMD_SET_PARAM, i, v.p[i]);
+            changed++;
+        }
+    dyn_vehicle_doc_free(a->doc);
+    a->doc = doc;
+    a->veh = v;
+    snprintf(a->vehicle_path, sizeof a->vehicle_path, "%s", path);
+    status(a, "loaded %s: %d parameters sent", path, changed);
+}
+
+static void terrain_apply(ui_app *a)
+{
+    ter_vtra_params *p = &a->tset.vtra;
+    if (p->horizon < 16)
+        p->horizon = 16;
+    if (p->horizon > 1024)
+        p->horizon = 1024;
+    if (p->levels < 1)
+        p->levels = 1;
+    if (p->max_res < 1)
+        p->max_res = 1;
+    /* r0 = horizon / (M 2^(L-1)) must stay >= 2. */
+    while (p->levels > 1 && p->horizon / (p->max_res << (p->levels - 1)) < 2)
+        p->levels--;
+    while (p->max_res > 1 && p->horizon / (p->max_res << (p->levels - 1)) < 2)
+        p->max_res /= 2;
+    if (a->terrain) {
+        /* The culling test assumes a camera looking ahead, not straight
+         * down: the satellite view draws the whole mesh. */
+        eng_terrain_settings eff = a->tset;
+        eff.cull = eff.cull && a->view != REN_VIEW_SATELLITE;
+        eng_terrain_set_settings(a->terrain, &eff);
+    }
+}
+
+static void set_view(ui_app *a, ren_view v)
+{
+    if (v == REN_VIEW_DETACHED) {
+        a->detached_eye = a->last_eye;
+        a->have_detached = true;
+    }
+    const bool was_sat = a->view == REN_VIEW_SATELLITE;
+    a->view = v;
+    if (was_sat != (v == REN_VIEW_SATELLITE))
+        terrain_apply(a);
+}
+
+/* A row acted on: dir -1/+1 for adjust and nudges, 0 to activate; frac for
+ * a slider position from the mouse (NAN when not). Main thread, lock held. */
+void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac)
+{
+    (void)p;
+    switch (row->kind) {
+    case UI_ROW_SLIDER: {
+        int act = row->key == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : row->key;
+        double lim = a->veh.act_max[act];
+        if (isfinite(frac))
+            set_slider(a, row->key, (frac * 2 - 1) * lim);
+        else if (dir)
+            nudge(a, row->key, dir * (act == DYN_ACT_RPM ? 50.0 : 2.0 * DYN_DEG));
+        break;
+    }
+    case UI_ROW_PARAM:
+    case UI_ROW_PATH:
+        a->editing = true;
+        a->edit_panel = p;
+        for (int i = 0;; i++) {
+            static ui_row rows[UI_MAX_ROWS];
+            int n = ui_panel_rows(a, p, rows);
+            if (i >= n)
+                break;
+            if (rows[i].kind == row->kind && rows[i].key == row->key) {
+                a->edit_row = i;
+                break;
+            }
+        }
+        if (row->kind == UI_ROW_PARAM)
+            snprintf(a->edit_buf, sizeof a->edit_buf, "%s", row->value);
+        else
+            snprintf(a->edit_buf, sizeof a->edit_buf, "%s",
+                     row->key == UI_ACT_TAPE_FILE       ? a->tape_path
+                     : row->key == UI_ACT_RECORD + 1000 ? a->record_path
+                                                        : a->vehicle_path);
+        if (a->plat)
+            ui_platform_text_input(a->plat, true);
+        break;
+    case UI_ROW_HEADER:
+        break;
+    default: {
+        const int k = row->key;
+        if (k >= UI_ACT_SHOW_PANEL && k < UI_ACT_SHOW_PANEL + UI_PANEL_COUNT) {
+            a->panel[k - UI_ACT_SHOW_PANEL].visible = !a->panel[k - UI_ACT_SHOW_PANEL].visible;
+            break;
+        }
+        switch (k) {
+        case UI_ACT_HELP: a->help = !a->help; break;
+        case UI_ACT_VIEW:
+            set_view(a, (ren_view)((a->view + (dir < 0 ? REN_VIEW_COUNT - 1 : 1)) % REN_VIEW_COUNT));
+            break;
+        case UI_ACT_PAUSE:
+            a->paused = !a->paused;
+            send(a, ENG_CMD_PAUSE, 0, a->paused);
+            break;
+        case UI_ACT_QUIT: a->quit = true; break;
+        case UI_ACT_CENTRE:
+            for (int i = 0; i < DYN_ACT_RPM; i++)
+                set_act(a, i, 0);
+            break;
+        case UI_ACT_ALL_STOP: set_act(a, DYN_ACT_RPM, 0); break;
+        case UI_ACT_RECORD: do_record(a, !a->recording); break;
+        case UI_ACT_PLAY: do_play(a); break;
+        case UI_ACT_STOP: do_stop(a); break;
+        case UI_ACT_TAPE_SPEED: {
+            double s = a->time_scale * (dir < 0 ? 0.5 : 2.0);
+            if (s < 0.125)
+                s = 0.125;
+            if (s > 64)
+                s = 64;
+            a->time_scale = s;
+            send(a, ENG_CMD_TIME_SCALE, 0, s);
+            break;
+        }
+        case UI_ACT_HORIZON:
+            a->tset.vtra.horizon = dir < 0 ? a->tset.vtra.horizon / 2 : a->tset.vtra.horizon * 2;
+            terrain_apply(a);
+            break;
+        case UI_ACT_LEVELS:
+            a->tset.vtra.levels += dir < 0 ? -1 : 1;
+            if (a->tset.vtra.levels > 8)
+                a->tset.vtra.levels = 8;
+            terrain_apply(a);
+            break;
+        case UI_ACT_FINEST:
+            a->tset.vtra.max_res = dir < 0 ? a->tset.vtra.max_res / 2 : a->tset.vtra.max_res * 2;
+            if (a->tset.vtra.max_res > 16)
+                a->tset.vtra.max_res = 16;
+            terrain_apply(a);
+            break;
+        case UI_ACT_GRID: a->wire = !a->wire; break;
+        case UI_ACT_CULL: a->tset.cull = !a->tset.cull; terrain_apply(a); break;
+        case UI_ACT_COLOUR: a->plain = !a->plain; break;
+        case UI_ACT_AUTO: a->tset.auto_res = !a->tset.auto_res; terrain_apply(a); break;
+        case UI_ACT_MORPH: a->tset.vtra.morph = !a->tset.vtra.morph; terrain_apply(a); break;
+        case UI_ACT_TRAIL: a->trail = !a->trail; break;
+        case UI_ACT_VSYNC:
+            a->vsync = !a->vsync;
+            break;
+        default: break;
+        }
+    }
+    }
+}
+
+static void edit_commit(ui_app *a)
+{
+    static ui_row rows[UI_MAX_ROWS];
+    int n = ui_panel_rows(a, (ui_panel_id)a->edit_panel, rows);
+    a->editing = false;
+    if (a->plat)
+        ui_platform_text_input(a->plat, false);
+    if (a->edit_row < 0 || a->edit_row >= n)
+        return;
+    const ui_row *row = &rows[a->edit_row];
+    if (row->kind == UI_ROW_PARAM) {
+        char *end;
+        double v = strtod(a->edit_buf, &end);
+        if (end == a->edit_buf || *end || !isfinite(v)) {
+            status(a, "'%s' is not a number", a->edit_buf);
+            return;
+        }
+        set_param(a, row->key, v);
+    } else if (row->key == UI_ACT_TAPE_FILE) {
+        snprintf(a->tape_path, sizeof a->tape_path, "%s", a->edit_buf);
+        status(a, "tape %s: press Play", a->tape_path);
+    } else if (row->key == UI_ACT_RECORD + 1000) {
+        snprintf(a->record_path, sizeof a->record_path, "%s", a->edit_buf);
+    } else if (row->key == UI_ACT_SAVE_VEHICLE) {
+        vehicle_save(a, a->edit_buf);
+    } else if (row->key == UI_ACT_LOAD_VEHICLE) {
+        vehicle_load(a, a->edit_buf);
+    }
+}
+
+/* ------------------------------------------------------------ create */
+
+static void hist_push(ui_hist *h, float v)
+{
+    h->v[h->head] = v;
+    h->head = (h->head + 1) % UI_HIST;
+}
+
+static void hist_init(ui_hist *h)
+{
+    for (int i = 0; i < UI_HIST; i++)
+        h->v[i] = NAN;
+    h->head = 0;
+}
+
+static int ren_setup(ui_app *a, char *err, size_t n)
+{
+    ren_def rd = ren_default_def();
+    rd.width = a->width;
+    rd.height = a->height;
+    rd.backend = a->plat && ui_platform_has_window(a->plat) ? REN_BACKEND_CURRENT : REN_BACKEND_HEADLESS;
+    if (rd.backend == REN_BACKEND_CURRENT && ui_platform_make_current(a->plat) != 0) {
+        snprintf(err, n, "cannot make the window's GL context current");
+        return -1;
+    }
+    if (rd.backend == REN_BACKEND_CURRENT) {
+        ui_platform_drawable_size(a->plat, &rd.width, &rd.height);
+        ui_platform_set_vsync(a->plat, a->vsync);
+    }
+    ren_error re;
+    ren_ctx *r = ren_create(&rd, &re);
+    if (!r) {
+        snprintf(err, n, "%s", re.msg);
+        return -1;
+    }
+    ren_vehicle_set(r, &a->veh);
+    snprintf(a->ren_info, sizeof a->ren_info, "%s", ren_info(r));
+    pthread_mutex_lock(&a->lock);
+    a->ren = r;
+    a->line_h = ren_text_height(r);
+    a->width = rd.width;
+    a->height = rd.height;
+    pthread_mutex_unlock(&a->lock);
+    return 0;
+}
+
+ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
+{
+    if (!def || def->cookie != UI_DEF_COOKIE) {
+        snprintf(err, err_size, "ui_create: def not from ui_default_def()");
+        return NULL;
+    }
+    ui_app *a = calloc(1, sizeof *a);
+    if (!a) {
+        snprintf(err, err_size, "out of memory");
+        return NULL;
+    }
+    a->def = *def;
+    /* Recursive: an event handler (lock held) may restart the sim, which
+     * swaps the sim pointer under the same lock. */
+    pthread_mutexattr_t ma;
+    pthread_mutexattr_init(&ma);
+    pthread_mutexattr_settype(&ma, PTHREAD_MUTEX_RECURSIVE);
+    pthread_mutex_init(&a->lock, &ma);
+    pthread_mutexattr_destroy(&ma);
+    atomic_init(&a->render_done, false);
+    a->width = def->width > 0 ? def->width : 1280;
+    a->height = def->height > 0 ? def->height : 720;
+    a->line_h = 17;
+    a->focus = -1;
+    a->drag_panel = -1;
+    a->drag_slider_panel = -1;
+    a->view = def->view < REN_VIEW_COUNT ? def->view : REN_VIEW_ORBIT;
+    a->orbit = ren_orbit_default();
+    a->time_scale = def->time_scale > 0 ? def->time_scale : 1.0;
+    a->trail = true;
+    a->vsync = def->vsync;
+    a->fullscreen = def->fullscreen;
+    a->help = def->help;
+    hist_init(&a->h_dt);
+    hist_init(&a->h_fps);
+    for (int i = 0; i < 6; i++) {
+        hist_init(&a->h_vel[i]);
+        hist_init(&a->h_acc[i]);
+    }
+    hist_init(&a->h_depth);
+    hist_init(&a->h_floor);
+    /* The vehicle. */
+    dyn_error de;
+    int rc;
+    if (def->vehicle_path) {
+        rc = dyn_vehicle_load(def->vehicle_path, &a->veh, &a->doc, &de);
+        snprintf(a->vehicle_path, sizeof a->vehicle_path, "%s", def->vehicle_path);
+    } else {
+        size_t len;
+        const char *text = dyn_default_vehicle_text(&len);
+        rc = dyn_vehicle_parse(text, len, DYN_DEFAULT_VEHICLE_NAME, &a->veh, &a->doc, &de);
+        snprintf(a->vehicle_path, sizeof a->vehicle_path, "nps_auv2-edited.h");
+    }
+    if (rc != 0) {
+        snprintf(err, err_size, "%s", de.msg);
+        ui_destroy(a);
+        return NULL;
+    }
+    /* The world. */
+    const char *world = def->world ? def->world : "bay";
+    dyn_state init = dyn_state_zero();
+    dyn_command cmd;
+    memset(&cmd, 0, sizeof cmd);
+    if (strcmp(world, "pool") == 0) {
+        a->pool = true;
+        init.pos[0] = -REN_POOL_LENGTH_M / 2 + 6;
+        init.pos[2] = 1.2;
+        init.nu[0] = 0.5;
+        cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 400;
+        a->orbit.dist = 9;
+    } else {
+        ter_error te;
+        ter_status ts;
+        if (strcmp(world, "bay") == 0 && def->bay_posts > 0) {
+            ter_bay_desc bd = ter_bay_default();
+            bd.posts = def->bay_posts;
+            ts = ter_bay_generate(&a->grid, &bd);
+            if (ts != TER_OK)
+                snprintf(te.msg, sizeof te.msg, "bay: cannot generate");
+        } else {
+            ts = ter_world(&a->grid, world, &te);
+        }
+        if (ts != TER_OK) {
+            snprintf(err, err_size, "%s", te.msg);
+            ui_destroy(a);
+            return NULL;
+        }
+        a->have_grid = true;
+        double fl = ter_depth(&a->grid, 0, 0);
+        init.pos[2] = isfinite(fl) && fl > 4 ? (fl - 20 > fl * 0.5 ? fl - 20 : fl * 0.5) : 2;
+        init.nu[0] = 1.5;
+        cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 1200;
+        eng_terrain_def td = eng_terrain_default_def();
+        td.grid = &a->grid;
+        a->tset = td.settings;
+        eng_error ee;
+        a->terrain = eng_terrain_create(&td, &ee);
+        if (!a->terrain) {
+            snprintf(err, err_size, "terrain thread: %s", ee.msg);
+            ui_destroy(a);
+            return NULL;
+        }
+    }
+    if (def->tape_path) {
+        dyn_error te2;
+        if (dyn_tape_load(def->tape_path, &a->tape, &te2) != 0) {
+            snprintf(err, err_size, "%s", te2.msg);
+            ui_destroy(a);
+            return NULL;
+        }
+        a->have_tape = true;
+        snprintf(a->tape_path, sizeof a->tape_path, "%s", def->tape_path);
+        init = a->tape.init;
+        cmd = a->tape.init_cmd;
+    }
+    if (def->record_path)
+        snprintf(a->record_path, sizeof a->record_path, "%s", def->record_path);
+    ui_panels_default_layout(a);
+    if (restart_sim(a, &init, &cmd, a->have_tape ? &a->tape : NULL, def->record_path) != 0) {
+        snprintf(err, err_size, "%s", a->status);
+        ui_destroy(a);
+        return NULL;
+    }
+    status(a, "%s", a->have_tape ? "playing the tape" : def->record_path ? "recording" : "ready");
+    /* The platform: a window, or events only. */
+    a->plat = ui_platform_create(a->width, a->height, def->window, def->fullscreen, err, err_size);
+    if (!a->plat) {
+        ui_destroy(a);
+        return NULL;
+    }
+    if (ui_platform_has_window(a->plat))
+        ui_platform_drawable_size(a->plat, &a->width, &a->height);
+    ui_panels_default_layout(a);
+    if (a->view == REN_VIEW_SATELLITE)
+        terrain_apply(a);
+    if (!def->threaded && ren_setup(a, err, err_size) != 0) {
+        ui_destroy(a);
+        return NULL;
+    }
+    return a;
+}
+
+void ui_destroy(ui_app *a)
+{
+    if (!a)
+        return;
+    eng_render_destroy(a->rthread);
+    eng_sim_destroy(a->sim);
+    eng_terrain_destroy(a->terrain);
+    if (a->ren) {
+        if (a->plat && ui_platform_has_window(a->plat))
+            ui_platform_make_current(a->plat);
+        ren_destroy(a->ren);
+    }
+    ui_platform_destroy(a->plat);
+    if (a->have_grid)
+        ter_grid_free(&a->grid);
+    if (a->have_tape)
+        dyn_tape_free(&a->tape);
+    dyn_vehicle_doc_free(a->doc);
+    pthread_mutex_destroy(&a->lock);
+    free(a);
+}
+
+/* ------------------------------------------------------------ events */
+
+static bool in_rect(int x, int y, int rx, int ry, int rw, int rh)
+{
+    return x >= rx && x < rx + rw && y >= ry && y < ry + rh;
+}
+
+/* The panel under (x, y), topmost (drawn last) first; -1 when none. */
+static int panel_at(const ui_app *a, int x, int y, int *row_out, ui_row *rows, int *nrows)
+{
+    for (int i = UI_PANEL_COUNT - 1; i >= 0; i--) {
+        const ui_panel *p = &a->panel[i];
+        if (!p->visible)
+            continue;
+        int n = ui_panel_rows(a, (ui_panel_id)i, rows);
+        int h = ui_panel_height(a, (ui_panel_id)i, n);
+        if (!in_rect(x, y, p->x, p->y, p->w, h))
+            continue;
+        *nrows = n;
+        int ry = y - p->y - ui_title_h(a);
+        int shown = ui_panel_rows_shown(a, (ui_panel_id)i, n);
+        *row_out = -2; /* title */
+        if (ry >= 0) {
+            int k = ry / ui_row_h(a);
+            int first = i == UI_PANEL_COEFFICIENTS ? p->scroll : 0;
+            *row_out = k < shown && first + k < n ? first + k : -1;
+        }
+        return i;
+    }
+    return -1;
+}
+
+static double slider_frac(const ui_app *a, int panel, int x)
+{
+    const ui_panel *p = &a->panel[panel];
+    double sx = p->x + 100, sw = p->w - 106;
+    double f = (x - sx) / sw;
+    return f < 0 ? 0 : f > 1 ? 1 : f;
+}
+
+static void focus_next(ui_app *a)
+{
+    static ui_row rows[UI_MAX_ROWS];
+    for (int k = 1; k <= UI_PANEL_COUNT + 1; k++) {
+        int i = a->focus + k;
+        if (i >= UI_PANEL_COUNT) {
+            a->focus = -1; /* back to flying */
+            return;
+        }
+        if (a->panel[i].visible && ui_panel_rows(a, (ui_panel_id)i, rows) > 0) {
+            a->focus = i;
+            return;
+        }
+    }
+    a->focus = -1;
+}
+
+static bool focused_key(ui_app *a, int key)
+{
+    static ui_row rows[UI_MAX_ROWS];
+    ui_panel *p = &a->panel[a->focus];
+    int n = ui_panel_rows(a, (ui_panel_id)a->focus, rows);
+    if (n == 0)
+        return false;
+    if (p->sel >= n)
+        p->sel = n - 1;
+    int step = key == UI_KEY_UP || key == UI_KEY_PAGEUP ? -1 : 1;
+    switch (key) {
+    case UI_KEY_UP:
+    case UI_KEY_DOWN:
+    case UI_KEY_PAGEUP:
+    case UI_KEY_PAGEDOWN: {
+        int jump = (key == UI_KEY_PAGEUP || key == UI_KEY_PAGEDOWN) ? 10 : 1;
+        for (int j = 0; j < jump; j++) {
+            int s = p->sel;
+            do
+                s += step;
+            while (s >= 0 && s < n && rows[s].kind == UI_ROW_HEADER);
+            if (s >= 0 && s < n)
+                p->sel = s;
+        }
+        int shown = ui_panel_rows_shown(a, (ui_panel_id)a->focus, n);
+        if (p->sel < p->scroll)
+            p->scroll = p->sel;
+        if (p->sel >= p->scroll + shown)
+            p->scroll = p->sel - shown + 1;
+        return true;
+    }
+    case UI_KEY_LEFT:
+    case UI_KEY_RIGHT:
+        ui_act(a, (ui_panel_id)a->focus, &rows[p->sel], key == UI_KEY_LEFT ? -1 : 1, NAN);
+        return true;
+    case UI_KEY_RETURN:
+    case ' ':
+        ui_act(a, (ui_panel_id)a->focus, &rows[p->sel], 0, NAN);
+        return true;
+    case UI_KEY_ESCAPE:
+        a->focus = -1;
+        return true;
+    default:
+        return false;
+    }
+}
+
+static void key(ui_app *a, int k, int mods)
+{
+    const double fine = (mods & UI_MOD_SHIFT) ? 5 : 1;
+    if (a->editing) {
+        size_t len = strlen(a->edit_buf);
+        if (k == UI_KEY_RETURN)
+            edit_commit(a);
+        else if (k == UI_KEY_ESCAPE) {
+            a->editing = false;
+            if (a->plat)
+                ui_platform_text_input(a->plat, false);
+        } else if (k == UI_KEY_BACKSPACE && len > 0)
+            a->edit_buf[len - 1] = '\0';
+        return; /* printable characters come as UI_EV_TEXT */
+    }
+    if (a->focus >= 0 && focused_key(a, k))
+        return;
+    switch (k) {
+    case UI_KEY_ESCAPE:
+        if (a->help)
+            a->help = false;
+        else
+            a->quit = true;
+        break;
+    case UI_KEY_LEFT: nudge(a, DYN_ACT_RUDDER, 2 * DYN_DEG * fine); break;
+    case UI_KEY_RIGHT: nudge(a, DYN_ACT_RUDDER, -2 * DYN_DEG * fine); break;
+    case UI_KEY_UP: nudge(a, DYN_ACT_STERN, 2 * DYN_DEG * fine); break;
+    case UI_KEY_DOWN: nudge(a, DYN_ACT_STERN, -2 * DYN_DEG * fine); break;
+    case UI_KEY_PAGEUP: nudge(a, DYN_ACT_COUNT, 2 * DYN_DEG * fine); break;
+    case UI_KEY_PAGEDOWN: nudge(a, DYN_ACT_COUNT, -2 * DYN_DEG * fine); break;
+    case '+':
+    case '=': nudge(a, DYN_ACT_RPM, 50 * fine); break;
+    case '-': nudge(a, DYN_ACT_RPM, -50 * fine); break;
+    case UI_KEY_BACKSPACE: set_act(a, DYN_ACT_RPM, 0); break;
+    case '0':
+        for (int i = 0; i < DYN_ACT_RPM; i++)
+            set_act(a, i, 0);
+        break;
+    case ' ':
+        a->paused = !a->paused;
+        send(a, ENG_CMD_PAUSE, 0, a->paused);
+        break;
+    case '.':
+        if (a->paused)
+            send(a, ENG_CMD_STEP, 0, 0);
+        break;
+    case '[':
+    case ']': {
+        ui_row r = {.kind = UI_ROW_ADJUST, .key = UI_ACT_TAPE_SPEED};
+        ui_act(a, UI_PANEL_RECORDER, &r, k == '[' ? -1 : 1, NAN);
+        break;
+    }
+    case '1':
+    case '2':
+    case '3':
+    case '4': set_view(a, (ren_view)(k - '1')); break;
+    case 'i': a->orbit.lat += 2 * DYN_DEG * fine; break;
+    case 'k': a->orbit.lat -= 2 * DYN_DEG * fine; break;
+    case 'j': a->orbit.lon -= 3 * DYN_DEG * fine; break;
+    case 'l': a->orbit.lon += 3 * DYN_DEG * fine; break;
+    case 'u': a->orbit.dist /= 1 + 0.05 * fine; break;
+    case 'o': a->orbit.dist *= 1 + 0.05 * fine; break;
+    case 'q': a->orbit.twist -= 2 * DYN_DEG * fine; break;
+    case 'e': a->orbit.twist += 2 * DYN_DEG * fine; break;
+    case 'h':
+    case UI_KEY_F1: a->help = !a->help; break;
+    case UI_KEY_TAB: focus_next(a); break;
+    case 'r': do_record(a, !a->recording); break;
+    case 'p': do_play(a); break;
+    case 'x': do_stop(a); break;
+    case 'g': a->wire = !a->wire; break;
+    case 't': a->trail = !a->trail; break;
+    case 'v': a->vsync = !a->vsync; break;
+    case UI_KEY_F1 + 10:
+        a->fullscreen = !a->fullscreen;
+        if (a->plat)
+            ui_platform_set_fullscreen(a->plat, a->fullscreen);
+        break;
+    default:
+        if (k >= UI_KEY_F1 + 1 && k <= UI_KEY_F1 + 9) {
+            int p = k - UI_KEY_F1; /* F2 -> panel 1 (controls) */
+            a->panel[p].visible = !a->panel[p].visible;
+        }
+        break;
+    }
+    if (a->orbit.lat > 89 * DYN_DEG)
+        a->orbit.lat = 89 * DYN_DEG;
+    if (a->orbit.lat < -89 * DYN_DEG)
+        a->orbit.lat = -89 * DYN_DEG;
+    if (a->orbit.dist < 1)
+        a->orbit.dist = 1;
+    if (a->orbit.dist > 5000)
+        a->orbit.dist = 5000;
+}
+
+void ui_handle_event(ui_app *a, const ui_event *e)
+{
+    static ui_row rows[UI_MAX_ROWS];
+    pthread_mutex_lock(&a->lock);
+    switch (e->kind) {
+    case UI_EV_QUIT: a->quit = true; break;
+    case UI_EV_KEY: key(a, e->key, e->mods); break;
+    case UI_EV_TEXT:
+        if (a->editing) {
+            size_t len = strlen(a->edit_buf), add = strlen(e->text);
+            if (len + add < sizeof a->edit_buf)
+                memcpy(a->edit_buf + len, e->text, add + 1);
+        }
+        break;
+    case UI_EV_MOUSE_DOWN: {
+        int row, n;
+        int p = panel_at(a, e->x, e->y, &row, rows, &n);
+        if (p < 0) {
+            a->orbit_drag = true;
+            break;
+        }
+        if (a->editing && !(p == a->edit_panel && row == a->edit_row))
+            a->editing = false;
+        if (row == -2) {
+            if (e->x >= a->panel[p].x + a->panel[p].w - 18)
+                a->panel[p].visible = false;
+            else {
+                a->drag_panel = p;
+                a->drag_dx = e->x - a->panel[p].x;
+                a->drag_dy = e->y - a->panel[p].y;
+            }
+        } else if (row >= 0) {
+            a->panel[p].sel = row;
+            const ui_row *r = &rows[row];
+            if (r->kind == UI_ROW_SLIDER) {
+                a->drag_slider_panel = p;
+                a->drag_slider_row = row;
+                ui_act(a, (ui_panel_id)p, r, 0, slider_frac(a, p, e->x));
+            } else if (r->kind == UI_ROW_ADJUST) {
+                ui_act(a, (ui_panel_id)p, r, e->x < a->panel[p].x + a->panel[p].w / 2 ? -1 : 1, NAN);
+            } else {
+                ui_act(a, (ui_panel_id)p, r, 0, NAN);
+            }
+        }
+        break;
+    }
+    case UI_EV_MOUSE_UP:
+        a->drag_panel = -1;
+        a->drag_slider_panel = -1;
+        a->orbit_drag = false;
+        break;
+    case UI_EV_MOUSE_MOVE:
+        if (a->drag_panel >= 0) {
+            ui_panel *p = &a->panel[a->drag_panel];
+            p->x = e->x - a->drag_dx;
+            p->y = e->y - a->drag_dy;
+            if (p->x < -p->w + 40)
+                p->x = -p->w + 40;
+            if (p->x > a->width - 40)
+                p->x = a->width - 40;
+            if (p->y < 0)
+                p->y = 0;
+            if (p->y > a->height - 30)
+                p->y = a->height - 30;
+        } else if (a->drag_slider_panel >= 0) {
+            int n = ui_panel_rows(a, (ui_panel_id)a->drag_slider_panel, rows);
+            if (a->drag_slider_row < n)
+                ui_act(a, (ui_panel_id)a->drag_slider_panel, &rows[a->drag_slider_row], 0,
+                       slider_frac(a, a->drag_slider_panel, e->x));
+        } else if (a->orbit_drag || (e->button & 4)) {
+            a->orbit.lon += e->dx * 0.4 * DYN_DEG;
+            a->orbit.lat += e->dy * 0.3 * DYN_DEG;
+            if (a->orbit.lat > 89 * DYN_DEG)
+                a->orbit.lat = 89 * DYN_DEG;
+            if (a->orbit.lat < -89 * DYN_DEG)
+                a->orbit.lat = -89 * DYN_DEG;
+        }
+        break;
+    case UI_EV_WHEEL: {
+        int row, n;
+        int p = panel_at(a, e->x, e->y, &row, rows, &n);
+        if (p == UI_PANEL_COEFFICIENTS) {
+            int shown = ui_panel_rows_shown(a, UI_PANEL_COEFFICIENTS, n);
+            ui_panel *pn = &a->panel[p];
+            pn->scroll -= (int)e->value * 3;
+            if (pn->scroll > n - shown)
+                pn->scroll = n - shown;
+            if (pn->scroll < 0)
+                pn->scroll = 0;
+        } else if (p < 0) {
+            a->orbit.dist *= e->value > 0 ? 0.9 : 1.1;
+            if (a->orbit.dist < 1)
+                a->orbit.dist = 1;
+        }
+        break;
+    }
+    case UI_EV_RESIZE:
+        if (e->x > 0 && e->y > 0) {
+            a->width = e->x;
+            a->height = e->y;
+        }
+        break;
+    case UI_EV_AXIS:
+        if (e->key >= 0 && e->key < 6) {
+            const float dz = 0.08f;
+            float v = fabsf(e->value) < dz ? 0 : e->value;
+            a->axis[e->key] = v;
+            if (e->key == 0)
+                set_act(a, DYN_ACT_RUDDER, -v * a->veh.act_max[DYN_ACT_RUDDER]);
+            else if (e->key == 1)
+                set_act(a, DYN_ACT_STERN, v * a->veh.act_max[DYN_ACT_STERN]);
+            else if (e->key == 3)
+                set_slider(a, DYN_ACT_COUNT, -v * a->veh.act_max[DYN_ACT_BOW_PORT]);
+            else if (e->key == 4 || e->key == 5)
+                set_act(a, DYN_ACT_RPM, (a->axis[5] - a->axis[4]) * a->veh.act_max[DYN_ACT_RPM]);
+        }
+        break;
+    case UI_EV_BUTTON:
+        if (e->key == 0)
+            key(a, ' ', 0);
+        else if (e->key == 1)
+            set_view(a, (ren_view)((a->view + 1) % REN_VIEW_COUNT));
+        else if (e->key == 2)
+            do_record(a, !a->recording);
+        else if (e->key == 3)
+            do_play(a);
+        break;
+    default:
+        break;
+    }
+    pthread_mutex_unlock(&a->lock);
+}
+
+bool ui_pump(ui_app *a)
+{
+    ui_event e;
+    while (a->plat && ui_platform_poll(a->plat, &e))
+        ui_handle_event(a, &e);
+    char msg[256];
+    while (a->sim && eng_sim_message(a->sim, msg, sizeof msg)) {
+        pthread_mutex_lock(&a->lock);
+        snprintf(a->status, sizeof a->status, "%s", msg);
+        pthread_mutex_unlock(&a->lock);
+    }
+    return !a->quit;
+}
+
+/* ------------------------------------------------------------ frame */
+
+int ui_frame(ui_app *a)
+{
+    if (!a->ren)
+        return -1;
+    const double t0 = now_s();
+    ren_ctx *r = a->ren;
+    /* Take the newest snapshot and what the scene needs, under the lock. */
+    pthread_mutex_lock(&a->lock);
+    bool fresh = false;
+    if (a->sim) {
+        const eng_snapshot *s = eng_sim_snapshot(a->sim, &fresh);
+        if (s) {
+            a->snap = *s;
+            a->have_snap = true;
+        }
+    }
+    const eng_snapshot snap = a->snap;
+    const ren_view view = a->view;
+    const ren_orbit orbit = a->orbit;
+    const ren_pos det = a->detached_eye;
+    const bool have_det = a->have_detached, trail = a->trail, grid = a->wire, plain = a->plain;
+    int w = a->width, h = a->height;
+    pthread_mutex_unlock(&a->lock);
+    int rw, rh;
+    ren_size(r, &rw, &rh);
+    if (rw != w || rh != h)
+        ren_resize(r, w, h);
+
+    ren_scene sc = ren_scene_default();
+    memcpy(sc.H, snap.hmatrix, sizeof sc.H);
+    memcpy(sc.act, snap.state.act, sizeof sc.act);
+    sc.pool = a->pool;
+    sc.terrain = a->have_grid;
+    sc.terrain_grid = grid;
+    sc.terrain_colour = !plain;
+    sc.trail = trail;
+    if (a->pool) {
+        sc.visibility_m = 60;
+        sc.water = ren_rgb(0.20f, 0.45f, 0.55f);
+    }
+    if (a->have_grid) {
+        sc.ramp_min = 0;
+        sc.ramp_max = a->grid.emin < -10 ? -a->grid.emin : 100;
+    }
+    double nose = a->veh.station_x[a->veh.station_count - 1] + 0.35;
+    double floor = ui_floor_depth(a, snap.state.pos[0], snap.state.pos[1]);
+    double sat_alt = orbit.dist * 5; /* U / O and the wheel zoom it too */
+    ren_camera_for_view(view, &orbit, sc.H, have_det ? &det : NULL, nose, sat_alt, &sc.cam);
+    /* Keep the camera out of the floor in the orbit views. */
+    if (view == REN_VIEW_ORBIT || view == REN_VIEW_DETACHED) {
+        double fz = ui_floor_depth(a, sc.cam.eye.x, sc.cam.eye.y);
+        if (isfinite(fz) && sc.cam.eye.z > fz - 0.5) {
+            sc.cam.eye.z = fz - 0.5;
+            ren_camera_for_view(REN_VIEW_DETACHED, &orbit, sc.H, &sc.cam.eye, nose, sat_alt, &sc.cam);
+        }
+    }
+    /* Propeller angle from the rpm over sim time; the trail. */
+    if (snap.t != a->last_t) {
+        double dt = snap.t - a->last_t;
+        if (dt > 0 && dt < 1)
+            a->prop_angle = fmod(a->prop_angle + snap.state.act[DYN_ACT_RPM] / 60.0 * 2 * DYN_PI * dt,
+                                 2 * DYN_PI);
+        a->last_t = snap.t;
+        ren_trail_push(r, (ren_pos){snap.state.pos[0], snap.state.pos[1], snap.state.pos[2]});
+    }
+    sc.prop_angle = a->prop_angle;
+    /* The terrain thread: where we look from, the newest mesh. */
+    if (a->terrain) {
+        eng_observer o;
+        memset(&o, 0, sizeof o);
+        o.x = sc.cam.eye.x;
+        o.y = sc.cam.eye.y;
+        o.z = sc.cam.eye.z;
+        ren_camera_heading_pitch(&sc.cam, &o.heading, &o.pitch);
+        o.vfov = sc.cam.vfov;
+        o.hfov = 2 * atan(tan(sc.cam.vfov / 2) * (double)w / (double)h);
+        o.far_dist = sc.cam.far_m;
+        o.speed = fabs(snap.state.nu[0]);
+        eng_terrain_set_observer(a->terrain, &o);
+        if (a->frames_done == 0)
+            eng_terrain_wait_current(a->terrain);
+        bool mfresh = false;
+        const eng_terrain_mesh *m = eng_terrain_acquire(a->terrain, &mfresh);
+        if (m && (mfresh || m->generation != a->mesh_gen)) {
+            ren_terrain_upload(r, &m->mesh, m->draw_index, m->draw_tris);
+            a->mesh_gen = m->generation;
+            a->mesh_tris = m->draw_tris;
+            a->mesh_build_ms = m->build_ms;
+        }
+        int ch, cl;
+        eng_terrain_chosen(a->terrain, &ch, &cl);
+        a->chosen_h = ch;
+        a->chosen_l = cl;
+    }
+    a->last_eye = sc.cam.eye;
+    /* History for the strip charts. */
+    if (fresh || a->frames_done == 0) {
+        for (int i = 0; i < 6; i++) {
+            double k = i < 3 ? 1 : 1 / DYN_DEG;
+            hist_push(&a->h_vel[i], (float)(snap.state.nu[i] * k));
+            hist_push(&a->h_acc[i], (float)(snap.forces.nu_dot[i] * k));
+        }
+        hist_push(&a->h_depth, (float)snap.state.pos[2]);
+        hist_push(&a->h_floor, (float)floor);
+    }
+    /* Draw. */
+    ren_frame_begin(r, &sc);
+    ren_draw_scene(r, &sc);
+    ren_2d_begin(r);
+    pthread_mutex_lock(&a->lock);
+    ui_panels_draw(a);
+    pthread_mutex_unlock(&a->lock);
+    ren_2d_end(r);
+    ren_frame_end(r);
+    if (a->plat && ui_platform_has_window(a->plat) && !(a->shot_path && a->frames_done + 1 == a->frames_target))
+        ui_platform_swap(a->plat);
+    const double t1 = now_s();
+    const double ms = a->last_frame_s > 0 ? (t1 - a->last_frame_s) * 1e3 : (t1 - t0) * 1e3;
+    a->last_frame_s = t1;
+    if (a->terrain)
+        eng_terrain_frame_time(a->terrain, ms);
+    hist_push(&a->h_dt, (float)ms);
+    hist_push(&a->h_fps, (float)(ms > 0 ? 1000.0 / ms : 0));
+    a->frame_ms[a->frames_done % 4096] = ms;
+    a->frames_done++;
+    return 0;
+}
+
+int ui_screenshot(ui_app *a, const char *path, char *err, size_t err_size)
+{
+    if (!a->ren) {
+        snprintf(err, err_size, "no renderer");
+        return -1;
+    }
+    ren_error re;
+    if (ren_screenshot(a->ren, path, &re) != 0) {
+        snprintf(err, err_size, "%s", re.msg);
+        return -1;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------ run */
+
+static void rt_start(void *user)
+{
+    ui_app *a = user;
+    char err[512];
+    if (ren_setup(a, err, sizeof err) != 0) {
+        fprintf(stderr, "auvsim pilot: %s\n", err);
+        a->shot_rc = -1;
+    }
+}
+
+static bool rt_frame(void *user)
+{
+    ui_app *a = user;
+    if (!a->ren || a->quit)
+        return false;
+    const double t0 = now_s();
+    ui_frame(a);
+    if (a->frames_target > 0 && a->frames_done >= a->frames_target) {
+        if (a->shot_path) {
+            char err[512];
+            if (ui_screenshot(a, a->shot_path, err, sizeof err) != 0) {
+                fprintf(stderr, "auvsim pilot: %s\n", err);
+                a->shot_rc = -1;
+            }
+        }
+        return false;
+    }
+    /* Interactive without vsync: do not take more than 60 frames a second
+     * from the dynamics thread's cores. */
+    if (a->frames_target == 0) {
+        double left = 1.0 / 60 - (now_s() - t0);
+        if (left > 0.0005 && !a->vsync)
+            usleep((useconds_t)(left * 1e6));
+    }
+    return true;
+}
+
+static void rt_stop(void *user)
+{
+    ui_app *a = user;
+    /* The renderer dies on the thread whose context it used. */
+    pthread_mutex_lock(&a->lock);
+    ren_ctx *r = a->ren;
+    a->ren = NULL;
+    pthread_mutex_unlock(&a->lock);
+    if (r) {
+        snprintf(a->ren_info, sizeof a->ren_info, "%s", ren_info(r));
+        ren_destroy(r);
+    }
+    if (a->plat && ui_platform_has_window(a->plat))
+        ui_platform_release(a->plat);
+    atomic_store(&a->render_done, true);
+}
+
+static int cmp_double(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return a < b ? -1 : a > b;
+}
+
+int ui_run(ui_app *a, int frames, const char *screenshot, double *median_ms)
+{
+    a->frames_target = frames;
+    a->shot_path = screenshot;
+    a->shot_rc = 0;
+    if (a->def.threaded) {
+        eng_render_def rd = {rt_start, rt_frame, rt_stop, a, false};
+        eng_error err;
+        a->rthread = eng_render_create(&rd, &err);
+        if (!a->rthread) {
+            fprintf(stderr, "auvsim pilot: %s\n", err.msg);
+            return -1;
+        }
+        while (!atomic_load(&a->render_done)) {
+            if (!ui_pump(a))
+                break;
+            usleep(2000);
+        }
+        eng_render_destroy(a->rthread);
+        a->rthread = NULL;
+    } else {
+        while (ui_pump(a)) {
+            ui_frame(a);
+            if (frames > 0 && a->frames_done >= frames)
+                break;
+        }
+        if (screenshot) {
+            char err[512];
+            if (ui_screenshot(a, screenshot, err, sizeof err) != 0) {
+                fprintf(stderr, "auvsim pilot: %s\n", err);
+                a->shot_rc = -1;
+            }
+        }
+    }
+    if (median_ms) {
+        /* Skip the first frames (shader compiles, first mesh). */
+        int n = a->frames_done < 4096 ? a->frames_done : 4096, skip = n > 10 ? 5 : 0;
+        static double tmp[4096];
+        int m = 0;
+        for (int i = skip; i < n; i++)
+            tmp[m++] = a->frame_ms[i];
+        qsort(tmp, (size_t)m, sizeof tmp[0], cmp_double);
+        *median_ms = m ? tmp[m / 2] : NAN;
+    }
+    return a->shot_rc;
+}
+
+/* ------------------------------------------------------------ accessors */
+
+eng_sim *ui_sim(ui_app *a) { return a->sim; }
+const dyn_vehicle *ui_vehicle(const ui_app *a) { return &a->veh; }
+ren_ctx *ui_ren(ui_app *a) { return a->ren; }
+const char *ui_renderer_info(const ui_app *a) { return a->ren_info[0] ? a->ren_info : "no renderer"; }
+const char *ui_recording(const ui_app *a) { return a->recording ? a->record_path : NULL; }
+bool ui_quit_requested(const ui_app *a) { return a->quit; }
+unsigned long ui_commands_sent(const ui_app *a) { return a->commands_sent; }
+const char *ui_status(const ui_app *a) { return a->status; }
+const eng_snapshot *ui_snapshot(const ui_app *a) { return &a->snap; }
+
+bool ui_panel_rect(const ui_app *a, ui_panel_id p, int rect[4])
+{
+    static ui_row rows[UI_MAX_ROWS];
+    if (p < 0 || p >= UI_PANEL_COUNT || !a->panel[p].visible)
+        return false;
+    int n = ui_panel_rows(a, p, rows);
+    rect[0] = a->panel[p].x;
+    rect[1] = a->panel[p].y;
+    rect[2] = a->panel[p].w;
+    rect[3] = ui_panel_height(a, p, n);
+    return true;
+}
+
+bool ui_row_rect(const ui_app *a, ui_panel_id p, int row, int rect[4])
+{
+    static ui_row rows[UI_MAX_ROWS];
+    if (p < 0 || p >= UI_PANEL_COUNT || !a->panel[p].visible)
+        return false;
+    int n = ui_panel_rows(a, p, rows);
+    int first = p == UI_PANEL_COEFFICIENTS ? a->panel[p].scroll : 0;
+    int shown = ui_panel_rows_shown(a, p, n);
+    if (row < first || row >= first + shown || row >= n)
+        return false;
+    rect[0] = a->panel[p].x;
+    rect[1] = a->panel[p].y + ui_title_h(a) + (row - first) * ui_row_h(a);
+    rect[2] = a->panel[p].w;
+    rect[3] = ui_row_h(a);
+    return true;
+}
+
+int ui_row_find(const ui_app *a, ui_panel_id p, const char *name)
+{
+    static ui_row rows[UI_MAX_ROWS];
+    int n = ui_panel_rows(a, p, rows);
+    for (int i = 0; i < n; i++)
+        if (strcmp(rows[i].name, name) == 0)
+            return i;
+    return -1;
+}

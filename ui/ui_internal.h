@@ -1,0 +1,161 @@
+/* SPDX-License-Identifier: MIT
+ * ui/ internals: the app state shared by ui_app.c (sim, terrain, threads,
+ * input, frames) and ui_panels.c (rows, layout, drawing). */
+#ifndef AUVSIM_UI_INTERNAL_H
+#define AUVSIM_UI_INTERNAL_H
+
+#include "ui.h"
+#include "ui_platform.h"
+
+#include <pthread.h>
+#include <stdatomic.h>
+
+#define UI_HIST 240 /* samples per strip chart */
+
+typedef enum ui_row_kind {
+    UI_ROW_HEADER, /* a group title, not selectable */
+    UI_ROW_SLIDER, /* an actuator: key = dyn_actuator (DYN_ACT_COUNT = both bow planes) */
+    UI_ROW_TOGGLE, /* key = action */
+    UI_ROW_BUTTON, /* key = action */
+    UI_ROW_ADJUST, /* key = action; left/right or click halves change it */
+    UI_ROW_PARAM,  /* key = dyn_param_id; click / Return edits the value */
+    UI_ROW_PATH,   /* key = action; click / Return edits a path, Return acts */
+} ui_row_kind;
+
+typedef struct ui_row {
+    ui_row_kind kind;
+    int key;
+    char name[24];  /* what ui_row_find matches */
+    char label[64]; /* what is drawn */
+    char value[48];
+    bool on;        /* toggles */
+    double frac;    /* sliders: 0..1 */
+} ui_row;
+
+#define UI_MAX_ROWS (DYN_PARAM_COUNT + 24)
+
+typedef struct ui_panel {
+    int x, y, w;
+    bool visible;
+    int scroll; /* first row shown (coefficients) */
+    int sel;    /* keyboard selection */
+} ui_panel;
+
+/* Actions of toggle / button / adjust / path rows. */
+enum {
+    UI_ACT_SHOW_PANEL = 0, /* + ui_panel_id */
+    UI_ACT_HELP = 100,
+    UI_ACT_VIEW,
+    UI_ACT_PAUSE,
+    UI_ACT_QUIT,
+    UI_ACT_CENTRE,
+    UI_ACT_ALL_STOP,
+    UI_ACT_RECORD,
+    UI_ACT_PLAY,
+    UI_ACT_STOP,
+    UI_ACT_TAPE_SPEED,
+    UI_ACT_TAPE_FILE,
+    UI_ACT_HORIZON,
+    UI_ACT_LEVELS,
+    UI_ACT_FINEST,
+    UI_ACT_GRID,
+    UI_ACT_CULL,
+    UI_ACT_COLOUR,
+    UI_ACT_AUTO,
+    UI_ACT_MORPH,
+    UI_ACT_SAVE_VEHICLE,
+    UI_ACT_LOAD_VEHICLE,
+    UI_ACT_TRAIL,
+    UI_ACT_VSYNC,
+};
+
+typedef struct ui_hist {
+    float v[UI_HIST];
+    int head; /* oldest */
+} ui_hist;
+
+struct ui_app {
+    ui_def def;
+    ui_platform *plat;
+    ren_ctx *ren;
+    eng_render *rthread;
+    pthread_mutex_t lock; /* panel state, sim pointer, snapshot copy */
+
+    /* the world */
+    dyn_vehicle veh;          /* kept in step with every edit sent */
+    dyn_vehicle_doc *doc;
+    char vehicle_path[512];
+    ter_grid grid;
+    bool have_grid, pool;
+    eng_terrain *terrain;
+    eng_terrain_settings tset;
+    dyn_tape tape;
+    bool have_tape;
+
+    /* the sim */
+    eng_sim *sim;
+    eng_snapshot snap;      /* newest copy (render thread writes, under lock) */
+    bool have_snap;
+    dyn_command cmd;        /* what the UI commanded */
+    double time_scale;
+    bool paused;
+    bool recording, playing;
+    char record_path[512];
+    char tape_path[512];
+    unsigned long commands_sent;
+    char status[256];
+
+    /* view */
+    ren_view view;
+    ren_orbit orbit;
+    ren_pos detached_eye;
+    bool have_detached;
+    ren_pos last_eye;
+    bool trail, vsync, fullscreen, wire, plain;
+
+    /* panels and input */
+    ui_panel panel[UI_PANEL_COUNT];
+    int focus;              /* focused panel, or -1 */
+    bool help;
+    int line_h;
+    int width, height;
+    int drag_panel, drag_dx, drag_dy; /* -1: none */
+    int drag_slider_panel, drag_slider_row;
+    bool orbit_drag;
+    bool editing;
+    int edit_panel, edit_row;
+    char edit_buf[512];
+    float axis[6];
+    bool quit;
+
+    /* render thread */
+    ui_hist h_dt, h_fps, h_vel[6], h_acc[6], h_depth, h_floor;
+    double prop_angle, last_t;
+    uint64_t last_step;
+    double frame_ms[4096];
+    int frames_done, frames_target;
+    const char *shot_path;
+    int shot_rc;
+    double last_frame_s;
+    uint64_t mesh_gen;
+    size_t mesh_tris;
+    double mesh_build_ms;
+    int chosen_h, chosen_l;
+    atomic_bool render_done;
+    char ren_info[256];
+};
+
+/* ui_panels.c */
+int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows);
+void ui_panels_default_layout(ui_app *a);
+int ui_panel_height(const ui_app *a, ui_panel_id p, int nrows);
+int ui_panel_rows_shown(const ui_app *a, ui_panel_id p, int nrows);
+void ui_panels_draw(ui_app *a);
+int ui_row_h(const ui_app *a);
+int ui_title_h(const ui_app *a);
+
+/* ui_app.c */
+void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac);
+double ui_floor_depth(const ui_app *a, double x, double y);
+
+#endif
