@@ -527,6 +527,57 @@ static int test_sim_reports_a_blow_up(void)
     return 0;
 }
 
+typedef struct stall_hook {
+    uint64_t at;
+    long ms;
+} stall_hook;
+
+/* On the dynamics thread: stall once, as a host hiccup would. */
+static void hook_stall(void *user, uint64_t n, const dyn_state *s)
+{
+    (void)s;
+    stall_hook *h = user;
+    if (n == h->at) {
+        struct timespec ts = {h->ms / 1000, (h->ms % 1000) * 1000000L};
+        nanosleep(&ts, NULL);
+    }
+}
+
+/* After a stall longer than max_catch_up steps the simulator gives the time
+ * up (reported) instead of spiralling; after a shorter one it catches up
+ * with nothing slipped. Sim time is exact either way. */
+static int test_sim_stall_catches_up_or_slips(void)
+{
+    for (int k = 0; k < 2; k++) {
+        eng_sim_def d = eng_sim_default_def();
+        d.fleet.vehicle = nps();
+        d.fleet.mode = ENG_MODE_SERIAL;
+        d.init.nu[0] = 1.5;
+        d.time_scale = 1;
+        d.stop_at = 0.5;
+        d.max_catch_up = k == 0 ? 10 : 60;
+        stall_hook h = {10, k == 0 ? 250 : 100};
+        d.hook = hook_stall;
+        d.hook_user = &h;
+        eng_error err;
+        eng_sim *s = eng_sim_create(&d, &err);
+        ENSURE(s);
+        eng_sim_wait(s);
+        const eng_snapshot *sn = eng_sim_snapshot(s, NULL);
+        ENSURE(sn && sn->step == 50);
+        ENSURE_NEAR(sn->t, 0.5, 1e-12);
+        printf("    stall %ld ms, catch-up limit %d steps: late %llu, slipped %.3f s\n", h.ms,
+               d.max_catch_up, (unsigned long long)sn->late_steps, sn->slipped_s);
+        ENSURE(sn->late_steps >= 1);
+        if (k == 0)
+            ENSURE(sn->slipped_s > 0.1); /* 25 steps behind > 10: given up */
+        else
+            ENSURE(sn->slipped_s == 0); /* 10 steps behind < 60: caught up */
+        eng_sim_destroy(s);
+    }
+    return 0;
+}
+
 static int test_topology_and_pinning_do_not_fail(void)
 {
     eng_topo *t = eng_topo_create();
@@ -662,6 +713,7 @@ const test_case test_engine_cases[] = {
     {"sim_pause_and_single_step", test_sim_pause_and_single_step},
     {"sim_record_and_replay_exactly", test_sim_record_and_replay_exactly},
     {"sim_reports_a_blow_up", test_sim_reports_a_blow_up},
+    {"sim_stall_catches_up_or_slips", test_sim_stall_catches_up_or_slips},
     {"topology_and_pinning_do_not_fail", test_topology_and_pinning_do_not_fail},
     {NULL, NULL},
 };
