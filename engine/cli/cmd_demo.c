@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: MIT
  * auvsim demo: a built-in headless mission over the built-in bay. The NPS
- * AUV II flies a box of waypoints under a simple heading and depth
- * autopilot, holding a minimum altitude over the sea floor, and prints its
+ * AUV II leaves the world origin on the shelf, flies to the head of the
+ * canyon and follows its axis seaward under a simple heading and depth
+ * autopilot, holding a set altitude over the sea floor, and prints its
  * telemetry. Everything it needs is compiled in (vehicle and terrain). */
 #include "cli_util.h"
 
@@ -42,8 +43,8 @@ int cmd_demo(int argc, char **argv)
 {
     const char *seconds_s = NULL, *every_s = NULL;
     const cli_flag flags[] = {
-        {"--seconds", "S", &seconds_s, "mission length, s (default 900)"},
-        {"--every", "S", &every_s, "telemetry interval, s (default 30)"},
+        {"--seconds", "S", &seconds_s, "mission length, s (default 2400)"},
+        {"--every", "S", &every_s, "telemetry interval, s (default 60)"},
     };
     const char *pos[1];
     int npos;
@@ -53,7 +54,7 @@ int cmd_demo(int argc, char **argv)
         return CLI_OK;
     if (rc)
         return rc;
-    double seconds = 900, every = 30;
+    double seconds = 2400, every = 60;
     if (seconds_s && cli_double("--seconds", seconds_s, &seconds))
         return CLI_USAGE;
     if (every_s && cli_double("--every", every_s, &every))
@@ -75,9 +76,19 @@ int cmd_demo(int argc, char **argv)
         fprintf(stderr, "auvsim demo: %s\n", terr.msg);
         return CLI_BAD_INPUT;
     }
-    const double min_alt = 25, speed = 1.5, rpm = 795.7747 * speed, dt = 0.01;
-    const waypoint wps[] = {{0, 0, 40}, {600, 0, 60}, {600, 600, 40}, {0, 600, 80}, {0, 0, 40}};
-    const int nwp = (int)(sizeof wps / sizeof wps[0]);
+    /* Waypoints: the origin, then the canyon's landmarks seaward; the
+     * depth wanted is `alt` above the floor, never deeper than max_depth. */
+    const double alt = 30, max_depth = 400, speed = 1.8, rpm = 795.7747 * speed, dt = 0.01;
+    ter_bay_desc bd = ter_bay_default();
+    ter_bay_landmark lm[TER_BAY_LANDMARKS];
+    ter_bay_landmarks(&bd, lm, TER_BAY_LANDMARKS);
+    waypoint wps[4];
+    const int nwp = 4;
+    for (int i = 0; i < nwp; i++) {
+        wps[i].x = lm[i].x; /* origin, canyon_head, canyon_shelf, canyon_shelf_break */
+        wps[i].y = lm[i].y;
+        wps[i].depth = max_depth;
+    }
     dyn_state s = dyn_state_zero();
     s.pos[2] = 20;
     s.nu[0] = speed;
@@ -88,8 +99,10 @@ int cmd_demo(int argc, char **argv)
     printf("auvsim demo: %s over the built-in bay (%d x %d posts, %.0f m spacing), "
            "current 0.05 m/s N, 0.02 m/s E\n",
            v.name, bay.cols, bay.rows, bay.dx);
-    printf("mission: %d waypoints, %.1f m/s, minimum altitude %.0f m; telemetry every %.0f s\n\n",
-           nwp - 1, speed, min_alt, every);
+    printf("mission: from the origin to the canyon head (%.0f m N, %.0f m E), then down the "
+           "canyon axis;\n%.1f m/s, %.0f m above the floor (at most %.0f m deep); telemetry "
+           "every %.0f s\n\n",
+           lm[1].x, lm[1].y, speed, alt, max_depth, every);
     printf("%7s %8s %8s %7s %7s %7s %7s %6s %6s %7s %7s %3s\n", "t s", "north m", "east m",
            "depth", "floor", "alt m", "hdg deg", "kn", "rpm", "rud deg", "stn deg", "wp");
     long n_total = lround(seconds / dt), n_every = lround(every / dt);
@@ -109,8 +122,8 @@ int cmd_demo(int argc, char **argv)
         if (hypot(dxw, dyw) < 30 && wp < nwp - 1)
             wp++;
         double z_des = w->depth;
-        if (isfinite(floor) && z_des > floor - min_alt)
-            z_des = floor - min_alt; /* terrain following: keep clear of the floor */
+        if (isfinite(floor) && z_des > floor - alt)
+            z_des = floor - alt; /* terrain following: hold the altitude */
         if (z_des < 5)
             z_des = 5;
         autopilot(&v, &s, atan2(dyw, dxw), z_des, rpm, &cmd);
