@@ -181,8 +181,9 @@ typedef struct ter_bay_landmark {
     double x, y;      /* world metres, x north, y east */
 } ter_bay_landmark;
 int ter_bay_landmarks(const ter_bay_desc *d, ter_bay_landmark *out, int cap);
-/* The same points for the default bay (ter_bay_default()), rounded to 1 m,
- * with their depths there in the comments (see docs/terrain.md). */
+/* The canyon head of the default bay (ter_bay_default()), world metres;
+ * about 200 m deep there, the origin about 86 m (docs/terrain.md lists all
+ * the points with their depths). */
 #define TER_BAY_CANYON_HEAD_X 2500.0
 #define TER_BAY_CANYON_HEAD_Y 3000.0
 
@@ -269,10 +270,14 @@ typedef struct ter_mesh {
 /* Build the whole mesh around world (x, y). */
 ter_status ter_vtra_build(const ter_grid *g, const ter_vtra_params *p, double x, double y,
                           ter_mesh *m);
-/* Move the observer: rebuild only the levels whose placement changed and
- * re-blend morph bands. Same result as ter_vtra_build at (x, y) (a full
- * rebuild happens when the outer level moves far or the mesh is clipped).
- * *levels_rebuilt (optional) counts the levels whose vertices were rewritten. */
+/* Move the observer: in each level whose block or hole moved, vertices that
+ * stay are moved to their new slots and only the posts the move exposed are
+ * made; triangles are re-emitted only where a hole moved, block bounds only
+ * where vertices changed; then the morph bands are re-blended. The same
+ * result as ter_vtra_build at (x, y), bit for bit except the vertex x, y,
+ * which stay relative to the mesh's origin (a full rebuild happens when the
+ * outer level moves far or the mesh is clipped). *levels_rebuilt (optional)
+ * counts the levels whose vertices changed. */
 ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt);
 
 /* ---------------------------------------------------------------- culling */
