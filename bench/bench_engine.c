@@ -183,8 +183,9 @@ int bench_engine(const bench_opts *o)
             }
         }
     }
-    printf("\nbarrier us: mean time the stepping thread waits per barrier round (serial mode has "
-           "none);\nthe equation mode meets 10 times per rk4 step, the fleet mode twice.\n");
+    printf("\nbarrier us: mean time the stepping thread waits per round (serial mode has none).\n"
+           "Rounds per rk4 step: equation mode with one block of vehicles (up to 64) 4 (stage\n"
+           "events), with more blocks 10 (barriers); fleet mode 2.\n");
 
     const double secs = o->quick ? 0.3 : 3.0;
     printf("\nreal time: one vehicle at 1 kHz (dt 0.001 s) for %.1f s\n", secs);
