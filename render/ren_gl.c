@@ -357,7 +357,10 @@ void ren_destroy(ren_ctx *r)
     if (r->egl_context) {
         eglMakeCurrent(r->egl_display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         eglDestroyContext(r->egl_display, r->egl_context);
-        eglTerminate(r->egl_display);
+        /* The display is process-wide and stays initialised: terminating it
+         * makes Mesa unload its driver, only to load it again for the next
+         * context (and leaves LeakSanitizer with frames of an unloaded
+         * module that no suppression can name). */
         eglReleaseThread();
     }
     free(r->b2);

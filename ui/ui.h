@@ -113,6 +113,7 @@ typedef struct ui_def {
     bool vsync;
     bool fullscreen;
     bool help;                 /* start with the help overlay */
+    bool grid;                 /* start with the terrain's wireframe grid */
     unsigned panels;           /* visible panels: bit per ui_panel_id */
     double time_scale;         /* 1 = real time */
 } ui_def;

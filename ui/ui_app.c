@@ -137,6 +137,8 @@ static void set_slider(ui_app *a, int key, double v)
 static void nudge(ui_app *a, int key, double step)
 {
     int act = key == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : key;
+    if (a->playing)
+        a->cmd = a->snap.cmd; /* take over from the tape */
     set_slider(a, key, a->cmd.act[act] + step);
 }
 
@@ -161,6 +163,8 @@ static void do_record(ui_app *a, bool on)
 static void do_stop(ui_app *a)
 {
     bool was_rec = a->recording;
+    if (a->playing)
+        a->cmd = a->snap.cmd; /* fly on with the tape's last commands */
     restart_sim(a, &a->snap.state, &a->cmd, NULL, NULL);
     status(a, was_rec ? "recorded %s" : "stopped", a->record_path);
 }
@@ -486,6 +490,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
     a->vsync = def->vsync;
     a->fullscreen = def->fullscreen;
     a->help = def->help;
+    a->wire = def->grid;
     hist_init(&a->h_dt);
     hist_init(&a->h_fps);
     for (int i = 0; i < 6; i++) {
@@ -1013,6 +1018,13 @@ int ui_frame(ui_app *a)
     double floor = ui_floor_depth(a, snap.state.pos[0], snap.state.pos[1]);
     double sat_alt = orbit.dist * 5; /* U / O and the wheel zoom it too */
     ren_camera_for_view(view, &orbit, sc.H, have_det ? &det : NULL, nose, sat_alt, &sc.cam);
+    if (view == REN_VIEW_DETACHED && !have_det) {
+        /* Started detached: stay where the orbit put the observer first. */
+        pthread_mutex_lock(&a->lock);
+        a->detached_eye = sc.cam.eye;
+        a->have_detached = true;
+        pthread_mutex_unlock(&a->lock);
+    }
     /* Keep the camera out of the floor in the orbit views. */
     if (view == REN_VIEW_ORBIT || view == REN_VIEW_DETACHED) {
         double fz = ui_floor_depth(a, sc.cam.eye.x, sc.cam.eye.y);

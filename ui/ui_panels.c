@@ -106,7 +106,9 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
             r = add(rows, &n, UI_ROW_SLIDER, c[i].act, c[i].name, c[i].label);
             int act = c[i].act == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : c[i].act;
-            double lim = a->veh.act_max[act], v = a->cmd.act[act];
+            double lim = a->veh.act_max[act];
+            /* Playing a tape, the tape commands: show what is in force. */
+            double v = a->playing ? a->snap.cmd.act[act] : a->cmd.act[act];
             r->frac = lim > 0 ? (v / lim + 1) / 2 : 0.5;
             if (act == DYN_ACT_RPM)
                 snprintf(r->value, sizeof r->value, "%.0f rpm (max %.0f)", v, lim);

@@ -40,7 +40,7 @@ int cmd_pilot(int argc, char **argv)
 {
     const char *vehicle = NULL, *world = NULL, *tape = NULL, *record = NULL, *frames = NULL,
                *shot = NULL, *view = NULL, *size = NULL, *panels = NULL, *novsync = NULL,
-               *full = NULL, *bay_posts = NULL, *help = NULL;
+               *full = NULL, *bay_posts = NULL, *help = NULL, *grid = NULL;
     const cli_flag flags[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default vehicles/nps_auv2.h)"},
         {"--world", "W", &world, "bay | pool | flat | terrain:FILE (default bay)"},
@@ -52,6 +52,7 @@ int cmd_pilot(int argc, char **argv)
         {"--size", "WxH", &size, "window size in pixels (default 1280x720)"},
         {"--panels", "LIST", &panels, "panels shown: all, none, or names joined by commas"},
         {"--show-help", NULL, &help, "start with the help overlay shown"},
+        {"--grid", NULL, &grid, "start with the terrain's wireframe grid on"},
         {"--no-vsync", NULL, &novsync, "do not wait for the display's refresh"},
         {"--fullscreen", NULL, &full, "start full screen"},
         {"--bay-posts", "N", &bay_posts, "posts per side of the built-in bay (default 4097)"},
@@ -81,6 +82,7 @@ int cmd_pilot(int argc, char **argv)
     d.vsync = !novsync && !frames;
     d.fullscreen = full != NULL;
     d.help = help != NULL;
+    d.grid = grid != NULL;
     long nframes = 0;
     if (frames && cli_int("--frames", frames, &nframes) != 0)
         return CLI_USAGE;
