@@ -40,20 +40,23 @@
 
 /* Contact parameters per material: natural frequency (rad/s), damping
  * ratio, friction coefficient, and whether the damper also pulls. The
- * restitution of a linear spring-damper is exp(-zeta pi / sqrt(1-zeta^2)). */
+ * force is clamped at zero (a floor does not pull) except in silt, so the
+ * restitution is higher than the unclamped exp(-zeta pi / sqrt(1-zeta^2));
+ * docs/constraints.md gives the measured values. */
 typedef struct mat_params {
     double omega, zeta, mu;
     int suction;
 } mat_params;
 
 static const mat_params mat_table[DYN_MAT_COUNT] = {
-    [DYN_MAT_SAND] = {8.0, 0.6, 0.5, 0},      /* e = 0.095 */
-    [DYN_MAT_ROCK] = {12.0, 0.3, 0.6, 0},     /* e = 0.37 */
-    [DYN_MAT_SILT] = {3.0, 1.5, 0.9, 1},      /* overdamped: e = 0, holds */
-    [DYN_MAT_CONCRETE] = {12.0, 0.35, 0.5, 0}, /* e = 0.31 */
-    [DYN_MAT_SURFACE] = {6.0, 1.0, 0.0, 0},   /* critically damped, frictionless */
+    [DYN_MAT_SAND] = {8.0, 1.0, 0.5, 0},       /* restitution ~0.1 (measured, docs) */
+    [DYN_MAT_ROCK] = {12.0, 0.5, 0.6, 0},      /* ~0.3 */
+    [DYN_MAT_SILT] = {3.0, 1.5, 0.9, 1},       /* overdamped and pulling: 0, holds */
+    [DYN_MAT_CONCRETE] = {12.0, 0.55, 0.5, 0}, /* ~0.3 */
+    [DYN_MAT_SURFACE] = {6.0, 1.0, 0.0, 0},    /* critically damped, frictionless */
 };
 
+#define SILT_SPRING_BACK 0.1 /* silt's spring when not being entered */
 #define RAMP_DEPTH 0.005    /* m: the damper fades in over the first 5 mm */
 #define SLIP_SPEED 0.02     /* m/s: friction is viscous below this */
 #define FRICTION_RATE 10.0  /* 1/s: most friction damping per unit effective mass */
@@ -412,14 +415,9 @@ static int feature_on(const dyn_env *env, int f)
     return env->surface;
 }
 
-/* 1 / (J M^-1 J^T) for a unit body force along nb at body point rb. */
-static double effective_mass(const dyn_vehicle *v, const double rb[3], const double nb[3])
+/* 1 / (J M^-1 J^T) for a generalised direction J (body force, moment). */
+static double jacobian_mass(const dyn_vehicle *v, const double J[6])
 {
-    double J[6];
-    J[0] = nb[0];
-    J[1] = nb[1];
-    J[2] = nb[2];
-    cross(rb, nb, J + 3);
     double q = 0;
     for (int i = 0; i < 6; i++) {
         double acc = 0;
@@ -428,6 +426,17 @@ static double effective_mass(const dyn_vehicle *v, const double rb[3], const dou
         q += J[i] * acc;
     }
     return q > 0 ? 1 / q : 0;
+}
+
+/* The same for a unit body force along nb at body point rb. */
+static double effective_mass(const dyn_vehicle *v, const double rb[3], const double nb[3])
+{
+    double J[6];
+    J[0] = nb[0];
+    J[1] = nb[1];
+    J[2] = nb[2];
+    cross(rb, nb, J + 3);
+    return jacobian_mass(v, J);
 }
 
 static void keep_contact(dyn_contact_set *set, const dyn_contact *c)
@@ -461,6 +470,22 @@ static void contacts(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
         double dsum = 0;
         for (int j = 0; j < n; j++)
             dsum += buf[j].depth;
+        /* The effective mass of the pattern: the depth-weighted mean of the
+         * points' Jacobians J = [n, r x n] (body), so a hull lying along a
+         * floor has its whole heave mass and a nose touching a wall only
+         * what the nose carries. */
+        double Jf[6] = {0, 0, 0, 0, 0, 0};
+        for (int j = 0; j < n; j++) {
+            double nb[3], rn[3];
+            rot_t(R, buf[j].n, nb);
+            cross(buf[j].rb, nb, rn);
+            const double w = buf[j].depth / dsum;
+            for (int k = 0; k < 3; k++) {
+                Jf[k] += w * nb[k];
+                Jf[3 + k] += w * rn[k];
+            }
+        }
+        const double me = jacobian_mass(v, Jf);
         set->features |= 1u << feat;
         set->count += n;
         for (int j = 0; j < n; j++) {
@@ -475,13 +500,15 @@ static void contacts(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
             for (int k = 0; k < 3; k++)
                 vw[k] += env->current[k];
             const double vn = vw[0] * c->n[0] + vw[1] * c->n[1] + vw[2] * c->n[2];
-            double nb[3];
-            rot_t(R, c->n, nb);
-            const double me = effective_mass(v, c->rb, nb);
             const double share = c->depth / dsum;
             const double ramp = c->depth < RAMP_DEPTH ? c->depth / RAMP_DEPTH : 1;
+            /* Silt is plastic: it resists being entered with its full
+             * spring but springs back with a tenth of it, so what sinks in
+             * stays in. */
+            const double kspring = mp->suction && vn >= 0 ? SILT_SPRING_BACK : 1;
             double fn = share * me *
-                        (mp->omega * mp->omega * c->depth - 2 * mp->zeta * mp->omega * vn * ramp);
+                        (kspring * mp->omega * mp->omega * c->depth -
+                         2 * mp->zeta * mp->omega * vn * ramp);
             if (!mp->suction && fn < 0)
                 fn = 0;
             double fw[3] = {fn * c->n[0], fn * c->n[1], fn * c->n[2]};

@@ -6,10 +6,12 @@ add_executable(auvsim_tests
   test_engine.c
   test_terrain.c
   test_render.c
-  test_ui.c)
+  test_ui.c
+  test_constraints.c
+  ${PROJECT_SOURCE_DIR}/engine/cli/cli_world.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(auvsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
-  ${PROJECT_SOURCE_DIR}/terrain)
+  ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/engine/cli)
 target_link_libraries(auvsim_tests PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain
   auvsim_engine auvsim_bench auvsim_ui PkgConfig::SDL2)
 
@@ -36,6 +38,14 @@ set_tests_properties(terrain_paging PROPERTIES LABELS "threads")
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
   $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES LABELS "cli")
+
+# Dynamic constraints (docs/constraints.md): surface, pool, sea floor.
+add_test(NAME constraints COMMAND auvsim_tests constraints)
+set_tests_properties(constraints PROPERTIES LABELS "unit")
+# A short stress run: zero violations, and the same table from the same seed.
+add_test(NAME stress_short COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_stress.sh
+  $<TARGET_FILE:auvsim>)
+set_tests_properties(stress_short PROPERTIES LABELS "cli")
 
 # Every public header compiles on its own (it includes what it uses).
 set(AUVSIM_PUBLIC_HEADERS

@@ -45,6 +45,7 @@ static const struct {
     {"engine", test_engine_cases},
     {"render", test_render_cases},
     {"ui", test_ui_cases},
+    {"constraints", test_constraints_cases},
 };
 
 int main(int argc, char **argv)
@@ -75,7 +76,7 @@ int main(int argc, char **argv)
         }
     }
     if (!matched_module) {
-        fprintf(stderr, "usage: auvsim_tests [all|dynamics|terrain|engine] [FILTER]\n");
+        fprintf(stderr, "usage: auvsim_tests [all|dynamics|terrain|engine|constraints] [FILTER]\n");
         return 2;
     }
     printf("%d passed, %d failed\n", passed, failed);

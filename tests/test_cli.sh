@@ -82,9 +82,9 @@ if [ ! -e "$T/bad.csv" ] && ! ls "$T"/bad.csv.tmp.* >/dev/null 2>&1; then pass=$
   fail=$((fail + 1)); echo "FAIL: a failed run left a CSV behind"; fi
 expect 1 "missing tape" -- "$AUVSIM" run --tape "$T/none.tape"
 
-# Not built yet: honest, exit 2.
-expect 2 "stress not built yet" -- "$AUVSIM" stress --vehicles 1 --seconds 1 --seed 1
-grep_in err "not built yet" "stress says not built yet"
+# stress is built (issue 8): a tiny run passes and prints its table.
+expect 0 "stress runs" -- "$AUVSIM" stress --vehicles 2 --seconds 5 --seed 1
+grep_in out "^result: PASS" "stress prints its result"
 
 # demo runs and prints telemetry.
 expect 0 "demo" -- "$AUVSIM" demo --seconds 60 --every 20
@@ -208,6 +208,33 @@ expect 2 "terrain mesh with a horizon that is not a power of two" -- "$AUVSIM" t
 grep_in err "powers of two" "bad horizon message"
 expect 2 "terrain mesh without --at" -- "$AUVSIM" terrain mesh --terrain bay --horizon 512 --levels 5
 expect 2 "terrain unknown subcommand" -- "$AUVSIM" terrain frob
+
+# --- constraints ---
+# auvsim run --world (docs/constraints.md): every world runs; a vehicle
+# driven at the pool's north wall stays inside it, and its contact is in
+# the event log; steps beyond what the contacts allow are refused.
+cat >"$T/wall.tape" <<'TAPE'
+# auvsim tape 1
+init x=10 z=1.2 u=1.8 rpm=1500
+end 20
+TAPE
+for w in sea pool bay; do
+  expect 0 "run --world $w" -- "$AUVSIM" run --tape "$T/wall.tape" --world $w --dt 0.05 --csv "$T/w_$w.csv" --events "$T/ev_$w.csv"
+done
+grep_in out "contacts \(" "run summary counts contacts"
+grep_in out "^clipped commands: 0" "run summary counts clipped commands"
+head -1 "$T/ev_pool.csv" >"$T/evh"
+grep_in evh "^t,vehicle,x,y,z,normal_speed,material,feature,depth,force$" "event log header"
+grep_in ev_pool.csv ",concrete,north wall," "pool wall contact logged"
+awk -F, 'NR > 1 && ($2 > 18.288 + 2.65 + 0.25) { bad = 1 } END { exit bad }' "$T/w_pool.csv"
+if [ $? = 0 ]; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: the vehicle left the pool"; fi
+expect 2 "run --world pool --dt 0.5 refused" -- "$AUVSIM" run --tape "$T/wall.tape" --world pool --dt 0.5
+grep_in err "need dt <= 0.1 s" "dt limit message"
+expect 2 "run --world nowhere" -- "$AUVSIM" run --tape "$T/wall.tape" --world nowhere
+expect 1 "run --world terrain:missing" -- "$AUVSIM" run --tape "$T/wall.tape" --world terrain:"$T/none.asc"
+printf '# auvsim tape 1\ninit z=5 u=1 rpm=800\n1.0 rudder=30 rpm=2000\nend 3\n' >"$T/clip.tape"
+expect 0 "run a clipping tape" -- "$AUVSIM" run --tape "$T/clip.tape" --world sea
+grep_in out "^clipped commands: 2" "clipped commands counted"
 
 echo "cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -8,6 +8,8 @@ add_executable(auvsim
   cmd_vehicle.c
   cmd_terrain.c
   cmd_bench.c
-  cmd_pilot.c)
+  cmd_pilot.c
+  cmd_stress.c
+  cli_world.c)
 target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_engine auvsim_bench auvsim_ui)
 set_target_properties(auvsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

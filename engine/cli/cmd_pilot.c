@@ -135,27 +135,3 @@ int cmd_pilot(int argc, char **argv)
     ui_destroy(app);
     return r == 0 ? CLI_OK : CLI_BAD_INPUT;
 }
-
-/* auvsim stress: the constraint stress test (issue 8). */
-int cmd_stress(int argc, char **argv)
-{
-    const char *vehicles = NULL, *seconds = NULL, *seed = NULL, *world = NULL;
-    const cli_flag flags[] = {
-        {"--vehicles", "N", &vehicles, "vehicles in the fleet"},
-        {"--seconds", "S", &seconds, "simulated seconds per vehicle"},
-        {"--seed", "K", &seed, "seed of the random command programs"},
-        {"--world", "W", &world, "pool | bay | sea | terrain:FILE"},
-    };
-    const char *pos[1];
-    int npos;
-    int rc = cli_parse(argc, argv, 1,
-                       "auvsim stress --vehicles N --seconds S --seed K [--world W]   "
-                       "(not built yet: issue 8)",
-                       flags, (int)(sizeof flags / sizeof flags[0]), pos, 0, &npos);
-    if (rc < 0)
-        return CLI_OK;
-    if (rc)
-        return rc;
-    fprintf(stderr, "auvsim stress: not built yet (dynamic constraints are issue 8)\n");
-    return CLI_USAGE;
-}

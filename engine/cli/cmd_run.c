@@ -2,6 +2,7 @@
  * auvsim run: a vehicle through a tape, headless, as fast as possible, with
  * the CSV of shared/docs/interfaces.md and a summary on stdout. */
 #include "cli_util.h"
+#include "cli_world.h"
 
 #include "dyn.h"
 #include "eng.h"
@@ -81,7 +82,50 @@ typedef struct run_out {
     double dt;
     double psi_cont;
     dyn_state last;
+    /* Contact events (constrained worlds): a contact begins when a feature
+     * touched now was not touched at the step before. */
+    const dyn_vehicle *v;
+    const dyn_env *env;
+    FILE *events;
+    unsigned prev_features;
+    long contacts_by_material[DYN_MAT_COUNT];
+    long contacts;
+    double deepest;
 } run_out;
+
+/* The event log's header (docs/constraints.md). */
+#define RUN_EVENTS_HEADER "t,vehicle,x,y,z,normal_speed,material,feature,depth,force\n"
+
+static void run_contacts(run_out *o, uint64_t n, const dyn_state *s)
+{
+    dyn_contact_set set;
+    dyn_contacts_find(o->v, s, o->env, &set);
+    const unsigned fresh = set.features & ~o->prev_features;
+    o->prev_features = set.features;
+    for (int k = 0; k < set.kept; k++)
+        if (set.c[k].feature != DYN_FEAT_SURFACE && set.c[k].depth > o->deepest)
+            o->deepest = set.c[k].depth;
+    if (!fresh)
+        return;
+    for (int f = 0; f < DYN_FEAT_COUNT; f++) {
+        if (!(fresh & (1u << f)))
+            continue;
+        /* The deepest kept point on that feature stands for the contact. */
+        const dyn_contact *c = NULL;
+        for (int k = 0; k < set.kept && !c; k++)
+            if (set.c[k].feature == f)
+                c = &set.c[k];
+        if (!c)
+            continue;
+        o->contacts++;
+        o->contacts_by_material[c->material]++;
+        if (o->events)
+            fprintf(o->events, "%.10g,0,%.6f,%.6f,%.6f,%.6f,%s,%s,%.6f,%.3f\n",
+                    (double)n * o->dt, c->point[0], c->point[1], c->point[2], c->speed,
+                    dyn_material_name((dyn_material)c->material),
+                    dyn_feature_name((dyn_feature)c->feature), c->depth, c->force);
+    }
+}
 
 /* On the dynamics thread, after every step: psi kept continuous through
  * north, a CSV row every `every` steps. */
@@ -93,14 +137,19 @@ static void run_hook(void *user, uint64_t n, const dyn_state *s)
     o->psi_cont = dyn_angle_unwrap(o->psi_cont, psi);
     if (o->csv && (n % (uint64_t)o->every == 0 || n == o->last_n))
         csv_row(o->csv, (double)n * o->dt, s, o->psi_cont);
+    if (dyn_env_constrained(o->env))
+        run_contacts(o, n, s);
     o->last = *s;
 }
 
 /* A command beyond the vehicle's limits is not an error (the actuator
  * saturates, as on the real vehicle) but the user is told once per key. */
-static void warn_clipped(const char *tape_path, const dyn_vehicle *v, const dyn_tape *tape)
+static long warn_clipped(const char *tape_path, const dyn_vehicle *v, const dyn_tape *tape)
 {
     int warned[DYN_ACT_COUNT] = {0};
+    long clipped = dyn_command_clipped_count(v, &tape->init_cmd);
+    for (int i = 0; i < tape->event_count; i++)
+        clipped += dyn_command_clip_message(v, tape->events[i].key, tape->events[i].value, NULL, 0);
     for (int a = 0; a < DYN_ACT_COUNT; a++) {
         double val = tape->init_cmd.act[a];
         if (fabs(val) > v->act_max[a] * (1 + 1e-12) && !warned[a]) {
@@ -124,6 +173,7 @@ static void warn_clipped(const char *tape_path, const dyn_vehicle *v, const dyn_
                     a == DYN_ACT_RPM ? v->act_max[a] : v->act_max[a] / DYN_DEG);
         }
     }
+    return clipped;
 }
 
 int cmd_run(int argc, char **argv)
@@ -131,7 +181,7 @@ int cmd_run(int argc, char **argv)
     const char *vehicle = NULL, *tape_path = NULL, *dt_s = NULL, *integ_s = NULL,
                *dur_s = NULL, *csv_path = NULL, *every_s = NULL, *workers_s = NULL,
                *world = NULL, *quiet = NULL, *scale_s = NULL, *pin = NULL, *verbose = NULL,
-               *current_s = NULL;
+               *current_s = NULL, *events_path = NULL;
     const cli_flag flags[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
         {"--tape", "F", &tape_path, "the tape to run (required)"},
@@ -147,7 +197,11 @@ int cmd_run(int argc, char **argv)
          "0 = as fast as possible (default); X = X times real time (0.01 to 1000)"},
         {"--pin", NULL, &pin, "place the threads on cores (hwloc)"},
         {"--verbose", NULL, &verbose, "say how the run was executed and where threads ran"},
-        {"--world", "W", &world, "open (default) | sea | pool | bay | terrain:FILE"},
+        {"--world", "W", &world,
+         "open (default) | sea | pool | bay | terrain:FILE (docs/constraints.md)"},
+        {"--events", "F", &events_path,
+         "constrained worlds: write every contact (t, vehicle, point, normal speed, "
+         "material) to this CSV"},
         {"--current", "S,DIR[,W]", &current_s,
          "ocean current: speed m/s, direction it flows toward (deg from north), "
          "optional vertical m/s (down +)"},
@@ -155,7 +209,7 @@ int cmd_run(int argc, char **argv)
     };
     const char *usage = "auvsim run --vehicle F --tape F [--dt S] [--integrator rk4|euler|"
                         "modified-euler] [--duration S] [--csv F] [--csv-every S] [--workers N] "
-                        "[--world W]";
+                        "[--world W] [--events F]";
     const char *pos[1];
     int npos;
     int rc = cli_parse(argc, argv, 1, usage, flags, (int)(sizeof flags / sizeof flags[0]), pos,
@@ -189,18 +243,6 @@ int cmd_run(int argc, char **argv)
             return CLI_USAGE;
         }
     }
-    if (world && strcmp(world, "open") != 0) {
-        if (strcmp(world, "sea") == 0 || strcmp(world, "pool") == 0 ||
-            strcmp(world, "bay") == 0 || strncmp(world, "terrain:", 8) == 0) {
-            fprintf(stderr, "auvsim run: --world %s: not built yet (the free surface, pool and "
-                            "sea-floor constraints are issue 8); only 'open' runs today\n",
-                    world);
-            return CLI_USAGE;
-        }
-        fprintf(stderr, "auvsim run: unknown world '%s' (open, sea, pool, bay, terrain:FILE)\n",
-                world);
-        return CLI_USAGE;
-    }
     eng_mode mode = ENG_MODE_AUTO;
     long workers = -1;
     if (workers_s && strcmp(workers_s, "auto") != 0) {
@@ -229,9 +271,28 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "%s\n", err.msg);
         return CLI_BAD_INPUT;
     }
+    /* The world: open (the textbook equations, bit for bit as before), or
+     * bounded by the free surface, the pool or a sea floor. */
+    static cli_world wld; /* the floor callback points at it */
+    char wmsg[600];
+    int wrc = cli_world_open(&wld, world, &v, wmsg, sizeof wmsg);
+    if (wrc != 0) {
+        fprintf(stderr, "auvsim run: --world: %s\n", wmsg);
+        return wrc == 2 ? CLI_USAGE : CLI_BAD_INPUT;
+    }
+    memcpy(wld.env.current, env.current, sizeof env.current);
+    env = wld.env;
+    if (dt > dyn_env_max_dt(&env, integ) * (1 + 1e-12)) {
+        fprintf(stderr, "auvsim run: --dt %g: the %s world's contacts need dt <= %g s with %s "
+                        "(docs/constraints.md, \"No tunnelling\")\n",
+                dt, wld.name, dyn_env_max_dt(&env, integ), dyn_integrator_name(integ));
+        cli_world_close(&wld);
+        return CLI_USAGE;
+    }
     dyn_tape tape;
     if (dyn_tape_load(tape_path, &tape, &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
+        cli_world_close(&wld);
         return CLI_BAD_INPUT;
     }
     if (duration < 0)
@@ -248,9 +309,22 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "auvsim run: --csv-every %g s is not a positive multiple of --dt %g s\n",
                 every, dt);
         dyn_tape_free(&tape);
+        cli_world_close(&wld);
         return CLI_USAGE;
     }
-    warn_clipped(tape_path, &v, &tape);
+    const long clipped = warn_clipped(tape_path, &v, &tape);
+    FILE *events = NULL;
+    if (events_path) {
+        events = fopen(events_path, "w");
+        if (!events) {
+            fprintf(stderr, "%s: cannot write: ", events_path);
+            perror(NULL);
+            dyn_tape_free(&tape);
+            cli_world_close(&wld);
+            return CLI_BAD_INPUT;
+        }
+        fputs(RUN_EVENTS_HEADER, events);
+    }
 
     FILE *csv = NULL;
     char tmp_path[4096] = "";
@@ -272,7 +346,8 @@ int cmd_run(int argc, char **argv)
         fputs("t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm\n", csv);
     }
 
-    run_out out = {csv, nevery, (uint64_t)nsteps, dt, 0, dyn_state_zero()};
+    run_out out = {csv, nevery, (uint64_t)nsteps, dt, 0, dyn_state_zero(), &v, &env, events,
+                   0, {0}, 0, 0};
     dyn_state_euler(&tape.init, NULL, NULL, &out.psi_cont);
     eng_sim_def d = eng_sim_default_def();
     d.fleet.vehicle = &v;
@@ -315,6 +390,11 @@ int cmd_run(int argc, char **argv)
     dyn_state s = out.last;
     const double wall = now_s() - t0;
     dyn_tape_free(&tape);
+    cli_world_close(&wld);
+    if (events && ((fflush(events) != 0) | (ferror(events) != 0) | (fclose(events) != 0))) {
+        fprintf(stderr, "%s: write failed\n", events_path);
+        failed = 1;
+    }
     if (csv && csv != stdout) {
         int bad = fflush(csv) != 0 || ferror(csv);
         bad |= fclose(csv) != 0;
@@ -354,6 +434,14 @@ int cmd_run(int argc, char **argv)
         fprintf(o, "wall time %.4f s, real-time factor %.0fx\n", wall,
                 wall > 0 ? (double)nsteps * dt / wall : 0.0);
         fprintf(o, "execution: %s\n", reason[0] ? reason : "no steps");
+        fprintf(o, "clipped commands: %ld (beyond the vehicle's actuator limits)\n", clipped);
+        if (dyn_env_constrained(&env)) {
+            fprintf(o, "world %s: %ld contacts (", wld.name, out.contacts);
+            for (int m = 0; m < DYN_MAT_COUNT; m++)
+                fprintf(o, "%s%s %ld", m ? ", " : "", dyn_material_name((dyn_material)m),
+                        out.contacts_by_material[m]);
+            fprintf(o, "), deepest penetration %.3f m\n", out.deepest);
+        }
     }
     return CLI_OK;
 }

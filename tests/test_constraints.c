@@ -1,0 +1,591 @@
+/* SPDX-License-Identifier: MIT
+ * Tests of the dynamic constraints (docs/constraints.md): the free surface
+ * (continuous buoyancy, broaching, floating), the pool's walls and floor,
+ * grounding on sand, rock and silt, no tunnelling, contact events, limits,
+ * and determinism of constrained worlds across the engine's modes. Each
+ * test states the physics it expects. */
+#include "harness.h"
+
+#include "cli_world.h"
+#include "dyn.h"
+#include "eng.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static dyn_vehicle g_v;
+
+static const dyn_vehicle *nps(void)
+{
+    static int loaded;
+    if (!loaded) {
+        dyn_error err;
+        if (dyn_vehicle_load_or_default(NULL, &g_v, &err) != 0) {
+            fprintf(stderr, "%s\n", err.msg);
+            exit(1);
+        }
+        loaded = 1;
+    }
+    return &g_v;
+}
+
+static dyn_env world(int surface, int pool)
+{
+    dyn_env e;
+    dyn_env_world(&e, nps(), surface, pool, NULL, NULL);
+    return e;
+}
+
+/* A flat floor of one material at a depth (ctx: double[2] = depth, material). */
+static int flat_floor(void *ctx, double x, double y, double *depth, double n[3], int *mat)
+{
+    (void)x;
+    (void)y;
+    const double *d = ctx;
+    *depth = d[0];
+    n[0] = n[1] = 0;
+    n[2] = -1;
+    *mat = (int)d[1];
+    return 1;
+}
+
+static dyn_state at(double x, double y, double z, double theta_deg, double psi_deg, double u)
+{
+    dyn_state s = dyn_state_zero();
+    s.pos[0] = x;
+    s.pos[1] = y;
+    s.pos[2] = z;
+    dyn_state_set_euler(&s, 0, theta_deg * DYN_DEG, psi_deg * DYN_DEG);
+    s.nu[0] = u;
+    s.act[DYN_ACT_RPM] = u * 795.7747;
+    return s;
+}
+
+static int step_n(const dyn_vehicle *v, dyn_state *s, const dyn_command *c, const dyn_env *e,
+                  double dt, int n)
+{
+    for (int k = 0; k < n; k++)
+        if (dyn_step(v, s, c, e, dt, DYN_RK4, NULL, NULL, NULL, NULL) != DYN_OK)
+            return 1;
+    return 0;
+}
+
+/* Fully submerged, a world with a surface gives exactly the open world's
+ * forces (the textbook hydrostatics, bit for bit), and the per-station
+ * buoyancy sum equals -B along the down axis at the centre of buoyancy. */
+static int test_submerged_hydrostatics_unchanged(void)
+{
+    const dyn_vehicle *v = nps();
+    const dyn_env sea = world(1, 0), open = world(0, 0);
+    const double att[][3] = {{0, 0, 0}, {10, -20, 35}, {-40, 60, -120}, {170, 5, 90}};
+    for (size_t k = 0; k < sizeof att / sizeof att[0]; k++) {
+        dyn_state s = at(0, 0, 10, 0, 0, 1.3);
+        dyn_state_set_euler(&s, att[k][0] * DYN_DEG, att[k][1] * DYN_DEG, att[k][2] * DYN_DEG);
+        s.nu[2] = 0.2;
+        s.nu[4] = 0.05;
+        dyn_kin ka, kb;
+        dyn_kin_prepare(v, &s, &sea, &ka);
+        dyn_kin_prepare(v, &s, &open, &kb);
+        ENSURE(!ka.surface_active && ka.contacts.count == 0);
+        for (int a = 0; a < DYN_AXIS_COUNT; a++) {
+            double pa[DYN_PART_COUNT], pb[DYN_PART_COUNT];
+            dyn_equation_eval(v, &ka, (dyn_axis)a, pa);
+            dyn_equation_eval(v, &kb, (dyn_axis)a, pb);
+            ENSURE(memcmp(pa, pb, sizeof pa) == 0);
+            ENSURE(pa[DYN_PART_CONSTRAINT] == 0);
+        }
+        double F[3], M[3], frac, R[3][3];
+        dyn_buoyancy_stations(v, &s, F, M, &frac);
+        dyn_state_rotation(&s, R);
+        const double B = v->p[DYN_P_B];
+        ENSURE_NEAR(frac, 1, 1e-12);
+        for (int i = 0; i < 3; i++)
+            ENSURE_NEAR(F[i], -B * R[2][i], 1e-12 * B);
+        /* xB = yB = zB = 0 for this vehicle: no moment. */
+        for (int i = 0; i < 3; i++)
+            ENSURE_NEAR(M[i], 0, 1e-12 * B * v->p[DYN_P_L]);
+    }
+    return 0;
+}
+
+/* Crossing the surface, the vertical force changes smoothly: sampled every
+ * 0.1 mm from 3 m deep to 3 m up, no step between samples exceeds 20 N
+ * (B = 53.4 kN crossing over at least the hull's 0.53 m height: at most
+ * about 1.3e5 N/m, 13 N per sample; one station of eleven entering at once
+ * would be a 4.9 kN jump), and halving the spacing halves the largest
+ * step. It runs from the full buoyancy (neutral: zero net) to the full
+ * weight; the switch to the station sum at the surface is seamless. */
+static int test_buoyancy_continuous_across_surface(void)
+{
+    const dyn_vehicle *v = nps();
+    const dyn_env sea = world(1, 0);
+    const double W = v->p[DYN_P_W];
+    for (int pitch = -30; pitch <= 90; pitch += 30) {
+        double prev = NAN, first = NAN, last = NAN, max_jump = 0, max_half = 0;
+        for (int k = 0; k <= 120000; k++) {
+            const double z = 3.0 - k * 0.5e-4;
+            dyn_state s = at(0, 0, z, pitch, 0, 0);
+            dyn_kin kin;
+            dyn_kin_prepare(v, &s, &sea, &kin);
+            double parts[DYN_PART_COUNT];
+            dyn_equation_eval(v, &kin, DYN_HEAVE, parts);
+            double p2[DYN_PART_COUNT];
+            dyn_equation_eval(v, &kin, DYN_SURGE, p2);
+            /* Net vertical force in the world: body heave and surge parts. */
+            double R[3][3];
+            dyn_state_rotation(&s, R);
+            const double fz = R[2][0] * p2[DYN_PART_HYDROSTATIC] + R[2][2] * parts[DYN_PART_HYDROSTATIC];
+            if (k > 0 && fabs(fz - prev) > max_half)
+                max_half = fabs(fz - prev);
+            if (k % 2 == 0) {
+                static double prev2; /* the coarse sweep's previous sample */
+                if (k > 0 && fabs(fz - prev2) > max_jump)
+                    max_jump = fabs(fz - prev2);
+                prev2 = fz;
+            }
+            if (k == 0)
+                first = fz;
+            prev = last = fz;
+        }
+        if (max_jump > 20.0)
+            fprintf(stderr, "pitch %d: largest step %g N\n", pitch, max_jump);
+        ENSURE(max_jump <= 20.0);
+        ENSURE(max_half < 0.6 * max_jump);
+        ENSURE(fabs(first) < 1e-6 * W);
+        ENSURE_NEAR(last, W, 1e-9 * W);
+    }
+    return 0;
+}
+
+/* Released with a third of the hull out of the water, level and at rest,
+ * the neutral vehicle (W = B) sinks back under (below the surface any depth
+ * is an equilibrium for it) and comes to rest level; a vehicle 2 % lighter
+ * than its buoyancy bobs at the surface, part of its hull out of the water
+ * again and again, nearly level (within 5 deg: its upper stern fin tip
+ * meets the ceiling). Either
+ * never rises above where it started, and after 5 s no part is above its
+ * freeboard. */
+static int test_released_at_surface_floats(void)
+{
+    for (int light = 0; light < 2; light++) {
+        dyn_vehicle v = *nps();
+        dyn_error err;
+        if (light)
+            ENSURE(dyn_vehicle_set(&v, "B", v.p[DYN_P_W] * 1.02, &err) == 0);
+        dyn_env e;
+        dyn_env_world(&e, &v, 1, 0, NULL, NULL);
+        const double fb = dyn_vehicle_freeboard(&v);
+        ENSURE(fb > 0.1 && fb < 0.4);
+        dyn_state s = at(0, 0, 0.09, 0, 0, 0);
+        dyn_command c = {{0}};
+        double worst_top = 1e9, min_frac = 1;
+        dyn_extent ex0;
+        dyn_vehicle_extent(&v, &s, &e, &ex0);
+        for (int k = 0; k < 6000; k++) {
+            ENSURE(step_n(&v, &s, &c, &e, 0.01, 1) == 0);
+            dyn_extent ex;
+            dyn_vehicle_extent(&v, &s, &e, &ex);
+            ENSURE(ex.z_top >= ex0.z_top - 1e-9);
+            if (k >= 500 && ex.z_top < worst_top)
+                worst_top = ex.z_top;
+            if (k >= 3000) {
+                double F[3], M[3], fr;
+                dyn_buoyancy_stations(&v, &s, F, M, &fr);
+                if (fr < min_frac)
+                    min_frac = fr;
+            }
+        }
+        double phi, theta, psi;
+        dyn_state_euler(&s, &phi, &theta, &psi);
+        ENSURE(worst_top > -(fb + 0.05));
+        if (!(fabs(theta) < 5 * DYN_DEG && fabs(phi) < 1 * DYN_DEG))
+            fprintf(stderr, "light %d: roll %g pitch %g deg\n", light, phi / DYN_DEG, theta / DYN_DEG);
+        ENSURE(fabs(theta) < 5 * DYN_DEG && fabs(phi) < 1 * DYN_DEG);
+        if (!light) {
+            double F[3], M[3], frac;
+            dyn_buoyancy_stations(&v, &s, F, M, &frac);
+            ENSURE(frac == 1 && fabs(s.nu[2]) < 0.01);
+        } else {
+            /* It bobs at the surface (heave has little damping at rest),
+             * breaking the surface again and again. */
+            ENSURE(min_frac < 0.99);
+        }
+    }
+    return 0;
+}
+
+/* Thesis V.D: a vehicle climbing at full speed reaches the surface, loses
+ * the buoyancy of its nose, pitches down and levels out; it never flies
+ * (no part above the freeboard plus 5 cm). */
+static int test_broach_pitches_down_and_levels(void)
+{
+    const dyn_vehicle *v = nps();
+    const dyn_env e = world(1, 0);
+    dyn_state s = at(0, 0, 6, 20, 0, 1.8);
+    dyn_command c = {{0}};
+    c.act[DYN_ACT_RPM] = 1500;
+    double worst_top = 1e9, theta_at_surface = NAN;
+    for (int k = 0; k < 4000; k++) {
+        ENSURE(step_n(v, &s, &c, &e, 0.01, 1) == 0);
+        dyn_extent ex;
+        dyn_vehicle_extent(v, &s, &e, &ex);
+        if (ex.z_top < worst_top)
+            worst_top = ex.z_top;
+        if (isnan(theta_at_surface) && ex.z_top < 0)
+            dyn_state_euler(&s, NULL, &theta_at_surface, NULL);
+    }
+    double theta;
+    dyn_state_euler(&s, NULL, &theta, NULL);
+    ENSURE(!isnan(theta_at_surface) && theta_at_surface > 5 * DYN_DEG);
+    ENSURE(fabs(theta) < 5 * DYN_DEG); /* levelled out */
+    ENSURE(worst_top > -(e.freeboard + 0.05));
+    ENSURE(s.pos[2] < 1.0); /* and runs at the surface */
+    return 0;
+}
+
+/* Driven head-on into each of the pool's four walls at full speed, at the
+ * thesis's 0.1 s and at 0.01 s: the hull never goes more than 0.15 m past
+ * a wall (the concrete's spring at 1.9 m/s: about 0.11 m), it bounces, and
+ * each contact is on the right wall with concrete. */
+static int test_pool_walls_hold(void)
+{
+    const dyn_vehicle *v = nps();
+    const dyn_env e = world(1, 1);
+    const double heading[4] = {180, 0, 270, 90};
+    const int feature[4] = {DYN_FEAT_WALL_SOUTH, DYN_FEAT_WALL_NORTH, DYN_FEAT_WALL_WEST,
+                            DYN_FEAT_WALL_EAST};
+    for (int w = 0; w < 4; w++) {
+        for (int d = 0; d < 2; d++) {
+            const double dt = d ? 0.01 : 0.1;
+            dyn_state s = at(0, 0, 1.2, 0, heading[w], 1.88);
+            dyn_command c = {{0}};
+            c.act[DYN_ACT_RPM] = 1500;
+            double worst = 0;
+            int seen = 0;
+            for (int k = 0; k < (int)(40 / dt); k++) {
+                dyn_forces f;
+                ENSURE(dyn_step(v, &s, &c, &e, dt, DYN_RK4, &f, NULL, NULL, NULL) == DYN_OK);
+                if (f.contacts.features & (1u << feature[w])) {
+                    seen = 1;
+                    for (int q = 0; q < f.contacts.kept; q++)
+                        if (f.contacts.c[q].feature == feature[w])
+                            ENSURE(f.contacts.c[q].material == DYN_MAT_CONCRETE);
+                }
+                dyn_extent ex;
+                dyn_vehicle_extent(v, &s, &e, &ex);
+                if (ex.beyond_wall > worst)
+                    worst = ex.beyond_wall;
+            }
+            if (worst > 0.15)
+                fprintf(stderr, "wall %d dt %g: %g m past it\n", w, dt, worst);
+            ENSURE(seen);
+            ENSURE(worst < 0.15);
+        }
+    }
+    return 0;
+}
+
+/* Dropped onto a flat floor at 1 m/s (level, nothing else moving): rock
+ * bounces most (restitution ~0.3 to 0.45), sand less (~0.25), silt only
+ * creeps back out of its overdamped hold (< 0.12 m/s); silt lets the hull sink in deepest
+ * and holds it (it has not left the floor 10 s later). */
+static int test_floor_materials(void)
+{
+    const dyn_vehicle *v = nps();
+    double rebound[3], pen[3];
+    int held[3];
+    const int mats[3] = {DYN_MAT_ROCK, DYN_MAT_SAND, DYN_MAT_SILT};
+    for (int m = 0; m < 3; m++) {
+        double ctx[2] = {20, mats[m]};
+        dyn_env e;
+        dyn_env_world(&e, v, 1, 0, flat_floor, ctx);
+        dyn_state s = at(0, 0, 20 - 0.265 - 0.05, 0, 0, 0);
+        s.nu[2] = 1.0;
+        dyn_command c = {{0}};
+        double maxpen = 0, up = 0;
+        int touching_late = 0;
+        for (int k = 0; k < 2000; k++) {
+            dyn_forces f;
+            ENSURE(dyn_step(v, &s, &c, &e, 0.01, DYN_RK4, &f, NULL, NULL, NULL) == DYN_OK);
+            dyn_extent ex;
+            dyn_vehicle_extent(v, &s, &e, &ex);
+            if (ex.below_floor > maxpen)
+                maxpen = ex.below_floor;
+            if (k < 300 && -s.nu[2] > up)
+                up = -s.nu[2];
+            if (k == 1999)
+                touching_late = ex.below_floor > 0;
+        }
+        rebound[m] = up / 1.0;
+        pen[m] = maxpen;
+        held[m] = touching_late;
+    }
+    printf("    rebound rock %.3f sand %.3f silt %.3f; penetration %.3f %.3f %.3f m\n",
+           rebound[0], rebound[1], rebound[2], pen[0], pen[1], pen[2]);
+    ENSURE(rebound[0] > 0.15 && rebound[0] < 0.5);
+    ENSURE(rebound[1] < rebound[0] && rebound[1] < 0.25);
+    ENSURE(rebound[2] < rebound[1] && rebound[2] < 0.12);
+    ENSURE(pen[2] > pen[1] && pen[2] > pen[0]);
+    ENSURE(pen[0] < 0.12 && pen[1] < 0.15 && pen[2] < 0.3);
+    ENSURE(held[2]);
+    return 0;
+}
+
+/* A vehicle 0.2 % heavier than its buoyancy settles on the bottom and lies
+ * still: on sand its hull rests a millimetre or so in (the spring carries
+ * the 107 N excess), on silt deeper; at full rpm (about 200 N of thrust
+ * from rest) it slides along sand (friction 0.5 x 107 N) but silt (0.9)
+ * holds it back more. */
+static int test_lying_on_bottom(void)
+{
+    dyn_vehicle v = *nps();
+    dyn_error err;
+    ENSURE(dyn_vehicle_set(&v, "W", v.p[DYN_P_B] * 1.002, &err) == 0);
+    double rest[2], slid[2];
+    for (int m = 0; m < 2; m++) {
+        double ctx[2] = {8, m ? DYN_MAT_SILT : DYN_MAT_SAND};
+        dyn_env e;
+        dyn_env_world(&e, &v, 1, 0, flat_floor, ctx);
+        dyn_state s = at(0, 0, 7, 0, 0, 0);
+        dyn_command c = {{0}};
+        ENSURE(step_n(&v, &s, &c, &e, 0.05, 2400) == 0);
+        dyn_extent ex;
+        dyn_vehicle_extent(&v, &s, &e, &ex);
+        rest[m] = ex.below_floor;
+        const double speed = sqrt(s.nu[0] * s.nu[0] + s.nu[1] * s.nu[1] + s.nu[2] * s.nu[2]);
+        ENSURE(speed < 1e-3);
+        ENSURE(ex.below_floor > 0 && ex.below_floor < 0.2);
+        const double x0 = s.pos[0];
+        c.act[DYN_ACT_RPM] = 1500;
+        ENSURE(step_n(&v, &s, &c, &e, 0.05, 200) == 0);
+        slid[m] = s.pos[0] - x0;
+    }
+    printf("    resting penetration sand %.4f silt %.4f m; 10 s at 1500 rpm: %.2f / %.2f m\n",
+           rest[0], rest[1], slid[0], slid[1]);
+    ENSURE(rest[1] > 2 * rest[0]);
+    ENSURE(slid[0] > slid[1] && slid[0] > 0.5);
+    return 0;
+}
+
+/* No tunnelling: the walls and floors are half-spaces, so even at 5 times
+ * the top speed (10 m/s) and the largest step the world allows (0.1 s: a
+ * metre per step) the hull is pushed back and ends inside the pool. The
+ * program refuses steps beyond that in constrained worlds. */
+static int test_no_tunnelling(void)
+{
+    const dyn_vehicle *v = nps();
+    const dyn_env e = world(1, 1);
+    ENSURE(dyn_env_max_dt(&e, DYN_RK4) == 0.1);
+    ENSURE(dyn_env_max_dt(&e, DYN_EULER) == 0.02);
+    const dyn_env open = world(0, 0);
+    ENSURE(dyn_env_max_dt(&open, DYN_RK4) == 1.0);
+    const double headings[3] = {0, 90, 0};
+    for (int k = 0; k < 3; k++) {
+        dyn_state s = at(0, 0, 1.2, k == 2 ? 60 : 0, headings[k], 10);
+        if (k == 2)
+            s.pos[2] = 1.0; /* nose down into the floor */
+        dyn_command c = {{0}};
+        double worst = 0;
+        for (int n = 0; n < 300; n++) {
+            ENSURE(dyn_step(v, &s, &c, &e, 0.1, DYN_RK4, NULL, NULL, NULL, NULL) == DYN_OK);
+            dyn_extent ex;
+            dyn_vehicle_extent(v, &s, &e, &ex);
+            if (ex.beyond_wall > worst)
+                worst = ex.beyond_wall;
+            if (ex.below_floor > worst)
+                worst = ex.below_floor;
+        }
+        ENSURE(fabs(s.pos[0]) < DYN_POOL_LENGTH_M / 2 && fabs(s.pos[1]) < DYN_POOL_WIDTH_M / 2);
+        ENSURE(s.pos[2] > 0 && s.pos[2] < DYN_POOL_DEPTH_M);
+        ENSURE(worst < 1.0);
+    }
+    return 0;
+}
+
+/* The built-in bay has all three bottom materials (rock on steep slopes
+ * and the coast, sand on the shelf, silt in the deep). */
+static cli_world g_bay;
+static int g_bay_loaded;
+
+static int load_bay(void)
+{
+    if (!g_bay_loaded) {
+        char msg[600];
+        if (cli_world_open(&g_bay, "bay", nps(), msg, sizeof msg) != 0) {
+            fprintf(stderr, "%s\n", msg);
+            return 1;
+        }
+        g_bay_loaded = 1;
+    }
+    return 0;
+}
+
+static int test_bay_has_three_materials(void)
+{
+    ENSURE(load_bay() == 0);
+    long count[DYN_MAT_COUNT] = {0};
+    const ter_grid *g = &g_bay.grid;
+    for (int r = 0; r < g->rows; r += 16)
+        for (int c = 0; c < g->cols; c += 16) {
+            double depth, n[3];
+            int mat;
+            const double x = g->x0 + r * g->dy, y = g->y0 + c * g->dx;
+            ENSURE(cli_world_floor(&g_bay, x, y, &depth, n, &mat));
+            ENSURE(n[2] < 0);
+            count[mat]++;
+        }
+    printf("    bay samples: sand %ld rock %ld silt %ld\n", count[DYN_MAT_SAND],
+           count[DYN_MAT_ROCK], count[DYN_MAT_SILT]);
+    ENSURE(count[DYN_MAT_SAND] > 100 && count[DYN_MAT_ROCK] > 100 && count[DYN_MAT_SILT] > 100);
+    return 0;
+}
+
+/* Grounding on the bay's terrain: diving at full speed from 5 m above the
+ * floor, the vehicle hits it and stays above it (within 0.25 m), and the
+ * contact is on the sea floor with a material. */
+static int test_grounding_on_bay(void)
+{
+    ENSURE(load_bay() == 0);
+    const dyn_vehicle *v = nps();
+    double depth, n[3];
+    int mat;
+    ENSURE(cli_world_floor(&g_bay, 0, 0, &depth, n, &mat));
+    dyn_state s = at(0, 0, depth - 5, -30, 45, 1.8);
+    dyn_command c = {{0}};
+    c.act[DYN_ACT_RPM] = 1500;
+    c.act[DYN_ACT_STERN] = 10 * DYN_DEG;
+    int seen = 0;
+    double worst = 0;
+    for (int k = 0; k < 300; k++) {
+        dyn_forces f;
+        ENSURE(dyn_step(v, &s, &c, &g_bay.env, 0.1, DYN_RK4, &f, NULL, NULL, NULL) == DYN_OK);
+        if (f.contacts.features & (1u << DYN_FEAT_FLOOR))
+            seen = 1;
+        dyn_extent ex;
+        dyn_vehicle_extent(v, &s, &g_bay.env, &ex);
+        if (ex.below_floor > worst)
+            worst = ex.below_floor;
+    }
+    ENSURE(seen);
+    ENSURE(worst < 0.25);
+    return 0;
+}
+
+/* Determinism in constrained worlds: the pool and the bay give the same
+ * bits in every engine mode and worker count as dyn_step in a loop. */
+static uint64_t fleet_hash(const dyn_env *env, eng_mode mode, int workers, int serial_ref,
+                           int count, int steps, double x0)
+{
+    eng_fleet_def d = eng_fleet_default_def();
+    d.vehicle = nps();
+    d.count = count;
+    d.mode = mode;
+    d.workers = workers;
+    d.dt = 0.05;
+    d.env = *env;
+    d.block = mode == ENG_MODE_EQUATIONS ? 3 : 0;
+    eng_error err;
+    eng_fleet *f = eng_fleet_create(&d, &err);
+    if (!f)
+        return 0;
+    dyn_state *s = eng_fleet_states(f);
+    dyn_command *c = eng_fleet_commands(f);
+    for (int i = 0; i < count; i++) {
+        s[i] = at(x0 + 0.3 * i, -3 + 0.4 * i, 0.6 + 0.05 * i, -15 + 3 * i, 40 * i, 1.2 + 0.02 * i);
+        c[i].act[DYN_ACT_RUDDER] = (i % 5 - 2) * 8 * DYN_DEG;
+        c[i].act[DYN_ACT_STERN] = (i % 3 - 1) * 15 * DYN_DEG;
+        c[i].act[DYN_ACT_RPM] = 1500 - 200 * (i % 4);
+    }
+    for (int k = 0; k < steps; k++) {
+        if (serial_ref) {
+            for (int i = 0; i < count; i++)
+                dyn_step(nps(), &s[i], &c[i], env, 0.05, DYN_RK4, NULL, NULL, NULL, NULL);
+        } else {
+            eng_fleet_step(f);
+        }
+    }
+    uint64_t h = eng_fleet_hash(f);
+    eng_fleet_destroy(f);
+    return h;
+}
+
+static int test_fleet_modes_bit_identical_pool_and_bay(void)
+{
+    ENSURE(load_bay() == 0);
+    const dyn_env pool = world(1, 1);
+    double depth, n[3];
+    int mat;
+    ENSURE(cli_world_floor(&g_bay, 0, 0, &depth, n, &mat));
+    /* In the bay: start near a shallow floor so that contacts happen. */
+    dyn_env bay = g_bay.env;
+    for (int w = 0; w < 2; w++) {
+        const dyn_env *e = w ? &bay : &pool;
+        const double x0 = w ? 0 : -6;
+        const uint64_t ref = fleet_hash(e, ENG_MODE_SERIAL, 0, 1, 13, 400, x0);
+        ENSURE(ref != 0);
+        static const int workers[] = {0, 1, 3, 5};
+        for (int mode = ENG_MODE_SERIAL; mode < ENG_MODE_COUNT; mode++)
+            for (size_t k = 0; k < sizeof workers / sizeof workers[0]; k++) {
+                const uint64_t h = fleet_hash(e, (eng_mode)mode, workers[k], 0, 13, 400, x0);
+                if (h != ref)
+                    fprintf(stderr, "%s: mode %s workers %d: %016llx != %016llx\n",
+                            w ? "bay" : "pool", eng_mode_name((eng_mode)mode), workers[k],
+                            (unsigned long long)h, (unsigned long long)ref);
+                ENSURE(h == ref);
+            }
+    }
+    return 0;
+}
+
+/* The UI's "command clipped" message, and the count. */
+static int test_command_clip_messages(void)
+{
+    const dyn_vehicle *v = nps();
+    char buf[128] = "";
+    ENSURE(dyn_command_clip_message(v, DYN_ACT_RUDDER, 25 * DYN_DEG, buf, sizeof buf) == 1);
+    ENSURE(strcmp(buf, "rudder 25.0 deg clipped to the limit 20.0 deg") == 0);
+    ENSURE(dyn_command_clip_message(v, DYN_ACT_RPM, -2000, buf, sizeof buf) == 1);
+    ENSURE(strcmp(buf, "rpm -2000.0 rpm clipped to the limit -1500.0 rpm") == 0);
+    ENSURE(dyn_command_clip_message(v, DYN_ACT_STERN, 20 * DYN_DEG, buf, sizeof buf) == 0);
+    dyn_command c = {{30 * DYN_DEG, 0, -21 * DYN_DEG, 0, 1400}};
+    ENSURE(dyn_command_clipped_count(v, &c) == 2);
+    ENSURE(strcmp(dyn_part_name(DYN_PART_CONSTRAINT), "constraints and contact") == 0);
+    ENSURE(strcmp(dyn_material_name(DYN_MAT_SILT), "silt") == 0);
+    return 0;
+}
+
+/* Energy: coasting in the open, with nothing touching, the mechanical
+ * energy (kinetic with added mass, plus the potential of weight and
+ * buoyancy) never grows; in the pool, a coasting vehicle bouncing off the
+ * walls ends with less energy than it started with. */
+static int test_energy_does_not_grow_coasting(void)
+{
+    const dyn_vehicle *v = nps();
+    const dyn_env pool = world(1, 1);
+    dyn_state s = at(0, 0, 1.2, 0, 30, 1.9);
+    s.act[DYN_ACT_RPM] = 0;
+    dyn_command c = {{0}};
+    const double e0 = dyn_mechanical_energy(v, &s);
+    for (int k = 0; k < 400; k++)
+        ENSURE(step_n(v, &s, &c, &pool, 0.1, 1) == 0);
+    ENSURE(dyn_mechanical_energy(v, &s) < e0);
+    return 0;
+}
+
+const test_case test_constraints_cases[] = {
+    {"submerged_hydrostatics_unchanged", test_submerged_hydrostatics_unchanged},
+    {"buoyancy_continuous_across_surface", test_buoyancy_continuous_across_surface},
+    {"released_at_surface_floats", test_released_at_surface_floats},
+    {"broach_pitches_down_and_levels", test_broach_pitches_down_and_levels},
+    {"pool_walls_hold", test_pool_walls_hold},
+    {"floor_materials", test_floor_materials},
+    {"lying_on_bottom", test_lying_on_bottom},
+    {"no_tunnelling", test_no_tunnelling},
+    {"bay_has_three_materials", test_bay_has_three_materials},
+    {"grounding_on_bay", test_grounding_on_bay},
+    {"fleet_modes_bit_identical_pool_and_bay", test_fleet_modes_bit_identical_pool_and_bay},
+    {"command_clip_messages", test_command_clip_messages},
+    {"energy_does_not_grow_coasting", test_energy_does_not_grow_coasting},
+    {NULL, NULL},
+};

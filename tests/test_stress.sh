@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# A short `auvsim stress` per world: exit 0 (no violation), the table's
+# lines, and the same table (all but the timing columns) from the same seed.
+# Usage: test_stress.sh AUVSIM_BINARY
+set -u
+AUVSIM=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail=0
+for w in pool sea bay; do
+  for run in 1 2; do
+    "$AUVSIM" stress --vehicles 16 --seconds 60 --seed 11 --world $w >"$T/$w.$run" 2>"$T/$w.err"
+    rc=$?
+    if [ "$rc" != 0 ]; then echo "FAIL: stress --world $w exit $rc"; cat "$T/$w.$run" "$T/$w.err"; fail=1; fi
+  done
+  for pat in '^vehicle-hours simulated: 0\.267$' '^contacts by material:' '^below the floor ' \
+             '^energy growth ' '^result: PASS' '^state digest: '; do
+    grep -qE "$pat" "$T/$w.1" || { echo "FAIL: $w: /$pat/ missing"; cat "$T/$w.1"; fail=1; }
+  done
+  # Timing columns (wall s, throughput, execution) may differ; nothing else.
+  for run in 1 2; do awk '/^pass /{next} /^[0-9]+ +[0-9.]+ /{print $1, $2, $3, $4; next} {print}' \
+    "$T/$w.$run" >"$T/$w.$run.det"; done
+  cmp -s "$T/$w.1.det" "$T/$w.2.det" || { echo "FAIL: $w: same seed, different table"; diff "$T/$w.1.det" "$T/$w.2.det"; fail=1; }
+done
+# A different seed gives a different run.
+"$AUVSIM" stress --vehicles 16 --seconds 60 --seed 12 --world pool >"$T/other" 2>/dev/null
+if [ "$(grep digest "$T/other")" = "$(grep digest "$T/pool.1")" ]; then echo "FAIL: seeds 11 and 12 gave the same run"; fail=1; fi
+# Usage errors exit 2.
+"$AUVSIM" stress --vehicles 0 --seconds 1 --seed 1 >/dev/null 2>&1; [ $? = 2 ] || { echo "FAIL: --vehicles 0 not a usage error"; fail=1; }
+"$AUVSIM" stress --vehicles 1 --seconds 1 --seed 1 --world nowhere >/dev/null 2>&1; [ $? = 2 ] || { echo "FAIL: unknown world not a usage error"; fail=1; }
+"$AUVSIM" stress --vehicles 1 --seconds 1 --seed 1 --world pool --dt 0.5 >/dev/null 2>&1; [ $? = 2 ] || { echo "FAIL: --dt 0.5 not refused"; fail=1; }
+[ "$fail" = 0 ] && echo "stress_short: ok"
+[ "$fail" = 0 ]
