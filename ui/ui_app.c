@@ -439,6 +439,7 @@ static int ren_setup(ui_app *a, char *err, size_t n)
     if (rd.backend == REN_BACKEND_CURRENT) {
         ui_platform_drawable_size(a->plat, &rd.width, &rd.height);
         ui_platform_set_vsync(a->plat, a->vsync);
+        a->vsync_applied = a->vsync;
     }
     ren_error re;
     ren_ctx *r = ren_create(&rd, &re);
@@ -528,6 +529,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         init.nu[0] = 0.5;
         cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 400;
         a->orbit.dist = 9;
+        a->orbit.lat = 5 * DYN_DEG; /* under the surface: the pool is 2.4 m deep */
     } else {
         ter_error te;
         ter_status ts;
@@ -993,6 +995,13 @@ int ui_frame(ui_app *a)
     const bool have_det = a->have_detached, trail = a->trail, grid = a->wire, plain = a->plain;
     int w = a->width, h = a->height;
     pthread_mutex_unlock(&a->lock);
+    if (a->plat && ui_platform_has_window(a->plat) && a->vsync != a->vsync_applied) {
+        /* The swap interval belongs to the context: set it here. */
+        a->vsync_applied = a->vsync;
+        if (!ui_platform_set_vsync(a->plat, a->vsync))
+            snprintf(a->status, sizeof a->status, "vsync %s refused by the driver",
+                     a->vsync ? "on" : "off");
+    }
     int rw, rh;
     ren_size(r, &rw, &rh);
     if (rw != w || rh != h)
@@ -1027,11 +1036,18 @@ int ui_frame(ui_app *a)
     }
     /* Keep the camera out of the floor in the orbit views. */
     if (view == REN_VIEW_ORBIT || view == REN_VIEW_DETACHED) {
-        double fz = ui_floor_depth(a, sc.cam.eye.x, sc.cam.eye.y);
-        if (isfinite(fz) && sc.cam.eye.z > fz - 0.5) {
-            sc.cam.eye.z = fz - 0.5;
-            ren_camera_for_view(REN_VIEW_DETACHED, &orbit, sc.H, &sc.cam.eye, nose, sat_alt, &sc.cam);
+        ren_pos e = sc.cam.eye;
+        if (a->pool && e.z > -0.3) {
+            /* Below the deck: stay inside the pool's walls. */
+            const double lx = REN_POOL_LENGTH_M / 2 - 0.3, ly = REN_POOL_WIDTH_M / 2 - 0.3;
+            e.x = e.x > lx ? lx : e.x < -lx ? -lx : e.x;
+            e.y = e.y > ly ? ly : e.y < -ly ? -ly : e.y;
         }
+        double fz = ui_floor_depth(a, e.x, e.y);
+        if (isfinite(fz) && e.z > fz - 0.3)
+            e.z = fz - 0.3;
+        if (e.x != sc.cam.eye.x || e.y != sc.cam.eye.y || e.z != sc.cam.eye.z)
+            ren_camera_for_view(REN_VIEW_DETACHED, &orbit, sc.H, &e, nose, sat_alt, &sc.cam);
     }
     /* Propeller angle from the rpm over sim time; the trail. */
     if (snap.t != a->last_t) {

@@ -112,6 +112,7 @@ struct ui_app {
     bool have_detached;
     ren_pos last_eye;
     bool trail, vsync, fullscreen, wire, plain;
+    bool vsync_applied;
 
     /* panels and input */
     ui_panel panel[UI_PANEL_COUNT];

@@ -209,7 +209,7 @@ static int content_h(const ui_app *a, ui_panel_id p)
     case UI_PANEL_VELOCITIES: return 6 * (lh + 30) + 4;
     case UI_PANEL_CONTOUR: return lh * 2 + 120;
     case UI_PANEL_TERRAIN: return 3 * lh + 26;
-    case UI_PANEL_COEFFICIENTS: return 2 * lh + 4;
+    case UI_PANEL_COEFFICIENTS: return 3 * lh + 4;
     case UI_PANEL_FORCES: return (DYN_PART_COUNT + 3) * lh + 6;
     case UI_PANEL_RECORDER: return lh + 4;
     default: return 0;
@@ -358,12 +358,15 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
         ren_2d_text(r, x + 6 + (w - 12) * 0.5f - 10, y + lh + 16, buf, DIM);
         break;
     case UI_PANEL_COEFFICIENTS:
-        snprintf(buf, sizeof buf, "M diag %.1f %.1f %.1f %.1f %.1f %.1f", a->veh.mass_matrix[0][0],
-                 a->veh.mass_matrix[1][1], a->veh.mass_matrix[2][2], a->veh.mass_matrix[3][3],
-                 a->veh.mass_matrix[4][4], a->veh.mass_matrix[5][5]);
+        snprintf(buf, sizeof buf, "M diag X %.0f  Y %.0f  Z %.0f", a->veh.mass_matrix[0][0],
+                 a->veh.mass_matrix[1][1], a->veh.mass_matrix[2][2]);
         ren_2d_text(r, x + 6, y, buf, DIM);
+        snprintf(buf, sizeof buf, "       K %.0f  M %.0f  N %.0f", a->veh.mass_matrix[3][3],
+                 a->veh.mass_matrix[4][4], a->veh.mass_matrix[5][5]);
+        ren_2d_text(r, x + 6, y + lh, buf, DIM);
         snprintf(buf, sizeof buf, "cond %.3g, M^-1[0][0] %.4g", a->veh.mass_cond,
                  a->veh.mass_inverse[0][0]);
+        y += lh;
         ren_2d_text(r, x + 6, y + lh, buf, DIM);
         break;
     case UI_PANEL_FORCES: {
