@@ -53,7 +53,7 @@ static const mat_params mat_table[DYN_MAT_COUNT] = {
     [DYN_MAT_ROCK] = {12.0, 0.5, 0.6, 0},      /* ~0.3 */
     [DYN_MAT_SILT] = {3.0, 1.5, 0.9, 1},       /* overdamped and pulling: 0, holds */
     [DYN_MAT_CONCRETE] = {12.0, 0.55, 0.5, 0}, /* ~0.3 */
-    [DYN_MAT_SURFACE] = {6.0, 1.0, 0.0, 0},    /* critically damped, frictionless */
+    [DYN_MAT_SURFACE] = {12.0, 1.0, 0.0, 0},   /* critically damped, frictionless */
 };
 
 #define SILT_SPRING_BACK 0.1 /* silt's spring when not being entered */

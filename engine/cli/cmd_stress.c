@@ -246,8 +246,11 @@ static int run_pass(const cli_world *w, const dyn_vehicle *v, long nveh, double 
         for (long i = 0; i < nveh; i++) {
             veh_prog *p = &prog[i];
             if (eng_fleet_frozen_reason(f, (int)i)) {
-                if (!(flags[i] & (1u << V_NONFINITE)))
+                if (!(flags[i] & (1u << V_NONFINITE))) {
                     add_viol(t, V_NONFINITE, 1, &flags[i]);
+                    fprintf(stderr, "auvsim stress: vehicle %ld frozen at t = %g s (program %d): %s\n",
+                            i, time, p->kind, eng_fleet_frozen_reason(f, (int)i));
+                }
                 continue;
             }
             /* Contacts begun in this step (forces at its start). */
