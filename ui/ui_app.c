@@ -1164,11 +1164,12 @@ static bool rt_frame(void *user)
         }
         return false;
     }
-    /* Interactive without vsync: do not take more than 60 frames a second
-     * from the dynamics thread's cores. */
+    /* Interactive with vsync on: at most 60 frames a second even where the
+     * driver does not wait for the display (Xvfb refuses swap intervals),
+     * so the dynamics thread keeps its core. Vsync off: as fast as it goes. */
     if (a->frames_target == 0) {
         double left = 1.0 / 60 - (now_s() - t0);
-        if (left > 0.0005 && !a->vsync)
+        if (left > 0.0005 && a->vsync)
             usleep((useconds_t)(left * 1e6));
     }
     return true;

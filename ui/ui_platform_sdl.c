@@ -21,7 +21,6 @@ ui_platform *ui_platform_create(int width, int height, bool window, bool fullscr
     Uint32 sub = SDL_INIT_EVENTS | SDL_INIT_GAMECONTROLLER | SDL_INIT_JOYSTICK;
     if (window)
         sub |= SDL_INIT_VIDEO;
-    SDL_SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
     SDL_SetHint(SDL_HINT_VIDEO_HIGHDPI_DISABLED, "0");
     if (SDL_Init(sub) != 0) {
         /* Controllers are optional: retry without them. */
@@ -163,6 +162,20 @@ static int map_key(SDL_Keycode k)
     }
 }
 
+/* High-DPI: SDL reports the mouse in window points, we draw in pixels. */
+static void to_pixels(const ui_platform *p, int *x, int *y)
+{
+    if (!p->win)
+        return;
+    int ww, wh, dw, dh;
+    SDL_GetWindowSize(p->win, &ww, &wh);
+    SDL_GL_GetDrawableSize(p->win, &dw, &dh);
+    if (ww > 0 && wh > 0 && (dw != ww || dh != wh)) {
+        *x = *x * dw / ww;
+        *y = *y * dh / wh;
+    }
+}
+
 bool ui_platform_poll(ui_platform *p, ui_event *e)
 {
     SDL_Event ev;
@@ -194,6 +207,7 @@ bool ui_platform_poll(ui_platform *p, ui_event *e)
             e->button = ev.button.button == SDL_BUTTON_LEFT    ? 1
                         : ev.button.button == SDL_BUTTON_RIGHT ? 3
                                                                : 2;
+            to_pixels(p, &e->x, &e->y);
             return true;
         case SDL_MOUSEMOTION:
             e->kind = UI_EV_MOUSE_MOVE;
@@ -203,6 +217,7 @@ bool ui_platform_poll(ui_platform *p, ui_event *e)
             e->dy = ev.motion.yrel;
             e->button = ((ev.motion.state & SDL_BUTTON_LMASK) ? 1 : 0) |
                         ((ev.motion.state & SDL_BUTTON_RMASK) ? 4 : 0);
+            to_pixels(p, &e->x, &e->y);
             return true;
         case SDL_MOUSEWHEEL: {
             e->kind = UI_EV_WHEEL;
@@ -210,6 +225,7 @@ bool ui_platform_poll(ui_platform *p, ui_event *e)
             SDL_GetMouseState(&mx, &my);
             e->x = mx;
             e->y = my;
+            to_pixels(p, &e->x, &e->y);
             e->value = (float)ev.wheel.y;
             return true;
         }
