@@ -30,6 +30,12 @@ foreach(mod render ui)
   set_tests_properties(${mod} PROPERTIES LABELS "gl" ENVIRONMENT
     "MESA_SHADER_CACHE_DISABLE=true;SDL_VIDEODRIVER=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp;GLIBC_TUNABLES=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=1073741824")
 endforeach()
+# auvsim pilot --frames as a user runs it, headless: frames, median, PNG.
+add_test(NAME pilot_frames COMMAND env -u DISPLAY -u WAYLAND_DISPLAY $<TARGET_FILE:auvsim> pilot
+  --frames 8 --bay-posts 257 --panels all --screenshot ${CMAKE_CURRENT_BINARY_DIR}/pilot_frames.png)
+set_tests_properties(pilot_frames PROPERTIES LABELS "gl" ENVIRONMENT
+  "MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp"
+  PASS_REGULAR_EXPRESSION "median frame time [0-9.]+ ms.*OpenGL.*\nscreenshot ")
 # The terrain pager owns a loader thread: its test runs under TSan too.
 add_test(NAME terrain_paging COMMAND auvsim_tests terrain paging)
 set_tests_properties(terrain_paging PROPERTIES LABELS "threads")
