@@ -71,6 +71,23 @@ static void snapshot_from_state(ui_app *a, const dyn_state *st, const dyn_comman
     a->snap.heading = dyn_heading(st);
 }
 
+/* The sea floor for the dynamics' contacts: the grid's bilinear depth and
+ * normal (pure: the grid is read-only while the sim runs). */
+static int floor_cb(void *ctx, double x, double y, double *depth, double normal[3], int *material)
+{
+    const ui_app *a = ctx;
+    float n[3];
+    double d = ter_depth_normal(&a->grid, x, y, n);
+    if (!isfinite(d))
+        return 0;
+    *depth = d;
+    normal[0] = n[0], normal[1] = n[1], normal[2] = n[2];
+    /* Rock on steep slopes and the coast, sand on the shelf, silt deeper. */
+    const double slope = sqrt(normal[0] * normal[0] + normal[1] * normal[1]) / fabs(normal[2] + 1e-12);
+    *material = (slope > 0.25 || d < 0) ? DYN_MAT_ROCK : d < 150 ? DYN_MAT_SAND : DYN_MAT_SILT;
+    return 1;
+}
+
 /* Start a sim from (init, cmd) with an optional tape and recorder and
  * swap it in; the old one is stopped (its tape closed). Main thread. */
 static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
@@ -80,6 +97,9 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     d.fleet.vehicle = &a->veh;
     d.fleet.count = 1;
     d.fleet.mode = ENG_MODE_SERIAL;
+    /* The world bounds the vehicle: the free surface, the pool's walls and
+     * floor, or the sea floor under it. */
+    dyn_env_world(&d.fleet.env, &a->veh, 1, a->pool, a->have_grid ? floor_cb : NULL, a);
     d.init = *init;
     d.init_cmd = *cmd;
     d.time_scale = a->time_scale;
