@@ -1,8 +1,6 @@
 # ui: the piloting window. SDL2 only in ui_platform_sdl.c; drawing only
 # through render/; threads only through engine/ (the render thread is
-# engine/eng_render_thread.c, added to the engine library here so that the
-# engine's own list stays its owner's).
-target_sources(auvsim_engine PRIVATE ${PROJECT_SOURCE_DIR}/engine/eng_render_thread.c)
+# engine/eng_render_thread.c).
 
 add_library(auvsim_ui STATIC
   ui_app.c
