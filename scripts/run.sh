@@ -11,7 +11,7 @@ rc=$?
 set -e
 case $rc in
   0) exit 0 ;;
-  2|3) echo "auvsim: running the headless demo instead (auvsim demo)" >&2
-       exec ./build/auvsim demo ;;
+  3) echo "auvsim: running the headless demo instead (auvsim demo)" >&2
+     exec ./build/auvsim demo ;;
   *) exit $rc ;;
 esac
