@@ -351,6 +351,8 @@ void eng_terrain_wait_current(eng_terrain *t);
 void eng_terrain_chosen(eng_terrain *t, int *horizon, int *levels);
 /* The last build error ("" when none), e.g. settings the grid cannot take. */
 void eng_terrain_error(eng_terrain *t, char *buf, size_t size);
+/* Where the thread runs after --pin ("core 1", why not, or "unpinned"). */
+void eng_terrain_placement(eng_terrain *t, char *buf, size_t size);
 
 /* ------------------------------------------------------------------------
  * The render thread (issue 6; engine/eng_render_thread.c)
@@ -379,6 +381,9 @@ eng_render *eng_render_create(const eng_render_def *def, eng_error *err);
 void eng_render_destroy(eng_render *r);
 /* True once frame() has returned false (or stop() has run). Any thread. */
 bool eng_render_finished(const eng_render *r);
+/* Where the thread runs after --pin ("core 1", why not, "unpinned", or
+ * "starting" before the thread has placed itself). Any thread. */
+void eng_render_placement(const eng_render *r, char *buf, size_t size);
 
 #ifdef __cplusplus
 }

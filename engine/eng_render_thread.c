@@ -15,6 +15,8 @@ struct eng_render {
     pthread_t thread;
     _Atomic bool quit;
     _Atomic bool finished;
+    _Atomic bool placed; /* placement is written, then this is set */
+    char placement[160];
 };
 
 static void *render_main(void *arg)
@@ -22,10 +24,12 @@ static void *render_main(void *arg)
     eng_render *r = arg;
     if (r->def.pin) {
         eng_topo *t = eng_topo_create();
-        char why[128];
-        eng_topo_pin_self(t, ENG_ROLE_RENDER, 0, why, sizeof why);
+        eng_topo_pin_self(t, ENG_ROLE_RENDER, 0, r->placement, sizeof r->placement);
         eng_topo_destroy(t);
+    } else {
+        snprintf(r->placement, sizeof r->placement, "unpinned");
     }
+    atomic_store_explicit(&r->placed, true, memory_order_release);
     if (r->def.start)
         r->def.start(r->def.user);
     while (!atomic_load(&r->quit))
@@ -53,6 +57,7 @@ eng_render *eng_render_create(const eng_render_def *def, eng_error *err)
     r->def = *def;
     atomic_init(&r->quit, false);
     atomic_init(&r->finished, false);
+    atomic_init(&r->placed, false);
     if (pthread_create(&r->thread, NULL, render_main, r) != 0) {
         if (err)
             snprintf(err->msg, sizeof err->msg, "render thread: pthread_create failed");
@@ -74,4 +79,12 @@ void eng_render_destroy(eng_render *r)
 bool eng_render_finished(const eng_render *r)
 {
     return atomic_load(&((eng_render *)r)->finished);
+}
+
+void eng_render_placement(const eng_render *r, char *buf, size_t size)
+{
+    if (atomic_load_explicit(&((eng_render *)r)->placed, memory_order_acquire))
+        snprintf(buf, size, "%s", r->placement);
+    else
+        snprintf(buf, size, "starting");
 }

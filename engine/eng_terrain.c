@@ -47,6 +47,7 @@ struct eng_terrain {
     bool quit;
     int chosen_h, chosen_l; /* what auto-resolution chose */
     char error[256];
+    char placement[160]; /* under lock */
 
     mesh_buf bufs[3];
     _Atomic unsigned middle;
@@ -227,12 +228,15 @@ static void build_one(eng_terrain *t, const ter_grid *g, bool grid_changed, doub
 static void *terrain_main(void *arg)
 {
     eng_terrain *t = arg;
+    char why[160] = "unpinned";
     if (t->def.pin) {
         eng_topo *topo = eng_topo_create();
-        char why[160];
         eng_topo_pin_self(topo, ENG_ROLE_TERRAIN, 0, why, sizeof why);
         eng_topo_destroy(topo);
     }
+    pthread_mutex_lock(&t->lock);
+    snprintf(t->placement, sizeof t->placement, "%s", why);
+    pthread_mutex_unlock(&t->lock);
     ter_auto_state as = {t->def.settings.vtra.horizon, t->def.settings.vtra.levels, 0, 0};
     double last_t = now_s();
     unsigned window_gen = 0;
@@ -405,5 +409,12 @@ void eng_terrain_error(eng_terrain *t, char *buf, size_t size)
 {
     pthread_mutex_lock(&t->lock);
     snprintf(buf, size, "%s", t->error);
+    pthread_mutex_unlock(&t->lock);
+}
+
+void eng_terrain_placement(eng_terrain *t, char *buf, size_t size)
+{
+    pthread_mutex_lock(&t->lock);
+    snprintf(buf, size, "%s", t->placement[0] ? t->placement : "starting");
     pthread_mutex_unlock(&t->lock);
 }

@@ -116,6 +116,8 @@ typedef struct ui_def {
     bool grid;                 /* start with the terrain's wireframe grid */
     unsigned panels;           /* visible panels: bit per ui_panel_id */
     double time_scale;         /* 1 = real time */
+    bool pin;                  /* place the dynamics, terrain and render threads (hwloc) */
+    bool verbose;              /* print where the threads run (stderr) */
 } ui_def;
 
 ui_def ui_default_def(void);

@@ -97,6 +97,7 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     d.fleet.vehicle = &a->veh;
     d.fleet.count = 1;
     d.fleet.mode = ENG_MODE_SERIAL;
+    d.fleet.pin = a->def.pin;
     /* The world bounds the vehicle: the free surface, the pool's walls and
      * floor, or the sea floor under it. */
     dyn_env_world(&d.fleet.env, &a->veh, 1, a->pool, a->have_grid ? floor_cb : NULL, a);
@@ -574,6 +575,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 1200;
         eng_terrain_def td = eng_terrain_default_def();
         td.grid = &a->grid;
+        td.pin = def->pin;
         a->tset = td.settings;
         eng_error ee;
         a->terrain = eng_terrain_create(&td, &ee);
@@ -1224,16 +1226,30 @@ int ui_run(ui_app *a, int frames, const char *screenshot, double *median_ms)
     a->shot_path = screenshot;
     a->shot_rc = 0;
     if (a->def.threaded) {
-        eng_render_def rd = {rt_start, rt_frame, rt_stop, a, false};
+        eng_render_def rd = {rt_start, rt_frame, rt_stop, a, a->def.pin};
         eng_error err;
         a->rthread = eng_render_create(&rd, &err);
         if (!a->rthread) {
             fprintf(stderr, "auvsim pilot: %s\n", err.msg);
             return -1;
         }
+        bool reported = !a->def.verbose;
         while (!atomic_load(&a->render_done)) {
             if (!ui_pump(a))
                 break;
+            if (!reported) {
+                char rp[160], tp[160] = "none";
+                eng_render_placement(a->rthread, rp, sizeof rp);
+                if (a->terrain)
+                    eng_terrain_placement(a->terrain, tp, sizeof tp);
+                if (strcmp(rp, "starting") != 0 && strcmp(tp, "starting") != 0) {
+                    fprintf(stderr, "auvsim pilot: threads: %s; terrain thread: %s; render "
+                                    "thread: %s\n",
+                            a->sim ? eng_fleet_placement(eng_sim_fleet(a->sim)) : "no sim", tp,
+                            rp);
+                    reported = true;
+                }
+            }
             usleep(2000);
         }
         eng_render_destroy(a->rthread);

@@ -40,7 +40,8 @@ int cmd_pilot(int argc, char **argv)
 {
     const char *vehicle = NULL, *world = NULL, *tape = NULL, *record = NULL, *frames = NULL,
                *shot = NULL, *view = NULL, *size = NULL, *panels = NULL, *novsync = NULL,
-               *full = NULL, *bay_posts = NULL, *help = NULL, *grid = NULL;
+               *full = NULL, *bay_posts = NULL, *help = NULL, *grid = NULL, *pin = NULL,
+               *verbose = NULL;
     const cli_flag flags[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default vehicles/nps_auv2.h)"},
         {"--world", "W", &world, "bay | pool | flat | terrain:FILE (default bay)"},
@@ -56,6 +57,8 @@ int cmd_pilot(int argc, char **argv)
         {"--no-vsync", NULL, &novsync, "do not wait for the display's refresh"},
         {"--fullscreen", NULL, &full, "start full screen"},
         {"--bay-posts", "N", &bay_posts, "posts per side of the built-in bay (default 4097)"},
+        {"--pin", NULL, &pin, "place the dynamics, terrain and render threads on cores (hwloc)"},
+        {"--verbose", NULL, &verbose, "print where the threads run"},
     };
     const char *pos[1];
     int npos;
@@ -83,6 +86,8 @@ int cmd_pilot(int argc, char **argv)
     d.fullscreen = full != NULL;
     d.help = help != NULL;
     d.grid = grid != NULL;
+    d.pin = pin != NULL;
+    d.verbose = verbose != NULL;
     long nframes = 0;
     if (frames && cli_int("--frames", frames, &nframes) != 0)
         return CLI_USAGE;
