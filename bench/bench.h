@@ -15,6 +15,8 @@ typedef struct bench_opts {
     const char *csv_path;   /* write the table as CSV here, or NULL */
     const char *vehicle;    /* vehicle file (dynamics, engine), or NULL for the default */
     const char *command;    /* the command line that made the table, for its header */
+    const char *plot_path;  /* frames: the PNG plot (NULL: beside the CSV, or frames.png) */
+    int width, height;      /* frames: the target size (0: 1280 x 720) */
 } bench_opts;
 
 /* Each returns 0, or 1 when its input could not be loaded (message on
@@ -22,6 +24,10 @@ typedef struct bench_opts {
 int bench_dynamics(const bench_opts *o);
 int bench_terrain(const bench_opts *o);
 int bench_engine(const bench_opts *o);
+/* The frame-rate table of the thesis's Fig 4.6 (bench/bench_frames.c):
+ * returns 0, 1 when the world cannot be made or a file not written, 3 when
+ * no GL context could be had (neither EGL surfaceless nor an SDL window). */
+int bench_frames(const bench_opts *o);
 
 /* Shared helpers: monotonic seconds, and a header line naming the command,
  * the date and the machine (CPU model, core count). */

@@ -5,7 +5,8 @@
 add_library(auvsim_render STATIC
   ren_gl.c
   ren_text.c
-  ren_scene.c)
+  ren_scene.c
+  ren_bench.c)
 add_library(auvsim::render ALIAS auvsim_render)
 target_include_directories(auvsim_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(auvsim_render SYSTEM PRIVATE ${STB_INCLUDE_DIR})

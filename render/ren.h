@@ -262,6 +262,20 @@ int ren_read_pixels(ren_ctx *r, uint8_t *rgba, size_t size);
 /* The current target as a PNG (stb_image_write, rows flipped). */
 int ren_screenshot(ren_ctx *r, const char *path, ren_error *err);
 
+/* --- benchmark support (issue 7) --- */
+
+/* Wait until the GPU has finished every command issued so far (glFinish;
+ * nothing on the NULL backend). ren_frame_end already waits on the
+ * HEADLESS backend but only flushes a window's context; a benchmark calls
+ * this after ren_frame_end so that a frame's time includes its GPU work on
+ * every backend. render/ren_bench.c. */
+void ren_finish(ren_ctx *r);
+/* Make a HEADLESS context current on the calling thread again (after
+ * another ren_ctx was used on it); 0, or -1 when EGL refuses. Does nothing
+ * for the other backends, whose context the caller owns. Make a context
+ * current before ren_destroy too when several are alive. */
+int ren_make_current(ren_ctx *r);
+
 #ifdef __cplusplus
 }
 #endif

@@ -236,5 +236,19 @@ printf '# auvsim tape 1\ninit z=5 u=1 rpm=800\n1.0 rudder=30 rpm=2000\nend 3\n' 
 expect 0 "run a clipping tape" -- "$AUVSIM" run --tape "$T/clip.tape" --world sea
 grep_in out "^clipped commands: 2" "clipped commands counted"
 
+# --- frames ---
+# auvsim bench frames --quick (issue 7): headless frame-rate table of the
+# thesis's Fig 4.6 on a few cells, a CSV with the fixed leading columns and
+# a PNG plot beside it.
+MESA_SHADER_CACHE_DISABLE=true expect 0 "bench frames --quick" -- "$AUVSIM" bench frames --quick --csv "$T/bf.csv"
+grep_in out "1990 SGI" "bench frames table beside the 1990 figures"
+grep_in out "^plot: " "bench frames says where the plot is"
+head -1 "$T/bf.csv" >"$T/bfh"
+grep_in bfh "^horizon,levels,max_res,culling,vertices,triangles,fps" "bench frames CSV header"
+grep_in bf.csv "^256,5,1,0,4096," "bench frames H 256 L 5 has the formula's 4096 vertices"
+if [ -s "$T/bf.png" ] && [ "$(head -c 8 "$T/bf.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; then
+  pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: bench frames plot $T/bf.png is not a PNG"; fi
+expect 2 "bench frames --size bad" -- "$AUVSIM" bench frames --quick --size 12by7
+
 echo "cli: $pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT
- * auvsim bench dynamics|engine|terrain|frames [--quick] [--csv F] */
+ * auvsim bench dynamics|engine|terrain|frames [--quick] [--csv F] [--plot F.png] [--size WxH] */
 #include "cli_util.h"
 
 #include "bench.h"
@@ -8,13 +8,16 @@
 
 int cmd_bench(int argc, char **argv)
 {
-    const char *quick = NULL, *csv = NULL, *vehicle = NULL;
+    const char *quick = NULL, *csv = NULL, *vehicle = NULL, *plot = NULL, *size = NULL;
     const cli_flag flags[] = {
         {"--quick", NULL, &quick, "a small subset (seconds), for tests"},
         {"--csv", "F", &csv, "also write the table as CSV"},
         {"--vehicle", "F", &vehicle, "vehicle file (dynamics, engine)"},
+        {"--plot", "F.png", &plot, "frames: the plot (default beside the CSV, or frames.png)"},
+        {"--size", "WxH", &size, "frames: target size in pixels (default 1280x720)"},
     };
-    const char *usage = "auvsim bench dynamics|engine|terrain|frames [--quick] [--csv F]";
+    const char *usage = "auvsim bench dynamics|engine|terrain|frames [--quick] [--csv F] "
+                        "[--plot F.png] [--size WxH]";
     const char *pos[1];
     int npos;
     int rc = cli_parse(argc, argv, 1, usage, flags, (int)(sizeof flags / sizeof flags[0]), pos,
@@ -28,21 +31,30 @@ int cmd_bench(int argc, char **argv)
         cli_print_usage(stderr, usage, flags, (int)(sizeof flags / sizeof flags[0]));
         return CLI_USAGE;
     }
-    char command[512];
-    snprintf(command, sizeof command, "auvsim bench %s%s%s%s", pos[0], quick ? " --quick" : "",
-             csv ? " --csv " : "", csv ? csv : "");
+    int width = 0, height = 0;
+    if (size) {
+        char tail = 0;
+        if (sscanf(size, "%dx%d%c", &width, &height, &tail) != 2 || width < 16 || height < 16 ||
+            width > 16384 || height > 16384) {
+            fprintf(stderr, "auvsim bench: --size wants WxH in pixels (16..16384), got '%s'\n",
+                    size);
+            return CLI_USAGE;
+        }
+    }
+    char command[1024];
+    snprintf(command, sizeof command, "auvsim bench %s%s%s%s%s%s%s%s", pos[0],
+             quick ? " --quick" : "", csv ? " --csv " : "", csv ? csv : "",
+             plot ? " --plot " : "", plot ? plot : "", size ? " --size " : "", size ? size : "");
     bench_opts o = {.quick = quick != NULL, .csv_path = csv, .vehicle = vehicle,
-                    .command = command};
+                    .command = command, .plot_path = plot, .width = width, .height = height};
     if (strcmp(pos[0], "dynamics") == 0)
         return bench_dynamics(&o);
     if (strcmp(pos[0], "terrain") == 0)
         return bench_terrain(&o);
     if (strcmp(pos[0], "engine") == 0)
         return bench_engine(&o);
-    if (strcmp(pos[0], "frames") == 0) {
-        fprintf(stderr, "auvsim bench frames: not built yet (the frame-rate benchmark is issue 7)\n");
-        return CLI_USAGE;
-    }
+    if (strcmp(pos[0], "frames") == 0)
+        return bench_frames(&o);
     fprintf(stderr, "auvsim bench: unknown benchmark '%s' (dynamics, engine, terrain, frames)\n",
             pos[0]);
     return CLI_USAGE;
