@@ -23,14 +23,22 @@
  *   - Frame time: CLOCK_MONOTONIC from before the mesh update to after
  *     glFinish (ren_frame_end waits on the headless backend; ren_finish
  *     waits on a window too), so the GPU's work is inside every frame.
- *   - Each cell: a warm-up (3 frames or 0.25 s, whichever first), then
- *     frames until 1 s has passed (at least 8 frames) or 600 frames; the
- *     median gives fps, with the 5th and 95th percentile frame times.
+ *   - Each cell runs three series frame by frame in turn, on the same path
+ *     index: VTRA with culling off, the static ceiling (below), VTRA with
+ *     culling on. A warm-up (3 frames each or 0.25 s a series, whichever
+ *     first), then until 1 s a series has passed (at least 8 frames) or 600
+ *     frames; the median gives fps, with the 5th and 95th percentile frame
+ *     times. Interleaving makes the ceiling ratio immune to the load of the
+ *     rest of the machine, which moves whole cells by +-50 % here.
+ *   - The full table runs twice (rounds minutes apart); each cell reports
+ *     its faster round (the minimum over repeats, as bench/'s others do).
  *   - The ceiling: the same cell's mesh built once at the path's start,
- *     uploaded once and drawn repeatedly with no VTRA work (eye held at the
- *     start, looking along the path): the raw speed of the GL stack for the
- *     same triangles. Its L = 1 row is the brute-force full grid (the whole
- *     2H x 2H square at full resolution).
+ *     uploaded once (into a second headless context, so both meshes stay
+ *     on the GPU) and drawn repeatedly with no VTRA work, the eye held at
+ *     the start looking the way the path looks: the raw speed of the GL
+ *     stack for the same triangles. Its L = 1 row is the brute-force full
+ *     grid (the whole 2H x 2H square at full resolution). Without a second
+ *     context (the SDL fallback) the ceiling runs after the VTRA frames.
  *   - Auto-resolution: terrain/'s controller (ter_auto_step, 60 fps target)
  *     with the horizon held, starting from one level, fed the measured frame
  *     times; the level count it settles on per horizon.
@@ -782,12 +790,29 @@ static bool cell_in_run(const bench_ctx *c, int hi, int L)
 {
     if (!cell_allowed(hi, L))
         return false;
+    /* AUVSIM_FRAMES_CELLS="512/5,1024/7": only these cells (and no
+     * auto-resolution), to look at a few cells again */
+    const char *only = getenv("AUVSIM_FRAMES_CELLS");
+    if (only && *only) {
+        char want[32];
+        snprintf(want, sizeof want, "%d/%d", horizon_of(hi), L);
+        for (const char *q = only; (q = strstr(q, want)) != NULL; q++)
+            if ((q == only || q[-1] == ',') && (q[strlen(want)] == ',' || q[strlen(want)] == '\0'))
+                return true;
+        return false;
+    }
     if (!c->o->quick)
         return true;
     return (hi == 0 && L == 1) || (hi == 2 && L == 3) || (hi == 4 && L == 5);
 }
 
-static bool auto_in_run(const bench_ctx *c, int hi) { return !c->o->quick || hi == 2; }
+static bool auto_in_run(const bench_ctx *c, int hi)
+{
+    const char *only = getenv("AUVSIM_FRAMES_CELLS");
+    if (only && *only)
+        return false;
+    return !c->o->quick || hi == 2;
+}
 
 static table vt_t, cu_t, st_t;
 static cell au[NH];
@@ -877,25 +902,37 @@ int bench_frames(const bench_opts *o)
     for (int i = 0; i < PATH_FRAMES; i++)
         alt_min = fmin(alt_min, ter_depth(&c.g, flight[i].x, flight[i].y) - flight[i].z);
 
+    const int rounds = o->quick ? 1 : 2;
     for (int hi = 0; hi < NH; hi++) {
         for (int L = 1; L <= NL; L++)
-            c.total_units += cell_in_run(&c, hi, L) ? 1 : 0;
+            c.total_units += cell_in_run(&c, hi, L) ? rounds : 0;
         c.total_units += auto_in_run(&c, hi) ? 1 : 0;
     }
     c.t_start = bench_now();
     char what[64];
-    for (int hi = 0; hi < NH; hi++)
-        for (int L = 1; L <= NL; L++) {
-            if (!cell_in_run(&c, hi, L))
-                continue;
-            snprintf(what, sizeof what, "H %d L %d", horizon_of(hi), L);
-            progress(&c, what);
-            if (measure_cell(&c, &vt->c[hi][L - 1], &cu->c[hi][L - 1], &st->c[hi][L - 1],
-                             horizon_of(hi), L) != 0)
-                fprintf(stderr, "\nauvsim bench frames: cannot build H %d L %d\n", horizon_of(hi),
-                        L);
-            c.done_units++;
-        }
+    /* Rounds: the whole table twice, minutes apart; each cell reports the
+     * round where its VTRA frames ran fastest (the least disturbed by the
+     * rest of the machine), with that round's culling-on and ceiling
+     * series, which ran interleaved with it. */
+    for (int round = 0; round < rounds; round++)
+        for (int hi = 0; hi < NH; hi++)
+            for (int L = 1; L <= NL; L++) {
+                if (!cell_in_run(&c, hi, L))
+                    continue;
+                snprintf(what, sizeof what, "round %d/%d H %d L %d", round + 1, rounds,
+                         horizon_of(hi), L);
+                progress(&c, what);
+                cell off, on, stat;
+                if (measure_cell(&c, &off, &on, &stat, horizon_of(hi), L) != 0)
+                    fprintf(stderr, "\nauvsim bench frames: cannot build H %d L %d\n",
+                            horizon_of(hi), L);
+                else if (!vt->c[hi][L - 1].done || off.fps > vt->c[hi][L - 1].fps) {
+                    vt->c[hi][L - 1] = off;
+                    cu->c[hi][L - 1] = on;
+                    st->c[hi][L - 1] = stat;
+                }
+                c.done_units++;
+            }
     for (int hi = 0; hi < NH; hi++) {
         if (!auto_in_run(&c, hi))
             continue;
@@ -919,8 +956,8 @@ int bench_frames(const bench_opts *o)
            "morph on\n",
            c.g.cols, c.g.rows, c.g.dx, alt_min);
     printf("# malloc: mmap_threshold 32 MiB, trim_threshold 1 GiB (mallopt); "
-           "MESA_SHADER_CACHE_DISABLE=%s; LP_NUM_THREADS=%s; run %.0f s%s\n",
-           getenv("MESA_SHADER_CACHE_DISABLE"), lp ? lp : "(default)", run_s,
+           "MESA_SHADER_CACHE_DISABLE=%s; LP_NUM_THREADS=%s; run %.0f s; best of %d interleaved rounds per cell%s\n",
+           getenv("MESA_SHADER_CACHE_DISABLE"), lp ? lp : "(default)", run_s, rounds,
            o->quick ? " (--quick: a few cells, few frames)" : "");
 
     print_grid("Frames per second, culling off, max resolution 1; in brackets the 1990 SGI "
