@@ -60,6 +60,13 @@ static const mat_params mat_table[DYN_MAT_COUNT] = {
 #define RAMP_DEPTH 0.005    /* m: the damper fades in over the first 5 mm */
 #define SLIP_SPEED 0.02     /* m/s: friction is viscous below this */
 #define FRICTION_RATE 10.0  /* 1/s: most friction damping per unit effective mass */
+/* Silt holds a hull by cohesion, not only by friction: its undrained shear
+ * strength acts over the embedded area (soft marine silt at the sea bed:
+ * 1 to 5 kPa; 2 kPa here), so the tangential limit of a station in silt is
+ * mu |F_n| + SILT_COHESION * (chord of the embedded section) * (its share of
+ * the hull length). */
+#define SILT_COHESION 2000.0 /* Pa */
+#define SILT_SLIP_SPEED 0.005 /* m/s: silt's friction is viscous below this */
 
 const char *dyn_material_name(dyn_material m)
 {
@@ -464,7 +471,16 @@ static void contacts(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
     for (int feat = 0; feat < DYN_FEAT_COUNT; feat++) {
         if (!feature_on(env, feat))
             continue;
-        const int n = gather(v, s, env, R, (dyn_feature)feat, buf);
+        int n = gather(v, s, env, R, (dyn_feature)feat, buf);
+        /* Fins cut into silt: a thin plate edge-on has next to no bearing
+         * in it (N_c s_u over its thickness), so in silt only the hull's
+         * sections bear and hold; the fin tips sink in with the hull
+         * (the stress test still measures them). */
+        int kept_n = 0;
+        for (int j = 0; j < n; j++)
+            if (!(buf[j].material == DYN_MAT_SILT && buf[j].point >= DYN_MAX_STATIONS))
+                buf[kept_n++] = buf[j];
+        n = kept_n;
         if (n == 0)
             continue;
         double dsum = 0;
@@ -520,8 +536,18 @@ static void contacts(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
                 double tb[3];
                 rot_t(R, tw, tb);
                 const double mt = effective_mass(v, c->rb, tb);
-                const double cap = mp->mu * fabs(fn);
-                double slip = SLIP_SPEED;
+                double cap = mp->mu * fabs(fn);
+                if (c->material == DYN_MAT_SILT && c->point < v->station_count) {
+                    /* Embedded chord of the section (radius the mean of
+                     * its half-axes) times the station's length share. */
+                    const int i = c->point;
+                    const double r = (v->station_b[i] + v->station_h[i]) / 4;
+                    const double d = c->depth < r ? c->depth : r;
+                    cap += SILT_COHESION * 2 * sqrt(d * (2 * r - d)) * station_len(v, i);
+                }
+                /* Silt's viscous zone is narrower (it grips), still
+                 * within the damping rate bound below. */
+                double slip = c->material == DYN_MAT_SILT ? SILT_SLIP_SPEED : SLIP_SPEED;
                 if (mt > 0 && cap / (mt * FRICTION_RATE) > slip)
                     slip = cap / (mt * FRICTION_RATE);
                 const double ft = cap * (st < slip ? st / slip : 1);
@@ -560,6 +586,16 @@ void dyn_constraints_prepare(const dyn_vehicle *v, const dyn_state *s, const dyn
     k->contacts.kept = 0;
     if (!dyn_env_constrained(env))
         return;
+    /* Astern propulsion (docs/constraints.md, "Astern"): the textbook surge
+     * term r2 u^2 Cd0 (eta|eta| - 1) is Healey and Lienard's for u > 0;
+     * for u < 0 it reverses the thrust of a forward-turning propeller and
+     * turns the hull's drag into a push astern (u' ~ -u^2: a finite-time
+     * blow-up). Bounded worlds drive vehicles astern (rpm reversals, a hull
+     * backing off a wall or held by silt), so there the term is taken as
+     * r2 u|u| Cd0 (eta|eta| - 1): thrust follows the propeller, drag opposes
+     * the motion. Identical for u >= 0; the open world keeps the textbook. */
+    if (s->nu[0] < 0)
+        k->xprop = -k->xprop;
     double R[3][3];
     dyn_state_rotation(s, R);
     if (env->surface)
@@ -628,6 +664,99 @@ void dyn_vehicle_extent(const dyn_vehicle *v, const dyn_state *s, const dyn_env 
             }
         }
     }
+}
+
+/* ---- projection ---------------------------------------------------------- */
+
+/* How far past an obstacle the projection lets a point be (docs/constraints.md,
+ * "Projection"): the springs alone keep a head-on hull at 1.9 m/s within
+ * 0.11 m; beyond these depths the step is corrected. Each is below the
+ * stress test's tolerance (walls and floors 0.25 m, silt 0.5 m, surface
+ * freeboard + 0.05 m). */
+#define PROJ_DEPTH 0.15        /* m: walls, pool floor, sand and rock */
+#define PROJ_DEPTH_SILT 0.40   /* m: silt lets the hull in */
+#define PROJ_DEPTH_SURFACE 0.03 /* m past the ceiling at -freeboard */
+#define PROJ_ITERATIONS 6
+
+/* Apply to the body velocity the impulse at body point rb along the body
+ * unit normal nb that cancels the point's normal velocity vn: fully
+ * inelastic, so it only removes kinetic energy. */
+static void normal_impulse(const dyn_vehicle *v, dyn_state *s, const double rb[3],
+                           const double nb[3], double vn)
+{
+    double J[6];
+    J[0] = nb[0];
+    J[1] = nb[1];
+    J[2] = nb[2];
+    cross(rb, nb, J + 3);
+    const double me = jacobian_mass(v, J);
+    if (!(me > 0))
+        return;
+    const double lambda = -vn * me;
+    for (int i = 0; i < 6; i++) {
+        double acc = 0;
+        for (int j = 0; j < 6; j++)
+            acc += v->mass_inverse[i][j] * J[j];
+        s->nu[i] += acc * lambda;
+    }
+}
+
+int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, dyn_state *s)
+{
+    static _Thread_local cand buf[MAX_POINTS];
+    if (!dyn_env_constrained(env))
+        return 0;
+    int moved = 0;
+    for (int it = 0; it < PROJ_ITERATIONS; it++) {
+        double R[3][3];
+        dyn_state_rotation(s, R);
+        double worst = 0;
+        cand deepest;
+        memset(&deepest, 0, sizeof deepest);
+        for (int feat = 0; feat < DYN_FEAT_COUNT; feat++) {
+            if (!feature_on(env, feat))
+                continue;
+            const int n = gather(v, s, env, R, (dyn_feature)feat, buf);
+            for (int j = 0; j < n; j++) {
+                const double lim = feat == DYN_FEAT_SURFACE ? PROJ_DEPTH_SURFACE
+                                   : buf[j].material == DYN_MAT_SILT ? PROJ_DEPTH_SILT
+                                                                     : PROJ_DEPTH;
+                /* A floor above the ceiling (a beach, the coast) wins: the
+                 * ceiling gives way where the ground stands out of the water. */
+                const double excess = buf[j].depth - lim + (feat == DYN_FEAT_SURFACE ? 0 : 1e-9);
+                if (excess > worst) {
+                    worst = excess;
+                    deepest = buf[j];
+                }
+            }
+        }
+        if (!(worst > 1e-9))
+            break;
+        moved = 1;
+        /* Move the body back along the obstacle's normal by the excess (for
+         * a plane exact; the sea floor converges in a few iterations) ... */
+        for (int k = 0; k < 3; k++)
+            s->pos[k] += worst * deepest.n[k];
+        /* ... and take out the point's normal velocity (restitution 0 at
+         * the projection depth: the impulse projects nu onto the contact's
+         * tangent plane in the mass metric, so it only removes energy). */
+        double om_r[3], vb[3], vw[3];
+        cross(s->nu + 3, deepest.rb, om_r);
+        for (int k = 0; k < 3; k++)
+            vb[k] = s->nu[k] + om_r[k];
+        rot(R, vb, vw);
+        for (int k = 0; k < 3; k++)
+            vw[k] += env->current[k];
+        const double vn = vw[0] * deepest.n[0] + vw[1] * deepest.n[1] + vw[2] * deepest.n[2];
+        /* Both signs: a point moving out has that speed from the spring's
+         * excess over the step, which the projection has just undone. */
+        if (vn != 0) {
+            double nb[3];
+            rot_t(R, deepest.n, nb);
+            normal_impulse(v, s, deepest.rb, nb, vn);
+        }
+    }
+    return moved;
 }
 
 double dyn_mechanical_energy(const dyn_vehicle *v, const dyn_state *s)

@@ -7,6 +7,7 @@
  * extracted for output. The actuator lags are in the same ODE and use the
  * same integrator as the vehicle (vehicle-model.md section 3). */
 #include "dyn.h"
+#include "dyn_constraints.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -355,6 +356,9 @@ dyn_status dyn_stepper_finish(dyn_stepper *st, const dyn_vehicle *v, const dyn_e
         blame_state(&y, "the new state", err);
         return DYN_NONFINITE;
     }
+    /* Constrained worlds: the position-level backstop of the contacts. */
+    if (env && dyn_env_constrained(env))
+        dyn_constraints_project(v, env, &y);
     *out = y;
     if (forces_out)
         *forces_out = st->f0;

@@ -158,9 +158,12 @@ static int test_buoyancy_continuous_across_surface(void)
     return 0;
 }
 
-/* Released with a third of the hull out of the water, level and at rest,
- * the neutral vehicle (W = B) sinks back under (below the surface any depth
- * is an equilibrium for it) and comes to rest level; a vehicle 2 % lighter
+/* Released with a third of the hull out of the water, level and at rest
+ * (beyond the ceiling: the first step's projection brings its fin tips back
+ * to 3 cm past it), the neutral vehicle (W = B) sinks back under (below the
+ * surface any depth is an equilibrium for it) level, its heave slowed only
+ * by the quadratic cross-flow drag (w ~ 1/t: still sinking, slower and
+ * slower, under 0.1 m/s); a vehicle 2 % lighter
  * than its buoyancy bobs at the surface, part of its hull out of the water
  * again and again, nearly level (within 5 deg: its upper stern fin tip
  * meets the ceiling). Either
@@ -179,7 +182,7 @@ static int test_released_at_surface_floats(void)
         ENSURE(fb > 0.1 && fb < 0.4);
         dyn_state s = at(0, 0, 0.09, 0, 0, 0);
         dyn_command c = {{0}};
-        double worst_top = 1e9, min_frac = 1;
+        double worst_top = 1e9, min_frac = 1, w20 = 0;
         dyn_extent ex0;
         dyn_vehicle_extent(&v, &s, &e, &ex0);
         for (int k = 0; k < 6000; k++) {
@@ -187,6 +190,8 @@ static int test_released_at_surface_floats(void)
             dyn_extent ex;
             dyn_vehicle_extent(&v, &s, &e, &ex);
             ENSURE(ex.z_top >= ex0.z_top - 1e-9);
+            if (k == 2000)
+                w20 = s.nu[2];
             if (k >= 500 && ex.z_top < worst_top)
                 worst_top = ex.z_top;
             if (k >= 3000) {
@@ -205,7 +210,7 @@ static int test_released_at_surface_floats(void)
         if (!light) {
             double F[3], M[3], frac;
             dyn_buoyancy_stations(&v, &s, F, M, &frac);
-            ENSURE(frac == 1 && fabs(s.nu[2]) < 0.01);
+            ENSURE(frac == 1 && s.nu[2] >= 0 && s.nu[2] < 0.1 && s.nu[2] < w20);
         } else {
             /* It bobs at the surface (heave has little damping at rest),
              * breaking the surface again and again. */
@@ -333,10 +338,15 @@ static int test_floor_materials(void)
 }
 
 /* A vehicle 0.2 % heavier than its buoyancy settles on the bottom and lies
- * still: on sand its hull rests a millimetre or so in (the spring carries
- * the 107 N excess), on silt deeper; at full rpm (about 200 N of thrust
- * from rest) it slides along sand (friction 0.5 x 107 N) but silt (0.9)
- * holds it back more. */
+ * still: on sand it rests on its lower rudder tip and nose, a fraction of a
+ * millimetre in (the spring carries the 107 N excess); in silt the fins cut
+ * in and the hull itself sinks in, millimetres deep along its length. At
+ * full rpm (197 N of thrust from rest) it slides forward along sand
+ * (friction 0.5 x 107 N), more than half a metre in 10 s; silt holds it
+ * (friction 0.9 x 107 N plus 2 kPa cohesion over the embedded hull, about
+ * 1 kN): it creeps forward less than 3 cm in the friction's viscous zone,
+ * and never backwards (the cause of the old -0.55 m: the textbook surge
+ * term reversed the thrust at u < 0, see "Astern" in docs/constraints.md). */
 static int test_lying_on_bottom(void)
 {
     dyn_vehicle v = *nps();
@@ -352,19 +362,28 @@ static int test_lying_on_bottom(void)
         ENSURE(step_n(&v, &s, &c, &e, 0.05, 2400) == 0);
         dyn_extent ex;
         dyn_vehicle_extent(&v, &s, &e, &ex);
-        rest[m] = ex.below_floor;
+        dyn_contact_set cs;
+        ENSURE(dyn_contacts_find(&v, &s, &e, &cs) > 0);
+        rest[m] = cs.c[0].depth; /* the deepest bearing point */
         const double speed = sqrt(s.nu[0] * s.nu[0] + s.nu[1] * s.nu[1] + s.nu[2] * s.nu[2]);
         ENSURE(speed < 1e-3);
         ENSURE(ex.below_floor > 0 && ex.below_floor < 0.2);
         const double x0 = s.pos[0];
         c.act[DYN_ACT_RPM] = 1500;
-        ENSURE(step_n(&v, &s, &c, &e, 0.05, 200) == 0);
+        double least = 0;
+        for (int k = 0; k < 200; k++) {
+            ENSURE(step_n(&v, &s, &c, &e, 0.05, 1) == 0);
+            if (s.pos[0] - x0 < least)
+                least = s.pos[0] - x0;
+        }
+        ENSURE(least > -1e-3); /* never backwards */
         slid[m] = s.pos[0] - x0;
     }
     printf("    resting penetration sand %.4f silt %.4f m; 10 s at 1500 rpm: %.2f / %.2f m\n",
            rest[0], rest[1], slid[0], slid[1]);
-    ENSURE(rest[1] > 2 * rest[0]);
-    ENSURE(slid[0] > slid[1] && slid[0] > 0.5);
+    ENSURE(rest[1] > 2 * rest[0] && rest[1] > 1e-3);
+    ENSURE(slid[0] > 0.5);
+    ENSURE(slid[1] >= 0 && slid[1] < 0.03);
     return 0;
 }
 
@@ -573,6 +592,85 @@ static int test_energy_does_not_grow_coasting(void)
     return 0;
 }
 
+/* Regression (stress --world bay --seed 1990, vehicle 3 frozen at 38.8 s):
+ * backing at 0.5 m/s after a reversal, then full forward rpm with full
+ * dive planes, 140 m deep, touching nothing. The textbook surge term
+ * r2 u^2 Cd0 (eta|eta| - 1) turned the forward thrust and the drag into a
+ * push astern at u < 0 (u' ~ -u^2), which ran to inf in 3 s at any dt. In
+ * a bounded world the propeller now stops the backing and drives the
+ * vehicle forward; nothing blows up, at 0.1 s and at 0.01 s. */
+static int test_astern_then_full_ahead_does_not_run_away(void)
+{
+    const dyn_vehicle *v = nps();
+    const dyn_env sea = world(1, 0);
+    for (int d = 0; d < 2; d++) {
+        const double dt = d ? 0.01 : 0.1;
+        dyn_state s = at(0, 0, 140, 1.2, -72, -0.5);
+        s.act[DYN_ACT_RPM] = 1500;
+        dyn_command c = {{0}};
+        c.act[DYN_ACT_STERN] = 20 * DYN_DEG;
+        c.act[DYN_ACT_BOW_PORT] = c.act[DYN_ACT_BOW_STBD] = -20 * DYN_DEG;
+        c.act[DYN_ACT_RPM] = 1500;
+        double umax = 0;
+        for (int k = 0; k < (int)(30 / dt); k++) {
+            ENSURE(step_n(v, &s, &c, &sea, dt, 1) == 0);
+            ENSURE(fabs(s.nu[0]) < 3);
+            if (s.nu[0] > umax)
+                umax = s.nu[0];
+        }
+        ENSURE(umax > 1.0); /* it got going forward */
+    }
+    /* The open world keeps the textbook term (bit for bit): there the same
+     * start still backs away faster and faster. */
+    const dyn_env open = world(0, 0);
+    dyn_state s = at(0, 0, 140, 0, 0, -0.5);
+    s.act[DYN_ACT_RPM] = 1500;
+    dyn_command c = {{0}};
+    c.act[DYN_ACT_RPM] = 1500;
+    ENSURE(step_n(v, &s, &c, &open, 0.01, 100) == 0);
+    ENSURE(s.nu[0] < -0.5);
+    return 0;
+}
+
+/* The projection backstop: a hull placed 0.6 m through a pool wall, 0.5 m
+ * under the pool floor and with its fins 0.3 m above the ceiling, each
+ * moving further in at 3 m/s, is back within the projection depth (0.15 m,
+ * 0.03 m at the ceiling) after one step at 0.1 s, with no velocity into
+ * the obstacle, and the kinetic energy did not grow. */
+static int test_projection_backstop(void)
+{
+    const dyn_vehicle *v = nps();
+    const dyn_env e = world(1, 1);
+    for (int k = 0; k < 3; k++) {
+        dyn_state s = at(0, 0, 1.2, 0, 0, 0);
+        if (k == 0) {
+            s.pos[0] = DYN_POOL_LENGTH_M / 2 - 2.65 + 0.6;
+            s.nu[0] = 3;
+        } else if (k == 1) {
+            s.pos[2] = DYN_POOL_DEPTH_M - 0.265 + 0.5;
+            s.nu[2] = 3;
+        } else {
+            s.pos[2] = 0.3975 - e.freeboard - 0.3;
+            s.nu[2] = -3;
+        }
+        const double ke0 = dyn_kinetic_energy(&v->mass_matrix[0][0], s.nu);
+        dyn_command c = {{0}};
+        ENSURE(step_n(v, &s, &c, &e, 0.1, 1) == 0);
+        dyn_extent ex;
+        dyn_vehicle_extent(v, &s, &e, &ex);
+        ENSURE(ex.beyond_wall <= 0.15 + 1e-9 && ex.below_floor <= 0.15 + 1e-9);
+        ENSURE(ex.z_top >= -(e.freeboard + 0.03) - 1e-9);
+        ENSURE(dyn_kinetic_energy(&v->mass_matrix[0][0], s.nu) <= ke0);
+        if (k == 0)
+            ENSURE(s.nu[0] <= 1e-9);
+        else if (k == 1)
+            ENSURE(s.nu[2] <= 1e-9);
+        else
+            ENSURE(s.nu[2] >= -1e-9);
+    }
+    return 0;
+}
+
 const test_case test_constraints_cases[] = {
     {"submerged_hydrostatics_unchanged", test_submerged_hydrostatics_unchanged},
     {"buoyancy_continuous_across_surface", test_buoyancy_continuous_across_surface},
@@ -587,5 +685,7 @@ const test_case test_constraints_cases[] = {
     {"fleet_modes_bit_identical_pool_and_bay", test_fleet_modes_bit_identical_pool_and_bay},
     {"command_clip_messages", test_command_clip_messages},
     {"energy_does_not_grow_coasting", test_energy_does_not_grow_coasting},
+    {"astern_then_full_ahead_does_not_run_away", test_astern_then_full_ahead_does_not_run_away},
+    {"projection_backstop", test_projection_backstop},
     {NULL, NULL},
 };

@@ -238,6 +238,10 @@ static int run_pass(const cli_world *w, const dyn_vehicle *v, long nveh, double 
     }
     const long nsteps = lround(seconds / dt);
     const double top_limit = -(w->env.freeboard + TOL_SURFACE);
+    /* AUVSIM_STRESS_TRACE=i: vehicle i's state, contacts and forces by part
+     * at every step, on stderr (for finding the cause of a violation). */
+    const char *trace_s = getenv("AUVSIM_STRESS_TRACE");
+    const long trace = trace_s ? atol(trace_s) : -1;
     const double t0 = now_s();
     for (long k = 0; k < nsteps; k++) {
         eng_fleet_step(f);
@@ -252,6 +256,33 @@ static int run_pass(const cli_world *w, const dyn_vehicle *v, long nveh, double 
                             i, time, p->kind, eng_fleet_frozen_reason(f, (int)i));
                 }
                 continue;
+            }
+            if (trace == i) {
+                double ph, th, ps;
+                dyn_state_euler(&st[i], &ph, &th, &ps);
+                fprintf(stderr, "trace t %.2f prog %d pos %.3f %.3f %.3f att %.1f %.1f %.1f nu "
+                        "%.3f %.3f %.3f %.3f %.3f %.3f feats %x n %d",
+                        time, p->kind, st[i].pos[0], st[i].pos[1], st[i].pos[2], ph / DYN_DEG,
+                        th / DYN_DEG, ps / DYN_DEG, st[i].nu[0], st[i].nu[1], st[i].nu[2],
+                        st[i].nu[3], st[i].nu[4], st[i].nu[5], fo[i].contacts.features,
+                        fo[i].contacts.count);
+                fprintf(stderr, " act %.3f %.3f %.3f %.3f %.1f cmd %.3f %.3f %.3f %.3f %.1f",
+                        st[i].act[0], st[i].act[1], st[i].act[2], st[i].act[3], st[i].act[4],
+                        cmd[i].act[0], cmd[i].act[1], cmd[i].act[2], cmd[i].act[3],
+                        cmd[i].act[4]);
+                for (int c = 0; c < fo[i].contacts.kept; c++)
+                    fprintf(stderr, " [%s %s d %.3f v %.2f F %.0f pt %d]",
+                            dyn_feature_name((dyn_feature)fo[i].contacts.c[c].feature),
+                            dyn_material_name((dyn_material)fo[i].contacts.c[c].material),
+                            fo[i].contacts.c[c].depth, fo[i].contacts.c[c].speed,
+                            fo[i].contacts.c[c].force, fo[i].contacts.c[c].body_point);
+                fprintf(stderr, "\n   parts:");
+                for (int a = 0; a < DYN_AXIS_COUNT; a++) {
+                    fprintf(stderr, " |");
+                    for (int q = 0; q < DYN_PART_COUNT; q++)
+                        fprintf(stderr, " %.0f", fo[i].part[a][q]);
+                }
+                fprintf(stderr, "\n");
             }
             /* Contacts begun in this step (forces at its start). */
             const dyn_contact_set *cs = &fo[i].contacts;
