@@ -1071,8 +1071,11 @@ int bench_frames(const bench_opts *o)
         snprintf(plot, sizeof plot, "frames.png");
     }
     char sub[256];
-    snprintf(sub, sizeof sub, "%dx%d, %.40s, %s; bay, cockpit view; frame = mesh update .. glFinish",
-             c.w, c.h, ren_info(c.r), c.rs || !c.plat ? "EGL surfaceless" : "SDL window");
+    const char *info = ren_info(c.r), *paren = strchr(info, ')');
+    int info_len = paren ? (int)(paren - info) + 1 : (int)strlen(info);
+    snprintf(sub, sizeof sub, "%dx%d, %.*s, %s; bay, cockpit view; frame = mesh update .. glFinish",
+             c.w, c.h, info_len > 60 ? 60 : info_len, info,
+             c.plat ? "SDL window" : "EGL surfaceless");
     if (write_plot(plot, vt, sub) != 0)
         rc = 1;
     else
