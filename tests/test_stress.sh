@@ -25,6 +25,10 @@ done
 # A different seed gives a different run.
 "$AUVSIM" stress --vehicles 16 --seconds 60 --seed 12 --world pool >"$T/other" 2>/dev/null
 if [ "$(grep digest "$T/other")" = "$(grep digest "$T/pool.1")" ]; then echo "FAIL: seeds 11 and 12 gave the same run"; fail=1; fi
+# The bay blow-up's regression as a tape (docs/constraints.md, "Astern"):
+# backing, then full ahead with full dive planes; bounded worlds survive it.
+TAPE=$(dirname "$0")/constraints/astern_full_ahead.tape
+"$AUVSIM" run --tape "$TAPE" --world sea --dt 0.1 --csv "$T/astern.csv" --quiet 2>"$T/astern.err" || { echo "FAIL: astern tape blew up in --world sea"; cat "$T/astern.err"; fail=1; }
 # Usage errors exit 2.
 "$AUVSIM" stress --vehicles 0 --seconds 1 --seed 1 >/dev/null 2>&1; [ $? = 2 ] || { echo "FAIL: --vehicles 0 not a usage error"; fail=1; }
 "$AUVSIM" stress --vehicles 1 --seconds 1 --seed 1 --world nowhere >/dev/null 2>&1; [ $? = 2 ] || { echo "FAIL: unknown world not a usage error"; fail=1; }
