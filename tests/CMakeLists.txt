@@ -43,7 +43,10 @@ set_tests_properties(terrain_paging PROPERTIES LABELS "threads")
 # The command line as a user meets it: exit codes, messages, files.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
   $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli PROPERTIES LABELS "cli")
+# The CLI tests run the GL benchmark too: Mesa's and fontconfig's own
+# allocations are suppressed for LeakSanitizer as in the GL tests.
+set_tests_properties(cli PROPERTIES LABELS "cli" ENVIRONMENT
+  "MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
 
 # Dynamic constraints (docs/constraints.md): surface, pool, sea floor.
 add_test(NAME constraints COMMAND auvsim_tests constraints)
