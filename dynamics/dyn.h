@@ -478,6 +478,9 @@ typedef struct dyn_kin {
     double contact_f[3]; /* resultant of the contact forces, body axes, N */
     double contact_m[3]; /* their moment about the body origin, N m */
     dyn_contact_set contacts;
+    /* The speed multiplying the hydrodynamic terms linear in u: u, or |u|
+     * astern in bounded worlds (docs/constraints.md, "Astern"). */
+    double u_lin;
 } dyn_kin;
 
 /* Forces and moments of one evaluation, by equation and part. */

@@ -596,6 +596,13 @@ void dyn_constraints_prepare(const dyn_vehicle *v, const dyn_state *s, const dyn
      * the motion. Identical for u >= 0; the open world keeps the textbook. */
     if (s->nu[0] < 0)
         k->xprop = -k->xprop;
+    /* The same for the damping terms linear in u (Zw u w, Muq u q, Yv u v,
+     * Nr u r, ...): fitted for forward motion, their sign flips astern and
+     * they feed the motion instead of damping it (a vehicle backing at
+     * -0.1 m/s under forward thrust reached -6 m/s in 4 s in the bay's
+     * stress test). Bounded worlds evaluate them with |u|; identical for
+     * u >= 0; the open world keeps the textbook. */
+    k->u_lin = fabs(s->nu[0]);
     double R[3][3];
     dyn_state_rotation(s, R);
     if (env->surface)

@@ -62,6 +62,7 @@ void dyn_kin_prepare(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
     const double su = ug > 0 ? 1.0 : -1.0;
     k->eps = -1 + sgn(n) / su * (sqrt(ct + 1) - 1) / v->wake_ct1;
     cross_flow_all(v, s->nu, k->cross_flow);
+    k->u_lin = s->nu[0];
     dyn_constraints_prepare(v, s, env, k);
 }
 
@@ -149,6 +150,10 @@ void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
     const double WB = W - B;
     const double sth = k->sth, cs = k->cth_sph, cc = k->cth_cph;
     const double eps = k->eps, uu = u * u;
+    /* The speed that multiplies the hydrodynamic terms linear in u (u q,
+     * u w, u v, u r, u p): u itself, except astern in bounded worlds
+     * (k->u_lin, docs/constraints.md "Astern"). */
+    const double ul = k->u_lin;
 
     switch (axis) {
     case DYN_SURGE:
@@ -159,11 +164,11 @@ void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
         out[DYN_PART_LINEAR_ANGULAR] = r3 * (P(Xwq) * w * q + P(Xvp) * vv * p + P(Xvr) * vv * r);
         out[DYN_PART_LINEAR_LINEAR] =
             r2 * (P(Xvv) * vv * vv + P(Xww) * w * w) +
-            r3 * (P(Xrdr) * u * r * dr + (P(Xqds) * ds + P(Xqdb2) * db) * u * q) +
-            r2 * (P(Xvdr) * u * vv * dr + (P(Xwds) * ds + P(Xwdb2) * db) * u * w +
+            r3 * (P(Xrdr) * ul * r * dr + (P(Xqds) * ds + P(Xqdb2) * db) * ul * q) +
+            r2 * (P(Xvdr) * ul * vv * dr + (P(Xwds) * ds + P(Xwdb2) * db) * ul * w +
                   (P(Xdsds) * ds * ds + P(Xdrdr) * dr * dr) * uu) +
-            eps * (r3 * P(Xqdsn) * u * q * ds +
-                   r2 * (P(Xwdsn) * u * w * ds + P(Xdsdsn) * uu * ds * ds)) +
+            eps * (r3 * P(Xqdsn) * ul * q * ds +
+                   r2 * (P(Xwdsn) * ul * w * ds + P(Xdsdsn) * uu * ds * ds)) +
             r2 * uu * k->xprop;
         out[DYN_PART_CROSS_FLOW] = 0;
         out[DYN_PART_HYDROSTATIC] = -WB * sth;
@@ -172,10 +177,10 @@ void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
         out[DYN_PART_NEWTON_EULER] =
             -m * (u * r - w * p + xG * p * q - yG * (p * p + r * r) + zG * q * r);
         out[DYN_PART_ANGULAR_ANGULAR] = r4 * (P(Ypq) * p * q + P(Yqr) * q * r);
-        out[DYN_PART_LINEAR_ANGULAR] = r3 * (P(Yp) * u * p + P(Yr) * u * r + P(Yvq) * vv * q +
+        out[DYN_PART_LINEAR_ANGULAR] = r3 * (P(Yp) * ul * p + P(Yr) * ul * r + P(Yvq) * vv * q +
                                              P(Ywp) * w * p + P(Ywr) * w * r);
         out[DYN_PART_LINEAR_LINEAR] =
-            r2 * (P(Yv) * u * vv + P(Yvw) * vv * w) + r2 * P(Ydr) * uu * dr;
+            r2 * (P(Yv) * ul * vv + P(Yvw) * vv * w) + r2 * P(Ydr) * uu * dr;
         out[DYN_PART_CROSS_FLOW] = cross_flow(v, k, DYN_SWAY);
         out[DYN_PART_HYDROSTATIC] = WB * cs;
         break;
@@ -184,10 +189,10 @@ void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
             -m * (vv * p - u * q + xG * p * r + yG * q * r - zG * (p * p + q * q));
         out[DYN_PART_ANGULAR_ANGULAR] =
             r4 * (P(Zpp) * p * p + P(Zpr) * p * r + P(Zrr) * r * r);
-        out[DYN_PART_LINEAR_ANGULAR] = r3 * (P(Zq) * u * q + P(Zvp) * vv * p + P(Zvr) * vv * r);
+        out[DYN_PART_LINEAR_ANGULAR] = r3 * (P(Zq) * ul * q + P(Zvp) * vv * p + P(Zvr) * vv * r);
         out[DYN_PART_LINEAR_LINEAR] =
-            r2 * (P(Zw) * u * w + P(Zvv) * vv * vv) + r2 * uu * (P(Zds) * ds + P(Zdb2) * db) +
-            eps * (r3 * P(Zqn) * u * q + r2 * (P(Zwn) * u * w + P(Zdsn) * uu * ds));
+            r2 * (P(Zw) * ul * w + P(Zvv) * vv * vv) + r2 * uu * (P(Zds) * ds + P(Zdb2) * db) +
+            eps * (r3 * P(Zqn) * ul * q + r2 * (P(Zwn) * ul * w + P(Zdsn) * uu * ds));
         out[DYN_PART_CROSS_FLOW] = cross_flow(v, k, DYN_HEAVE);
         out[DYN_PART_HYDROSTATIC] = WB * cc;
         break;
@@ -196,10 +201,10 @@ void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
                                      Ixz * p * q -
                                      m * (yG * (vv * p - u * q) - zG * (u * r - w * p));
         out[DYN_PART_ANGULAR_ANGULAR] = r5 * (P(Kpq) * p * q + P(Kqr) * q * r);
-        out[DYN_PART_LINEAR_ANGULAR] = r4 * (P(Kp) * u * p + P(Kr) * u * r + P(Kvq) * vv * q +
+        out[DYN_PART_LINEAR_ANGULAR] = r4 * (P(Kp) * ul * p + P(Kr) * ul * r + P(Kvq) * vv * q +
                                              P(Kwp) * w * p + P(Kwr) * w * r);
-        out[DYN_PART_LINEAR_LINEAR] = r3 * (P(Kv) * u * vv + P(Kvw) * vv * w) +
-                                      eps * r4 * P(Kpn) * u * p + r3 * P(Kprop) * uu * u +
+        out[DYN_PART_LINEAR_LINEAR] = r3 * (P(Kv) * ul * vv + P(Kvw) * vv * w) +
+                                      eps * r4 * P(Kpn) * ul * p + r3 * P(Kprop) * uu * u +
                                       r3 * P(Kdb2) * uu * db;
         out[DYN_PART_CROSS_FLOW] = 0;
         out[DYN_PART_HYDROSTATIC] =
@@ -211,10 +216,10 @@ void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
                                      m * (xG * (vv * p - u * q) - zG * (w * q - vv * r));
         out[DYN_PART_ANGULAR_ANGULAR] =
             r5 * (P(Mpp) * p * p + P(Mpr) * p * r + P(Mrr) * r * r);
-        out[DYN_PART_LINEAR_ANGULAR] = r4 * (P(Muq) * u * q + P(Mvp) * vv * p + P(Mvr) * vv * r);
+        out[DYN_PART_LINEAR_ANGULAR] = r4 * (P(Muq) * ul * q + P(Mvp) * vv * p + P(Mvr) * vv * r);
         out[DYN_PART_LINEAR_LINEAR] =
-            r3 * (P(Muw) * u * w + P(Mvv) * vv * vv) + r3 * uu * (P(Mds) * ds + P(Mdb2) * db) +
-            eps * (r4 * P(Mqn) * u * q + r3 * (P(Mwn) * u * w + P(Mdsn) * uu * ds));
+            r3 * (P(Muw) * ul * w + P(Mvv) * vv * vv) + r3 * uu * (P(Mds) * ds + P(Mdb2) * db) +
+            eps * (r4 * P(Mqn) * ul * q + r3 * (P(Mwn) * ul * w + P(Mdsn) * uu * ds));
         out[DYN_PART_CROSS_FLOW] = cross_flow(v, k, DYN_PITCH);
         out[DYN_PART_HYDROSTATIC] =
             -(zG * W - P(zB) * B) * sth - (xG * W - P(xB) * B) * cc;
@@ -224,10 +229,10 @@ void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
                                      Ixz * q * r -
                                      m * (xG * (u * r - w * p) - yG * (w * q - vv * r));
         out[DYN_PART_ANGULAR_ANGULAR] = r5 * (P(Npq) * p * q + P(Nqr) * q * r);
-        out[DYN_PART_LINEAR_ANGULAR] = r4 * (P(Np) * u * p + P(Nr) * u * r + P(Nvq) * vv * q +
+        out[DYN_PART_LINEAR_ANGULAR] = r4 * (P(Np) * ul * p + P(Nr) * ul * r + P(Nvq) * vv * q +
                                              P(Nwp) * w * p + P(Nwr) * w * r);
         out[DYN_PART_LINEAR_LINEAR] =
-            r3 * (P(Nv) * u * vv + P(Nvw) * vv * w) + r3 * uu * (P(Ndr) * dr + P(Nprop));
+            r3 * (P(Nv) * ul * vv + P(Nvw) * vv * w) + r3 * uu * (P(Ndr) * dr + P(Nprop));
         out[DYN_PART_CROSS_FLOW] = cross_flow(v, k, DYN_YAW);
         out[DYN_PART_HYDROSTATIC] =
             (xG * W - P(xB) * B) * cs + (yG * W - P(yB) * B) * sth;

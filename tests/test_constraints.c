@@ -596,9 +596,10 @@ static int test_energy_does_not_grow_coasting(void)
  * backing at 0.5 m/s after a reversal, then full forward rpm with full
  * dive planes, 140 m deep, touching nothing. The textbook surge term
  * r2 u^2 Cd0 (eta|eta| - 1) turned the forward thrust and the drag into a
- * push astern at u < 0 (u' ~ -u^2), which ran to inf in 3 s at any dt. In
- * a bounded world the propeller now stops the backing and drives the
- * vehicle forward; nothing blows up, at 0.1 s and at 0.01 s. */
+ * push astern at u < 0 (u' ~ -u^2), which ran to inf in 3 s at any dt, and
+ * the damping terms linear in u (u q, u w, ...) fed the motion astern. In a
+ * bounded world the propeller now stops the backing and drives the vehicle
+ * forward; nothing blows up, at 0.1 s and at 0.01 s. */
 static int test_astern_then_full_ahead_does_not_run_away(void)
 {
     const dyn_vehicle *v = nps();
@@ -618,7 +619,12 @@ static int test_astern_then_full_ahead_does_not_run_away(void)
             if (s.nu[0] > umax)
                 umax = s.nu[0];
         }
-        ENSURE(umax > 1.0); /* it got going forward */
+        printf("    dt %g: fastest forward %.2f m/s\n", dt, umax);
+        /* It stops backing and gets going forward. Slowly: at low speed the
+         * model's thrust is weak (r2 Cd0 ((0.012 n)^2 - u^2) ~ 180 N for
+         * 6000 kg) and full dive planes hold the nose down (0.4 m/s). */
+        ENSURE(umax > 0.3);
+        ENSURE(s.nu[0] > 0.2);
     }
     /* The open world keeps the textbook term (bit for bit): there the same
      * start still backs away faster and faster. */
