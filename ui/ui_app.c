@@ -994,6 +994,34 @@ bool ui_pump(ui_app *a)
 
 /* ------------------------------------------------------------ frame */
 
+/* Status-line messages the constraints owe the pilot: the onset of a
+ * contact (material, approach speed, penetration) and a command that went
+ * beyond its actuator's limit (it saturates there). Under a->lock. */
+static void constraint_status(ui_app *a)
+{
+    const dyn_contact_set *cs = &a->snap.forces.contacts;
+    const bool contact = cs->count > 0 && cs->kept > 0;
+    if (contact && !a->was_contact) {
+        const dyn_contact *c = &cs->c[0];
+        snprintf(a->status, sizeof a->status,
+                 "contact: %s at %.2f m/s, %.3f m deep (N %.1f E %.1f depth %.1f m)",
+                 dyn_material_name((dyn_material)c->material), c->speed, c->depth, c->point[0],
+                 c->point[1], c->point[2]);
+    }
+    a->was_contact = contact;
+    for (int k = 0; k < DYN_ACT_COUNT; k++) {
+        char msg[160];
+        const unsigned bit = 1u << k;
+        if (dyn_command_clip_message(&a->veh, k, a->snap.cmd.act[k], msg, sizeof msg)) {
+            if (!(a->clip_mask & bit))
+                snprintf(a->status, sizeof a->status, "%s", msg);
+            a->clip_mask |= bit;
+        } else {
+            a->clip_mask &= ~bit;
+        }
+    }
+}
+
 int ui_frame(ui_app *a)
 {
     if (!a->ren)
@@ -1010,6 +1038,8 @@ int ui_frame(ui_app *a)
             a->have_snap = true;
         }
     }
+    if (fresh)
+        constraint_status(a);
     const eng_snapshot snap = a->snap;
     const ren_view view = a->view;
     const ren_orbit orbit = a->orbit;

@@ -96,6 +96,11 @@ struct ui_app {
     eng_sim *sim;
     eng_snapshot snap;      /* newest copy (render thread writes, under lock) */
     bool have_snap;
+    /* Constraint messages on the status line (issue 8): a contact's onset,
+     * and a command first beyond its actuator's limit. Render thread,
+     * under lock. */
+    bool was_contact;
+    unsigned clip_mask;
     dyn_command cmd;        /* what the UI commanded */
     double time_scale;
     bool paused;
