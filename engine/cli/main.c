@@ -28,7 +28,7 @@ static void usage(FILE *f)
             AUVSIM_VERSION);
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(f, "  %-9s %s\n", commands[i].name, commands[i].summary);
-    fprintf(f, "\nexit codes: 0 success, 1 bad input file, 2 usage error or not built yet,\n"
+    fprintf(f, "\nexit codes: 0 success, 1 bad input file or a failed run, 2 usage error,\n"
                "3 no display (pilot)\n");
 }
 
