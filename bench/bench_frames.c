@@ -164,6 +164,10 @@ typedef struct bench_ctx {
     const bench_opts *o;
     ren_ctx *r;       /* the VTRA frames */
     ren_ctx *rs;      /* the static ceiling (a second headless context), or NULL */
+    ren_ctx *rc;      /* the culled VTRA frames (a third context), or NULL: then r */
+    /* Whose mesh each VTRA context holds now (NULL: none or unknown), so
+     * that an unchanged mesh is not uploaded again. */
+    const void *owner_r, *owner_rc;
     ui_platform *plat;
     const char *backend_name;
     int w, h;
@@ -236,6 +240,17 @@ static int gl_start(bench_ctx *c)
                     ren_make_current(c->r);
                 }
             }
+            /* The culled series' own context: sharing r with the unculled
+             * series would make each overwrite the other's buffers every
+             * frame and force full re-uploads. */
+            c->rc = ren_create(&d, &err);
+            if (!c->rc || ren_make_current(c->r) != 0) {
+                if (c->rc) {
+                    ren_destroy(c->rc);
+                    c->rc = NULL;
+                }
+                ren_make_current(c->r);
+            }
             c->backend_name = "EGL surfaceless (Mesa), headless FBO";
             return 0;
         }
@@ -270,6 +285,11 @@ static int gl_start(bench_ctx *c)
 
 static void gl_stop(bench_ctx *c)
 {
+    if (c->rc) {
+        ren_make_current(c->rc);
+        ren_destroy(c->rc);
+        ren_make_current(c->r);
+    }
     if (c->rs) {
         ren_make_current(c->rs);
         ren_destroy(c->rs);
@@ -303,7 +323,17 @@ static double frame(bench_ctx *c, series *s, int i, bool record)
     double t0 = bench_now(), t1 = t0, t2 = t0, verts = (double)s->m->vert_count;
     if (s->mode == MODE_VTRA) {
         camera_at(c, p, p);
-        ter_vtra_update(s->m, p->x, p->y, NULL);
+        /* The mesh changed when a level shifted, or when the placement
+         * point moved with morph bands to re-blend (ter_vtra_update); an
+         * unchanged mesh still in this context's buffers is not uploaded
+         * again (the pilot uploads only what the terrain thread replaced). */
+        const double opr = s->m->pr, opc = s->m->pc;
+        int shifted = 0;
+        ter_vtra_update(s->m, p->x, p->y, &shifted);
+        const bool moved = s->m->pr != opr || s->m->pc != opc;
+        const void **owner = s->r == c->r ? &c->owner_r : (s->r == c->rc ? &c->owner_rc : NULL);
+        const bool changed = shifted > 0 || (s->m->p.morph && s->m->p.levels > 1 && moved) ||
+                             !owner || *owner != (const void *)s;
         const uint32_t *idx = s->m->index;
         size_t n = s->m->tri_count;
         verts = (double)s->m->vert_count;
@@ -318,7 +348,11 @@ static double frame(bench_ctx *c, series *s, int i, bool record)
             verts = (double)st.verts_out;
         }
         t1 = bench_now();
-        ren_terrain_upload(s->r, s->m, idx, n);
+        if (changed || s->cull) { /* culling changes the index every frame */
+            ren_terrain_upload(s->r, s->m, idx, n);
+            if (owner)
+                *owner = s;
+        }
         t2 = bench_now();
     } else {
         camera_at(c, &flight[0], p);
@@ -342,6 +376,7 @@ static double frame(bench_ctx *c, series *s, int i, bool record)
 
 static int mesh_build(bench_ctx *c, ter_mesh *m, int H, int L)
 {
+    c->owner_r = c->owner_rc = NULL; /* a rebuilt mesh is uploaded afresh */
     ter_vtra_params p = ter_vtra_default();
     p.horizon = H;
     p.levels = L;
@@ -412,7 +447,7 @@ static int measure_cell(bench_ctx *c, cell *off, cell *on, cell *stat, int H, in
             return -1;
     series *s0 = &c->s[0], *s1 = &c->s[1], *s2 = &c->s[2];
     series_start(c, s0, c->r, &c->m[0], MODE_VTRA, false, off, H, L);
-    series_start(c, s1, c->r, &c->m[1], MODE_VTRA, true, on, H, L);
+    series_start(c, s1, c->rc ? c->rc : c->r, &c->m[1], MODE_VTRA, true, on, H, L);
     series_start(c, s2, c->rs ? c->rs : c->r, &c->m[2], MODE_STATIC, false, stat, H, L);
     if (c->rs) {
         ren_make_current(c->rs);
@@ -423,6 +458,7 @@ static int measure_cell(bench_ctx *c, cell *off, cell *on, cell *stat, int H, in
         series *const vt[2] = {s0, s1};
         run_interleaved(c, vt, 2);
         ren_terrain_upload(c->r, &c->m[2], c->m[2].index, c->m[2].tri_count);
+        c->owner_r = NULL;
         series *const st[1] = {s2};
         run_interleaved(c, st, 1);
     }
