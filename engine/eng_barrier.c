@@ -25,6 +25,28 @@ static inline void cpu_relax(void)
 #endif
 }
 
+/* Spin while *addr == unwanted, for at most spin_ns nanoseconds (the clock
+ * is read every 32 turns, ~26 ns, so the spin lasts the same on any CPU);
+ * true when it changed. */
+static int spin_for(_Atomic uint32_t *addr, uint32_t unwanted, int spin_ns)
+{
+    if (spin_ns <= 0)
+        return 0;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (unsigned i = 1;; i++) {
+        if (atomic_load_explicit(addr, memory_order_acquire) != unwanted)
+            return 1;
+        cpu_relax();
+        if ((i & 31) == 0) {
+            clock_gettime(CLOCK_MONOTONIC, &t1);
+            long ns = (t1.tv_sec - t0.tv_sec) * 1000000000L + (t1.tv_nsec - t0.tv_nsec);
+            if (ns > spin_ns)
+                return 0;
+        }
+    }
+}
+
 void eng_barrier_init(eng_barrier *b, uint32_t count, int spin)
 {
     atomic_init(&b->arrived, 0);
@@ -49,23 +71,8 @@ void eng_barrier_wait(eng_barrier *b)
             futex_wake_all(&b->generation);
         return;
     }
-    if (b->spin > 0) {
-        /* Spin for at most b->spin nanoseconds (the clock read every 32
-         * turns costs ~26 ns), so the spin is the same length on any CPU. */
-        struct timespec t0, t1;
-        clock_gettime(CLOCK_MONOTONIC, &t0);
-        for (unsigned i = 1;; i++) {
-            if (atomic_load_explicit(&b->generation, memory_order_acquire) != gen)
-                return;
-            cpu_relax();
-            if ((i & 31) == 0) {
-                clock_gettime(CLOCK_MONOTONIC, &t1);
-                long ns = (t1.tv_sec - t0.tv_sec) * 1000000000L + (t1.tv_nsec - t0.tv_nsec);
-                if (ns > b->spin)
-                    break;
-            }
-        }
-    }
+    if (spin_for(&b->generation, gen, b->spin))
+        return;
     /* Sleep. Registering as a sleeper before re-checking the generation
      * means the releaser either sees us (and wakes us) or stored the new
      * generation before our check (and FUTEX_WAIT returns at once). */
@@ -73,26 +80,6 @@ void eng_barrier_wait(eng_barrier *b)
     while (atomic_load_explicit(&b->generation, memory_order_seq_cst) == gen)
         futex_wait(&b->generation, gen);
     atomic_fetch_sub_explicit(&b->sleepers, 1, memory_order_relaxed);
-}
-
-/* Spin on `pred` for up to spin_ns; true when it became true. */
-static int spin_for(_Atomic uint32_t *addr, uint32_t unwanted, int spin_ns)
-{
-    if (spin_ns <= 0)
-        return 0;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
-    for (unsigned i = 1;; i++) {
-        if (atomic_load_explicit(addr, memory_order_acquire) != unwanted)
-            return 1;
-        cpu_relax();
-        if ((i & 31) == 0) {
-            clock_gettime(CLOCK_MONOTONIC, &t1);
-            long ns = (t1.tv_sec - t0.tv_sec) * 1000000000L + (t1.tv_nsec - t0.tv_nsec);
-            if (ns > spin_ns)
-                return 0;
-        }
-    }
 }
 
 void eng_event_init(eng_event *e, int spin_ns)

@@ -170,6 +170,43 @@ static void step_blocks(eng_fleet *f, int thread)
     }
 }
 
+/* One equation of vehicles lo..hi-1 at the current stage. */
+static void eq_range(eng_fleet *f, int axis, int lo, int hi)
+{
+    const dyn_vehicle *v = &f->vehicle;
+    for (int i = lo; i < hi; i++) {
+        if (f->frozen[i] || f->failing[i])
+            continue;
+        dyn_stepper *st = &f->steppers[i];
+        dyn_equation_eval(v, &st->kin, (dyn_axis)axis, st->f.part[axis]);
+    }
+}
+
+/* Stage k's sums for vehicles lo..hi-1, and after the last stage the
+ * integration. Returns how many blew up (marked failing, recorded). */
+static int stage_range(eng_fleet *f, int thread, int lo, int hi, int k, int stages)
+{
+    const dyn_vehicle *v = &f->vehicle;
+    int failed = 0;
+    for (int i = lo; i < hi; i++) {
+        if (f->frozen[i] || f->failing[i])
+            continue;
+        dyn_error err;
+        dyn_stepper *st = &f->steppers[i];
+        dyn_status rc = dyn_stepper_stage(st, v, &f->cmds[i], &f->def.env, f->def.dt,
+                                          f->def.integrator, &err);
+        if (rc == DYN_OK && k == stages - 1)
+            rc = dyn_stepper_finish(st, v, &f->def.env, f->def.dt, f->def.integrator,
+                                    &f->states[i], &f->forces[i], &err);
+        if (rc != DYN_OK) {
+            f->failing[i] = 1;
+            record_failure(f, thread, i, err.msg);
+            failed++;
+        }
+    }
+    return failed;
+}
+
 /* EQUATIONS: per stage, the six equations of every vehicle block as tasks,
  * then the stage sums (and, after the last stage, the integration) by
  * blocks. With one vehicle and six workers this is the thesis's Fig 6.15:
@@ -198,36 +235,16 @@ static void step_equations(eng_fleet *f, int thread)
     for (int k = 0; k < stages; k++) {
         if (eq_index >= 0) {
             for (int j = eq_index; j < tasks; j += eq_threads) {
-                int b = j / DYN_AXIS_COUNT, axis = j % DYN_AXIS_COUNT;
                 int lo, hi;
-                block_range(f, b, &lo, &hi);
-                for (int i = lo; i < hi; i++) {
-                    if (f->frozen[i] || f->failing[i])
-                        continue;
-                    dyn_stepper *st = &f->steppers[i];
-                    dyn_equation_eval(v, &st->kin, (dyn_axis)axis, st->f.part[axis]);
-                }
+                block_range(f, j / DYN_AXIS_COUNT, &lo, &hi);
+                eq_range(f, j % DYN_AXIS_COUNT, lo, hi);
             }
         }
         wait_bar(f, thread);
         for (int b = thread; b < f->nblocks; b += T) {
             int lo, hi;
             block_range(f, b, &lo, &hi);
-            for (int i = lo; i < hi; i++) {
-                if (f->frozen[i] || f->failing[i])
-                    continue;
-                dyn_error err;
-                dyn_stepper *st = &f->steppers[i];
-                dyn_status rc = dyn_stepper_stage(st, v, &f->cmds[i], &f->def.env, f->def.dt,
-                                                  f->def.integrator, &err);
-                if (rc == DYN_OK && k == stages - 1)
-                    rc = dyn_stepper_finish(st, v, &f->def.env, f->def.dt, f->def.integrator,
-                                            &f->states[i], &f->forces[i], &err);
-                if (rc != DYN_OK) {
-                    f->failing[i] = 1;
-                    record_failure(f, thread, i, err.msg);
-                }
-            }
+            stage_range(f, thread, lo, hi, k, stages);
         }
         if (k < stages - 1)
             wait_bar(f, thread);
@@ -237,16 +254,9 @@ static void step_equations(eng_fleet *f, int thread)
 /* The equations this worker owns for the one block, at the current stage. */
 static void eq_tasks_one_block(eng_fleet *f, int thread)
 {
-    const dyn_vehicle *v = &f->vehicle;
     const int eq_threads = f->threads - 1;
-    for (int axis = thread - 1; axis < DYN_AXIS_COUNT; axis += eq_threads) {
-        for (int i = 0; i < f->count; i++) {
-            if (f->frozen[i] || f->failing[i])
-                continue;
-            dyn_stepper *st = &f->steppers[i];
-            dyn_equation_eval(v, &st->kin, (dyn_axis)axis, st->f.part[axis]);
-        }
-    }
+    for (int axis = thread - 1; axis < DYN_AXIS_COUNT; axis += eq_threads)
+        eq_range(f, axis, 0, f->count);
 }
 
 /* Thread 0's whole step on the event path. */
@@ -269,22 +279,7 @@ static void step_one_block(eng_fleet *f)
         eng_count_wait(&f->eq_done);
         f->bar_wait_s += now_s() - t0;
         f->bar_rounds++;
-        for (int i = 0; i < f->count; i++) {
-            if (f->frozen[i] || f->failing[i])
-                continue;
-            dyn_error err;
-            dyn_stepper *st = &f->steppers[i];
-            dyn_status rc = dyn_stepper_stage(st, v, &f->cmds[i], &f->def.env, f->def.dt,
-                                              f->def.integrator, &err);
-            if (rc == DYN_OK && k == stages - 1)
-                rc = dyn_stepper_finish(st, v, &f->def.env, f->def.dt, f->def.integrator,
-                                        &f->states[i], &f->forces[i], &err);
-            if (rc != DYN_OK) {
-                f->failing[i] = 1;
-                live--;
-                record_failure(f, 0, i, err.msg);
-            }
-        }
+        live -= stage_range(f, 0, 0, f->count, k, stages);
     }
 }
 
