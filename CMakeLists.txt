@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-option(AUVSIM_WERROR "Treat warnings as errors" ON)
+option(AUVSIM_WERROR "Treat warnings as errors (CI turns it on; off for users and packagers)" OFF)
 option(AUVSIM_TESTS "Build the test suite" ON)
 option(AUVSIM_GDAL "Use GDAL for raster terrain import when found" ON)
 set(AUVSIM_SANITIZE "" CACHE STRING "Sanitizers: '', 'address;undefined' or 'thread'")
@@ -61,15 +61,18 @@ if(AUVSIM_SANITIZE)
 endif()
 
 # Library modules, in dependency order: dynamics and terrain use no graphics
-# and start no threads; render knows meshes and poses; ui draws through
-# render; engine owns the threads and wires them; bench measures them.
+# and start no threads; world names the worlds they make together; render
+# knows meshes and poses; engine owns the threads; ui draws through render and
+# runs the engine; bench measures them. app/ is the auvsim program, the one
+# place that composes every module.
 add_subdirectory(dynamics)
 add_subdirectory(terrain)
+add_subdirectory(world)
 add_subdirectory(render)
 add_subdirectory(engine)
 add_subdirectory(ui)
 add_subdirectory(bench)
-add_subdirectory(engine/cli)
+add_subdirectory(app)
 
 if(AUVSIM_TESTS)
   enable_testing()

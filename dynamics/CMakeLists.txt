@@ -2,6 +2,7 @@
 add_library(auvsim_dynamics STATIC
   dyn_params.c
   dyn_linalg.c
+  dyn_state.c
   dyn_forces.c
   dyn_constraints.c
   dyn_integrate.c

@@ -7,13 +7,10 @@ add_executable(auvsim_tests
   test_terrain.c
   test_render.c
   test_ui.c
-  test_constraints.c
-  ${PROJECT_SOURCE_DIR}/engine/cli/cli_world.c)
+  test_constraints.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_include_directories(auvsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
-  ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/engine/cli)
 target_link_libraries(auvsim_tests PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain
-  auvsim_engine auvsim_bench auvsim_ui PkgConfig::SDL2)
+  auvsim_world auvsim_engine auvsim_bench auvsim_ui PkgConfig::SDL2)
 
 foreach(mod dynamics terrain)
   add_test(NAME ${mod} COMMAND auvsim_tests ${mod})
@@ -60,6 +57,7 @@ set_tests_properties(stress_short PROPERTIES LABELS "cli")
 set(AUVSIM_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/dynamics/dyn.h
   ${PROJECT_SOURCE_DIR}/terrain/ter.h
+  ${PROJECT_SOURCE_DIR}/world/wld.h
   ${PROJECT_SOURCE_DIR}/engine/eng.h
   ${PROJECT_SOURCE_DIR}/render/ren.h
   ${PROJECT_SOURCE_DIR}/ui/ui.h
@@ -75,7 +73,7 @@ endforeach()
 add_library(auvsim_header_alone OBJECT ${_hdr_srcs})
 target_link_libraries(auvsim_header_alone PRIVATE auvsim_flags)
 target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
-  ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench
+  ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/world ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench
   ${PROJECT_SOURCE_DIR}/render ${PROJECT_SOURCE_DIR}/ui)
 add_test(NAME headers_compile_alone
   COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target auvsim_header_alone)

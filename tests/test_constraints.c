@@ -6,7 +6,7 @@
  * test states the physics it expects. */
 #include "harness.h"
 
-#include "cli_world.h"
+#include "wld.h"
 #include "dyn.h"
 #include "eng.h"
 
@@ -424,14 +424,14 @@ static int test_no_tunnelling(void)
 
 /* The built-in bay has all three bottom materials (rock on steep slopes
  * and the coast, sand on the shelf, silt in the deep). */
-static cli_world g_bay;
+static wld_world g_bay;
 static int g_bay_loaded;
 
 static int load_bay(void)
 {
     if (!g_bay_loaded) {
         char msg[600];
-        if (cli_world_open(&g_bay, "bay", nps(), msg, sizeof msg) != 0) {
+        if (wld_open(&g_bay, "bay", nps(), NULL, msg, sizeof msg) != 0) {
             fprintf(stderr, "%s\n", msg);
             return 1;
         }
@@ -450,7 +450,7 @@ static int test_bay_has_three_materials(void)
             double depth, n[3];
             int mat;
             const double x = g->x0 + r * g->dy, y = g->y0 + c * g->dx;
-            ENSURE(cli_world_floor(&g_bay, x, y, &depth, n, &mat));
+            ENSURE(wld_floor(&g_bay, x, y, &depth, n, &mat));
             ENSURE(n[2] < 0);
             count[mat]++;
         }
@@ -469,7 +469,7 @@ static int test_grounding_on_bay(void)
     const dyn_vehicle *v = nps();
     double depth, n[3];
     int mat;
-    ENSURE(cli_world_floor(&g_bay, 0, 0, &depth, n, &mat));
+    ENSURE(wld_floor(&g_bay, 0, 0, &depth, n, &mat));
     dyn_state s = at(0, 0, depth - 5, -30, 45, 1.8);
     dyn_command c = {{0}};
     c.act[DYN_ACT_RPM] = 1500;
@@ -535,7 +535,7 @@ static int test_fleet_modes_bit_identical_pool_and_bay(void)
     const dyn_env pool = world(1, 1);
     double depth, n[3];
     int mat;
-    ENSURE(cli_world_floor(&g_bay, 0, 0, &depth, n, &mat));
+    ENSURE(wld_floor(&g_bay, 0, 0, &depth, n, &mat));
     /* In the bay: start near a shallow floor so that contacts happen. */
     dyn_env bay = g_bay.env;
     for (int w = 0; w < 2; w++) {

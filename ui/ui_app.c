@@ -56,7 +56,7 @@ double ui_floor_depth(const ui_app *a, double x, double y)
     if (a->pool)
         return fabs(x) <= REN_POOL_LENGTH_M / 2 && fabs(y) <= REN_POOL_WIDTH_M / 2 ? REN_POOL_DEPTH_M
                                                                                    : NAN;
-    return a->have_grid ? ter_depth(&a->grid, x, y) : NAN;
+    return a->have_grid ? ter_depth(&a->world.grid, x, y) : NAN;
 }
 
 /* ------------------------------------------------------------ the sim */
@@ -71,23 +71,6 @@ static void snapshot_from_state(ui_app *a, const dyn_state *st, const dyn_comman
     a->snap.heading = dyn_heading(st);
 }
 
-/* The sea floor for the dynamics' contacts: the grid's bilinear depth and
- * normal (pure: the grid is read-only while the sim runs). */
-static int floor_cb(void *ctx, double x, double y, double *depth, double normal[3], int *material)
-{
-    const ui_app *a = ctx;
-    float n[3];
-    double d = ter_depth_normal(&a->grid, x, y, n);
-    if (!isfinite(d))
-        return 0;
-    *depth = d;
-    normal[0] = n[0], normal[1] = n[1], normal[2] = n[2];
-    /* Rock on steep slopes and the coast, sand on the shelf, silt deeper. */
-    const double slope = sqrt(normal[0] * normal[0] + normal[1] * normal[1]) / fabs(normal[2] + 1e-12);
-    *material = (slope > 0.25 || d < 0) ? DYN_MAT_ROCK : d < 150 ? DYN_MAT_SAND : DYN_MAT_SILT;
-    return 1;
-}
-
 /* Start a sim from (init, cmd) with an optional tape and recorder and
  * swap it in; the old one is stopped (its tape closed). Main thread. */
 static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
@@ -99,8 +82,8 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     d.fleet.mode = ENG_MODE_SERIAL;
     d.fleet.pin = a->def.pin;
     /* The world bounds the vehicle: the free surface, the pool's walls and
-     * floor, or the sea floor under it. */
-    dyn_env_world(&d.fleet.env, &a->veh, 1, a->pool, a->have_grid ? floor_cb : NULL, a);
+     * floor, or the sea floor under it (world/, as auvsim run flies it). */
+    d.fleet.env = a->world.env;
     d.init = *init;
     d.init_cmd = *cmd;
     d.time_scale = a->time_scale;
@@ -543,38 +526,29 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
     dyn_state init = dyn_state_zero();
     dyn_command cmd;
     memset(&cmd, 0, sizeof cmd);
-    if (strcmp(world, "pool") == 0) {
-        a->pool = true;
+    wld_options wo = {.bay_posts = def->bay_posts};
+    char wmsg[512];
+    if (wld_open(&a->world, world, &a->veh, &wo, wmsg, sizeof wmsg) != 0) {
+        snprintf(err, err_size, "%s", wmsg);
+        ui_destroy(a);
+        return NULL;
+    }
+    a->pool = a->world.kind == WLD_POOL;
+    if (a->pool) {
         init.pos[0] = -REN_POOL_LENGTH_M / 2 + 6;
         init.pos[2] = 1.2;
         init.nu[0] = 0.5;
         cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 400;
         a->orbit.dist = 9;
         a->orbit.lat = 5 * DYN_DEG; /* under the surface: the pool is 2.4 m deep */
-    } else {
-        ter_error te;
-        ter_status ts;
-        if (strcmp(world, "bay") == 0 && def->bay_posts > 0) {
-            ter_bay_desc bd = ter_bay_default();
-            bd.posts = def->bay_posts;
-            ts = ter_bay_generate(&a->grid, &bd);
-            if (ts != TER_OK)
-                snprintf(te.msg, sizeof te.msg, "bay: cannot generate");
-        } else {
-            ts = ter_world(&a->grid, world, &te);
-        }
-        if (ts != TER_OK) {
-            snprintf(err, err_size, "%s", te.msg);
-            ui_destroy(a);
-            return NULL;
-        }
+    } else if (a->world.has_grid) {
         a->have_grid = true;
-        double fl = ter_depth(&a->grid, 0, 0);
+        double fl = ter_depth(&a->world.grid, 0, 0);
         init.pos[2] = isfinite(fl) && fl > 4 ? (fl - 20 > fl * 0.5 ? fl - 20 : fl * 0.5) : 2;
         init.nu[0] = 1.5;
         cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 1200;
         eng_terrain_def td = eng_terrain_default_def();
-        td.grid = &a->grid;
+        td.grid = &a->world.grid;
         td.pin = def->pin;
         a->tset = td.settings;
         eng_error ee;
@@ -584,6 +558,10 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
             ui_destroy(a);
             return NULL;
         }
+    } else { /* open or sea: no floor; start at 20 m as over the bay */
+        init.pos[2] = 20;
+        init.nu[0] = 1.5;
+        cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 1200;
     }
     if (def->tape_path) {
         dyn_error te2;
@@ -637,8 +615,7 @@ void ui_destroy(ui_app *a)
         ren_destroy(a->ren);
     }
     ui_platform_destroy(a->plat);
-    if (a->have_grid)
-        ter_grid_free(&a->grid);
+    wld_close(&a->world);
     if (a->have_tape)
         dyn_tape_free(&a->tape);
     dyn_vehicle_doc_free(a->doc);
@@ -1073,7 +1050,7 @@ int ui_frame(ui_app *a)
     }
     if (a->have_grid) {
         sc.ramp_min = 0;
-        sc.ramp_max = a->grid.emin < -10 ? -a->grid.emin : 100;
+        sc.ramp_max = a->world.grid.emin < -10 ? -a->world.grid.emin : 100;
     }
     double nose = a->veh.station_x[a->veh.station_count - 1] + 0.35;
     double floor = ui_floor_depth(a, snap.state.pos[0], snap.state.pos[1]);

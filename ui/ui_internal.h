@@ -6,6 +6,7 @@
 
 #include "ui.h"
 #include "ui_platform.h"
+#include "wld.h"
 
 #include <pthread.h>
 #include <stdatomic.h>
@@ -85,8 +86,8 @@ struct ui_app {
     dyn_vehicle veh;          /* kept in step with every edit sent */
     dyn_vehicle_doc *doc;
     char vehicle_path[512];
-    ter_grid grid;
-    bool have_grid, pool;
+    wld_world world;          /* the env the sim steps in; world.grid the sea floor */
+    bool have_grid, pool;     /* read off world.kind */
     eng_terrain *terrain;
     eng_terrain_settings tset;
     dyn_tape tape;

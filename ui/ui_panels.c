@@ -351,10 +351,10 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
         ren_2d_text(r, x + 6, y, a->have_grid ? buf : "no terrain in this world", DIM);
         ren_2d_ramp(r, x + 6, y + lh + 2, w - 12, 12);
         ren_2d_text(r, x + 6, y + lh + 16, "0 m", DIM);
-        snprintf(buf, sizeof buf, "%.0f m", a->have_grid ? (double)a->grid.emax * -1 : 0.0);
-        snprintf(buf, sizeof buf, "%.0f m", a->have_grid ? -(double)a->grid.emin : 0.0);
+        snprintf(buf, sizeof buf, "%.0f m", a->have_grid ? (double)a->world.grid.emax * -1 : 0.0);
+        snprintf(buf, sizeof buf, "%.0f m", a->have_grid ? -(double)a->world.grid.emin : 0.0);
         text_right(r, x + w - 6, y + lh + 16, buf, DIM);
-        snprintf(buf, sizeof buf, "%.0f", a->have_grid ? -(double)a->grid.emin / 4 : 0.0);
+        snprintf(buf, sizeof buf, "%.0f", a->have_grid ? -(double)a->world.grid.emin / 4 : 0.0);
         ren_2d_text(r, x + 6 + (w - 12) * 0.5f - 10, y + lh + 16, buf, DIM);
         break;
     case UI_PANEL_COEFFICIENTS:

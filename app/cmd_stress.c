@@ -6,7 +6,7 @@
  * (docs/constraints.md, "The stress test"). Same seed, same table (all but
  * the timing columns). */
 #include "cli_util.h"
-#include "cli_world.h"
+#include "wld.h"
 
 #include "dyn.h"
 #include "eng.h"
@@ -145,7 +145,7 @@ static void new_segment(veh_prog *p, const dyn_vehicle *v, double t, dyn_command
  * heading, sea near the surface,
  * floors over water 5 to 300 m deep, half near the floor and half near the
  * surface. */
-static void initial_state(const cli_world *w, const dyn_vehicle *v, uint64_t *rng,
+static void initial_state(const wld_world *w, const dyn_vehicle *v, uint64_t *rng,
                           dyn_state *s)
 {
     *s = dyn_state_zero();
@@ -156,13 +156,13 @@ static void initial_state(const cli_world *w, const dyn_vehicle *v, uint64_t *rn
         s->act[DYN_ACT_RPM] = v->act_max[DYN_ACT_RPM];
     const double half = v->p[DYN_P_L] / 2 + 0.5;
     switch (w->kind) {
-    case CLI_WORLD_POOL:
+    case WLD_POOL:
         s->pos[0] = rng_uniform(rng, -DYN_POOL_LENGTH_M / 2 + half, DYN_POOL_LENGTH_M / 2 - half);
         s->pos[1] = rng_uniform(rng, -DYN_POOL_WIDTH_M / 2 + half, DYN_POOL_WIDTH_M / 2 - half);
         s->pos[2] = rng_uniform(rng, 0.5, DYN_POOL_DEPTH_M - 0.5);
         dyn_state_set_euler(s, 0, 0, rng_uniform(rng, -DYN_PI, DYN_PI));
         break;
-    case CLI_WORLD_FLOOR: {
+    case WLD_FLOOR: {
         const ter_grid *g = &w->grid;
         const double ex = (g->rows - 1) * g->dy * 0.45, ey = (g->cols - 1) * g->dx * 0.45;
         double depth = 50, n[3];
@@ -170,7 +170,7 @@ static void initial_state(const cli_world *w, const dyn_vehicle *v, uint64_t *rn
         for (int tries = 0; tries < 200; tries++) {
             s->pos[0] = rng_uniform(rng, -ex, ex);
             s->pos[1] = rng_uniform(rng, -ey, ey);
-            if (cli_world_floor((void *)w, s->pos[0], s->pos[1], &depth, n, &mat) && depth > 5 &&
+            if (wld_floor((void *)w, s->pos[0], s->pos[1], &depth, n, &mat) && depth > 5 &&
                 depth < 300)
                 break;
         }
@@ -200,7 +200,7 @@ static void add_viol(stress_totals *t, int kind, double amount, unsigned *flags)
         v->worst = amount;
 }
 
-static int run_pass(const cli_world *w, const dyn_vehicle *v, long nveh, double seconds,
+static int run_pass(const wld_world *w, const dyn_vehicle *v, long nveh, double seconds,
                     uint64_t seed, double dt, long workers, stress_totals *t)
 {
     eng_fleet_def d = eng_fleet_default_def();
@@ -408,9 +408,9 @@ int cmd_stress(int argc, char **argv)
         fprintf(stderr, "%s\n", derr.msg);
         return CLI_BAD_INPUT;
     }
-    static cli_world w;
+    static wld_world w;
     char msg[600];
-    int wrc = cli_world_open(&w, world ? world : "pool", &v, msg, sizeof msg);
+    int wrc = wld_open(&w, world ? world : "pool", &v, NULL, msg, sizeof msg);
     if (wrc) {
         fprintf(stderr, "auvsim stress: --world: %s\n", msg);
         return wrc == 2 ? CLI_USAGE : CLI_BAD_INPUT;
@@ -419,7 +419,7 @@ int cmd_stress(int argc, char **argv)
     if (dt_s) {
         if (cli_double("--dt", dt_s, &dt2) || !(dt2 > 0) || dt2 > dt1 * (1 + 1e-12)) {
             fprintf(stderr, "auvsim stress: --dt must be in (0, %g] s in this world\n", dt1);
-            cli_world_close(&w);
+            wld_close(&w);
             return CLI_USAGE;
         }
     }
@@ -429,11 +429,11 @@ int cmd_stress(int argc, char **argv)
     memset(pass, 0, sizeof pass);
     for (int k = 0; k < passes; k++) {
         if (run_pass(&w, &v, nveh, secs, (uint64_t)seed, dts[k], workers, &pass[k]) != 0) {
-            cli_world_close(&w);
+            wld_close(&w);
             return CLI_BAD_INPUT;
         }
     }
-    cli_world_close(&w);
+    wld_close(&w);
 
     printf("auvsim stress: world %s, %ld vehicles x %g s, seed %ld, rk4, freeboard %.3f m\n",
            w.name, nveh, secs, seed, w.env.freeboard);

@@ -2,7 +2,7 @@
  * auvsim run: a vehicle through a tape, headless, as fast as possible, with
  * the CSV of shared/docs/interfaces.md and a summary on stdout. */
 #include "cli_util.h"
-#include "cli_world.h"
+#include "wld.h"
 
 #include "dyn.h"
 #include "eng.h"
@@ -273,9 +273,9 @@ int cmd_run(int argc, char **argv)
     }
     /* The world: open (the textbook equations, bit for bit as before), or
      * bounded by the free surface, the pool or a sea floor. */
-    static cli_world wld; /* the floor callback points at it */
+    static wld_world wld; /* the floor callback points at it */
     char wmsg[600];
-    int wrc = cli_world_open(&wld, world, &v, wmsg, sizeof wmsg);
+    int wrc = wld_open(&wld, world, &v, NULL, wmsg, sizeof wmsg);
     if (wrc != 0) {
         fprintf(stderr, "auvsim run: --world: %s\n", wmsg);
         return wrc == 2 ? CLI_USAGE : CLI_BAD_INPUT;
@@ -286,13 +286,13 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "auvsim run: --dt %g: the %s world's contacts need dt <= %g s with %s "
                         "(docs/constraints.md, \"No tunnelling\")\n",
                 dt, wld.name, dyn_env_max_dt(&env, integ), dyn_integrator_name(integ));
-        cli_world_close(&wld);
+        wld_close(&wld);
         return CLI_USAGE;
     }
     dyn_tape tape;
     if (dyn_tape_load(tape_path, &tape, &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
-        cli_world_close(&wld);
+        wld_close(&wld);
         return CLI_BAD_INPUT;
     }
     if (duration < 0)
@@ -309,7 +309,7 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "auvsim run: --csv-every %g s is not a positive multiple of --dt %g s\n",
                 every, dt);
         dyn_tape_free(&tape);
-        cli_world_close(&wld);
+        wld_close(&wld);
         return CLI_USAGE;
     }
     const long clipped = warn_clipped(tape_path, &v, &tape);
@@ -320,7 +320,7 @@ int cmd_run(int argc, char **argv)
             fprintf(stderr, "%s: cannot write: ", events_path);
             perror(NULL);
             dyn_tape_free(&tape);
-            cli_world_close(&wld);
+            wld_close(&wld);
             return CLI_BAD_INPUT;
         }
         fputs(RUN_EVENTS_HEADER, events);
@@ -390,7 +390,7 @@ int cmd_run(int argc, char **argv)
     dyn_state s = out.last;
     const double wall = now_s() - t0;
     dyn_tape_free(&tape);
-    cli_world_close(&wld);
+    wld_close(&wld);
     if (events && ((fflush(events) != 0) | (ferror(events) != 0) | (fclose(events) != 0))) {
         fprintf(stderr, "%s: write failed\n", events_path);
         failed = 1;

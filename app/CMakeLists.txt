@@ -1,0 +1,14 @@
+# The auvsim program: the one place that composes every module. Argument
+# parsing, dispatch and reports only; the work is in the libraries.
+add_executable(auvsim
+  main.c
+  cli_util.c
+  cmd_run.c
+  cmd_demo.c
+  cmd_vehicle.c
+  cmd_terrain.c
+  cmd_bench.c
+  cmd_pilot.c
+  cmd_stress.c)
+target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_world auvsim_engine auvsim_bench auvsim_ui)
+set_target_properties(auvsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,51 @@
+/* SPDX-License-Identifier: MIT
+ * world: the worlds a vehicle flies in, by name (docs/interfaces.md): open,
+ * sea, pool, bay, terrain:FILE (or a path), as a dyn_env the dynamics steps
+ * in. The sea floor of bay and terrain:FILE is a ter_grid behind the
+ * dynamics' floor callback, with a material map (wld_material). Used by the
+ * program, the window and the tests alike, so that every path flies the same
+ * physics. No threads, no graphics. */
+#ifndef AUVSIM_WLD_H
+#define AUVSIM_WLD_H
+
+#include "dyn.h"
+#include "ter.h"
+
+#include <stddef.h>
+
+typedef enum wld_kind { WLD_OPEN, WLD_SEA, WLD_POOL, WLD_FLOOR } wld_kind;
+
+typedef struct wld_world {
+    wld_kind kind;
+    char name[256];
+    int has_grid;
+    ter_grid grid; /* bay and terrain:FILE; read-only once loaded */
+    dyn_env env;   /* env.floor_ctx points at this struct: do not move it */
+} wld_world;
+
+/* How a world is built; zero (or NULL) for the defaults. */
+typedef struct wld_options {
+    int bay_posts; /* > 0: the built-in bay at this many posts a side (tests, quick runs) */
+} wld_options;
+
+/* The world names, for messages: "open, sea, pool, bay, terrain:FILE". */
+const char *wld_names(void);
+
+/* Returns 0; 2 for an unknown world name (a usage error: msg names the
+ * worlds); 1 when a terrain file cannot be loaded (msg is "file: reason").
+ * A name that is none of the built-in ones is a file only when it is
+ * "terrain:FILE" or looks like a path (has a '/' or a '.'). */
+int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_options *opt,
+             char *msg, size_t size);
+void wld_close(wld_world *w);
+
+/* The material map of a sea floor, a deterministic function of the floor
+ * at a point (docs/constraints.md): rock where the slope exceeds 0.25
+ * (canyon walls, scarps) or the floor is above the surface (the coast);
+ * sand on the shelf shallower than 150 m; silt deeper. */
+dyn_material wld_material(double depth, const double normal[3]);
+
+/* The dyn_floor_fn of a wld_world with a grid (ctx = the wld_world). */
+int wld_floor(void *ctx, double x, double y, double *depth, double normal[3], int *material);
+
+#endif

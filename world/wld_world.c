@@ -1,0 +1,119 @@
+/* SPDX-License-Identifier: MIT
+ * Worlds by name: see wld.h. */
+#include "wld.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+dyn_material wld_material(double depth, const double n[3])
+{
+    const double nz = fabs(n[2]) > 1e-9 ? fabs(n[2]) : 1e-9;
+    const double slope = sqrt(n[0] * n[0] + n[1] * n[1]) / nz;
+    if (slope > 0.25 || depth < 0)
+        return DYN_MAT_ROCK;
+    if (depth < 150)
+        return DYN_MAT_SAND;
+    return DYN_MAT_SILT;
+}
+
+int wld_floor(void *ctx, double x, double y, double *depth, double normal[3],
+                    int *material)
+{
+    const wld_world *w = ctx;
+    float n[3];
+    const double d = ter_depth_normal(&w->grid, x, y, n);
+    if (!isfinite(d))
+        return 0;
+    *depth = d;
+    normal[0] = n[0];
+    normal[1] = n[1];
+    normal[2] = n[2];
+    const double len = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+    if (!(len > 0)) {
+        normal[0] = normal[1] = 0;
+        normal[2] = -1;
+    } else {
+        for (int k = 0; k < 3; k++)
+            normal[k] /= len;
+    }
+    if (normal[2] > 0) /* the floor's normal points up (negative z) */
+        for (int k = 0; k < 3; k++)
+            normal[k] = -normal[k];
+    *material = (int)wld_material(d, normal);
+    return 1;
+}
+
+const char *wld_names(void) { return "open, sea, pool, bay, terrain:FILE"; }
+
+static int looks_like_path(const char *name)
+{
+    return strchr(name, '/') != NULL || strchr(name, '.') != NULL;
+}
+
+static int open_floor(wld_world *w, const char *name, const wld_options *opt, char *msg,
+                      size_t size)
+{
+    ter_error err;
+    ter_status ts;
+    if (strcmp(name, "bay") == 0 && opt && opt->bay_posts > 0) {
+        ter_bay_desc bd = ter_bay_default();
+        bd.posts = opt->bay_posts;
+        ts = ter_bay_generate(&w->grid, &bd);
+        if (ts != TER_OK)
+            snprintf(err.msg, sizeof err.msg, "bay: cannot generate %d posts", opt->bay_posts);
+    } else {
+        ts = ter_world(&w->grid, name, &err);
+    }
+    if (ts != TER_OK) {
+        snprintf(msg, size, "%s", err.msg);
+        return 1;
+    }
+    w->has_grid = 1;
+    w->kind = WLD_FLOOR;
+    return 0;
+}
+
+int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_options *opt,
+             char *msg, size_t size)
+{
+    memset(w, 0, sizeof *w);
+    if (!name)
+        name = "open";
+    snprintf(w->name, sizeof w->name, "%s", name);
+    if (strcmp(name, "open") == 0) {
+        w->kind = WLD_OPEN;
+        dyn_env_world(&w->env, v, 0, 0, NULL, NULL);
+        return 0;
+    }
+    if (strcmp(name, "sea") == 0) {
+        w->kind = WLD_SEA;
+        dyn_env_world(&w->env, v, 1, 0, NULL, NULL);
+        return 0;
+    }
+    if (strcmp(name, "pool") == 0) {
+        w->kind = WLD_POOL;
+        dyn_env_world(&w->env, v, 1, 1, NULL, NULL);
+        return 0;
+    }
+    if (strcmp(name, "bay") == 0 || strncmp(name, "terrain:", 8) == 0 || looks_like_path(name)) {
+        if (strncmp(name, "terrain:", 8) == 0 && name[8] == '\0') {
+            snprintf(msg, size, "world 'terrain:' names no file (terrain:FILE)");
+            return 2;
+        }
+        int rc = open_floor(w, name, opt, msg, size);
+        if (rc != 0)
+            return rc;
+        dyn_env_world(&w->env, v, 1, 0, wld_floor, w);
+        return 0;
+    }
+    snprintf(msg, size, "unknown world '%s' (%s)", name, wld_names());
+    return 2;
+}
+
+void wld_close(wld_world *w)
+{
+    if (w->has_grid)
+        ter_grid_free(&w->grid);
+    w->has_grid = 0;
+}
