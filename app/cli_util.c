@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 #include "cli_util.h"
+#include "dyn.h"
 
 #include <errno.h>
 #include <math.h>
@@ -94,5 +95,28 @@ int cli_int(const char *flag, const char *text, long *out)
         return -1;
     }
     *out = v;
+    return 0;
+}
+
+int cli_load_vehicle(const char *cmd, const char *path, dyn_vehicle *v)
+{
+    dyn_error err;
+    if (!path) {
+        if (dyn_vehicle_load_or_default(NULL, v, &err) == 0)
+            return 0;
+        fprintf(stderr, "%s: the built-in vehicle: %s\n", cmd, err.msg);
+        return -1;
+    }
+    dyn_vehicle_doc *doc = NULL;
+    if (dyn_vehicle_load(path, v, &doc, &err) != 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        return -1;
+    }
+    char names[2048];
+    const int n = dyn_vehicle_doc_defaulted(doc, names, sizeof names);
+    if (n > 0)
+        fprintf(stderr, "%s: warning: %d name%s not in the file, left at %s default%s: %s\n",
+                path, n, n == 1 ? "" : "s", n == 1 ? "its" : "their", n == 1 ? "" : "s", names);
+    dyn_vehicle_doc_free(doc);
     return 0;
 }

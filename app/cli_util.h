@@ -32,6 +32,14 @@ void cli_print_usage(FILE *f, const char *usage, const cli_flag *flags, int nfla
 int cli_double(const char *flag, const char *text, double *out);
 int cli_int(const char *flag, const char *text, long *out);
 
+/* Load the vehicle file at path (NULL: the built-in vehicles/nps_auv2.h)
+ * into *v. On error prints "file:line: message" and returns -1. A file that
+ * leaves coefficients out loads with them at their defaults (0 for most):
+ * that is said once on stderr, "file: warning: N names not in the file, left
+ * at their defaults: ...", so that a typo or a forgotten line is not silent. */
+struct dyn_vehicle;
+int cli_load_vehicle(const char *cmd, const char *path, struct dyn_vehicle *v);
+
 /* Subcommands (each in its own cmd_*.c): argv[0] is the subcommand name. */
 int cmd_run(int argc, char **argv);
 int cmd_demo(int argc, char **argv);

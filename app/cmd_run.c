@@ -176,19 +176,35 @@ static long warn_clipped(const char *tape_path, const dyn_vehicle *v, const dyn_
     return clipped;
 }
 
-int cmd_run(int argc, char **argv)
+/* What the command line asked for, checked. */
+typedef struct run_opts {
+    const char *vehicle, *tape_path, *csv_path, *events_path, *world;
+    double dt, every, duration, scale;
+    dyn_integrator integ;
+    eng_mode mode;
+    long workers;
+    double current[3];
+    int pin, verbose, quiet;
+} run_opts;
+
+static const char RUN_USAGE[] =
+    "auvsim run --vehicle F --tape F [--dt S] [--integrator rk4|euler|modified-euler] "
+    "[--duration S] [--csv F] [--csv-every S] [--workers N] [--world W] [--events F]";
+
+/* Returns -1 for --help (exit 0), CLI_USAGE on a bad flag, else 0. */
+static int run_parse_args(int argc, char **argv, run_opts *o)
 {
-    const char *vehicle = NULL, *tape_path = NULL, *dt_s = NULL, *integ_s = NULL,
-               *dur_s = NULL, *csv_path = NULL, *every_s = NULL, *workers_s = NULL,
-               *world = NULL, *quiet = NULL, *scale_s = NULL, *pin = NULL, *verbose = NULL,
-               *current_s = NULL, *events_path = NULL;
+    const char *dt_s = NULL, *integ_s = NULL, *dur_s = NULL, *every_s = NULL,
+               *workers_s = NULL, *quiet = NULL, *scale_s = NULL, *pin = NULL, *verbose = NULL,
+               *current_s = NULL;
+    memset(o, 0, sizeof *o);
     const cli_flag flags[] = {
-        {"--vehicle", "F", &vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
-        {"--tape", "F", &tape_path, "the tape to run (required)"},
+        {"--vehicle", "F", &o->vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
+        {"--tape", "F", &o->tape_path, "the tape to run (required)"},
         {"--dt", "S", &dt_s, "integration step, s (default 0.01)"},
         {"--integrator", "NAME", &integ_s, "rk4 | euler | modified-euler (default rk4)"},
         {"--duration", "S", &dur_s, "run length, s (default: the tape's end, else last event + 10)"},
-        {"--csv", "F", &csv_path, "write the CSV of interfaces.md here ('-' for stdout)"},
+        {"--csv", "F", &o->csv_path, "write the CSV of interfaces.md here ('-' for stdout)"},
         {"--csv-every", "S", &every_s, "CSV row interval, s, a multiple of dt (default 0.1)"},
         {"--workers", "N", &workers_s,
          "equation workers: 0 = serial, N = the six equations on N worker threads, "
@@ -197,9 +213,9 @@ int cmd_run(int argc, char **argv)
          "0 = as fast as possible (default); X = X times real time (0.01 to 1000)"},
         {"--pin", NULL, &pin, "place the threads on cores (hwloc)"},
         {"--verbose", NULL, &verbose, "say how the run was executed and where threads ran"},
-        {"--world", "W", &world,
+        {"--world", "W", &o->world,
          "open (default) | sea | pool | bay | terrain:FILE (docs/constraints.md)"},
-        {"--events", "F", &events_path,
+        {"--events", "F", &o->events_path,
          "constrained worlds: write every contact (t, vehicle, point, normal speed, "
          "material) to this CSV"},
         {"--current", "S,DIR[,W]", &current_s,
@@ -207,241 +223,311 @@ int cmd_run(int argc, char **argv)
          "optional vertical m/s (down +)"},
         {"--quiet", NULL, &quiet, "no summary on stdout"},
     };
-    const char *usage = "auvsim run --vehicle F --tape F [--dt S] [--integrator rk4|euler|"
-                        "modified-euler] [--duration S] [--csv F] [--csv-every S] [--workers N] "
-                        "[--world W] [--events F]";
+    const int nflags = (int)(sizeof flags / sizeof flags[0]);
     const char *pos[1];
     int npos;
-    int rc = cli_parse(argc, argv, 1, usage, flags, (int)(sizeof flags / sizeof flags[0]), pos,
-                       0, &npos);
-    if (rc < 0)
-        return CLI_OK;
+    int rc = cli_parse(argc, argv, 1, RUN_USAGE, flags, nflags, pos, 0, &npos);
     if (rc)
         return rc;
-    if (!tape_path) {
+    if (!o->tape_path) {
         fprintf(stderr, "auvsim run: --tape F is required\n");
-        cli_print_usage(stderr, usage, flags, (int)(sizeof flags / sizeof flags[0]));
+        cli_print_usage(stderr, RUN_USAGE, flags, nflags);
         return CLI_USAGE;
     }
-    double dt = 0.01, every = 0.1, duration = -1;
-    if (dt_s && cli_double("--dt", dt_s, &dt))
+    o->dt = 0.01, o->every = 0.1, o->duration = -1;
+    o->pin = pin != NULL, o->verbose = verbose != NULL, o->quiet = quiet != NULL;
+    if ((dt_s && cli_double("--dt", dt_s, &o->dt)) ||
+        (every_s && cli_double("--csv-every", every_s, &o->every)) ||
+        (dur_s && cli_double("--duration", dur_s, &o->duration)))
         return CLI_USAGE;
-    if (every_s && cli_double("--csv-every", every_s, &every))
-        return CLI_USAGE;
-    if (dur_s && cli_double("--duration", dur_s, &duration))
-        return CLI_USAGE;
-    if (!(dt > 0) || dt > 1.0) {
-        fprintf(stderr, "auvsim run: --dt must be in (0, 1] s (got %g)\n", dt);
+    if (!(o->dt > 0) || o->dt > 1.0) {
+        fprintf(stderr, "auvsim run: --dt must be in (0, 1] s (got %g)\n", o->dt);
         return CLI_USAGE;
     }
-    dyn_integrator integ = DYN_RK4;
+    o->integ = DYN_RK4;
     if (integ_s) {
-        integ = dyn_integrator_find(integ_s);
-        if (integ == DYN_INTEGRATOR_COUNT) {
+        o->integ = dyn_integrator_find(integ_s);
+        if (o->integ == DYN_INTEGRATOR_COUNT) {
             fprintf(stderr, "auvsim run: unknown integrator '%s' (rk4, euler, modified-euler)\n",
                     integ_s);
             return CLI_USAGE;
         }
     }
-    eng_mode mode = ENG_MODE_AUTO;
-    long workers = -1;
+    o->mode = ENG_MODE_AUTO;
+    o->workers = -1;
     if (workers_s && strcmp(workers_s, "auto") != 0) {
-        if (cli_int("--workers", workers_s, &workers))
+        if (cli_int("--workers", workers_s, &o->workers))
             return CLI_USAGE;
-        if (workers > 255) {
-            fprintf(stderr, "auvsim run: --workers %ld: at most 255\n", workers);
+        if (o->workers > 255) {
+            fprintf(stderr, "auvsim run: --workers %ld: at most 255\n", o->workers);
             return CLI_USAGE;
         }
-        mode = workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
+        o->mode = o->workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
     }
     dyn_env env = {{0, 0, 0}};
     if (current_s && parse_current(current_s, &env) != 0)
         return CLI_USAGE;
-    double scale = 0;
-    if (scale_s && cli_double("--time-scale", scale_s, &scale))
+    memcpy(o->current, env.current, sizeof o->current);
+    if (scale_s && cli_double("--time-scale", scale_s, &o->scale))
         return CLI_USAGE;
-    if (scale != 0 && !(scale >= 0.01 && scale <= 1000)) {
-        fprintf(stderr, "auvsim run: --time-scale %g: use 0.01 to 1000, or 0\n", scale);
+    if (o->scale != 0 && !(o->scale >= 0.01 && o->scale <= 1000)) {
+        fprintf(stderr, "auvsim run: --time-scale %g: use 0.01 to 1000, or 0\n", o->scale);
         return CLI_USAGE;
     }
+    return 0;
+}
 
+/* The inputs a run reads: vehicle, world, tape, and the step counts. */
+typedef struct run_inputs {
+    dyn_vehicle v;
+    wld_world wld; /* the floor callback points at it: never copied */
+    dyn_env env;
+    dyn_tape tape;
+    int have_tape;
+    long nsteps, nevery;
+} run_inputs;
+
+static void run_inputs_free(run_inputs *in)
+{
+    if (in->have_tape)
+        dyn_tape_free(&in->tape);
+    in->have_tape = 0;
+    wld_close(&in->wld);
+}
+
+/* Returns 0 or the exit code, with the message printed. */
+static int run_load_inputs(const run_opts *o, run_inputs *in)
+{
     dyn_error err;
-    static dyn_vehicle v; /* large (stations); keep it off the stack */
-    if (dyn_vehicle_load_or_default(vehicle, &v, &err) != 0) {
-        fprintf(stderr, "%s\n", err.msg);
+    if (cli_load_vehicle("auvsim run", o->vehicle, &in->v) != 0)
         return CLI_BAD_INPUT;
-    }
     /* The world: open (the textbook equations, bit for bit as before), or
      * bounded by the free surface, the pool or a sea floor. */
-    static wld_world wld; /* the floor callback points at it */
     char wmsg[600];
-    int wrc = wld_open(&wld, world, &v, NULL, wmsg, sizeof wmsg);
+    int wrc = wld_open(&in->wld, o->world, &in->v, NULL, wmsg, sizeof wmsg);
     if (wrc != 0) {
         fprintf(stderr, "auvsim run: --world: %s\n", wmsg);
         return wrc == 2 ? CLI_USAGE : CLI_BAD_INPUT;
     }
-    memcpy(wld.env.current, env.current, sizeof env.current);
-    env = wld.env;
-    if (dt > dyn_env_max_dt(&env, integ) * (1 + 1e-12)) {
+    memcpy(in->wld.env.current, o->current, sizeof o->current);
+    in->env = in->wld.env;
+    const double max_dt = dyn_env_max_dt(&in->env, o->integ);
+    if (o->dt > max_dt * (1 + 1e-12)) {
         fprintf(stderr, "auvsim run: --dt %g: the %s world's contacts need dt <= %g s with %s "
                         "(docs/constraints.md, \"No tunnelling\")\n",
-                dt, wld.name, dyn_env_max_dt(&env, integ), dyn_integrator_name(integ));
-        wld_close(&wld);
+                o->dt, in->wld.name, max_dt, dyn_integrator_name(o->integ));
         return CLI_USAGE;
     }
-    dyn_tape tape;
-    if (dyn_tape_load(tape_path, &tape, &err) != 0) {
+    if (dyn_tape_load(o->tape_path, &in->tape, &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
-        wld_close(&wld);
         return CLI_BAD_INPUT;
     }
-    if (duration < 0)
-        duration = dyn_tape_duration(&tape);
-    long nsteps = whole_steps(duration, dt);
-    long nevery = whole_steps(every, dt);
-    if (nsteps < 0) {
-        nsteps = lround(duration / dt);
+    in->have_tape = 1;
+    const double duration = o->duration < 0 ? dyn_tape_duration(&in->tape) : o->duration;
+    in->nsteps = whole_steps(duration, o->dt);
+    in->nevery = whole_steps(o->every, o->dt);
+    if (in->nsteps < 0) {
+        in->nsteps = lround(duration / o->dt);
         fprintf(stderr, "auvsim run: note: the duration %g s is not a whole number of %g s "
                         "steps: running %ld steps (%g s)\n",
-                duration, dt, nsteps, (double)nsteps * dt);
+                duration, o->dt, in->nsteps, (double)in->nsteps * o->dt);
     }
-    if (nevery <= 0) {
+    if (in->nevery <= 0) {
         fprintf(stderr, "auvsim run: --csv-every %g s is not a positive multiple of --dt %g s\n",
-                every, dt);
-        dyn_tape_free(&tape);
-        wld_close(&wld);
+                o->every, o->dt);
         return CLI_USAGE;
     }
-    const long clipped = warn_clipped(tape_path, &v, &tape);
-    FILE *events = NULL;
-    if (events_path) {
-        events = fopen(events_path, "w");
-        if (!events) {
-            fprintf(stderr, "%s: cannot write: ", events_path);
-            perror(NULL);
-            dyn_tape_free(&tape);
-            wld_close(&wld);
-            return CLI_BAD_INPUT;
-        }
-        fputs(RUN_EVENTS_HEADER, events);
-    }
+    return 0;
+}
 
-    FILE *csv = NULL;
-    char tmp_path[4096] = "";
-    if (csv_path) {
-        if (strcmp(csv_path, "-") == 0) {
-            csv = stdout;
-        } else {
-            /* Written to a temporary file and renamed at the end, so that a
-             * failed run leaves no half-written CSV under the asked name. */
-            snprintf(tmp_path, sizeof tmp_path, "%s.tmp.%ld", csv_path, (long)getpid());
-            csv = fopen(tmp_path, "w");
-            if (!csv) {
-                fprintf(stderr, "%s: cannot write: ", csv_path);
-                perror(NULL);
-                dyn_tape_free(&tape);
-                return CLI_BAD_INPUT;
-            }
-        }
-        fputs("t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm\n", csv);
-    }
+/* An output file written under a temporary name and renamed when the run
+ * succeeded, so that a failed run leaves nothing half-written under the
+ * asked name ('-' is stdout, written as it goes). */
+typedef struct run_file {
+    const char *path;
+    char tmp[4096];
+    FILE *f;
+} run_file;
 
-    run_out out = {csv, nevery, (uint64_t)nsteps, dt, 0, dyn_state_zero(), &v, &env, events,
-                   0, {0}, 0, 0};
-    dyn_state_euler(&tape.init, NULL, NULL, &out.psi_cont);
-    eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = &v;
-    d.fleet.count = 1;
-    d.fleet.mode = mode;
-    d.fleet.workers = (int)workers;
-    d.fleet.pin = pin != NULL;
-    d.fleet.integrator = integ;
-    d.fleet.dt = dt;
-    d.fleet.env = env;
-    d.init = tape.init;
-    d.init_cmd = tape.init_cmd;
-    d.tape = &tape;
-    d.time_scale = scale;
-    d.stop_at = (double)nsteps * dt;
-    d.hook = run_hook;
-    d.hook_user = &out;
-    const double t0 = now_s();
-    eng_error eerr;
-    eng_sim *sim = nsteps > 0 ? eng_sim_create(&d, &eerr) : NULL;
-    int failed = 0;
-    char reason[600] = "", placement[700] = "";
-    if (nsteps == 0) {
-        run_hook(&out, 0, &tape.init);
-        out.last = tape.init;
-    } else if (!sim) {
-        fprintf(stderr, "auvsim run: %s\n", eerr.msg);
-        failed = 1;
+static int run_file_open(run_file *rf, const char *path, const char *header)
+{
+    memset(rf, 0, sizeof *rf);
+    rf->path = path;
+    if (!path)
+        return 0;
+    if (strcmp(path, "-") == 0) {
+        rf->f = stdout;
     } else {
-        eng_sim_wait(sim);
-        const char *why = eng_sim_failure(sim);
-        if (why[0]) {
-            fprintf(stderr, "auvsim run: the simulation blew up: %s; stopped\n", why);
-            failed = 1;
-        }
-        snprintf(reason, sizeof reason, "%s", eng_fleet_reason(eng_sim_fleet(sim)));
-        snprintf(placement, sizeof placement, "%s", eng_fleet_placement(eng_sim_fleet(sim)));
-        eng_sim_destroy(sim);
-    }
-    dyn_state s = out.last;
-    const double wall = now_s() - t0;
-    dyn_tape_free(&tape);
-    wld_close(&wld);
-    if (events && ((fflush(events) != 0) | (ferror(events) != 0) | (fclose(events) != 0))) {
-        fprintf(stderr, "%s: write failed\n", events_path);
-        failed = 1;
-    }
-    if (csv && csv != stdout) {
-        int bad = fflush(csv) != 0 || ferror(csv);
-        bad |= fclose(csv) != 0;
-        if (failed || bad) {
-            if (bad)
-                fprintf(stderr, "%s: write failed\n", csv_path);
-            remove(tmp_path);
-            return CLI_BAD_INPUT;
-        }
-        if (rename(tmp_path, csv_path) != 0) {
-            fprintf(stderr, "%s: cannot rename the finished CSV into place: ", csv_path);
+        snprintf(rf->tmp, sizeof rf->tmp, "%s.tmp.%ld", path, (long)getpid());
+        rf->f = fopen(rf->tmp, "w");
+        if (!rf->f) {
+            fprintf(stderr, "%s: cannot write: ", path);
             perror(NULL);
-            remove(tmp_path);
-            return CLI_BAD_INPUT;
+            return -1;
         }
     }
-    if (failed)
+    fputs(header, rf->f);
+    return 0;
+}
+
+/* keep: rename into place; otherwise the temporary file is removed.
+ * Returns -1 when writing, closing or renaming failed. */
+static int run_file_close(run_file *rf, int keep)
+{
+    if (!rf->f)
+        return 0;
+    if (rf->f == stdout) {
+        rf->f = NULL;
+        return fflush(stdout) == 0 ? 0 : -1;
+    }
+    int bad = fflush(rf->f) != 0;
+    bad = ferror(rf->f) || bad;
+    bad = fclose(rf->f) != 0 || bad;
+    rf->f = NULL;
+    if (bad)
+        fprintf(stderr, "%s: write failed\n", rf->path);
+    if (bad || !keep) {
+        remove(rf->tmp);
+        return bad ? -1 : 0;
+    }
+    if (rename(rf->tmp, rf->path) != 0) {
+        fprintf(stderr, "%s: cannot rename the finished file into place: ", rf->path);
+        perror(NULL);
+        remove(rf->tmp);
+        return -1;
+    }
+    return 0;
+}
+
+/* What the engine reported about the run. */
+typedef struct run_result {
+    int failed;
+    double wall;
+    char reason[600], placement[700];
+} run_result;
+
+static void run_simulate(const run_opts *o, run_inputs *in, run_out *out, run_result *res)
+{
+    eng_sim_def d = eng_sim_default_def();
+    d.fleet.vehicle = &in->v;
+    d.fleet.count = 1;
+    d.fleet.mode = o->mode;
+    d.fleet.workers = (int)o->workers;
+    d.fleet.pin = o->pin;
+    d.fleet.integrator = o->integ;
+    d.fleet.dt = o->dt;
+    d.fleet.env = in->env;
+    d.init = in->tape.init;
+    d.init_cmd = in->tape.init_cmd;
+    d.tape = &in->tape;
+    d.time_scale = o->scale;
+    d.stop_at = (double)in->nsteps * o->dt;
+    d.hook = run_hook;
+    d.hook_user = out;
+    const double t0 = now_s();
+    memset(res, 0, sizeof *res);
+    if (in->nsteps == 0) {
+        run_hook(out, 0, &in->tape.init);
+        out->last = in->tape.init;
+        res->wall = now_s() - t0;
+        return;
+    }
+    eng_error eerr;
+    eng_sim *sim = eng_sim_create(&d, &eerr);
+    if (!sim) {
+        fprintf(stderr, "auvsim run: %s\n", eerr.msg);
+        res->failed = 1;
+        return;
+    }
+    eng_sim_wait(sim);
+    const char *why = eng_sim_failure(sim);
+    if (why[0]) {
+        fprintf(stderr, "auvsim run: the simulation blew up: %s; stopped\n", why);
+        res->failed = 1;
+    }
+    snprintf(res->reason, sizeof res->reason, "%s", eng_fleet_reason(eng_sim_fleet(sim)));
+    snprintf(res->placement, sizeof res->placement, "%s", eng_fleet_placement(eng_sim_fleet(sim)));
+    eng_sim_destroy(sim);
+    res->wall = now_s() - t0;
+}
+
+static void run_print_summary(FILE *f, const run_opts *o, const run_inputs *in,
+                              const run_out *out, const run_result *res, long clipped)
+{
+    const dyn_state *s = &out->last;
+    double phi, theta, psi;
+    dyn_state_euler(s, &phi, &theta, &psi);
+    const double speed = sqrt(s->nu[0] * s->nu[0] + s->nu[1] * s->nu[1] + s->nu[2] * s->nu[2]);
+    const double simulated = (double)in->nsteps * o->dt;
+    fprintf(f, "auvsim run: %s, %s, dt %g s, %ld steps, %g s simulated\n",
+            in->v.name[0] ? in->v.name : "vehicle", dyn_integrator_name(o->integ), o->dt,
+            in->nsteps, simulated);
+    fprintf(f, "final pose: x %.3f m, y %.3f m, z %.3f m, roll %.2f deg, pitch %.2f deg, "
+               "heading %.2f deg\n",
+            s->pos[0], s->pos[1], s->pos[2], phi / DYN_DEG, theta / DYN_DEG,
+            dyn_heading(s) / DYN_DEG);
+    fprintf(f, "final speed: %.4f m/s (%.3f kn), u %.4f m/s\n", speed, speed / 0.514444,
+            s->nu[0]);
+    fprintf(f, "wall time %.4f s, real-time factor %.0fx\n", res->wall,
+            res->wall > 0 ? simulated / res->wall : 0.0);
+    fprintf(f, "execution: %s\n", res->reason[0] ? res->reason : "no steps");
+    fprintf(f, "clipped commands: %ld (beyond the vehicle's actuator limits)\n", clipped);
+    if (dyn_env_constrained(&in->env)) {
+        fprintf(f, "world %s: %ld contacts (", in->wld.name, out->contacts);
+        for (int m = 0; m < DYN_MAT_COUNT; m++)
+            fprintf(f, "%s%s %ld", m ? ", " : "", dyn_material_name((dyn_material)m),
+                    out->contacts_by_material[m]);
+        fprintf(f, "), deepest penetration %.3f m\n", out->deepest);
+    }
+}
+
+int cmd_run(int argc, char **argv)
+{
+    run_opts o;
+    int rc = run_parse_args(argc, argv, &o);
+    if (rc < 0)
+        return CLI_OK;
+    if (rc)
+        return rc;
+    static run_inputs in; /* large (the vehicle's stations, the grid): off the stack */
+    memset(&in, 0, sizeof in);
+    rc = run_load_inputs(&o, &in);
+    if (rc) {
+        run_inputs_free(&in);
+        return rc;
+    }
+    const long clipped = warn_clipped(o.tape_path, &in.v, &in.tape);
+    run_file events, csv;
+    if (run_file_open(&events, o.events_path, RUN_EVENTS_HEADER) != 0) {
+        run_inputs_free(&in);
         return CLI_BAD_INPUT;
-    if (verbose) {
-        fprintf(stderr, "auvsim run: execution: %s\n", reason);
-        fprintf(stderr, "auvsim run: threads: %s\n", placement);
     }
-    if (!quiet) {
-        double phi, theta, psi;
-        dyn_state_euler(&s, &phi, &theta, &psi);
-        double speed = sqrt(s.nu[0] * s.nu[0] + s.nu[1] * s.nu[1] + s.nu[2] * s.nu[2]);
-        FILE *o = csv == stdout ? stderr : stdout;
-        fprintf(o, "auvsim run: %s, %s, dt %g s, %ld steps, %g s simulated\n",
-                v.name[0] ? v.name : "vehicle", dyn_integrator_name(integ), dt, nsteps,
-                (double)nsteps * dt);
-        fprintf(o, "final pose: x %.3f m, y %.3f m, z %.3f m, roll %.2f deg, pitch %.2f deg, "
-                   "heading %.2f deg\n",
-                s.pos[0], s.pos[1], s.pos[2], phi / DYN_DEG, theta / DYN_DEG,
-                dyn_heading(&s) / DYN_DEG);
-        fprintf(o, "final speed: %.4f m/s (%.3f kn), u %.4f m/s\n", speed, speed / 0.514444,
-                s.nu[0]);
-        fprintf(o, "wall time %.4f s, real-time factor %.0fx\n", wall,
-                wall > 0 ? (double)nsteps * dt / wall : 0.0);
-        fprintf(o, "execution: %s\n", reason[0] ? reason : "no steps");
-        fprintf(o, "clipped commands: %ld (beyond the vehicle's actuator limits)\n", clipped);
-        if (dyn_env_constrained(&env)) {
-            fprintf(o, "world %s: %ld contacts (", wld.name, out.contacts);
-            for (int m = 0; m < DYN_MAT_COUNT; m++)
-                fprintf(o, "%s%s %ld", m ? ", " : "", dyn_material_name((dyn_material)m),
-                        out.contacts_by_material[m]);
-            fprintf(o, "), deepest penetration %.3f m\n", out.deepest);
-        }
+    if (run_file_open(&csv, o.csv_path,
+                      "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm\n") !=
+        0) {
+        run_file_close(&events, 0);
+        run_inputs_free(&in);
+        return CLI_BAD_INPUT;
     }
+    run_out out = {csv.f, in.nevery, (uint64_t)in.nsteps, o.dt, 0, dyn_state_zero(), &in.v,
+                   &in.env, events.f, 0, {0}, 0, 0};
+    dyn_state_euler(&in.tape.init, NULL, NULL, &out.psi_cont);
+    run_result res;
+    run_simulate(&o, &in, &out, &res);
+    int failed = res.failed;
+    failed = run_file_close(&events, !failed) != 0 || failed;
+    failed = run_file_close(&csv, !failed) != 0 || failed;
+    if (failed) {
+        run_inputs_free(&in);
+        return CLI_BAD_INPUT;
+    }
+    if (o.verbose) {
+        fprintf(stderr, "auvsim run: execution: %s\n", res.reason);
+        fprintf(stderr, "auvsim run: threads: %s\n", res.placement);
+    }
+    if (!o.quiet)
+        run_print_summary(o.csv_path && strcmp(o.csv_path, "-") == 0 ? stderr : stdout, &o, &in,
+                          &out, &res, clipped);
+    run_inputs_free(&in);
     return CLI_OK;
 }

@@ -403,11 +403,8 @@ int cmd_stress(int argc, char **argv)
         return CLI_USAGE;
     }
     static dyn_vehicle v;
-    dyn_error derr;
-    if (dyn_vehicle_load_or_default(vehicle, &v, &derr) != 0) {
-        fprintf(stderr, "%s\n", derr.msg);
+    if (cli_load_vehicle("auvsim stress", vehicle, &v) != 0)
         return CLI_BAD_INPUT;
-    }
     static wld_world w;
     char msg[600];
     int wrc = wld_open(&w, world ? world : "pool", &v, NULL, msg, sizeof msg);

@@ -38,7 +38,7 @@ typedef struct fleet_thread {
 /* Vehicles that blew up during a step, per thread, merged afterwards. */
 typedef struct failure {
     int vehicle;
-    char msg[200];
+    char msg[sizeof(((dyn_error *)0)->msg)]; /* the whole dyn_error message */
 } failure;
 
 typedef struct failure_list {

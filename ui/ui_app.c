@@ -462,6 +462,20 @@ static int ren_setup(ui_app *a, char *err, size_t n)
     return 0;
 }
 
+/* A vehicle file that leaves names out flies with them at their defaults:
+ * said once on stderr and in the status line, as auvsim run says it. */
+static void warn_defaulted(ui_app *a)
+{
+    char names[1024];
+    const int n = a->doc ? dyn_vehicle_doc_defaulted(a->doc, names, sizeof names) : 0;
+    if (n <= 0)
+        return;
+    fprintf(stderr, "%s: warning: %d name%s not in the file, left at %s default%s: %s\n",
+            a->vehicle_path, n, n == 1 ? "" : "s", n == 1 ? "its" : "their", n == 1 ? "" : "s",
+            names);
+    status(a, "warning: %d name%s left at default: %s", n, n == 1 ? "" : "s", names);
+}
+
 ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
 {
     if (!def || def->cookie != UI_DEF_COOKIE) {
@@ -521,6 +535,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         ui_destroy(a);
         return NULL;
     }
+    warn_defaulted(a);
     /* The world. */
     const char *world = def->world ? def->world : "bay";
     dyn_state init = dyn_state_zero();
