@@ -4,13 +4,18 @@
  * rpm reversals, dives into the floor, climbs through the surface, head-on
  * wall runs, grazing contacts, coasting), counting violations
  * (docs/constraints.md, "The stress test"). Same seed, same table (all but
- * the timing columns). */
+ * the timing columns). A campaign splits into shards (--shard K/N, --out
+ * F.json) that `auvsim stress merge` puts back together (docs/campaigns.md):
+ * every vehicle depends only on the seed and its own index, never on the
+ * others, so that a shard's vehicles fly exactly as in the whole fleet. */
 #include "cli_util.h"
+#include "stress.h"
 #include "wld.h"
 
 #include "dyn.h"
 #include "eng.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -18,11 +23,8 @@
 #include <string.h>
 #include <time.h>
 
-/* Tolerances of the checks (docs/constraints.md derives the contact
- * penetrations at the top speed they cover). */
-#define TOL_WALL 0.25      /* m beyond a pool wall */
-#define TOL_FLOOR 0.25     /* m below a sand, rock or concrete floor */
-#define TOL_FLOOR_SILT 0.5 /* m into silt, which is made to let the hull sink in */
+/* Tolerances of the checks: TOL_WALL, TOL_FLOOR and TOL_FLOOR_SILT are in
+ * stress.h (the table prints them). */
 #define TOL_SURFACE 0.05   /* m above the freeboard */
 #define ENERGY_REL 0.05    /* energy may not grow by more than 5 % of the kinetic */
 #define ENERGY_ABS 50.0    /* ... plus 50 J, while coasting */
@@ -67,29 +69,6 @@ typedef struct veh_prog {
     int energy_on;
     double energy0, ke0, coast_from;
 } veh_prog;
-
-typedef struct viol {
-    long count;    /* violating samples */
-    long vehicles; /* vehicles with at least one */
-    double worst;
-} viol;
-
-enum { V_FLOOR, V_WALL, V_SURFACE, V_NONFINITE, V_ENERGY, V_COUNT };
-static const char *const viol_names[V_COUNT] = {"below the floor", "outside a wall",
-                                                "above the surface", "non-finite (frozen)",
-                                                "energy growth"};
-
-typedef struct stress_totals {
-    long contacts[DYN_MAT_COUNT];
-    viol v[V_COUNT];
-    double vehicle_s;
-    long steps;
-    double wall_s;
-    long clipped;
-    uint64_t digest;
-    char mode[64];
-    int threads;
-} stress_totals;
 
 static void new_segment(veh_prog *p, const dyn_vehicle *v, double t, dyn_command *c)
 {
@@ -188,21 +167,120 @@ static void initial_state(const wld_world *w, const dyn_vehicle *v, uint64_t *rn
     }
 }
 
-static void add_viol(stress_totals *t, int kind, double amount, unsigned *flags)
+/* One vehicle's record of one kind of violation in the current pass. */
+typedef struct viol_rec {
+    long samples;
+    double t_first, worst;
+} viol_rec;
+
+static void add_viol(stress_pass *t, viol_rec *rec, int kind, double amount, double time)
 {
-    viol *v = &t->v[kind];
+    stress_viol_total *v = &t->v[kind];
+    viol_rec *r = &rec[kind];
     v->count++;
-    if (!(*flags & (1u << kind))) {
-        *flags |= 1u << kind;
+    if (r->samples++ == 0) {
         v->vehicles++;
+        r->t_first = time;
     }
+    if (amount > r->worst)
+        r->worst = amount;
     if (amount > v->worst)
         v->worst = amount;
 }
 
-static int run_pass(const wld_world *w, const dyn_vehicle *v, long nveh, double seconds,
-                    uint64_t seed, double dt, long workers, stress_totals *t)
+static void trace_vehicle(double time, int kind, const dyn_state *s, const dyn_command *c,
+                          const dyn_forces *fo)
 {
+    double ph, th, ps;
+    dyn_state_euler(s, &ph, &th, &ps);
+    fprintf(stderr, "trace t %.2f prog %d pos %.3f %.3f %.3f att %.1f %.1f %.1f nu "
+                    "%.3f %.3f %.3f %.3f %.3f %.3f feats %x n %d",
+            time, kind, s->pos[0], s->pos[1], s->pos[2], ph / DYN_DEG, th / DYN_DEG,
+            ps / DYN_DEG, s->nu[0], s->nu[1], s->nu[2], s->nu[3], s->nu[4], s->nu[5],
+            fo->contacts.features, fo->contacts.count);
+    fprintf(stderr, " act %.3f %.3f %.3f %.3f %.1f cmd %.3f %.3f %.3f %.3f %.1f", s->act[0],
+            s->act[1], s->act[2], s->act[3], s->act[4], c->act[0], c->act[1], c->act[2],
+            c->act[3], c->act[4]);
+    for (int k = 0; k < fo->contacts.kept; k++)
+        fprintf(stderr, " [%s %s d %.3f v %.2f F %.0f pt %d]",
+                dyn_feature_name((dyn_feature)fo->contacts.c[k].feature),
+                dyn_material_name((dyn_material)fo->contacts.c[k].material),
+                fo->contacts.c[k].depth, fo->contacts.c[k].speed, fo->contacts.c[k].force,
+                fo->contacts.c[k].body_point);
+    fprintf(stderr, "\n   parts:");
+    for (int a = 0; a < DYN_AXIS_COUNT; a++) {
+        fprintf(stderr, " |");
+        for (int q = 0; q < DYN_PART_COUNT; q++)
+            fprintf(stderr, " %.0f", fo->part[a][q]);
+    }
+    fprintf(stderr, "\n");
+}
+
+/* Contacts begun in this step (forces at its start), by material. */
+static void count_contacts(stress_pass *t, veh_prog *p, const dyn_contact_set *cs)
+{
+    const unsigned fresh = cs->features & ~p->prev_features;
+    p->prev_features = cs->features;
+    if (!fresh)
+        return;
+    for (int fe = 0; fe < DYN_FEAT_COUNT; fe++) {
+        if (!(fresh & (1u << fe)))
+            continue;
+        int mat = fe == DYN_FEAT_SURFACE ? DYN_MAT_SURFACE
+                  : fe == DYN_FEAT_FLOOR ? DYN_MAT_SAND
+                                         : DYN_MAT_CONCRETE;
+        for (int c = 0; c < cs->kept; c++)
+            if (cs->c[c].feature == fe) {
+                mat = cs->c[c].material;
+                break;
+            }
+        t->contacts[mat]++;
+    }
+}
+
+/* Energy while coasting, fully submerged and touching nothing: no input,
+ * so it may only fall. */
+static void check_energy(stress_pass *t, viol_rec *rec, veh_prog *p, const wld_world *w,
+                         const dyn_vehicle *v, const dyn_state *s, const dyn_contact_set *cs,
+                         const dyn_extent *ex, double time, long index)
+{
+    if (p->kind != PROG_COAST || time < p->coast_from)
+        return;
+    double bf[3], bm[3], frac = 1;
+    if (w->env.surface)
+        dyn_buoyancy_stations(v, s, bf, bm, &frac);
+    /* Forward motion only: going astern the textbook coefficients (Muq, Nr
+     * ... fitted for u > 0) anti-damp and feed pitch and yaw from the surge
+     * energy, in the open world too (docs/constraints.md): not a constraint
+     * fault. */
+    const int clear = frac == 1 && cs->count == 0 && ex->beyond_wall <= 0 &&
+                      ex->below_floor <= 0 && s->nu[0] > 0;
+    if (!clear) {
+        p->energy_on = 0;
+        return;
+    }
+    const double e = dyn_mechanical_energy(v, s);
+    if (!p->energy_on) {
+        p->energy_on = 1;
+        p->energy0 = e;
+        p->ke0 = dyn_kinetic_energy(&v->mass_matrix[0][0], s->nu);
+    } else if (e - p->energy0 > ENERGY_REL * p->ke0 + ENERGY_ABS) {
+        add_viol(t, rec, STRESS_V_ENERGY, e - p->energy0, time);
+        if (getenv("AUVSIM_STRESS_DEBUG"))
+            fprintf(stderr, "energy: vehicle %ld t %.1f E-E0 %.1f J KE0 %.1f z %.3f u %.3f\n",
+                    index, time, e - p->energy0, p->ke0, s->pos[2], s->nu[0]);
+    }
+}
+
+/* One pass of the campaign's vehicles [r->first, r->first + r->count) at
+ * step dt. Each vehicle's program and start come from the seed and its
+ * campaign index alone. */
+static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, double dt,
+                    long workers, stress_result *r)
+{
+    const stress_campaign *c = &r->c;
+    stress_pass *t = &r->pass[pass_no];
+    const long nveh = r->count;
     eng_fleet_def d = eng_fleet_default_def();
     d.vehicle = v;
     d.count = (int)nveh;
@@ -220,28 +298,32 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, long nveh, double 
     snprintf(t->mode, sizeof t->mode, "%s", eng_mode_name(eng_fleet_mode(f)));
     t->threads = eng_fleet_threads(f);
     veh_prog *prog = calloc((size_t)nveh, sizeof *prog);
-    unsigned *flags = calloc((size_t)nveh, sizeof *flags);
-    if (!prog || !flags) {
+    viol_rec *rec = calloc((size_t)nveh * STRESS_V_COUNT, sizeof *rec);
+    if (!prog || !rec) {
         fprintf(stderr, "auvsim stress: out of memory\n");
         free(prog);
-        free(flags);
+        free(rec);
         eng_fleet_destroy(f);
         return -1;
     }
     dyn_state *st = eng_fleet_states(f);
     dyn_command *cmd = eng_fleet_commands(f);
+    const uint64_t seed = (uint64_t)c->seed;
     for (long i = 0; i < nveh; i++) {
-        prog[i].rng = seed * 0x100000001b3ULL ^ (uint64_t)(i + 1) * 0x9e3779b97f4a7c15ULL;
+        const uint64_t index = (uint64_t)(r->first + i);
+        prog[i].rng = seed * 0x100000001b3ULL ^ (index + 1) * 0x9e3779b97f4a7c15ULL;
         initial_state(w, v, &prog[i].rng, &st[i]);
         new_segment(&prog[i], v, 0, &cmd[i]);
         t->clipped += dyn_command_clipped_count(v, &cmd[i]);
     }
-    const long nsteps = lround(seconds / dt);
+    const long nsteps = lround(c->seconds / dt);
     const double top_limit = -(w->env.freeboard + TOL_SURFACE);
-    /* AUVSIM_STRESS_TRACE=i: vehicle i's state, contacts and forces by part
-     * at every step, on stderr (for finding the cause of a violation). */
+    const double tol_silt = c->tol_floor == TOL_FLOOR ? TOL_FLOOR_SILT : c->tol_floor;
+    /* AUVSIM_STRESS_TRACE=i: vehicle i's (campaign index) state, contacts
+     * and forces by part at every step, on stderr (for finding the cause of
+     * a violation; with --only i it runs alone). */
     const char *trace_s = getenv("AUVSIM_STRESS_TRACE");
-    const long trace = trace_s ? atol(trace_s) : -1;
+    const long trace = trace_s ? atol(trace_s) - r->first : -1;
     const double t0 = now_s();
     for (long k = 0; k < nsteps; k++) {
         eng_fleet_step(f);
@@ -249,98 +331,29 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, long nveh, double 
         const dyn_forces *fo = eng_fleet_forces(f);
         for (long i = 0; i < nveh; i++) {
             veh_prog *p = &prog[i];
+            viol_rec *vr = &rec[i * STRESS_V_COUNT];
             if (eng_fleet_frozen_reason(f, (int)i)) {
-                if (!(flags[i] & (1u << V_NONFINITE))) {
-                    add_viol(t, V_NONFINITE, 1, &flags[i]);
+                if (vr[STRESS_V_NONFINITE].samples == 0) {
+                    add_viol(t, vr, STRESS_V_NONFINITE, 1, time);
                     fprintf(stderr, "auvsim stress: vehicle %ld frozen at t = %g s (program %d): %s\n",
-                            i, time, p->kind, eng_fleet_frozen_reason(f, (int)i));
+                            r->first + i, time, p->kind, eng_fleet_frozen_reason(f, (int)i));
                 }
                 continue;
             }
-            if (trace == i) {
-                double ph, th, ps;
-                dyn_state_euler(&st[i], &ph, &th, &ps);
-                fprintf(stderr, "trace t %.2f prog %d pos %.3f %.3f %.3f att %.1f %.1f %.1f nu "
-                        "%.3f %.3f %.3f %.3f %.3f %.3f feats %x n %d",
-                        time, p->kind, st[i].pos[0], st[i].pos[1], st[i].pos[2], ph / DYN_DEG,
-                        th / DYN_DEG, ps / DYN_DEG, st[i].nu[0], st[i].nu[1], st[i].nu[2],
-                        st[i].nu[3], st[i].nu[4], st[i].nu[5], fo[i].contacts.features,
-                        fo[i].contacts.count);
-                fprintf(stderr, " act %.3f %.3f %.3f %.3f %.1f cmd %.3f %.3f %.3f %.3f %.1f",
-                        st[i].act[0], st[i].act[1], st[i].act[2], st[i].act[3], st[i].act[4],
-                        cmd[i].act[0], cmd[i].act[1], cmd[i].act[2], cmd[i].act[3],
-                        cmd[i].act[4]);
-                for (int c = 0; c < fo[i].contacts.kept; c++)
-                    fprintf(stderr, " [%s %s d %.3f v %.2f F %.0f pt %d]",
-                            dyn_feature_name((dyn_feature)fo[i].contacts.c[c].feature),
-                            dyn_material_name((dyn_material)fo[i].contacts.c[c].material),
-                            fo[i].contacts.c[c].depth, fo[i].contacts.c[c].speed,
-                            fo[i].contacts.c[c].force, fo[i].contacts.c[c].body_point);
-                fprintf(stderr, "\n   parts:");
-                for (int a = 0; a < DYN_AXIS_COUNT; a++) {
-                    fprintf(stderr, " |");
-                    for (int q = 0; q < DYN_PART_COUNT; q++)
-                        fprintf(stderr, " %.0f", fo[i].part[a][q]);
-                }
-                fprintf(stderr, "\n");
-            }
-            /* Contacts begun in this step (forces at its start). */
+            if (trace == i)
+                trace_vehicle(time, p->kind, &st[i], &cmd[i], &fo[i]);
             const dyn_contact_set *cs = &fo[i].contacts;
-            const unsigned fresh = cs->features & ~p->prev_features;
-            p->prev_features = cs->features;
-            if (fresh)
-                for (int fe = 0; fe < DYN_FEAT_COUNT; fe++)
-                    if (fresh & (1u << fe)) {
-                        int mat = fe == DYN_FEAT_SURFACE ? DYN_MAT_SURFACE
-                                  : fe == DYN_FEAT_FLOOR  ? DYN_MAT_SAND
-                                                          : DYN_MAT_CONCRETE;
-                        for (int c = 0; c < cs->kept; c++)
-                            if (cs->c[c].feature == fe) {
-                                mat = cs->c[c].material;
-                                break;
-                            }
-                        t->contacts[mat]++;
-                    }
+            count_contacts(t, p, cs);
             dyn_extent ex;
             dyn_vehicle_extent(v, &st[i], &w->env, &ex);
-            if (ex.beyond_wall > TOL_WALL)
-                add_viol(t, V_WALL, ex.beyond_wall, &flags[i]);
-            const double ftol = ex.floor_material == DYN_MAT_SILT ? TOL_FLOOR_SILT : TOL_FLOOR;
+            if (ex.beyond_wall > c->tol_wall)
+                add_viol(t, vr, STRESS_V_WALL, ex.beyond_wall, time);
+            const double ftol = ex.floor_material == DYN_MAT_SILT ? tol_silt : c->tol_floor;
             if (ex.below_floor > ftol)
-                add_viol(t, V_FLOOR, ex.below_floor, &flags[i]);
+                add_viol(t, vr, STRESS_V_FLOOR, ex.below_floor, time);
             if (w->env.surface && ex.z_top < top_limit)
-                add_viol(t, V_SURFACE, -ex.z_top - w->env.freeboard, &flags[i]);
-            /* Energy while coasting, fully submerged and touching nothing:
-             * no input, so it may only fall. */
-            if (p->kind == PROG_COAST && time >= p->coast_from) {
-                double bf[3], bm[3], frac = 1;
-                if (w->env.surface)
-                    dyn_buoyancy_stations(v, &st[i], bf, bm, &frac);
-                /* Forward motion only: going astern the textbook
-                 * coefficients (Muq, Nr ... fitted for u > 0) anti-damp and
-                 * feed pitch and yaw from the surge energy, in the open
-                 * world too (docs/constraints.md): not a constraint fault. */
-                const int clear = frac == 1 && cs->count == 0 && ex.beyond_wall <= 0 &&
-                                  ex.below_floor <= 0 && st[i].nu[0] > 0;
-                if (!clear) {
-                    p->energy_on = 0;
-                } else {
-                    const double e = dyn_mechanical_energy(v, &st[i]);
-                    if (!p->energy_on) {
-                        p->energy_on = 1;
-                        p->energy0 = e;
-                        p->ke0 = dyn_kinetic_energy(&v->mass_matrix[0][0], st[i].nu);
-                    } else if (e - p->energy0 > ENERGY_REL * p->ke0 + ENERGY_ABS) {
-                        add_viol(t, V_ENERGY, e - p->energy0, &flags[i]);
-                        if (getenv("AUVSIM_STRESS_DEBUG"))
-                            fprintf(stderr, "energy: vehicle %ld t %.1f E-E0 %.1f J KE0 %.1f "
-                                    "z %.3f nu %.3f %.3f %.3f %.3f %.3f %.3f act %.3f %.3f %.1f\n",
-                                    i, time, e - p->energy0, p->ke0, st[i].pos[2], st[i].nu[0],
-                                    st[i].nu[1], st[i].nu[2], st[i].nu[3], st[i].nu[4],
-                                    st[i].nu[5], st[i].act[0], st[i].act[1], st[i].act[4]);
-                    }
-                }
-            }
+                add_viol(t, vr, STRESS_V_SURFACE, -ex.z_top - w->env.freeboard, time);
+            check_energy(t, vr, p, w, v, &st[i], cs, &ex, time, r->first + i);
             if (time >= p->seg_end) {
                 new_segment(p, v, time, &cmd[i]);
                 t->clipped += dyn_command_clipped_count(v, &cmd[i]);
@@ -350,19 +363,93 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, long nveh, double 
     t->wall_s += now_s() - t0;
     t->steps += nsteps * nveh;
     t->vehicle_s += (double)nsteps * dt * (double)nveh;
-    t->digest ^= eng_fleet_hash(f);
+    int rc = 0;
+    for (long i = 0; i < nveh; i++) {
+        t->digest += stress_vehicle_digest(r->first + i, &st[i]);
+        for (int q = 0; q < STRESS_V_COUNT && rc == 0; q++) {
+            const viol_rec *vr = &rec[i * STRESS_V_COUNT + q];
+            if (vr->samples == 0)
+                continue;
+            stress_violation sv = {pass_no + 1, q, r->first + i, vr->t_first, vr->worst,
+                                   vr->samples};
+            rc = stress_result_add_violation(r, &sv);
+        }
+    }
+    if (rc)
+        fprintf(stderr, "auvsim stress: out of memory\n");
     free(prog);
-    free(flags);
+    free(rec);
     eng_fleet_destroy(f);
+    return rc;
+}
+
+/* "K/N" with 1 <= K <= N. */
+static int parse_shard(const char *text, int *k, int *n)
+{
+    char *end;
+    errno = 0;
+    long a = strtol(text, &end, 10);
+    if (end == text || *end != '/' || errno)
+        return -1;
+    const char *q = end + 1;
+    long b = strtol(q, &end, 10);
+    if (end == q || *end != '\0' || errno || b < 1 || b > 1000000 || a < 1 || a > b)
+        return -1;
+    *k = (int)a;
+    *n = (int)b;
     return 0;
+}
+
+static int cmd_stress_merge(int argc, char **argv)
+{
+    const char *out = NULL;
+    const cli_flag flags[] = {
+        {"--out", "F", &out, "also write the merged results as one JSON file"},
+    };
+    const char *usage = "auvsim stress merge SHARD.json... [--out F.json]";
+    enum { MAX_SHARDS = 100000 };
+    static const char *pos[MAX_SHARDS];
+    int npos;
+    int rc = cli_parse(argc, argv, 2, usage, flags, (int)(sizeof flags / sizeof flags[0]), pos,
+                       MAX_SHARDS, &npos);
+    if (rc < 0)
+        return CLI_OK;
+    if (rc)
+        return rc;
+    if (npos == 0) {
+        fprintf(stderr, "auvsim stress merge: name the shard files (F.json ...)\n");
+        cli_print_usage(stderr, usage, flags, (int)(sizeof flags / sizeof flags[0]));
+        return CLI_USAGE;
+    }
+    stress_result r;
+    char msg[1200];
+    if (stress_merge(pos, npos, &r, msg, sizeof msg) != 0) {
+        fprintf(stderr, "%s\n", msg);
+        return CLI_BAD_INPUT;
+    }
+    if (out && stress_write_json(out, &r, msg, sizeof msg) != 0) {
+        fprintf(stderr, "%s\n", msg);
+        stress_result_free(&r);
+        return CLI_BAD_INPUT;
+    }
+    stress_print_table(stdout, &r, -1);
+    long total = 0;
+    for (int k = 0; k < r.c.passes; k++)
+        for (int q = 0; q < STRESS_V_COUNT; q++)
+            total += r.pass[k].v[q].count;
+    stress_result_free(&r);
+    return total ? CLI_BAD_INPUT : CLI_OK;
 }
 
 int cmd_stress(int argc, char **argv)
 {
+    if (argc > 1 && strcmp(argv[1], "merge") == 0)
+        return cmd_stress_merge(argc, argv);
     const char *vehicles = NULL, *seconds = NULL, *seed_s = NULL, *world = NULL, *dt_s = NULL,
-               *workers_s = NULL, *vehicle = NULL;
+               *workers_s = NULL, *vehicle = NULL, *shard_s = NULL, *out = NULL, *only_s = NULL,
+               *tol_s = NULL;
     const cli_flag flags[] = {
-        {"--vehicles", "N", &vehicles, "vehicles in the fleet (1 .. 100000)"},
+        {"--vehicles", "N", &vehicles, "vehicles in the campaign (1 .. 100000)"},
         {"--seconds", "S", &seconds, "simulated seconds per vehicle and pass"},
         {"--seed", "K", &seed_s, "seed of the random command programs (same seed, same table)"},
         {"--world", "W", &world, "pool (default) | bay | sea | terrain:FILE"},
@@ -371,23 +458,34 @@ int cmd_stress(int argc, char **argv)
          "world allows, the thesis's 0.1 s)"},
         {"--workers", "N", &workers_s, "fleet threads besides the caller (default: the cores)"},
         {"--vehicle", "F", &vehicle, "vehicle file (default: the built-in NPS AUV II)"},
+        {"--shard", "K/N", &shard_s,
+         "run only shard K of N (1 <= K <= N) of the campaign's vehicles (docs/campaigns.md)"},
+        {"--out", "F.json", &out,
+         "write the results (every count, every violating vehicle, the digest) as JSON, for "
+         "`auvsim stress merge`"},
+        {"--only", "I", &only_s, "run the campaign's vehicle I alone (0-based), as printed "
+                                 "with a violation"},
+        {"--tolerance", "M", &tol_s,
+         "floor and wall tolerance, m (default 0.25; silt 0.5), e.g. to qualify tighter"},
     };
-    const char *usage = "auvsim stress --vehicles N --seconds S --seed K [--world W] [--dt S]";
+    const int nflags = (int)(sizeof flags / sizeof flags[0]);
+    const char *usage = "auvsim stress --vehicles N --seconds S --seed K [--world W] [--dt S] "
+                        "[--shard K/N --out F.json] [--only I]\n"
+                        "       auvsim stress merge SHARD.json... [--out F.json]";
     const char *pos[1];
     int npos;
-    int rc = cli_parse(argc, argv, 1, usage, flags, (int)(sizeof flags / sizeof flags[0]), pos,
-                       0, &npos);
+    int rc = cli_parse(argc, argv, 1, usage, flags, nflags, pos, 0, &npos);
     if (rc < 0)
         return CLI_OK;
     if (rc)
         return rc;
     if (!vehicles || !seconds || !seed_s) {
         fprintf(stderr, "auvsim stress: --vehicles, --seconds and --seed are required\n");
-        cli_print_usage(stderr, usage, flags, (int)(sizeof flags / sizeof flags[0]));
+        cli_print_usage(stderr, usage, flags, nflags);
         return CLI_USAGE;
     }
-    long nveh, seed, workers = -1;
-    double secs, dt2 = 0;
+    long nveh, seed, workers = -1, only = -1;
+    double secs, dt2 = 0, tol = TOL_FLOOR;
     if (cli_int("--vehicles", vehicles, &nveh) || cli_double("--seconds", seconds, &secs) ||
         cli_int("--seed", seed_s, &seed))
         return CLI_USAGE;
@@ -395,6 +493,33 @@ int cmd_stress(int argc, char **argv)
         return CLI_USAGE;
     if (nveh < 1 || nveh > 100000 || !(secs > 0)) {
         fprintf(stderr, "auvsim stress: need 1 .. 100000 vehicles and seconds > 0\n");
+        return CLI_USAGE;
+    }
+    if (secs > 1e7) {
+        fprintf(stderr, "auvsim stress: --seconds %g: at most 1e7 s (115 days) a vehicle\n", secs);
+        return CLI_USAGE;
+    }
+    int shard_k = 1, shard_n = 1;
+    if (shard_s && parse_shard(shard_s, &shard_k, &shard_n) != 0) {
+        fprintf(stderr, "auvsim stress: --shard '%s': expected K/N with 1 <= K <= N\n", shard_s);
+        return CLI_USAGE;
+    }
+    if (shard_n > nveh) {
+        fprintf(stderr, "auvsim stress: --shard %s: %d shards of %ld vehicles would leave some "
+                        "empty\n",
+                shard_s, shard_n, nveh);
+        return CLI_USAGE;
+    }
+    if (only_s && (cli_int("--only", only_s, &only) || only >= nveh)) {
+        fprintf(stderr, "auvsim stress: --only %s: a vehicle index 0 .. %ld\n", only_s, nveh - 1);
+        return CLI_USAGE;
+    }
+    if (only_s && shard_s) {
+        fprintf(stderr, "auvsim stress: --only and --shard exclude each other\n");
+        return CLI_USAGE;
+    }
+    if (tol_s && (cli_double("--tolerance", tol_s, &tol) || !(tol > 0) || tol > 10)) {
+        fprintf(stderr, "auvsim stress: --tolerance %s: metres, in (0, 10]\n", tol_s);
         return CLI_USAGE;
     }
     if (world && strcmp(world, "open") == 0) {
@@ -406,7 +531,7 @@ int cmd_stress(int argc, char **argv)
     if (cli_load_vehicle("auvsim stress", vehicle, &v) != 0)
         return CLI_BAD_INPUT;
     static wld_world w;
-    char msg[600];
+    char msg[1200];
     int wrc = wld_open(&w, world ? world : "pool", &v, NULL, msg, sizeof msg);
     if (wrc) {
         fprintf(stderr, "auvsim stress: --world: %s\n", msg);
@@ -420,62 +545,49 @@ int cmd_stress(int argc, char **argv)
             return CLI_USAGE;
         }
     }
-    double dts[2] = {dt1, dt2};
-    const int passes = dt_s ? 2 : 1;
-    stress_totals pass[2];
-    memset(pass, 0, sizeof pass);
-    for (int k = 0; k < passes; k++) {
-        if (run_pass(&w, &v, nveh, secs, (uint64_t)seed, dts[k], workers, &pass[k]) != 0) {
+    static stress_result r;
+    memset(&r, 0, sizeof r);
+    stress_campaign *c = &r.c;
+    snprintf(c->world, sizeof c->world, "%s", w.name);
+    snprintf(c->vehicle_file, sizeof c->vehicle_file, "%s", vehicle ? vehicle : "");
+    c->vehicle_hash = stress_vehicle_hash(&v);
+    c->vehicles = nveh;
+    c->seconds = secs;
+    c->seed = seed;
+    c->passes = dt_s ? 2 : 1;
+    c->dt[0] = dt1;
+    c->dt[1] = dt2;
+    c->tol_floor = c->tol_wall = tol;
+    if (!tol_s)
+        c->tol_wall = TOL_WALL;
+    c->freeboard = w.env.freeboard;
+    r.shard_k = shard_k;
+    r.shard_n = shard_n;
+    if (only >= 0) {
+        r.first = only;
+        r.count = 1;
+    } else {
+        stress_shard_range(nveh, shard_k, shard_n, &r.first, &r.count);
+    }
+    for (int k = 0; k < c->passes; k++) {
+        if (run_pass(&w, &v, k, c->dt[k], workers, &r) != 0) {
             wld_close(&w);
+            stress_result_free(&r);
             return CLI_BAD_INPUT;
         }
     }
     wld_close(&w);
-
-    printf("auvsim stress: world %s, %ld vehicles x %g s, seed %ld, rk4, freeboard %.3f m\n",
-           w.name, nveh, secs, seed, w.env.freeboard);
-    printf("%-5s %-8s %14s %12s %9s %16s  %s\n", "pass", "dt", "vehicle-hours", "steps",
-           "wall s", "vehicle-steps/s", "execution");
-    long total_viol = 0;
-    stress_totals all;
-    memset(&all, 0, sizeof all);
-    for (int k = 0; k < passes; k++) {
-        const stress_totals *p = &pass[k];
-        printf("%-5d %-8g %14.3f %12ld %9.2f %16.0f  %s, %d thread%s\n", k + 1, dts[k],
-               p->vehicle_s / 3600, p->steps, p->wall_s, p->wall_s > 0 ? p->steps / p->wall_s : 0,
-               p->mode, p->threads, p->threads == 1 ? "" : "s");
-        for (int m = 0; m < DYN_MAT_COUNT; m++)
-            all.contacts[m] += p->contacts[m];
-        for (int q = 0; q < V_COUNT; q++) {
-            all.v[q].count += p->v[q].count;
-            all.v[q].vehicles += p->v[q].vehicles;
-            if (p->v[q].worst > all.v[q].worst)
-                all.v[q].worst = p->v[q].worst;
-        }
-        all.vehicle_s += p->vehicle_s;
-        all.clipped += p->clipped;
-        all.digest = all.digest * 1099511628211ULL ^ p->digest;
+    /* By pass, vehicle and kind, as the merge sorts them. */
+    long total = 0;
+    for (int k = 0; k < c->passes; k++)
+        for (int q = 0; q < STRESS_V_COUNT; q++)
+            total += r.pass[k].v[q].count;
+    rc = total ? CLI_BAD_INPUT : CLI_OK;
+    if (out && stress_write_json(out, &r, msg, sizeof msg) != 0) {
+        fprintf(stderr, "%s\n", msg);
+        rc = CLI_BAD_INPUT;
     }
-    if (dts[0] == 0.1)
-        printf("(the first pass's step is both the largest this world allows and the thesis's "
-               "0.1 s)\n");
-    printf("vehicle-hours simulated: %.3f\n", all.vehicle_s / 3600);
-    printf("contacts by material:");
-    for (int m = 0; m < DYN_MAT_COUNT; m++)
-        printf(" %s %ld%s", dyn_material_name((dyn_material)m), all.contacts[m],
-               m + 1 < DYN_MAT_COUNT ? "," : "\n");
-    printf("clipped commands: %ld\n", all.clipped);
-    printf("%-22s %10s %9s %10s  %s\n", "violation", "samples", "vehicles", "worst", "tolerance");
-    const char *tol[V_COUNT] = {"0.25 m (silt 0.5 m)", "0.25 m", "freeboard + 0.05 m",
-                                "none", "5 % of kinetic + 50 J (coasting)"};
-    for (int q = 0; q < V_COUNT; q++) {
-        printf("%-22s %10ld %9ld %10.4f  %s\n", viol_names[q], all.v[q].count,
-               all.v[q].vehicles, all.v[q].worst, tol[q]);
-        total_viol += all.v[q].count;
-    }
-    printf("state digest: %016llx\n", (unsigned long long)all.digest);
-    printf("command: auvsim stress --vehicles %ld --seconds %g --seed %ld --world %s%s%s\n", nveh,
-           secs, seed, w.name, dt_s ? " --dt " : "", dt_s ? dt_s : "");
-    printf("result: %s (%ld violating samples)\n", total_viol ? "FAIL" : "PASS", total_viol);
-    return total_viol ? CLI_BAD_INPUT : CLI_OK;
+    stress_print_table(stdout, &r, only);
+    stress_result_free(&r);
+    return rc;
 }

@@ -7,8 +7,8 @@ cd "$(dirname "$0")/.."
 PACKAGES=(
   build-essential cmake pkg-config git python3
   libsdl2-dev libsdl2-ttf-dev libepoxy-dev libcglm-dev libhwloc-dev
-  libgdal-dev libstb-dev libfontconfig-dev fonts-dejavu-core libcairo2-dev
-  libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth
+  libgdal-dev libjson-c-dev libstb-dev libfontconfig-dev fonts-dejavu-core libcairo2-dev
+  libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth parallel
 )
 
 missing=()

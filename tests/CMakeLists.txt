@@ -90,3 +90,8 @@ set_tests_properties(reference PROPERTIES LABELS "cli")
 add_test(NAME determinism COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_determinism.sh
   $<TARGET_FILE:auvsim>)
 set_tests_properties(determinism PROPERTIES LABELS "threads")
+
+# Stress campaigns in shards through GNU parallel, merged (docs/campaigns.md).
+add_test(NAME stress_shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_shards.sh
+  $<TARGET_FILE:auvsim>)
+set_tests_properties(stress_shards PROPERTIES LABELS "cli")

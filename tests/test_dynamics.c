@@ -164,7 +164,7 @@ static int test_torque_free_body_conserves_energy_and_momentum(void)
     const double m = v.mass;
     const double rG[3] = {v.p[DYN_P_xG], v.p[DYN_P_yG], v.p[DYN_P_zG]};
 
-    double E0 = 0, P0[3], H0[3];
+    double E0 = 0, P0[3] = {0}, H0[3] = {0};
     for (int step = 0; step <= 20000; step++) {
         if (step % 20000 == 0) {
             double M[6][6], R[3][3];
