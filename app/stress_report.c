@@ -640,7 +640,8 @@ int stress_merge(const char *const *paths, int npaths, stress_result *out, char 
                      k, n, first, first + count - 1, npaths, npaths == 1 ? "" : "s");
             goto fail;
         }
-    qsort(out->list, (size_t)out->list_count, sizeof *out->list, by_pass_vehicle_kind);
+    if (out->list_count > 1)
+        qsort(out->list, (size_t)out->list_count, sizeof *out->list, by_pass_vehicle_kind);
     free(seen);
     return 0;
 fail:
