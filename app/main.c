@@ -14,7 +14,7 @@ static const struct {
     {"pilot", cmd_pilot, "the desktop piloting window (the main job)"},
     {"run", cmd_run, "run a vehicle through a tape headless, as fast as possible, to CSV"},
     {"demo", cmd_demo, "a built-in headless mission over the built-in bay, printing telemetry"},
-    {"bench", cmd_bench, "benchmark tables: dynamics | engine | terrain | frames"},
+    {"bench", cmd_bench, "benchmark tables: dynamics | engine | terrain | frames | worlds"},
     {"stress", cmd_stress, "constraint and collision stress test"},
     {"terrain", cmd_terrain, "terrain info F | terrain mesh ...: inspect grids and VTRA meshes"},
     {"vehicle", cmd_vehicle, "vehicle check F | vehicle save F OUT: validate and re-save files"},

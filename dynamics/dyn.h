@@ -352,6 +352,14 @@ const char *dyn_material_name(dyn_material m);
  * data behind ctx). */
 typedef int dyn_floor_fn(void *ctx, double x, double y, double *depth, double normal[3],
                          int *material);
+/* The broad phase's question to the floor (optional): a depth no shallower
+ * than the floor dyn_floor_fn gives at any (x, y) of the box [xmin, xmax] x
+ * [ymin, ymax] (-INFINITY when it cannot say). The contacts ask it once per
+ * evaluation and query the floor only at the points that may reach it; the
+ * results are bit-identical to asking at every point (docs/constraints.md,
+ * "Broad phase"). Same ctx as the floor; pure, called from every thread. */
+typedef double dyn_floor_bound_fn(void *ctx, double xmin, double ymin, double xmax,
+                                  double ymax);
 
 /* Contact features: which obstacle a contact is with. */
 typedef enum dyn_feature {
@@ -385,6 +393,9 @@ typedef struct dyn_env {
     /* A sea floor (bathymetry) by callback, NULL for none. */
     dyn_floor_fn *floor;
     void *floor_ctx;
+    /* Its shallowest depth within a box, NULL for none (then every contact
+     * point queries the floor at every evaluation). */
+    dyn_floor_bound_fn *floor_shallowest;
 } dyn_env;
 
 /* The NPS pool of interfaces.md (120 x 60 x 8 ft, origin at its centre at

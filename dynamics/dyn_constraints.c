@@ -215,6 +215,19 @@ static int buoyancy(const dyn_vehicle *v, const dyn_state *s, double R[3][3], in
     const double d[3] = {R[2][0], R[2][1], R[2][2]}; /* world down in body axes */
     const int n = v->station_count;
     if (!force_all) {
+        /* Broad phase: cz - hz >= z - |x_i| - sqrt(ax^2 + ay^2 + az^2), so a
+         * vehicle deeper than that bound reaches the surface nowhere (what
+         * the loop below would find, without its square roots). */
+        double xmax = 0, e2 = 0;
+        for (int i = 0; i < n; i++) {
+            const double ay = v->station_b[i] / 2, az = v->station_h[i] / 2;
+            const double ax = station_len(v, i) / 2;
+            const double q = ax * ax + ay * ay + az * az;
+            e2 = q > e2 ? q : e2;
+            xmax = fabs(v->station_x[i]) > xmax ? fabs(v->station_x[i]) : xmax;
+        }
+        if (s->pos[2] > xmax + sqrt(e2) + 1e-6)
+            return 0;
         int reaches = 0;
         for (int i = 0; i < n && !reaches; i++) {
             double ay2, az2, ax2;
@@ -326,6 +339,47 @@ typedef struct cand {
 
 #define MAX_POINTS (DYN_MAX_STATIONS + DYN_FIN_POINTS)
 
+/* ---- broad phase ---------------------------------------------------------
+ * Skips only work that cannot produce a contact, so that the contacts are
+ * bit-identical to testing every point (docs/constraints.md, "Broad phase").
+ * Every contact point lies within `radius` of the body origin: a station's
+ * support point is on its section ellipse at x_i (|p| <= sqrt(x_i^2 +
+ * max(b, h)^2 / 4)), a fin tip is a fixed point. BROAD_MARGIN covers the
+ * rounding of the narrow phase's own arithmetic (~1e-12 m here) many times
+ * over and is far below anything physical. */
+#define BROAD_MARGIN 1e-6 /* m */
+
+static double reach_radius(const dyn_vehicle *v, double fins[DYN_FIN_POINTS][3])
+{
+    double r2 = 0;
+    for (int i = 0; i < v->station_count; i++) {
+        const double a = v->station_b[i] > v->station_h[i] ? v->station_b[i] : v->station_h[i];
+        const double q = v->station_x[i] * v->station_x[i] + a * a / 4;
+        r2 = q > r2 ? q : r2;
+    }
+    for (int k = 0; k < DYN_FIN_POINTS; k++) {
+        const double q = fins[k][0] * fins[k][0] + fins[k][1] * fins[k][1] + fins[k][2] * fins[k][2];
+        r2 = q > r2 ? q : r2;
+    }
+    return sqrt(r2) + BROAD_MARGIN;
+}
+
+/* How far along the body direction ub (unit) point i (station or fin tip)
+ * can reach from the body origin: a station's section point (x_i, y, z),
+ * (y/ay)^2 + (z/az)^2 <= 1, reaches at most ub0 x_i + max(ay, az) sxy along
+ * ub, sxy = sqrt(ub1^2 + ub2^2); a fin tip exactly ub . tip. */
+static double point_reach(const dyn_vehicle *v, double fins[DYN_FIN_POINTS][3],
+                          const double ub[3], double sxy, int i)
+{
+    const int n = v->station_count;
+    if (i < n) {
+        const double a = v->station_b[i] > v->station_h[i] ? v->station_b[i] : v->station_h[i];
+        return ub[0] * v->station_x[i] + a / 2 * sxy + BROAD_MARGIN;
+    }
+    const double *f = fins[i - n];
+    return ub[0] * f[0] + ub[1] * f[1] + ub[2] * f[2] + BROAD_MARGIN;
+}
+
 /* Every point of the vehicle that is inside obstacle `feat`: the stations'
  * support points towards it and the fin tips. Returns the count. */
 static int gather(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
@@ -334,12 +388,28 @@ static int gather(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
     const int n = v->station_count;
     double fins[DYN_FIN_POINTS][3];
     dyn_fin_points(v, fins);
+    const double radius = reach_radius(v, fins);
     int count = 0;
     if (feat == DYN_FEAT_FLOOR) {
+        /* Broad phase: the shallowest floor within the vehicle's reach in
+         * x and y; a point that cannot get below it is not queried. */
+        double shallowest = -INFINITY, sxy = 0;
+        if (env->floor_shallowest) {
+            shallowest = env->floor_shallowest(env->floor_ctx, s->pos[0] - radius,
+                                               s->pos[1] - radius, s->pos[0] + radius,
+                                               s->pos[1] + radius);
+            if (s->pos[2] + radius < shallowest)
+                return 0;
+            sxy = sqrt(R[2][1] * R[2][1] + R[2][2] * R[2][2]);
+        }
+        const double down_b[3] = {R[2][0], R[2][1], R[2][2]}; /* world down in body axes */
         for (int i = 0; i < n + DYN_FIN_POINTS; i++) {
             double rb[3];
             double depth, nrm[3];
             int mat = DYN_MAT_SAND;
+            if (shallowest > -INFINITY &&
+                s->pos[2] + point_reach(v, fins, down_b, sxy, i) < shallowest)
+                continue;
             if (i < n) {
                 /* The section's deepest point along the floor normal under
                  * its centre. */
@@ -387,10 +457,24 @@ static int gather(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
     case DYN_FEAT_SURFACE: nw[2] = 1; h = -env->freeboard; mat = DYN_MAT_SURFACE; break;
     default: return 0;
     }
+    const double np = nw[0] * s->pos[0] + nw[1] * s->pos[1] + nw[2] * s->pos[2];
+    /* Broad phase: no point reaches further than `radius` from the origin
+     * (or, tighter, than its reach into the wall). */
+    if (h - np + radius < 0)
+        return 0;
     const double into[3] = {-nw[0], -nw[1], -nw[2]};
     double ub[3];
     rot_t(R, into, ub);
-    const double np = nw[0] * s->pos[0] + nw[1] * s->pos[1] + nw[2] * s->pos[2];
+    {
+        const double sxy = sqrt(ub[1] * ub[1] + ub[2] * ub[2]);
+        double most = -INFINITY;
+        for (int i = 0; i < n + DYN_FIN_POINTS; i++) {
+            const double r = point_reach(v, fins, ub, sxy, i);
+            most = r > most ? r : most;
+        }
+        if (h - np + most < 0)
+            return 0;
+    }
     for (int i = 0; i < n + DYN_FIN_POINTS; i++) {
         double rb[3], pw[3];
         if (i < n)

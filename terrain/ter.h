@@ -201,6 +201,33 @@ double ter_depth_normal(const ter_grid *g, double x, double y, float n[3]);
 bool ter_ray(const ter_grid *g, const double o[3], const double d[3], double max_dist,
              double *dist);
 
+/* The shallowest floor within a box, for broad phases (the contacts test it
+ * before they query the floor point by point): a pyramid of per-block
+ * shallowest post depths, built once per grid. Level k holds, for each block
+ * of 2^k x 2^k cells, the least depth of its (2^k + 1)^2 posts; small boxes
+ * read the posts themselves, so the finest stored level is 4 x 4 cells
+ * (1/16 of the grid's posts, as floats). Read-only after building: any
+ * number of threads may query it at once. */
+#define TER_SHALLOW_LEVELS 24
+typedef struct ter_shallow {
+    const ter_grid *g;                  /* the grid it summarises (not owned) */
+    int levels;                         /* stored levels, 2 .. levels + 1 */
+    int rows[TER_SHALLOW_LEVELS];       /* blocks north at level k + 2 */
+    int cols[TER_SHALLOW_LEVELS];       /* blocks east */
+    float *min_depth[TER_SHALLOW_LEVELS]; /* rows x cols, least post depth, m */
+} ter_shallow;
+/* Build the pyramid of g (which must outlive it). TER_ERR_NOMEM on failure
+ * (nothing left allocated). */
+ter_status ter_shallow_build(ter_shallow *p, const ter_grid *g);
+void ter_shallow_free(ter_shallow *p);
+/* A depth no shallower than the floor ter_depth_normal() gives anywhere in
+ * the box [xmin, xmax] x [ymin, ymax] (world metres; clamped to the grid's
+ * edge as ter_depth_normal clamps): the least post depth of the cells the
+ * box touches. Conservative: every such query returns >= this (the bilinear
+ * surface lies between its posts). -INFINITY for a box that is not finite. */
+double ter_shallow_box(const ter_shallow *p, double xmin, double ymin, double xmax,
+                       double ymax);
+
 /* ------------------------------------------------------------------- VTRA */
 
 #define TER_MAX_LEVELS 12

@@ -94,6 +94,10 @@ grep_in out "mission complete" "demo completes"
 expect 0 "bench dynamics --quick" -- "$AUVSIM" bench dynamics --quick --csv "$T/bd.csv"
 grep_in out "rk4" "bench dynamics table"
 grep_in bd.csv "^table,integrator" "bench dynamics CSV header"
+# bench worlds --quick: a step's cost per world, as ratios to the sea's.
+expect 0 "bench worlds --quick" -- "$AUVSIM" bench worlds --quick --csv "$T/bw.csv"
+grep_in out "^bay, 76 m above the floor" "bench worlds table"
+grep_in bw.csv "^world,us_per_step,steps_per_s,ratio_to_sea" "bench worlds CSV header"
 
 
 # --- vehicle ---

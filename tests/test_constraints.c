@@ -557,6 +557,109 @@ static int test_fleet_modes_bit_identical_pool_and_bay(void)
     return 0;
 }
 
+/* The broad phase (docs/constraints.md, "Broad phase"): the grid's pyramid
+ * never says the floor is deeper than ter_depth_normal finds it anywhere in
+ * the box (small boxes read the posts, large ones the pyramid's levels), and
+ * the shallowest post of the box is what it returns for a small one. */
+static int test_floor_broad_phase_conservative(void)
+{
+    ENSURE(load_bay() == 0);
+    const ter_grid *g = &g_bay.grid;
+    uint64_t r = 1990;
+    for (int k = 0; k < 3000; k++) {
+        /* Boxes of 0.5 m to 30 km a side, some hanging over the edge. */
+        const double ex = (g->rows - 1) * g->dy * 0.55, ey = (g->cols - 1) * g->dx * 0.55;
+        const double half = 0.25 * pow(2, (double)(k % 17));
+        r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+        const double cx = -ex + 2 * ex * (double)(r >> 11) * 0x1.0p-53;
+        r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+        const double cy = -ey + 2 * ey * (double)(r >> 11) * 0x1.0p-53;
+        const double lo = ter_shallow_box(&g_bay.shallow, cx - half, cy - half, cx + half,
+                                          cy + half);
+        ENSURE(isfinite(lo));
+        for (int q = 0; q < 25; q++) {
+            const double x = cx - half + 2 * half * (q % 5) / 4.0;
+            const double y = cy - half + 2 * half * (q / 5) / 4.0;
+            double d, n[3];
+            int mat;
+            ENSURE(wld_floor(&g_bay, x, y, &d, n, &mat));
+            if (d < lo)
+                fprintf(stderr, "box %g at %g %g: floor %.9g above the bound %.9g\n", half, x,
+                        y, d, lo);
+            ENSURE(d >= lo);
+        }
+    }
+    /* A post-sized box: the bound is a post's depth under it. */
+    const double x = g->x0 + 100.25 * g->dy, y = g->y0 + 200.5 * g->dx;
+    const double lo = ter_shallow_box(&g_bay.shallow, x, y, x + 1, y + 1);
+    const double posts[4] = {ter_post_depth(g, 100, 200), ter_post_depth(g, 100, 201),
+                             ter_post_depth(g, 101, 200), ter_post_depth(g, 101, 201)};
+    ENSURE(lo == fmin(fmin(posts[0], posts[1]), fmin(posts[2], posts[3])));
+    ENSURE(ter_shallow_box(&g_bay.shallow, NAN, 0, 1, 1) == -INFINITY);
+    return 0;
+}
+
+/* Field by field (structs have padding). */
+static int same_forces(const dyn_forces *a, const dyn_forces *b)
+{
+    if (memcmp(a->part, b->part, sizeof a->part) || memcmp(a->tau, b->tau, sizeof a->tau) ||
+        memcmp(a->nu_dot, b->nu_dot, sizeof a->nu_dot))
+        return 0;
+    const dyn_contact_set *p = &a->contacts, *q = &b->contacts;
+    if (p->count != q->count || p->features != q->features || p->kept != q->kept)
+        return 0;
+    for (int k = 0; k < p->kept; k++) {
+        const dyn_contact *x = &p->c[k], *y = &q->c[k];
+        if (memcmp(x->point, y->point, sizeof x->point) ||
+            memcmp(x->normal, y->normal, sizeof x->normal) || x->depth != y->depth ||
+            x->speed != y->speed || x->force != y->force || x->material != y->material ||
+            x->feature != y->feature || x->body_point != y->body_point)
+            return 0;
+    }
+    return 1;
+}
+
+/* The broad phase only skips points that cannot touch: a vehicle diving
+ * from 30 m above the bay's floor into it (and one cruising 12 m above it)
+ * gets exactly, bit for bit, the states, contacts and forces of the same run
+ * with the broad phase off (every point queried at every evaluation), and
+ * the projection and the stress test's extent agree as well. */
+static int test_floor_broad_phase_bit_identical(void)
+{
+    ENSURE(load_bay() == 0);
+    const dyn_vehicle *v = nps();
+    dyn_env culled = g_bay.env, full = g_bay.env;
+    ENSURE(culled.floor_shallowest != NULL);
+    full.floor_shallowest = NULL;
+    double depth, n[3];
+    int mat;
+    ENSURE(wld_floor(&g_bay, 0, 0, &depth, n, &mat));
+    for (int run = 0; run < 2; run++) {
+        dyn_state a = at(0, 0, depth - (run ? 12 : 30), run ? 0 : 20, 45, 1.8), b = a;
+        dyn_command c = {{0}};
+        c.act[DYN_ACT_RPM] = 1500;
+        c.act[DYN_ACT_STERN] = run ? 0 : 20 * DYN_DEG;
+        c.act[DYN_ACT_RUDDER] = run ? 10 * DYN_DEG : 0;
+        int touched = 0;
+        for (int k = 0; k < 900; k++) {
+            dyn_forces fa, fb;
+            ENSURE(dyn_step(v, &a, &c, &culled, 0.05, DYN_RK4, &fa, NULL, NULL, NULL) == DYN_OK);
+            ENSURE(dyn_step(v, &b, &c, &full, 0.05, DYN_RK4, &fb, NULL, NULL, NULL) == DYN_OK);
+            ENSURE(memcmp(&a, &b, sizeof a) == 0);
+            ENSURE(same_forces(&fa, &fb));
+            dyn_extent ea, eb;
+            dyn_vehicle_extent(v, &a, &culled, &ea);
+            dyn_vehicle_extent(v, &b, &full, &eb);
+            ENSURE(ea.z_top == eb.z_top && ea.z_bottom == eb.z_bottom &&
+                   ea.beyond_wall == eb.beyond_wall && ea.below_floor == eb.below_floor &&
+                   ea.floor_material == eb.floor_material);
+            touched |= (fa.contacts.features >> DYN_FEAT_FLOOR) & 1;
+        }
+        ENSURE(touched == !run); /* the dive reaches the floor, the cruise does not */
+    }
+    return 0;
+}
+
 /* The UI's "command clipped" message, and the count. */
 static int test_command_clip_messages(void)
 {
@@ -689,6 +792,8 @@ const test_case test_constraints_cases[] = {
     {"bay_has_three_materials", test_bay_has_three_materials},
     {"grounding_on_bay", test_grounding_on_bay},
     {"fleet_modes_bit_identical_pool_and_bay", test_fleet_modes_bit_identical_pool_and_bay},
+    {"floor_broad_phase_conservative", test_floor_broad_phase_conservative},
+    {"floor_broad_phase_bit_identical", test_floor_broad_phase_bit_identical},
     {"command_clip_messages", test_command_clip_messages},
     {"energy_does_not_grow_coasting", test_energy_does_not_grow_coasting},
     {"astern_then_full_ahead_does_not_run_away", test_astern_then_full_ahead_does_not_run_away},

@@ -20,6 +20,7 @@ typedef struct wld_world {
     char name[256];
     int has_grid;
     ter_grid grid; /* bay and terrain:FILE; read-only once loaded */
+    ter_shallow shallow; /* the grid's shallowest-floor pyramid (the contacts' broad phase) */
     dyn_env env;   /* env.floor_ctx points at this struct: do not move it */
 } wld_world;
 
@@ -47,5 +48,8 @@ dyn_material wld_material(double depth, const double normal[3]);
 
 /* The dyn_floor_fn of a wld_world with a grid (ctx = the wld_world). */
 int wld_floor(void *ctx, double x, double y, double *depth, double normal[3], int *material);
+/* Its dyn_floor_bound_fn: the shallowest floor wld_floor gives within the
+ * box, from the grid's pyramid (ter_shallow_box). */
+double wld_floor_shallowest(void *ctx, double xmin, double ymin, double xmax, double ymax);
 
 #endif

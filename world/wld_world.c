@@ -44,6 +44,12 @@ int wld_floor(void *ctx, double x, double y, double *depth, double normal[3],
     return 1;
 }
 
+double wld_floor_shallowest(void *ctx, double xmin, double ymin, double xmax, double ymax)
+{
+    const wld_world *w = ctx;
+    return ter_shallow_box(&w->shallow, xmin, ymin, xmax, ymax);
+}
+
 const char *wld_names(void) { return "open, sea, pool, bay, terrain:FILE"; }
 
 static int looks_like_path(const char *name)
@@ -71,6 +77,13 @@ static int open_floor(wld_world *w, const char *name, const wld_options *opt, ch
     }
     w->has_grid = 1;
     w->kind = WLD_FLOOR;
+    /* The broad phase's summary of the grid, built once here. */
+    if (ter_shallow_build(&w->shallow, &w->grid) != TER_OK) {
+        snprintf(msg, size, "%s: out of memory for the floor's pyramid", name);
+        ter_grid_free(&w->grid);
+        w->has_grid = 0;
+        return 1;
+    }
     return 0;
 }
 
@@ -105,6 +118,7 @@ int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_opt
         if (rc != 0)
             return rc;
         dyn_env_world(&w->env, v, 1, 0, wld_floor, w);
+        w->env.floor_shallowest = wld_floor_shallowest;
         return 0;
     }
     snprintf(msg, size, "unknown world '%s' (%s)", name, wld_names());
@@ -113,7 +127,9 @@ int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_opt
 
 void wld_close(wld_world *w)
 {
-    if (w->has_grid)
+    if (w->has_grid) {
+        ter_shallow_free(&w->shallow);
         ter_grid_free(&w->grid);
+    }
     w->has_grid = 0;
 }

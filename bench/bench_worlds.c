@@ -1,0 +1,148 @@
+/* SPDX-License-Identifier: MIT
+ * auvsim bench worlds: what a step costs in each world (issue 21's table):
+ * one vehicle, rk4 at 0.01 s, a straight-then-turning program, in open, sea,
+ * pool and bay (far above the floor, and cruising 1.5 m over it). The worlds
+ * are measured interleaved, round by round (open sea pool bay ..., open sea
+ * ...), and each world's cost is given as the median over rounds of its ratio
+ * to the sea's in the same round, with the spread (least and most), so that
+ * the machine's drift between rounds cancels. */
+#include "bench.h"
+
+#include "dyn.h"
+#include "wld.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static volatile double sink;
+
+enum { W_OPEN, W_SEA, W_POOL, W_BAY_FAR, W_BAY_NEAR, W_COUNT };
+static const char *const row_names[W_COUNT] = {
+    "open", "sea", "pool", "bay, 76 m above the floor", "bay, cruising 1.5 m above it"};
+
+#define ROUNDS 7
+
+/* The issue's program, 20 s from the start and over again: 10 s straight
+ * at full rpm, then 10 s of a 15-degree turn (a longer turn spirals down:
+ * 2000 s of it took the vehicle from 10 m onto the bay's floor at 86 m). */
+#define LEG_STEPS 2000
+static double time_world(const dyn_vehicle *v, const dyn_env *env, dyn_state s0, long n,
+                         double *lowest)
+{
+    dyn_state s = s0;
+    dyn_command c = {{0}};
+    double t0 = bench_now();
+    for (long i = 0; i < n; i++) {
+        if (i % LEG_STEPS == 0) {
+            s = s0;
+            c.act[DYN_ACT_RUDDER] = 0;
+            c.act[DYN_ACT_RPM] = 1500;
+        } else if (i % LEG_STEPS == LEG_STEPS / 2) {
+            c.act[DYN_ACT_RUDDER] = 15 * DYN_DEG;
+        }
+        dyn_step(v, &s, &c, env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
+        if (s.pos[2] > *lowest)
+            *lowest = s.pos[2];
+    }
+    const double dt = (bench_now() - t0) / (double)n;
+    sink += s.pos[0];
+    return dt;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int bench_worlds(const bench_opts *o)
+{
+    dyn_vehicle v;
+    dyn_error err;
+    if (dyn_vehicle_load_or_default(o->vehicle, &v, &err) != 0) {
+        fprintf(stderr, "auvsim bench worlds: %s\n", err.msg);
+        return 1;
+    }
+    static wld_world w[4];
+    const char *names[4] = {"open", "sea", "pool", "bay"};
+    char msg[600];
+    for (int k = 0; k < 4; k++)
+        if (wld_open(&w[k], names[k], &v, NULL, msg, sizeof msg) != 0) {
+            fprintf(stderr, "auvsim bench worlds: %s\n", msg);
+            for (int j = 0; j < k; j++)
+                wld_close(&w[j]);
+            return 1;
+        }
+    /* Starts: 10 m deep (the bay's origin is ~86 m deep); the pool's at its
+     * centre 1.2 m deep (the turn brings it near the walls); the near-floor
+     * row level 1.5 m above the bay's floor under the origin (the hull's
+     * and fins' reach is within 0.4 m of the axis level, so contact points
+     * are gathered at every evaluation, nearly never touching). */
+    double floor0, n3[3];
+    int mat;
+    wld_floor(&w[3], 0, 0, &floor0, n3, &mat);
+    dyn_state starts[W_COUNT];
+    const dyn_env *envs[W_COUNT] = {&w[0].env, &w[1].env, &w[2].env, &w[3].env, &w[3].env};
+    for (int k = 0; k < W_COUNT; k++) {
+        starts[k] = dyn_state_zero();
+        starts[k].pos[2] = k == W_POOL ? 1.2 : k == W_BAY_NEAR ? floor0 - 1.5 : 10;
+        starts[k].nu[0] = 1.5;
+        starts[k].act[DYN_ACT_RPM] = 1500;
+    }
+    const long n = o->quick ? 2000 : 200000;
+    double us[W_COUNT][ROUNDS], ratio[W_COUNT][ROUNDS], lowest[W_COUNT];
+    for (int k = 0; k < W_COUNT; k++)
+        lowest[k] = -INFINITY;
+    const int rounds = o->quick ? 2 : ROUNDS;
+    for (int r = 0; r < rounds; r++)
+        for (int k = 0; k < W_COUNT; k++)
+            us[k][r] = 1e6 * time_world(&v, envs[k], starts[k], n, &lowest[k]);
+    for (int r = 0; r < rounds; r++)
+        for (int k = 0; k < W_COUNT; k++)
+            ratio[k][r] = us[k][r] / us[W_SEA][r];
+    bench_print_header(o, "worlds: the cost of a step in each world (rk4, dt 0.01 s, one vehicle)");
+    printf("# %ld steps a world a round (legs of 10 s straight and 10 s turning from the same "
+           "start), %d rounds interleaved (open sea pool bay bay ...)\n",
+           n, rounds);
+    printf("# deepest the body origin went: bay rows %.1f m and %.1f m (the floor under the "
+           "start %.1f m deep)\n",
+           lowest[W_BAY_FAR], lowest[W_BAY_NEAR], floor0);
+    printf("%-32s %10s %12s %14s %18s\n", "world", "us/step", "steps/s", "x sea (median)",
+           "spread (min..max)");
+    /* The CSV goes to a temporary file, renamed when complete. */
+    char tmp[1100];
+    snprintf(tmp, sizeof tmp, "%s.tmp", o->csv_path ? o->csv_path : "");
+    FILE *csv = o->csv_path ? fopen(tmp, "w") : NULL;
+    if (o->csv_path && !csv) {
+        fprintf(stderr, "auvsim bench worlds: cannot write %s\n", o->csv_path);
+        for (int k = 0; k < 4; k++)
+            wld_close(&w[k]);
+        return 1;
+    }
+    if (csv)
+        fprintf(csv, "world,us_per_step,steps_per_s,ratio_to_sea,ratio_min,ratio_max\n");
+    for (int k = 0; k < W_COUNT; k++) {
+        double a[ROUNDS], b[ROUNDS];
+        memcpy(a, us[k], sizeof a);
+        memcpy(b, ratio[k], sizeof b);
+        qsort(b, (size_t)rounds, sizeof b[0], cmp_d);
+        const double med_us = bench_median(a, rounds);
+        const double med_ratio = bench_median(b, rounds);
+        printf("%-32s %10.3f %12.0f %14.2f %9.2f..%-8.2f\n", row_names[k], med_us, 1e6 / med_us,
+               med_ratio, b[0], b[rounds - 1]);
+        if (csv)
+            fprintf(csv, "\"%s\",%.4f,%.0f,%.4f,%.4f,%.4f\n", row_names[k], med_us, 1e6 / med_us,
+                    med_ratio, b[0], b[rounds - 1]);
+    }
+    int rc = 0;
+    if (csv && (fclose(csv) != 0 || rename(tmp, o->csv_path) != 0)) {
+        fprintf(stderr, "auvsim bench worlds: cannot write %s\n", o->csv_path);
+        remove(tmp);
+        rc = 1;
+    }
+    for (int k = 0; k < 4; k++)
+        wld_close(&w[k]);
+    return rc;
+}
