@@ -11,6 +11,16 @@ add_library(auvsim_dynamics STATIC
 add_library(auvsim::dynamics ALIAS auvsim_dynamics)
 target_include_directories(auvsim_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auvsim_dynamics PRIVATE auvsim_flags PUBLIC m)
+# sqrt without errno: the cross-flow loop (dyn_forces.c) then vectorises
+# (an errno-setting sqrt is a call the vectoriser cannot widen). The result
+# of sqrt is the same correctly rounded value either way.
+# -O3 in the optimised builds: the equations of motion are the simulator's
+# hot loop, and -O3 unrolls the small fixed loops (the part sums, M^-1 tau)
+# and vectorises with the full cost model. Neither changes a result: without
+# -ffast-math and with -ffp-contract=off every operation keeps its order and
+# rounding, so Debug and Release give the same bits (the committed per-step
+# hash in tests/test_engine.c checks it in every build type).
+target_compile_options(auvsim_dynamics PRIVATE -fno-math-errno $<$<NOT:$<CONFIG:Debug>>:-O3>)
 
 # The default vehicle, vehicles/nps_auv2.h, compiled in, so that `auvsim run`
 # and the demo work from any directory without the source tree.

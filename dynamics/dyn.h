@@ -241,9 +241,32 @@ typedef struct dyn_vehicle {
     double mass_cond;          /* 1-norm condition estimate ||M|| ||M^-1|| */
     double act_max[DYN_ACT_COUNT]; /* limits in rad and rpm */
     double act_tau[DYN_ACT_COUNT]; /* time constants, s */
+    double act_rate[DYN_ACT_COUNT]; /* 1 / act_tau, 1/s (a product per stage, not a division) */
     double r2, r3, r4, r5;     /* prime scaling rho L^k / 2, k = 2..5 */
     double wake_ct1;           /* sqrt(Ct1 + 1) - 1 of the propeller wake factor */
+    /* Weight and buoyancy terms of the hydrostatic part: W - B and the
+     * moment arms xG W - xB B, yG W - yB B, zG W - zB B. */
+    double hs_wb, hs_x, hs_y, hs_z;
+    /* M^-1 transposed (column j of M^-1 is row j here), so that M^-1 tau
+     * runs down contiguous memory. */
+    double mass_inverse_t[6][6];
+    /* The cross-flow integral laid out for the vector units (dyn_forces.c):
+     * a structure of arrays over the stations with the trapezoid weights
+     * and -rho/2 folded in, padded with weightless stations (all zero) to
+     * cf_count, a multiple of DYN_CF_LANES, so that the loop over them has
+     * neither a remainder nor a branch. */
+    int cf_count;
+    double cf_x[DYN_MAX_STATIONS];  /* station x, m */
+    double cf_ch[DYN_MAX_STATIONS]; /* Cdy H_k */
+    double cf_cb[DYN_MAX_STATIONS]; /* Cdz B_k */
+    double cf_w[DYN_MAX_STATIONS];  /* -rho/2 times the station's trapezoid weight */
+    double cf_wx[DYN_MAX_STATIONS]; /* cf_w x_k */
 } dyn_vehicle;
+
+/* Stations the cross-flow loop takes at once (its accumulator lanes); the
+ * sums are formed lane by lane, then the lanes added in a fixed order, so
+ * the result does not depend on whether the compiler vectorises. */
+#define DYN_CF_LANES 2
 
 /* Name of a parameter ("Xudot") and its kind, default and doc text. */
 const char *dyn_param_name(dyn_param_id id);
@@ -509,6 +532,10 @@ void dyn_kin_prepare(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
  * may run on six threads at once. */
 void dyn_equation_eval(const dyn_vehicle *v, const dyn_kin *k, dyn_axis axis,
                        double parts[DYN_PART_COUNT]);
+/* All six equations at once (what the serial path runs): bit for bit the
+ * six dyn_equation_eval() results, with the work common to them done once. */
+void dyn_equations_all(const dyn_vehicle *v, const dyn_kin *k,
+                       double parts[DYN_AXIS_COUNT][DYN_PART_COUNT]);
 /* Sum the parts in fixed order and solve nu_dot = M^-1 tau. */
 void dyn_forces_finish(const dyn_vehicle *v, dyn_forces *f);
 /* All six equations, serially. */

@@ -33,8 +33,7 @@ static void eval_serial(void *ctx, const dyn_vehicle *v, const dyn_kin *k,
                         double parts[DYN_AXIS_COUNT][DYN_PART_COUNT])
 {
     (void)ctx;
-    for (int a = 0; a < DYN_AXIS_COUNT; a++)
-        dyn_equation_eval(v, k, (dyn_axis)a, parts[a]);
+    dyn_equations_all(v, k, parts);
 }
 
 /* Kinematics: world velocity = R nu_r + current (the vehicle moves with
@@ -54,7 +53,7 @@ static void kinematics(const dyn_vehicle *v, const dyn_state *s, const dyn_comma
     d->quat_dot[2] = 0.5 * (w * q + z * p - x * r);
     d->quat_dot[3] = 0.5 * (w * r + x * q - y * p);
     for (int a = 0; a < DYN_ACT_COUNT; a++)
-        d->act_dot[a] = (cmd->act[a] - s->act[a]) / v->act_tau[a];
+        d->act_dot[a] = (cmd->act[a] - s->act[a]) * v->act_rate[a];
 }
 
 void dyn_derivative(const dyn_vehicle *v, const dyn_state *s, const dyn_command *cmd,
@@ -137,18 +136,29 @@ static void step_modified_euler(const dyn_vehicle *v, dyn_state *s, const dyn_de
         s->act[a] += dt * d->act_dot[a];
 }
 
+/* x - x is 0 for a finite x and NaN for an inf or a NaN (no compiler may
+ * fold it without -ffinite-math-only), so one sum tests every component
+ * without a branch per component. */
 static int state_finite(const dyn_state *s)
 {
     const double *x = (const double *)s;
+    double z = 0;
     for (size_t i = 0; i < sizeof *s / sizeof(double); i++)
-        if (!isfinite(x[i]))
-            return 0;
-    return 1;
+        z += x[i] - x[i];
+    return z == 0;
 }
 
-/* Name the first non-finite term of an evaluation, or 0 when all are finite. */
+/* Name the first non-finite term of an evaluation, or 0 when all are finite.
+ * A non-finite part makes its tau non-finite and, through M^-1 (0 times
+ * inf is NaN too), every acceleration: six checks find a blow-up, the
+ * search through the parts runs only then. */
 static int blame_forces(const dyn_forces *f, const char *stage, dyn_error *err)
 {
+    double z = 0;
+    for (int a = 0; a < DYN_AXIS_COUNT; a++)
+        z += f->nu_dot[a] - f->nu_dot[a];
+    if (z == 0)
+        return 0;
     for (int a = 0; a < DYN_AXIS_COUNT; a++) {
         for (int p = 0; p < DYN_PART_COUNT; p++) {
             if (!isfinite(f->part[a][p])) {
@@ -197,6 +207,25 @@ void dyn_stepper_begin(dyn_stepper *st, const dyn_vehicle *v, const dyn_state *s
     dyn_kin_prepare(v, &st->y, env, &st->kin);
 }
 
+/* The contact set without the unused tail of c[] (usually all of it). */
+static void contacts_copy(dyn_contact_set *dst, const dyn_contact_set *src)
+{
+    dst->count = src->count;
+    dst->features = src->features;
+    dst->kept = src->kept;
+    for (int i = 0; i < src->kept; i++)
+        dst->c[i] = src->c[i];
+}
+
+/* The first stage's forces kept for display: the same, field by field. */
+static void forces_copy(dyn_forces *dst, const dyn_forces *src)
+{
+    memcpy(dst->part, src->part, sizeof dst->part);
+    memcpy(dst->tau, src->tau, sizeof dst->tau);
+    memcpy(dst->nu_dot, src->nu_dot, sizeof dst->nu_dot);
+    contacts_copy(&dst->contacts, &src->contacts);
+}
+
 static const char *const stage_names[4] = {"first stage", "rk4 stage 2", "rk4 stage 3",
                                            "rk4 stage 4"};
 
@@ -206,11 +235,11 @@ dyn_status dyn_stepper_stage(dyn_stepper *st, const dyn_vehicle *v, const dyn_co
 {
     const int k = st->stage;
     dyn_forces_finish(v, &st->f);
-    st->f.contacts = st->kin.contacts;
+    contacts_copy(&st->f.contacts, &st->kin.contacts);
     if (blame_forces(&st->f, stage_names[k & 3], err))
         return DYN_NONFINITE;
     if (k == 0)
-        st->f0 = st->f;
+        forces_copy(&st->f0, &st->f);
     dyn_deriv *d = &st->k[k];
     memcpy(d->nu_dot, st->f.nu_dot, sizeof d->nu_dot);
     kinematics(v, &st->y, cmd, env, d);
@@ -261,7 +290,7 @@ dyn_status dyn_stepper_finish(dyn_stepper *st, const dyn_vehicle *v, const dyn_e
         dyn_constraints_project(v, env, &y);
     *out = y;
     if (forces_out)
-        *forces_out = st->f0;
+        forces_copy(forces_out, &st->f0);
     return DYN_OK;
 }
 

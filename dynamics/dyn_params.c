@@ -198,6 +198,46 @@ static double norm1(const double *A)
     return best;
 }
 
+_Static_assert(DYN_MAX_STATIONS % DYN_CF_LANES == 0,
+               "the padded cross-flow arrays must fit DYN_MAX_STATIONS");
+
+/* What the equations would otherwise recompute at every evaluation from
+ * the vehicle file alone (dyn_forces.c reads these). */
+static void derive_step_constants(dyn_vehicle *v)
+{
+    const double *P = v->p;
+    const double W = P[DYN_P_W], B = P[DYN_P_B];
+    v->hs_wb = W - B;
+    v->hs_x = P[DYN_P_xG] * W - P[DYN_P_xB] * B;
+    v->hs_y = P[DYN_P_yG] * W - P[DYN_P_yB] * B;
+    v->hs_z = P[DYN_P_zG] * W - P[DYN_P_zB] * B;
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++)
+            v->mass_inverse_t[j][i] = v->mass_inverse[i][j];
+
+    /* Cross-flow: the trapezoid rule sum_k h_k (f_k-1 + f_k) / 2 is
+     * sum_k w_k f_k with w_k half the length of the two intervals beside
+     * station k; -rho/2 (the sign of Y, Z and N; M takes the opposite) is
+     * folded into the weights. */
+    const int n = v->station_count;
+    const double half_rho = P[DYN_P_rho] / 2;
+    v->cf_count = (n + DYN_CF_LANES - 1) / DYN_CF_LANES * DYN_CF_LANES;
+    for (int k = 0; k < v->cf_count; k++) {
+        if (k >= n) {
+            v->cf_x[k] = v->cf_ch[k] = v->cf_cb[k] = v->cf_w[k] = v->cf_wx[k] = 0;
+            continue;
+        }
+        const double x = v->station_x[k];
+        const double left = k > 0 ? x - v->station_x[k - 1] : 0;
+        const double right = k < n - 1 ? v->station_x[k + 1] - x : 0;
+        v->cf_x[k] = x;
+        v->cf_ch[k] = P[DYN_P_Cdy] * v->station_h[k];
+        v->cf_cb[k] = P[DYN_P_Cdz] * v->station_b[k];
+        v->cf_w[k] = -half_rho * ((left + right) / 2);
+        v->cf_wx[k] = v->cf_w[k] * x;
+    }
+}
+
 int dyn_vehicle_derive(dyn_vehicle *v, dyn_error *err)
 {
     const double *P = v->p;
@@ -299,6 +339,7 @@ int dyn_vehicle_derive(dyn_vehicle *v, dyn_error *err)
     v->r4 = v->r3 * L;
     v->r5 = v->r4 * L;
     v->wake_ct1 = sqrt(0.008 * L * L / 2 + 1) - 1;
+    derive_step_constants(v);
     const double deg = DYN_DEG;
     v->act_max[DYN_ACT_RUDDER] = P[DYN_P_RUDDER_MAX_DEG] * deg;
     v->act_max[DYN_ACT_STERN] = P[DYN_P_STERN_MAX_DEG] * deg;
@@ -308,6 +349,8 @@ int dyn_vehicle_derive(dyn_vehicle *v, dyn_error *err)
     for (int a = 0; a < DYN_ACT_RPM; a++)
         v->act_tau[a] = P[DYN_P_T_FIN];
     v->act_tau[DYN_ACT_RPM] = P[DYN_P_T_RPM];
+    for (int a = 0; a < DYN_ACT_COUNT; a++)
+        v->act_rate[a] = 1 / v->act_tau[a];
     return 0;
 }
 

@@ -3,6 +3,7 @@ add_executable(auvsim_tests
   main.c
   test_dynamics.c
   test_dynamics_io.c
+  test_dynamics_fast.c
   test_engine.c
   test_terrain.c
   test_render.c

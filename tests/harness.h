@@ -37,6 +37,7 @@ typedef struct test_case {
 /* Each module's test source defines one table, ending in {NULL, NULL}. */
 extern const test_case test_dynamics_cases[];
 extern const test_case test_dynamics_io_cases[]; /* vehicle files and tapes */
+extern const test_case test_dynamics_fast_cases[]; /* precomputed, vectorised evaluation */
 extern const test_case test_terrain_cases[];
 extern const test_case test_engine_cases[]; /* threaded: run under TSan in CI */
 extern const test_case test_render_cases[]; /* GL: headless EGL on llvmpipe */

@@ -41,6 +41,7 @@ static const struct {
 } modules[] = {
     {"dynamics", test_dynamics_cases},
     {"dynamics", test_dynamics_io_cases},
+    {"dynamics", test_dynamics_fast_cases},
     {"terrain", test_terrain_cases},
     {"engine", test_engine_cases},
     {"render", test_render_cases},

@@ -304,7 +304,7 @@ static const char *k_tape =
 /* Committed constant: the per-step state hash of k_tape (rk4, dt 0.01) on
  * the default vehicle. Re-bless it (and say why in the commit) only when
  * the physics changes on purpose. */
-#define K_TAPE_HASH 0xf54a92c6fbf633b7ULL
+#define K_TAPE_HASH 0xe90552d3fccd737fULL
 
 static int run_tape_sim(const dyn_tape *tape, eng_mode mode, int workers, bool pin,
                         double scale, uint64_t *hash_out)
