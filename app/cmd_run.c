@@ -309,6 +309,8 @@ static int run_load_inputs(const run_opts *o, run_inputs *in)
         fprintf(stderr, "auvsim run: --world: %s\n", wmsg);
         return wrc == 2 ? CLI_USAGE : CLI_BAD_INPUT;
     }
+    if (in->wld.warning[0])
+        fprintf(stderr, "%s\n", in->wld.warning);
     memcpy(in->wld.env.current, o->current, sizeof o->current);
     in->env = in->wld.env;
     const double max_dt = dyn_env_max_dt(&in->env, o->integ);

@@ -537,6 +537,8 @@ int cmd_stress(int argc, char **argv)
         fprintf(stderr, "auvsim stress: --world: %s\n", msg);
         return wrc == 2 ? CLI_USAGE : CLI_BAD_INPUT;
     }
+    if (w.warning[0])
+        fprintf(stderr, "%s\n", w.warning);
     const double dt1 = dyn_env_max_dt(&w.env, DYN_RK4);
     if (dt_s) {
         if (cli_double("--dt", dt_s, &dt2) || !(dt2 > 0) || dt2 > dt1 * (1 + 1e-12)) {

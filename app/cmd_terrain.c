@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 static const char *crs_name(ter_crs c)
@@ -30,9 +31,43 @@ static int load_world(const char *name, ter_grid *g, double *secs)
     return CLI_OK;
 }
 
+/* "tiles:DIR", or a directory named as it is: a mosaic of cells. */
+static const char *mosaic_dir(const char *name)
+{
+    if (strncmp(name, "tiles:", 6) == 0)
+        return name + 6;
+    struct stat st;
+    return stat(name, &st) == 0 && S_ISDIR(st.st_mode) ? name : NULL;
+}
+
+static void print_mosaic(const ter_mosaic_report *m)
+{
+    printf("mosaic: %d cells (%d reprojected, %d failed), %d sidecar files skipped, in %s\n",
+           m->cell_count, m->reprojected_count, m->failed_count, m->skipped_files, m->crs);
+    printf("  %-48s %-8s %9s %11s  %s\n", "cell", "format", "posts", "at (c, r)", "placed");
+    for (int i = 0; i < m->cell_count; i++) {
+        const ter_mosaic_cell *c = &m->cells[i];
+        if (c->failed) {
+            printf("  %-48s %-8s %9s %11s  FAILED: %s\n", c->file, c->format[0] ? c->format : "-",
+                   "-", "-", c->error);
+            continue;
+        }
+        char posts[32], at[32];
+        snprintf(posts, sizeof posts, "%dx%d", c->cols, c->rows);
+        snprintf(at, sizeof at, "%d, %d", c->col0, c->row0);
+        printf("  %-48s %-8s %9s %11s  %s\n", c->file, c->format, posts, at,
+               c->reprojected ? "reprojected (bilinear) from its own CRS or lattice"
+                              : "post for post");
+    }
+    printf("overlaps: %ld posts in %d cell pairs, largest difference %.3f m (the first cell by "
+           "name kept)\n",
+           m->overlap_posts, m->overlap_pairs, m->overlap_max_diff);
+    printf("gaps: %ld posts covered by no cell (filled as voids)\n", m->gap_posts);
+}
+
 static int cmd_info(int argc, char **argv)
 {
-    static const char *usage = "auvsim terrain info FILE|bay|flat";
+    static const char *usage = "auvsim terrain info FILE|DIR|tiles:DIR|bay|flat";
     const char *pos[1];
     int npos = 0;
     int rc = cli_parse(argc, argv, 1, usage, NULL, 0, pos, 1, &npos);
@@ -47,8 +82,22 @@ static int cmd_info(int argc, char **argv)
     }
     ter_grid g;
     double secs = 0;
-    if ((rc = load_world(pos[0], &g, &secs)) != CLI_OK)
+    ter_mosaic_report mr;
+    memset(&mr, 0, sizeof mr);
+    const char *dir = mosaic_dir(pos[0]);
+    if (dir) {
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        ter_error e;
+        if (ter_mosaic_load(&g, dir, &mr, &e) != TER_OK) {
+            fprintf(stderr, "%s\n", e.msg);
+            return CLI_BAD_INPUT;
+        }
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        secs = (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec);
+    } else if ((rc = load_world(pos[0], &g, &secs)) != CLI_OK) {
         return rc;
+    }
     const ter_report *r = &g.report;
     printf("file: %s\n", pos[0]);
     printf("format: %s\n", r->format);
@@ -74,7 +123,10 @@ static int cmd_info(int argc, char **argv)
            100.0 * r->land_posts / ((double)g.rows * g.cols));
     printf("rows: %s\n", r->flipped ? "stored north first, flipped to south first"
                                     : "stored south first (south-up), kept");
+    if (dir)
+        print_mosaic(&mr);
     printf("load time: %.3f s\n", secs);
+    ter_mosaic_report_free(&mr);
     ter_grid_free(&g);
     return CLI_OK;
 }

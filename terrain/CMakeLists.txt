@@ -8,7 +8,8 @@ add_library(auvsim_terrain STATIC
   ter_vtra.c
   ter_auto.c
   ter_page.c
-  ter_shallow.c)
+  ter_shallow.c
+  ter_mosaic.c)
 add_library(auvsim::terrain ALIAS auvsim_terrain)
 target_include_directories(auvsim_terrain PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auvsim_terrain PRIVATE auvsim_flags PUBLIC m Threads::Threads)

@@ -149,8 +149,41 @@ bool ter_have_gdal(void);
 /* Write the auvsim text grid (for tools and tests); `%.9g` per value. */
 ter_status ter_save_text(const ter_grid *g, const char *path, ter_error *err);
 
+/* A mosaic of georeferenced cells (world "tiles:DIR", docs/terrain.md):
+ * every raster GDAL reads in DIR (GeoTIFF tiles, DTED cells, ESRI ASCII with
+ * a .prj ...), placed by its own georeference into the CRS and lattice of
+ * the first cell by name. Cells in that CRS on that lattice are copied post
+ * for post (seams match exactly); others are reprojected with GDAL's warper
+ * (bilinear). Where cells overlap the first by name is kept and the largest
+ * difference is reported; posts no cell covers are voids, filled as for
+ * single grids. A file that cannot be read is reported and left out (its
+ * area is a gap). Needs GDAL (TER_ERR_UNSUPPORTED otherwise). */
+#define TER_MOSAIC_MAX_CELLS 4096
+#define TER_MOSAIC_MAX_POSTS (64L * 1024 * 1024) /* 576 MB of grid at 9 bytes a post */
+typedef struct ter_mosaic_cell {
+    char file[256];         /* name within DIR */
+    char format[32];        /* GDAL driver, "" when it failed */
+    char crs[96];
+    int cols, rows;
+    int col0, row0;         /* its first post in the mosaic (row 0 south) */
+    bool reprojected;
+    bool failed;
+    char error[256];        /* why it failed */
+} ter_mosaic_cell;
+typedef struct ter_mosaic_report {
+    int cell_count, failed_count, reprojected_count, skipped_files;
+    ter_mosaic_cell *cells; /* cell_count, by file name */
+    char crs[96];           /* the mosaic's (the first cell's) */
+    long overlap_posts;     /* posts covered by more than one cell */
+    int overlap_pairs;      /* cell pairs that overlap */
+    double overlap_max_diff; /* m, largest |difference| where they overlap */
+    long gap_posts;         /* posts no cell covers (filled) */
+} ter_mosaic_report;
+ter_status ter_mosaic_load(ter_grid *g, const char *dir, ter_mosaic_report *rep, ter_error *err);
+void ter_mosaic_report_free(ter_mosaic_report *rep);
+
 /* Worlds by name: "bay" (built in), "flat" (a 1025x1025 flat floor at 100 m),
- * "terrain:FILE" or a bare file path. */
+ * "tiles:DIR" (ter_mosaic_load), "terrain:FILE" or a bare file path. */
 ter_status ter_world(ter_grid *g, const char *name, ter_error *err);
 
 /* The built-in Monterey-Bay-like bathymetry. The world origin (the grid's

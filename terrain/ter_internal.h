@@ -20,4 +20,8 @@ ter_status ter__err(ter_error *err, ter_status s, const char *fmt, ...)
 double ter__m_per_deg_lat(double lat);
 double ter__m_per_deg_lon(double lat);
 
+/* ter_load.c: a grid from an open GDALDatasetH (GDAL builds only); the
+ * caller has pushed an error handler and closes the dataset. */
+ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter_error *err);
+
 #endif

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #ifdef AUVSIM_HAVE_GDAL
 /* GDAL's C headers are not -Wpedantic clean (enumerators above INT_MAX). */
@@ -604,24 +605,15 @@ static ter_status load_raw_sidecar(ter_grid *g, const char *path, ter_error *err
 
 /* ------------------------------------------------------------------ GDAL */
 
-ter_status ter_load_gdal(ter_grid *g, const char *path, ter_error *err)
+#ifdef AUVSIM_HAVE_GDAL
+/* A grid from an open GDAL dataset (a file, or the mosaic's in-memory one):
+ * the georeference, the spacing in metres, hygiene and normals. `path`
+ * names it in messages. Leaves ds open; the caller has pushed an error
+ * handler. */
+ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter_error *err)
 {
+    GDALDatasetH ds = dataset;
     memset(g, 0, sizeof *g);
-#ifndef AUVSIM_HAVE_GDAL
-    return ter__err(err, TER_ERR_UNSUPPORTED,
-                    "%s: this format needs GDAL, and auvsim was built without it", path);
-#else
-    GDALAllRegister();
-    CPLPushErrorHandler(CPLQuietErrorHandler);
-    CPLErrorReset();
-    GDALDatasetH ds = GDALOpen(path, GA_ReadOnly);
-    if (!ds) {
-        const char *m = CPLGetLastErrorMsg();
-        ter_status s = ter__err(err, TER_ERR_FORMAT, "%s: cannot read: %s", path,
-                                m && *m ? m : "not a recognised raster");
-        CPLPopErrorHandler();
-        return s;
-    }
     ter_status s = TER_OK;
     int C = GDALGetRasterXSize(ds), R = GDALGetRasterYSize(ds);
     double gt[6];
@@ -729,10 +721,33 @@ ter_status ter_load_gdal(ter_grid *g, const char *path, ter_error *err)
     g->y0 = -0.5 * (C - 1) * g->dx;
     ter_grid_finish(g, true);
 out:
-    GDALClose(ds);
-    CPLPopErrorHandler();
     if (s != TER_OK)
         ter_grid_free(g);
+    return s;
+}
+#endif
+
+ter_status ter_load_gdal(ter_grid *g, const char *path, ter_error *err)
+{
+    memset(g, 0, sizeof *g);
+#ifndef AUVSIM_HAVE_GDAL
+    return ter__err(err, TER_ERR_UNSUPPORTED,
+                    "%s: this format needs GDAL, and auvsim was built without it", path);
+#else
+    GDALAllRegister();
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    CPLErrorReset();
+    GDALDatasetH ds = GDALOpen(path, GA_ReadOnly);
+    if (!ds) {
+        const char *m = CPLGetLastErrorMsg();
+        ter_status s = ter__err(err, TER_ERR_FORMAT, "%s: cannot read: %s", path,
+                                m && *m ? m : "not a recognised raster");
+        CPLPopErrorHandler();
+        return s;
+    }
+    ter_status s = ter__grid_from_gdal(ds, path, g, err);
+    GDALClose(ds);
+    CPLPopErrorHandler();
     return s;
 #endif
 }
@@ -788,7 +803,12 @@ ter_status ter_world(ter_grid *g, const char *name, ter_error *err)
             return ter__err(err, s, "flat: cannot allocate");
         return s;
     }
+    if (!strncmp(name, "tiles:", 6))
+        return ter_mosaic_load(g, name + 6, NULL, err);
     if (!strncmp(name, "terrain:", 8))
         name += 8;
+    struct stat st;
+    if (stat(name, &st) == 0 && S_ISDIR(st.st_mode)) /* a directory of cells */
+        return ter_mosaic_load(g, name, NULL, err);
     return ter_load(g, name, err);
 }

@@ -8,8 +8,14 @@ add_executable(auvsim_tests
   test_terrain.c
   test_render.c
   test_ui.c
-  test_constraints.c)
+  test_constraints.c
+  test_mosaic.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The mosaic tests write their cells with GDAL.
+if(AUVSIM_HAVE_GDAL)
+  target_link_libraries(auvsim_tests PRIVATE PkgConfig::GDAL)
+  target_compile_definitions(auvsim_tests PRIVATE AUVSIM_HAVE_GDAL=1)
+endif()
 target_link_libraries(auvsim_tests PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain
   auvsim_world auvsim_engine auvsim_bench auvsim_ui PkgConfig::SDL2)
 

@@ -548,6 +548,10 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         ui_destroy(a);
         return NULL;
     }
+    if (a->world.warning[0]) {
+        fprintf(stderr, "%s\n", a->world.warning);
+        status(a, "%s", a->world.warning);
+    }
     a->pool = a->world.kind == WLD_POOL;
     if (a->pool) {
         init.pos[0] = -REN_POOL_LENGTH_M / 2 + 6;

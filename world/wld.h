@@ -22,6 +22,7 @@ typedef struct wld_world {
     ter_grid grid; /* bay and terrain:FILE; read-only once loaded */
     ter_shallow shallow; /* the grid's shallowest-floor pyramid (the contacts' broad phase) */
     dyn_env env;   /* env.floor_ctx points at this struct: do not move it */
+    char warning[512]; /* "" or what the caller should tell the user (a mosaic's failed cells) */
 } wld_world;
 
 /* How a world is built; zero (or NULL) for the defaults. */
@@ -29,7 +30,8 @@ typedef struct wld_options {
     int bay_posts; /* > 0: the built-in bay at this many posts a side (tests, quick runs) */
 } wld_options;
 
-/* The world names, for messages: "open, sea, pool, bay, terrain:FILE". */
+/* The world names, for messages: "open, sea, pool, bay, terrain:FILE,
+ * tiles:DIR". */
 const char *wld_names(void);
 
 /* Returns 0; 2 for an unknown world name (a usage error: msg names the

@@ -50,7 +50,7 @@ double wld_floor_shallowest(void *ctx, double xmin, double ymin, double xmax, do
     return ter_shallow_box(&w->shallow, xmin, ymin, xmax, ymax);
 }
 
-const char *wld_names(void) { return "open, sea, pool, bay, terrain:FILE"; }
+const char *wld_names(void) { return "open, sea, pool, bay, terrain:FILE, tiles:DIR"; }
 
 static int looks_like_path(const char *name)
 {
@@ -62,7 +62,21 @@ static int open_floor(wld_world *w, const char *name, const wld_options *opt, ch
 {
     ter_error err;
     ter_status ts;
-    if (strcmp(name, "bay") == 0 && opt && opt->bay_posts > 0) {
+    if (strncmp(name, "tiles:", 6) == 0) {
+        ter_mosaic_report rep;
+        ts = ter_mosaic_load(&w->grid, name + 6, &rep, &err);
+        if (ts == TER_OK && rep.failed_count > 0) {
+            int n = snprintf(w->warning, sizeof w->warning,
+                             "%s: warning: %d of %d cells could not be read and are gaps "
+                             "(filled as voids):",
+                             name, rep.failed_count, rep.cell_count);
+            for (int i = 0; i < rep.cell_count && n > 0 && (size_t)n < sizeof w->warning; i++)
+                if (rep.cells[i].failed)
+                    n += snprintf(w->warning + n, sizeof w->warning - (size_t)n, " %s (%s)",
+                                  rep.cells[i].file, rep.cells[i].error);
+        }
+        ter_mosaic_report_free(&rep);
+    } else if (strcmp(name, "bay") == 0 && opt && opt->bay_posts > 0) {
         ter_bay_desc bd = ter_bay_default();
         bd.posts = opt->bay_posts;
         ts = ter_bay_generate(&w->grid, &bd);
@@ -109,9 +123,12 @@ int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_opt
         dyn_env_world(&w->env, v, 1, 1, NULL, NULL);
         return 0;
     }
-    if (strcmp(name, "bay") == 0 || strncmp(name, "terrain:", 8) == 0 || looks_like_path(name)) {
-        if (strncmp(name, "terrain:", 8) == 0 && name[8] == '\0') {
-            snprintf(msg, size, "world 'terrain:' names no file (terrain:FILE)");
+    if (strcmp(name, "bay") == 0 || strncmp(name, "terrain:", 8) == 0 ||
+        strncmp(name, "tiles:", 6) == 0 || looks_like_path(name)) {
+        if ((strncmp(name, "terrain:", 8) == 0 && name[8] == '\0') ||
+            (strncmp(name, "tiles:", 6) == 0 && name[6] == '\0')) {
+            snprintf(msg, size, "world '%s' names no file or directory (terrain:FILE, tiles:DIR)",
+                     name);
             return 2;
         }
         int rc = open_floor(w, name, opt, msg, size);
