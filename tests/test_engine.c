@@ -87,6 +87,7 @@ static void *snapshot_writer(void *arg)
         volatile double w = 0;
         for (int k = 0; k < 100; k++)
             w += k;
+        (void)w; /* the loop is the point (clang: set but not used) */
         eng_snapshot *s = eng_triple_write_slot(&g_triple);
         s->step = (uint64_t)i;
         s->t = (double)i;
