@@ -41,7 +41,7 @@ int cmd_pilot(int argc, char **argv)
     const char *vehicle = NULL, *world = NULL, *tape = NULL, *record = NULL, *frames = NULL,
                *shot = NULL, *view = NULL, *size = NULL, *panels = NULL, *novsync = NULL,
                *full = NULL, *bay_posts = NULL, *help = NULL, *grid = NULL, *pin = NULL,
-               *verbose = NULL;
+               *verbose = NULL, *effects = NULL, *start = NULL, *heading = NULL;
     const cli_flag flags[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default vehicles/nps_auv2.h)"},
         {"--world", "W", &world, "bay | pool | flat | terrain:FILE (default bay)"},
@@ -59,6 +59,13 @@ int cmd_pilot(int argc, char **argv)
         {"--bay-posts", "N", &bay_posts, "posts per side of the built-in bay (default 4097)"},
         {"--pin", NULL, &pin, "place the dynamics, terrain and render threads on cores (hwloc)"},
         {"--verbose", NULL, &verbose, "print where the threads run"},
+        {"--start", "NAME|X,Y", &start,
+         "start over a bay landmark (canyon_head, canyon_shelf_break, ...) or at X,Y m, "
+         "20 m above the floor"},
+        {"--heading", "DEG", &heading, "with --start: the heading, deg from north"},
+        {"--effects", "LIST", &effects,
+         "scene effects: all (default), none, or names joined by commas, '-name' takes one "
+         "away (sun, slope, contours, detail, snow, absorption, caustics, surface, lod)"},
     };
     const char *pos[1];
     int npos;
@@ -118,6 +125,24 @@ int cmd_pilot(int argc, char **argv)
     }
     if (panels && parse_panels(panels, &d.panels) != 0)
         return CLI_USAGE;
+    d.start = start;
+    if (heading) {
+        char *end = NULL;
+        double hd = strtod(heading, &end);
+        if (!start || end == heading || *end || !isfinite(hd)) {
+            fprintf(stderr, "auvsim pilot: --heading: '%s' %s\n", heading,
+                    start ? "is not a number of degrees" : "needs --start");
+            return CLI_USAGE;
+        }
+        d.start_heading = hd * DYN_DEG;
+    }
+    if (effects) {
+        char ferr[256];
+        if (ren_fx_parse(effects, &d.effects, ferr, sizeof ferr) != 0) {
+            fprintf(stderr, "auvsim pilot: --effects: %s\n", ferr);
+            return CLI_USAGE;
+        }
+    }
     /* Without a display, --frames draws headless (EGL surfaceless, no X
      * server needed); with one, in a window. */
     d.window = have_display;
@@ -131,9 +156,11 @@ int cmd_pilot(int argc, char **argv)
     double median = NAN;
     int r = ui_run(app, (int)nframes, shot, frames ? &median : NULL);
     if (frames) {
-        printf("frames %ld at %dx%d, median frame time %.2f ms (%.1f fps); %s\n", nframes,
-               d.width, d.height, median, median > 0 ? 1000.0 / median : 0.0,
-               ui_renderer_info(app));
+        char fxs[160];
+        ren_fx_format(d.effects, fxs, sizeof fxs);
+        printf("frames %ld at %dx%d, median frame time %.2f ms (%.1f fps); %s; effects %s\n",
+               nframes, d.width, d.height, median, median > 0 ? 1000.0 / median : 0.0,
+               ui_renderer_info(app), fxs);
         if (shot && r == 0)
             printf("screenshot %s\n", shot);
     }

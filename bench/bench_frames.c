@@ -469,6 +469,28 @@ static int measure_cell(bench_ctx *c, cell *off, cell *on, cell *stat, int H, in
     return 0;
 }
 
+/* The effects series (issue 14): the diagonal cell's VTRA frames, culling
+ * off, with every effect on (ren_fx: sun, slope, contours, detail, snow,
+ * absorption, caustics, the surface and the vehicle's levels of detail),
+ * and the sea surface drawn; the same path, its own run after the table. */
+static void measure_fx(bench_ctx *c, cell *out, int H, int L)
+{
+    if (mesh_build(c, &c->m[0], H, L) != 0)
+        return;
+    const ren_scene plain = c->scene;
+    c->scene.effects = REN_FX_ALL;
+    c->scene.water_surface = true;
+    series *s0 = &c->s[0];
+    c->owner_r = NULL;
+    series_start(c, s0, c->r, &c->m[0], MODE_VTRA, false, out, H, L);
+    series *const one[1] = {s0};
+    run_interleaved(c, one, 1);
+    series_finish(s0);
+    c->owner_r = NULL;
+    c->scene = plain;
+    ren_make_current(c->r);
+}
+
 /* Auto-resolution at horizon H: from one level, the controller adds levels
  * while the smoothed frame time is over 60 fps's band. Settled when the
  * count has not changed for settle_s; the fps of the frames since. */
@@ -621,7 +643,7 @@ static void csv_row(FILE *f, const cell *e, const char *kind, int hi, double cei
 }
 
 static int write_csv(const char *path, const table *vt, const table *cu, const table *st,
-                     const cell au[NH])
+                     const cell au[NH], const cell fx[NH])
 {
     FILE *f = fopen(path, "w");
     if (!f) {
@@ -643,6 +665,9 @@ static int write_csv(const char *path, const table *vt, const table *cu, const t
     for (int hi = 0; hi < NH; hi++)
         if (au[hi].done)
             csv_row(f, &au[hi], "auto", hi, 0);
+    for (int hi = 0; hi < NH; hi++)
+        if (fx[hi].done)
+            csv_row(f, &fx[hi], "vtra_effects", hi, 0);
     return fclose(f) == 0 ? 0 : -1;
 }
 
@@ -851,7 +876,7 @@ static bool auto_in_run(const bench_ctx *c, int hi)
 }
 
 static table vt_t, cu_t, st_t;
-static cell au[NH];
+static cell au[NH], fx_diag[NH];
 
 int bench_frames(const bench_opts *o)
 {
@@ -862,6 +887,7 @@ int bench_frames(const bench_opts *o)
     memset(cu, 0, sizeof *cu);
     memset(st, 0, sizeof *st);
     memset(au, 0, sizeof au);
+    memset(fx_diag, 0, sizeof fx_diag);
     c.o = o;
     c.w = o->width > 0 ? o->width : 1280;
     c.h = o->height > 0 ? o->height : 720;
@@ -931,6 +957,7 @@ int bench_frames(const bench_opts *o)
     c.scene.terrain_grid = false;
     c.scene.ramp_min = 0;
     c.scene.ramp_max = 3200;
+    c.scene.effects = 0; /* the plain scene: the thesis's table; effects in their own series */
     camera_at(&c, &flight[0], &flight[0]);
     c.hfov = 2 * atan(tan(c.scene.cam.vfov / 2) * (double)c.w / (double)c.h);
 
@@ -943,6 +970,7 @@ int bench_frames(const bench_opts *o)
         for (int L = 1; L <= NL; L++)
             c.total_units += cell_in_run(&c, hi, L) ? rounds : 0;
         c.total_units += auto_in_run(&c, hi) ? 1 : 0;
+        c.total_units += cell_in_run(&c, hi, hi + 1) ? 1 : 0; /* the effects series */
     }
     c.t_start = bench_now();
     char what[64];
@@ -975,6 +1003,14 @@ int bench_frames(const bench_opts *o)
         snprintf(what, sizeof what, "auto-resolution H %d", horizon_of(hi));
         progress(&c, what);
         measure_auto(&c, &au[hi], horizon_of(hi));
+        c.done_units++;
+    }
+    for (int hi = 0; hi < NH; hi++) {
+        if (!cell_in_run(&c, hi, hi + 1))
+            continue;
+        snprintf(what, sizeof what, "effects on, H %d L %d", horizon_of(hi), hi + 1);
+        progress(&c, what);
+        measure_fx(&c, &fx_diag[hi], horizon_of(hi), hi + 1);
         c.done_units++;
     }
     progress(&c, "done");
@@ -1043,6 +1079,28 @@ int bench_frames(const bench_opts *o)
         }
     }
 
+    bool any_fx = false;
+    for (int hi = 0; hi < NH; hi++)
+        any_fx = any_fx || fx_diag[hi].done;
+    if (any_fx) {
+        char names[160];
+        ren_fx_format(REN_FX_ALL, names, sizeof names);
+        printf("\nThe diagonal with every effect on (%s; sea surface drawn), culling off, "
+               "one run after the table\n", names);
+        printf("%7s %7s %10s %9s %8s %8s %12s %8s\n", "horizon", "levels", "triangles", "fps",
+               "p5_ms", "p95_ms", "plain_fps", "cost");
+        for (int hi = 0; hi < NH; hi++) {
+            const cell *e = &fx_diag[hi], *p = &vt->c[hi][hi];
+            if (!e->done)
+                continue;
+            printf("%7d %7d %10.0f %9.1f %8.2f %8.2f %12.1f", e->horizon, e->levels, e->tris,
+                   e->fps, e->p5_ms, e->p95_ms, p->done ? p->fps : NAN);
+            if (p->done && e->fps > 0)
+                printf(" %+7.1fms", 1000.0 / e->fps - 1000.0 / p->fps);
+            printf("\n");
+        }
+    }
+
     /* ---- targets */
     printf("\nTargets (reported, not asserted):\n");
     int diag_n = 0, diag_ok = 0;
@@ -1089,7 +1147,7 @@ int bench_frames(const bench_opts *o)
 
     /* ---- files */
     if (o->csv_path) {
-        if (write_csv(o->csv_path, vt, cu, st, au) != 0)
+        if (write_csv(o->csv_path, vt, cu, st, au, fx_diag) != 0)
             rc = 1;
         else
             printf("\nCSV: %s\n", o->csv_path);

@@ -6,6 +6,7 @@ add_library(auvsim_render STATIC
   ren_gl.c
   ren_text.c
   ren_scene.c
+  ren_fx.c
   ren_bench.c)
 add_library(auvsim::render ALIAS auvsim_render)
 target_include_directories(auvsim_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

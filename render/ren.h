@@ -116,6 +116,8 @@ typedef struct ren_stats {
     size_t nonfinite_verts; /* in the last upload: replaced (collapsed), never drawn */
     size_t terrain_uploads;
     size_t capacity_grows;  /* times the terrain buffers were reallocated */
+    int vehicle_lod;        /* last frame: 0 finest .. 2 coarsest, -1 not drawn */
+    size_t snow_points;     /* last frame */
 } ren_stats;
 ren_stats ren_get_stats(const ren_ctx *r);
 
@@ -152,12 +154,17 @@ typedef struct ren_camera {
     double fwd[3], up[3]; /* unit, world */
     double vfov;         /* full vertical angle, rad */
     double near_m, far_m;
+    double ortho_half_h; /* > 0: orthographic, this many metres from the centre to the top
+                            edge (the satellite map); 0: perspective */
 } ren_camera;
 
 /* The camera of a view. H is the vehicle's H-matrix; detached_eye is where
  * the detached observer stands (NULL: where the orbit would put it; ignored
  * by other views); nose_x the cockpit's body x (m ahead of the origin);
- * satellite_alt the satellite's height above the vehicle (m). */
+ * satellite_alt the satellite map's scale: metres from the map's centre (the
+ * vehicle) to its top edge. The satellite camera is orthographic, north up,
+ * from above the surface (a map: no perspective, so distances on it are
+ * true and the scale bar holds everywhere). */
 void ren_camera_for_view(ren_view view, const ren_orbit *orbit, const double H[16],
                          const ren_pos *detached_eye, double nose_x, double satellite_alt,
                          ren_camera *out);
@@ -174,6 +181,37 @@ void ren_camera_heading_pitch(const ren_camera *c, double *heading, double *pitc
  * spreads the shelf's colours); the shader and the legend use the same
  * eight stops. Land (depth < 0) is drawn green to brown. */
 void ren_ramp_colour(float t, float rgb[3]);
+
+/* Effects (issue 14), each switchable (the Terrain panel, `auvsim pilot
+ * --effects`, bench frames's effects series). All off is the plain scene
+ * bench frames measures: elevation colour and one fixed light. */
+typedef enum ren_fx {
+    REN_FX_SUN,      /* "sun": sunlight from above the surface, dimmed per colour channel
+                        with depth (red first), on per-vertex normals; a fixed
+                        hillshade on the map */
+    REN_FX_SLOPE,    /* "slope": steep faces darkened and tinted as bare rock */
+    REN_FX_CONTOURS, /* "contours": depth contours (the map's interval follows its scale) */
+    REN_FX_DETAIL,   /* "detail": a sediment pattern anchored to the world (motion cue) */
+    REN_FX_SNOW,     /* "snow": marine snow, particles anchored to the water round the eye */
+    REN_FX_ABSORB,   /* "absorption": along the line of sight per channel, red first
+                        (off: one grey fog) */
+    REN_FX_CAUSTICS, /* "caustics": moving sunlight patterns near the surface */
+    REN_FX_SURFACE,  /* "surface": the sea surface shaded (from below: Snell's window
+                        and ripples; from above: reflection of the sky) */
+    REN_FX_LOD,      /* "lod": the vehicle's level of detail by its size on screen
+                        (off: always the finest) */
+    REN_FX_COUNT
+} ren_fx;
+#define REN_FX_ALL ((1u << REN_FX_COUNT) - 1u)
+
+const char *ren_fx_name(ren_fx f); /* "sun", "slope", ... */
+ren_fx ren_fx_find(const char *name); /* REN_FX_COUNT if unknown */
+/* Parse "all", "none" or names joined by commas, each optionally prefixed
+ * by '-' to take it away from what came before ("all,-snow"). 0, or -1
+ * with err "unknown effect 'x' (sun, slope, ...)". */
+int ren_fx_parse(const char *list, unsigned *out, char *err, size_t err_size);
+/* "sun,slope,..." of a mask ("none" when empty) into buf. */
+void ren_fx_format(unsigned fx, char *buf, size_t size);
 
 /* The NPS pool: 120 x 60 x 8 ft, long axis north, origin at its centre at
  * the surface. */
@@ -197,10 +235,12 @@ typedef struct ren_scene {
     double act[DYN_ACT_COUNT]; /* actuator states: fins (rad), rpm */
     double prop_angle;     /* propeller blade angle, rad (advance it with the rpm) */
     bool trail;
+    unsigned effects;      /* REN_FX_* bits */
+    double time_s;         /* animates caustics and ripples (sim time: deterministic) */
 } ren_scene;
 
-/* A scene with the defaults: everything on, sky and water colours,
- * visibility 400 m, ramp 0..3200 m, the identity pose. */
+/* A scene with the defaults: everything on (effects REN_FX_ALL), sky and
+ * water colours, visibility 400 m, ramp 0..3200 m, the identity pose. */
 ren_scene ren_scene_default(void);
 
 /* Clear the target: sky above water, fog colour below. */
@@ -251,6 +291,43 @@ float ren_text_width(const ren_ctx *r, const char *text);
 int ren_text_height(const ren_ctx *r); /* line height, pixels */
 /* Draw the batch (call once per frame after the 3-D scene). */
 void ren_2d_end(ren_ctx *r);
+
+/* --- the map and anything drawn over the scene in world coordinates ---
+ * These project with the same camera the 3-D scene used (the satellite
+ * map's orthographic one, or any perspective one), so a path, a waypoint
+ * or the track lands where the floor under it is drawn. */
+
+/* Where world point p falls on the target, in pixels from the top-left;
+ * false when it is behind the eye or outside the depth range. */
+bool ren_world_to_screen(const ren_ctx *r, const ren_camera *c, ren_pos p, float *x, float *y);
+/* A polyline through n world points (segments with an end behind the eye
+ * are left out). */
+void ren_2d_polyline_world(ren_ctx *r, const ren_camera *c, const ren_pos *pts, int n,
+                           float width, ren_rgba col);
+/* The trail (ren_trail_push) as such a polyline. */
+void ren_2d_trail(ren_ctx *r, const ren_camera *c, float width, ren_rgba col);
+typedef enum ren_marker {
+    REN_MARK_DOT,     /* a filled square */
+    REN_MARK_RING,    /* a waypoint ring */
+    REN_MARK_ARROW,   /* a heading arrow (the vehicle on the map) */
+    REN_MARK_CROSS
+} ren_marker;
+/* A marker of size_px at world point p; heading (rad from north, clockwise)
+ * turns the arrow, as seen on the screen. */
+void ren_2d_marker_world(ren_ctx *r, const ren_camera *c, ren_pos p, ren_marker kind,
+                         float size_px, double heading, ren_rgba col);
+/* A scale bar of at most max_w pixels with a round length ("500 m",
+ * "2 km") at (x, y) (its bottom-left), for an orthographic camera; returns
+ * the metres it shows, 0 (nothing drawn) for a perspective camera. */
+double ren_2d_scale_bar(ren_ctx *r, const ren_camera *c, float x, float y, float max_w,
+                        ren_rgba col);
+/* The elevation colour legend: the ramp over w x h with depth ticks at
+ * round depths between ramp_min and ramp_max, labels under it. */
+void ren_2d_legend(ren_ctx *r, float x, float y, float w, float h, float ramp_min,
+                   float ramp_max, ren_rgba col);
+/* The depth contour interval the map draws at this camera (m); 10 m for a
+ * perspective camera. */
+double ren_contour_interval(const ren_ctx *r, const ren_camera *c);
 
 /* ------------------------------------------------------------------------
  * Pixels out

@@ -61,10 +61,13 @@ static const char *fs_2d = "#version 330 core\n"
                            "out vec4 o_col;\n"
                            "void main() { o_col = vec4(v_col.rgb, v_col.a * texture(u_tex, v_uv).r); }\n";
 
-static GLuint compile(GLenum kind, const char *src, ren_error *err)
+static GLuint compile(GLenum kind, const char *const *src, ren_error *err)
 {
+    GLsizei n = 0;
+    while (src[n])
+        n++;
     GLuint s = glCreateShader(kind);
-    glShaderSource(s, 1, &src, NULL);
+    glShaderSource(s, n, (const GLchar *const *)src, NULL);
     glCompileShader(s);
     GLint ok = 0;
     glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -80,6 +83,12 @@ static GLuint compile(GLenum kind, const char *src, ren_error *err)
 }
 
 GLuint ren_program_build(const char *vs, const char *fs, ren_error *err)
+{
+    const char *const v[2] = {vs, NULL}, *const f[2] = {fs, NULL};
+    return ren_program_build_v(v, f, err);
+}
+
+GLuint ren_program_build_v(const char *const *vs, const char *const *fs, ren_error *err)
 {
     GLuint v = compile(GL_VERTEX_SHADER, vs, err);
     if (!v)

@@ -16,19 +16,6 @@
 
 /* ------------------------------------------------------------ shaders */
 
-#define FOG_GLSL                                                                       \
-    "uniform float u_cam_z; uniform float u_vis; uniform vec3 u_fog;\n"                \
-    "vec3 fogged(vec3 c, vec3 rel) {\n"                                                \
-    "  float d = length(rel);\n"                                                       \
-    "  float depth = rel.z + u_cam_z;\n"                                               \
-    "  float under;\n"                                                                 \
-    "  if (u_cam_z >= 0.0) under = d;\n"                                               \
-    "  else if (depth <= 0.0) under = 0.0;\n"                                          \
-    "  else under = d * depth / (depth - u_cam_z);\n"                                  \
-    "  float f = exp(-2.0 * under / u_vis);\n"                                         \
-    "  return mix(u_fog, c, f);\n"                                                     \
-    "}\n"
-
 static const char *vs_terrain = "#version 330 core\n"
                                 "layout(location=0) in vec3 a_pos;\n"
                                 "layout(location=1) in vec3 a_nrm;\n"
@@ -38,32 +25,92 @@ static const char *vs_terrain = "#version 330 core\n"
                                 "  v_rel = a_pos + u_offset; v_nrm = a_nrm;\n"
                                 "  gl_Position = u_vp * vec4(v_rel, 1.0);\n"
                                 "}\n";
-static const char *fs_terrain =
+/* The terrain: elevation colour, then (each an effect) slope, detail,
+ * contours, the light (the sun through the water, or the map's hillshade),
+ * caustics, and the fog. With every effect off it is the plain scene: the
+ * ramp under one fixed light. */
+static const char *const fs_terrain[] = {
     "#version 330 core\n"
     "in vec3 v_rel; in vec3 v_nrm;\n"
     "uniform int u_mode; uniform float u_rmin; uniform float u_rmax;\n"
-    "uniform vec3 u_ramp[8]; uniform vec3 u_light;\n" FOG_GLSL
+    "uniform vec3 u_ramp[8]; uniform vec3 u_light; uniform float u_contour;\n",
+    REN_GLSL_COMMON, REN_GLSL_FX,
     "out vec4 o_col;\n"
     "vec3 ramp(float t) { t = clamp(t, 0.0, 1.0) * 7.0; int i = min(int(t), 6);\n"
     "  return mix(u_ramp[i], u_ramp[i + 1], t - float(i)); }\n"
+    /* a lattice hash, periodic over n cells */
+    "float hash2(vec2 i, float n) {\n"
+    "  uvec2 u = uvec2(mod(i, n));\n"
+    "  uint h = u.x * 374761393u + u.y * 668265263u;\n"
+    "  h = (h ^ (h >> 13u)) * 1274126177u; h ^= h >> 16u;\n"
+    "  return float(h & 65535u) * (1.0 / 65535.0);\n"
+    "}\n"
+    "float vnoise(vec2 p, float n) {\n"
+    "  vec2 i = floor(p); vec2 f = p - i; f = f * f * (3.0 - 2.0 * f);\n"
+    "  return mix(mix(hash2(i, n), hash2(i + vec2(1.0, 0.0), n), f.x),\n"
+    "             mix(hash2(i + vec2(0.0, 1.0), n), hash2(i + vec2(1.0, 1.0), n), f.x), f.y);\n"
+    "}\n"
+    /* sediment mottling at 16, 4 and 1 m, each octave faded out before its
+     * cells shrink under a few pixels (no shimmer) */
+    "float detail(vec2 w) {\n"
+    "  float px = length(fwidth(w));\n"
+    "  float s = 0.0;\n"
+    "  float a = 1.0 - smoothstep(2.0, 6.0, px);\n"
+    "  if (a > 0.0) s += a * (vnoise(w * (1.0 / 16.0), 256.0) - 0.5);\n"
+    "  float b = 1.0 - smoothstep(0.5, 1.5, px);\n"
+    "  if (b > 0.0) s += 0.8 * b * (vnoise(w * 0.25, 1024.0) - 0.5);\n"
+    "  float c = 1.0 - smoothstep(0.12, 0.4, px);\n"
+    "  if (c > 0.0) s += 0.6 * c * (vnoise(w, 4096.0) - 0.5);\n"
+    "  return s;\n"
+    "}\n"
+    "float contour(float depth, float step) {\n"
+    "  float q = depth / step;\n"
+    "  float fw = max(fwidth(q), 1e-4);\n"
+    "  float line = 1.0 - min(abs(fract(q - 0.5) - 0.5) / fw, 1.0);\n"
+    "  return line * (1.0 - smoothstep(0.15, 0.45, fw));\n" /* too dense: let go */
+    "}\n",
     "void main() {\n"
     "  float depth = v_rel.z + u_cam_z;\n"
+    "  vec3 n = normalize(v_nrm);\n"
+    "  vec2 w = v_rel.xy + u_cam_mod.xy;\n"
     "  vec3 c;\n"
-    "  if (u_mode == 2) { c = vec3(0.05, 0.08, 0.10); }\n"
-    "  else {\n"
-    "    if (depth < 0.0) c = mix(vec3(0.42, 0.55, 0.25), vec3(0.55, 0.45, 0.32), clamp(-depth / 300.0, 0.0, 1.0));\n"
-    "    else if (u_mode == 0) {\n"
-    "      c = ramp(sqrt(max(depth - u_rmin, 0.0) / max(u_rmax - u_rmin, 1e-3)));\n"
-    "      float q = depth / 10.0;\n" /* a contour line every 10 m */
-    "      float line = 1.0 - min(abs(fract(q - 0.5) - 0.5) / max(fwidth(q), 1e-4), 1.0);\n"
-    "      c *= 1.0 - 0.35 * line;\n"
-    "    }\n"
-    "    else c = vec3(0.76, 0.70, 0.52);\n"
-    "    float diff = max(dot(normalize(v_nrm), u_light), 0.0);\n"
-    "    c *= 0.30 + 0.75 * diff;\n"
+    "  if (u_mode == 2) { o_col = vec4(0.05, 0.08, 0.10, 1.0); return; }\n"
+    "  if (depth < 0.0) c = mix(vec3(0.42, 0.55, 0.25), vec3(0.55, 0.45, 0.32), clamp(-depth / 300.0, 0.0, 1.0));\n"
+    "  else if (u_mode == 0) c = ramp(sqrt(max(depth - u_rmin, 0.0) / max(u_rmax - u_rmin, 1e-3)));\n"
+    "  else c = vec3(0.76, 0.70, 0.52);\n"
+    "  if (u_fx == 0) {\n" /* the plain scene (bench frames's baseline) */
+    "    if (u_mode == 0 && depth >= 0.0) c *= 1.0 - 0.35 * contour(depth, 10.0);\n"
+    "    float diff = max(dot(n, u_light), 0.0);\n"
+    "    o_col = vec4(fogged(c * (0.30 + 0.75 * diff), v_rel), 1.0);\n"
+    "    return;\n"
     "  }\n"
-    "  o_col = vec4(fogged(c, v_rel), 1.0);\n"
-    "}\n";
+    "  float steep = 1.0 + n.z;\n" /* 1 - cos(slope) */
+    "  if ((u_fx & FX_SLOPE) != 0) {\n"
+    "    float k = smoothstep(0.03, 0.30, steep);\n"
+    "    c = mix(c, vec3(0.45, 0.42, 0.40) * (0.6 + 0.4 * c.g), 0.65 * k) * (1.0 - 0.30 * k);\n"
+    "  }\n"
+    "  if ((u_fx & FX_DETAIL) != 0 && u_map == 0) c *= 1.0 + 0.55 * detail(w);\n"
+    "  if ((u_fx & FX_CONTOURS) != 0 && depth >= 0.0) {\n"
+    "    float minor = contour(depth, u_contour), major = contour(depth, 5.0 * u_contour);\n"
+    "    c *= 1.0 - 0.25 * minor - 0.35 * major;\n"
+    "  }\n"
+    "  vec3 lit;\n"
+    "  if (u_map != 0) {\n" /* hillshade, relief exaggerated 4x */
+    "    vec3 ne = normalize(vec3(n.xy * 4.0, n.z));\n"
+    "    float hs = max(dot(ne, vec3(0.5, -0.5, -0.7071)), 0.0);\n"
+    "    lit = c * (0.40 + 0.80 * hs);\n"
+    "  } else if ((u_fx & FX_SUN) != 0) {\n"
+    "    float diff = max(dot(n, u_light), 0.0);\n"
+    "    vec3 sun = sunlight(depth);\n"
+    "    float caus = (u_fx & FX_CAUSTICS) != 0 && depth < 40.0 ? caustic(w, depth) * max(-n.z, 0.0) : 0.0;\n"
+    "    lit = c * (0.22 * sun + sun * (0.95 * diff) * (1.0 + 1.4 * caus));\n"
+    "  } else {\n"
+    "    float diff = max(dot(n, u_light), 0.0);\n"
+    "    lit = c * (0.30 + 0.75 * diff);\n"
+    "  }\n"
+    "  o_col = vec4(fogged(lit, v_rel), 1.0);\n"
+    "}\n",
+    NULL};
 
 static const char *vs_object = "#version 330 core\n"
                                "layout(location=0) in vec3 a_pos;\n"
@@ -76,20 +123,30 @@ static const char *vs_object = "#version 330 core\n"
                                "  v_rel = w.xyz; v_nrm = mat3(u_model) * a_nrm; v_col = a_col;\n"
                                "  gl_Position = u_vp * w;\n"
                                "}\n";
+/* Objects (vehicle, pool, trail): lit from both sides; with the sun the
+ * light is the depth's, with caustics on faces turned up near the surface. */
 static const char *fs_object = "#version 330 core\n"
                                "in vec3 v_rel; in vec3 v_nrm; in vec4 v_col;\n"
-                               "uniform vec3 u_light; uniform int u_lit; uniform vec4 u_tint;\n" FOG_GLSL
+                               "uniform vec3 u_light; uniform int u_lit; uniform vec4 u_tint;\n" REN_GLSL_COMMON
+                               REN_GLSL_FX
                                "out vec4 o_col;\n"
                                "void main() {\n"
                                "  vec4 c = v_col * u_tint;\n"
                                "  if (u_lit != 0) {\n"
-                               "    float diff = abs(dot(normalize(v_nrm), u_light));\n"
-                               "    c.rgb *= 0.35 + 0.7 * diff;\n"
+                               "    vec3 n = normalize(v_nrm);\n"
+                               "    float diff = abs(dot(n, u_light));\n"
+                               "    if ((u_fx & FX_SUN) != 0 && u_map == 0) {\n"
+                               "      float depth = v_rel.z + u_cam_z;\n"
+                               "      vec3 sun = sunlight(depth);\n"
+                               "      float caus = (u_fx & FX_CAUSTICS) != 0 && depth > 0.0 && depth < 40.0 ?\n"
+                               "          caustic(v_rel.xy + u_cam_mod.xy, depth) * max(-n.z, 0.0) : 0.0;\n"
+                               "      c.rgb *= 0.30 * sun + 0.85 * sun * diff * (1.0 + 1.2 * caus);\n"
+                               "    } else c.rgb *= 0.35 + 0.7 * diff;\n"
                                "  }\n"
                                "  o_col = vec4(fogged(c.rgb, v_rel), c.a);\n"
                                "}\n";
 
-static void locate(ren_prog *p)
+void ren_locate(ren_prog *p)
 {
     p->u_vp = glGetUniformLocation(p->id, "u_vp");
     p->u_model = glGetUniformLocation(p->id, "u_model");
@@ -104,6 +161,18 @@ static void locate(ren_prog *p)
     p->u_light = glGetUniformLocation(p->id, "u_light");
     p->u_lit = glGetUniformLocation(p->id, "u_lit");
     p->u_tint = glGetUniformLocation(p->id, "u_tint");
+    p->u_fx = glGetUniformLocation(p->id, "u_fx");
+    p->u_map = glGetUniformLocation(p->id, "u_map");
+    p->u_cam_mod = glGetUniformLocation(p->id, "u_cam_mod");
+    p->u_contour = glGetUniformLocation(p->id, "u_contour");
+    p->u_time = glGetUniformLocation(p->id, "u_time");
+    p->u_kview = glGetUniformLocation(p->id, "u_kview");
+    p->u_ksun = glGetUniformLocation(p->id, "u_ksun");
+    p->u_amb = glGetUniformLocation(p->id, "u_amb");
+    p->u_sky = glGetUniformLocation(p->id, "u_sky");
+    p->u_box = glGetUniformLocation(p->id, "u_box");
+    p->u_snow_off = glGetUniformLocation(p->id, "u_snow_off");
+    p->u_px = glGetUniformLocation(p->id, "u_px");
 }
 
 /* ------------------------------------------------------------ colours */
@@ -140,6 +209,7 @@ ren_scene ren_scene_default(void)
     s.water_surface = true;
     s.vehicle = true;
     s.trail = true;
+    s.effects = REN_FX_ALL;
     for (int i = 0; i < 4; i++)
         s.H[i * 5] = 1;
     ren_orbit o = ren_orbit_default();
@@ -198,6 +268,7 @@ void ren_camera_for_view(ren_view view, const ren_orbit *orbit, const double H[1
     c->vfov = 55.0 * DYN_DEG;
     c->near_m = 0.2;
     c->far_m = 60000;
+    c->ortho_half_h = 0;
     double twist = 0;
     switch (view) {
     case REN_VIEW_COCKPIT:
@@ -206,12 +277,21 @@ void ren_camera_for_view(ren_view view, const ren_orbit *orbit, const double H[1
         c->up[0] = -H[8], c->up[1] = -H[9], c->up[2] = -H[10];
         c->near_m = 0.05;
         return;
-    case REN_VIEW_SATELLITE:
-        c->eye = (ren_pos){px, py, pz - (satellite_alt > 1 ? satellite_alt : 1)};
+    case REN_VIEW_SATELLITE: {
+        /* An orthographic map, north up, centred on the vehicle. The eye
+         * stands above the surface (and above any land) far enough that the
+         * perspective frustum the terrain thread culls with (its vfov from
+         * this eye) still covers the map at the surface. */
+        const double half = satellite_alt > 1 ? satellite_alt : 1;
+        const double above = 2.0 * half + 1000.0;
+        c->eye = (ren_pos){px, py, -above};
         c->fwd[0] = 0, c->fwd[1] = 0, c->fwd[2] = 1;
         c->up[0] = 1, c->up[1] = 0, c->up[2] = 0;
         c->near_m = 1.0;
+        c->far_m = above + 12000.0;
+        c->ortho_half_h = half;
         return;
+    }
     case REN_VIEW_DETACHED:
     case REN_VIEW_ORBIT:
     default: {
@@ -255,16 +335,22 @@ void ren_camera_heading_pitch(const ren_camera *c, double *heading, double *pitc
 }
 
 /* The view-projection with the camera at the origin (camera-relative). */
-static void camera_vp(const ren_ctx *r, const ren_camera *c, mat4 vp)
+void ren_camera_vp(const ren_ctx *r, const ren_camera *c, float out[16])
 {
     vec3 eye = {0, 0, 0};
     vec3 ctr = {(float)c->fwd[0], (float)c->fwd[1], (float)c->fwd[2]};
     vec3 up = {(float)c->up[0], (float)c->up[1], (float)c->up[2]};
-    mat4 view, proj;
+    mat4 view, proj, vp;
     glm_lookat(eye, ctr, up, view);
-    glm_perspective((float)c->vfov, (float)r->width / (float)r->height, (float)c->near_m,
-                    (float)c->far_m, proj);
+    const float aspect = (float)r->width / (float)r->height;
+    if (c->ortho_half_h > 0) {
+        const float hh = (float)c->ortho_half_h, hw = hh * aspect;
+        glm_ortho(-hw, hw, -hh, hh, (float)c->near_m, (float)c->far_m, proj);
+    } else {
+        glm_perspective((float)c->vfov, aspect, (float)c->near_m, (float)c->far_m, proj);
+    }
     glm_mat4_mul(proj, view, vp);
+    memcpy(out, &vp[0][0], 16 * sizeof(float));
 }
 
 /* ------------------------------------------------------------ double mat4 */
@@ -372,8 +458,84 @@ static void vb_box(vbuild *b, double x0, double y0, double z0, double x1, double
         vb_quad(b, p[f[i][0]], p[f[i][1]], p[f[i][2]], p[f[i][3]], n[i], col);
 }
 
-#define HULL_SEG 28
 #define HULL_RINGS (DYN_MAX_STATIONS + 16)
+#define HULL_FINE_RINGS (HULL_RINGS * 4)
+
+/* The hull's levels of detail: segments round, profile points added
+ * between two rings (Catmull-Rom on the radii, so the hull is smooth
+ * through the stations), and the on-screen length (pixels) above which a
+ * level is used. */
+static const struct {
+    int seg, sub;
+    double min_px;
+} hull_lods[3] = {{32, 3, 160.0}, {14, 1, 36.0}, {6, 0, 0.0}};
+
+static double catmull(double p0, double p1, double p2, double p3, double t)
+{
+    const double t2 = t * t, t3 = t2 * t;
+    return 0.5 * (2 * p1 + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t2 +
+                  (-p0 + 3 * p1 - 3 * p2 + p3) * t3);
+}
+
+/* A quad with a normal per corner. */
+static void vb_quad_n(vbuild *b, double p[4][3], double n[4][3], const float col[4])
+{
+    static const int order[6] = {0, 1, 2, 0, 2, 3};
+    for (int i = 0; i < 6; i++)
+        vb_push(b, p[order[i]][0], p[order[i]][1], p[order[i]][2], n[order[i]], col);
+}
+
+/* The hull of revolution through the profile rings (x, half-breadth,
+ * half-height), elliptic sections, smooth normals (central differences
+ * along the profile, the ellipse's own round it). */
+static void hull_build(vbuild *b, const double *px, const double *py, const double *pz, int np,
+                       int seg, int sub)
+{
+    double rx[HULL_FINE_RINGS], ry[HULL_FINE_RINGS], rz[HULL_FINE_RINGS];
+    int nr = 0;
+    for (int i = 0; i + 1 < np && nr < HULL_FINE_RINGS - 1; i++) {
+        const int i0 = i > 0 ? i - 1 : 0, i3 = i + 2 < np ? i + 2 : np - 1;
+        for (int q = 0; q <= sub && nr < HULL_FINE_RINGS - 1; q++) {
+            const double t = (double)q / (sub + 1);
+            rx[nr] = px[i] + t * (px[i + 1] - px[i]);
+            ry[nr] = fmax(0.0, catmull(py[i0], py[i], py[i + 1], py[i3], t));
+            rz[nr] = fmax(0.0, catmull(pz[i0], pz[i], pz[i + 1], pz[i3], t));
+            nr++;
+        }
+    }
+    rx[nr] = px[np - 1], ry[nr] = py[np - 1], rz[nr] = pz[np - 1];
+    nr++;
+    const float hull_col[4] = {0.95f, 0.72f, 0.12f, 1};
+    const float band_col[4] = {0.15f, 0.15f, 0.18f, 1};
+    for (int i = 0; i + 1 < nr; i++) {
+        for (int k = 0; k < seg; k++) {
+            double p[4][3], n[4][3];
+            for (int c = 0; c < 4; c++) {
+                const int ri = i + (c == 1 || c == 2);
+                const double a = 2 * DYN_PI * (k + (c >= 2)) / seg;
+                const double ca = cos(a), sa = sin(a);
+                p[c][0] = rx[ri], p[c][1] = ry[ri] * ca, p[c][2] = rz[ri] * sa;
+                const int lo = ri > 0 ? ri - 1 : 0, hi = ri + 1 < nr ? ri + 1 : nr - 1;
+                const double di[3] = {rx[hi] - rx[lo], (ry[hi] - ry[lo]) * ca, (rz[hi] - rz[lo]) * sa};
+                const double da[3] = {0, -ry[ri] * sa, rz[ri] * ca};
+                double nn[3];
+                cross3(di, da, nn);
+                if (nn[1] * ca + nn[2] * sa < 0)
+                    nn[0] = -nn[0], nn[1] = -nn[1], nn[2] = -nn[2];
+                if (nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2] < 1e-14) {
+                    nn[0] = ri == 0 ? -1 : 1; /* a tip: along the axis */
+                    nn[1] = nn[2] = 0;
+                }
+                norm3(nn);
+                memcpy(n[c], nn, sizeof nn);
+            }
+            /* A dark band over the top marks which way is up. */
+            const double am = 2 * DYN_PI * (k + 0.5) / seg;
+            const float *col = (am > 1.3 * DYN_PI && am < 1.7 * DYN_PI) ? band_col : hull_col;
+            vb_quad_n(b, p, n, col);
+        }
+    }
+}
 
 int ren_vehicle_set(ren_ctx *r, const dyn_vehicle *veh)
 {
@@ -385,6 +547,8 @@ int ren_vehicle_set(ren_ctx *r, const dyn_vehicle *veh)
     double rx[HULL_RINGS], ry[HULL_RINGS], rz[HULL_RINGS];
     int nr = 0;
     const int ns = veh->station_count;
+    if (ns < 1)
+        return -1;
     const double x0 = veh->station_x[0], x1 = veh->station_x[ns - 1];
     const double by0 = veh->station_b[0] / 2, bz0 = veh->station_h[0] / 2;
     const double by1 = veh->station_b[ns - 1] / 2, bz1 = veh->station_h[ns - 1] / 2;
@@ -412,30 +576,17 @@ int ren_vehicle_set(ren_ctx *r, const dyn_vehicle *veh)
         rz[nr] = bz1 * s;
         nr++;
     }
+    r->veh_length = rx[nr - 1] - rx[0];
     vbuild b = {0};
-    const float hull_col[4] = {0.95f, 0.72f, 0.12f, 1};
-    const float band_col[4] = {0.15f, 0.15f, 0.18f, 1};
-    for (int i = 0; i + 1 < nr; i++) {
-        for (int k = 0; k < HULL_SEG; k++) {
-            double a0 = 2 * DYN_PI * k / HULL_SEG, a1 = 2 * DYN_PI * (k + 1) / HULL_SEG;
-            double p[4][3] = {{rx[i], ry[i] * cos(a0), rz[i] * sin(a0)},
-                              {rx[i + 1], ry[i + 1] * cos(a0), rz[i + 1] * sin(a0)},
-                              {rx[i + 1], ry[i + 1] * cos(a1), rz[i + 1] * sin(a1)},
-                              {rx[i], ry[i] * cos(a1), rz[i] * sin(a1)}};
-            double slope = (ry[i] - ry[i + 1]) / (rx[i + 1] - rx[i] > 1e-6 ? rx[i + 1] - rx[i] : 1e-6);
-            double am = (a0 + a1) / 2;
-            double n[3] = {slope, cos(am), sin(am)};
-            norm3(n);
-            /* A dark band over the top marks which way is up. */
-            const float *col = (am > 1.3 * DYN_PI && am < 1.7 * DYN_PI) ? band_col : hull_col;
-            vb_quad(&b, p[0], p[1], p[2], p[3], n, col);
+    for (int l = 0; l < 3; l++) {
+        b.n = 0;
+        hull_build(&b, rx, ry, rz, nr, hull_lods[l].seg, hull_lods[l].sub);
+        if (b.n == 0) {
+            free(b.v);
+            return -1;
         }
+        ren_omesh_make(&r->hull_lod[l], b.v, b.n);
     }
-    if (b.n == 0) {
-        free(b.v);
-        return -1;
-    }
-    ren_omesh_make(&r->hull, b.v, b.n);
     b.n = 0;
     /* The unit fin: chord along x, hinge at x = 0 (a quarter chord back
      * from the leading edge), span along y from 0 to 1, thin in z. */
@@ -532,14 +683,15 @@ static void build_pool(ren_ctx *r)
 
 int ren_scene_init(ren_ctx *r, ren_error *err)
 {
-    r->terrain.id = ren_program_build(vs_terrain, fs_terrain, err);
+    const char *const vs_t[] = {vs_terrain, NULL};
+    r->terrain.id = ren_program_build_v(vs_t, fs_terrain, err);
     if (!r->terrain.id)
         return -1;
-    locate(&r->terrain);
+    ren_locate(&r->terrain);
     r->object.id = ren_program_build(vs_object, fs_object, err);
     if (!r->object.id)
         return -1;
-    locate(&r->object);
+    ren_locate(&r->object);
     /* Terrain buffers at the initial capacity. */
     glGenVertexArrays(1, &r->ter_vao);
     glGenBuffers(1, &r->ter_vbo);
@@ -570,6 +722,8 @@ int ren_scene_init(ren_ctx *r, ren_error *err)
     glVertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, sizeof(ren_overt), (void *)(6 * sizeof(float)));
     glBindVertexArray(0);
     build_pool(r);
+    if (ren_fx_init(r, err) != 0)
+        return -1;
     if (r->def.terrain_verts && r->def.terrain_tris) {
         /* Size the terrain buffers up front. */
         ter_mesh m;
@@ -598,7 +752,9 @@ void ren_scene_fini(ren_ctx *r)
         glDeleteVertexArrays(1, &r->water_vao);
         glDeleteBuffers(1, &r->water_vbo);
     }
-    ren_omesh_free(&r->hull);
+    for (int l = 0; l < 3; l++)
+        ren_omesh_free(&r->hull_lod[l]);
+    ren_fx_fini(r);
     ren_omesh_free(&r->fin);
     ren_omesh_free(&r->blade);
     ren_omesh_free(&r->pool_tris);
@@ -752,22 +908,10 @@ void ren_frame_begin(ren_ctx *r, const ren_scene *s)
         return;
     glBindFramebuffer(GL_FRAMEBUFFER, r->backend == REN_BACKEND_HEADLESS ? r->fbo : 0);
     glViewport(0, 0, r->width, r->height);
-    const ren_rgba c = s->cam.eye.z >= 0 ? s->water : s->sky;
+    const ren_rgba c = s->cam.eye.z >= 0 ? ren_water_colour(s) : s->sky;
     glClearColor(c.r, c.g, c.b, 1);
     glDepthMask(GL_TRUE);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-}
-
-static void set_common(const ren_prog *p, const ren_scene *s, const float *vp)
-{
-    glUniformMatrix4fv(p->u_vp, 1, GL_FALSE, vp);
-    glUniform1f(p->u_cam_z, (float)s->cam.eye.z);
-    glUniform1f(p->u_vis, (float)(s->visibility_m > 1 ? s->visibility_m : 1));
-    glUniform3f(p->u_fog, s->water.r, s->water.g, s->water.b);
-    /* Light from above, a little from the south-west. */
-    const float l[3] = {0.35f, 0.25f, -0.90f};
-    const float n = sqrtf(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
-    glUniform3f(p->u_light, l[0] / n, l[1] / n, l[2] / n);
 }
 
 static void draw_omesh(ren_ctx *r, const ren_omesh *m, const dmat4 *model, ren_rgba tint,
@@ -785,6 +929,30 @@ static void draw_omesh(ren_ctx *r, const ren_omesh *m, const dmat4 *model, ren_r
         r->stats.triangles += (size_t)m->count / 3;
 }
 
+/* The vehicle's length on the screen, pixels (the level of detail's
+ * measure: the VTRA idea applied to the vehicle). */
+static double vehicle_px(const ren_ctx *r, const ren_scene *s)
+{
+    const ren_camera *c = &s->cam;
+    if (c->ortho_half_h > 0)
+        return r->veh_length * r->height / (2.0 * c->ortho_half_h);
+    const double dx = s->H[12] - c->eye.x, dy = s->H[13] - c->eye.y, dz = s->H[14] - c->eye.z;
+    const double along = dx * c->fwd[0] + dy * c->fwd[1] + dz * c->fwd[2];
+    const double d = fmax(sqrt(dx * dx + dy * dy + dz * dz), fmax(along, c->near_m));
+    return r->veh_length * r->height / (2.0 * tan(c->vfov / 2) * d);
+}
+
+static int vehicle_lod(const ren_ctx *r, const ren_scene *s)
+{
+    if (!(s->effects & (1u << REN_FX_LOD)))
+        return 0;
+    const double px = vehicle_px(r, s);
+    for (int l = 0; l < 2; l++)
+        if (px >= hull_lods[l].min_px)
+            return l;
+    return 2;
+}
+
 static void draw_vehicle(ren_ctx *r, const ren_scene *s)
 {
     dmat4 H;
@@ -793,7 +961,12 @@ static void draw_vehicle(ren_ctx *r, const ren_scene *s)
     H.m[13] -= s->cam.eye.y;
     H.m[14] -= s->cam.eye.z;
     const ren_rgba white = {1, 1, 1, 1};
-    draw_omesh(r, &r->hull, &H, white, true, GL_TRIANGLES);
+    const int lod = vehicle_lod(r, s);
+    r->stats.vehicle_lod = lod;
+    draw_omesh(r, &r->hull_lod[lod], &H, white, true, GL_TRIANGLES);
+    /* Under a few pixels the fins and propellers are not drawn at all. */
+    if (lod == 2 && vehicle_px(r, s) < 6.0)
+        return;
     /* Fins: span direction, deflection axis, and the actuator state. */
     const double defl[8] = {s->act[DYN_ACT_BOW_PORT], s->act[DYN_ACT_BOW_STBD],
                             s->act[DYN_ACT_STERN], s->act[DYN_ACT_STERN],
@@ -868,31 +1041,6 @@ static void draw_trail(ren_ctx *r, const ren_scene *s)
     r->stats.draw_calls++;
 }
 
-static void draw_water(ren_ctx *r, const ren_scene *s)
-{
-    const bool below = s->cam.eye.z > 0;
-    const float ext = (float)(s->cam.far_m * 0.9);
-    const float z = (float)(0.0 - s->cam.eye.z);
-    const float col[4] = {below ? 0.55f : 0.10f, below ? 0.75f : 0.32f, below ? 0.85f : 0.45f,
-                          below ? 0.75f : 0.55f};
-    ren_overt q[6];
-    const float xy[6][2] = {{-ext, -ext}, {ext, -ext}, {ext, ext}, {-ext, -ext}, {ext, ext}, {-ext, ext}};
-    for (int i = 0; i < 6; i++)
-        q[i] = (ren_overt){xy[i][0], xy[i][1], z, 0, 0, -1, col[0], col[1], col[2], col[3]};
-    glBindVertexArray(r->water_vao);
-    glBindBuffer(GL_ARRAY_BUFFER, r->water_vbo);
-    glBufferSubData(GL_ARRAY_BUFFER, 0, sizeof q, q);
-    dmat4 id = dm_identity();
-    float mf[16];
-    dm_to_float(&id, mf);
-    glUniformMatrix4fv(r->object.u_model, 1, GL_FALSE, mf);
-    glUniform4f(r->object.u_tint, 1, 1, 1, 1);
-    glUniform1i(r->object.u_lit, 0);
-    glDrawArrays(GL_TRIANGLES, 0, 6);
-    r->stats.draw_calls++;
-    r->stats.triangles += 2;
-}
-
 void ren_draw_scene(ren_ctx *r, const ren_scene *s)
 {
     if (r->backend == REN_BACKEND_NULL) {
@@ -900,8 +1048,10 @@ void ren_draw_scene(ren_ctx *r, const ren_scene *s)
             r->stats.terrain_tris = r->ter_tris;
         return;
     }
-    mat4 vp;
-    camera_vp(r, &s->cam, vp);
+    float vp[16];
+    ren_camera_vp(r, &s->cam, vp);
+    r->stats.vehicle_lod = -1;
+    r->stats.snow_points = 0;
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LEQUAL);
     glDisable(GL_CULL_FACE);
@@ -909,7 +1059,8 @@ void ren_draw_scene(ren_ctx *r, const ren_scene *s)
     glDepthMask(GL_TRUE);
     if (s->terrain && r->have_terrain && r->ter_tris > 0) {
         glUseProgram(r->terrain.id);
-        set_common(&r->terrain, s, &vp[0][0]);
+        ren_set_common(&r->terrain, s, vp);
+        glUniform1f(r->terrain.u_contour, (float)ren_contour_interval(r, &s->cam));
         glUniform3f(r->terrain.u_offset, (float)(r->ter_origin_x - s->cam.eye.x),
                     (float)(r->ter_origin_y - s->cam.eye.y), (float)(0.0 - s->cam.eye.z));
         glUniform1f(r->terrain.u_rmin, s->ramp_min);
@@ -935,7 +1086,7 @@ void ren_draw_scene(ren_ctx *r, const ren_scene *s)
         }
     }
     glUseProgram(r->object.id);
-    set_common(&r->object, s, &vp[0][0]);
+    ren_set_common(&r->object, s, vp);
     if (s->pool && r->pool_tris.count) {
         dmat4 m = dm_translate(-s->cam.eye.x, -s->cam.eye.y, -s->cam.eye.z);
         draw_omesh(r, &r->pool_tris, &m, (ren_rgba){1, 1, 1, 1}, true, GL_TRIANGLES);
@@ -946,9 +1097,15 @@ void ren_draw_scene(ren_ctx *r, const ren_scene *s)
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     if (s->trail)
         draw_trail(r, s);
-    if (s->water_surface) {
+    /* The map shows the floor, not the surface over it. */
+    if (s->water_surface && s->cam.ortho_half_h <= 0) {
         glDepthMask(GL_FALSE);
-        draw_water(r, s);
+        ren_draw_water(r, s, vp);
+        glDepthMask(GL_TRUE);
+    }
+    if ((s->effects & (1u << REN_FX_SNOW)) && s->cam.ortho_half_h <= 0 && s->cam.eye.z > 0) {
+        glDepthMask(GL_FALSE);
+        ren_draw_snow(r, s, vp);
         glDepthMask(GL_TRUE);
     }
     glDisable(GL_BLEND);

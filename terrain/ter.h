@@ -288,7 +288,11 @@ typedef struct ter_vertex {
     float x, y, z;     /* offset from mesh origin (x north, y east), z = drawn depth */
     float nx, ny, nz;  /* unit normal, world frame, pointing up */
     float z0, z1;      /* the post's own depth and its coarse-level morph target */
-    float morph;       /* 0..1: z = z0 + morph*(z1 - z0) */
+    float morph;       /* 0..1: z = z0 + morph*(z1 - z0), and the normal likewise */
+    float g0[2], g1[2]; /* depth gradient (d depth / d north, / d east) at the post's own
+                           level step, and at its coarse-level morph target (made like z1);
+                           the normal is that of g0 + morph*(g1 - g0), so it morphs as the
+                           height does and a coarse level is lit by its own relief */
     int32_t row, col;  /* the grid post */
     uint16_t level;    /* 0 = core */
     uint16_t flags;    /* TER_VERT_* */

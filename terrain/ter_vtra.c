@@ -247,6 +247,35 @@ static inline float morph_of(const ter_mesh *m, int k, int row, int col)
     return morph_t(&c, fabs(row - m->pr), fabs(col - m->pc));
 }
 
+/* Depth gradient at post (row, col) by central differences s posts apart
+ * (clamped at the grid's edge): the relief a level of step s can show. */
+static inline void grad_at(const ter_grid *g, long row, long col, long s, float out[2])
+{
+    out[0] = (zat(g, row + s, col) - zat(g, row - s, col)) / (float)(2.0 * s * g->dy);
+    out[1] = (zat(g, row, col + s) - zat(g, row, col - s)) / (float)(2.0 * s * g->dx);
+}
+
+static inline void grad_mean(const ter_grid *g, long r0, long c0, long r1, long c1, long s,
+                             float out[2])
+{
+    float a[2], b[2];
+    grad_at(g, r0, c0, s, a);
+    grad_at(g, r1, c1, s, b);
+    out[0] = 0.5f * (a[0] + b[0]);
+    out[1] = 0.5f * (a[1] + b[1]);
+}
+
+/* The unit upward normal of the blended gradient (n ~ (gx, gy, -1)). */
+static inline void vertex_normal(ter_vertex *v)
+{
+    const float gx = v->g0[0] + v->morph * (v->g1[0] - v->g0[0]);
+    const float gy = v->g0[1] + v->morph * (v->g1[1] - v->g0[1]);
+    const float inv = 1.0f / sqrtf(gx * gx + gy * gy + 1.0f);
+    v->nx = gx * inv;
+    v->ny = gy * inv;
+    v->nz = -inv;
+}
+
 /* The vertex of block post (i, j) of level l (not in its hole). */
 static inline void make_vertex(const ter_mesh *m, const lev *l, int i, int j, ter_vertex *v)
 {
@@ -255,19 +284,27 @@ static inline void make_vertex(const ter_mesh *m, const lev *l, int i, int j, te
     long row = (long)(l->br + i) * l->s, col = (long)(l->bc + j) * l->s;
     long rr = clampl(row, 0, g->rows - 1), cc = clampl(col, 0, g->cols - 1);
     long pi = rr * g->cols + cc;
+    const long s = l->s;
     float z0 = -g->elev[pi];
     float z1 = z0;
+    grad_at(g, row, col, s, v->g0);
+    v->g1[0] = v->g0[0];
+    v->g1[1] = v->g0[1];
     if (!last) {
         int rodd = ((l->br + i) & 1) != 0, codd = ((l->bc + j) & 1) != 0;
-        if (rodd && codd)
-            z1 = 0.5f * (zat(g, row - l->s, col - l->s) + zat(g, row + l->s, col + l->s));
-        else if (rodd)
-            z1 = 0.5f * (zat(g, row - l->s, col) + zat(g, row + l->s, col));
-        else if (codd)
-            z1 = 0.5f * (zat(g, row, col - l->s) + zat(g, row, col + l->s));
+        if (rodd && codd) {
+            z1 = 0.5f * (zat(g, row - s, col - s) + zat(g, row + s, col + s));
+            grad_mean(g, row - s, col - s, row + s, col + s, 2 * s, v->g1);
+        } else if (rodd) {
+            z1 = 0.5f * (zat(g, row - s, col) + zat(g, row + s, col));
+            grad_mean(g, row - s, col, row + s, col, 2 * s, v->g1);
+        } else if (codd) {
+            z1 = 0.5f * (zat(g, row, col - s) + zat(g, row, col + s));
+            grad_mean(g, row, col - s, row, col + s, 2 * s, v->g1);
+        } else {
+            grad_at(g, row, col, 2 * s, v->g1);
+        }
     }
-    float a = g->nrm[2 * pi] * (1.0f / 32767.0f), b = g->nrm[2 * pi + 1] * (1.0f / 32767.0f);
-    float q = 1.0f - a * a - b * b;
     float mo = morph_of(m, l->k, (int)row, (int)col);
     v->x = (float)(g->x0 + row * g->dy - m->origin_x);
     v->y = (float)(g->y0 + col * g->dx - m->origin_y);
@@ -275,9 +312,7 @@ static inline void make_vertex(const ter_mesh *m, const lev *l, int i, int j, te
     v->z1 = z1;
     v->morph = mo;
     v->z = z0 + mo * (z1 - z0);
-    v->nx = a;
-    v->ny = b;
-    v->nz = -sqrtf(q > 0 ? q : 0);
+    vertex_normal(v);
     v->row = (int32_t)row;
     v->col = (int32_t)col;
     v->level = (uint16_t)l->k;
@@ -655,6 +690,7 @@ static void compact_clipped(ter_mesh *m)
             v.flags = 0;
             v.morph = morph_of(m, v.level, v.row, v.col);
             v.z = v.z0 + v.morph * (v.z1 - v.z0);
+            vertex_normal(&v);
             m->verts[w++] = v;
         }
     }
@@ -719,6 +755,7 @@ static void blend_run(ter_vertex *v, int count, double dr, double col0, double s
         float mo = morph_t(c, dr, fabs(col0 + q * s - pc));
         v->morph = mo;
         v->z = v->z0 + mo * (v->z1 - v->z0);
+        vertex_normal(v);
     }
 }
 

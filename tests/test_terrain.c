@@ -986,12 +986,83 @@ static int test_worlds(void)
     return 0;
 }
 
+/* Vertex normals morph with the levels as the heights do: each is the
+ * normal of its blended depth gradient; where the morph is complete (the
+ * band's outer edge) a fine vertex on a coarse post has exactly the coarse
+ * level's normal there; and a small move of the observer changes no
+ * normal by more than the morph's rate allows (nothing pops). */
+static double grad_c(const ter_grid *g, long r, long c, long s, int axis)
+{
+    long r0 = r, r1 = r, c0 = c, c1 = c;
+    if (axis == 0)
+        r0 = r - s, r1 = r + s;
+    else
+        c0 = c - s, c1 = c + s;
+    r0 = r0 < 0 ? 0 : r0 >= g->rows ? g->rows - 1 : r0;
+    r1 = r1 < 0 ? 0 : r1 >= g->rows ? g->rows - 1 : r1;
+    c0 = c0 < 0 ? 0 : c0 >= g->cols ? g->cols - 1 : c0;
+    c1 = c1 < 0 ? 0 : c1 >= g->cols ? g->cols - 1 : c1;
+    const double z0 = -g->elev[r0 * g->cols + c0], z1 = -g->elev[r1 * g->cols + c1];
+    return (z1 - z0) / (2.0 * s * (axis == 0 ? g->dy : g->dx));
+}
+
+static int test_normals_morph(void)
+{
+    ter_grid g;
+    ENSURE(synth(&g, 800, 50) == 0);
+    ter_vtra_params p = {128, 4, 1, true, 0.3f};
+    mesh_buf a, b;
+    ENSURE(mesh_alloc(&a, &p) == 0 && mesh_alloc(&b, &p) == 0);
+    const double x = -3000, y = 2000;
+    ENSURE(ter_vtra_build(&g, &p, x, y, &a.m) == TER_OK);
+    int coarse_checked = 0;
+    for (size_t i = 0; i < a.m.vert_count; i++) {
+        const ter_vertex *v = a.m.verts + i;
+        const double gx = v->g0[0] + v->morph * (v->g1[0] - v->g0[0]);
+        const double gy = v->g0[1] + v->morph * (v->g1[1] - v->g0[1]);
+        const double l = sqrt(gx * gx + gy * gy + 1);
+        ENSURE_NEAR(v->nx, gx / l, 1e-6);
+        ENSURE_NEAR(v->ny, gy / l, 1e-6);
+        ENSURE_NEAR(v->nz, -1 / l, 1e-6);
+        const long s = (long)p.max_res << v->level;
+        ENSURE_NEAR(v->g0[0], grad_c(&g, v->row, v->col, s, 0), 1e-5);
+        if (v->level + 1 < p.levels && v->morph == 1.0f && v->row % (2 * s) == 0 &&
+            v->col % (2 * s) == 0) {
+            ENSURE_NEAR(v->nx * l, grad_c(&g, v->row, v->col, 2 * s, 0), 1e-4);
+            ENSURE_NEAR(v->ny * l, grad_c(&g, v->row, v->col, 2 * s, 1), 1e-4);
+            coarse_checked++;
+        }
+    }
+    ENSURE(coarse_checked > 20);
+    /* 2 m further: the same posts, normals moved only as far as the morph */
+    ENSURE(ter_vtra_build(&g, &p, x + 2.0, y + 1.2, &b.m) == TER_OK);
+    ENSURE(a.m.vert_count == b.m.vert_count);
+    double worst = 0;
+    for (size_t i = 0; i < a.m.vert_count; i++) {
+        const ter_vertex *u = a.m.verts + i, *v = b.m.verts + i;
+        if (u->row != v->row || u->col != v->col)
+            continue;
+        const double dn = fabs(u->nx - v->nx) + fabs(u->ny - v->ny);
+        const double span = fabs(u->g1[0] - u->g0[0]) + fabs(u->g1[1] - u->g0[1]);
+        const double sm = (double)(p.max_res << u->level) * g.dy;
+        const double dmax = span * (2.0 * 1.5 / sm) / (p.morph_band * a.m.r0) + 1e-5;
+        ENSURE(dn <= dmax);
+        if (dn > worst)
+            worst = dn;
+    }
+    mesh_free(&a);
+    mesh_free(&b);
+    ter_grid_free(&g);
+    return 0;
+}
+
 const test_case test_terrain_cases[] = {
     {"formula_table", test_formula_table},
     {"counts_every_cell", test_counts_every_cell},
     {"topology_random", test_topology_random},
     {"incremental_equals_full", test_incremental_equals_full},
     {"morph_continuous", test_morph_continuous},
+    {"normals_morph", test_normals_morph},
     {"clipped_small_grid", test_clipped_small_grid},
     {"bad_params", test_bad_params},
     {"culling", test_culling},

@@ -5,6 +5,7 @@
 add_library(auvsim_ui STATIC
   ui_app.c
   ui_panels.c
+  ui_map.c
   ui_platform_sdl.c)
 add_library(auvsim::ui ALIAS auvsim_ui)
 target_include_directories(auvsim_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -118,6 +118,9 @@ typedef struct ui_def {
     double time_scale;         /* 1 = real time */
     bool pin;                  /* place the dynamics, terrain and render threads (hwloc) */
     bool verbose;              /* print where the threads run (stderr) */
+    unsigned effects;          /* REN_FX_* bits the scene starts with (default all) */
+    const char *start;         /* NULL, a bay landmark ("canyon_head", ...) or "X,Y" (m) */
+    double start_heading;      /* rad from north, with start */
 } ui_def;
 
 ui_def ui_default_def(void);

@@ -39,6 +39,7 @@ ui_def ui_default_def(void)
     d.threaded = true;
     d.vsync = true;
     d.time_scale = 1.0;
+    d.effects = REN_FX_ALL;
     return d;
 }
 
@@ -49,6 +50,43 @@ static void status(ui_app *a, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(a->status, sizeof a->status, fmt, ap);
     va_end(ap);
+}
+
+/* --start: a bay landmark or "X,Y"; 20 m above the floor there (half the
+ * depth where it is shallower than 40 m), heading def->start_heading. */
+static int start_at(ui_app *a, const ui_def *def, dyn_state *init, char *err, size_t err_size)
+{
+    double x = NAN, y = NAN;
+    char tail;
+    if (sscanf(def->start, "%lf,%lf%c", &x, &y, &tail) != 2) {
+        ter_bay_desc bd = ter_bay_default();
+        if (def->bay_posts > 0)
+            bd.posts = def->bay_posts;
+        ter_bay_landmark lm[TER_BAY_LANDMARKS];
+        const int n = ter_bay_landmarks(&bd, lm, TER_BAY_LANDMARKS);
+        for (int i = 0; i < n; i++)
+            if (strcmp(def->start, lm[i].name) == 0)
+                x = lm[i].x, y = lm[i].y;
+        if (!isfinite(x)) {
+            snprintf(err, err_size, "--start: '%s' is neither X,Y (m) nor a bay landmark "
+                     "(origin, canyon_head, canyon_shelf, canyon_shelf_break, canyon_slope, "
+                     "canyon_mouth, fan, coast_east)", def->start);
+            return -1;
+        }
+    }
+    const double fl = ter_depth(&a->world.grid, x, y);
+    if (!(isfinite(fl) && fl > 4)) {
+        snprintf(err, err_size, "--start: %.1f, %.1f is outside the grid or on land (floor %.1f m)",
+                 x, y, fl);
+        return -1;
+    }
+    init->pos[0] = x;
+    init->pos[1] = y;
+    init->pos[2] = fl - 20 > fl * 0.5 ? fl - 20 : fl * 0.5;
+    init->quat[0] = cos(def->start_heading / 2);
+    init->quat[1] = init->quat[2] = 0;
+    init->quat[3] = sin(def->start_heading / 2);
+    return 0;
 }
 
 double ui_floor_depth(const ui_app *a, double x, double y)
@@ -376,6 +414,11 @@ void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac)
         case UI_ACT_AUTO: a->tset.auto_res = !a->tset.auto_res; terrain_apply(a); break;
         case UI_ACT_MORPH: a->tset.vtra.morph = !a->tset.vtra.morph; terrain_apply(a); break;
         case UI_ACT_TRAIL: a->trail = !a->trail; break;
+        case UI_ACT_FX + REN_FX_SUN: case UI_ACT_FX + REN_FX_SLOPE:
+        case UI_ACT_FX + REN_FX_CONTOURS: case UI_ACT_FX + REN_FX_DETAIL:
+        case UI_ACT_FX + REN_FX_SNOW: case UI_ACT_FX + REN_FX_ABSORB:
+        case UI_ACT_FX + REN_FX_CAUSTICS: case UI_ACT_FX + REN_FX_SURFACE:
+        case UI_ACT_FX + REN_FX_LOD: a->fx ^= 1u << (row->key - UI_ACT_FX); break;
         case UI_ACT_VSYNC:
             a->vsync = !a->vsync;
             break;
@@ -510,6 +553,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
     a->fullscreen = def->fullscreen;
     a->help = def->help;
     a->wire = def->grid;
+    a->fx = def->effects & REN_FX_ALL;
     hist_init(&a->h_dt);
     hist_init(&a->h_fps);
     for (int i = 0; i < 6; i++) {
@@ -574,6 +618,10 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         a->terrain = eng_terrain_create(&td, &ee);
         if (!a->terrain) {
             snprintf(err, err_size, "terrain thread: %s", ee.msg);
+            ui_destroy(a);
+            return NULL;
+        }
+        if (def->start && start_at(a, def, &init, err, err_size) != 0) {
             ui_destroy(a);
             return NULL;
         }
@@ -1041,6 +1089,7 @@ int ui_frame(ui_app *a)
     const ren_orbit orbit = a->orbit;
     const ren_pos det = a->detached_eye;
     const bool have_det = a->have_detached, trail = a->trail, grid = a->wire, plain = a->plain;
+    const unsigned fx = a->fx;
     int w = a->width, h = a->height;
     pthread_mutex_unlock(&a->lock);
     if (a->plat && ui_platform_has_window(a->plat) && a->vsync != a->vsync_applied) {
@@ -1063,17 +1112,23 @@ int ui_frame(ui_app *a)
     sc.terrain_grid = grid;
     sc.terrain_colour = !plain;
     sc.trail = trail;
+    sc.effects = fx;
+    sc.time_s = snap.t;
     if (a->pool) {
         sc.visibility_m = 60;
         sc.water = ren_rgb(0.20f, 0.45f, 0.55f);
     }
     if (a->have_grid) {
+        /* Clearer than real coastal water so that a canyon wall reads from
+         * half a kilometre (the fog still hides the far slope). */
+        sc.visibility_m = 900;
         sc.ramp_min = 0;
         sc.ramp_max = a->world.grid.emin < -10 ? -a->world.grid.emin : 100;
     }
     double nose = a->veh.station_x[a->veh.station_count - 1] + 0.35;
     double floor = ui_floor_depth(a, snap.state.pos[0], snap.state.pos[1]);
-    double sat_alt = orbit.dist * 5; /* U / O and the wheel zoom it too */
+    /* The map's half height: 3 km over the bay, 27 m over the pool; U / O and the wheel zoom it. */
+    double sat_alt = orbit.dist * (a->pool ? 3 : 250);
     ren_camera_for_view(view, &orbit, sc.H, have_det ? &det : NULL, nose, sat_alt, &sc.cam);
     if (view == REN_VIEW_DETACHED && !have_det) {
         /* Started detached: stay where the orbit put the observer first. */
@@ -1151,6 +1206,8 @@ int ui_frame(ui_app *a)
     ren_draw_scene(r, &sc);
     ren_2d_begin(r);
     pthread_mutex_lock(&a->lock);
+    if (view == REN_VIEW_SATELLITE)
+        ui_map_draw(a, &sc);
     ui_panels_draw(a);
     pthread_mutex_unlock(&a->lock);
     ren_2d_end(r);

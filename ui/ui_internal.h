@@ -68,6 +68,7 @@ enum {
     UI_ACT_LOAD_VEHICLE,
     UI_ACT_TRAIL,
     UI_ACT_VSYNC,
+    UI_ACT_FX = 200, /* + ren_fx: toggle that effect */
 };
 
 typedef struct ui_hist {
@@ -118,6 +119,7 @@ struct ui_app {
     bool have_detached;
     ren_pos last_eye;
     bool trail, vsync, fullscreen, wire, plain;
+    unsigned fx; /* REN_FX_* bits (the Terrain panel's effect toggles) */
     bool vsync_applied;
 
     /* panels and input */
@@ -158,6 +160,9 @@ void ui_panels_default_layout(ui_app *a);
 int ui_panel_height(const ui_app *a, ui_panel_id p, int nrows);
 int ui_panel_rows_shown(const ui_app *a, ui_panel_id p, int nrows);
 void ui_panels_draw(ui_app *a);
+/* ui_map.c: the satellite map's furniture (vehicle arrow, track, scale bar,
+ * legend), drawn in the 2-D batch over the scene (render thread). */
+void ui_map_draw(ui_app *a, const ren_scene *sc);
 int ui_row_h(const ui_app *a);
 int ui_title_h(const ui_app *a);
 

@@ -152,6 +152,16 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
             snprintf(r->value, sizeof r->value, "chose H %d, L %d", a->chosen_h, a->chosen_l);
         r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_MORPH, "morph", "Morph bands");
         r->on = a->tset.vtra.morph;
+        for (int f = 0; f < REN_FX_COUNT; f++) {
+            static const char *fx_labels[REN_FX_COUNT] = {
+                "Sun through the water", "Slope shading", "Depth contours",
+                "Floor detail (motion)", "Marine snow", "Absorption (red first)",
+                "Caustics", "Sea surface", "Vehicle detail levels"};
+            char nm[24];
+            snprintf(nm, sizeof nm, "fx-%s", ren_fx_name((ren_fx)f));
+            r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_FX + f, nm, fx_labels[f]);
+            r->on = (a->fx >> f) & 1u;
+        }
         break;
     case UI_PANEL_COEFFICIENTS: {
         r = add(rows, &n, UI_ROW_PATH, UI_ACT_SAVE_VEHICLE, "save", "Save to");
@@ -349,13 +359,10 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
         snprintf(buf, sizeof buf, "mesh: %zu triangles, built in %.1f ms", a->mesh_tris,
                  a->mesh_build_ms);
         ren_2d_text(r, x + 6, y, a->have_grid ? buf : "no terrain in this world", DIM);
-        ren_2d_ramp(r, x + 6, y + lh + 2, w - 12, 12);
-        ren_2d_text(r, x + 6, y + lh + 16, "0 m", DIM);
-        snprintf(buf, sizeof buf, "%.0f m", a->have_grid ? (double)a->world.grid.emax * -1 : 0.0);
-        snprintf(buf, sizeof buf, "%.0f m", a->have_grid ? -(double)a->world.grid.emin : 0.0);
-        text_right(r, x + w - 6, y + lh + 16, buf, DIM);
-        snprintf(buf, sizeof buf, "%.0f", a->have_grid ? -(double)a->world.grid.emin / 4 : 0.0);
-        ren_2d_text(r, x + 6 + (w - 12) * 0.5f - 10, y + lh + 16, buf, DIM);
+        /* The legend of the colours the scene uses (depth, m). */
+        ren_2d_legend(r, x + 6, y + lh + 2, w - 48, 12, 0,
+                      a->have_grid && a->world.grid.emin < -10 ? -a->world.grid.emin : 100, DIM);
+        text_right(r, x + w - 6, y + lh + 2, "m", DIM);
         break;
     case UI_PANEL_COEFFICIENTS:
         snprintf(buf, sizeof buf, "M diag X %.0f  Y %.0f  Z %.0f", a->veh.mass_matrix[0][0],
