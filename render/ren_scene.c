@@ -84,12 +84,16 @@ static const char *const fs_terrain[] = {
     "    o_col = vec4(fogged(c * (0.30 + 0.75 * diff), v_rel), 1.0);\n"
     "    return;\n"
     "  }\n"
-    "  float steep = 1.0 + n.z;\n" /* 1 - cos(slope) */
+    "  float steep = length(n.xy);\n" /* sin(slope) */
+    "  vec3 nl = n;\n" /* the normal the light sees */
     "  if ((u_fx & FX_SLOPE) != 0) {\n"
-    "    float k = smoothstep(0.03, 0.30, steep);\n"
-    "    c = mix(c, vec3(0.45, 0.42, 0.40) * (0.6 + 0.4 * c.g), 0.65 * k) * (1.0 - 0.30 * k);\n"
+    /* walls tinted as bare rock and darkened; the light sees the relief
+     * exaggerated 2.5 times, so a 10 deg canyon wall reads from afar */
+    "    float k = smoothstep(0.06, 0.40, steep);\n"
+    "    c = mix(c, vec3(0.50, 0.44, 0.38) * (0.7 + 0.3 * c.g), 0.55 * k) * (1.0 - 0.25 * k);\n"
+    "    nl = normalize(vec3(n.xy * 2.5, n.z));\n"
     "  }\n"
-    "  if ((u_fx & FX_DETAIL) != 0 && u_map == 0) c *= 1.0 + 0.55 * detail(w);\n"
+    "  if ((u_fx & FX_DETAIL) != 0 && u_map == 0) c *= 1.0 + 0.45 * detail(w);\n"
     "  if ((u_fx & FX_CONTOURS) != 0 && depth >= 0.0) {\n"
     "    float minor = contour(depth, u_contour), major = contour(depth, 5.0 * u_contour);\n"
     "    c *= 1.0 - 0.25 * minor - 0.35 * major;\n"
@@ -100,12 +104,12 @@ static const char *const fs_terrain[] = {
     "    float hs = max(dot(ne, vec3(0.5, -0.5, -0.7071)), 0.0);\n"
     "    lit = c * (0.40 + 0.80 * hs);\n"
     "  } else if ((u_fx & FX_SUN) != 0) {\n"
-    "    float diff = max(dot(n, u_light), 0.0);\n"
+    "    float diff = max(dot(nl, u_light), 0.0);\n"
     "    vec3 sun = sunlight(depth);\n"
     "    float caus = (u_fx & FX_CAUSTICS) != 0 && depth < 40.0 ? caustic(w, depth) * max(-n.z, 0.0) : 0.0;\n"
     "    lit = c * (0.22 * sun + sun * (0.95 * diff) * (1.0 + 1.4 * caus));\n"
     "  } else {\n"
-    "    float diff = max(dot(n, u_light), 0.0);\n"
+    "    float diff = max(dot(nl, u_light), 0.0);\n"
     "    lit = c * (0.30 + 0.75 * diff);\n"
     "  }\n"
     "  o_col = vec4(fogged(lit, v_rel), 1.0);\n"
