@@ -8,7 +8,7 @@
  * The water's numbers are a pilot's reading aid shaped like the physics,
  * not a radiometric model: sunlight falls off with depth per channel with
  * e-folding depths of 40 m (red), 120 m (green) and 200 m (blue) over an
- * ambient floor of 30 % (so the abyss stays readable), and along the line
+ * ambient floor of 40 % (so the abyss stays readable), and along the line
  * of sight red is taken 2.2 times and blue 0.8 times as fast as the fog's
  * visibility says. */
 #include "ren_internal.h"
@@ -20,7 +20,7 @@
 
 static const float k_sun[3] = {1.0f / 40.0f, 1.0f / 120.0f, 1.0f / 200.0f};
 static const float k_view[3] = {2.2f, 1.0f, 0.8f};
-static const float sun_ambient = 0.30f;
+static const float sun_ambient = 0.40f;
 
 /* ------------------------------------------------------------ names */
 

@@ -74,12 +74,14 @@ typedef struct ren_prog {
     "float caustic(vec2 w, float depth) {\n"                                               \
     "  vec2 p = w * (6.2831853 / 4096.0);\n"                                               \
     "  float t = u_time;\n"                                                                \
-    "  float v = sin(dot(p, vec2(2731.0, 1187.0)) + 1.1 * t)\n"                            \
-    "          + sin(dot(p, vec2(-1543.0, 2618.0)) - 0.9 * t)\n"                           \
-    "          + sin(dot(p, vec2(-1920.0, -2265.0)) + 0.7 * t + sin(dot(p, vec2(640.0, 384.0))));\n" \
-    "  float c = 1.0 - min(abs(v), 1.0);\n"                                                \
+    "  float v1 = sin(dot(p, vec2(2731.0, 1187.0)) + 1.1 * t)\n"                           \
+    "           + sin(dot(p, vec2(-1543.0, 2618.0)) - 0.9 * t + sin(dot(p, vec2(640.0, 384.0))));\n" \
+    "  float v2 = sin(dot(p, vec2(-1920.0, -2265.0)) + 0.7 * t)\n"                         \
+    "           + sin(dot(p, vec2(2944.0, -1408.0)) - 1.3 * t + sin(dot(p, vec2(-512.0, 896.0))));\n" \
+    "  float c = 1.0 - min(min(abs(v1), abs(v2)), 1.0);\n" /* two crossing line sets: a net */ \
+    "  c = c * c; c = c * c;\n"                                                            \
     "  float blur = clamp(length(fwidth(w)) * 2.0, 0.0, 1.0);\n"                           \
-    "  return mix(c * c * c, 0.3, blur) * exp(-depth / 7.0);\n"                           \
+    "  return 0.6 * mix(c, 0.12, blur) * exp(-depth / 7.0);\n"                            \
     "}\n"
 
 /* ren_fx bits as the shaders test them. */

@@ -90,19 +90,19 @@ static const char *const fs_terrain[] = {
     /* walls tinted as bare rock and darkened; the light sees the relief
      * exaggerated 2.5 times, so a 10 deg canyon wall reads from afar */
     "    float k = smoothstep(0.06, 0.40, steep);\n"
-    "    c = mix(c, vec3(0.50, 0.44, 0.38) * (0.7 + 0.3 * c.g), 0.55 * k) * (1.0 - 0.25 * k);\n"
+    "    c = mix(c, vec3(0.50, 0.44, 0.38) * (0.7 + 0.3 * c.g), 0.55 * k) * (1.0 - (u_map != 0 ? 0.0 : 0.25) * k);\n"
     "    nl = normalize(vec3(n.xy * 2.5, n.z));\n"
     "  }\n"
     "  if ((u_fx & FX_DETAIL) != 0 && u_map == 0) c *= 1.0 + 0.45 * detail(w);\n"
     "  if ((u_fx & FX_CONTOURS) != 0 && depth >= 0.0) {\n"
     "    float minor = contour(depth, u_contour), major = contour(depth, 5.0 * u_contour);\n"
-    "    c *= 1.0 - 0.25 * minor - 0.35 * major;\n"
+    "    c *= 1.0 - 0.22 * minor - 0.30 * major;\n"
     "  }\n"
     "  vec3 lit;\n"
-    "  if (u_map != 0) {\n" /* hillshade, relief exaggerated 4x */
-    "    vec3 ne = normalize(vec3(n.xy * 4.0, n.z));\n"
+    "  if (u_map != 0) {\n" /* hillshade, relief exaggerated 3x, never black */
+    "    vec3 ne = normalize(vec3(n.xy * 3.0, n.z));\n"
     "    float hs = max(dot(ne, vec3(0.5, -0.5, -0.7071)), 0.0);\n"
-    "    lit = c * (0.40 + 0.80 * hs);\n"
+    "    lit = c * (0.58 + 0.60 * hs);\n"
     "  } else if ((u_fx & FX_SUN) != 0) {\n"
     "    float diff = max(dot(nl, u_light), 0.0);\n"
     "    vec3 sun = sunlight(depth);\n"

@@ -27,6 +27,8 @@ void ui_map_draw(ui_app *a, const ren_scene *sc)
     ren_2d_line(r, W / 2, 8, W / 2 - 6, 20, 2, fg);
     ren_2d_line(r, W / 2, 8, W / 2 + 6, 20, 2, fg);
     ren_2d_text(r, W / 2 - ren_text_width(r, "N") / 2, 20, "N", fg);
+    if (!sc->terrain)
+        return; /* the pool: no bathymetry, no legend */
     /* The legend bottom-right: depth in metres. */
     const float lw = 280, lx = W - lw - 50, ly = H - lh - 52;
     ren_2d_rect(r, lx - 8, ly - lh - 6, lw + 56, 2 * lh + 36, (ren_rgba){0, 0, 0, 0.55f});
