@@ -1037,7 +1037,6 @@ static int test_normals_morph(void)
     /* 2 m further: the same posts, normals moved only as far as the morph */
     ENSURE(ter_vtra_build(&g, &p, x + 2.0, y + 1.2, &b.m) == TER_OK);
     ENSURE(a.m.vert_count == b.m.vert_count);
-    double worst = 0;
     for (size_t i = 0; i < a.m.vert_count; i++) {
         const ter_vertex *u = a.m.verts + i, *v = b.m.verts + i;
         if (u->row != v->row || u->col != v->col)
@@ -1047,8 +1046,6 @@ static int test_normals_morph(void)
         const double sm = (double)(p.max_res << u->level) * g.dy;
         const double dmax = span * (2.0 * 1.5 / sm) / (p.morph_band * a.m.r0) + 1e-5;
         ENSURE(dn <= dmax);
-        if (dn > worst)
-            worst = dn;
     }
     mesh_free(&a);
     mesh_free(&b);
