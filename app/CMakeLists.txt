@@ -16,3 +16,4 @@ set_target_properties(auvsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINAR
 # The stress campaign's shard files are JSON, read and written with json-c.
 pkg_check_modules(JSONC REQUIRED IMPORTED_TARGET json-c)
 target_link_libraries(auvsim PRIVATE PkgConfig::JSONC)
+install(TARGETS auvsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
