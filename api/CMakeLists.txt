@@ -62,7 +62,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/auvsim.pc DESTINATION ${CMAKE_INSTALL_
 # The Python package (ctypes, standard library only): importable from the
 # build tree (PYTHONPATH=<build>/python) and after install.
 find_package(Python3 COMPONENTS Interpreter)
-set(AUVSIM_PYTHON_EXECUTABLE "${Python3_EXECUTABLE}" PARENT_SCOPE)
+# tests/ runs the Python tests with the same interpreter.
+set(AUVSIM_PYTHON "${Python3_EXECUTABLE}" CACHE INTERNAL "python3 for the tests")
 if(Python3_FOUND)
   # Debian's interpreters look in dist-packages, others in site-packages.
   execute_process(COMMAND ${Python3_EXECUTABLE} -c

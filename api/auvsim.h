@@ -227,7 +227,8 @@ AUV_API auv_status auv_sim_timing(const auv_sim *sim, auv_timing *out, size_t si
 
 #define AUV_AXES 6  /* surge X, sway Y, heave Z, roll K, pitch M, yaw N */
 #define AUV_PARTS 7 /* Newton-Euler, angular-angular, linear-angular,
-                       linear-linear, cross-flow, hydrostatic, constraint */
+                       linear-linear and control, cross-flow drag,
+                       hydrostatic, constraints and contact */
 
 typedef struct auv_forces {
     double tau[AUV_AXES];    /* body-axis forces (N) and moments (N m) */
@@ -254,7 +255,7 @@ AUV_API auv_status auv_sim_contacts(const auv_sim *sim, int vehicle, auv_contact
                                     int max, size_t size, int *kept, int *total);
 
 /* Names for indices, NULL when out of range: "surge" .. "yaw";
- * "Newton-Euler" .. "constraint"; "rudder" .. "rpm"; "sand", "rock",
+ * "Newton-Euler" .. "constraints and contact"; "rudder" .. "rpm"; "sand", "rock",
  * "silt", "concrete", "surface"; "south wall" .. "surface". */
 AUV_API const char *auv_axis_name(int axis);
 AUV_API const char *auv_part_name(int part);

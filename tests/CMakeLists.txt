@@ -102,3 +102,12 @@ set_tests_properties(determinism PROPERTIES LABELS "threads")
 add_test(NAME stress_shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_shards.sh
   $<TARGET_FILE:auvsim>)
 set_tests_properties(stress_shards PROPERTIES LABELS "cli")
+
+# The embedding API (docs/library.md): bad use from C against libauvsim.so;
+# the Python bindings against `auvsim run`'s CSV, bit for bit, and snapshot
+# restarts; the C example built and run against the installed library.
+add_executable(auvsim_api_tests test_api.c)
+target_link_libraries(auvsim_api_tests PRIVATE auvsim_flags auvsim::auvsim m)
+add_test(NAME api COMMAND auvsim_api_tests)
+set_tests_properties(api PROPERTIES LABELS "unit")
+include(${CMAKE_CURRENT_SOURCE_DIR}/api_tests.cmake)

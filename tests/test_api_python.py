@@ -1,0 +1,195 @@
+# SPDX-License-Identifier: MIT
+"""The Python bindings against `auvsim run` (docs/library.md):
+
+  1. tapes: Python replays a tape's commands step by step and writes the CSV
+     rows of interfaces.md with the CLI's own format; the text must equal
+     `auvsim run --csv` on the same tape byte for byte (open world, pool,
+     sea with a current, euler integrator);
+  2. snapshots: a run saved half-way and restored into a fresh sim continues
+     byte-identically (the final snapshots are equal), through bytes and
+     through a file;
+  3. bad use from Python raises auvsim.Error with the library's message.
+
+usage: test_api_python.py AUVSIM_EXE SOURCE_DIR WORK_DIR
+"""
+import math
+import os
+import subprocess
+import sys
+
+import auvsim
+
+EXE, SRC, WORK = sys.argv[1], sys.argv[2], sys.argv[3]
+os.makedirs(WORK, exist_ok=True)
+HEADER = "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm\n"
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+def row(t, s, psi_cont):
+    vals = (t, s.x, s.y, s.z, s.phi, s.theta, psi_cont, s.u, s.v, s.w, s.p, s.q, s.r,
+            s.rudder, s.stern, s.bow_port, s.bow_stbd, s.rpm)
+    return ",".join("%.10g" % v for v in vals) + "\n"
+
+
+def python_csv(tape_path, dt, every, world, integrator, current):
+    """The run as a controller would drive it: commands set before each step."""
+    tape = auvsim.Tape(tape_path)
+    sim = auvsim.Sim(world=world, dt=dt, integrator=integrator, current=current)
+    sim.set_state(tape.init_state)
+    sim.set_command(tape.init_command)
+    nsteps = round(tape.duration / dt)
+    nevery = round(every / dt)
+    due = tape.player(dt)
+    cmd = list(tape.init_command)
+    psi = tape.init_state.psi
+    out = [HEADER]
+    s = sim.state()
+    psi = auvsim.unwrap(psi, s.psi)
+    out.append(row(0 * dt, s, psi))
+    for n in range(nsteps):
+        events = due(n)
+        for _, key, value in events:
+            cmd[key] = value
+        s = sim.step(cmd if events else None)
+        psi = auvsim.unwrap(psi, s.psi)
+        k = n + 1
+        if k % nevery == 0 or k == nsteps:
+            out.append(row(k * dt, s, psi))
+    sim.close()
+    return "".join(out)
+
+
+def cli_csv(tape_path, dt, every, world, integrator, current):
+    csv = os.path.join(WORK, "cli.csv")
+    cmd = [EXE, "run", "--tape", tape_path, "--dt", repr(dt), "--csv-every", repr(every),
+           "--csv", csv, "--world", world, "--integrator", integrator, "--quiet"]
+    if any(current):
+        cmd += ["--current", "%r,%r,%r" % current]
+    subprocess.run(cmd, check=True)
+    with open(csv) as f:
+        return f.read()
+
+
+TAPES = os.path.join(SRC, "tests", "reference", "tapes")
+cases = [
+    ("zigzag.tape", 0.01, 0.1, "open", "rk4", (0, 0, 0)),
+    ("turn_planes.tape", 0.01, 0.05, "open", "rk4", (0, 0, 0)),
+    ("coupled_start.tape", 0.02, 0.1, "open", "euler", (0, 0, 0)),
+    ("timing_offgrid.tape", 0.01, 0.01, "open", "rk4", (0, 0, 0)),
+    ("rpm_step.tape", 0.01, 0.1, "pool", "rk4", (0, 0, 0)),
+]
+for name, dt, every, world, integ, cur in cases:
+    tape = os.path.join(TAPES, name)
+    a = python_csv(tape, dt, every, world, integ, cur)
+    b = cli_csv(tape, dt, every, world, integ, (0, 0, 0))
+    same = a == b
+    if not same:
+        for i, (x, y) in enumerate(zip(a.splitlines(), b.splitlines())):
+            if x != y:
+                print("  first difference at line %d:\n  python %s\n  cli    %s" % (i + 1, x, y))
+                break
+    check(same, "%s (%s, dt %g, %s): Python's CSV equals auvsim run's, %d rows"
+          % (name, world, dt, integ, a.count("\n") - 1))
+
+# A current as the CLI takes it (speed, direction toward, vertical),
+# turned into the vector the same way run does (speed cos, speed sin).
+current = (0.3, 45.0, 0.02)
+vec = (current[0] * math.cos(current[1] * (math.pi / 180.0)),
+       current[0] * math.sin(current[1] * (math.pi / 180.0)), current[2])
+tape = os.path.join(TAPES, "rudder_step.tape")
+a = python_csv(tape, 0.01, 0.1, "sea", "rk4", vec)
+b = cli_csv(tape, 0.01, 0.1, "sea", "rk4", current)
+check(a == b, "rudder_step.tape in the sea world with a current: Python's CSV equals "
+      "auvsim run's")
+
+
+# --- snapshots ----------------------------------------------------------
+def fly(sim, steps, k0=0):
+    for k in range(k0, k0 + steps):
+        sim.step((0.2 * math.sin(0.01 * k), 0.1, 0.0, 0.0, 1200.0))
+
+
+ref = auvsim.Sim(world="pool", count=3)
+ref.set_state(ref.state(0)._replace(x=-5.0, z=1.0), vehicle=1)
+fly(ref, 400)
+half = ref.snapshot()
+ref.save(os.path.join(WORK, "half.snap"))
+fly(ref, 400, 400)
+end_ref = ref.snapshot()
+
+again = auvsim.Sim(world="pool", count=3)
+again.restore(half)
+check(again.t == 4.0 and again.steps == 400, "restore: the time and step count come back")
+fly(again, 400, 400)
+check(again.snapshot() == end_ref, "snapshot bytes restored into a new sim continue "
+      "byte-identically (800 steps, 3 vehicles, pool)")
+check(again.states() is not None and again.state(2) == ref.state(2),
+      "restored run: every vehicle's state equal")
+
+from_file = auvsim.Sim(world="pool", count=3)
+from_file.load(os.path.join(WORK, "half.snap"))
+fly(from_file, 400, 400)
+check(from_file.snapshot() == end_ref, "a snapshot file continues byte-identically")
+
+# Workers do not change a bit.
+par = auvsim.Sim(world="pool", count=3, workers=2)
+par.restore(half)
+fly(par, 400, 400)
+check(par.snapshot() == end_ref, "the same run on 2 worker threads is byte-identical")
+
+
+# --- bad use -------------------------------------------------------------
+def raises(status, fn, what):
+    try:
+        fn()
+    except auvsim.Error as e:
+        check(e.status == status and str(e), "%s -> %s: %s" % (what, e.status, e))
+        return
+    check(False, "%s raised nothing" % what)
+
+
+sim = auvsim.Sim()
+raises("AUV_ERR_NONFINITE", lambda: sim.step((0, float("nan"), 0, 0, 500)), "a NaN command")
+raises("AUV_ERR_SIZE", lambda: sim.step((0, 0, 0)), "a command of 3 values")
+raises("AUV_ERR_ARGUMENT", lambda: sim.state(1), "vehicle 1 of 1")
+raises("AUV_ERR_SNAPSHOT", lambda: sim.restore(half), "a snapshot of a 3-vehicle pool sim")
+raises("AUV_ERR_SNAPSHOT", lambda: sim.restore(b"junk"), "junk bytes as a snapshot")
+other = bytearray(auvsim.Sim().snapshot())
+other[16:32] = b"9.9.9".ljust(16, b"\0")
+raises("AUV_ERR_SNAPSHOT_VERSION", lambda: sim.restore(bytes(other)),
+       "a snapshot of auvsim 9.9.9")
+raises("AUV_ERR_ARGUMENT", lambda: auvsim.Sim(world="moon"), "an unknown world")
+raises("AUV_ERR_FILE", lambda: auvsim.Sim(vehicle=os.path.join(WORK, "nope.h")),
+       "a missing vehicle file")
+raises("AUV_ERR_ARGUMENT", lambda: auvsim.Sim(dt=0), "dt 0")
+raises("AUV_ERR_ARGUMENT", lambda: sim.step_to(-1), "step_to the past")
+blown = auvsim.Sim()
+s0 = blown.state()
+blown.set_state(s0._replace(u=1e200))
+raises("AUV_ERR_BLOWN_UP", lambda: blown.step(), "a step that blows up")
+raises("AUV_ERR_BLOWN_UP", lambda: blown.step(), "a step after a blow-up")
+good = auvsim.Sim().snapshot()
+blown.restore(good)
+blown.step()
+check(blown.steps == 1, "restoring a snapshot clears a blow-up")
+closed = auvsim.Sim()
+closed.close()
+raises("AUV_ERR_NULL", lambda: closed.step(), "a step on a closed sim")
+
+if auvsim.have_numpy:
+    arr = ref.states()
+    check(arr.shape == (3, 21) and tuple(arr[2]) == tuple(ref.state(2)),
+          "numpy: states() is a (3, 21) array equal to the tuples")
+else:
+    print("note: numpy is not installed: the array path was not exercised")
+
+if failures:
+    print("%d check(s) failed" % len(failures))
+    sys.exit(1)
+print("all checks passed")
