@@ -83,3 +83,9 @@ if(Python3_FOUND)
   install(FILES python/auvsim/__init__.py ${CMAKE_CURRENT_BINARY_DIR}/install/_location.py
     DESTINATION ${AUVSIM_PYTHON_DIR}/auvsim)
 endif()
+
+# bench/api_bench.py's C side: a step through the API from C.
+add_executable(auvsim_api_bench ${PROJECT_SOURCE_DIR}/bench/api_step.c)
+target_link_libraries(auvsim_api_bench PRIVATE auvsim_flags auvsim_shared m)
+set_target_properties(auvsim_api_bench PROPERTIES OUTPUT_NAME auvsim-api-bench
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -26,6 +26,7 @@ import collections
 import ctypes
 import ctypes.util
 import os
+import struct
 
 try:  # optional
     import numpy as _np
@@ -90,6 +91,9 @@ class _Config(ctypes.Structure):
 class _State(ctypes.Structure):
     _fields_ = [("pos", _d * 3), ("quat", _d * 4), ("nu", _d * 6), ("act", _d * 5),
                 ("euler", _d * 3)]
+
+
+_STATE_SIZE = ctypes.sizeof(_State)
 
 
 class _Forces(ctypes.Structure):
@@ -218,6 +222,10 @@ def _enc(s):
     return None if s is None else os.fsencode(s)
 
 
+_make_state = State._make
+_unpack_state = struct.Struct("=%dd" % STATE_LEN).unpack_from  # faster than ctypes' items
+
+
 def _state_tuple(s):
     return State(*s.pos, *s.quat, *s.nu, *s.act, *s.euler)
 
@@ -264,6 +272,7 @@ class Sim:
         self.count = _lib.auv_sim_count(h)
         self.dt = _lib.auv_sim_dt(h)
         self._st = _State()
+        self._pst = ctypes.byref(self._st)
         self._cmd = (_d * COMMAND_LEN)()
 
     # -- lifetime -----------------------------------------------------------
@@ -350,16 +359,12 @@ class Sim:
         return its state, as HoloOcean's env.step(action) does."""
         h = self._handle()
         if command is not None:
-            c = self._cmd
             try:
-                if len(command) != COMMAND_LEN:
-                    raise Error(2, "command: %d values, expected %d"
-                                % (len(command), COMMAND_LEN))
-                for i in range(COMMAND_LEN):
-                    c[i] = command[i]
-            except TypeError:
-                raise Error(2, "command: expected %d numbers" % COMMAND_LEN) from None
-            self._check(_lib.auv_sim_set_command(h, vehicle, c, COMMAND_LEN))
+                self._cmd[:] = command  # ctypes checks the length and the types
+            except (TypeError, ValueError):
+                raise Error(2, "command: expected %d numbers (rudder, stern, bow_port, "
+                            "bow_stbd in rad, rpm), got %r" % (COMMAND_LEN, command)) from None
+            self._check(_lib.auv_sim_set_command(h, vehicle, self._cmd, COMMAND_LEN))
         self._check(_lib.auv_sim_step(h, steps))
         return self.state(vehicle)
 
@@ -380,10 +385,10 @@ class Sim:
     # -- state --------------------------------------------------------------
     def state(self, vehicle=0):
         """Vehicle's state as a State named tuple."""
-        s = self._st
-        self._check(_lib.auv_sim_state(self._handle(), vehicle, ctypes.byref(s),
-                                       ctypes.sizeof(s)))
-        return _state_tuple(s)
+        rc = _lib.auv_sim_state(self._handle(), vehicle, self._pst, _STATE_SIZE)
+        if rc:
+            self._check(rc)
+        return _make_state(_unpack_state(self._st))
 
     def state_array(self, vehicle=0):
         """Vehicle's state as a numpy array of 21 (needs numpy)."""
