@@ -111,7 +111,7 @@ typedef struct auv_config {
     const char *vehicle;    /* vehicle file (docs/vehicle-files.md); NULL: the
                                built-in NPS AUV II, vehicles/nps_auv2.h */
     const char *world;      /* as `auvsim run --world`: "open" (NULL), "sea",
-                               "pool", "bay", "terrain:FILE" */
+                               "pool", "bay", "terrain:FILE", "tiles:DIR" */
     int count;              /* vehicles, 1 .. 100000 (all of this vehicle file) */
     double dt;              /* step, s: (0, 1], and within the world's limit */
     const char *integrator; /* "rk4" (NULL), "euler", "modified-euler" */
