@@ -13,6 +13,7 @@ static const struct {
 } commands[] = {
     {"pilot", cmd_pilot, "the desktop piloting window (the main job)"},
     {"run", cmd_run, "run a vehicle through a tape headless, as fast as possible, to CSV"},
+    {"mission", cmd_mission, "mission run F | mission check F: fly a mission file under the autopilot"},
     {"demo", cmd_demo, "a built-in headless mission over the built-in bay, printing telemetry"},
     {"bench", cmd_bench, "benchmark tables: dynamics | engine | terrain | frames | worlds"},
     {"stress", cmd_stress, "constraint and collision stress test"},
@@ -29,7 +30,7 @@ static void usage(FILE *f)
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(f, "  %-9s %s\n", commands[i].name, commands[i].summary);
     fprintf(f, "\nexit codes: 0 success, 1 bad input file or a failed run, 2 usage error,\n"
-               "3 no display (pilot)\n");
+               "3 no display (pilot), 4 mission aborted (mission run)\n");
 }
 
 int main(int argc, char **argv)

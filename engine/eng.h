@@ -91,6 +91,14 @@ typedef enum eng_mode {
 const char *eng_mode_name(eng_mode m);   /* "auto", "serial", "equations", "fleet" */
 eng_mode eng_mode_find(const char *name); /* ENG_MODE_COUNT if unknown */
 
+/* A per-vehicle controller (an autopilot): called at the start of every
+ * step n of vehicle `vehicle` (not frozen) with its state, before the
+ * integration, on whichever thread steps that vehicle; it may rewrite the
+ * vehicle's commands. It must touch only that vehicle's data behind ctx, so
+ * that the fleet stays bit-identical in every mode and worker count. */
+typedef void eng_control_fn(void *ctx, int vehicle, uint64_t n, const dyn_state *s,
+                            dyn_command *cmd);
+
 typedef struct eng_fleet_def {
     const dyn_vehicle *vehicle; /* shared, read-only while the fleet lives */
     int count;                  /* vehicles, 1 .. 100000 */
@@ -103,6 +111,8 @@ typedef struct eng_fleet_def {
     double dt;          /* s */
     dyn_env env;
     int block;          /* vehicles per block (0: chosen) */
+    eng_control_fn *control; /* NULL: the commands are left as they are */
+    void *control_ctx;
 } eng_fleet_def;
 
 eng_fleet_def eng_fleet_default_def(void);

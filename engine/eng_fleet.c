@@ -81,6 +81,7 @@ struct eng_fleet {
 
     uint64_t bar_rounds;
     double bar_wait_s;
+    uint64_t steps; /* steps taken: the n the controller is given */
 };
 
 static double now_s(void)
@@ -152,6 +153,13 @@ static void wait_bar(eng_fleet *f, int thread)
     }
 }
 
+/* The vehicle's controller, before its step (on the thread that steps it). */
+static void control(eng_fleet *f, int i)
+{
+    if (f->def.control)
+        f->def.control(f->def.control_ctx, i, f->steps, &f->states[i], &f->cmds[i]);
+}
+
 /* FLEET and SERIAL: whole steps of the blocks this thread owns. */
 static void step_blocks(eng_fleet *f, int thread)
 {
@@ -162,6 +170,7 @@ static void step_blocks(eng_fleet *f, int thread)
         for (int i = lo; i < hi; i++) {
             if (f->frozen[i])
                 continue;
+            control(f, i);
             dyn_error err;
             if (dyn_step(v, &f->states[i], &f->cmds[i], &f->def.env, f->def.dt,
                          f->def.integrator, &f->forces[i], NULL, NULL, &err) != DYN_OK)
@@ -222,8 +231,10 @@ static void step_equations(eng_fleet *f, int thread)
         block_range(f, b, &lo, &hi);
         for (int i = lo; i < hi; i++) {
             f->failing[i] = 0;
-            if (!f->frozen[i])
+            if (!f->frozen[i]) {
+                control(f, i);
                 dyn_stepper_begin(&f->steppers[i], v, &f->states[i], &f->def.env);
+            }
         }
     }
     wait_bar(f, thread);
@@ -268,6 +279,7 @@ static void step_one_block(eng_fleet *f)
     for (int i = 0; i < f->count; i++) {
         f->failing[i] = 0;
         if (!f->frozen[i]) {
+            control(f, i);
             dyn_stepper_begin(&f->steppers[i], v, &f->states[i], &f->def.env);
             live++;
         }
@@ -564,6 +576,7 @@ int eng_fleet_step(eng_fleet *f)
         if (f->threads > 1)
             wait_bar(f, 0); /* all done */
     }
+    f->steps++;
     /* Merge the failures in vehicle order (each vehicle fails on one thread). */
     int newly = 0;
     for (int t = 0; t < f->threads; t++) {

@@ -1,0 +1,483 @@
+/* SPDX-License-Identifier: MIT
+ * auvsim mission run | check: a mission file (docs/interfaces.md, section
+ * Missions) flown headless by the vehicle's own autopilot, as fast as
+ * possible, through the engine's fleet (the pilot runs inside its step), to
+ * the CSV and the event log; exit 4 when the mission was aborted. */
+#include "cli_util.h"
+#include "wld.h"
+
+#include "dyn.h"
+#include "eng.h"
+#include "gnc.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+enum { CLI_ABORTED = 4 };
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+#define MISSION_CSV_HEADER                                                               \
+    "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm,leg,psi_ref,z_ref," \
+    "u_ref,xte,nav_x,nav_y,nav_z,altitude\n"
+#define MISSION_EVENTS_HEADER "t,kind,leg,detail\n"
+
+typedef struct mission_opts {
+    const char *path, *world, *vehicle, *csv_path, *events_path, *law_s, *nav_s;
+    double dt, every, rate, duration;
+    long workers, seed;
+    eng_mode mode;
+    int quiet;
+} mission_opts;
+
+/* An output written under a temporary name and renamed when the run ends,
+ * so that nothing half-written is left under the asked name ('-': stdout). */
+typedef struct out_file {
+    const char *path;
+    char tmp[4096];
+    FILE *f;
+} out_file;
+
+static int out_open(out_file *o, const char *path, const char *header)
+{
+    memset(o, 0, sizeof *o);
+    o->path = path;
+    if (!path)
+        return 0;
+    if (strcmp(path, "-") == 0) {
+        o->f = stdout;
+    } else {
+        snprintf(o->tmp, sizeof o->tmp, "%s.tmp.%ld", path, (long)getpid());
+        o->f = fopen(o->tmp, "w");
+        if (!o->f) {
+            fprintf(stderr, "%s: cannot write: ", path);
+            perror(NULL);
+            return -1;
+        }
+    }
+    fputs(header, o->f);
+    return 0;
+}
+
+static int out_close(out_file *o, int keep)
+{
+    if (!o->f)
+        return 0;
+    if (o->f == stdout) {
+        o->f = NULL;
+        return fflush(stdout) == 0 ? 0 : -1;
+    }
+    int bad = fflush(o->f) != 0;
+    bad = ferror(o->f) || bad;
+    bad = fclose(o->f) != 0 || bad;
+    o->f = NULL;
+    if (bad)
+        fprintf(stderr, "%s: write failed\n", o->path);
+    if (bad || !keep) {
+        remove(o->tmp);
+        return bad ? -1 : 0;
+    }
+    if (rename(o->tmp, o->path) != 0) {
+        fprintf(stderr, "%s: cannot rename the finished file into place: ", o->path);
+        perror(NULL);
+        remove(o->tmp);
+        return -1;
+    }
+    return 0;
+}
+
+static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont, const gnc_report *r)
+{
+    double phi, theta, psi;
+    dyn_state_euler(s, &phi, &theta, &psi);
+    const double psi_ref = psi_cont + atan2(sin(r->psi_ref - psi_cont), cos(r->psi_ref - psi_cont));
+    fprintf(f, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,"
+               "%.10g,%.10g,%.10g,%.10g,%.10g,%d,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,",
+            t, s->pos[0], s->pos[1], s->pos[2], phi, theta, psi_cont, s->nu[0], s->nu[1],
+            s->nu[2], s->nu[3], s->nu[4], s->nu[5], s->act[0], s->act[1], s->act[2], s->act[3],
+            s->act[4], r->leg, psi_ref, r->z_ref, r->u_ref, r->xte, r->nav[0], r->nav[1],
+            r->nav[2]);
+    if (r->has_altitude)
+        fprintf(f, "%.10g", r->altitude);
+    fputc('\n', f);
+}
+
+static void event_row(FILE *f, const gnc_event *e)
+{
+    fprintf(f, "%.10g,%s,%d,\"", e->t, e->kind, e->leg);
+    for (const char *c = e->detail; *c; c++) {
+        if (*c == '"')
+            fputc('"', f);
+        fputc(*c, f);
+    }
+    fputs("\"\n", f);
+}
+
+static const char MISSION_USAGE[] =
+    "auvsim mission run F [--world W] [--vehicle F] [--dt S] [--csv F] [--csv-every S] "
+    "[--events F] [--seed K] [--workers N] [--autopilot smc|pid] [--navigation "
+    "dead-reckoning|truth] [--rate HZ] [--duration S]\n"
+    "       auvsim mission check F [--vehicle F] [--world W]";
+
+static int parse_opts(int argc, char **argv, mission_opts *o, int run)
+{
+    const char *dt_s = NULL, *every_s = NULL, *rate_s = NULL, *dur_s = NULL, *workers_s = NULL,
+               *seed_s = NULL, *quiet = NULL;
+    memset(o, 0, sizeof *o);
+    const cli_flag flags[] = {
+        {"--world", "W", &o->world, "open | sea (default) | pool | bay | terrain:FILE"},
+        {"--vehicle", "F", &o->vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
+        {"--dt", "S", &dt_s, "integration step, s (default 0.01)"},
+        {"--csv", "F", &o->csv_path, "write the mission CSV of interfaces.md here ('-': stdout)"},
+        {"--csv-every", "S", &every_s, "CSV row interval, s, a multiple of dt (default 0.1)"},
+        {"--events", "F", &o->events_path, "write the event log (t,kind,leg,detail) here"},
+        {"--seed", "K", &seed_s,
+         "seed for the mission's random factors (none yet: the sensors are exact; issue 12)"},
+        {"--workers", "N", &workers_s,
+         "0 = serial, N = the six equations on N workers, auto (default)"},
+        {"--autopilot", "LAW", &o->law_s, "smc | pid (default: the mission's, else smc)"},
+        {"--navigation", "MODE", &o->nav_s,
+         "dead-reckoning | truth (default: the mission's, else dead-reckoning)"},
+        {"--rate", "HZ", &rate_s, "autopilot and navigator update rate (default 10)"},
+        {"--duration", "S", &dur_s,
+         "stop after S s (default: max_time, else 3 x the planned time + 600 s)"},
+        {"--quiet", NULL, &quiet, "no summary on stdout"},
+    };
+    const int nflags = (int)(sizeof flags / sizeof flags[0]);
+    const char *pos[1];
+    int npos;
+    int rc = cli_parse(argc, argv, 2, MISSION_USAGE, flags, nflags, pos, 1, &npos);
+    if (rc)
+        return rc;
+    if (npos != 1) {
+        fprintf(stderr, "auvsim mission %s: the mission file F is required\n",
+                run ? "run" : "check");
+        cli_print_usage(stderr, MISSION_USAGE, flags, nflags);
+        return CLI_USAGE;
+    }
+    o->path = pos[0];
+    o->dt = 0.01, o->every = 0.1, o->rate = 10, o->duration = -1;
+    o->quiet = quiet != NULL;
+    if ((dt_s && cli_double("--dt", dt_s, &o->dt)) ||
+        (every_s && cli_double("--csv-every", every_s, &o->every)) ||
+        (rate_s && cli_double("--rate", rate_s, &o->rate)) ||
+        (dur_s && cli_double("--duration", dur_s, &o->duration)) ||
+        (seed_s && cli_int("--seed", seed_s, &o->seed)))
+        return CLI_USAGE;
+    if (!(o->dt > 0) || o->dt > 1.0) {
+        fprintf(stderr, "auvsim mission: --dt must be in (0, 1] s (got %g)\n", o->dt);
+        return CLI_USAGE;
+    }
+    if (!(o->rate >= 1 && o->rate <= 1000) || o->rate * o->dt > 1.0 + 1e-9) {
+        fprintf(stderr, "auvsim mission: --rate %g Hz: use 1 to 1000 Hz, at most one update "
+                        "per step\n",
+                o->rate);
+        return CLI_USAGE;
+    }
+    if (dur_s && !(o->duration > 0)) {
+        fprintf(stderr, "auvsim mission: --duration must be positive\n");
+        return CLI_USAGE;
+    }
+    if (o->law_s && gnc_law_find(o->law_s) == GNC_LAW_COUNT) {
+        fprintf(stderr, "auvsim mission: --autopilot '%s': smc or pid\n", o->law_s);
+        return CLI_USAGE;
+    }
+    if (o->nav_s && gnc_nav_mode_find(o->nav_s) == GNC_NAV_COUNT) {
+        fprintf(stderr, "auvsim mission: --navigation '%s': dead-reckoning or truth\n", o->nav_s);
+        return CLI_USAGE;
+    }
+    o->mode = ENG_MODE_AUTO;
+    o->workers = -1;
+    if (workers_s && strcmp(workers_s, "auto") != 0) {
+        if (cli_int("--workers", workers_s, &o->workers))
+            return CLI_USAGE;
+        if (o->workers > 255) {
+            fprintf(stderr, "auvsim mission: --workers %ld: at most 255\n", o->workers);
+            return CLI_USAGE;
+        }
+        o->mode = o->workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
+    }
+    if (!o->world)
+        o->world = "sea";
+    return 0;
+}
+
+/* Everything a mission run reads. */
+typedef struct mission_inputs {
+    dyn_vehicle v;
+    wld_world wld;
+    gnc_mission m;
+    gnc_pilot pilot;
+    int have_world, have_mission;
+} mission_inputs;
+
+static void inputs_free(mission_inputs *in)
+{
+    if (in->have_mission)
+        gnc_mission_free(&in->m);
+    if (in->have_world)
+        wld_close(&in->wld);
+    in->have_mission = in->have_world = 0;
+}
+
+static int load_inputs(const char *cmd, const mission_opts *o, mission_inputs *in)
+{
+    gnc_error gerr;
+    if (gnc_mission_load(o->path, &in->m, &gerr) != 0) {
+        fprintf(stderr, "%s\n", gerr.msg);
+        return CLI_BAD_INPUT;
+    }
+    in->have_mission = 1;
+    if (o->nav_s)
+        in->m.nav = gnc_nav_mode_find(o->nav_s);
+    if (cli_load_vehicle(cmd, o->vehicle, &in->v) != 0)
+        return CLI_BAD_INPUT;
+    char wmsg[600];
+    int wrc = wld_open(&in->wld, o->world, &in->v, NULL, wmsg, sizeof wmsg);
+    if (wrc != 0) {
+        fprintf(stderr, "%s: --world: %s\n", cmd, wmsg);
+        return wrc == 2 ? CLI_USAGE : CLI_BAD_INPUT;
+    }
+    in->have_world = 1;
+    memcpy(in->wld.env.current, in->m.current, sizeof in->m.current);
+    const double max_dt = dyn_env_max_dt(&in->wld.env, DYN_RK4);
+    if (o->dt > max_dt * (1 + 1e-12)) {
+        fprintf(stderr, "%s: --dt %g: the %s world's contacts need dt <= %g s\n", cmd, o->dt,
+                in->wld.name, max_dt);
+        return CLI_USAGE;
+    }
+    const int law = o->law_s ? (int)gnc_law_find(o->law_s) : -1;
+    if (gnc_pilot_init(&in->pilot, &in->m, &in->v, &in->wld.env, o->dt, o->rate, law, &gerr) !=
+        0) {
+        fprintf(stderr, "%s\n", gerr.msg);
+        return CLI_BAD_INPUT;
+    }
+    int warned = 0;
+    for (int i = 0; i < in->m.step_count && !warned; i++)
+        if (in->m.steps[i].min_altitude > 0 && !in->wld.env.floor && !in->wld.env.pool) {
+            fprintf(stderr, "%s:%d: warning: min_altitude: the %s world has no floor to "
+                            "measure it against: not checked\n",
+                    o->path, in->m.steps[i].line, in->wld.name);
+            warned = 1;
+        }
+    return 0;
+}
+
+static int mission_check(int argc, char **argv)
+{
+    mission_opts o;
+    int rc = parse_opts(argc, argv, &o, 0);
+    if (rc < 0)
+        return CLI_OK;
+    if (rc)
+        return rc;
+    static mission_inputs in;
+    memset(&in, 0, sizeof in);
+    rc = load_inputs("auvsim mission check", &o, &in);
+    if (rc == 0) {
+        int items = 0, last = 0;
+        for (int i = 0; i < in.m.step_count; i++)
+            if (in.m.steps[i].line != last) {
+                items++;
+                last = in.m.steps[i].line;
+            }
+        printf("%s: ok: \"%s\": %d flown items, %d legs, about %.0f s planned; navigation %s, "
+               "autopilot %s%s\n",
+               o.path, in.m.name, items, in.m.step_count, in.m.planned_s,
+               gnc_nav_mode_name(in.m.nav), gnc_law_name(in.pilot.ap.law),
+               in.m.current_known ? ", current known" : "");
+    }
+    inputs_free(&in);
+    return rc;
+}
+
+typedef struct run_stats {
+    long waypoints;
+    double max_abs_xte, max_nav_err, min_alt;
+    int have_alt;
+} run_stats;
+
+static void note_stats(run_stats *st, const dyn_state *s, const gnc_report *r)
+{
+    if (fabs(r->xte) > st->max_abs_xte)
+        st->max_abs_xte = fabs(r->xte);
+    const double ne = hypot(r->nav[0] - s->pos[0], r->nav[1] - s->pos[1]);
+    if (ne > st->max_nav_err)
+        st->max_nav_err = ne;
+    if (r->has_altitude && (!st->have_alt || r->altitude < st->min_alt)) {
+        st->min_alt = r->altitude;
+        st->have_alt = 1;
+    }
+}
+
+static int mission_run(int argc, char **argv)
+{
+    mission_opts o;
+    int rc = parse_opts(argc, argv, &o, 1);
+    if (rc < 0)
+        return CLI_OK;
+    if (rc)
+        return rc;
+    static mission_inputs in;
+    memset(&in, 0, sizeof in);
+    rc = load_inputs("auvsim mission run", &o, &in);
+    if (rc) {
+        inputs_free(&in);
+        return rc;
+    }
+    double every_n = o.every / o.dt;
+    const long nevery = lround(every_n);
+    if (nevery <= 0 || fabs(every_n - (double)nevery) > 1e-6) {
+        fprintf(stderr, "auvsim mission: --csv-every %g s is not a positive multiple of --dt %g s\n",
+                o.every, o.dt);
+        inputs_free(&in);
+        return CLI_USAGE;
+    }
+    double cap = o.duration;
+    if (cap <= 0) {
+        double mt = -1;
+        for (int i = 0; i < in.m.step_count; i++)
+            if (in.m.steps[i].max_time > mt)
+                mt = in.m.steps[i].max_time;
+        /* max_time trips an abort; the surfacing after it needs time too */
+        cap = mt > 0 ? mt + 900 : 3 * in.m.planned_s + 600;
+    }
+    const long nmax = lround(cap / o.dt);
+    out_file csv, ev;
+    if (out_open(&csv, o.csv_path, MISSION_CSV_HEADER) != 0) {
+        inputs_free(&in);
+        return CLI_BAD_INPUT;
+    }
+    if (out_open(&ev, o.events_path, MISSION_EVENTS_HEADER) != 0) {
+        out_close(&csv, 0);
+        inputs_free(&in);
+        return CLI_BAD_INPUT;
+    }
+    eng_fleet_def d = eng_fleet_default_def();
+    d.vehicle = &in.v;
+    d.count = 1;
+    d.mode = o.mode;
+    d.workers = (int)o.workers;
+    d.dt = o.dt;
+    d.env = in.wld.env;
+    d.control = gnc_fleet_control;
+    d.control_ctx = &in.pilot;
+    eng_error eerr;
+    const double t0 = now_s();
+    eng_fleet *fleet = eng_fleet_create(&d, &eerr);
+    if (!fleet) {
+        fprintf(stderr, "auvsim mission: %s\n", eerr.msg);
+        out_close(&csv, 0);
+        out_close(&ev, 0);
+        inputs_free(&in);
+        return CLI_BAD_INPUT;
+    }
+    dyn_state *s = eng_fleet_states(fleet);
+    s[0] = in.m.start;
+    eng_fleet_commands(fleet)[0] = in.m.start_cmd;
+    double psi_cont;
+    dyn_state_euler(&s[0], NULL, NULL, &psi_cont);
+    run_stats st = {0, 0, 0, 0, 0};
+    gnc_report rep;
+    gnc_pilot_report(&in.pilot, &s[0], &rep);
+    if (csv.f)
+        csv_row(csv.f, 0, &s[0], psi_cont, &rep);
+    long n = 0;
+    int blew = 0, capped = 0;
+    while (1) {
+        if (n >= nmax) {
+            capped = 1;
+            break;
+        }
+        if (eng_fleet_step(fleet)) {
+            fprintf(stderr, "auvsim mission: t = %.6g s: the simulation blew up: %s; stopped\n",
+                    (double)n * o.dt, eng_fleet_frozen_reason(fleet, 0));
+            blew = 1;
+            break;
+        }
+        n++;
+        gnc_event e;
+        while (gnc_pilot_next_event(&in.pilot, &e)) {
+            if (strcmp(e.kind, "waypoint_reached") == 0)
+                st.waypoints++;
+            if (ev.f)
+                event_row(ev.f, &e);
+        }
+        double psi;
+        dyn_state_euler(&s[0], NULL, NULL, &psi);
+        psi_cont = dyn_angle_unwrap(psi_cont, psi);
+        const int done = in.pilot.phase == GNC_PHASE_DONE;
+        gnc_pilot_report(&in.pilot, &s[0], &rep);
+        note_stats(&st, &s[0], &rep);
+        if (csv.f && (n % nevery == 0 || done || n >= nmax))
+            csv_row(csv.f, (double)n * o.dt, &s[0], psi_cont, &rep);
+        if (done)
+            break;
+    }
+    const double wall = now_s() - t0;
+    const double t_end = (double)n * o.dt;
+    if (capped && !blew) {
+        gnc_event e = {.t = t_end, .leg = rep.leg};
+        snprintf(e.kind, sizeof e.kind, "abort");
+        snprintf(e.detail, sizeof e.detail, "the mission did not finish within %g s", cap);
+        if (ev.f)
+            event_row(ev.f, &e);
+        snprintf(in.pilot.abort_reason, sizeof in.pilot.abort_reason,
+                 "the mission did not finish within %g s (--duration)", cap);
+        in.pilot.aborted = 1;
+    }
+    if (in.pilot.events_dropped)
+        fprintf(stderr, "auvsim mission: warning: %ld events dropped (queue full)\n",
+                in.pilot.events_dropped);
+    const dyn_state fin = s[0];
+    eng_fleet_destroy(fleet);
+    int failed = blew;
+    failed = out_close(&ev, !failed) != 0 || failed;
+    failed = out_close(&csv, !failed) != 0 || failed;
+    if (failed) {
+        inputs_free(&in);
+        return CLI_BAD_INPUT;
+    }
+    FILE *sf = o.csv_path && strcmp(o.csv_path, "-") == 0 ? stderr : stdout;
+    if (!o.quiet) {
+        fprintf(sf, "auvsim mission: \"%s\" in %s: %s at t = %.1f s (%ld waypoints reached)\n",
+                in.m.name, in.wld.name, in.pilot.aborted ? "ABORTED" : "completed", t_end,
+                st.waypoints);
+        fprintf(sf, "final position %.1f %.1f m, depth %.2f m; navigation %s, autopilot %s; max "
+                    "|xte| %.2f m, max navigation error %.2f m",
+                fin.pos[0], fin.pos[1], fin.pos[2], gnc_nav_mode_name(in.m.nav),
+                gnc_law_name(in.pilot.ap.law), st.max_abs_xte, st.max_nav_err);
+        if (st.have_alt)
+            fprintf(sf, ", min altitude %.2f m", st.min_alt);
+        fprintf(sf, "\nwall time %.3f s, real-time factor %.0fx\n", wall,
+                wall > 0 ? t_end / wall : 0.0);
+    }
+    const int aborted = in.pilot.aborted;
+    if (aborted)
+        fprintf(stderr, "auvsim mission: aborted: %s\n", in.pilot.abort_reason);
+    inputs_free(&in);
+    return aborted ? CLI_ABORTED : CLI_OK;
+}
+
+int cmd_mission(int argc, char **argv)
+{
+    if (argc >= 2 && strcmp(argv[1], "run") == 0)
+        return mission_run(argc, argv);
+    if (argc >= 2 && strcmp(argv[1], "check") == 0)
+        return mission_check(argc, argv);
+    if (argc >= 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+        printf("usage: %s\n", MISSION_USAGE);
+        return CLI_OK;
+    }
+    fprintf(stderr, "usage: %s\n", MISSION_USAGE);
+    return CLI_USAGE;
+}

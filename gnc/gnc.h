@@ -1,0 +1,342 @@
+/* SPDX-License-Identifier: MIT
+ * gnc.h: auvsim's guidance, navigation and control, the contract
+ * (thesis chapter VIII.B; docs/autonomy.md is the design).
+ *
+ *   - Autopilot (VIII.B.1): sliding-mode control after Healey & Lienard
+ *     (1993): steering (heading -> rudder), diving (depth and pitch -> stern
+ *     planes), the bow planes on a loop of their own (depth through heave
+ *     force), speed (rpm from the surge equation). Gains and sliding surfaces
+ *     are derived from the vehicle's coefficients at the commanded speed
+ *     (gnc_design_make). A PID autopilot beside it, selectable.
+ *   - Navigator (VIII.B.2): its own position estimate, truth or dead
+ *     reckoning (heading and speed through the water, plus the current when
+ *     the mission says it is known), with a variance and a fix interface
+ *     (gnc_nav_fix) for the sensor fusion of later work. The autopilot
+ *     steers on the estimate, never on the truth.
+ *   - Guidance: line-of-sight path following of straight legs with integral
+ *     drift compensation, depth or altitude per leg, time on top, loiter
+ *     circles, surfacing.
+ *   - Missions (VIII.B.3): the mission file of docs/interfaces.md, parsed
+ *     with "file:line: message" errors, flown by a gnc_pilot.
+ *
+ * Units and frames as in dyn.h (SI, world NED with z = depth, body x
+ * forward, y starboard, z down). Threads: none here, no hidden state. A
+ * gnc_pilot belongs to one vehicle and is only touched by whoever steps that
+ * vehicle (the engine's fleet step calls gnc_pilot_control from any thread,
+ * one vehicle per call), so fleets stay bit-identical at any worker count.
+ */
+#ifndef AUVSIM_GNC_H
+#define AUVSIM_GNC_H
+
+#include "dyn.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct gnc_error {
+    char msg[512];
+} gnc_error;
+
+/* ------------------------------------------------------------------------
+ * Autopilot design: linear models of the vehicle at speed U and the gains
+ * ---------------------------------------------------------------------- */
+
+typedef enum gnc_law {
+    GNC_LAW_SMC, /* sliding mode (Healey & Lienard 1993) */
+    GNC_LAW_PID, /* PID, gains by pole placement on the same models */
+    GNC_LAW_COUNT
+} gnc_law;
+const char *gnc_law_name(gnc_law law);  /* "smc", "pid" */
+gnc_law gnc_law_find(const char *name); /* GNC_LAW_COUNT when unknown */
+
+/* One single-input sliding-mode loop on a three-state linear model
+ * x_dot = A x + b u: gains k (pole placement, one pole at zero), the sliding
+ * surface sigma = s . (x - x_ref) (s the left eigenvector of A - b k' for
+ * the zero pole, scaled to s . b = 1), the reaching gain eta and the
+ * boundary layer phi: u = -k . (x - x_ref) - eta sat(sigma / phi). */
+typedef struct gnc_smc_loop {
+    double A[3][3], b[3];
+    double poles[3]; /* closed-loop poles placed: 0, -p1, -p2 (1/s) */
+    double k[3], s[3];
+    double eta, phi;
+} gnc_smc_loop;
+
+typedef struct gnc_design {
+    double U;     /* the speed it was designed for, m/s */
+    double u_max; /* the steady speed at RPM_MAX, m/s */
+    /* Steering, states (v, r, psi); diving, states (q, theta, z). */
+    gnc_smc_loop steer, dive;
+    /* The largest heading and depth errors the surfaces are given, so that
+     * a large step commands a turn rate of r_max and a pitch of theta_max
+     * instead of saturating the fins into a limit cycle. */
+    double r_max, psi_err_max;   /* rad/s, rad */
+    double theta_max, z_err_max; /* rad, m */
+    /* Bow planes: sigma_b = (z_dot - z_dot_ref) on the heave equation
+     * m33 w_dot = Zw w + Zb db, z_dot_ref = lambda_b (z_ref - z) clamped to
+     * +- zdot_max. */
+    double heave_m, heave_zw, heave_zb; /* kg, N s/m, N/rad (both planes) */
+    double bow_lambda, bow_eta, bow_phi, zdot_max;
+    /* Speed: the surge equation m11 u_dot = X(u, n) solved for n. */
+    double surge_m, speed_eta, speed_phi;
+    /* PID: heading (Nomoto K, T of the steering model), depth through a
+     * pitch loop (PD on the pitch model) fed by a depth PI. */
+    double nomoto_K, nomoto_T;
+    double pid_h_kp, pid_h_ki, pid_h_kd; /* rudder = (kp e + ki int e - kd r) / K */
+    double pid_th_k, pid_q_k;            /* stern = kth (th - th_ref) + kq q */
+    double pid_z_kp, pid_z_ki;           /* th_ref = -(kp ez + ki int ez) */
+} gnc_design;
+
+/* Derive the design for vehicle v at speed U (m/s, >= 0.3). Returns 0, or
+ * -1 with err set when the vehicle's coefficients give an uncontrollable
+ * model (no rudder or stern-plane authority) or the poles cannot be placed. */
+int gnc_design_make(const dyn_vehicle *v, double U, gnc_design *d, gnc_error *err);
+
+/* Propeller rpm for steady speed u (the surge trim eta = 1). */
+double gnc_trim_rpm(double u);
+
+/* ------------------------------------------------------------------------
+ * Measurements and the navigator
+ * ---------------------------------------------------------------------- */
+
+/* What the vehicle's sensors give the navigator and the autopilot. Today
+ * these are exact (gnc_sense); noise models, dropouts and fixes are later
+ * work (issue 12) and enter here and through gnc_nav_fix. */
+typedef struct gnc_meas {
+    double phi, theta, psi; /* attitude (compass, inclinometers), rad */
+    double nu[6];           /* velocity through the water (u v w, p q r) */
+    double depth;           /* pressure depth, m */
+    int has_altitude;       /* the altimeter sees a floor */
+    double altitude;        /* m above the floor under the vehicle */
+    double R[3][3];         /* body -> world rotation of the attitude */
+} gnc_meas;
+
+/* Exact measurements of the true state s in env (the floor by env->floor,
+ * or the pool's). */
+void gnc_sense(const dyn_state *s, const dyn_env *env, gnc_meas *m);
+
+typedef enum gnc_nav_mode {
+    GNC_NAV_DEAD_RECKONING, /* heading and speed through the water (+ known current) */
+    GNC_NAV_TRUTH,          /* the true position (a perfect navigator) */
+    GNC_NAV_COUNT
+} gnc_nav_mode;
+const char *gnc_nav_mode_name(gnc_nav_mode m); /* "dead-reckoning", "truth" */
+gnc_nav_mode gnc_nav_mode_find(const char *name);
+
+/* The navigator's estimate. */
+typedef struct gnc_nav {
+    gnc_nav_mode mode;
+    double pos[3];       /* estimated world position, m */
+    double var_xy;       /* variance of each horizontal coordinate, m^2 */
+    double current[3];   /* the current it assumes (the known one, else 0) */
+    double vel_prev[3];  /* last world velocity (trapezoidal dead reckoning) */
+    double drift_rate;   /* variance growth per metre run, m^2 / m */
+    int started;
+} gnc_nav;
+
+/* Start at the known initial position pos (the mission's start). */
+void gnc_nav_init(gnc_nav *n, gnc_nav_mode mode, const double pos[3], const double current[3]);
+/* Advance the estimate by dt from a measurement; truth (the true position)
+ * is used only in GNC_NAV_TRUTH mode. */
+void gnc_nav_predict(gnc_nav *n, const gnc_meas *m, const double truth[3], double dt);
+/* Fuse a horizontal position fix (x, y) with standard deviation sigma (m):
+ * the scalar Kalman update of each coordinate. The depth is always the
+ * pressure depth. */
+void gnc_nav_fix(gnc_nav *n, double x, double y, double sigma);
+
+/* ------------------------------------------------------------------------
+ * The autopilot
+ * ---------------------------------------------------------------------- */
+
+/* What the autopilot is asked to hold. */
+typedef struct gnc_ref {
+    double psi;   /* heading, rad */
+    double z;     /* depth, m */
+    double u;     /* speed through the water, m/s */
+    double theta_max; /* the pitch it may use for depth changes (0: the design's) */
+    int stop;     /* 1: propeller stopped, fins centred */
+} gnc_ref;
+
+typedef struct gnc_autopilot {
+    gnc_law law;
+    gnc_design d;
+    int designed;
+    double int_psi, int_z; /* PID integrals (anti-windup by clamping and conditional integration) */
+    double sigma_steer, sigma_dive, sigma_bow, sigma_speed; /* last surfaces, for display */
+    const dyn_vehicle *v;
+} gnc_autopilot;
+
+/* 0, or -1 with err (the design at U0 failed). */
+int gnc_autopilot_init(gnc_autopilot *a, const dyn_vehicle *v, gnc_law law, double U0,
+                       gnc_error *err);
+/* One update: commands for the fins and the propeller from the measurement
+ * (attitude, rates, speeds, depth) and the reference; dt is the update
+ * period. Redesigns when the speed reference moves by more than 0.05 m/s. */
+void gnc_autopilot_update(gnc_autopilot *a, const gnc_meas *m, const gnc_ref *ref, double dt,
+                          dyn_command *cmd);
+
+/* ------------------------------------------------------------------------
+ * Missions (docs/interfaces.md, section Missions)
+ * ---------------------------------------------------------------------- */
+
+typedef enum gnc_step_kind { GNC_STEP_GOTO, GNC_STEP_LOITER, GNC_STEP_SURFACE } gnc_step_kind;
+
+/* One flown step: a mission item after expansion (a survey becomes its
+ * gotos; speed, radius and limits are folded into each step). */
+typedef struct gnc_step {
+    gnc_step_kind kind;
+    int line;              /* the item's 1-based line in the file */
+    double x0, y0, x1, y1; /* goto: the leg, from the previous point; loiter: centre x1, y1 */
+    int altitude_mode;     /* 1: hold `alt` above the floor, else depth z */
+    double z, alt;
+    double speed;          /* m/s through the water */
+    double time;           /* time on top, s from the start; < 0 none */
+    double radius;         /* acceptance radius, m */
+    double seconds, loiter_radius; /* loiter */
+    double min_altitude, max_depth, max_time; /* limits in force (< 0: none) */
+} gnc_step;
+
+typedef struct gnc_mission {
+    char name[128];
+    char path[256];
+    dyn_state start;
+    dyn_command start_cmd;
+    double current[3];      /* the world's current, m/s */
+    int current_known;      /* the navigator is told it */
+    gnc_nav_mode nav;       /* auvsim: `navigation` item (default dead reckoning) */
+    gnc_law law;            /* auvsim: `autopilot` item (default smc) */
+    gnc_step *steps;
+    int step_count, step_capacity;
+    double planned_s;       /* a rough mission length (legs at their speeds), s */
+} gnc_mission;
+
+/* Parse a mission; 0, or -1 with err "path:line: message". */
+int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_mission *m,
+                      gnc_error *err);
+int gnc_mission_load(const char *path, gnc_mission *m, gnc_error *err);
+void gnc_mission_free(gnc_mission *m);
+
+/* ------------------------------------------------------------------------
+ * The pilot: one vehicle flying one mission
+ * ---------------------------------------------------------------------- */
+
+typedef enum gnc_phase {
+    GNC_PHASE_RUNNING,
+    GNC_PHASE_ABORTING, /* a limit tripped: surfacing */
+    GNC_PHASE_DONE,     /* the mission completed (or the aborted vehicle is up) */
+} gnc_phase;
+
+typedef struct gnc_event {
+    double t;
+    char kind[24]; /* leg_begun, waypoint_reached, time_on_top, limit_tripped, abort, surfaced, done */
+    int leg;       /* the item's line */
+    char detail[160];
+} gnc_event;
+
+#define GNC_EVENT_QUEUE 32
+
+typedef struct gnc_pilot {
+    const gnc_mission *m;
+    const dyn_vehicle *v;
+    const dyn_env *env;
+    gnc_nav nav;
+    gnc_autopilot ap;
+    gnc_meas meas;
+    double rate_hz;      /* updates per second */
+    uint64_t every;      /* steps per update */
+    double dt;           /* the physics step, s */
+    gnc_phase phase;
+    int aborted;         /* 1: the mission was aborted */
+    int manual;          /* 1: the pilot has taken over (commands left alone) */
+    int step;            /* index into m->steps; -1 before the first */
+    double t_step;       /* when the current step began, s */
+    double ilos_int;     /* integral state of the line-of-sight law, m */
+    double lookahead;    /* line-of-sight look-ahead distance, m */
+    double ilos_gain;    /* integral gain, 1/s */
+    int tot_warned;      /* the time-on-top event of this step was logged */
+    gnc_ref ref;         /* the references in force */
+    double xte_est;      /* cross-track error of the estimate, m */
+    double along_left;   /* distance to the waypoint along the leg (estimate), m */
+    double line[4];      /* the line the xte is measured from (x0 y0 x1 y1) */
+    int have_line;
+    double theta_surface;
+    char abort_reason[200];
+    gnc_event events[GNC_EVENT_QUEUE];
+    int event_count;
+    long events_dropped;
+    long updates;
+} gnc_pilot;
+
+/* Prepare to fly m with vehicle v in env (both read-only and outliving the
+ * pilot), stepping at dt, updating at rate_hz (10 when 0); law overrides the
+ * mission's when < GNC_LAW_COUNT. 0, or -1 with err. */
+int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
+                   const dyn_env *env, double dt, double rate_hz, int law, gnc_error *err);
+/* Call at the start of every physics step n with the true state: on every
+ * `every`-th step the navigator, guidance and autopilot run and cmd is
+ * rewritten; between updates cmd holds (a zero-order hold). Pure in (p, s):
+ * the engine's fleet step calls it from its worker threads. */
+void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command *cmd);
+
+/* What the CSV writes for the true state s: the columns of interfaces.md
+ * after those of `run`. */
+typedef struct gnc_report {
+    int leg;
+    double psi_ref, z_ref, u_ref;
+    double xte;       /* true cross-track error from the current leg's line */
+    double nav[3];
+    int has_altitude;
+    double altitude;  /* true altitude above the floor */
+} gnc_report;
+void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r);
+
+/* The signed cross-track error of point (x, y) from the line (x0, y0) ->
+ * (x1, y1), positive to starboard of its direction, and the distance still
+ * to go along it (negative past the end). */
+double gnc_cross_track(double x0, double y0, double x1, double y1, double x, double y,
+                       double *along_left);
+
+/* Take the next queued event (1) or 0 when none. */
+int gnc_pilot_next_event(gnc_pilot *p, gnc_event *out);
+
+/* A fleet's pilots, for the engine's control hook: ctx is an array of
+ * gnc_pilot, one per vehicle. The signature is eng_control_fn's. */
+void gnc_fleet_control(void *ctx, int vehicle, uint64_t n, const dyn_state *s,
+                       dyn_command *cmd);
+
+
+/* ------------------------------------------------------------------------
+ * Step responses (docs/autonomy.md's tables; tests and `auvsim bench gnc`)
+ * ---------------------------------------------------------------------- */
+
+typedef enum gnc_response_kind {
+    GNC_RESPONSE_HEADING, /* a heading step, rudder */
+    GNC_RESPONSE_DEPTH,   /* a depth step, stern planes (bow planes on their loop) */
+} gnc_response_kind;
+
+typedef struct gnc_response {
+    double step;       /* the step asked (rad or m) */
+    double rise_s;     /* from 10 % to 90 % of the step, s */
+    double overshoot;  /* the largest excursion beyond the step, % of the step */
+    double settle_s;   /* the last time the error was outside 2 % of the step, s */
+    double final_err;  /* error at the end (rad or m) */
+    int reversals;     /* the fin's direction changes (0.5 deg hysteresis) */
+    double fin_travel; /* the fin's total travel, rad */
+    double fin_max;    /* its largest deflection, rad */
+    int bow_reversals; /* depth steps: the bow planes' direction changes */
+} gnc_response;
+
+/* Fly a step from straight and level flight at U (open world, 50 m deep,
+ * rk4 at 0.01 s, the autopilot at 10 Hz) for `seconds`, and measure it.
+ * 0, or -1 with err (the design failed or the run blew up). */
+int gnc_step_response(const dyn_vehicle *v, gnc_law law, gnc_response_kind kind, double U,
+                      double step, double seconds, gnc_response *out, gnc_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* AUVSIM_GNC_H */
