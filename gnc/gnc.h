@@ -85,6 +85,7 @@ typedef struct gnc_design {
     /* PID: heading (Nomoto K, T of the steering model), depth through a
      * pitch loop (PD on the pitch model) fed by a depth PI. */
     double nomoto_K, nomoto_T;
+    double turn_kappa; /* v / r in a steady turn */
     double pid_h_kp, pid_h_ki, pid_h_kd; /* rudder = (kp e + ki int e - kd r) / K */
     double pid_th_k, pid_q_k;            /* stern = kth (th - th_ref) + kq q */
     double pid_z_kp, pid_z_ki;           /* th_ref = -(kp ez + ki int ez) */
@@ -156,6 +157,7 @@ typedef struct gnc_ref {
     double psi;   /* heading, rad */
     double z;     /* depth, m */
     double u;     /* speed through the water, m/s */
+    double r;     /* turn rate the heading reference moves at (feedforward), rad/s */
     double theta_max; /* the pitch it may use for depth changes (0: the design's) */
     int stop;     /* 1: propeller stopped, fins centred */
 } gnc_ref;

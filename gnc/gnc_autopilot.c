@@ -45,21 +45,26 @@ static double smc_loop(const gnc_smc_loop *l, const double e[3], double *sigma)
     return -(l->k[0] * e[0] + l->k[1] * e[1] + l->k[2] * e[2]) - l->eta * sat(*sigma / l->phi);
 }
 
-static double steer_smc(gnc_autopilot *a, const gnc_meas *m, double e_psi)
+/* A moving heading reference (a loiter circle) is a steady turn at r_ref:
+ * x_ref = (kappa r_ref, r_ref, psi_ref), held by the rudder r_ref / K. */
+static double steer_smc(gnc_autopilot *a, const gnc_meas *m, double e_psi, double r_ref)
 {
-    const double e[3] = {m->nu[1], m->nu[5], e_psi};
-    return smc_loop(&a->d.steer, e, &a->sigma_steer);
+    const gnc_design *d = &a->d;
+    const double e[3] = {m->nu[1] - d->turn_kappa * r_ref, m->nu[5] - r_ref, e_psi};
+    return r_ref / d->nomoto_K + smc_loop(&d->steer, e, &a->sigma_steer);
 }
 
 /* PID: anti-windup by conditional integration (the integral stops while
  * the rudder is saturated in the direction it would push) and a clamp of
  * the integral's share to half the fin's range. */
-static double steer_pid(gnc_autopilot *a, const gnc_meas *m, double e_psi, double dt,
-                        double lim)
+static double steer_pid(gnc_autopilot *a, const gnc_meas *m, double e_psi, double r_ref,
+                        double dt, double lim)
 {
     const gnc_design *d = &a->d;
     const double e = -e_psi; /* psi_ref - psi */
-    double u = (d->pid_h_kp * e + d->pid_h_ki * a->int_psi - d->pid_h_kd * m->nu[5]) / d->nomoto_K;
+    double u = (r_ref + d->pid_h_kp * e + d->pid_h_ki * a->int_psi -
+                d->pid_h_kd * (m->nu[5] - r_ref)) /
+               d->nomoto_K;
     const int saturated = fabs(u) >= lim && (u > 0) == (e / d->nomoto_K > 0);
     if (!saturated)
         a->int_psi += e * dt;
@@ -149,10 +154,10 @@ void gnc_autopilot_update(gnc_autopilot *a, const gnc_meas *m, const gnc_ref *re
     const double th_max = ref->theta_max > 0 ? ref->theta_max : d->theta_max;
     double rud, stern;
     if (a->law == GNC_LAW_PID) {
-        rud = steer_pid(a, m, e_psi, dt, lr);
+        rud = steer_pid(a, m, e_psi, ref->r, dt, lr);
         stern = dive_pid(a, m, e_z, dt, th_max);
     } else {
-        rud = steer_smc(a, m, e_psi);
+        rud = steer_smc(a, m, e_psi, ref->r);
         stern = dive_smc(a, m, e_z, th_max);
     }
     const double bow = clampd(bow_planes(a, m, e_z, th_max), -lb, lb);

@@ -180,6 +180,7 @@ static int design_steer(const dyn_vehicle *v, double U, gnc_design *d, gnc_error
     /* On sigma = 0 in a steady turn: s0 v + s1 r + s2 e_psi = 0 with
      * v = (vss / rss) r, so e_psi = -(s0 vss / rss + s1) r / s2. */
     const double kappa = vss / rss;
+    d->turn_kappa = kappa;
     d->psi_err_max = fabs((l->s[0] * kappa + l->s[1]) / l->s[2]) * d->r_max;
     if (!isfinite(d->psi_err_max) || d->psi_err_max > DYN_PI)
         d->psi_err_max = DYN_PI;

@@ -182,6 +182,7 @@ static void begin_step(gnc_pilot *p, int idx, double t)
         push_event(p, t, "leg_begun", s->line, "goto %g %g at %s, %g m/s%s", s->x1, s->y1, vert,
                    s->speed, tot);
     } else if (s->kind == GNC_STEP_LOITER) {
+        p->have_line = 0; /* the circle is the path now; a surface after it has no line */
         push_event(p, t, "leg_begun", s->line, "loiter %g s on a %g m circle about %g %g",
                    s->seconds, s->loiter_radius, s->x1, s->y1);
     } else {
@@ -206,18 +207,20 @@ static void next_step(gnc_pilot *p, double t)
     begin_step(p, p->step + 1, t);
 }
 
-/* The depth an altitude leg asks for: `alt` above the shallowest floor on
- * the chart under and ahead of the estimate (AHEAD_TIME s at the leg's
- * speed), and never deeper than the altimeter allows under the vehicle. */
+/* The depth an altitude leg asks for: `alt` above the floor on the chart
+ * under the estimate, and above the floor ahead (AHEAD_TIME s at the leg's
+ * speed) less what the vehicle can climb on the way there at half its
+ * design pitch, so that a wall ahead is climbed in time; never deeper than
+ * the altimeter allows under the vehicle. */
 static double altitude_ref(const gnc_pilot *p, const gnc_step *s, double psi)
 {
     const double reach = s->speed * AHEAD_TIME;
-    double shallowest = INFINITY, d;
+    const double climb = 0.5 * tan(p->ap.d.theta_max);
+    double z = INFINITY, d;
     for (double r = 0; r <= reach + 1e-9; r += AHEAD_STEP)
         if (floor_at(p->env, p->nav.pos[0] + r * cos(psi), p->nav.pos[1] + r * sin(psi), &d) &&
-            d < shallowest)
-            shallowest = d;
-    double z = shallowest - s->alt;
+            d - s->alt + r * climb < z)
+            z = d - s->alt + r * climb;
     if (p->meas.has_altitude) {
         const double z_alt = p->meas.depth + p->meas.altitude - s->alt;
         if (z_alt < z)
@@ -283,6 +286,7 @@ static void guide_goto(gnc_pilot *p, const gnc_step *s, double t, double h)
     if (fabs(e) < 0.25 * D) /* integrate near the line only: no windup on capture */
         p->ilos_int += h * D * e / (ee * ee + D * D);
     p->ref.psi = wrap_pi(alpha - atan((e + p->ilos_gain * p->ilos_int) / D));
+    p->ref.r = 0;
     p->ref.u = leg_speed(p, s, t);
     p->ref.z = vertical_ref(p, s, p->meas.psi);
     p->ref.theta_max = 0;
@@ -304,6 +308,7 @@ static void guide_loiter(gnc_pilot *p, const gnc_step *s, double t)
     p->along_left = 0;
     p->ref.psi = wrap_pi(ang + DYN_PI / 2 + atan(er / LOITER_LOOKAHEAD));
     p->ref.u = s->speed;
+    p->ref.r = r > 0.5 * s->loiter_radius ? s->speed / s->loiter_radius : 0;
     p->ref.z = vertical_ref(p, s, p->meas.psi);
     p->ref.theta_max = 0;
 }
@@ -317,6 +322,7 @@ static int guide_surface(gnc_pilot *p, double t, int line)
         return 1;
     }
     p->ref.z = 0;
+    p->ref.r = 0;
     p->ref.theta_max = p->theta_surface;
     if (p->ref.u < 1.0)
         p->ref.u = 1.0;

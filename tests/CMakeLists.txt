@@ -9,7 +9,8 @@ add_executable(auvsim_tests
   test_render.c
   test_ui.c
   test_constraints.c
-  test_mosaic.c)
+  test_mosaic.c
+  test_gnc.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The mosaic tests write their cells with GDAL.
 if(AUVSIM_HAVE_GDAL)
@@ -17,7 +18,7 @@ if(AUVSIM_HAVE_GDAL)
   target_compile_definitions(auvsim_tests PRIVATE AUVSIM_HAVE_GDAL=1)
 endif()
 target_link_libraries(auvsim_tests PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain
-  auvsim_world auvsim_engine auvsim_bench auvsim_ui PkgConfig::SDL2)
+  auvsim_world auvsim_gnc auvsim_engine auvsim_bench auvsim_ui PkgConfig::SDL2)
 
 foreach(mod dynamics terrain)
   add_test(NAME ${mod} COMMAND auvsim_tests ${mod})
@@ -52,6 +53,19 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
 set_tests_properties(cli PROPERTIES LABELS "cli" ENVIRONMENT
   "MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
 
+# Guidance, navigation and control (docs/autonomy.md); the fleet flying
+# missions through the engine's control hook also under TSan.
+add_test(NAME gnc COMMAND auvsim_tests gnc)
+set_tests_properties(gnc PROPERTIES LABELS "unit")
+add_test(NAME gnc_fleet COMMAND auvsim_tests gnc fleet_missions)
+set_tests_properties(gnc_fleet PROPERTIES LABELS "threads")
+
+# auvsim mission run | check from the command line (exit codes, columns,
+# events, aborts, altitude legs over the bay, the same CSV at any --workers).
+add_test(NAME mission_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mission.sh
+  $<TARGET_FILE:auvsim>)
+set_tests_properties(mission_cli PROPERTIES LABELS "cli")
+
 # Dynamic constraints (docs/constraints.md): surface, pool, sea floor.
 add_test(NAME constraints COMMAND auvsim_tests constraints)
 set_tests_properties(constraints PROPERTIES LABELS "unit")
@@ -65,6 +79,7 @@ set(AUVSIM_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/dynamics/dyn.h
   ${PROJECT_SOURCE_DIR}/terrain/ter.h
   ${PROJECT_SOURCE_DIR}/world/wld.h
+  ${PROJECT_SOURCE_DIR}/gnc/gnc.h
   ${PROJECT_SOURCE_DIR}/engine/eng.h
   ${PROJECT_SOURCE_DIR}/render/ren.h
   ${PROJECT_SOURCE_DIR}/ui/ui.h
@@ -80,7 +95,7 @@ endforeach()
 add_library(auvsim_header_alone OBJECT ${_hdr_srcs})
 target_link_libraries(auvsim_header_alone PRIVATE auvsim_flags)
 target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
-  ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/world ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench
+  ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/world ${PROJECT_SOURCE_DIR}/gnc ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench
   ${PROJECT_SOURCE_DIR}/render ${PROJECT_SOURCE_DIR}/ui)
 add_test(NAME headers_compile_alone
   COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target auvsim_header_alone)
