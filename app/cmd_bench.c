@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT
- * auvsim bench dynamics|engine|terrain|frames|worlds [--quick] [--csv F] [--plot F.png] [--size WxH] */
+ * auvsim bench dynamics|engine|terrain|frames|worlds|gnc [--quick] [--csv F] [--plot F.png] [--size WxH] */
 #include "cli_util.h"
 
 #include "bench.h"
@@ -16,7 +16,7 @@ int cmd_bench(int argc, char **argv)
         {"--plot", "F.png", &plot, "frames: the plot (default beside the CSV, or frames.png)"},
         {"--size", "WxH", &size, "frames: target size in pixels (default 1280x720)"},
     };
-    const char *usage = "auvsim bench dynamics|engine|terrain|frames|worlds [--quick] [--csv F] "
+    const char *usage = "auvsim bench dynamics|engine|terrain|frames|worlds|gnc [--quick] [--csv F] "
                         "[--plot F.png] [--size WxH]";
     const char *pos[1];
     int npos;
@@ -28,7 +28,7 @@ int cmd_bench(int argc, char **argv)
         return rc;
     if (npos != 1) {
         fprintf(stderr,
-                "auvsim bench: which benchmark? (dynamics, engine, terrain, frames, worlds)\n");
+                "auvsim bench: which benchmark? (dynamics, engine, terrain, frames, worlds, gnc)\n");
         cli_print_usage(stderr, usage, flags, (int)(sizeof flags / sizeof flags[0]));
         return CLI_USAGE;
     }
@@ -58,7 +58,9 @@ int cmd_bench(int argc, char **argv)
         return bench_frames(&o);
     if (strcmp(pos[0], "worlds") == 0)
         return bench_worlds(&o);
-    fprintf(stderr, "auvsim bench: unknown benchmark '%s' (dynamics, engine, terrain, frames, worlds)\n",
+    if (strcmp(pos[0], "gnc") == 0)
+        return bench_gnc(&o);
+    fprintf(stderr, "auvsim bench: unknown benchmark '%s' (dynamics, engine, terrain, frames, worlds, gnc)\n",
             pos[0]);
     return CLI_USAGE;
 }

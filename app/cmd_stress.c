@@ -9,6 +9,7 @@
  * every vehicle depends only on the seed and its own index, never on the
  * others, so that a shard's vehicles fly exactly as in the whole fleet. */
 #include "cli_util.h"
+#include "stress_missions.h"
 #include "stress.h"
 #include "wld.h"
 
@@ -272,6 +273,25 @@ static void check_energy(stress_pass *t, viol_rec *rec, veh_prog *p, const wld_w
     }
 }
 
+/* --missions: vehicle i's next seeded mission from where it is (between
+ * steps, on the calling thread). A mission that cannot be made is reported
+ * and the vehicle's pilot left done (it coasts). Returns 0 or -1. */
+static int start_mission(const wld_world *w, const dyn_vehicle *v, veh_prog *p,
+                         const dyn_state *s, double seconds, double dt, gnc_mission *m,
+                         gnc_pilot *pilot)
+{
+    gnc_error err;
+    gnc_mission_free(m);
+    p->kind = PROG_STRAIGHT; /* never the coasting energy check */
+    if (stress_mission_make(w, v, &p->rng, s, seconds > 60 ? seconds : 60, m, &err) != 0 ||
+        gnc_pilot_init(pilot, m, v, &w->env, dt, 10, -1, &err) != 0) {
+        fprintf(stderr, "auvsim stress: mission: %s\n", err.msg);
+        pilot->phase = GNC_PHASE_DONE;
+        return -1;
+    }
+    return 0;
+}
+
 /* One pass of the campaign's vehicles [r->first, r->first + r->count) at
  * step dt. Each vehicle's program and start come from the seed and its
  * campaign index alone. */
@@ -289,6 +309,19 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, doubl
     d.integrator = DYN_RK4;
     d.dt = dt;
     d.env = w->env;
+    /* --missions: each vehicle's own pilot, run inside the fleet step. */
+    gnc_pilot *pilots = c->missions ? calloc((size_t)nveh, sizeof *pilots) : NULL;
+    gnc_mission *missions = c->missions ? calloc((size_t)nveh, sizeof *missions) : NULL;
+    if (c->missions && (!pilots || !missions)) {
+        fprintf(stderr, "auvsim stress: out of memory\n");
+        free(pilots);
+        free(missions);
+        return -1;
+    }
+    if (c->missions) {
+        d.control = gnc_fleet_control;
+        d.control_ctx = pilots;
+    }
     eng_error err;
     eng_fleet *f = eng_fleet_create(&d, &err);
     if (!f) {
@@ -313,6 +346,11 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, doubl
         const uint64_t index = (uint64_t)(r->first + i);
         prog[i].rng = seed * 0x100000001b3ULL ^ (index + 1) * 0x9e3779b97f4a7c15ULL;
         initial_state(w, v, &prog[i].rng, &st[i]);
+        if (c->missions) {
+            if (start_mission(w, v, &prog[i], &st[i], c->seconds, dt, &missions[i], &pilots[i]))
+                break;
+            continue;
+        }
         new_segment(&prog[i], v, 0, &cmd[i]);
         t->clipped += dyn_command_clipped_count(v, &cmd[i]);
     }
@@ -354,7 +392,11 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, doubl
             if (w->env.surface && ex.z_top < top_limit)
                 add_viol(t, vr, STRESS_V_SURFACE, -ex.z_top - w->env.freeboard, time);
             check_energy(t, vr, p, w, v, &st[i], cs, &ex, time, r->first + i);
-            if (time >= p->seg_end) {
+            if (c->missions) {
+                if (pilots[i].phase == GNC_PHASE_DONE)
+                    start_mission(w, v, p, &st[i], c->seconds - time, dt, &missions[i],
+                                  &pilots[i]);
+            } else if (time >= p->seg_end) {
                 new_segment(p, v, time, &cmd[i]);
                 t->clipped += dyn_command_clipped_count(v, &cmd[i]);
             }
@@ -380,6 +422,11 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, doubl
     free(prog);
     free(rec);
     eng_fleet_destroy(f);
+    if (missions)
+        for (long i = 0; i < nveh; i++)
+            gnc_mission_free(&missions[i]);
+    free(missions);
+    free(pilots);
     return rc;
 }
 
@@ -447,7 +494,7 @@ int cmd_stress(int argc, char **argv)
         return cmd_stress_merge(argc, argv);
     const char *vehicles = NULL, *seconds = NULL, *seed_s = NULL, *world = NULL, *dt_s = NULL,
                *workers_s = NULL, *vehicle = NULL, *shard_s = NULL, *out = NULL, *only_s = NULL,
-               *tol_s = NULL;
+               *tol_s = NULL, *missions_s = NULL;
     const cli_flag flags[] = {
         {"--vehicles", "N", &vehicles, "vehicles in the campaign (1 .. 100000)"},
         {"--seconds", "S", &seconds, "simulated seconds per vehicle and pass"},
@@ -465,6 +512,9 @@ int cmd_stress(int argc, char **argv)
          "`auvsim stress merge`"},
         {"--only", "I", &only_s, "run the campaign's vehicle I alone (0-based), as printed "
                                  "with a violation"},
+        {"--missions", NULL, &missions_s,
+         "each vehicle flies its own seeded random missions under its autopilot (gnc/), a "
+         "new one whenever one ends, instead of random command programs"},
         {"--tolerance", "M", &tol_s,
          "floor and wall tolerance, m (default 0.25; silt 0.5), e.g. to qualify tighter"},
     };
@@ -563,6 +613,7 @@ int cmd_stress(int argc, char **argv)
     if (!tol_s)
         c->tol_wall = TOL_WALL;
     c->freeboard = w.env.freeboard;
+    c->missions = missions_s != NULL;
     r.shard_k = shard_k;
     r.shard_n = shard_n;
     if (only >= 0) {

@@ -40,6 +40,7 @@ typedef struct stress_campaign {
     double dt[2];
     double tol_floor, tol_wall; /* m (silt: its own tolerance, scaled alike) */
     double freeboard;
+    int missions; /* --missions: the vehicles fly seeded missions under their autopilots */
 } stress_campaign;
 
 /* One vehicle's violations of one kind in one pass. */

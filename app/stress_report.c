@@ -112,6 +112,8 @@ static void campaign_flags(char *buf, size_t size, const stress_campaign *c)
     if (!default_tolerances(c) && n >= 0 && (size_t)n < size)
         n += snprintf(buf + n, size - (size_t)n, " --tolerance %s",
                       shortest(d2, sizeof d2, c->tol_floor));
+    if (c->missions && n >= 0 && (size_t)n < size)
+        n += snprintf(buf + n, size - (size_t)n, " --missions");
     if (c->vehicle_file[0] && n >= 0 && (size_t)n < size)
         snprintf(buf + n, size - (size_t)n, " --vehicle %s", c->vehicle_file);
 }
@@ -150,8 +152,9 @@ static void sum_passes(const stress_result *r, stress_pass *all)
 void stress_print_table(FILE *f, const stress_result *r, long only)
 {
     const stress_campaign *c = &r->c;
-    fprintf(f, "auvsim stress: world %s, %ld vehicles x %g s, seed %ld, rk4, freeboard %.3f m\n",
-            c->world, c->vehicles, c->seconds, c->seed, c->freeboard);
+    fprintf(f, "auvsim stress: world %s, %ld vehicles x %g s, seed %ld, rk4, freeboard %.3f m%s\n",
+            c->world, c->vehicles, c->seconds, c->seed, c->freeboard,
+            c->missions ? ", flying seeded missions under their autopilots" : "");
     if (only >= 0)
         fprintf(f, "vehicle %ld alone (of the campaign's %ld)\n", only, c->vehicles);
     else if (r->shard_n > 1)
@@ -283,6 +286,7 @@ int stress_write_json(const char *path, const stress_result *r, char *msg, size_
     json_object_object_add(jc, "tolerance_floor", jdouble(c->tol_floor));
     json_object_object_add(jc, "tolerance_wall", jdouble(c->tol_wall));
     json_object_object_add(jc, "freeboard", jdouble(c->freeboard));
+    json_object_object_add(jc, "missions", json_object_new_boolean(c->missions));
     json_object_object_add(root, "campaign", jc);
     json_object *js = json_object_new_object();
     json_object_object_add(js, "index", json_object_new_int(r->shard_k));
@@ -467,6 +471,8 @@ int stress_read_json(const char *path, stress_result *r, char *msg, size_t size)
     c->tol_floor = jr_double(&jr, jc, "tolerance_floor");
     c->tol_wall = jr_double(&jr, jc, "tolerance_wall");
     c->freeboard = jr_double(&jr, jc, "freeboard");
+    json_object *jm = NULL; /* absent in shards written before --missions: off */
+    c->missions = jc && json_object_object_get_ex(jc, "missions", &jm) ? json_object_get_boolean(jm) : 0;
     json_object *dts = jget(&jr, jc, "dt", json_type_array);
     json_object *js = jget(&jr, root, "shard", json_type_object);
     r->shard_k = (int)jr_long(&jr, js, "index");
@@ -542,7 +548,7 @@ static int campaign_equal(const stress_campaign *a, const stress_campaign *b)
         a->vehicle_hash != b->vehicle_hash || a->vehicles != b->vehicles ||
         a->seconds != b->seconds || a->seed != b->seed || a->passes != b->passes ||
         a->tol_floor != b->tol_floor || a->tol_wall != b->tol_wall ||
-        a->freeboard != b->freeboard)
+        a->freeboard != b->freeboard || a->missions != b->missions)
         return 0;
     for (int k = 0; k < a->passes; k++)
         if (a->dt[k] != b->dt[k])

@@ -249,6 +249,7 @@ typedef struct gnc_pilot {
     gnc_meas meas;
     double rate_hz;      /* updates per second */
     uint64_t every;      /* steps per update */
+    uint64_t n0;         /* the step of the first call: mission time is (n - n0) dt */
     double dt;           /* the physics step, s */
     gnc_phase phase;
     int aborted;         /* 1: the mission was aborted */
@@ -277,8 +278,8 @@ typedef struct gnc_pilot {
  * mission's when < GNC_LAW_COUNT. 0, or -1 with err. */
 int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
                    const dyn_env *env, double dt, double rate_hz, int law, gnc_error *err);
-/* Call at the start of every physics step n with the true state: on every
- * `every`-th step the navigator, guidance and autopilot run and cmd is
+/* Call at the start of every physics step n with the true state (the
+ * mission's time counts from the first call's n): on every `every`-th step the navigator, guidance and autopilot run and cmd is
  * rewritten; between updates cmd holds (a zero-order hold). Pure in (p, s):
  * the engine's fleet step calls it from its worker threads. */
 void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command *cmd);

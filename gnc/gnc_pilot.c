@@ -360,9 +360,11 @@ static void check_limits(gnc_pilot *p, const dyn_state *s, double t)
 
 void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command *cmd)
 {
-    if (n % p->every != 0)
+    if (p->updates == 0)
+        p->n0 = n; /* mission time counts from the first call */
+    if ((n - p->n0) % p->every != 0)
         return; /* zero-order hold */
-    const double t = (double)n * p->dt;
+    const double t = (double)(n - p->n0) * p->dt;
     const double h = p->updates ? (double)p->every * p->dt : 0.0;
     p->updates++;
     gnc_sense(s, p->env, &p->meas);

@@ -32,5 +32,23 @@ for w in 1 2 3 6 12 auto; do
 done
 check "rt20" --workers 6 --time-scale 20
 check "rt60" --workers 0 --time-scale 60 --pin
+# A mission under the autopilot (the pilot runs inside the fleet step):
+# the same CSV at any worker count.
+cat >"$T/m.mission" <<'MISSION'
+# auvsim mission 1
+start x=0 y=0 z=10 u=1.5
+current speed=0.3 toward=60
+goto x=150 y=40 z=18
+loiter seconds=30
+surface
+MISSION
+"$AUVSIM" mission run "$T/m.mission" --csv "$T/mref.csv" --workers 0 --quiet || { echo "FAIL: mission reference run"; exit 1; }
+for w in 1 2 6 auto; do
+  if "$AUVSIM" mission run "$T/m.mission" --csv "$T/mw$w.csv" --workers $w --quiet && cmp -s "$T/mref.csv" "$T/mw$w.csv"; then
+    pass=$((pass + 1))
+  else
+    fail=$((fail + 1)); echo "FAIL: mission --workers $w differs from --workers 0"
+  fi
+done
 echo "determinism: $pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -29,6 +29,13 @@ if [ "$(grep digest "$T/other")" = "$(grep digest "$T/pool.1")" ]; then echo "FA
 # backing, then full ahead with full dive planes; bounded worlds survive it.
 TAPE=$(dirname "$0")/constraints/astern_full_ahead.tape
 "$AUVSIM" run --tape "$TAPE" --world sea --dt 0.1 --csv "$T/astern.csv" --quiet 2>"$T/astern.err" || { echo "FAIL: astern tape blew up in --world sea"; cat "$T/astern.err"; fail=1; }
+# Autonomous vehicles (--missions): each flies its own seeded missions; no
+# violation, the same digest at any worker count.
+for wk in 0 2; do
+  "$AUVSIM" stress --vehicles 12 --seconds 300 --seed 5 --world sea --missions --workers $wk >"$T/mis.$wk" 2>&1 || { echo "FAIL: --missions --workers $wk"; tail -3 "$T/mis.$wk"; fail=1; }
+done
+[ "$(grep digest "$T/mis.0")" = "$(grep digest "$T/mis.2")" ] || { echo "FAIL: --missions: digest differs between --workers 0 and 2"; fail=1; }
+grep -q "flying seeded missions" "$T/mis.0" || { echo "FAIL: --missions not said in the table"; fail=1; }
 # Usage errors exit 2.
 "$AUVSIM" stress --vehicles 0 --seconds 1 --seed 1 >/dev/null 2>&1; [ $? = 2 ] || { echo "FAIL: --vehicles 0 not a usage error"; fail=1; }
 "$AUVSIM" stress --vehicles 1 --seconds 1 --seed 1 --world nowhere >/dev/null 2>&1; [ $? = 2 ] || { echo "FAIL: unknown world not a usage error"; fail=1; }
