@@ -61,7 +61,8 @@ int gnc_step_response(const dyn_vehicle *v, gnc_law law, gnc_response_kind kind,
     s.act[DYN_ACT_RPM] = gnc_trim_rpm(U);
     dyn_command cmd = {{0}};
     cmd.act[DYN_ACT_RPM] = s.act[DYN_ACT_RPM];
-    const dyn_env env = {{0, 0, 0}, 0, 0, 0, {0, 0}, {0, 0}, 0, NULL, NULL};
+    dyn_env env; /* the open world */
+    memset(&env, 0, sizeof env);
     gnc_ref ref = {.psi = 0, .z = RESP_DEPTH, .u = U};
     if (kind == GNC_RESPONSE_HEADING)
         ref.psi = step;
