@@ -36,7 +36,7 @@ typedef struct mission_opts {
     double dt, every, rate, duration;
     long workers, seed;
     eng_mode mode;
-    int quiet;
+    int quiet, world_given;
 } mission_opts;
 
 /* An output written under a temporary name and renamed when the run ends,
@@ -134,7 +134,8 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
                *seed_s = NULL, *quiet = NULL;
     memset(o, 0, sizeof *o);
     const cli_flag flags[] = {
-        {"--world", "W", &o->world, "open | sea (default) | pool | bay | terrain:FILE"},
+        {"--world", "W", &o->world,
+         "open | sea | pool | bay (default) | terrain:FILE (check: only when given)"},
         {"--vehicle", "F", &o->vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
         {"--dt", "S", &dt_s, "integration step, s (default 0.01)"},
         {"--csv", "F", &o->csv_path, "write the mission CSV of interfaces.md here ('-': stdout)"},
@@ -206,8 +207,9 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
         }
         o->mode = o->workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
     }
+    o->world_given = o->world != NULL;
     if (!o->world)
-        o->world = "sea";
+        o->world = "bay";
     return 0;
 }
 
@@ -229,7 +231,8 @@ static void inputs_free(mission_inputs *in)
     in->have_mission = in->have_world = 0;
 }
 
-static int load_inputs(const char *cmd, const mission_opts *o, mission_inputs *in)
+/* check without --world validates what needs no world (a run needs one). */
+static int load_inputs(const char *cmd, const mission_opts *o, mission_inputs *in, int need_world)
 {
     gnc_error gerr;
     if (gnc_mission_load(o->path, &in->m, &gerr) != 0) {
@@ -241,6 +244,14 @@ static int load_inputs(const char *cmd, const mission_opts *o, mission_inputs *i
         in->m.nav = gnc_nav_mode_find(o->nav_s);
     if (cli_load_vehicle(cmd, o->vehicle, &in->v) != 0)
         return CLI_BAD_INPUT;
+    const int lawi = o->law_s ? (int)gnc_law_find(o->law_s) : -1;
+    if (!need_world) {
+        if (gnc_pilot_init(&in->pilot, &in->m, &in->v, NULL, o->dt, o->rate, lawi, &gerr) != 0) {
+            fprintf(stderr, "%s\n", gerr.msg);
+            return CLI_BAD_INPUT;
+        }
+        return 0;
+    }
     char wmsg[600];
     int wrc = wld_open(&in->wld, o->world, &in->v, NULL, wmsg, sizeof wmsg);
     if (wrc != 0) {
@@ -282,7 +293,7 @@ static int mission_check(int argc, char **argv)
         return rc;
     static mission_inputs in;
     memset(&in, 0, sizeof in);
-    rc = load_inputs("auvsim mission check", &o, &in);
+    rc = load_inputs("auvsim mission check", &o, &in, o.world_given);
     if (rc == 0) {
         int items = 0, last = 0;
         for (int i = 0; i < in.m.step_count; i++)
@@ -329,7 +340,7 @@ static int mission_run(int argc, char **argv)
         return rc;
     static mission_inputs in;
     memset(&in, 0, sizeof in);
-    rc = load_inputs("auvsim mission run", &o, &in);
+    rc = load_inputs("auvsim mission run", &o, &in, 1);
     if (rc) {
         inputs_free(&in);
         return rc;

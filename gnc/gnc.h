@@ -274,7 +274,8 @@ typedef struct gnc_pilot {
 } gnc_pilot;
 
 /* Prepare to fly m with vehicle v in env (both read-only and outliving the
- * pilot), stepping at dt, updating at rate_hz (10 when 0); law overrides the
+ * pilot; env NULL only validates m against v, for `mission check` without a
+ * world: such a pilot must not fly), stepping at dt, updating at rate_hz (10 when 0); law overrides the
  * mission's when < GNC_LAW_COUNT. 0, or -1 with err. */
 int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
                    const dyn_env *env, double dt, double rate_hz, int law, gnc_error *err);

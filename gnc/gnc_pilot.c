@@ -117,7 +117,7 @@ int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
                      s->line, s->speed, U_MIN);
             return -1;
         }
-        if (s->altitude_mode && !has_floor) {
+        if (s->altitude_mode && env && !has_floor) {
             snprintf(err->msg, sizeof err->msg,
                      "%s:%d: an altitude leg needs a world with a floor (bay, pool, "
                      "terrain:FILE); this world has none",

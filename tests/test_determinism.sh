@@ -42,9 +42,9 @@ goto x=150 y=40 z=18
 loiter seconds=30
 surface
 MISSION
-"$AUVSIM" mission run "$T/m.mission" --csv "$T/mref.csv" --workers 0 --quiet || { echo "FAIL: mission reference run"; exit 1; }
+"$AUVSIM" mission run "$T/m.mission" --world sea --csv "$T/mref.csv" --workers 0 --quiet || { echo "FAIL: mission reference run"; exit 1; }
 for w in 1 2 6 auto; do
-  if "$AUVSIM" mission run "$T/m.mission" --csv "$T/mw$w.csv" --workers $w --quiet && cmp -s "$T/mref.csv" "$T/mw$w.csv"; then
+  if "$AUVSIM" mission run "$T/m.mission" --world sea --csv "$T/mw$w.csv" --workers $w --quiet && cmp -s "$T/mref.csv" "$T/mw$w.csv"; then
     pass=$((pass + 1))
   else
     fail=$((fail + 1)); echo "FAIL: mission --workers $w differs from --workers 0"

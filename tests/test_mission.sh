@@ -40,7 +40,9 @@ survey x=1000 y=0 length=400 width=200 spacing=50 heading=0 altitude=20
 loiter seconds=60
 surface
 M
-expect 0 "check the interfaces.md example" -- "$AUVSIM" mission check "$T/ex.mission" --world bay
+expect 0 "check the interfaces.md example" -- "$AUVSIM" mission check "$T/ex.mission"
+grep_in out "ok: \"canyon head survey\"" "check says ok with the name"
+expect 0 "check the example for the bay" -- "$AUVSIM" mission check "$T/ex.mission" --world bay
 grep_in out "ok: \"canyon head survey\"" "check says ok with the name"
 expect 1 "the example's altitude legs in a world without a floor" -- "$AUVSIM" mission check "$T/ex.mission" --world sea
 grep_in err "ex.mission:9: an altitude leg needs a world with a floor" "no floor: file:line"
@@ -66,7 +68,7 @@ goto x=200 y=0 z=15
 goto x=200 y=150 z=15
 surface
 M
-expect 0 "fly a short mission" -- "$AUVSIM" mission run "$T/short.mission" --csv "$T/s0.csv" --events "$T/s0.ev" --workers 0
+expect 0 "fly a short mission" -- "$AUVSIM" mission run "$T/short.mission" --world sea --csv "$T/s0.csv" --events "$T/s0.ev" --workers 0
 head -1 "$T/s0.csv" >"$T/hdr"
 grep_in hdr "^t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm,leg,psi_ref,z_ref,u_ref,xte,nav_x,nav_y,nav_z,altitude$" "CSV columns"
 head -1 "$T/s0.ev" >"$T/ehdr"
@@ -79,7 +81,7 @@ grep_in ev ",done,7,\"mission complete: surfaced\"" "done"
 ok '[ "$(sed -n 2p "$T/s0.csv" | cut -d, -f19)" = 0 ]' "leg 0 before the first"
 ok '[ -z "$(sed -n 2p "$T/s0.csv" | cut -d, -f27)" ]' "altitude empty where there is no floor"
 for w in 1 2 auto; do
-  expect 0 "workers $w" -- "$AUVSIM" mission run "$T/short.mission" --csv "$T/s$w.csv" --workers $w
+  expect 0 "workers $w" -- "$AUVSIM" mission run "$T/short.mission" --world sea --csv "$T/s$w.csv" --workers $w
   ok 'cmp -s "$T/s0.csv" "$T/s$w.csv"' "the same CSV with --workers $w"
 done
 
