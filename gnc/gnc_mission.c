@@ -256,7 +256,7 @@ static int item_current(parse_ctx *c, word *w, int n)
     kv keys[] = {{"speed", 0, 0}, {"toward", 0, 0}, {"w", 0, 0}, {"known", 0, 0}};
     if (take_pairs(c, "current", w, n, keys, 4) != 0)
         return -1;
-    double sp, dir;
+    double sp = 0, dir = 0;
     if (need(c, "current", keys, 4, "speed", &sp) || need(c, "current", keys, 4, "toward", &dir))
         return -1;
     if (sp < 0)
@@ -309,7 +309,7 @@ static int item_goto(parse_ctx *c, word *w, int n)
                  {"time", 0, 0}};
     if (take_pairs(c, "goto", w, n, keys, 6) != 0)
         return -1;
-    double x, y;
+    double x = 0, y = 0;
     if (need(c, "goto", keys, 6, "x", &x) || need(c, "goto", keys, 6, "y", &y) ||
         vertical(c, "goto", keys, 6) != 0)
         return -1;
@@ -335,7 +335,7 @@ static int item_survey(parse_ctx *c, word *w, int n)
     const int nk = 9;
     if (take_pairs(c, "survey", w, n, keys, nk) != 0)
         return -1;
-    double x, y, len, width, spacing, heading;
+    double x = 0, y = 0, len = 0, width = 0, spacing = 0, heading = 0;
     if (need(c, "survey", keys, nk, "x", &x) || need(c, "survey", keys, nk, "y", &y) ||
         need(c, "survey", keys, nk, "length", &len) ||
         need(c, "survey", keys, nk, "width", &width) ||
@@ -376,7 +376,7 @@ static int item_loiter(parse_ctx *c, word *w, int n)
     kv keys[] = {{"seconds", 0, 0}, {"radius", 0, 0}};
     if (take_pairs(c, "loiter", w, n, keys, 2) != 0)
         return -1;
-    double secs;
+    double secs = 0;
     if (need(c, "loiter", keys, 2, "seconds", &secs) || positive(c, "loiter", "seconds", secs))
         return -1;
     if (keys[1].have && positive(c, "loiter", "radius", keys[1].val) != 0)

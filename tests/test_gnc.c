@@ -365,7 +365,8 @@ static int sloping_floor(void *ctx, double x, double y, double *depth, double no
 
 static int test_altitude_and_limits(void)
 {
-    dyn_env env = {{0}};
+    dyn_env env;
+    memset(&env, 0, sizeof env);
     env.surface = 1;
     env.freeboard = dyn_vehicle_freeboard(vehicle());
     env.floor = sloping_floor;
@@ -568,7 +569,8 @@ static int test_mission_errors(void)
     gnc_mission m2;
     ENSURE(gnc_mission_parse(fast, strlen(fast), "f", &m2, &err) == 0);
     gnc_pilot p;
-    dyn_env env = {{0}};
+    dyn_env env;
+    memset(&env, 0, sizeof env);
     ENSURE(gnc_pilot_init(&p, &m2, vehicle(), &env, 0.01, 10, -1, &err) != 0);
     ENSURE(strncmp(err.msg, "f:2: speed 2.5 m/s is beyond", 28) == 0);
     gnc_mission_free(&m2);
