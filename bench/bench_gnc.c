@@ -132,6 +132,35 @@ static void cost_table(const dyn_vehicle *v, int quick, FILE *csv)
         if (h == 1)
             printf("(hash %llu)\n", (unsigned long long)h); /* keep the runs observable */
     }
+    /* The pilot's own work, timed alone: every call an update (every = 1),
+     * on the state of a vehicle flying the survey, against a dyn_step. */
+    static gnc_pilot pilot;
+    const dyn_env *env = &envs[0];
+    double per_update[16], per_step[16];
+    for (int k = 0; k < rounds; k++) {
+        if (gnc_pilot_init(&pilot, &m, v, env, 0.1, 10, -1, &gerr) != 0)
+            break;
+        dyn_state s = m.start;
+        dyn_command c = m.start_cmd;
+        const long n_upd = steps / 4;
+        double t0 = bench_now();
+        for (long n = 0; n < n_upd; n++) {
+            gnc_pilot_control(&pilot, (uint64_t)n, &s, &c);
+            s.pos[0] += 0.15; /* moving along the first survey line */
+        }
+        per_update[k] = (bench_now() - t0) / (double)n_upd;
+        t0 = bench_now();
+        for (long n = 0; n < n_upd; n++)
+            dyn_step(v, &s, &c, env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
+        per_step[k] = (bench_now() - t0) / (double)n_upd;
+    }
+    const double pu = bench_median(per_update, rounds), ps = bench_median(per_step, rounds);
+    printf("\nthe pilot alone (open world): %.3f us an update (navigator, guidance, autopilot), "
+           "a dyn_step %.3f us: at 10 Hz and dt 0.01 s the pilot adds %.2f %% to a step\n",
+           pu * 1e6, ps * 1e6, 100.0 * pu / (10.0 * ps));
+    if (csv)
+        fprintf(csv, "pilot_update_us,%.4f\ndyn_step_us,%.4f\npilot_share_pct,%.3f\n", pu * 1e6,
+                ps * 1e6, 100.0 * pu / (10.0 * ps));
     gnc_mission_free(&m);
 }
 
