@@ -152,6 +152,7 @@ typedef struct series {
     ter_mesh *m;
     int mode;  /* MODE_VTRA or MODE_STATIC */
     bool cull;
+    bool fx;   /* every effect on and the sea surface drawn (the effects series) */
     cell *out;
     int n;
     double vsum, tsum;
@@ -357,6 +358,8 @@ static double frame(bench_ctx *c, series *s, int i, bool record)
     } else {
         camera_at(c, &flight[0], p);
     }
+    c->scene.effects = s->fx ? REN_FX_ALL : 0;
+    c->scene.water_surface = s->fx;
     ren_frame_begin(s->r, &c->scene);
     ren_draw_scene(s->r, &c->scene);
     ren_frame_end(s->r);
@@ -392,6 +395,7 @@ static void series_start(bench_ctx *c, series *s, ren_ctx *r, ter_mesh *m, int m
     s->m = m;
     s->mode = mode;
     s->cull = cull;
+    s->fx = false;
     s->out = out;
     s->n = 0;
     s->vsum = s->tsum = 0;
@@ -471,23 +475,26 @@ static int measure_cell(bench_ctx *c, cell *off, cell *on, cell *stat, int H, in
 
 /* The effects series (issue 14): the diagonal cell's VTRA frames, culling
  * off, with every effect on (ren_fx: sun, slope, contours, detail, snow,
- * absorption, caustics, the surface and the vehicle's levels of detail),
- * and the sea surface drawn; the same path, its own run after the table. */
-static void measure_fx(bench_ctx *c, cell *out, int H, int L)
+ * absorption, caustics, the surface and the vehicle's levels of detail)
+ * and the sea surface drawn, interleaved frame by frame with the same
+ * cell's plain frames (in their own contexts when there are two), so that
+ * the cost of the effects is immune to the rest of the machine's load. */
+static void measure_fx(bench_ctx *c, cell *out, cell *plain, int H, int L)
 {
-    if (mesh_build(c, &c->m[0], H, L) != 0)
+    if (mesh_build(c, &c->m[0], H, L) != 0 || mesh_build(c, &c->m[1], H, L) != 0)
         return;
-    const ren_scene plain = c->scene;
-    c->scene.effects = REN_FX_ALL;
-    c->scene.water_surface = true;
-    series *s0 = &c->s[0];
-    c->owner_r = NULL;
-    series_start(c, s0, c->r, &c->m[0], MODE_VTRA, false, out, H, L);
-    series *const one[1] = {s0};
-    run_interleaved(c, one, 1);
+    series *s0 = &c->s[0], *s1 = &c->s[1];
+    c->owner_r = c->owner_rc = NULL;
+    series_start(c, s0, c->r, &c->m[0], MODE_VTRA, false, plain, H, L);
+    series_start(c, s1, c->rc ? c->rc : c->r, &c->m[1], MODE_VTRA, false, out, H, L);
+    s1->fx = true;
+    series *const both[2] = {s0, s1};
+    run_interleaved(c, both, 2);
     series_finish(s0);
-    c->owner_r = NULL;
-    c->scene = plain;
+    series_finish(s1);
+    c->owner_r = c->owner_rc = NULL;
+    c->scene.effects = 0;
+    c->scene.water_surface = false;
     ren_make_current(c->r);
 }
 
@@ -643,7 +650,7 @@ static void csv_row(FILE *f, const cell *e, const char *kind, int hi, double cei
 }
 
 static int write_csv(const char *path, const table *vt, const table *cu, const table *st,
-                     const cell au[NH], const cell fx[NH])
+                     const cell au[NH], const cell fx[NH], const cell fxp[NH])
 {
     FILE *f = fopen(path, "w");
     if (!f) {
@@ -668,6 +675,9 @@ static int write_csv(const char *path, const table *vt, const table *cu, const t
     for (int hi = 0; hi < NH; hi++)
         if (fx[hi].done)
             csv_row(f, &fx[hi], "vtra_effects", hi, 0);
+    for (int hi = 0; hi < NH; hi++)
+        if (fxp[hi].done)
+            csv_row(f, &fxp[hi], "vtra_plain_beside_effects", hi, 0);
     return fclose(f) == 0 ? 0 : -1;
 }
 
@@ -876,7 +886,7 @@ static bool auto_in_run(const bench_ctx *c, int hi)
 }
 
 static table vt_t, cu_t, st_t;
-static cell au[NH], fx_diag[NH];
+static cell au[NH], fx_diag[NH], fx_plain[NH];
 
 int bench_frames(const bench_opts *o)
 {
@@ -888,6 +898,7 @@ int bench_frames(const bench_opts *o)
     memset(st, 0, sizeof *st);
     memset(au, 0, sizeof au);
     memset(fx_diag, 0, sizeof fx_diag);
+    memset(fx_plain, 0, sizeof fx_plain);
     c.o = o;
     c.w = o->width > 0 ? o->width : 1280;
     c.h = o->height > 0 ? o->height : 720;
@@ -1010,7 +1021,7 @@ int bench_frames(const bench_opts *o)
             continue;
         snprintf(what, sizeof what, "effects on, H %d L %d", horizon_of(hi), hi + 1);
         progress(&c, what);
-        measure_fx(&c, &fx_diag[hi], horizon_of(hi), hi + 1);
+        measure_fx(&c, &fx_diag[hi], &fx_plain[hi], horizon_of(hi), hi + 1);
         c.done_units++;
     }
     progress(&c, "done");
@@ -1086,11 +1097,11 @@ int bench_frames(const bench_opts *o)
         char names[160];
         ren_fx_format(REN_FX_ALL, names, sizeof names);
         printf("\nThe diagonal with every effect on (%s; sea surface drawn), culling off, "
-               "one run after the table\n", names);
+               "interleaved frame by frame with the plain scene after the table\n", names);
         printf("%7s %7s %10s %9s %8s %8s %12s %8s\n", "horizon", "levels", "triangles", "fps",
                "p5_ms", "p95_ms", "plain_fps", "cost");
         for (int hi = 0; hi < NH; hi++) {
-            const cell *e = &fx_diag[hi], *p = &vt->c[hi][hi];
+            const cell *e = &fx_diag[hi], *p = &fx_plain[hi];
             if (!e->done)
                 continue;
             printf("%7d %7d %10.0f %9.1f %8.2f %8.2f %12.1f", e->horizon, e->levels, e->tris,
@@ -1147,7 +1158,7 @@ int bench_frames(const bench_opts *o)
 
     /* ---- files */
     if (o->csv_path) {
-        if (write_csv(o->csv_path, vt, cu, st, au, fx_diag) != 0)
+        if (write_csv(o->csv_path, vt, cu, st, au, fx_diag, fx_plain) != 0)
             rc = 1;
         else
             printf("\nCSV: %s\n", o->csv_path);
