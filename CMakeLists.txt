@@ -60,11 +60,13 @@ if(AUVSIM_SANITIZE)
   target_link_options(auvsim_flags INTERFACE -fsanitize=${_san})
 endif()
 
-# Library modules, in dependency order: dynamics and terrain use no graphics
+# Library modules, in dependency order: fileio writes every output file
+# through a temporary file and a rename; dynamics and terrain use no graphics
 # and start no threads; world names the worlds they make together; render
 # knows meshes and poses; engine owns the threads; ui draws through render and
 # runs the engine; bench measures them. app/ is the auvsim program, the one
 # place that composes every module.
+add_subdirectory(fileio)
 add_subdirectory(dynamics)
 add_subdirectory(terrain)
 add_subdirectory(world)

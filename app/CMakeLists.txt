@@ -11,7 +11,7 @@ add_executable(auvsim
   cmd_pilot.c
   cmd_stress.c
   stress_report.c)
-target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_world auvsim_engine auvsim_bench auvsim_ui)
+target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_fileio auvsim_dynamics auvsim_terrain auvsim_world auvsim_engine auvsim_bench auvsim_ui)
 set_target_properties(auvsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # The stress campaign's shard files are JSON, read and written with json-c.
 pkg_check_modules(JSONC REQUIRED IMPORTED_TARGET json-c)

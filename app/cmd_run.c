@@ -21,15 +21,22 @@ static double now_s(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
-/* Steps of dt that make up `span`, or -1 when span is not a whole number of
- * steps (to a millionth of a step). */
-static long whole_steps(double span, double dt)
+/* The most steps one run takes: 1e9 (DYN_TAPE_MAX_TIME at the default dt;
+ * hours of wall time), checked before any count is converted to an integer. */
+#define RUN_MAX_STEPS 1e9
+
+/* Steps of dt that make up `span` (0 <= span, checked against
+ * RUN_MAX_STEPS first) into *steps; 1 when span is not a whole number of
+ * steps (to a millionth of a step: *steps is then the nearest), -1 when
+ * there would be more than RUN_MAX_STEPS. */
+static int whole_steps(double span, double dt, long *steps)
 {
     double n = span / dt;
-    long k = lround(n);
-    if (fabs(n - (double)k) > 1e-6)
+    if (!(n >= 0 && n <= RUN_MAX_STEPS))
         return -1;
-    return k;
+    long k = lround(n);
+    *steps = k;
+    return fabs(n - (double)k) > 1e-6 ? 1 : 0;
 }
 
 static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont)
@@ -91,6 +98,7 @@ typedef struct run_out {
     long contacts_by_material[DYN_MAT_COUNT];
     long contacts;
     double deepest;
+    uint64_t step; /* the last step the hook saw */
 } run_out;
 
 /* The event log's header (docs/constraints.md). */
@@ -140,6 +148,7 @@ static void run_hook(void *user, uint64_t n, const dyn_state *s)
     if (dyn_env_constrained(o->env))
         run_contacts(o, n, s);
     o->last = *s;
+    o->step = n;
 }
 
 /* A command beyond the vehicle's limits is not an error (the actuator
@@ -240,6 +249,11 @@ static int run_parse_args(int argc, char **argv, run_opts *o)
         (every_s && cli_double("--csv-every", every_s, &o->every)) ||
         (dur_s && cli_double("--duration", dur_s, &o->duration)))
         return CLI_USAGE;
+    if (dur_s && !(o->duration >= 0 && o->duration <= DYN_TAPE_MAX_TIME)) {
+        fprintf(stderr, "auvsim run: --duration %g: must be from 0 to %g s (DYN_TAPE_MAX_TIME)\n",
+                o->duration, DYN_TAPE_MAX_TIME);
+        return CLI_USAGE;
+    }
     if (!(o->dt > 0) || o->dt > 1.0) {
         fprintf(stderr, "auvsim run: --dt must be in (0, 1] s (got %g)\n", o->dt);
         return CLI_USAGE;
@@ -326,15 +340,23 @@ static int run_load_inputs(const run_opts *o, run_inputs *in)
     }
     in->have_tape = 1;
     const double duration = o->duration < 0 ? dyn_tape_duration(&in->tape) : o->duration;
-    in->nsteps = whole_steps(duration, o->dt);
-    in->nevery = whole_steps(o->every, o->dt);
-    if (in->nsteps < 0) {
-        in->nsteps = lround(duration / o->dt);
+    const int ws = whole_steps(duration, o->dt, &in->nsteps);
+    if (ws < 0) {
+        if (o->duration < 0)
+            fprintf(stderr, "%s: the tape's %g s at --dt %g s is %.3g steps: more than a run "
+                            "takes (%g, RUN_MAX_STEPS)\n",
+                    o->tape_path, duration, o->dt, duration / o->dt, RUN_MAX_STEPS);
+        else
+            fprintf(stderr, "auvsim run: --duration %g s at --dt %g s is %.3g steps: more than a "
+                            "run takes (%g, RUN_MAX_STEPS)\n",
+                    duration, o->dt, duration / o->dt, RUN_MAX_STEPS);
+        return o->duration < 0 ? CLI_BAD_INPUT : CLI_USAGE;
+    }
+    if (ws > 0)
         fprintf(stderr, "auvsim run: note: the duration %g s is not a whole number of %g s "
                         "steps: running %ld steps (%g s)\n",
                 duration, o->dt, in->nsteps, (double)in->nsteps * o->dt);
-    }
-    if (in->nevery <= 0) {
+    if (whole_steps(o->every, o->dt, &in->nevery) != 0 || in->nevery <= 0) {
         fprintf(stderr, "auvsim run: --csv-every %g s is not a positive multiple of --dt %g s\n",
                 o->every, o->dt);
         return CLI_USAGE;
@@ -435,6 +457,7 @@ static void run_simulate(const run_opts *o, run_inputs *in, run_out *out, run_re
         return;
     }
     eng_error eerr;
+    snprintf(eerr.msg, sizeof eerr.msg, "cannot start the simulation");
     eng_sim *sim = eng_sim_create(&d, &eerr);
     if (!sim) {
         fprintf(stderr, "auvsim run: %s\n", eerr.msg);
@@ -444,7 +467,16 @@ static void run_simulate(const run_opts *o, run_inputs *in, run_out *out, run_re
     eng_sim_wait(sim);
     const char *why = eng_sim_failure(sim);
     if (why[0]) {
-        fprintf(stderr, "auvsim run: the simulation blew up: %s; stopped\n", why);
+        /* Name the tape whose state it was: its init line, or the last
+         * change the blow-up came after (the last event applied). */
+        const dyn_tape *tp = &in->tape;
+        int line = tp->init_line;
+        const double t_fail = (double)out->step * o->dt;
+        for (int i = 0; i < tp->event_count; i++)
+            if (tp->events[i].t <= t_fail)
+                line = tp->events[i].line;
+        fprintf(stderr, "%s:%d: the simulation blew up: %s; stopped\n", o->tape_path, line,
+                why);
         res->failed = 1;
     }
     snprintf(res->reason, sizeof res->reason, "%s", eng_fleet_reason(eng_sim_fleet(sim)));

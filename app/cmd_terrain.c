@@ -2,6 +2,9 @@
  * auvsim terrain: `terrain info F` and `terrain mesh ...` (interfaces.md). */
 #include "cli_util.h"
 #include "ter.h"
+#include "fio.h"
+
+#include <errno.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -255,12 +258,13 @@ static int cmd_mesh(int argc, char **argv)
         fprintf(stderr, "note: --heading/--fov only matter with --cull\n");
     }
     if (obj) {
-        FILE *f = fopen(obj, "w");
-        if (!f) {
-            fprintf(stderr, "%s: cannot write\n", obj);
+        fio_file of; /* a temporary file renamed into place when whole */
+        if (fio_open(&of, obj) != 0) {
+            fprintf(stderr, "%s: cannot write: %s\n", obj, strerror(errno));
             rc = CLI_BAD_INPUT;
             goto out;
         }
+        FILE *f = of.f;
         fprintf(f, "# auvsim terrain mesh --terrain %s --horizon %d --levels %d --max-res %d "
                    "--at %.17g,%.17g%s%s\n# v: north east depth (world metres); %zu triangles\n",
                 terrain, p.horizon, p.levels, p.max_res, x, y, cull ? " --cull" : "",
@@ -278,8 +282,9 @@ static int cmd_mesh(int argc, char **argv)
         for (size_t t = 0; t < ntri; t++)
             fprintf(f, "f %u %u %u\n", remap[tris[3 * t]], remap[tris[3 * t + 1]],
                     remap[tris[3 * t + 2]]);
-        if (fclose(f) != 0) {
-            fprintf(stderr, "%s: write failed\n", obj);
+        if (fio_commit(&of) != 0) {
+            fprintf(stderr, "%s: write failed: %s (nothing written there)\n", obj,
+                    strerror(errno));
             rc = CLI_BAD_INPUT;
             goto out;
         }

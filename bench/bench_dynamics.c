@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT
  * auvsim bench dynamics: the cost of the equations of motion and the
  * accuracy of each integrator at the thesis's step sizes. */
+#include "fio.h"
 #include "bench.h"
 
 #include "dyn.h"
@@ -71,8 +72,9 @@ int bench_dynamics(const bench_opts *o)
         return 1;
     }
     FILE *csv = NULL;
+    fio_file csv_out = {0}; /* renamed into place when the benchmark finished */
     if (o->csv_path) {
-        csv = fopen(o->csv_path, "w");
+        csv = fio_open(&csv_out, o->csv_path) == 0 ? csv_out.f : NULL;
         if (!csv) {
             perror(o->csv_path);
             return 1;
@@ -133,7 +135,9 @@ int bench_dynamics(const bench_opts *o)
     }
     printf("(final distance from the start: %.1f m; final heading %.1f deg)\n",
            sqrt(ref.pos[0] * ref.pos[0] + ref.pos[1] * ref.pos[1]), dyn_heading(&ref) / DYN_DEG);
-    if (csv)
-        fclose(csv);
+    if (csv && fio_commit(&csv_out) != 0) {
+        perror(o->csv_path);
+        return 1;
+    }
     return 0;
 }

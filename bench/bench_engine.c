@@ -3,6 +3,7 @@
  * equation workers and by fleet blocks, pinned and unpinned; the barrier's
  * cost; and whether the six-worker mode holds 1 kHz real time for one
  * vehicle, and at what CPU cost. */
+#include "fio.h"
 #include "bench.h"
 
 #include "dyn.h"
@@ -133,8 +134,9 @@ int bench_engine(const bench_opts *o)
         return 1;
     }
     FILE *csv = NULL;
+    fio_file csv_out = {0}; /* renamed into place when the benchmark finished */
     if (o->csv_path) {
-        csv = fopen(o->csv_path, "w");
+        csv = fio_open(&csv_out, o->csv_path) == 0 ? csv_out.f : NULL;
         if (!csv) {
             perror(o->csv_path);
             return 1;
@@ -196,7 +198,9 @@ int bench_engine(const bench_opts *o)
                      "cpu_percent_of_one_core\n");
     realtime(&v, ENG_MODE_SERIAL, 0, secs, csv);
     realtime(&v, ENG_MODE_EQUATIONS, 6, secs, csv);
-    if (csv)
-        fclose(csv);
+    if (csv && fio_commit(&csv_out) != 0) {
+        perror(o->csv_path);
+        return 1;
+    }
     return 0;
 }

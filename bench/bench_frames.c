@@ -45,6 +45,7 @@
  *
  * Nothing here is asserted; the targets (the diagonal at 60 fps or more,
  * VTRA at 80 % of the ceiling) are reported. */
+#include "fio.h"
 #include "bench.h"
 
 #include "ren.h"
@@ -58,6 +59,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
 #include <unistd.h>
 
 /* Lewicz 1990, Figure 4.6 "VTRA Performance Figures": frames per second of
@@ -645,11 +647,12 @@ static void csv_row(FILE *f, const cell *e, const char *kind, int hi, double cei
 static int write_csv(const char *path, const table *vt, const table *cu, const table *st,
                      const cell au[NH], const cell fx[NH])
 {
-    FILE *f = fopen(path, "w");
-    if (!f) {
+    fio_file out;
+    if (fio_open(&out, path) != 0) {
         perror(path);
         return -1;
     }
+    FILE *f = out.f;
     fprintf(f, "horizon,levels,max_res,culling,vertices,triangles,fps,p5_ms,p95_ms,thesis_fps,"
                "ratio,table,formula_vertices,frames,mesh_ms,upload_ms,draw_ms,ceiling_fps,"
                "ceiling_fraction,auto_changes,auto_settle_s\n");
@@ -668,7 +671,16 @@ static int write_csv(const char *path, const table *vt, const table *cu, const t
     for (int hi = 0; hi < NH; hi++)
         if (fx[hi].done)
             csv_row(f, &fx[hi], "vtra_effects", hi, 0);
-    return fclose(f) == 0 ? 0 : -1;
+    if (fio_commit(&out) != 0) {
+        perror(path);
+        return -1;
+    }
+    return 0;
+}
+
+static cairo_status_t png_to_file(void *f, const unsigned char *data, unsigned int n)
+{
+    return fwrite(data, 1, n, f) == n ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
 }
 
 /* The plot: fps against horizon (log 2 axis), fps on a log 10 axis, one
@@ -834,11 +846,16 @@ static int write_plot(const char *path, const table *vt, const char *subtitle)
     cairo_restore(cr);
 #undef PX
 #undef PY
-    cairo_status_t stc = cairo_surface_write_to_png(sf, path);
+    fio_file out;
+    cairo_status_t stc = CAIRO_STATUS_WRITE_ERROR;
+    if (fio_open(&out, path) == 0)
+        stc = cairo_surface_write_to_png_stream(sf, png_to_file, out.f);
     cairo_destroy(cr);
     cairo_surface_destroy(sf);
-    if (stc != CAIRO_STATUS_SUCCESS) {
-        fprintf(stderr, "auvsim bench frames: %s: %s\n", path, cairo_status_to_string(stc));
+    if (stc != CAIRO_STATUS_SUCCESS || fio_commit(&out) != 0) {
+        fio_abort(&out);
+        fprintf(stderr, "auvsim bench frames: %s: %s\n", path,
+                stc != CAIRO_STATUS_SUCCESS ? cairo_status_to_string(stc) : strerror(errno));
         return -1;
     }
     return 0;

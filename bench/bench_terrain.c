@@ -4,6 +4,7 @@
  * r0 >= 4), the formula beside each count, culled counts, and full and
  * incremental build times (median of repeats, microseconds), on the
  * built-in bay (4097 x 4097 posts). Nothing here is asserted. */
+#include "fio.h"
 #include "bench.h"
 #include "ter.h"
 
@@ -266,8 +267,9 @@ int bench_terrain(const bench_opts *o)
     printf("# incr: observer moves 0.37 post north and 0.23 post east per frame (fast flight); "
            "full: a whole rebuild\n");
     FILE *csv = NULL;
+    fio_file csv_out = {0}; /* renamed into place when the benchmark finished */
     if (o->csv_path) {
-        csv = fopen(o->csv_path, "w");
+        csv = fio_open(&csv_out, o->csv_path) == 0 ? csv_out.f : NULL;
         if (!csv) {
             fprintf(stderr, "%s: cannot write\n", o->csv_path);
             ter_grid_free(&g);
@@ -380,8 +382,10 @@ int bench_terrain(const bench_opts *o)
         printf("# quick: H <= 256 only, at most 10 repeats\n");
     free(tf);
     free(ti);
-    if (csv)
-        fclose(csv);
+    if (csv && fio_commit(&csv_out) != 0) {
+        perror(o->csv_path);
+        rc = 1;
+    }
     ter_grid_free(&g);
     return rc;
 }

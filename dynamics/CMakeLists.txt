@@ -10,7 +10,7 @@ add_library(auvsim_dynamics STATIC
   dyn_tape.c)
 add_library(auvsim::dynamics ALIAS auvsim_dynamics)
 target_include_directories(auvsim_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(auvsim_dynamics PRIVATE auvsim_flags PUBLIC m)
+target_link_libraries(auvsim_dynamics PRIVATE auvsim_flags PUBLIC m auvsim_fileio)
 # sqrt without errno: the cross-flow loop (dyn_forces.c) then vectorises
 # (an errno-setting sqrt is a call the vectoriser cannot widen). The result
 # of sqrt is the same correctly rounded value either way.

@@ -27,6 +27,8 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "fio.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -714,8 +716,22 @@ typedef struct dyn_tape_event {
     int line; /* source line, for messages */
 } dyn_tape_event;
 
+/* Bounds of a tape, each checked at the parse with the line named: times
+ * (change lines and `end`) at most DYN_TAPE_MAX_TIME s (116 days; with the
+ * run's step count limit this keeps every step count a whole number far from
+ * overflow); the init state within DYN_TAPE_MAX_POS m, DYN_TAPE_MAX_SPEED m/s,
+ * DYN_TAPE_MAX_RATE deg/s and DYN_TAPE_MAX_ANGLE deg (no vehicle's state is
+ * beyond them, and such a start blows up in its first step). Actuator values
+ * beyond the vehicle's limits are not errors: they saturate, with a warning. */
+#define DYN_TAPE_MAX_TIME 1e7
+#define DYN_TAPE_MAX_POS 1e8
+#define DYN_TAPE_MAX_SPEED 100.0
+#define DYN_TAPE_MAX_RATE 3600.0
+#define DYN_TAPE_MAX_ANGLE 360.0
+
 typedef struct dyn_tape {
     dyn_state init;      /* initial state (actuator states included) */
+    int init_line;       /* the line of `init` (for messages) */
     dyn_command init_cmd; /* initial commands = initial actuator states */
     dyn_tape_event *events;
     int event_count;
@@ -736,8 +752,11 @@ double dyn_tape_duration(const dyn_tape *tape);
 int dyn_tape_push(dyn_tape *tape, double t, int key, double value, int line);
 
 /* Recorder: writes the tape format, flushed line by line. */
+/* The recorder writes to a temporary file beside its target (flushed line
+ * by line: after a crash it holds everything recorded) and renames it to
+ * the target when it closes. */
 typedef struct dyn_tape_writer {
-    FILE *f;
+    fio_file out;
     double last_cmd[DYN_ACT_COUNT];
     double last_t; /* time of the last change line written (times never decrease) */
 } dyn_tape_writer;

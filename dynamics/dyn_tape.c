@@ -50,10 +50,12 @@ static void verr(dyn_error *err, const char *path, int line, const char *fmt, ..
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    char raw[sizeof err->msg];
     if (line > 0)
-        snprintf(err->msg, sizeof err->msg, "%s:%d: %s", path, line, msg);
+        snprintf(raw, sizeof raw, "%s:%d: %s", path, line, msg);
     else
-        snprintf(err->msg, sizeof err->msg, "%s: %s", path, msg);
+        snprintf(raw, sizeof raw, "%s: %s", path, msg);
+    fio_escape(err->msg, sizeof err->msg, raw); /* control bytes from the file: one line */
 }
 
 /* Levenshtein distance of short strings (did-you-mean). */
@@ -180,6 +182,39 @@ typedef struct tape_ctx {
     int seen_content;
 } tape_ctx;
 
+/* An init state value beyond the bounds of dyn.h (DYN_TAPE_MAX_*): says so. */
+static int state_out_of_range(tape_ctx *c, int line, int k, const char *key, const char *text,
+                              double v)
+{
+    double lim;
+    const char *unit, *name;
+    if (k >= K_X && k <= K_Z)
+        lim = DYN_TAPE_MAX_POS, unit = "m", name = "DYN_TAPE_MAX_POS";
+    else if (k >= K_PHI && k <= K_PSI)
+        lim = DYN_TAPE_MAX_ANGLE, unit = "deg", name = "DYN_TAPE_MAX_ANGLE";
+    else if (k >= K_U && k <= K_W)
+        lim = DYN_TAPE_MAX_SPEED, unit = "m/s", name = "DYN_TAPE_MAX_SPEED";
+    else if (k >= K_P)
+        lim = DYN_TAPE_MAX_RATE, unit = "deg/s", name = "DYN_TAPE_MAX_RATE";
+    else
+        return 0; /* actuators saturate at the vehicle's limits, with a warning */
+    if (fabs(v) <= lim)
+        return 0;
+    verr(c->err, c->path, line, "%s=%.40s is beyond +-%g %s (%s): not a vehicle's state", key,
+         text, lim, unit, name);
+    return 1;
+}
+
+/* A time beyond DYN_TAPE_MAX_TIME: says so. */
+static int time_out_of_range(tape_ctx *c, int line, const char *what, const char *text, double t)
+{
+    if (t <= DYN_TAPE_MAX_TIME)
+        return 0;
+    verr(c->err, c->path, line, "%s %.40s s is beyond the longest tape, %g s (DYN_TAPE_MAX_TIME)",
+         what, text, DYN_TAPE_MAX_TIME);
+    return 1;
+}
+
 /* Parse the key=value tokens of one line (tokens from *p on). vals gets the
  * values in file units; set marks the keys given. */
 static int parse_pairs(tape_ctx *c, int line, char *p, int commands_only, double vals[K_COUNT],
@@ -225,6 +260,8 @@ static int parse_pairs(tape_ctx *c, int line, char *p, int commands_only, double
         int rc = parse_number(eq + 1, &v);
         if (rc != 0)
             return number_error(c->err, c->path, line, tok, eq + 1, rc);
+        if (!commands_only && state_out_of_range(c, line, k, tok, eq + 1, v))
+            return -1;
         /* bow sets both bow planes; a plane set twice on one line is an error. */
         int targets[2] = {k, -1};
         if (k == K_BOW) {
@@ -278,11 +315,13 @@ static int parse_change(tape_ctx *c, int line, const char *ttok, char *rest)
     if (rc != 0)
         return number_error(c->err, c->path, line, "time", ttok, rc);
     if (t < 0) {
-        verr(c->err, c->path, line, "negative time %s", ttok);
+        verr(c->err, c->path, line, "negative time %.40s", ttok);
         return -1;
     }
+    if (time_out_of_range(c, line, "time", ttok, t))
+        return -1;
     if (t < c->last_t) {
-        verr(c->err, c->path, line, "time %s is before %.17g on line %d (times must not "
+        verr(c->err, c->path, line, "time %.40s is before %.17g on line %d (times must not "
              "decrease)", ttok, c->last_t, c->last_line);
         return -1;
     }
@@ -339,6 +378,7 @@ static int parse_line(tape_ctx *c, int line, char *s)
             return -1;
         }
         c->init_line = line;
+        c->tape->init_line = line;
         return parse_init(c, line, s);
     }
     if (!c->init_line) {
@@ -357,7 +397,7 @@ static int parse_line(tape_ctx *c, int line, char *s)
             while (*s == ' ' || *s == '\t')
                 s++;
             if (*s) {
-                verr(c->err, c->path, line, "unexpected '%.40s' after 'end %s'", s, tt);
+                verr(c->err, c->path, line, "unexpected '%.40s' after 'end %.40s'", s, tt);
                 return -1;
             }
         }
@@ -366,11 +406,13 @@ static int parse_line(tape_ctx *c, int line, char *s)
         if (rc != 0)
             return number_error(c->err, c->path, line, "end", tt, rc);
         if (t < 0) {
-            verr(c->err, c->path, line, "negative time %s", tt);
+            verr(c->err, c->path, line, "negative time %.40s", tt);
             return -1;
         }
+        if (time_out_of_range(c, line, "end", tt, t))
+            return -1;
         if (t < c->last_t) {
-            verr(c->err, c->path, line, "end %s is before the last change at %.17g (line %d)",
+            verr(c->err, c->path, line, "end %.40s is before the last change at %.17g (line %d)",
                  tt, c->last_t, c->last_line);
             return -1;
         }
@@ -568,12 +610,11 @@ int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehic
                          const dyn_state *init, dyn_error *err)
 {
     memset(w, 0, sizeof *w);
-    w->f = fopen(path, "w");
-    if (!w->f) {
+    if (fio_open(&w->out, path) != 0) {
         verr(err, path, 0, "cannot create: %s", strerror(errno));
         return -1;
     }
-    FILE *f = w->f;
+    FILE *f = w->out.f;
     int bad = 0;
     bad |= fprintf(f, "# auvsim tape 1\n# vehicle: %s\n# recorded by auvsim %s\n",
                    vehicle_name && vehicle_name[0] ? vehicle_name : "(unnamed)",
@@ -607,8 +648,7 @@ int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehic
     w->last_t = 0;
     if (bad) {
         verr(err, path, 0, "write error: %s", strerror(errno));
-        fclose(w->f);
-        w->f = NULL;
+        fio_abort(&w->out);
         return -1;
     }
     return 0;
@@ -616,7 +656,8 @@ int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehic
 
 int dyn_tape_writer_command(dyn_tape_writer *w, double t, const dyn_command *cmd)
 {
-    if (!w->f || !isfinite(t))
+    FILE *f = w->out.f;
+    if (!f || !isfinite(t))
         return -1;
     int changed = 0;
     for (int a = 0; a < DYN_ACT_COUNT; a++)
@@ -627,30 +668,30 @@ int dyn_tape_writer_command(dyn_tape_writer *w, double t, const dyn_command *cmd
         t = w->last_t; /* a tape's times never decrease */
     char num[40];
     format_number(t, num, sizeof num);
-    int bad = fputs(num, w->f) < 0;
+    int bad = fputs(num, f) < 0;
     for (int a = 0; a < DYN_ACT_COUNT; a++) {
         if (cmd->act[a] == w->last_cmd[a] || !isfinite(cmd->act[a]))
             continue;
-        bad |= put_pair(w->f, key_names[a], cmd->act[a], key_is_angle(a));
+        bad |= put_pair(f, key_names[a], cmd->act[a], key_is_angle(a));
         w->last_cmd[a] = cmd->act[a];
     }
-    bad |= fputs("\n", w->f) < 0;
-    bad |= fflush(w->f) != 0;
+    bad |= fputs("\n", f) < 0;
+    bad |= fflush(f) != 0;
     w->last_t = t;
     return bad ? -1 : 0;
 }
 
 int dyn_tape_writer_close(dyn_tape_writer *w, double end_t)
 {
-    if (!w->f)
+    if (!w->out.f)
         return -1;
     if (!(end_t >= w->last_t))
         end_t = w->last_t;
     char num[40];
     format_number(end_t, num, sizeof num);
-    int bad = fprintf(w->f, "end %s\n", num) < 0;
-    bad |= fflush(w->f) != 0;
-    bad |= fclose(w->f) != 0;
-    w->f = NULL;
-    return bad ? -1 : 0;
+    if (fprintf(w->out.f, "end %s\n", num) < 0) {
+        fio_abort(&w->out);
+        return -1;
+    }
+    return fio_commit(&w->out); /* into place only when whole */
 }

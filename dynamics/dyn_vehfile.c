@@ -75,10 +75,12 @@ static void verr(dyn_error *err, const char *path, int line, const char *fmt, ..
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    char raw[sizeof err->msg];
     if (line > 0)
-        snprintf(err->msg, sizeof err->msg, "%s:%d: %s", path, line, msg);
+        snprintf(raw, sizeof raw, "%s:%d: %s", path, line, msg);
     else
-        snprintf(err->msg, sizeof err->msg, "%s: %s", path, msg);
+        snprintf(raw, sizeof raw, "%s: %s", path, msg);
+    fio_escape(err->msg, sizeof err->msg, raw); /* control bytes from the file: one line */
 }
 
 /* ------------------------------------------------------------------------

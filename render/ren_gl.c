@@ -4,7 +4,10 @@
  * programs, the 2-D batch of the panels, and pixels out. */
 #include "ren_internal.h"
 
+#include "fio.h"
+
 #include <epoxy/egl.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -585,6 +588,13 @@ int ren_read_pixels(ren_ctx *r, uint8_t *rgba, size_t size)
     return 0;
 }
 
+static void png_to_file(void *f, void *data, int size)
+{
+    /* A short write sets the stream's error flag, which fio_commit checks. */
+    if (size > 0)
+        (void)fwrite(data, 1, (size_t)size, f);
+}
+
 int ren_screenshot(ren_ctx *r, const char *path, ren_error *err)
 {
     ren_error dummy;
@@ -598,8 +608,19 @@ int ren_screenshot(ren_ctx *r, const char *path, ren_error *err)
     const size_t n = (size_t)r->width * (size_t)r->height;
     for (size_t i = 0; i < n; i++)
         r->pixels_flip[i * 4 + 3] = 255;
-    if (!stbi_write_png(path, r->width, r->height, 4, r->pixels_flip, r->width * 4)) {
-        snprintf(err->msg, sizeof err->msg, "%s: cannot write the PNG", path);
+    /* Through a temporary file renamed into place: never a half PNG. */
+    fio_file out;
+    if (fio_open(&out, path) != 0) {
+        snprintf(err->msg, sizeof err->msg, "%s: cannot write the PNG: %s", path,
+                 strerror(errno));
+        return -1;
+    }
+    if (!stbi_write_png_to_func(png_to_file, out.f, r->width, r->height, 4, r->pixels_flip,
+                                r->width * 4) ||
+        fio_commit(&out) != 0) {
+        snprintf(err->msg, sizeof err->msg, "%s: cannot write the PNG: %s", path,
+                 strerror(errno));
+        fio_abort(&out);
         return -1;
     }
     return 0;

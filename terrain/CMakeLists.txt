@@ -12,7 +12,7 @@ add_library(auvsim_terrain STATIC
   ter_mosaic.c)
 add_library(auvsim::terrain ALIAS auvsim_terrain)
 target_include_directories(auvsim_terrain PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(auvsim_terrain PRIVATE auvsim_flags PUBLIC m Threads::Threads)
+target_link_libraries(auvsim_terrain PRIVATE auvsim_flags auvsim_fileio PUBLIC m Threads::Threads)
 if(AUVSIM_HAVE_GDAL)
   target_link_libraries(auvsim_terrain PRIVATE PkgConfig::GDAL)
   target_compile_definitions(auvsim_terrain PRIVATE AUVSIM_HAVE_GDAL=1)

@@ -90,6 +90,22 @@ enum {
     TER_POST_SPIKE = 4   /* was an outlier, replaced */
 };
 
+/* Limits of a grid, checked by every loader before anything is allocated:
+ * at most TER_MAX_SIDE posts a side and TER_MAX_POSTS posts in all (the
+ * largest built-in bay, 20001^2; 3.6 GB at 9 bytes a post: elevation, normal
+ * and flags), spacing from TER_MIN_SPACING to TER_MAX_SPACING metres, and at
+ * least 1/TER_MIN_VALID_DIVISOR of the posts valid (the void fill must not
+ * invent the terrain). A file is also checked to be big enough to hold the
+ * posts it declares (text: 2 bytes a value; raw: 4; compressed rasters:
+ * TER_MAX_RATIO grid bytes a file byte, above 64 MiB), so that a few bytes
+ * cannot ask for gigabytes. */
+#define TER_MAX_SIDE 200000
+#define TER_MAX_POSTS 400040001L
+#define TER_MIN_SPACING 1e-3
+#define TER_MAX_SPACING 1e6
+#define TER_MIN_VALID_DIVISOR 100
+#define TER_MAX_RATIO 4096
+
 typedef struct ter_grid {
     int cols, rows;      /* posts east, posts north (each >= 2) */
     double dx, dy;       /* metres between columns (east) and rows (north) */

@@ -37,7 +37,8 @@ static void *grid_calloc(size_t n, size_t size)
 ter_status ter_grid_create(ter_grid *g, int cols, int rows, double dx, double dy)
 {
     memset(g, 0, sizeof *g);
-    if (cols < 2 || rows < 2 || !(dx > 0) || !(dy > 0) || (long)cols * rows > 400000000L)
+    if (cols < 2 || rows < 2 || cols > TER_MAX_SIDE || rows > TER_MAX_SIDE || !(dx > 0) ||
+        !(dy > 0) || (long)cols * rows > TER_MAX_POSTS)
         return TER_ERR_ARG;
     size_t n = (size_t)cols * (size_t)rows;
     g->elev = grid_calloc(n, sizeof *g->elev);
@@ -82,12 +83,63 @@ ter_status ter_grid_flat(ter_grid *g, int cols, int rows, double dx, double dy, 
 }
 
 /* Voids: every pass gives each void post with at least one valid 8-neighbour
- * the mean of its valid neighbours, so the fill diffuses inward from the rim. */
-static void fill_voids(ter_grid *g)
+ * the mean of its valid neighbours, so the fill diffuses inward from the rim.
+ *
+ * Done breadth-first, in O(posts): a void is filled in pass d where d is its
+ * 8-connected distance to the nearest valid post, from the neighbours valid
+ * before that pass, i.e. those at distance < d, all final once pass d-1 is
+ * written. So each pass visits only its own frontier (the voids next to the
+ * last pass), computes all its values from the state before the pass and then
+ * writes them: the same floats, summed in the same order, as sweeping every
+ * remaining void each pass (which cost voids x passes: 65 s for a 2000^2 grid
+ * with one valid post). A void is queued once; bit 0x80 of its flags marks
+ * it queued meanwhile. */
+#define FILL_QUEUED 0x80
+
+static float void_mean(const ter_grid *g, long i)
 {
     const int R = g->rows, C = g->cols;
+    const int r = (int)(i / C), c = (int)(i % C);
+    double s = 0;
+    int cnt = 0;
+    for (int dr = -1; dr <= 1; dr++)
+        for (int dc = -1; dc <= 1; dc++) {
+            int rr = r + dr, cc = c + dc;
+            if ((dr || dc) && rr >= 0 && rr < R && cc >= 0 && cc < C) {
+                float v = g->elev[(long)rr * C + cc];
+                if (isfinite(v)) {
+                    s += v;
+                    cnt++;
+                }
+            }
+        }
+    return cnt ? (float)(s / cnt) : NAN;
+}
+
+/* Queue the void 8-neighbours of post i not queued yet; returns the new tail. */
+static long queue_void_neighbours(ter_grid *g, long i, long *queue, long tail)
+{
+    const int R = g->rows, C = g->cols;
+    const int r = (int)(i / C), c = (int)(i % C);
+    for (int dr = -1; dr <= 1; dr++)
+        for (int dc = -1; dc <= 1; dc++) {
+            int rr = r + dr, cc = c + dc;
+            if ((dr || dc) && rr >= 0 && rr < R && cc >= 0 && cc < C) {
+                long j = (long)rr * C + cc;
+                if (!isfinite(g->elev[j]) && !(g->flags[j] & FILL_QUEUED)) {
+                    g->flags[j] |= FILL_QUEUED;
+                    queue[tail++] = j;
+                }
+            }
+        }
+    return tail;
+}
+
+static void fill_voids(ter_grid *g)
+{
+    const long N = (long)g->rows * g->cols;
     long nvoid = 0;
-    for (long i = 0; i < (long)R * C; i++)
+    for (long i = 0; i < N; i++)
         if (!isfinite(g->elev[i])) {
             g->flags[i] |= TER_POST_FILLED;
             nvoid++;
@@ -96,62 +148,42 @@ static void fill_voids(ter_grid *g)
     g->report.void_passes = 0;
     if (nvoid == 0)
         return;
-    if (nvoid == (long)R * C) {
-        for (long i = 0; i < (long)R * C; i++)
+    if (nvoid == N) {
+        for (long i = 0; i < N; i++)
             g->elev[i] = 0.0f;
         g->report.void_passes = 1;
         return;
     }
-    long *list = malloc(sizeof *list * (size_t)nvoid);
+    long *queue = malloc(sizeof *queue * (size_t)nvoid);
     float *val = malloc(sizeof *val * (size_t)nvoid);
-    if (!list || !val) { /* fall back: zero */
-        for (long i = 0; i < (long)R * C; i++)
+    if (!queue || !val) { /* fall back: zero */
+        for (long i = 0; i < N; i++)
             if (!isfinite(g->elev[i]))
                 g->elev[i] = 0.0f;
-        free(list);
+        free(queue);
         free(val);
         return;
     }
-    long n = 0;
-    for (long i = 0; i < (long)R * C; i++)
-        if (!isfinite(g->elev[i]))
-            list[n++] = i;
-    while (n > 0) {
-        long m = 0, done = 0;
-        /* compute new values from the state before the pass */
-        for (long k = 0; k < n; k++) {
-            long i = list[k];
-            int r = (int)(i / C), c = (int)(i % C);
-            double s = 0;
-            int cnt = 0;
-            for (int dr = -1; dr <= 1; dr++)
-                for (int dc = -1; dc <= 1; dc++) {
-                    int rr = r + dr, cc = c + dc;
-                    if ((dr || dc) && rr >= 0 && rr < R && cc >= 0 && cc < C) {
-                        float v = g->elev[(long)rr * C + cc];
-                        if (isfinite(v)) {
-                            s += v;
-                            cnt++;
-                        }
-                    }
-                }
-            val[k] = cnt ? (float)(s / cnt) : NAN;
-        }
-        for (long k = 0; k < n; k++) {
-            if (isfinite(val[k])) {
-                g->elev[list[k]] = val[k];
-                done++;
-            } else {
-                list[m] = list[k];
-                m++;
-            }
-        }
+    /* The first frontier: voids with a valid neighbour, in post order. */
+    long tail = 0;
+    for (long i = 0; i < N; i++)
+        if (isfinite(g->elev[i]))
+            tail = queue_void_neighbours(g, i, queue, tail);
+    long head = 0;
+    while (head < tail) {
+        const long end = tail;
+        for (long k = head; k < end; k++)
+            val[k - head] = void_mean(g, queue[k]);
+        for (long k = head; k < end; k++)
+            g->elev[queue[k]] = val[k - head];
+        for (long k = head; k < end; k++)
+            tail = queue_void_neighbours(g, queue[k], queue, tail);
+        head = end;
         g->report.void_passes++;
-        n = m;
-        if (done == 0)
-            break; /* cannot happen with at least one valid post */
     }
-    free(list);
+    for (long k = 0; k < tail; k++)
+        g->flags[queue[k]] &= (uint8_t)~FILL_QUEUED;
+    free(queue);
     free(val);
 }
 

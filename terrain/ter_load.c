@@ -13,26 +13,105 @@
 #include <strings.h>
 #include <sys/stat.h>
 
+#include "fio.h"
+
 #ifdef AUVSIM_HAVE_GDAL
 /* GDAL's C headers are not -Wpedantic clean (enumerators above INT_MAX). */
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include <cpl_error.h>
+#include <cpl_string.h>
 #include <gdal.h>
 #include <ogr_srs_api.h>
 #pragma GCC diagnostic pop
 #endif
 
+/* The message is escaped: a path or a token from the file with control
+ * bytes in it still prints as one line. */
 ter_status ter__err(ter_error *err, ter_status s, const char *fmt, ...)
 {
     if (err) {
+        char raw[sizeof err->msg];
         va_list ap;
         va_start(ap, fmt);
-        vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+        vsnprintf(raw, sizeof raw, fmt, ap);
         va_end(ap);
+        fio_escape(err->msg, sizeof err->msg, raw);
         err->status = s;
     }
     return s;
+}
+
+/* Size of the file at path in bytes, -1 when it cannot be told. */
+static long file_size(const char *path)
+{
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return -1;
+    return (long)st.st_size;
+}
+
+/* NULL when cols x rows is within the limits of ter.h, else why not. */
+static const char *size_problem(long cols, long rows)
+{
+    if (cols < 2 || rows < 2)
+        return "a grid needs at least 2 x 2 posts";
+    if (cols > TER_MAX_SIDE || rows > TER_MAX_SIDE)
+        return "more than 200000 posts a side (TER_MAX_SIDE)";
+    if (cols * rows > TER_MAX_POSTS)
+        return "more than 400040001 posts (TER_MAX_POSTS, 3.6 GB in memory)";
+    return NULL;
+}
+
+/* NULL when metre spacings dx, dy are usable, else why not. */
+static const char *spacing_problem(double dx, double dy)
+{
+    if (!isfinite(dx) || !isfinite(dy) || !(dx > 0) || !(dy > 0))
+        return "the post spacing must be a finite number of metres > 0";
+    if (dx < TER_MIN_SPACING || dy < TER_MIN_SPACING || dx > TER_MAX_SPACING ||
+        dy > TER_MAX_SPACING)
+        return "the post spacing must be from 1 mm to 1000 km (TER_MIN_SPACING, "
+               "TER_MAX_SPACING)";
+    return NULL;
+}
+
+/* NULL when a georeference of cols x rows posts (east0, north0 = the SW
+ * post) is usable: every number finite, steps > 0, the far corner finite,
+ * and for lon/lat every post within longitude +-360 and latitude +-90. */
+static const char *georef_problem(const ter_georef *q, int cols, int rows)
+{
+    if (q->crs == TER_CRS_NONE)
+        return NULL;
+    if (!isfinite(q->east0) || !isfinite(q->north0))
+        return "the origin must be finite numbers";
+    if (!isfinite(q->step_e) || !isfinite(q->step_n) || !(q->step_e > 0) || !(q->step_n > 0))
+        return "the steps must be finite numbers > 0";
+    const double e1 = q->east0 + (cols - 1) * q->step_e, n1 = q->north0 + (rows - 1) * q->step_n;
+    if (!isfinite(e1) || !isfinite(n1))
+        return "the grid's far corner is not a finite coordinate";
+    if (q->crs == TER_CRS_GEOGRAPHIC) {
+        if (q->north0 < -90 || n1 > 90)
+            return "latitudes must be within -90 to 90 degrees";
+        if (q->east0 < -360 || e1 > 360)
+            return "longitudes must be within -360 to 360 degrees";
+    }
+    return NULL;
+}
+
+/* Refuse a grid whose posts are mostly voids: the fill would invent the
+ * terrain. Called by every loader before ter_grid_finish. */
+static ter_status check_valid_posts(const ter_grid *g, const char *path, ter_error *err)
+{
+    const long n = (long)g->rows * g->cols;
+    long valid = 0;
+    for (long i = 0; i < n; i++)
+        valid += isfinite(g->elev[i]) != 0;
+    if (valid == 0 || valid < n / TER_MIN_VALID_DIVISOR)
+        return ter__err(err, TER_ERR_FORMAT,
+                        "%s: only %ld of %ld posts hold data (NoData, voids or not finite): at "
+                        "least 1%% must, the void fill would invent the rest",
+                        path, valid, n);
+    return TER_OK;
 }
 
 double ter__m_per_deg_lat(double lat)
@@ -92,18 +171,29 @@ static void spacing_from_geo(ter_grid *g)
 
 /* ------------------------------------------------------------- text grid */
 
+/* Lines of any length (getline), as long as the file's. */
 typedef struct lexer {
     FILE *f;
     const char *path;
     int line;
-    char buf[1 << 16];
+    char *buf;
+    size_t cap;
 } lexer;
+
+static void lexer_close(lexer *l)
+{
+    if (l->f)
+        fclose(l->f);
+    free(l->buf);
+    free(l);
+}
 
 /* Next non-empty, non-comment line into l->buf (comment stripped); 0 at EOF. */
 static int next_line(lexer *l)
 {
-    while (fgets(l->buf, sizeof l->buf, l->f)) {
-        l->line++;
+    while (getline(&l->buf, &l->cap, l->f) >= 0) {
+        if (l->line < 2147483647)
+            l->line++;
         char *h = strchr(l->buf, '#');
         if (h)
             *h = '\0';
@@ -123,8 +213,65 @@ typedef struct text_header {
     int depth_positive;
     int has_nodata;
     double nodata;
-    ter_georef geo;
+    ter_georef geo;   /* east0, north0: the file's first post (NW when north_first) */
+    int geo_line;     /* where the georeference was given */
 } text_header;
+
+/* The header's georeference with the origin at the SW post. */
+static ter_georef header_geo_sw(const text_header *h)
+{
+    ter_georef q = h->geo;
+    if (q.crs != TER_CRS_NONE && h->north_first)
+        q.north0 = h->geo.north0 - (h->rows - 1) * h->geo.step_n;
+    return q;
+}
+
+/* Spacing in metres of a lon/lat header without dx/dy: at the grid's
+ * centre latitude. */
+static void header_spacing(text_header *h)
+{
+    if (h->geo.crs == TER_CRS_GEOGRAPHIC && (h->dx == 0 || h->dy == 0)) {
+        ter_georef q = header_geo_sw(h);
+        double lat = q.north0 + 0.5 * (h->rows - 1) * q.step_n;
+        h->dx = q.step_e * ter__m_per_deg_lon(lat);
+        h->dy = q.step_n * ter__m_per_deg_lat(lat);
+    }
+}
+
+/* The checks every header gets before a grid is allocated: size limits,
+ * georeference, spacing. `line`: the line named for size and spacing. */
+static ter_status check_header(const char *path, int line, text_header *h, ter_error *err)
+{
+    const char *why = size_problem(h->cols, h->rows);
+    if (why)
+        return ter__err(err, TER_ERR_FORMAT, "%s:%d: %d x %d posts: %s", path, line, h->cols,
+                        h->rows, why);
+    ter_georef q = header_geo_sw(h);
+    if ((why = georef_problem(&q, h->cols, h->rows)) != NULL)
+        return ter__err(err, TER_ERR_FORMAT, "%s:%d: georeference: %s", path,
+                        h->geo_line ? h->geo_line : line, why);
+    header_spacing(h);
+    if ((why = spacing_problem(h->dx, h->dy)) != NULL)
+        return ter__err(err, TER_ERR_FORMAT, "%s:%d: dx %g m, dy %g m: %s", path,
+                        h->geo_line ? h->geo_line : line, h->dx, h->dy, why);
+    return TER_OK;
+}
+
+/* A text file holds at least 2 bytes a value (a digit and a separator):
+ * refuse a header that declares more posts than the file can hold before
+ * allocating them. */
+static ter_status check_text_size(const char *path, int line, const text_header *h,
+                                  ter_error *err)
+{
+    long size = file_size(path);
+    long posts = (long)h->cols * h->rows;
+    if (size >= 0 && posts > size / 2 + 1)
+        return ter__err(err, TER_ERR_FORMAT,
+                        "%s:%d: %d x %d posts cannot be in a file of %ld bytes (at least 2 "
+                        "bytes a value): truncated or a wrong header",
+                        path, line, h->cols, h->rows, size);
+    return TER_OK;
+}
 
 /* Parse "key value..." header lines until `data` (or EOF for sidecars).
  * Returns TER_OK, filling h. */
@@ -151,9 +298,10 @@ static ter_status parse_header(lexer *l, text_header *h, int need_data, ter_erro
             char *end;
             errno = 0;
             n = strtol(rest, &end, 10);
-            if (end == rest || n < 2 || n > 200000 || errno)
-                return ter__err(err, TER_ERR_FORMAT, "%s:%d: %s must be an integer >= 2",
-                                l->path, l->line, key);
+            if (end == rest || n < 2 || n > TER_MAX_SIDE || errno)
+                return ter__err(err, TER_ERR_FORMAT,
+                                "%s:%d: %s must be a whole number from 2 to 200000 "
+                                "(TER_MAX_SIDE)", l->path, l->line, key);
             if (key[0] == 'c')
                 h->cols = (int)n;
             else
@@ -177,16 +325,22 @@ static ter_status parse_header(lexer *l, text_header *h, int need_data, ter_erro
                                 "%s:%d: values must be elevation or depth", l->path, l->line);
             h->depth_positive = a[0] == 'd';
         } else if (!strcmp(key, "nodata")) {
-            if (sscanf(rest, "%lf", &h->nodata) != 1)
-                return ter__err(err, TER_ERR_FORMAT, "%s:%d: nodata needs a number", l->path,
-                                l->line);
+            if (sscanf(rest, "%lf", &h->nodata) != 1 || !isfinite(h->nodata))
+                return ter__err(err, TER_ERR_FORMAT, "%s:%d: nodata needs a finite number",
+                                l->path, l->line);
             h->has_nodata = 1;
         } else if (!strcmp(key, "geographic") || !strcmp(key, "projected")) {
             if (sscanf(rest, "%lf %lf %lf %lf", &v[0], &v[1], &v[2], &v[3]) != 4 ||
+                !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]) || !isfinite(v[3]) ||
                 !(v[2] > 0) || !(v[3] > 0))
                 return ter__err(err, TER_ERR_FORMAT,
-                                "%s:%d: %s needs EAST0 NORTH0 STEP_E STEP_N (steps > 0)",
-                                l->path, l->line, key);
+                                "%s:%d: %s needs EAST0 NORTH0 STEP_E STEP_N, finite numbers "
+                                "(steps > 0)", l->path, l->line, key);
+            if (key[0] == 'g' && (v[1] < -90 || v[1] > 90))
+                return ter__err(err, TER_ERR_FORMAT,
+                                "%s:%d: geographic: latitude %g is not within -90 to 90",
+                                l->path, l->line, v[1]);
+            h->geo_line = l->line;
             h->geo.crs = key[0] == 'g' ? TER_CRS_GEOGRAPHIC : TER_CRS_PROJECTED;
             h->geo.east0 = v[0];
             h->geo.north0 = v[1];
@@ -212,22 +366,17 @@ static ter_status parse_header(lexer *l, text_header *h, int need_data, ter_erro
     }
     if (h->geo.crs != TER_CRS_GEOGRAPHIC && (h->dx == 0 || h->dy == 0))
         return ter__err(err, TER_ERR_FORMAT, "%s:%d: dx and dy are required", l->path, l->line);
-    return TER_OK;
+    return check_header(l->path, l->line, h, err);
 }
 
+/* A checked header (check_header) into an allocated grid. */
 static ter_status grid_from_header(ter_grid *g, const text_header *h)
 {
-    ter_status s = ter_grid_create(g, h->cols, h->rows, h->dx > 0 ? h->dx : 1,
-                                   h->dy > 0 ? h->dy : 1);
+    ter_status s = ter_grid_create(g, h->cols, h->rows, h->dx, h->dy);
     if (s != TER_OK)
         return s;
-    if (h->geo.crs != TER_CRS_NONE) {
-        g->geo = h->geo;
-        if (h->north_first) /* the header gives the first post of the file: make it SW */
-            g->geo.north0 = h->geo.north0 - (h->rows - 1) * h->geo.step_n;
-    }
-    if (h->geo.crs == TER_CRS_GEOGRAPHIC && (h->dx == 0 || h->dy == 0))
-        spacing_from_geo(g);
+    if (h->geo.crs != TER_CRS_NONE)
+        g->geo = header_geo_sw(h); /* the header gives the file's first post: SW here */
     g->x0 = -0.5 * (g->rows - 1) * g->dy;
     g->y0 = -0.5 * (g->cols - 1) * g->dx;
     g->report.has_nodata = h->has_nodata;
@@ -268,7 +417,8 @@ ter_status ter_load_text(ter_grid *g, const char *path, ter_error *err)
         goto done;
     }
     text_header h;
-    if ((s = parse_header(l, &h, 1, err)) != TER_OK)
+    if ((s = parse_header(l, &h, 1, err)) != TER_OK ||
+        (s = check_text_size(path, l->line, &h, err)) != TER_OK)
         goto done;
     if ((s = grid_from_header(g, &h)) != TER_OK) {
         ter__err(err, s, "%s: cannot allocate %d x %d grid", path, h.cols, h.rows);
@@ -313,10 +463,11 @@ ter_status ter_load_text(ter_grid *g, const char *path, ter_error *err)
     }
     snprintf(g->report.format, sizeof g->report.format, "text");
     g->report.flipped = h.north_first;
+    if ((s = check_valid_posts(g, path, err)) != TER_OK)
+        goto done;
     ter_grid_finish(g, true);
 done:
-    fclose(l->f);
-    free(l);
+    lexer_close(l);
     if (s != TER_OK)
         ter_grid_free(g);
     return s;
@@ -324,9 +475,10 @@ done:
 
 ter_status ter_save_text(const ter_grid *g, const char *path, ter_error *err)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return ter__err(err, TER_ERR_IO, "%s: %s", path, strerror(errno));
+    fio_file out;
+    if (fio_open(&out, path) != 0)
+        return ter__err(err, TER_ERR_IO, "%s: cannot write: %s", path, strerror(errno));
+    FILE *f = out.f;
     fprintf(f, "auvsim-grid 1\ncols %d\nrows %d\ndx %.17g\ndy %.17g\nfirst_row south\n"
                "values elevation\n", g->cols, g->rows, g->dx, g->dy);
     if (g->geo.crs != TER_CRS_NONE)
@@ -339,12 +491,173 @@ ter_status ter_save_text(const ter_grid *g, const char *path, ter_error *err)
             fprintf(f, c ? " %.9g" : "%.9g", g->elev[(long)r * g->cols + c]);
         fputc('\n', f);
     }
-    if (fclose(f) != 0)
-        return ter__err(err, TER_ERR_IO, "%s: write failed", path);
+    if (fio_commit(&out) != 0)
+        return ter__err(err, TER_ERR_IO, "%s: write failed: %s", path, strerror(errno));
     return TER_OK;
 }
 
 /* ------------------------------------------------------------ ESRI ASCII */
+
+/* True when a .prj beside path says lon/lat (read whole, up to 1 MiB). */
+static int prj_says_geographic(const char *path, int *found)
+{
+    *found = 0;
+    size_t n = strlen(path);
+    char *prj = malloc(n + 5);
+    if (!prj)
+        return 0;
+    memcpy(prj, path, n + 1);
+    char *dot = strrchr(prj, '.');
+    if (dot && !strchr(dot, '/') && strlen(dot) >= 4)
+        strcpy(dot, ".prj");
+    else
+        strcpy(prj + n, ".prj");
+    FILE *pf = fopen(prj, "r");
+    free(prj);
+    if (!pf)
+        return 0;
+    *found = 1;
+    const size_t cap = (size_t)1 << 20;
+    char *t = malloc(cap + 1);
+    if (!t) {
+        fclose(pf);
+        return 0;
+    }
+    size_t len = fread(t, 1, cap, pf);
+    fclose(pf);
+    t[len] = '\0';
+    int geographic = strstr(t, "GEOGCS") && !strstr(t, "PROJCS");
+    if (!geographic && !strstr(t, "PROJCS") && strstr(t, "Projection") &&
+        strstr(t, "GEOGRAPHIC"))
+        geographic = 1;
+    free(t);
+    return geographic;
+}
+
+/* An ESRI header key's value and the line it was on. */
+typedef struct esri_key {
+    double v;
+    int line;
+} esri_key;
+
+/* The ESRI ASCII header, checked (sizes, georeference, spacing, the file's
+ * size); l is left at the first data line. */
+static ter_status esri_read_header(lexer *l, text_header *h, ter_error *err)
+{
+    const char *path = l->path;
+    ter_status s;
+        esri_key ncols = {0, 0}, nrows = {0, 0}, xll = {NAN, 0}, yll = {NAN, 0}, cs = {0, 0},
+             dxs = {0, 0}, dys = {0, 0};
+    double nodata = 0;
+    int center = 0, has_nd = 0;
+    for (;;) {
+        long pos = ftell(l->f);
+        int saved_line = l->line;
+        if (!next_line(l)) {
+            s = ter__err(err, TER_ERR_FORMAT, "%s:%d: truncated header", path, l->line);
+            return s;
+        }
+        char key[32];
+        double v;
+        if (sscanf(l->buf, " %31s %lf", key, &v) != 2 || isdigit((unsigned char)key[0]) ||
+            key[0] == '-' || key[0] == '.') {
+            if (pos < 0 || fseek(l->f, pos, SEEK_SET) != 0) {
+                s = ter__err(err, TER_ERR_IO, "%s: cannot seek: %s", path, strerror(errno));
+                return s;
+            }
+            l->line = saved_line;
+            break;
+        }
+        for (char *k = key; *k; k++)
+            *k = (char)tolower((unsigned char)*k);
+        if (!isfinite(v)) {
+            s = ter__err(err, TER_ERR_FORMAT, "%s:%d: %s: not a finite number", path, l->line,
+                         key);
+            return s;
+        }
+        esri_key here = {v, l->line};
+        if (!strcmp(key, "ncols"))
+            ncols = here;
+        else if (!strcmp(key, "nrows"))
+            nrows = here;
+        else if (!strcmp(key, "xllcorner"))
+            xll = here;
+        else if (!strcmp(key, "yllcorner"))
+            yll = here;
+        else if (!strcmp(key, "xllcenter")) {
+            xll = here;
+            center = 1;
+        } else if (!strcmp(key, "yllcenter")) {
+            yll = here;
+            center = 1;
+        } else if (!strcmp(key, "cellsize"))
+            cs = here;
+        else if (!strcmp(key, "dx"))
+            dxs = here;
+        else if (!strcmp(key, "dy"))
+            dys = here;
+        else if (!strcmp(key, "nodata_value")) {
+            nodata = v;
+            has_nd = 1;
+        } else {
+            s = ter__err(err, TER_ERR_FORMAT, "%s:%d: unknown ESRI ASCII key '%s'", path,
+                         l->line, key);
+            return s;
+        }
+    }
+    /* Sizes are whole numbers within the limits, checked as numbers before
+     * any conversion to an integer. */
+    const esri_key *sizes[2] = {&ncols, &nrows};
+    for (int i = 0; i < 2; i++) {
+        const esri_key *k = sizes[i];
+        if (!(k->v >= 2 && k->v <= TER_MAX_SIDE) || k->v != floor(k->v)) {
+            s = ter__err(err, TER_ERR_FORMAT,
+                         "%s:%d: %s %.17g: must be a whole number from 2 to 200000 "
+                         "(TER_MAX_SIDE)", path, k->line ? k->line : l->line,
+                         i ? "nrows" : "ncols", k->v);
+            return s;
+        }
+    }
+    if (dxs.line == 0)
+        dxs = cs;
+    if (dys.line == 0)
+        dys = cs;
+    if (!(dxs.v > 0) || !(dys.v > 0) || isnan(xll.v) || isnan(yll.v)) {
+        s = ter__err(err, TER_ERR_FORMAT,
+                     "%s:%d: header needs ncols, nrows >= 2, xll/yll and a positive cellsize",
+                     path, l->line);
+        return s;
+    }
+    memset(h, 0, sizeof *h);
+    h->cols = (int)ncols.v;
+    h->rows = (int)nrows.v;
+    h->north_first = 1;
+    h->has_nodata = has_nd;
+    h->nodata = nodata;
+    /* Geographic when the .prj says so, or when the numbers can only be degrees. */
+    int have_prj;
+    int geographic = prj_says_geographic(path, &have_prj);
+    if (!have_prj)
+        geographic = fabs(xll.v) <= 360 && fabs(yll.v) <= 90 && dxs.v < 1 && dys.v < 1;
+    double e0 = center ? xll.v : xll.v + 0.5 * dxs.v, n0 = center ? yll.v : yll.v + 0.5 * dys.v;
+    h->geo.crs = geographic ? TER_CRS_GEOGRAPHIC : TER_CRS_PROJECTED;
+    h->geo.east0 = e0;
+    h->geo.north0 = n0 + (h->rows - 1) * dys.v; /* the first post of the file is the NW one */
+    h->geo.step_e = dxs.v;
+    h->geo.step_n = dys.v;
+    /* The line named for a bad georeference: the cellsize's, else the origin's. */
+    h->geo_line = dxs.line ? dxs.line : xll.line;
+    snprintf(h->geo.name, sizeof h->geo.name, "%s",
+             geographic ? "geographic lon/lat" : "projected");
+    if (!geographic) {
+        h->dx = dxs.v;
+        h->dy = dys.v;
+    }
+    if ((s = check_header(path, ncols.line, h, err)) != TER_OK ||
+        (s = check_text_size(path, ncols.line, h, err)) != TER_OK)
+        return s;
+    return TER_OK;
+}
 
 ter_status ter_load_esri_ascii(ter_grid *g, const char *path, ter_error *err)
 {
@@ -360,113 +673,16 @@ ter_status ter_load_esri_ascii(ter_grid *g, const char *path, ter_error *err)
         return s;
     }
     ter_status s = TER_OK;
-    long ncols = 0, nrows = 0;
-    double xll = NAN, yll = NAN, cs = 0, dxs = 0, dys = 0, nodata = 0;
-    int center = 0, has_nd = 0, nkeys = 0;
-    long pos = 0;
-    for (;;) {
-        pos = ftell(l->f);
-        int saved_line = l->line;
-        if (!next_line(l)) {
-            s = ter__err(err, TER_ERR_FORMAT, "%s:%d: truncated header", path, l->line);
-            goto done;
-        }
-        char key[32];
-        double v;
-        if (sscanf(l->buf, " %31s %lf", key, &v) != 2 || isdigit((unsigned char)key[0]) ||
-            key[0] == '-' || key[0] == '.') {
-            fseek(l->f, pos, SEEK_SET);
-            l->line = saved_line;
-            break;
-        }
-        for (char *k = key; *k; k++)
-            *k = (char)tolower((unsigned char)*k);
-        nkeys++;
-        if (!strcmp(key, "ncols"))
-            ncols = (long)v;
-        else if (!strcmp(key, "nrows"))
-            nrows = (long)v;
-        else if (!strcmp(key, "xllcorner"))
-            xll = v;
-        else if (!strcmp(key, "yllcorner"))
-            yll = v;
-        else if (!strcmp(key, "xllcenter")) {
-            xll = v;
-            center = 1;
-        } else if (!strcmp(key, "yllcenter")) {
-            yll = v;
-            center = 1;
-        } else if (!strcmp(key, "cellsize"))
-            cs = v;
-        else if (!strcmp(key, "dx"))
-            dxs = v;
-        else if (!strcmp(key, "dy"))
-            dys = v;
-        else if (!strcmp(key, "nodata_value")) {
-            nodata = v;
-            has_nd = 1;
-        } else {
-            s = ter__err(err, TER_ERR_FORMAT, "%s:%d: unknown ESRI ASCII key '%s'", path,
-                         l->line, key);
-            goto done;
-        }
-    }
-    if (dxs == 0)
-        dxs = cs;
-    if (dys == 0)
-        dys = cs;
-    if (ncols < 2 || nrows < 2 || !(dxs > 0) || !(dys > 0) || !isfinite(xll) || !isfinite(yll)) {
-        s = ter__err(err, TER_ERR_FORMAT,
-                     "%s:%d: header needs ncols, nrows >= 2, xll/yll and a positive cellsize",
-                     path, l->line);
-        goto done;
-    }
     text_header h;
-    memset(&h, 0, sizeof h);
-    h.cols = (int)ncols;
-    h.rows = (int)nrows;
-    h.north_first = 1;
-    h.has_nodata = has_nd;
-    h.nodata = nodata;
-    /* Geographic when the .prj says so, or when the numbers can only be degrees. */
-    int geographic = 0;
-    {
-        char prj[1024];
-        snprintf(prj, sizeof prj, "%s", path);
-        char *dot = strrchr(prj, '.');
-        if (dot && strlen(dot) >= 4)
-            strcpy(dot, ".prj");
-        FILE *pf = fopen(prj, "r");
-        if (pf) {
-            char t[512] = "";
-            size_t n = fread(t, 1, sizeof t - 1, pf);
-            t[n] = '\0';
-            fclose(pf);
-            geographic = strstr(t, "GEOGCS") && !strstr(t, "PROJCS");
-            if (!geographic && !strstr(t, "PROJCS") && strstr(t, "Projection") &&
-                strstr(t, "GEOGRAPHIC"))
-                geographic = 1;
-        } else {
-            geographic = fabs(xll) <= 360 && fabs(yll) <= 90 && dxs < 1 && dys < 1;
-        }
-    }
-    double e0 = center ? xll : xll + 0.5 * dxs, n0 = center ? yll : yll + 0.5 * dys;
-    h.geo.crs = geographic ? TER_CRS_GEOGRAPHIC : TER_CRS_PROJECTED;
-    h.geo.east0 = e0;
-    h.geo.north0 = n0 + (nrows - 1) * dys; /* the first post of the file is the NW one */
-    h.geo.step_e = dxs;
-    h.geo.step_n = dys;
-    snprintf(h.geo.name, sizeof h.geo.name, "%s", geographic ? "geographic lon/lat" : "projected");
-    if (!geographic) {
-        h.dx = dxs;
-        h.dy = dys;
-    }
+    if ((s = esri_read_header(l, &h, err)) != TER_OK)
+        goto done;
     if ((s = grid_from_header(g, &h)) != TER_OK) {
-        ter__err(err, s, "%s: cannot allocate %ld x %ld grid", path, ncols, nrows);
+        ter__err(err, s, "%s: cannot allocate %d x %d grid", path, h.cols, h.rows);
         goto done;
     }
+    const long ncol = h.cols, nrow = h.rows;
     /* Values: free-form whitespace-separated, rows north first. */
-    long total = ncols * nrows, k = 0;
+    long total = ncol * nrow, k = 0;
     while (k < total && next_line(l)) {
         char *p = l->buf;
         for (;;) {
@@ -488,8 +704,8 @@ ter_status ter_load_esri_ascii(ter_grid *g, const char *path, ter_error *err)
                              total);
                 goto done;
             }
-            long i = k / ncols, c = k % ncols;
-            g->elev[(nrows - 1 - i) * ncols + c] = file_value(&h, v);
+            long i = k / ncol, c = k % ncol;
+            g->elev[(nrow - 1 - i) * ncol + c] = file_value(&h, v);
             k++;
         }
     }
@@ -500,10 +716,11 @@ ter_status ter_load_esri_ascii(ter_grid *g, const char *path, ter_error *err)
     }
     snprintf(g->report.format, sizeof g->report.format, "esri-ascii");
     g->report.flipped = true;
+    if ((s = check_valid_posts(g, path, err)) != TER_OK)
+        goto done;
     ter_grid_finish(g, true);
 done:
-    fclose(l->f);
-    free(l);
+    lexer_close(l);
     if (s != TER_OK)
         ter_grid_free(g);
     return s;
@@ -514,15 +731,20 @@ done:
 ter_status ter_load_raw(ter_grid *g, const char *path, const ter_raw_desc *d, ter_error *err)
 {
     memset(g, 0, sizeof *g);
-    if (d->cols < 2 || d->rows < 2 || !(d->dx > 0) || !(d->dy > 0))
-        return ter__err(err, TER_ERR_ARG, "%s: raw grid needs cols, rows >= 2 and dx, dy > 0",
-                        path);
+    const char *why = size_problem(d->cols, d->rows);
+    if (why || (why = spacing_problem(d->dx, d->dy)) != NULL)
+        return ter__err(err, TER_ERR_ARG, "%s: raw grid of %d x %d posts, dx %g m, dy %g m: %s",
+                        path, d->cols, d->rows, d->dx, d->dy, why);
     FILE *f = fopen(path, "rb");
     if (!f)
         return ter__err(err, TER_ERR_IO, "%s: %s", path, strerror(errno));
-    fseek(f, 0, SEEK_END);
-    long size = ftell(f);
-    fseek(f, 0, SEEK_SET);
+    long size = -1;
+    if (fseek(f, 0, SEEK_END) == 0)
+        size = ftell(f);
+    if (size < 0 || fseek(f, 0, SEEK_SET) != 0) {
+        fclose(f);
+        return ter__err(err, TER_ERR_IO, "%s: cannot tell its size: %s", path, strerror(errno));
+    }
     long want = (long)d->cols * d->rows * 4;
     if (size != want) {
         fclose(f);
@@ -562,6 +784,11 @@ ter_status ter_load_raw(ter_grid *g, const char *path, const ter_raw_desc *d, te
     g->report.flipped = d->north_first;
     g->report.has_nodata = d->has_nodata;
     g->report.nodata = d->nodata;
+    ter_status vs = check_valid_posts(g, path, err);
+    if (vs != TER_OK) {
+        ter_grid_free(g);
+        return vs;
+    }
     ter_grid_finish(g, true);
     return TER_OK;
 }
@@ -569,31 +796,34 @@ ter_status ter_load_raw(ter_grid *g, const char *path, const ter_raw_desc *d, te
 /* FILE.hdr beside a raw file, in text-grid header syntax (no data). */
 static ter_status load_raw_sidecar(ter_grid *g, const char *path, ter_error *err)
 {
-    char hdr[1100];
-    snprintf(hdr, sizeof hdr, "%s.hdr", path);
+    size_t n = strlen(path);
+    char *hdr = malloc(n + 5);
     lexer *l = calloc(1, sizeof *l);
-    if (!l)
+    if (!l || !hdr) {
+        free(l);
+        free(hdr);
         return ter__err(err, TER_ERR_NOMEM, "%s: out of memory", path);
+    }
+    memcpy(hdr, path, n);
+    memcpy(hdr + n, ".hdr", 5);
     l->path = hdr;
     l->f = fopen(hdr, "r");
     if (!l->f) {
-        free(l);
-        return ter__err(err, TER_ERR_FORMAT,
-                        "%s: raw float32 needs a sidecar %s (cols, rows, dx, dy ...)", path, hdr);
+        ter_status s = ter__err(err, TER_ERR_FORMAT,
+                                "%s: raw float32 needs a sidecar %s (cols, rows, dx, dy ...)",
+                                path, hdr);
+        lexer_close(l);
+        free(hdr);
+        return s;
     }
     text_header h;
-    ter_status s = parse_header(l, &h, 0, err);
-    fclose(l->f);
-    free(l);
+    ter_status s = parse_header(l, &h, 0, err); /* checks sizes, georeference, spacing */
+    lexer_close(l);
+    free(hdr);
     if (s != TER_OK)
         return s;
     ter_raw_desc d = {h.cols, h.rows, h.dx, h.dy, h.north_first != 0, h.depth_positive != 0,
                       h.has_nodata != 0, h.nodata};
-    if (h.geo.crs == TER_CRS_GEOGRAPHIC && (d.dx == 0 || d.dy == 0)) {
-        double lat = h.geo.north0;
-        d.dx = h.geo.step_e * ter__m_per_deg_lon(lat);
-        d.dy = h.geo.step_n * ter__m_per_deg_lat(lat);
-    }
     s = ter_load_raw(g, path, &d, err);
     if (s == TER_OK && h.geo.crs != TER_CRS_NONE) {
         g->geo = h.geo;
@@ -606,6 +836,88 @@ static ter_status load_raw_sidecar(ter_grid *g, const char *path, ter_error *err
 /* ------------------------------------------------------------------ GDAL */
 
 #ifdef AUVSIM_HAVE_GDAL
+/* GDAL's own messages, collected instead of printed (CPLPushErrorHandlerEx,
+ * this thread only): the first failure is kept and told as "file: ...",
+ * folded onto one line. */
+typedef struct gdal_msgs {
+    char first[400];
+} gdal_msgs;
+
+static void CPL_STDCALL gdal_collect(CPLErr cls, CPLErrorNum num, const char *msg)
+{
+    (void)num;
+    gdal_msgs *m = CPLGetErrorHandlerUserData();
+    if (!m || cls < CE_Failure || m->first[0] || !msg)
+        return;
+    char flat[sizeof m->first];
+    snprintf(flat, sizeof flat, "%s", msg);
+    for (char *p = flat; *p; p++)
+        if (*p == '\n' || *p == '\r')
+            *p = ' ';
+    snprintf(m->first, sizeof m->first, "%s", flat);
+}
+
+static const char *gdal_reason(const gdal_msgs *m, const char *fallback)
+{
+    return m->first[0] ? m->first : fallback;
+}
+
+/* GDAL's last message on this thread (whatever handler the caller pushed),
+ * on one line. */
+static const char *gdal_last_msg(void)
+{
+    static _Thread_local char flat[400];
+    const char *m = CPLGetLastErrorMsg();
+    snprintf(flat, sizeof flat, "%s", m && *m ? m : "unknown error");
+    for (char *p = flat; *p; p++)
+        if (*p == '\n' || *p == '\r')
+            *p = ' ';
+    return flat;
+}
+
+/* Total size of the files a dataset reads (a VRT's sources included); -1
+ * when there are none or any of them cannot be told (an in-memory dataset,
+ * a /vsi path, a network source). */
+static long gdal_files_size(GDALDatasetH ds)
+{
+    char **files = GDALGetFileList(ds);
+    if (!files)
+        return -1;
+    long total = 0;
+    for (int i = 0; files[i]; i++) {
+        long n = file_size(files[i]);
+        if (n < 0) {
+            total = -1;
+            break;
+        }
+        total += n;
+    }
+    if (!files[0])
+        total = -1; /* an in-memory dataset (the mosaic's): nothing to compare */
+    CSLDestroy(files);
+    return total;
+}
+
+/* A raster's declared size against the limits and against its files: a
+ * grid over 64 MiB (9 bytes a post) may need at most TER_MAX_RATIO bytes of
+ * memory a byte of file, far beyond real compressed bathymetry, so that a
+ * sparse or corrupt 134-byte TIFF cannot ask for 3.6 GB. */
+static ter_status gdal_check_size(GDALDatasetH ds, const char *path, int C, int R,
+                                  ter_error *err)
+{
+    const char *why = size_problem(C, R);
+    if (why)
+        return ter__err(err, TER_ERR_FORMAT, "%s: %d x %d posts: %s", path, C, R, why);
+    const double need = 9.0 * C * R;
+    const long have = gdal_files_size(ds);
+    if (have >= 0 && need > 64.0 * 1024 * 1024 && need > (double)TER_MAX_RATIO * have)
+        return ter__err(err, TER_ERR_FORMAT,
+                        "%s: declares %d x %d posts (%.3g GB in memory) in %ld bytes of file: "
+                        "sparse, truncated or corrupt (at most %d bytes of grid a byte of "
+                        "file, TER_MAX_RATIO)",
+                        path, C, R, need / 1e9, have, TER_MAX_RATIO);
+    return TER_OK;
+}
 /* A grid from an open GDAL dataset (a file, or the mosaic's in-memory one):
  * the georeference, the spacing in metres, hygiene and normals. `path`
  * names it in messages. Leaves ds open; the caller has pushed an error
@@ -621,8 +933,22 @@ ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter
         s = ter__err(err, TER_ERR_FORMAT, "%s: no raster band of at least 2 x 2", path);
         goto out;
     }
+    if ((s = gdal_check_size(ds, path, C, R, err)) != TER_OK)
+        goto out;
     if (GDALGetGeoTransform(ds, gt) != CE_None) {
         gt[0] = 0; gt[1] = 1; gt[2] = 0; gt[3] = 0; gt[4] = 0; gt[5] = -1;
+    }
+    for (int i = 0; i < 6; i++)
+        if (!isfinite(gt[i])) {
+            s = ter__err(err, TER_ERR_FORMAT,
+                         "%s: georeference: the geotransform's %s is not a finite number",
+                         path, i == 1 || i == 5 ? "pixel size" : i == 0 || i == 3 ? "origin"
+                                                                                : "rotation");
+            goto out;
+        }
+    if (gt[1] == 0 || gt[5] == 0) {
+        s = ter__err(err, TER_ERR_FORMAT, "%s: georeference: a pixel size of 0", path);
+        goto out;
     }
     if (gt[2] != 0 || gt[4] != 0) {
         s = ter__err(err, TER_ERR_FORMAT, "%s: rotated rasters are not supported", path);
@@ -636,7 +962,7 @@ ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter
         goto out;
     }
     if (GDALRasterIO(band, GF_Read, 0, 0, C, R, g->elev, C, R, GDT_Float32, 0, 0) != CE_None) {
-        s = ter__err(err, TER_ERR_FORMAT, "%s: read failed: %s", path, CPLGetLastErrorMsg());
+        s = ter__err(err, TER_ERR_FORMAT, "%s: read failed: %s", path, gdal_last_msg());
         goto out;
     }
     {
@@ -701,6 +1027,11 @@ ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter
         g->geo.crs = TER_CRS_GEOGRAPHIC;
         snprintf(g->geo.name, sizeof g->geo.name, "assumed geographic");
     }
+    const char *why = georef_problem(&g->geo, C, R);
+    if (why) {
+        s = ter__err(err, TER_ERR_FORMAT, "%s: georeference: %s", path, why);
+        goto out;
+    }
     if (g->geo.crs == TER_CRS_GEOGRAPHIC) {
         spacing_from_geo(g);
     } else {
@@ -713,12 +1044,14 @@ ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter
             g->dy *= cos(lat);
         }
     }
-    if (!(g->dx > 0) || !(g->dy > 0)) {
-        s = ter__err(err, TER_ERR_FORMAT, "%s: bad pixel size", path);
+    if ((why = spacing_problem(g->dx, g->dy)) != NULL) {
+        s = ter__err(err, TER_ERR_FORMAT, "%s: dx %g m, dy %g m: %s", path, g->dx, g->dy, why);
         goto out;
     }
     g->x0 = -0.5 * (R - 1) * g->dy;
     g->y0 = -0.5 * (C - 1) * g->dx;
+    if ((s = check_valid_posts(g, path, err)) != TER_OK)
+        goto out;
     ter_grid_finish(g, true);
 out:
     if (s != TER_OK)
@@ -735,13 +1068,13 @@ ter_status ter_load_gdal(ter_grid *g, const char *path, ter_error *err)
                     "%s: this format needs GDAL, and auvsim was built without it", path);
 #else
     GDALAllRegister();
-    CPLPushErrorHandler(CPLQuietErrorHandler);
+    gdal_msgs msgs = {""};
+    CPLPushErrorHandlerEx(gdal_collect, &msgs);
     CPLErrorReset();
     GDALDatasetH ds = GDALOpen(path, GA_ReadOnly);
     if (!ds) {
-        const char *m = CPLGetLastErrorMsg();
         ter_status s = ter__err(err, TER_ERR_FORMAT, "%s: cannot read: %s", path,
-                                m && *m ? m : "not a recognised raster");
+                                gdal_reason(&msgs, "not a recognised raster"));
         CPLPopErrorHandler();
         return s;
     }
@@ -780,6 +1113,21 @@ ter_status ter_load(ter_grid *g, const char *path, ter_error *err)
     if (ends_with(path, ".f32") || ends_with(path, ".raw"))
         return load_raw_sidecar(g, path, err);
 #ifdef AUVSIM_HAVE_GDAL
+    /* GDAL's ESRI ASCII driver wraps sizes beyond an int (ncols 4294967298
+     * reads as 2) and takes any cellsize: the built-in header check first. */
+    if (ends_with(path, ".asc") || strncasecmp(magic, "ncols", 5) == 0) {
+        lexer *l = calloc(1, sizeof *l);
+        if (!l)
+            return ter__err(err, TER_ERR_NOMEM, "%s: out of memory", path);
+        l->path = path;
+        l->f = fopen(path, "r");
+        text_header h;
+        ter_status s = l->f ? esri_read_header(l, &h, err)
+                            : ter__err(err, TER_ERR_IO, "%s: %s", path, strerror(errno));
+        lexer_close(l);
+        if (s != TER_OK)
+            return s;
+    }
     return ter_load_gdal(g, path, err);
 #else
     if (ends_with(path, ".asc") || strncasecmp(magic, "ncols", 5) == 0)

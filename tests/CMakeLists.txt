@@ -62,6 +62,7 @@ set_tests_properties(stress_short PROPERTIES LABELS "cli")
 
 # Every public header compiles on its own (it includes what it uses).
 set(AUVSIM_PUBLIC_HEADERS
+  ${PROJECT_SOURCE_DIR}/fileio/fio.h
   ${PROJECT_SOURCE_DIR}/dynamics/dyn.h
   ${PROJECT_SOURCE_DIR}/terrain/ter.h
   ${PROJECT_SOURCE_DIR}/world/wld.h
@@ -79,7 +80,7 @@ foreach(h ${AUVSIM_PUBLIC_HEADERS})
 endforeach()
 add_library(auvsim_header_alone OBJECT ${_hdr_srcs})
 target_link_libraries(auvsim_header_alone PRIVATE auvsim_flags)
-target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
+target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/fileio ${PROJECT_SOURCE_DIR}/dynamics
   ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/world ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench
   ${PROJECT_SOURCE_DIR}/render ${PROJECT_SOURCE_DIR}/ui)
 add_test(NAME headers_compile_alone

@@ -1012,6 +1012,7 @@ static int test_tape_writer_round_trip(void)
     s.act[DYN_ACT_RUDDER] = 3 * DEG;
     s.act[DYN_ACT_RPM] = 1989.4368;
     dyn_tape_writer w;
+    remove(path);
     ENSURE(dyn_tape_writer_open(&w, path, "NPS AUV II", &s, &g_err) == 0);
     dyn_command cmd;
     for (int a = 0; a < DYN_ACT_COUNT; a++)
@@ -1019,10 +1020,13 @@ static int test_tape_writer_round_trip(void)
     ENSURE(dyn_tape_writer_command(&w, 0.5, &cmd) == 0); /* no change: no line */
     cmd.act[DYN_ACT_RUDDER] = 15 * DEG;
     ENSURE(dyn_tape_writer_command(&w, 5.0, &cmd) == 0);
-    /* Flushed per line: readable before the writer closes. */
-    char *mid = read_all(path, NULL);
+    /* Flushed per line into a temporary file beside the target (readable
+     * before the writer closes, after a crash too); the target appears
+     * only when the recording closes. */
+    char *mid = read_all(w.out.tmp, NULL);
     ENSURE(mid && strstr(mid, "\n5 rudder=15\n") != NULL);
     free(mid);
+    ENSURE(access(path, F_OK) != 0);
     cmd.act[DYN_ACT_STERN] = 0.1;
     cmd.act[DYN_ACT_BOW_PORT] = -2 * DEG;
     cmd.act[DYN_ACT_BOW_STBD] = -2 * DEG;
