@@ -112,3 +112,10 @@ target_link_libraries(auvsim_api_tests PRIVATE auvsim_flags auvsim::auvsim m)
 add_test(NAME api COMMAND auvsim_api_tests)
 set_tests_properties(api PROPERTIES LABELS "unit")
 include(${CMAKE_CURRENT_SOURCE_DIR}/api_tests.cmake)
+
+# Bad input as fuzzing found it (issue 18, tests/fuzz-cases/): exit 1, one
+# line naming the file, bounded memory, nothing left behind; long lines;
+# failed writes leave no file.
+add_test(NAME fuzz_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_fuzz_cases.sh
+  $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(fuzz_cases PROPERTIES LABELS "cli")

@@ -697,6 +697,109 @@ static int test_spikes_and_land(void)
     return 0;
 }
 
+/* The void fill as it was before issue 18 (every pass swept every remaining
+ * void: voids x passes), kept as the reference the breadth-first fill must
+ * equal bit for bit. */
+static int reference_fill(float *z, int R, int C)
+{
+    long n = 0, N = (long)R * C;
+    long *list = malloc(sizeof *list * (size_t)N);
+    float *val = malloc(sizeof *val * (size_t)N);
+    for (long i = 0; i < N; i++)
+        if (!isfinite(z[i]))
+            list[n++] = i;
+    int passes = 0;
+    while (n > 0) {
+        long m = 0, done = 0;
+        for (long k = 0; k < n; k++) {
+            long i = list[k];
+            int r = (int)(i / C), c = (int)(i % C);
+            double s = 0;
+            int cnt = 0;
+            for (int dr = -1; dr <= 1; dr++)
+                for (int dc = -1; dc <= 1; dc++) {
+                    int rr = r + dr, cc = c + dc;
+                    if ((dr || dc) && rr >= 0 && rr < R && cc >= 0 && cc < C) {
+                        float v = z[(long)rr * C + cc];
+                        if (isfinite(v)) {
+                            s += v;
+                            cnt++;
+                        }
+                    }
+                }
+            val[k] = cnt ? (float)(s / cnt) : NAN;
+        }
+        for (long k = 0; k < n; k++) {
+            if (isfinite(val[k])) {
+                z[list[k]] = val[k];
+                done++;
+            } else {
+                list[m++] = list[k];
+            }
+        }
+        passes++;
+        n = m;
+        if (done == 0)
+            break;
+    }
+    free(list);
+    free(val);
+    return passes;
+}
+
+static int test_void_fill_matches_diffusion(void)
+{
+    srand(18);
+    int cases = 0;
+    for (int t = 0; t < 400; t++) {
+        const int R = 2 + rand() % 40, C = 2 + rand() % 40;
+        ter_grid g;
+        ENSURE(ter_grid_create(&g, C, R, 10, 10) == TER_OK);
+        const long N = (long)R * C;
+        const int pattern = t % 4, keep = 1 + rand() % 100; /* percent valid */
+        for (long i = 0; i < N; i++) {
+            int valid = pattern == 0   ? rand() % 100 < keep
+                        : pattern == 1 ? i == (long)(rand() % N) /* ~one valid */
+                        : pattern == 2 ? (i % C) % 7 == 0       /* stripes */
+                                       : rand() % 100 < keep;
+            g.elev[i] = valid ? (float)(-50.0 - 40.0 * rand() / RAND_MAX) : NAN;
+        }
+        g.elev[rand() % N] = -42.0f; /* at least one valid post */
+        float *ref = malloc(sizeof *ref * (size_t)N);
+        memcpy(ref, g.elev, sizeof *ref * (size_t)N);
+        const int passes = reference_fill(ref, R, C);
+        long voids = 0;
+        for (long i = 0; i < N; i++)
+            voids += !isfinite(g.elev[i]);
+        ter_grid_finish(&g, false);
+        ENSURE(memcmp(ref, g.elev, sizeof *ref * (size_t)N) == 0);
+        ENSURE(g.report.voids_filled == voids);
+        ENSURE(g.report.void_passes == (voids ? passes : 0));
+        for (long i = 0; i < N; i++)
+            ENSURE((g.flags[i] & ~(TER_POST_LAND | TER_POST_FILLED)) == 0);
+        free(ref);
+        ter_grid_free(&g);
+        cases++;
+    }
+    printf("  void fill equal to the old diffusion on %d random grids\n", cases);
+    /* A grid with too few valid posts is refused by the loaders (1 in 200). */
+    char path[512];
+    snprintf(path, sizeof path, "%s/voids.grid", test_tmp_dir());
+    FILE *f = fopen(path, "w");
+    ENSURE(f != NULL);
+    fprintf(f, "auvsim-grid 1\ncols 20\nrows 10\ndx 1\ndy 1\nnodata -9999\ndata\n");
+    for (int r = 0; r < 10; r++)
+        for (int c = 0; c < 20; c++)
+            fprintf(f, "%s%s", r == 3 && c == 4 ? "-5" : "-9999", c == 19 ? "\n" : " ");
+    ENSURE(fclose(f) == 0);
+    ter_grid g;
+    ter_error e;
+    ENSURE(ter_load(&g, path, &e) == TER_ERR_FORMAT);
+    ENSURE(strstr(e.msg, "only 1 of 200 posts hold data") && strncmp(e.msg, path, strlen(path)) == 0);
+    ENSURE(g.elev == NULL);
+    return 0;
+}
+
 static int test_shared_data(void)
 {
     const char *dir = data_dir();
@@ -1067,6 +1170,7 @@ const test_case test_terrain_cases[] = {
     {"text_grid", test_text_grid},
     {"raw_and_ascii", test_raw_and_ascii},
     {"spikes_and_land", test_spikes_and_land},
+    {"void_fill_matches_diffusion", test_void_fill_matches_diffusion},
     {"shared_data", test_shared_data},
     {"bay", test_bay},
     {"auto_resolution", test_auto_resolution},
