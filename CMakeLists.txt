@@ -14,6 +14,7 @@ option(AUVSIM_WERROR "Treat warnings as errors (CI turns it on; off for users an
 option(AUVSIM_TESTS "Build the test suite" ON)
 option(AUVSIM_GDAL "Use GDAL for raster terrain import when found" ON)
 set(AUVSIM_SANITIZE "" CACHE STRING "Sanitizers: '', 'address;undefined' or 'thread'")
+option(AUVSIM_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang; ASan+UBSan; fuzz/README.md)" OFF)
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
@@ -53,6 +54,19 @@ if(AUVSIM_WERROR)
 endif()
 target_compile_definitions(auvsim_flags INTERFACE _POSIX_C_SOURCE=200809L
   AUVSIM_VERSION="${PROJECT_VERSION}")
+if(AUVSIM_FUZZ)
+  # Every library instrumented for libFuzzer's coverage and the sanitizers;
+  # the harnesses link the fuzzer's main (fuzz/CMakeLists.txt).
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AUVSIM_FUZZ needs clang (CC=clang cmake ...)")
+  endif()
+  if(AUVSIM_SANITIZE)
+    message(FATAL_ERROR "AUVSIM_FUZZ brings its own sanitizers: leave AUVSIM_SANITIZE empty")
+  endif()
+  target_compile_options(auvsim_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(auvsim_flags INTERFACE -fsanitize=address,undefined)
+endif()
 if(AUVSIM_SANITIZE)
   string(REPLACE ";" "," _san "${AUVSIM_SANITIZE}")
   target_compile_options(auvsim_flags INTERFACE -fsanitize=${_san} -fno-omit-frame-pointer
@@ -76,6 +90,9 @@ add_subdirectory(api) # libauvsim.so: the embedding API (docs/library.md)
 add_subdirectory(ui)
 add_subdirectory(bench)
 add_subdirectory(app)
+if(AUVSIM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(AUVSIM_TESTS)
   enable_testing()

@@ -135,7 +135,6 @@ bool ter_have_gdal(void)
 #endif
 }
 
-/* Flip rows so row 0 is the south row. */
 /* Length of the token at p (up to whitespace), at most 20, for messages. */
 static int token_len(const char *p)
 {
@@ -145,6 +144,8 @@ static int token_len(const char *p)
     return n;
 }
 
+#ifdef AUVSIM_HAVE_GDAL /* the GDAL reader's helpers */
+/* Flip rows so row 0 is the south row. */
 static void flip_rows(ter_grid *g)
 {
     const int C = g->cols;
@@ -168,6 +169,7 @@ static void spacing_from_geo(ter_grid *g)
         g->dy = q->step_n * ter__m_per_deg_lat(lat);
     }
 }
+#endif
 
 /* ------------------------------------------------------------- text grid */
 
