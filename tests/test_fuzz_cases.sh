@@ -108,11 +108,13 @@ expect_wide "$T/wide.f32"
 # limit, as a full disk) leaves the old file as it was and nothing else ---
 W="$T/w"
 mkdir -p "$W"
+awk 'BEGIN { printf "auvsim-grid 1\ncols 257\nrows 257\ndx 20\ndy 20\ndata\n";
+  for (r = 0; r < 257; r++) { for (c = 0; c < 257; c++) printf "%s%d", c ? " " : "", -50 - (r + c) % 13; printf "\n" } }' >"$T/mesh.grid"
 printf 'init z=20 u=1.5 rpm=1000\n1 rudder=10\nend 60\n' >"$T/csv.tape"
 for out in csv obj; do
   echo old >"$W/out.$out"
   if [ $out = csv ]; then cmd=("$AUVSIM" run --tape "$T/csv.tape" --csv "$W/out.csv" --csv-every 0.01)
-  else cmd=("$AUVSIM" terrain mesh --terrain bay --horizon 512 --levels 5 --at 0,0 --obj "$W/out.obj"); fi
+  else cmd=("$AUVSIM" terrain mesh --terrain "$T/mesh.grid" --horizon 128 --levels 3 --at 0,0 --obj "$W/out.obj"); fi
   # SIGXFSZ ignored: the write fails with EFBIG, as on a full disk.
   (trap '' XFSZ; ulimit -f 16; exec "${cmd[@]}") >"$T/out" 2>"$T/err"
   rc=$?
