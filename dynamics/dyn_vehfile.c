@@ -179,13 +179,26 @@ static void read_token(lexer *lx, size_t *start, size_t *end)
 /* Parse a C-style number from s[0..n): optional sign, decimal or hex.
  * 0 ok; -1 not a number; -2 NaN or infinite (or out of range); -3 an octal
  * integer literal. */
+static int parse_number_text(const char *buf, size_t n, double *out);
+
 static int parse_number(const char *s, size_t n, double *out)
 {
-    char buf[80];
-    if (n == 0 || n >= sizeof buf)
+    if (n == 0)
+        return -1;
+    char small[80];
+    char *buf = n < sizeof small ? small : malloc(n + 1); /* a number of any length */
+    if (!buf)
         return -1;
     memcpy(buf, s, n);
     buf[n] = '\0';
+    int rc = parse_number_text(buf, n, out);
+    if (buf != small)
+        free(buf);
+    return rc;
+}
+
+static int parse_number_text(const char *buf, size_t n, double *out)
+{
     const char *p = buf;
     if (*p == '+' || *p == '-')
         p++;
