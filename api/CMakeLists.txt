@@ -8,7 +8,7 @@ include(CMakePackageConfigHelpers)
 set(AUV_ABI 0) # AUV_ABI_VERSION in auvsim.h
 
 # The static modules go into a shared object: position-independent code.
-set_target_properties(auvsim_dynamics auvsim_terrain auvsim_world auvsim_engine
+set_target_properties(auvsim_fileio auvsim_dynamics auvsim_terrain auvsim_world auvsim_engine
   PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(auvsim_shared SHARED auv_sim.c auv_snapshot.c auv_tape.c)
