@@ -75,10 +75,12 @@ static void verr(dyn_error *err, const char *path, int line, const char *fmt, ..
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    char raw[sizeof err->msg];
     if (line > 0)
-        snprintf(err->msg, sizeof err->msg, "%s:%d: %s", path, line, msg);
+        snprintf(raw, sizeof raw, "%s:%d: %s", path, line, msg);
     else
-        snprintf(err->msg, sizeof err->msg, "%s: %s", path, msg);
+        snprintf(raw, sizeof raw, "%s: %s", path, msg);
+    fio_escape(err->msg, sizeof err->msg, raw); /* control bytes from the file: one line */
 }
 
 /* ------------------------------------------------------------------------
@@ -177,13 +179,26 @@ static void read_token(lexer *lx, size_t *start, size_t *end)
 /* Parse a C-style number from s[0..n): optional sign, decimal or hex.
  * 0 ok; -1 not a number; -2 NaN or infinite (or out of range); -3 an octal
  * integer literal. */
+static int parse_number_text(const char *buf, size_t n, double *out);
+
 static int parse_number(const char *s, size_t n, double *out)
 {
-    char buf[80];
-    if (n == 0 || n >= sizeof buf)
+    if (n == 0)
+        return -1;
+    char small[80];
+    char *buf = n < sizeof small ? small : malloc(n + 1); /* a number of any length */
+    if (!buf)
         return -1;
     memcpy(buf, s, n);
     buf[n] = '\0';
+    int rc = parse_number_text(buf, n, out);
+    if (buf != small)
+        free(buf);
+    return rc;
+}
+
+static int parse_number_text(const char *buf, size_t n, double *out)
+{
     const char *p = buf;
     if (*p == '+' || *p == '-')
         p++;

@@ -76,6 +76,7 @@ set_tests_properties(stress_short PROPERTIES LABELS "cli")
 
 # Every public header compiles on its own (it includes what it uses).
 set(AUVSIM_PUBLIC_HEADERS
+  ${PROJECT_SOURCE_DIR}/fileio/fio.h
   ${PROJECT_SOURCE_DIR}/dynamics/dyn.h
   ${PROJECT_SOURCE_DIR}/terrain/ter.h
   ${PROJECT_SOURCE_DIR}/world/wld.h
@@ -94,7 +95,7 @@ foreach(h ${AUVSIM_PUBLIC_HEADERS})
 endforeach()
 add_library(auvsim_header_alone OBJECT ${_hdr_srcs})
 target_link_libraries(auvsim_header_alone PRIVATE auvsim_flags)
-target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
+target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/fileio ${PROJECT_SOURCE_DIR}/dynamics
   ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/world ${PROJECT_SOURCE_DIR}/gnc ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench
   ${PROJECT_SOURCE_DIR}/render ${PROJECT_SOURCE_DIR}/ui)
 add_test(NAME headers_compile_alone
@@ -126,3 +127,10 @@ target_link_libraries(auvsim_api_tests PRIVATE auvsim_flags auvsim::auvsim m)
 add_test(NAME api COMMAND auvsim_api_tests)
 set_tests_properties(api PROPERTIES LABELS "unit")
 include(${CMAKE_CURRENT_SOURCE_DIR}/api_tests.cmake)
+
+# Bad input as fuzzing found it (issue 18, tests/fuzz-cases/): exit 1, one
+# line naming the file, bounded memory, nothing left behind; long lines;
+# failed writes leave no file.
+add_test(NAME fuzz_cases COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_fuzz_cases.sh
+  $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(fuzz_cases PROPERTIES LABELS "cli")
