@@ -9,7 +9,8 @@ add_executable(auvsim_tests
   test_render.c
   test_ui.c
   test_constraints.c
-  test_mosaic.c)
+  test_mosaic.c
+  test_net.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The mosaic tests write their cells with GDAL.
 if(AUVSIM_HAVE_GDAL)
@@ -17,7 +18,7 @@ if(AUVSIM_HAVE_GDAL)
   target_compile_definitions(auvsim_tests PRIVATE AUVSIM_HAVE_GDAL=1)
 endif()
 target_link_libraries(auvsim_tests PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain
-  auvsim_world auvsim_engine auvsim_bench auvsim_ui PkgConfig::SDL2)
+  auvsim_world auvsim_engine auvsim_bench auvsim_ui auvsim_net PkgConfig::SDL2)
 
 foreach(mod dynamics terrain)
   add_test(NAME ${mod} COMMAND auvsim_tests ${mod})
@@ -60,6 +61,11 @@ add_test(NAME stress_short COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_stress.
   $<TARGET_FILE:auvsim>)
 set_tests_properties(stress_short PROPERTIES LABELS "cli")
 
+# DIS (net/): codec, geodesy, dead reckoning, and the link's I/O thread on
+# the loopback (threaded: TSan in CI).
+add_test(NAME net COMMAND auvsim_tests net)
+set_tests_properties(net PROPERTIES LABELS "threads")
+
 # Every public header compiles on its own (it includes what it uses).
 set(AUVSIM_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/dynamics/dyn.h
@@ -68,7 +74,8 @@ set(AUVSIM_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/engine/eng.h
   ${PROJECT_SOURCE_DIR}/render/ren.h
   ${PROJECT_SOURCE_DIR}/ui/ui.h
-  ${PROJECT_SOURCE_DIR}/bench/bench.h)
+  ${PROJECT_SOURCE_DIR}/bench/bench.h
+  ${PROJECT_SOURCE_DIR}/net/net.h)
 set(_hdr_srcs)
 foreach(h ${AUVSIM_PUBLIC_HEADERS})
   get_filename_component(_n ${h} NAME_WE)
@@ -81,7 +88,7 @@ add_library(auvsim_header_alone OBJECT ${_hdr_srcs})
 target_link_libraries(auvsim_header_alone PRIVATE auvsim_flags)
 target_include_directories(auvsim_header_alone PRIVATE ${PROJECT_SOURCE_DIR}/dynamics
   ${PROJECT_SOURCE_DIR}/terrain ${PROJECT_SOURCE_DIR}/world ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}/bench
-  ${PROJECT_SOURCE_DIR}/render ${PROJECT_SOURCE_DIR}/ui)
+  ${PROJECT_SOURCE_DIR}/render ${PROJECT_SOURCE_DIR}/ui ${PROJECT_SOURCE_DIR}/net)
 add_test(NAME headers_compile_alone
   COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target auvsim_header_alone)
 set_tests_properties(headers_compile_alone PROPERTIES LABELS "unit")

@@ -48,6 +48,7 @@ static const struct {
     {"render", test_render_cases},
     {"ui", test_ui_cases},
     {"constraints", test_constraints_cases},
+    {"net", test_net_cases},
 };
 
 int main(int argc, char **argv)
