@@ -3,6 +3,8 @@
 add_executable(auvsim
   main.c
   cli_util.c
+  cli_dis.c
+  cmd_dis.c
   cmd_run.c
   cmd_demo.c
   cmd_vehicle.c
@@ -11,7 +13,7 @@ add_executable(auvsim
   cmd_pilot.c
   cmd_stress.c
   stress_report.c)
-target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_world auvsim_engine auvsim_bench auvsim_ui)
+target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_dynamics auvsim_terrain auvsim_world auvsim_engine auvsim_bench auvsim_ui auvsim_net)
 set_target_properties(auvsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # The stress campaign's shard files are JSON, read and written with json-c.
 pkg_check_modules(JSONC REQUIRED IMPORTED_TARGET json-c)

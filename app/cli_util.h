@@ -48,5 +48,6 @@ int cmd_terrain(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
 int cmd_pilot(int argc, char **argv);
 int cmd_stress(int argc, char **argv);
+int cmd_dis(int argc, char **argv);
 
 #endif

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT
  * auvsim run: a vehicle through a tape, headless, as fast as possible, with
  * the CSV of shared/docs/interfaces.md and a summary on stdout. */
+#include "cli_dis.h"
 #include "cli_util.h"
 #include "wld.h"
 
@@ -91,6 +92,7 @@ typedef struct run_out {
     long contacts_by_material[DYN_MAT_COUNT];
     long contacts;
     double deepest;
+    net_link *dis; /* the DIS link, or NULL */
 } run_out;
 
 /* The event log's header (docs/constraints.md). */
@@ -119,6 +121,7 @@ static void run_contacts(run_out *o, uint64_t n, const dyn_state *s)
             continue;
         o->contacts++;
         o->contacts_by_material[c->material]++;
+        net_link_collision(o->dis, 0, (double)n * o->dt, s, c->point, c->speed);
         if (o->events)
             fprintf(o->events, "%.10g,0,%.6f,%.6f,%.6f,%.6f,%s,%s,%.6f,%.3f\n",
                     (double)n * o->dt, c->point[0], c->point[1], c->point[2], c->speed,
@@ -140,6 +143,17 @@ static void run_hook(void *user, uint64_t n, const dyn_state *s)
     if (dyn_env_constrained(o->env))
         run_contacts(o, n, s);
     o->last = *s;
+}
+
+/* On the dynamics thread, after run_hook: every vehicle to the DIS link
+ * (which decides what is due and never blocks). */
+static void run_dis_hook(void *user, uint64_t n, double t, const dyn_state *states, int count,
+                         const uint8_t *frozen)
+{
+    (void)n;
+    run_out *o = user;
+    for (int i = 0; i < count; i++)
+        net_link_publish(o->dis, i, t, &states[i], frozen[i] != 0);
 }
 
 /* A command beyond the vehicle's limits is not an error (the actuator
@@ -185,11 +199,13 @@ typedef struct run_opts {
     long workers;
     double current[3];
     int pin, verbose, quiet;
+    cli_dis_opts dis;
 } run_opts;
 
 static const char RUN_USAGE[] =
     "auvsim run --vehicle F --tape F [--dt S] [--integrator rk4|euler|modified-euler] "
-    "[--duration S] [--csv F] [--csv-every S] [--workers N] [--world W] [--events F]";
+    "[--duration S] [--csv F] [--csv-every S] [--workers N] [--world W] [--events F] "
+    "[--dis HOST:PORT ...]";
 
 /* Returns -1 for --help (exit 0), CLI_USAGE on a bad flag, else 0. */
 static int run_parse_args(int argc, char **argv, run_opts *o)
@@ -198,7 +214,7 @@ static int run_parse_args(int argc, char **argv, run_opts *o)
                *workers_s = NULL, *quiet = NULL, *scale_s = NULL, *pin = NULL, *verbose = NULL,
                *current_s = NULL;
     memset(o, 0, sizeof *o);
-    const cli_flag flags[] = {
+    const cli_flag base[] = {
         {"--vehicle", "F", &o->vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
         {"--tape", "F", &o->tape_path, "the tape to run (required)"},
         {"--dt", "S", &dt_s, "integration step, s (default 0.01)"},
@@ -223,7 +239,11 @@ static int run_parse_args(int argc, char **argv, run_opts *o)
          "optional vertical m/s (down +)"},
         {"--quiet", NULL, &quiet, "no summary on stdout"},
     };
-    const int nflags = (int)(sizeof flags / sizeof flags[0]);
+    enum { NBASE = sizeof base / sizeof base[0] };
+    cli_flag flags[NBASE + CLI_DIS_NFLAGS];
+    memcpy(flags, base, sizeof base);
+    cli_dis_flags(&o->dis, flags + NBASE);
+    const int nflags = NBASE + CLI_DIS_NFLAGS;
     const char *pos[1];
     int npos;
     int rc = cli_parse(argc, argv, 1, RUN_USAGE, flags, nflags, pos, 0, &npos);
@@ -426,10 +446,15 @@ static void run_simulate(const run_opts *o, run_inputs *in, run_out *out, run_re
     d.stop_at = (double)in->nsteps * o->dt;
     d.hook = run_hook;
     d.hook_user = out;
+    if (out->dis) {
+        d.fleet_hook = run_dis_hook;
+        d.fleet_hook_user = out;
+    }
     const double t0 = now_s();
     memset(res, 0, sizeof *res);
     if (in->nsteps == 0) {
         run_hook(out, 0, &in->tape.init);
+        net_link_publish(out->dis, 0, 0.0, &in->tape.init, false);
         out->last = in->tape.init;
         res->wall = now_s() - t0;
         return;
@@ -512,11 +537,40 @@ int cmd_run(int argc, char **argv)
         return CLI_BAD_INPUT;
     }
     run_out out = {csv.f, in.nevery, (uint64_t)in.nsteps, o.dt, 0, dyn_state_zero(), &in.v,
-                   &in.env, events.f, 0, {0}, 0, 0};
+                   &in.env, events.f, 0, {0}, 0, 0, NULL};
     dyn_state_euler(&in.tape.init, NULL, NULL, &out.psi_cont);
+    net_def nd;
+    int dis_on = 0;
+    rc = cli_dis_def("auvsim run", &o.dis, &in.wld, &in.v, 1, in.env.current, &nd, &dis_on);
+    if (rc == 0 && dis_on) {
+        char nerr[600];
+        out.dis = net_link_create(&nd, nerr, sizeof nerr);
+        if (!out.dis) {
+            fprintf(stderr, "auvsim run: %s\n", nerr);
+            rc = CLI_BAD_INPUT;
+        } else if (o.verbose) {
+            fprintf(stderr, "auvsim run: dis: %s:%d exercise %d, entity %d:%d:1, origin %s\n",
+                    nd.host, nd.port, nd.exercise, nd.site, nd.app, nd.origin.source);
+        }
+    }
+    if (rc) {
+        run_file_close(&events, 0);
+        run_file_close(&csv, 0);
+        run_inputs_free(&in);
+        return rc;
+    }
     run_result res;
     run_simulate(&o, &in, &out, &res);
     int failed = res.failed;
+    if (out.dis) {
+        char nerr[600] = "";
+        net_link_stop(out.dis);
+        cli_dis_report("auvsim run", out.dis);
+        failed = net_link_destroy(out.dis, nerr, sizeof nerr) != 0 || failed;
+        if (failed && nerr[0])
+            fprintf(stderr, "auvsim run: %s\n", nerr);
+        out.dis = NULL;
+    }
     failed = run_file_close(&events, !failed) != 0 || failed;
     failed = run_file_close(&csv, !failed) != 0 || failed;
     if (failed) {

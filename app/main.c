@@ -17,6 +17,7 @@ static const struct {
     {"bench", cmd_bench, "benchmark tables: dynamics | engine | terrain | frames | worlds"},
     {"stress", cmd_stress, "constraint and collision stress test"},
     {"terrain", cmd_terrain, "terrain info F | terrain mesh ...: inspect grids and VTRA meshes"},
+    {"dis", cmd_dis, "dis play F.pcap --dis HOST:PORT | dis dump F.pcap: DIS logs"},
     {"vehicle", cmd_vehicle, "vehicle check F | vehicle save F OUT: validate and re-save files"},
 };
 

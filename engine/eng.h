@@ -249,6 +249,13 @@ typedef struct eng_sim_def {
      * writes its CSV from here. May be NULL. */
     void (*hook)(void *user, uint64_t n, const dyn_state *s);
     void *hook_user;
+    /* Called on the dynamics thread right after `hook`, with every vehicle
+     * of the fleet (count states; frozen[i] != 0 when vehicle i blew up and
+     * is held): the DIS link publishes each vehicle as an entity from here.
+     * It must not block (hand the data on through a lock-free queue). */
+    void (*fleet_hook)(void *user, uint64_t n, double t, const dyn_state *states, int count,
+                       const uint8_t *frozen);
+    void *fleet_hook_user;
 } eng_sim_def;
 
 eng_sim_def eng_sim_default_def(void);

@@ -56,6 +56,7 @@ struct eng_sim {
     bool recording;
     dyn_command recorded;
     uint8_t *reported; /* frozen vehicles already announced */
+    uint8_t *frozen;   /* per vehicle, for the fleet hook */
     bool joined;
     char failure_copy[MSG_LEN];
 };
@@ -237,6 +238,18 @@ static bool drain_commands(eng_sim *s, double t, bool *paused, pacing *pc, uint6
     return false;
 }
 
+/* Every vehicle's state to the fleet hook (the DIS link's publisher). */
+static void call_fleet_hook(eng_sim *s, uint64_t n)
+{
+    if (!s->def.fleet_hook)
+        return;
+    const int count = eng_fleet_count(s->fleet);
+    for (int i = 0; i < count; i++)
+        s->frozen[i] = eng_fleet_frozen_reason(s->fleet, i) != NULL;
+    s->def.fleet_hook(s->def.fleet_hook_user, n, (double)n * s->def.fleet.dt,
+                      eng_fleet_states(s->fleet), count, s->frozen);
+}
+
 static void *dynamics_main(void *arg)
 {
     eng_sim *s = arg;
@@ -255,11 +268,15 @@ static void *dynamics_main(void *arg)
     }
     s->fleet = fleet;
     s->reported = calloc((size_t)eng_fleet_count(fleet), 1);
-    s->ready = s->reported ? 1 : -1;
-    if (!s->reported)
+    s->frozen = calloc((size_t)eng_fleet_count(fleet), 1);
+    s->ready = s->reported && s->frozen ? 1 : -1;
+    if (s->ready != 1)
         snprintf(s->start_err.msg, sizeof s->start_err.msg, "out of memory");
+    const int started = s->ready;
     pthread_cond_signal(&s->ready_cv);
     pthread_mutex_unlock(&s->lock);
+    if (started != 1)
+        return NULL; /* eng_sim_create frees what was made */
 
     const double dt = s->def.fleet.dt;
     const int count = eng_fleet_count(fleet);
@@ -280,6 +297,7 @@ static void *dynamics_main(void *arg)
     uint64_t n = 0;
     if (s->def.hook)
         s->def.hook(s->def.hook_user, 0, &states[0]);
+    call_fleet_hook(s, 0);
     publish(s, 0, paused, &pc);
     while (!atomic_load_explicit(&s->quit, memory_order_acquire)) {
         const double t = (double)n * dt;
@@ -323,6 +341,7 @@ static void *dynamics_main(void *arg)
         }
         if (s->def.hook)
             s->def.hook(s->def.hook_user, n, &states[0]);
+        call_fleet_hook(s, n);
         const double w = now_s();
         if (w - pc.rtf_wall > 0.5) {
             pc.rtf = (double)(n - pc.rtf_n) * dt / (w - pc.rtf_wall);
@@ -394,6 +413,8 @@ eng_sim *eng_sim_create(const eng_sim_def *def, eng_error *err)
         pthread_join(s->thread, NULL);
         *err = s->start_err;
         eng_fleet_destroy(s->fleet);
+        free(s->reported);
+        free(s->frozen);
         if (s->recording)
             dyn_tape_writer_close(&s->writer, 0);
         pthread_cond_destroy(&s->ready_cv);
@@ -413,6 +434,7 @@ void eng_sim_destroy(eng_sim *s)
         pthread_join(s->thread, NULL);
     eng_fleet_destroy(s->fleet);
     free(s->reported);
+    free(s->frozen);
     pthread_cond_destroy(&s->ready_cv);
     pthread_mutex_destroy(&s->lock);
     free(s);

@@ -291,9 +291,12 @@ int net_parse_address(const char *text, char *host, size_t host_size, int *port,
 /* Open the socket (non-blocking), the log, and start the I/O thread. NULL
  * with err set. */
 net_link *net_link_create(const net_def *def, char *err, size_t err_size);
-/* Send the last states and then a deactivation ESPDU for every entity
- * published, close the log (renamed into place), join the thread. Returns 0,
- * or -1 with err set when the log could not be written. */
+/* Leave the exercise: send what is queued, join the I/O thread, then send
+ * a deactivation ESPDU for every entity published. After it, the counters
+ * are final. net_link_destroy calls it when it was not called. */
+void net_link_stop(net_link *l);
+/* Stop, close the log (renamed into place), free. Returns 0, or -1 with err
+ * set when the log could not be written. */
 int net_link_destroy(net_link *l, char *err, size_t err_size);
 
 /* Dynamics thread (the single producer): vehicle `index`'s state at sim

@@ -100,7 +100,7 @@ struct net_link {
 
     pthread_t thread;
     _Atomic int quit;
-    bool started;
+    bool started, stopped;
 
     _Atomic uint64_t st_sent, st_received, st_own, st_ignored, st_full, st_send_err, st_queue_full,
         st_col_sent, st_col_recv, st_timed_out, st_deactivated, st_bad_total;
@@ -382,11 +382,12 @@ static bool is_own(const net_link *l, net_entity_id id)
            id.entity <= l->def.entities;
 }
 
-static void take_espdu(net_link *l, const net_espdu *e, double now)
+/* Returns false for the link's own PDUs (looped back). */
+static bool take_espdu(net_link *l, const net_espdu *e, double now)
 {
     if (is_own(l, e->id)) {
         bump(&l->st_own);
-        return;
+        return false;
     }
     int i = find_remote(&l->table, e->id);
     if (e->appearance & NET_APPEARANCE_DEACTIVATED) {
@@ -394,7 +395,7 @@ static void take_espdu(net_link *l, const net_espdu *e, double now)
             remove_remote(&l->table, i);
             bump(&l->st_deactivated);
         }
-        return;
+        return true;
     }
     net_remote r;
     memset(&r, 0, sizeof r);
@@ -402,7 +403,7 @@ static void take_espdu(net_link *l, const net_espdu *e, double now)
     if (net_geo_ecef_to_world(l->geo, ecef, world) != 0) {
         bump(&l->st_bad[NET_BAD_VALUE]);
         bump(&l->st_bad_total);
-        return;
+        return true;
     }
     double axes[9];
     net_geo_world_axes(l->geo, axes);
@@ -434,14 +435,17 @@ static void take_espdu(net_link *l, const net_espdu *e, double now)
     } else {
         bump(&l->st_full);
     }
+    return true;
 }
 
-/* One datagram: every PDU in it, or the first fault and nothing after it. */
+/* One datagram: every PDU in it, or the first fault and nothing after it.
+ * It goes into the log unless it was only the link's own PDUs coming back
+ * (those are logged once, as sent). */
 static void take_datagram(net_link *l, const uint8_t *buf, size_t n, const struct sockaddr_in *from,
                           double now)
 {
     size_t at = 0;
-    bool logged = false;
+    bool foreign = false;
     while (at < n) {
         net_pdu p;
         size_t used = 0;
@@ -451,24 +455,29 @@ static void take_datagram(net_link *l, const uint8_t *buf, size_t n, const struc
             bump(&l->st_bad_total);
             return;
         }
-        if (!logged && l->pcap) {
-            logged = true;
-            if (net_pcap_write(l->pcap, from, &l->local, buf, n) != 0)
-                l->write_failed = true;
-        }
         at += used;
         bump(&l->st_received);
         if (b == NET_IGNORED || p.h.exercise != l->def.exercise) {
             bump(&l->st_ignored);
+            foreign = true;
             continue;
         }
-        if (p.type == NET_PDU_ENTITY_STATE)
-            take_espdu(l, &p.u.es, now);
-        else if (p.type == NET_PDU_COLLISION)
-            bump(&l->st_col_recv);
-        else
+        if (p.type == NET_PDU_ENTITY_STATE) {
+            foreign = take_espdu(l, &p.u.es, now) || foreign;
+        } else if (p.type == NET_PDU_COLLISION) {
+            if (is_own(l, p.u.col.issuing)) {
+                bump(&l->st_own);
+            } else {
+                bump(&l->st_col_recv);
+                foreign = true;
+            }
+        } else {
             bump(&l->st_ignored);
+            foreign = true;
+        }
     }
+    if (foreign && l->pcap && net_pcap_write(l->pcap, from, &l->local, buf, n) != 0)
+        l->write_failed = true;
 }
 
 static void drain_in(net_link *l)
@@ -714,10 +723,11 @@ net_link *net_link_create(const net_def *def, char *err, size_t err_size)
     return l;
 }
 
-int net_link_destroy(net_link *l, char *err, size_t err_size)
+void net_link_stop(net_link *l)
 {
-    if (!l)
-        return 0;
+    if (!l || l->stopped)
+        return;
+    l->stopped = true;
     atomic_store_explicit(&l->quit, 1, memory_order_release);
     pthread_join(l->thread, NULL);
     /* Leaving the exercise: each entity's last state once more, marked
@@ -732,6 +742,13 @@ int net_link_destroy(net_link *l, char *err, size_t err_size)
         size_t n = net_espdu_encode(&e, buf, sizeof buf);
         send_bytes(l, buf, n);
     }
+}
+
+int net_link_destroy(net_link *l, char *err, size_t err_size)
+{
+    if (!l)
+        return 0;
+    net_link_stop(l);
     int rc = 0;
     if (l->remotes_csv) {
         bool bad = fflush(l->remotes_csv) != 0 || ferror(l->remotes_csv);

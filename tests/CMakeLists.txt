@@ -66,6 +66,12 @@ set_tests_properties(stress_short PROPERTIES LABELS "cli")
 add_test(NAME net COMMAND auvsim_tests net)
 set_tests_properties(net PROPERTIES LABELS "threads")
 
+# DIS checked by tshark and the npm open-dis decoder, two processes in one
+# exercise, and a flood of malformed datagrams (loopback only).
+add_test(NAME dis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dis.sh
+  $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(dis PROPERTIES LABELS "cli" SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
 # Every public header compiles on its own (it includes what it uses).
 set(AUVSIM_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/dynamics/dyn.h

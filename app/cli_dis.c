@@ -1,0 +1,167 @@
+/* SPDX-License-Identifier: MIT
+ * The --dis options (shared/docs/interfaces.md, "Networked simulation"). */
+#include "cli_dis.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+void cli_dis_flags(cli_dis_opts *o, cli_flag *f)
+{
+    memset(o, 0, sizeof *o);
+    const cli_flag flags[CLI_DIS_NFLAGS] = {
+        {"--dis", "HOST:PORT", &o->addr,
+         "join a DIS exercise (IEEE 1278.1-2012 v7, UDP): a unicast, broadcast or multicast "
+         "address, e.g. 127.0.0.1:3000 or 239.1.2.3:3000 (default off: nothing is sent)"},
+        {"--dis-exercise", "N", &o->exercise, "DIS exercise id, 1..255 (default 1)"},
+        {"--dis-site", "N", &o->site, "DIS site id, 1..65534 (default 1)"},
+        {"--dis-app", "N", &o->app,
+         "DIS application id, 1..65534 (default: derived from the process id, so that two "
+         "auvsim processes differ)"},
+        {"--dis-log", "F.pcap", &o->log, "write every PDU sent and received to a pcap file"},
+        {"--dis-remotes", "F.csv", &o->remotes,
+         "write the other entities as dead-reckoned here, every 0.1 s (CSV)"},
+        {"--dis-origin", "LAT,LON[,H]", &o->origin,
+         "the world's geodetic origin (WGS84 degrees, ellipsoidal metres), overriding the "
+         "world's own"},
+        {"--dis-listen", "PORT", &o->listen,
+         "listen on this port instead of the exercise's (two processes on one unicast host)"},
+        {"--dis-interface", "ADDR", &o->iface,
+         "multicast: the interface's address (default 127.0.0.1, the loopback)"},
+        {"--dis-marking", "TEXT", &o->marking,
+         "the entity marking, up to 11 ASCII characters (default: the vehicle's name)"},
+    };
+    memcpy(f, flags, sizeof flags);
+}
+
+static int int_opt(const char *cmd, const char *flag, const char *text, long lo, long hi,
+                   int *out)
+{
+    char *end;
+    long v = strtol(text, &end, 10);
+    if (end == text || *end || v < lo || v > hi) {
+        fprintf(stderr, "%s: %s '%s': use an integer %ld to %ld\n", cmd, flag, text, lo, hi);
+        return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
+static int parse_origin(const char *cmd, const char *text, net_origin *o)
+{
+    double v[3] = {0, 0, 0};
+    int n = 0;
+    const char *p = text;
+    while (n < 3) {
+        char *end;
+        v[n] = strtod(p, &end);
+        if (end == p || !isfinite(v[n]))
+            break;
+        n++;
+        p = end;
+        if (*p != ',')
+            break;
+        p++;
+    }
+    if (n < 2 || *p || fabs(v[0]) > 90 || fabs(v[1]) > 180) {
+        fprintf(stderr, "%s: --dis-origin '%s': expected LAT,LON[,H] (degrees -90..90, "
+                        "-180..180, metres)\n",
+                cmd, text);
+        return -1;
+    }
+    o->lat = v[0];
+    o->lon = v[1];
+    o->h = v[2];
+    snprintf(o->source, sizeof o->source, "--dis-origin %.6f, %.6f, %.1f m", v[0], v[1], v[2]);
+    return 0;
+}
+
+/* The world's own origin: stated for the built-in worlds, the terrain's
+ * georeference for a file. */
+static int world_origin(const char *cmd, const wld_world *w, net_origin *o)
+{
+    if (w->kind == WLD_POOL) {
+        *o = net_origin_pool();
+        return 0;
+    }
+    if (w->kind != WLD_FLOOR || !strcmp(w->name, "bay") || !strcmp(w->name, "flat")) {
+        *o = net_origin_bay();
+        return 0;
+    }
+    char err[400];
+    if (net_origin_from_grid(&w->grid, o, err, sizeof err) != 0) {
+        fprintf(stderr, "%s: --dis: %s: %s\n", cmd, w->name, err);
+        return -1;
+    }
+    return 0;
+}
+
+int cli_dis_def(const char *cmd, cli_dis_opts *o, const wld_world *w, const dyn_vehicle *v,
+                int entities, const double current[3], net_def *d, int *enabled)
+{
+    *enabled = 0;
+    if (!o->addr) {
+        const char *lonely = o->exercise ? "--dis-exercise" : o->site ? "--dis-site"
+                             : o->app ? "--dis-app" : o->log ? "--dis-log"
+                             : o->remotes ? "--dis-remotes" : o->origin ? "--dis-origin"
+                             : o->listen ? "--dis-listen" : o->iface ? "--dis-interface"
+                             : o->marking ? "--dis-marking" : NULL;
+        if (lonely) {
+            fprintf(stderr, "%s: %s needs --dis HOST:PORT\n", cmd, lonely);
+            return CLI_USAGE;
+        }
+        return 0;
+    }
+    *d = net_default_def();
+    char err[300];
+    if (net_parse_address(o->addr, o->host, sizeof o->host, &d->port, err, sizeof err) != 0) {
+        fprintf(stderr, "%s: --dis: %s\n", cmd, err);
+        return CLI_USAGE;
+    }
+    d->host = o->host;
+    d->app = 1 + (int)(getpid() % 65000);
+    if ((o->exercise && int_opt(cmd, "--dis-exercise", o->exercise, 1, 255, &d->exercise)) ||
+        (o->site && int_opt(cmd, "--dis-site", o->site, 1, 65534, &d->site)) ||
+        (o->app && int_opt(cmd, "--dis-app", o->app, 1, 65534, &d->app)) ||
+        (o->listen && int_opt(cmd, "--dis-listen", o->listen, 1, 65535, &d->listen_port)))
+        return CLI_USAGE;
+    if (o->marking) {
+        for (const char *c = o->marking; *c; c++)
+            if (*c < 32 || *c > 126) {
+                fprintf(stderr, "%s: --dis-marking: ASCII characters only\n", cmd);
+                return CLI_USAGE;
+            }
+        if (strlen(o->marking) > 11) {
+            fprintf(stderr, "%s: --dis-marking '%s': at most 11 characters\n", cmd, o->marking);
+            return CLI_USAGE;
+        }
+        d->marking = o->marking;
+    } else {
+        d->marking = v->name[0] ? v->name : "NPS AUV II";
+    }
+    if (o->origin) {
+        if (parse_origin(cmd, o->origin, &d->origin) != 0)
+            return CLI_USAGE;
+    } else if (world_origin(cmd, w, &d->origin) != 0) {
+        return CLI_BAD_INPUT;
+    }
+    d->iface = o->iface;
+    d->log_path = o->log;
+    d->remotes_path = o->remotes;
+    d->entities = entities;
+    d->mass = v->mass;
+    if (current)
+        memcpy(d->current, current, sizeof d->current);
+    *enabled = 1;
+    return 0;
+}
+
+void cli_dis_report(const char *cmd, const net_link *l)
+{
+    net_stats s = net_link_stats(l);
+    char buf[600];
+    net_stats_format(&s, buf, sizeof buf);
+    fprintf(stderr, "%s: dis: %s\n", cmd, buf);
+}
