@@ -78,26 +78,6 @@ static int parse_origin(const char *cmd, const char *text, net_origin *o)
     return 0;
 }
 
-/* The world's own origin: stated for the built-in worlds, the terrain's
- * georeference for a file. */
-static int world_origin(const char *cmd, const wld_world *w, net_origin *o)
-{
-    if (w->kind == WLD_POOL) {
-        *o = net_origin_pool();
-        return 0;
-    }
-    if (w->kind != WLD_FLOOR || !strcmp(w->name, "bay") || !strcmp(w->name, "flat")) {
-        *o = net_origin_bay();
-        return 0;
-    }
-    char err[400];
-    if (net_origin_from_grid(&w->grid, o, err, sizeof err) != 0) {
-        fprintf(stderr, "%s: --dis: %s: %s\n", cmd, w->name, err);
-        return -1;
-    }
-    return 0;
-}
-
 int cli_dis_def(const char *cmd, cli_dis_opts *o, const wld_world *w, const dyn_vehicle *v,
                 int entities, const double current[3], net_def *d, int *enabled)
 {
@@ -139,19 +119,21 @@ int cli_dis_def(const char *cmd, cli_dis_opts *o, const wld_world *w, const dyn_
         }
         d->marking = o->marking;
     } else {
-        d->marking = v->name[0] ? v->name : "NPS AUV II";
+        d->marking = v ? (v->name[0] ? v->name : "NPS AUV II") : NULL;
     }
     if (o->origin) {
         if (parse_origin(cmd, o->origin, &d->origin) != 0)
             return CLI_USAGE;
-    } else if (world_origin(cmd, w, &d->origin) != 0) {
+    } else if (w && net_origin_for_world(w->name, w->has_grid ? &w->grid : NULL, &d->origin, err,
+                                         sizeof err) != 0) {
+        fprintf(stderr, "%s: --dis: %s\n", cmd, err);
         return CLI_BAD_INPUT;
     }
     d->iface = o->iface;
     d->log_path = o->log;
     d->remotes_path = o->remotes;
     d->entities = entities;
-    d->mass = v->mass;
+    d->mass = v ? v->mass : 0;
     if (current)
         memcpy(d->current, current, sizeof d->current);
     *enabled = 1;

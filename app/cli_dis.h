@@ -21,9 +21,13 @@ void cli_dis_flags(cli_dis_opts *o, cli_flag *flags);
 /* Check the options and fill *d for a world and vehicle (entities vehicles,
  * `current` the world's current). Returns 0 when --dis was not given (then
  * *enabled is false) or when all is well; CLI_USAGE for a bad or lonely
- * --dis-* option; CLI_BAD_INPUT when the world has no usable origin. */
+ * --dis-* option; CLI_BAD_INPUT when the world has no usable origin.
+ * w or v may be NULL when the caller loads them later (the pilot's window):
+ * then the origin (unless --dis-origin gave it), marking and mass are left
+ * for it to fill (o->origin and o->marking say whether they were given). */
 int cli_dis_def(const char *cmd, cli_dis_opts *o, const wld_world *w, const dyn_vehicle *v,
                 int entities, const double current[3], net_def *d, int *enabled);
+
 
 /* Print the link's counters (stderr) after a run: "auvsim run: dis: ...". */
 void cli_dis_report(const char *cmd, const net_link *l);

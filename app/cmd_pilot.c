@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT
  * auvsim pilot: the desktop piloting window (issue 6). The work is in ui/
  * (window, panels, input) and render/ (drawing); this is the command line. */
+#include "cli_dis.h"
 #include "cli_util.h"
 #include "ui.h"
 
@@ -28,7 +29,7 @@ static int parse_panels(const char *panels, unsigned *out)
         if (p == UI_PANEL_COUNT) {
             fprintf(stderr, "auvsim pilot: --panels: unknown panel '%s' (master, controls, "
                             "performance, frames, recorder, velocities, contour, terrain, "
-                            "coefficients, forces, all, none)\n", t);
+                            "coefficients, forces, dis, all, none)\n", t);
             return -1;
         }
         *out |= 1u << p;
@@ -42,7 +43,8 @@ int cmd_pilot(int argc, char **argv)
                *shot = NULL, *view = NULL, *size = NULL, *panels = NULL, *novsync = NULL,
                *full = NULL, *bay_posts = NULL, *help = NULL, *grid = NULL, *pin = NULL,
                *verbose = NULL, *effects = NULL, *start = NULL, *heading = NULL;
-    const cli_flag flags[] = {
+    cli_dis_opts dis;
+    const cli_flag base[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default vehicles/nps_auv2.h)"},
         {"--world", "W", &world, "bay | pool | flat | terrain:FILE (default bay)"},
         {"--tape", "F", &tape, "replay this tape"},
@@ -67,16 +69,30 @@ int cmd_pilot(int argc, char **argv)
          "scene effects: all (default), none, or names joined by commas, '-name' takes one "
          "away (sun, slope, contours, detail, snow, absorption, caustics, surface, lod)"},
     };
+    enum { NBASE = sizeof base / sizeof base[0] };
+    cli_flag flags[NBASE + CLI_DIS_NFLAGS];
+    memcpy(flags, base, sizeof base);
+    cli_dis_flags(&dis, flags + NBASE);
     const char *pos[1];
     int npos;
     int rc = cli_parse(argc, argv, 1,
                        "auvsim pilot [--vehicle F] [--world W] [--tape F] [--record F] "
-                       "[--frames N --screenshot F.png] [--view V] [--size WxH]",
-                       flags, (int)(sizeof flags / sizeof flags[0]), pos, 0, &npos);
+                       "[--frames N --screenshot F.png] [--view V] [--size WxH] "
+                       "[--dis HOST:PORT ...]",
+                       flags, NBASE + CLI_DIS_NFLAGS, pos, 0, &npos);
     if (rc < 0)
         return CLI_OK;
     if (rc != 0)
         return rc;
+    ui_def d = ui_default_def();
+    /* The world and vehicle are loaded by the window: it fills the origin,
+     * marking and mass that cli_dis_def leaves. */
+    int dis_on = 0;
+    rc = cli_dis_def("auvsim pilot", &dis, NULL, NULL, 1, NULL, &d.dis, &dis_on);
+    if (rc)
+        return rc;
+    d.dis_on = dis_on != 0;
+    d.dis_origin_given = dis.origin != NULL;
     const char *x = getenv("DISPLAY"), *wl = getenv("WAYLAND_DISPLAY");
     const bool have_display = (x && *x) || (wl && *wl);
     if (!have_display && !frames) {
@@ -84,7 +100,7 @@ int cmd_pilot(int argc, char **argv)
                         "run 'auvsim demo' for the headless mission\n");
         return CLI_NO_DISPLAY;
     }
-    ui_def d = ui_default_def();
+
     d.vehicle_path = vehicle;
     d.world = world ? world : "bay";
     d.tape_path = tape;
@@ -163,6 +179,13 @@ int cmd_pilot(int argc, char **argv)
                ui_renderer_info(app), fxs);
         if (shot && r == 0)
             printf("screenshot %s\n", shot);
+    }
+    if (d.dis_on && ui_dis_link(app)) {
+        net_link_stop(ui_dis_link(app));
+        net_stats ns = net_link_stats(ui_dis_link(app));
+        char buf[600];
+        net_stats_format(&ns, buf, sizeof buf);
+        printf("dis: %d other entities in the last frame; %s\n", ui_dis_remote_count(app), buf);
     }
     ui_destroy(app);
     return r == 0 ? CLI_OK : CLI_BAD_INPUT;

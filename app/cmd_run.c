@@ -147,10 +147,11 @@ static void run_hook(void *user, uint64_t n, const dyn_state *s)
 
 /* On the dynamics thread, after run_hook: every vehicle to the DIS link
  * (which decides what is due and never blocks). */
-static void run_dis_hook(void *user, uint64_t n, double t, const dyn_state *states, int count,
-                         const uint8_t *frozen)
+static void run_dis_hook(void *user, uint64_t n, double t, const dyn_state *states,
+                         const dyn_forces *forces, int count, const uint8_t *frozen)
 {
     (void)n;
+    (void)forces; /* contacts go out from run_contacts, with the events CSV */
     run_out *o = user;
     for (int i = 0; i < count; i++)
         net_link_publish(o->dis, i, t, &states[i], frozen[i] != 0);

@@ -250,11 +250,12 @@ typedef struct eng_sim_def {
     void (*hook)(void *user, uint64_t n, const dyn_state *s);
     void *hook_user;
     /* Called on the dynamics thread right after `hook`, with every vehicle
-     * of the fleet (count states; frozen[i] != 0 when vehicle i blew up and
-     * is held): the DIS link publishes each vehicle as an entity from here.
-     * It must not block (hand the data on through a lock-free queue). */
-    void (*fleet_hook)(void *user, uint64_t n, double t, const dyn_state *states, int count,
-                       const uint8_t *frozen);
+     * of the fleet (count states, the forces at the start of the step just
+     * taken with their contacts, and frozen[i] != 0 when vehicle i blew up
+     * and is held): the DIS link publishes each vehicle as an entity from
+     * here. It must not block (hand the data on through a lock-free queue). */
+    void (*fleet_hook)(void *user, uint64_t n, double t, const dyn_state *states,
+                       const dyn_forces *forces, int count, const uint8_t *frozen);
     void *fleet_hook_user;
 } eng_sim_def;
 

@@ -247,7 +247,7 @@ static void call_fleet_hook(eng_sim *s, uint64_t n)
     for (int i = 0; i < count; i++)
         s->frozen[i] = eng_fleet_frozen_reason(s->fleet, i) != NULL;
     s->def.fleet_hook(s->def.fleet_hook_user, n, (double)n * s->def.fleet.dt,
-                      eng_fleet_states(s->fleet), count, s->frozen);
+                      eng_fleet_states(s->fleet), eng_fleet_forces(s->fleet), count, s->frozen);
 }
 
 static void *dynamics_main(void *arg)

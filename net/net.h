@@ -208,6 +208,12 @@ net_origin net_origin_pool(void);
  * georeference or PROJ does not know its CRS. */
 int net_origin_from_grid(const ter_grid *g, net_origin *out, char *err, size_t err_size);
 
+/* The origin of a world by name (docs/dis.md): "pool" the NPS pool; the
+ * built-in worlds ("open", "sea", "bay", "flat") the bay's; any other (a
+ * terrain file) its grid's georeference. -1 with err set. */
+int net_origin_for_world(const char *name, const ter_grid *grid, net_origin *out, char *err,
+                         size_t err_size);
+
 typedef struct net_geo net_geo;
 
 /* PROJ objects for one origin; one thread at a time (each has its own PROJ

@@ -134,6 +134,31 @@ int net_origin_from_grid(const ter_grid *g, net_origin *out, char *err, size_t e
     return 0;
 }
 
+int net_origin_for_world(const char *name, const ter_grid *grid, net_origin *out, char *err,
+                         size_t err_size)
+{
+    if (name && strcmp(name, "pool") == 0) {
+        *out = net_origin_pool();
+        return 0;
+    }
+    if (!name || !strcmp(name, "open") || !strcmp(name, "sea") || !strcmp(name, "bay") ||
+        !strcmp(name, "flat")) {
+        *out = net_origin_bay();
+        return 0;
+    }
+    if (!grid) {
+        snprintf(err, err_size, "%s: no terrain loaded to take the origin from", name);
+        return -1;
+    }
+    if (net_origin_from_grid(grid, out, err, err_size) != 0) {
+        char why[400];
+        snprintf(why, sizeof why, "%s", err);
+        snprintf(err, err_size, "%s: %s", name, why);
+        return -1;
+    }
+    return 0;
+}
+
 net_geo *net_geo_create(const net_origin *o, char *err, size_t err_size)
 {
     if (!(fabs(o->lat) <= 90) || !isfinite(o->lon) || !isfinite(o->h)) {

@@ -55,6 +55,7 @@ typedef struct pub_state {
     bool have_prev;
     double prev_t, prev_vel[3];
     bool was_frozen;
+    unsigned seen_joins; /* the link's `joins` when this vehicle last sent */
 } pub_state;
 
 /* What the I/O thread keeps per published vehicle: its last PDU, for the
@@ -84,6 +85,10 @@ struct net_link {
     _Alignas(64) _Atomic uint32_t tail;
     pub_state *pub;
     uint16_t event_number; /* dynamics thread: collision event ids */
+    /* Counted up by the I/O thread when an entity it did not know joins:
+     * every vehicle then sends at once, so that the newcomer need not wait
+     * up to a heartbeat to see us. */
+    _Atomic unsigned joins;
 
     /* I/O thread state */
     last_sent *last;
@@ -163,6 +168,8 @@ void net_link_publish(net_link *l, int index, double t, const dyn_state *s, bool
     if (!l || index < 0 || index >= l->def.entities)
         return;
     pub_state *p = &l->pub[index];
+    if (p->have_prev && t < p->prev_t) /* a restarted sim (the pilot's tape): start afresh */
+        memset(p, 0, sizeof *p);
     double rot[9], vel[3];
     net_rot_from_quat(s->quat, rot);
     /* Velocity over the ground: the body's velocity through the water,
@@ -177,7 +184,8 @@ void net_link_publish(net_link *l, int index, double t, const dyn_state *s, bool
     p->have_prev = true;
     p->prev_t = t;
     memcpy(p->prev_vel, vel, sizeof vel);
-    const bool due = !p->sent || frozen != p->was_frozen ||
+    const unsigned joins = atomic_load_explicit(&l->joins, memory_order_relaxed);
+    const bool due = !p->sent || frozen != p->was_frozen || joins != p->seen_joins ||
                      net_dr_needs_update(&p->dr, t, s->pos, rot, p->last_sent_t);
     if (!due)
         return;
@@ -214,6 +222,7 @@ void net_link_publish(net_link *l, int index, double t, const dyn_state *s, bool
     p->sent = true;
     p->last_sent_t = t;
     p->was_frozen = frozen;
+    p->seen_joins = joins;
     p->dr = m.dr;
     /* The receivers see the float32 fields: extrapolate what they see. */
     for (int i = 0; i < 3; i++) {
@@ -432,6 +441,7 @@ static bool take_espdu(net_link *l, const net_espdu *e, double now)
     } else if (l->table.count < NET_MAX_REMOTES) {
         r.updates = 1;
         l->table.r[l->table.count++] = r;
+        atomic_fetch_add_explicit(&l->joins, 1, memory_order_relaxed);
     } else {
         bump(&l->st_full);
     }

@@ -237,7 +237,17 @@ typedef struct ren_scene {
     bool trail;
     unsigned effects;      /* REN_FX_* bits */
     double time_s;         /* animates caustics and ripples (sim time: deterministic) */
+    /* Other vehicles (DIS entities): drawn as the vehicle's hull, tinted and
+     * scaled; the array is read during ren_draw_scene only. */
+    const struct ren_other *others;
+    int other_count;
 } ren_scene;
+
+typedef struct ren_other {
+    double H[16];  /* pose, world = H body, column-major (as ren_scene.H) */
+    ren_rgba tint;
+    double scale;  /* 1: the vehicle's own size */
+} ren_other;
 
 /* A scene with the defaults: everything on (effects REN_FX_ALL), sky and
  * water colours, visibility 400 m, ramp 0..3200 m, the identity pose. */

@@ -1019,6 +1019,23 @@ static void draw_vehicle(ren_ctx *r, const ren_scene *s)
     }
 }
 
+static void draw_others(ren_ctx *r, const ren_scene *s)
+{
+    for (int i = 0; i < s->other_count; i++) {
+        const ren_other *o = &s->others[i];
+        dmat4 H;
+        memcpy(H.m, o->H, sizeof H.m);
+        for (int k = 0; k < 3; k++)
+            for (int j = 0; j < 3; j++)
+                H.m[k * 4 + j] *= o->scale;
+        H.m[12] -= s->cam.eye.x;
+        H.m[13] -= s->cam.eye.y;
+        H.m[14] -= s->cam.eye.z;
+        /* the middle level of detail: others are seldom close */
+        draw_omesh(r, &r->hull_lod[1], &H, o->tint, true, GL_TRIANGLES);
+    }
+}
+
 static void draw_trail(ren_ctx *r, const ren_scene *s)
 {
     const int n = r->def.trail_points, cnt = r->trail_count;
@@ -1097,6 +1114,8 @@ void ren_draw_scene(ren_ctx *r, const ren_scene *s)
     }
     if (s->vehicle && r->have_vehicle)
         draw_vehicle(r, s);
+    if (r->have_vehicle)
+        draw_others(r, s);
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     if (s->trail)

@@ -9,6 +9,7 @@ PACKAGES=(
   libsdl2-dev libsdl2-ttf-dev libepoxy-dev libcglm-dev libhwloc-dev
   libgdal-dev libjson-c-dev libstb-dev libfontconfig-dev fonts-dejavu-core libcairo2-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth parallel
+  libproj-dev libpcap-dev tshark
 )
 
 missing=()

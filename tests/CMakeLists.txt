@@ -72,6 +72,12 @@ add_test(NAME dis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dis.sh
   $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(dis PROPERTIES LABELS "cli" SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
+# Two piloting windows (headless) in one DIS exercise see each other.
+add_test(NAME dis_pilot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dis_pilot.sh
+  $<TARGET_FILE:auvsim> ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(dis_pilot PROPERTIES LABELS "gl" RUN_SERIAL TRUE ENVIRONMENT
+  "MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
+
 # Every public header compiles on its own (it includes what it uses).
 set(AUVSIM_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/dynamics/dyn.h

@@ -6,8 +6,9 @@ add_library(auvsim_ui STATIC
   ui_app.c
   ui_panels.c
   ui_map.c
+  ui_dis.c
   ui_platform_sdl.c)
 add_library(auvsim::ui ALIAS auvsim_ui)
 target_include_directories(auvsim_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auvsim_ui PRIVATE auvsim_flags PkgConfig::SDL2
-  PUBLIC auvsim_render auvsim_engine auvsim_world Threads::Threads m)
+  PUBLIC auvsim_render auvsim_engine auvsim_world auvsim_net Threads::Threads m)

@@ -29,6 +29,7 @@
 #define AUVSIM_UI_H
 
 #include "eng.h"
+#include "net.h"
 #include "ren.h"
 
 #include <stdbool.h>
@@ -50,6 +51,7 @@ typedef enum ui_panel_id {
     UI_PANEL_TERRAIN,
     UI_PANEL_COEFFICIENTS,
     UI_PANEL_FORCES,
+    UI_PANEL_DIS, /* the DIS exercise: the link and the other entities */
     UI_PANEL_COUNT
 } ui_panel_id;
 
@@ -121,6 +123,13 @@ typedef struct ui_def {
     unsigned effects;          /* REN_FX_* bits the scene starts with (default all) */
     const char *start;         /* NULL, a bay landmark ("canyon_head", ...) or "X,Y" (m) */
     double start_heading;      /* rad from north, with start */
+    /* DIS (docs/dis.md): with dis_on the window joins the exercise of `dis`
+     * (the vehicle is published, other entities are drawn and listed in the
+     * "dis" panel). The ui fills dis.origin from the world it loads unless
+     * dis_origin_given, dis.marking from the vehicle unless given, and the
+     * mass from the vehicle. */
+    bool dis_on, dis_origin_given;
+    net_def dis;
 } ui_def;
 
 ui_def ui_default_def(void);
@@ -173,6 +182,10 @@ const char *ui_status(const ui_app *a);
 const eng_snapshot *ui_snapshot(const ui_app *a);
 /* Commands the UI has sent since create (for tests and the frames panel). */
 unsigned long ui_commands_sent(const ui_app *a);
+/* The DIS link (NULL without --dis) and the other entities the last frame
+ * drew (render thread, or after ui_run returned). */
+net_link *ui_dis_link(ui_app *a);
+int ui_dis_remote_count(const ui_app *a);
 
 #ifdef __cplusplus
 }

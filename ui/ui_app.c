@@ -129,6 +129,7 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     d.tape = tape;
     d.record_path = record;
     d.vehicle_name = a->veh.name[0] ? a->veh.name : "NPS AUV II";
+    ui_dis_sim_def(a, &d);
     eng_error err;
     eng_sim *s = eng_sim_create(&d, &err);
     if (!s) {
@@ -144,6 +145,7 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     snapshot_from_state(a, init, cmd);
     pthread_mutex_unlock(&a->lock);
     eng_sim_destroy(old);
+    ui_dis_sim_started(a, &d);
     return 0;
 }
 
@@ -645,6 +647,10 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
     if (def->record_path)
         snprintf(a->record_path, sizeof a->record_path, "%s", def->record_path);
     ui_panels_default_layout(a);
+    if (def->dis_on && ui_dis_open(a, err, err_size) != 0) {
+        ui_destroy(a);
+        return NULL;
+    }
     if (restart_sim(a, &init, &cmd, a->have_tape ? &a->tape : NULL, def->record_path) != 0) {
         snprintf(err, err_size, "%s", a->status);
         ui_destroy(a);
@@ -675,6 +681,7 @@ void ui_destroy(ui_app *a)
         return;
     eng_render_destroy(a->rthread);
     eng_sim_destroy(a->sim);
+    ui_dis_close(a); /* after the sim: its hook publishes */
     eng_terrain_destroy(a->terrain);
     if (a->ren) {
         if (a->plat && ui_platform_has_window(a->plat))
@@ -1201,6 +1208,7 @@ int ui_frame(ui_app *a)
         hist_push(&a->h_depth, (float)snap.state.pos[2]);
         hist_push(&a->h_floor, (float)floor);
     }
+    ui_dis_frame(a, &sc); /* other DIS entities, dead-reckoned to now */
     /* Draw. */
     ren_frame_begin(r, &sc);
     ren_draw_scene(r, &sc);

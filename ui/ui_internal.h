@@ -111,6 +111,7 @@ struct ui_app {
     char tape_path[512];
     unsigned long commands_sent;
     char status[256];
+    struct ui_dis *dis;     /* the DIS link and what it heard (ui_dis.c), or NULL */
 
     /* view */
     ren_view view;
@@ -153,6 +154,19 @@ struct ui_app {
     atomic_bool render_done;
     char ren_info[256];
 };
+
+/* ui_dis.c: the DIS exercise in the window. open before the sim starts (the
+ * sim's fleet hook publishes), close after it stopped. */
+int ui_dis_open(ui_app *a, char *err, size_t err_size);
+void ui_dis_close(ui_app *a);
+void ui_dis_sim_def(ui_app *a, eng_sim_def *d);
+/* After the previous sim was joined: the new one (made with d) publishes. */
+void ui_dis_sim_started(ui_app *a, const eng_sim_def *d);
+/* Render thread: take the newest remote table, dead-reckon it to now and
+ * put the other vehicles into the scene. */
+void ui_dis_frame(ui_app *a, ren_scene *sc);
+int ui_dis_panel_content_h(const ui_app *a);
+void ui_dis_panel_draw(ui_app *a, float x, float y, float w);
 
 /* ui_panels.c */
 int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows);

@@ -12,11 +12,11 @@
 
 static const char *panel_names[UI_PANEL_COUNT] = {
     "master", "controls", "performance", "frames", "recorder", "velocities",
-    "contour", "terrain", "coefficients", "forces"};
+    "contour", "terrain", "coefficients", "forces", "dis"};
 static const char *panel_titles[UI_PANEL_COUNT] = {
     "Master selection", "Controls", "Performance", "Frames", "Recorder",
     "Velocities and accelerations", "Bottom contour", "Terrain", "Coefficients",
-    "Force breakdown"};
+    "Force breakdown", "DIS exercise"};
 
 const char *ui_panel_name(ui_panel_id p)
 {
@@ -51,6 +51,8 @@ void ui_panels_default_layout(ui_app *a)
     a->panel[UI_PANEL_TERRAIN] = (ui_panel){lx + pw + gap, 164, 300, false, 0, 0};
     a->panel[UI_PANEL_COEFFICIENTS] = (ui_panel){rx - 306, y, 300, false, 0, 0};
     a->panel[UI_PANEL_FORCES] = (ui_panel){rx - 306 - 140, 400, 440, false, 0, 0};
+    a->panel[UI_PANEL_DIS] = (ui_panel){W - 420 - gap > lx ? W - 420 - gap : lx, 250, 420,
+                                        a->dis != NULL, 0, 0};
     for (int i = 0; i < UI_PANEL_COUNT; i++)
         if (a->def.panels)
             a->panel[i].visible = (a->def.panels >> i) & 1u;
@@ -222,6 +224,7 @@ static int content_h(const ui_app *a, ui_panel_id p)
     case UI_PANEL_COEFFICIENTS: return 3 * lh + 4;
     case UI_PANEL_FORCES: return (DYN_PART_COUNT + 3) * lh + 6;
     case UI_PANEL_RECORDER: return lh + 4;
+    case UI_PANEL_DIS: return ui_dis_panel_content_h(a);
     default: return 0;
     }
 }
@@ -398,6 +401,9 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
         ren_2d_text(r, x + 6, y + (DYN_PART_COUNT + 2) * lh, "N and N m at the start of the step", DIM);
         break;
     }
+    case UI_PANEL_DIS:
+        ui_dis_panel_draw(a, x, y, w);
+        break;
     case UI_PANEL_RECORDER:
         ren_2d_text(r, x + 6, y, a->recording ? "recording" : a->playing ? "playing" : "idle",
                     a->recording ? RED : DIM);
