@@ -174,9 +174,10 @@ def check_remotes(sender_csv, remotes_csv, site, app):
             da = math.degrees(angle_between(Rt, Rr))
             worst_p, worst_a = max(worst_p, dp), max(worst_a, da)
             n += 1
-            # the thresholds, and what the position can move while a PDU
-            # crosses the loopback (a few ms at about 2 m/s)
-            if dp > 1.0 + 0.05 or da > 3.0 + 0.2:
+            # the thresholds, and what moves while a PDU is on its way: two
+            # I/O threads polling every 5 ms and a loaded host, allowed 50 ms
+            # at the rates flown here (under 2 m/s, 10 deg/s)
+            if dp > 1.0 + 0.1 or da > 3.0 + 0.5:
                 bad += 1
                 if bad < 5:
                     print(f"remote {site}:{app} at sender t={t:.3f}: {dp:.3f} m, {da:.3f} deg off")
