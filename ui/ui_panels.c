@@ -83,7 +83,8 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         for (int i = 1; i < UI_PANEL_COUNT; i++) {
             r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_SHOW_PANEL + i, panel_names[i], panel_titles[i]);
             r->on = a->panel[i].visible;
-            snprintf(r->value, sizeof r->value, "F%d", i + 1);
+            if (i < 10) /* F11 is full screen: the DIS panel has no key */
+                snprintf(r->value, sizeof r->value, "F%d", i + 1);
         }
         r = add(rows, &n, UI_ROW_ADJUST, UI_ACT_VIEW, "view", "View");
         snprintf(r->value, sizeof r->value, "%s", ren_view_name(a->view));
