@@ -516,7 +516,7 @@ int cmd_stress(int argc, char **argv)
          "each vehicle flies its own seeded random missions under its autopilot (gnc/), a "
          "new one whenever one ends, instead of random command programs"},
         {"--tolerance", "M", &tol_s,
-         "floor and wall tolerance, m (default 0.25; silt 0.5), e.g. to qualify tighter"},
+         "floor and wall tolerance, m (default 0.05; silt 0.5), e.g. to qualify tighter"},
     };
     const int nflags = (int)(sizeof flags / sizeof flags[0]);
     const char *usage = "auvsim stress --vehicles N --seconds S --seed K [--world W] [--dt S] "

@@ -19,8 +19,8 @@ enum { STRESS_V_FLOOR, STRESS_V_WALL, STRESS_V_SURFACE, STRESS_V_NONFINITE, STRE
 
 /* Default tolerances of the checks (docs/constraints.md derives the contact
  * penetrations at the top speed they cover); --tolerance replaces them. */
-#define TOL_WALL 0.25      /* m beyond a pool wall */
-#define TOL_FLOOR 0.25     /* m below a sand, rock or concrete floor */
+#define TOL_WALL 0.05      /* m beyond a pool wall (the solver holds concrete within 1 cm) */
+#define TOL_FLOOR 0.05     /* m below a sand, rock or concrete floor (slop 1-2 cm) */
 #define TOL_FLOOR_SILT 0.5 /* m into silt, which is made to let the hull sink in */
 
 /* The shard file's format; a file of another format is refused. */

@@ -757,17 +757,68 @@ void dyn_vehicle_extent(const dyn_vehicle *v, const dyn_state *s, const dyn_env 
     }
 }
 
-/* ---- projection ---------------------------------------------------------- */
+/* ---- the contact solver: position correction and impulses ---------------
+ *
+ * Hard contacts (docs/constraints.md, "Hard contacts"). The spring-dampers
+ * above are the contact model within a step; they cannot be stiff enough to
+ * stop a hull at its top speed within 2 cm and stay stable at the accepted
+ * steps (that needs omega ~ 60 rad/s, omega dt = 6 at 0.1 s). So after every
+ * step a velocity-level solver with position correction runs on the
+ * pattern of each obstacle a point is past by more than its slop:
+ *   - position: the body is moved back along the obstacle's normal until
+ *     its deepest point is at the slop (exact for a plane; the sea floor
+ *     converges in a few iterations);
+ *   - velocity: an impulse along the pattern's depth-weighted Jacobian
+ *     J = [n, r x n] (the springs' own) turns its approach speed a < 0 into
+ *     e |a| away from the obstacle (Newton restitution, e per material);
+ *     in the mass metric that changes the kinetic energy by
+ *     m_e (e^2 - 1) a^2 / 2 <= 0;
+ *   - friction: a Coulomb impulse at the pattern's mean point against its
+ *     sliding velocity, at most mu times the normal impulse and at most what
+ *     stops the sliding, so it too only removes energy.
+ * A pattern that is already moving out keeps at most the speed out it had
+ * at the step's start, or e times its approach then (its speed comes from
+ * the spring it has just been taken out of). Silt keeps its compliant model (it is
+ * made to let the hull in) with the old inelastic backstop at 0.40 m, and
+ * the ceiling its backstop at 0.03 m. Each slop is within the stress test's
+ * 5 cm (docs: the table of figures from tapes). */
+typedef struct solve_params {
+    double slop;        /* m past the obstacle the solver lets a point be */
+    double restitution; /* Newton's e of the impulse, 0 for none (inelastic) */
+    int pattern;        /* 1: the solver above; 0: the single-point backstop */
+} solve_params;
 
-/* How far past an obstacle the projection lets a point be (docs/constraints.md,
- * "Projection"): the springs alone keep a head-on hull at 1.9 m/s within
- * 0.11 m; beyond these depths the step is corrected. Each is below the
- * stress test's tolerance (walls and floors 0.25 m, silt 0.5 m, surface
- * freeboard + 0.05 m). */
-#define PROJ_DEPTH 0.15        /* m: walls, pool floor, sand and rock */
-#define PROJ_DEPTH_SILT 0.40   /* m: silt lets the hull in */
-#define PROJ_DEPTH_SURFACE 0.03 /* m past the ceiling at -freeboard */
-#define PROJ_ITERATIONS 6
+static const solve_params solve_table[DYN_MAT_COUNT] = {
+    [DYN_MAT_SAND] = {0.02, 0.52, 1},     /* the body rebounds at ~0.24 (docs) */
+    [DYN_MAT_ROCK] = {0.01, 0.66, 1},     /* ~0.45 */
+    [DYN_MAT_SILT] = {0.40, 0.0, 0},
+    [DYN_MAT_CONCRETE] = {0.01, 0.62, 1}, /* ~0.4 */
+    [DYN_MAT_SURFACE] = {0.03, 0.0, 0},
+};
+#define PROJ_ITERATIONS 8
+
+static void apply_impulse(const dyn_vehicle *v, dyn_state *s, const double J[6], double lambda)
+{
+    for (int i = 0; i < 6; i++) {
+        double acc = 0;
+        for (int j = 0; j < 6; j++)
+            acc += v->mass_inverse[i][j] * J[j];
+        s->nu[i] += acc * lambda;
+    }
+}
+
+/* World velocity of body point rb (current included). */
+static void point_velocity(const dyn_state *s, const dyn_env *env, double R[3][3],
+                           const double rb[3], double vw[3])
+{
+    double om_r[3], vb[3];
+    cross(s->nu + 3, rb, om_r);
+    for (int k = 0; k < 3; k++)
+        vb[k] = s->nu[k] + om_r[k];
+    rot(R, vb, vw);
+    for (int k = 0; k < 3; k++)
+        vw[k] += env->current[k];
+}
 
 /* Apply to the body velocity the impulse at body point rb along the body
  * unit normal nb that cancels the point's normal velocity vn: fully
@@ -783,16 +834,92 @@ static void normal_impulse(const dyn_vehicle *v, dyn_state *s, const double rb[3
     const double me = jacobian_mass(v, J);
     if (!(me > 0))
         return;
-    const double lambda = -vn * me;
-    for (int i = 0; i < 6; i++) {
-        double acc = 0;
-        for (int j = 0; j < 6; j++)
-            acc += v->mass_inverse[i][j] * J[j];
-        s->nu[i] += acc * lambda;
-    }
+    apply_impulse(v, s, J, -vn * me);
 }
 
-int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, dyn_state *s)
+/* The impulses of a hard pattern: the points of feature `feat` in buf[0..n)
+ * (the state already moved back). */
+static void pattern_impulse(const dyn_vehicle *v, const dyn_env *env, const dyn_state *s0,
+                            dyn_state *s, double R[3][3], const cand *buf, int n, double e,
+                            double mu)
+{
+    double dsum = 0;
+    for (int j = 0; j < n; j++)
+        dsum += buf[j].depth;
+    if (!(dsum > 0))
+        return;
+    double J[6] = {0, 0, 0, 0, 0, 0}, nw[3] = {0, 0, 0}, rbar[3] = {0, 0, 0};
+    for (int j = 0; j < n; j++) {
+        double nb[3], rn[3];
+        rot_t(R, buf[j].n, nb);
+        cross(buf[j].rb, nb, rn);
+        const double w = buf[j].depth / dsum;
+        for (int k = 0; k < 3; k++) {
+            J[k] += w * nb[k];
+            J[3 + k] += w * rn[k];
+            nw[k] += w * buf[j].n[k];
+            rbar[k] += w * buf[j].rb[k];
+        }
+    }
+    const double me = jacobian_mass(v, J);
+    if (!(me > 0))
+        return;
+    double a = nw[0] * env->current[0] + nw[1] * env->current[1] + nw[2] * env->current[2];
+    for (int k = 0; k < 6; k++)
+        a += J[k] * s->nu[k];
+    /* The target normal speed b. The approach speed is the pattern's at
+     * the step's start, a0 (the springs have slowed it by the step's end,
+     * by how much depends on dt: Newton's rule on a would make the
+     * restitution depend on the step): b = e |a0|. A pattern that started
+     * the step moving out keeps at most that speed out (b = min(a, a0)),
+     * so that the spring's energy beyond the slop, which the correction has
+     * just discarded, does not come back as speed; one that turned in
+     * during the step (thrust) bounces off its speed at the end. */
+    double a0 = a;
+    if (s0) {
+        a0 = nw[0] * env->current[0] + nw[1] * env->current[1] + nw[2] * env->current[2];
+        for (int k = 0; k < 6; k++)
+            a0 += J[k] * s0->nu[k];
+    }
+    double b;
+    if (a0 < 0)
+        b = -e * a0;
+    else if (a < 0)
+        b = -e * a;
+    else
+        b = a < a0 ? a : a0;
+    const double lambda = (b - a) * me;
+    if (lambda == 0)
+        return;
+    apply_impulse(v, s, J, lambda);
+    if (!(mu > 0) || !(lambda > 0))
+        return;
+    /* Coulomb friction at the mean point, against its sliding velocity. */
+    const double nl = sqrt(nw[0] * nw[0] + nw[1] * nw[1] + nw[2] * nw[2]);
+    if (!(nl > 0))
+        return;
+    double vw[3];
+    point_velocity(s, env, R, rbar, vw);
+    const double vn = (vw[0] * nw[0] + vw[1] * nw[1] + vw[2] * nw[2]) / (nl * nl);
+    double vt[3] = {vw[0] - vn * nw[0], vw[1] - vn * nw[1], vw[2] - vn * nw[2]};
+    const double st = sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
+    if (!(st > 1e-12))
+        return;
+    const double tw[3] = {vt[0] / st, vt[1] / st, vt[2] / st};
+    double Jt[6];
+    rot_t(R, tw, Jt);
+    cross(rbar, Jt, Jt + 3);
+    const double mt = jacobian_mass(v, Jt);
+    if (!(mt > 0))
+        return;
+    double lt = mu * lambda * nl; /* the normal impulse along the unit normal */
+    if (lt > mt * st)
+        lt = mt * st; /* stop the sliding, never reverse it */
+    apply_impulse(v, s, Jt, -lt);
+}
+
+int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, const dyn_state *s0,
+                            dyn_state *s)
 {
     static _Thread_local cand buf[MAX_POINTS];
     if (!dyn_env_constrained(env))
@@ -802,6 +929,7 @@ int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, dyn_state 
         double R[3][3];
         dyn_state_rotation(s, R);
         double worst = 0;
+        int worst_feat = -1;
         cand deepest;
         memset(&deepest, 0, sizeof deepest);
         for (int feat = 0; feat < DYN_FEAT_COUNT; feat++) {
@@ -809,38 +937,50 @@ int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, dyn_state 
                 continue;
             const int n = gather(v, s, env, R, (dyn_feature)feat, buf);
             for (int j = 0; j < n; j++) {
-                const double lim = feat == DYN_FEAT_SURFACE ? PROJ_DEPTH_SURFACE
-                                   : buf[j].material == DYN_MAT_SILT ? PROJ_DEPTH_SILT
-                                                                     : PROJ_DEPTH;
+                const int m = feat == DYN_FEAT_SURFACE ? DYN_MAT_SURFACE : buf[j].material;
                 /* A floor above the ceiling (a beach, the coast) wins: the
                  * ceiling gives way where the ground stands out of the water. */
-                const double excess = buf[j].depth - lim + (feat == DYN_FEAT_SURFACE ? 0 : 1e-9);
+                const double excess = buf[j].depth - solve_table[m].slop +
+                                      (feat == DYN_FEAT_SURFACE ? 0 : 1e-9);
                 if (excess > worst) {
                     worst = excess;
                     deepest = buf[j];
+                    worst_feat = feat;
                 }
             }
         }
         if (!(worst > 1e-9))
             break;
         moved = 1;
-        /* Move the body back along the obstacle's normal by the excess (for
-         * a plane exact; the sea floor converges in a few iterations) ... */
+        const int m = worst_feat == DYN_FEAT_SURFACE ? DYN_MAT_SURFACE : deepest.material;
+        /* Move the body back along the obstacle's normal by the excess. */
         for (int k = 0; k < 3; k++)
             s->pos[k] += worst * deepest.n[k];
-        /* ... and take out the point's normal velocity (restitution 0 at
-         * the projection depth: the impulse projects nu onto the contact's
-         * tangent plane in the mass metric, so it only removes energy). */
-        double om_r[3], vb[3], vw[3];
-        cross(s->nu + 3, deepest.rb, om_r);
-        for (int k = 0; k < 3; k++)
-            vb[k] = s->nu[k] + om_r[k];
-        rot(R, vb, vw);
-        for (int k = 0; k < 3; k++)
-            vw[k] += env->current[k];
+        if (solve_table[m].pattern) {
+            /* The hard pattern of that obstacle, at the corrected state
+             * (same attitude, so R holds): its points of hard materials. */
+            const int n = gather(v, s, env, R, (dyn_feature)worst_feat, buf);
+            int kept = 0;
+            for (int j = 0; j < n; j++)
+                if (solve_table[buf[j].material].pattern)
+                    buf[kept++] = buf[j];
+            if (kept == 0) {
+                buf[0] = deepest; /* moved clear: the deepest point still bore it */
+                kept = 1;
+            }
+            pattern_impulse(v, env, s0, s, R, buf, kept, solve_table[m].restitution,
+                            mat_table[m].mu);
+            continue;
+        }
+        /* Silt and the ceiling: take out the point's normal velocity
+         * (restitution 0 at the backstop depth: the impulse projects nu onto
+         * the contact's tangent plane in the mass metric, so it only removes
+         * energy). Both signs: a point moving out has that speed from the
+         * spring's excess over the step, which the projection has just
+         * undone. */
+        double vw[3];
+        point_velocity(s, env, R, deepest.rb, vw);
         const double vn = vw[0] * deepest.n[0] + vw[1] * deepest.n[1] + vw[2] * deepest.n[2];
-        /* Both signs: a point moving out has that speed from the spring's
-         * excess over the step, which the projection has just undone. */
         if (vn != 0) {
             double nb[3];
             rot_t(R, deepest.n, nb);

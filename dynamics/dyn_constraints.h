@@ -10,10 +10,14 @@
 void dyn_constraints_prepare(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
                              dyn_kin *k);
 
-/* After a step: where a point is further past an obstacle than the
- * projection depth, move the body back along the normal and cancel the
- * point's velocity into it by an inelastic impulse (docs/constraints.md,
- * "Projection"). Returns 1 when it changed *s. Pure: same state, same bits. */
-int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, dyn_state *s);
+/* After a step from s0 (may be NULL) to *s: the contact solver. Where a
+ * point is further past an obstacle than its material's slop, move the body
+ * back along the normal, and give the obstacle's contact pattern a
+ * restitution and friction impulse (sand, rock, concrete) or cancel the
+ * point's normal velocity (silt and the ceiling's backstops)
+ * (docs/constraints.md, "Hard contacts"). Returns 1 when it changed *s.
+ * Pure: same states, same bits. */
+int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, const dyn_state *s0,
+                            dyn_state *s);
 
 #endif

@@ -285,9 +285,10 @@ dyn_status dyn_stepper_finish(dyn_stepper *st, const dyn_vehicle *v, const dyn_e
         blame_state(&y, "the new state", err);
         return DYN_NONFINITE;
     }
-    /* Constrained worlds: the position-level backstop of the contacts. */
+    /* Constrained worlds: the contact solver (position correction and
+     * impulses, docs/constraints.md "Hard contacts"). */
     if (env && dyn_env_constrained(env))
-        dyn_constraints_project(v, env, &y);
+        dyn_constraints_project(v, env, &st->s0, &y);
     *out = y;
     if (forces_out)
         forces_copy(forces_out, &st->f0);

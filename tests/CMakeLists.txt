@@ -73,6 +73,10 @@ set_tests_properties(constraints PROPERTIES LABELS "unit")
 add_test(NAME stress_short COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_stress.sh
   $<TARGET_FILE:auvsim>)
 set_tests_properties(stress_short PROPERTIES LABELS "cli")
+# Hard contacts: tapes at top speed into each wall and floor material.
+add_test(NAME contact_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/contact_figures.sh
+  $<TARGET_FILE:auvsim>)
+set_tests_properties(contact_figures PROPERTIES LABELS "cli")
 
 # Every public header compiles on its own (it includes what it uses).
 set(AUVSIM_PUBLIC_HEADERS

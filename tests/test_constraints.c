@@ -282,17 +282,17 @@ static int test_pool_walls_hold(void)
                 if (ex.beyond_wall > worst)
                     worst = ex.beyond_wall;
             }
-            if (worst > 0.15)
+            if (worst > 0.02)
                 fprintf(stderr, "wall %d dt %g: %g m past it\n", w, dt, worst);
             ENSURE(seen);
-            ENSURE(worst < 0.15);
+            ENSURE(worst <= 0.02); /* hard contacts: within the 1 cm slop */
         }
     }
     return 0;
 }
 
 /* Dropped onto a flat floor at 1 m/s (level, nothing else moving): rock
- * bounces most (restitution ~0.3 to 0.45), sand less (~0.25), silt only
+ * bounces most (restitution ~0.45), sand less (~0.24), silt only
  * creeps back out of its overdamped hold (< 0.12 m/s); silt lets the hull sink in deepest
  * and holds it (it has not left the floor 10 s later). */
 static int test_floor_materials(void)
@@ -305,7 +305,8 @@ static int test_floor_materials(void)
         double ctx[2] = {20, mats[m]};
         dyn_env e;
         dyn_env_world(&e, v, 1, 0, flat_floor, ctx);
-        dyn_state s = at(0, 0, 20 - 0.265 - 0.05, 0, 0, 0);
+        /* The lower rudder's tip (1.5 hull radii down) 5 cm above the floor. */
+        dyn_state s = at(0, 0, 20 - 1.5 * 0.265 - 0.05, 0, 0, 0);
         s.nu[2] = 1.0;
         dyn_command c = {{0}};
         double maxpen = 0, up = 0;
@@ -328,11 +329,12 @@ static int test_floor_materials(void)
     }
     printf("    rebound rock %.3f sand %.3f silt %.3f; penetration %.3f %.3f %.3f m\n",
            rebound[0], rebound[1], rebound[2], pen[0], pen[1], pen[2]);
-    ENSURE(rebound[0] > 0.15 && rebound[0] < 0.5);
-    ENSURE(rebound[1] < rebound[0] && rebound[1] < 0.25);
+    ENSURE(rebound[0] > 0.35 && rebound[0] < 0.55);
+    ENSURE(rebound[1] < rebound[0] && rebound[1] > 0.15 && rebound[1] < 0.3);
     ENSURE(rebound[2] < rebound[1] && rebound[2] < 0.12);
     ENSURE(pen[2] > pen[1] && pen[2] > pen[0]);
-    ENSURE(pen[0] < 0.12 && pen[1] < 0.15 && pen[2] < 0.3);
+    /* Hard: rock within its 1 cm slop, sand 2 cm; silt lets the hull in. */
+    ENSURE(pen[0] <= 0.01 + 1e-9 && pen[1] <= 0.02 + 1e-9 && pen[2] > 0.15 && pen[2] < 0.3);
     ENSURE(held[2]);
     return 0;
 }
@@ -741,11 +743,11 @@ static int test_astern_then_full_ahead_does_not_run_away(void)
     return 0;
 }
 
-/* The projection backstop: a hull placed 0.6 m through a pool wall, 0.5 m
- * under the pool floor and with its fins 0.3 m above the ceiling, each
- * moving further in at 3 m/s, is back within the projection depth (0.15 m,
- * 0.03 m at the ceiling) after one step at 0.1 s, with no velocity into
- * the obstacle, and the kinetic energy did not grow. */
+/* The contact solver from deep inside: a hull placed 0.6 m through a pool
+ * wall, 0.5 m under the pool floor and with its fins 0.3 m above the
+ * ceiling, each moving further in at 3 m/s, is back within the slop (1 cm
+ * for concrete; the ceiling's backstop 0.03 m) after one step at 0.1 s,
+ * with no velocity into the obstacle, and the kinetic energy did not grow. */
 static int test_projection_backstop(void)
 {
     const dyn_vehicle *v = nps();
@@ -767,7 +769,7 @@ static int test_projection_backstop(void)
         ENSURE(step_n(v, &s, &c, &e, 0.1, 1) == 0);
         dyn_extent ex;
         dyn_vehicle_extent(v, &s, &e, &ex);
-        ENSURE(ex.beyond_wall <= 0.15 + 1e-9 && ex.below_floor <= 0.15 + 1e-9);
+        ENSURE(ex.beyond_wall <= 0.01 + 1e-9 && ex.below_floor <= 0.01 + 1e-9);
         ENSURE(ex.z_top >= -(e.freeboard + 0.03) - 1e-9);
         ENSURE(dyn_kinetic_energy(&v->mass_matrix[0][0], s.nu) <= ke0);
         if (k == 0)
@@ -776,6 +778,69 @@ static int test_projection_backstop(void)
             ENSURE(s.nu[2] <= 1e-9);
         else
             ENSURE(s.nu[2] >= -1e-9);
+    }
+    return 0;
+}
+
+/* Hard contacts (docs/constraints.md, "Hard contacts"): coasting at the top
+ * speed (1.9 m/s) head-on into each pool wall, nose down at 30 degrees into
+ * the pool floor and into flat rock, sand and silt floors, at every accepted
+ * step: concrete and rock within 2 cm (the 1 cm slop), sand within 2 cm,
+ * silt letting the hull in (0.1 to 0.45 m); and the mechanical energy once
+ * the contact is over is never above what it was before it began. */
+static int test_hard_contacts_at_top_speed(void)
+{
+    const dyn_vehicle *v = nps();
+    const dyn_env pool = world(1, 1);
+    const double dts[3] = {0.1, 0.05, 0.01};
+    const double headings[4] = {0, 180, 90, 270};
+    for (int target = 0; target < 8; target++) {
+        double ctx[2] = {20, DYN_MAT_ROCK};
+        dyn_env e = pool;
+        dyn_state s0;
+        if (target < 4) {
+            s0 = at(0, 0, 1.2, 0, headings[target], 1.9);
+        } else if (target == 4) {
+            s0 = at(0, 0, 1.0, -30, 0, 1.9);
+        } else {
+            ctx[1] = target == 5 ? DYN_MAT_ROCK : target == 6 ? DYN_MAT_SAND : DYN_MAT_SILT;
+            dyn_env_world(&e, v, 1, 0, flat_floor, ctx);
+            s0 = at(0, 0, 18.5, -30, 0, 1.9);
+        }
+        for (int d = 0; d < 3; d++) {
+            dyn_state s = s0;
+            const dyn_command c = {{0}}; /* coasting: no input, energy may only fall */
+            double worst = 0, e_before = dyn_mechanical_energy(v, &s), e_after = NAN;
+            int touched = 0;
+            for (int k = 0; k < (int)(30 / dts[d]) && isnan(e_after); k++) {
+                const double e_prev = dyn_mechanical_energy(v, &s);
+                ENSURE(dyn_step(v, &s, &c, &e, dts[d], DYN_RK4, NULL, NULL, NULL, NULL) ==
+                       DYN_OK);
+                dyn_extent ex;
+                dyn_vehicle_extent(v, &s, &e, &ex);
+                const double pen = fmax(ex.beyond_wall, ex.below_floor);
+                worst = fmax(worst, pen);
+                dyn_contact_set cs;
+                const int n = dyn_contacts_find(v, &s, &e, &cs);
+                const int in = (n > 0 && cs.features != (1u << DYN_FEAT_SURFACE)) || pen > 0;
+                if (in && !touched) {
+                    touched = 1;
+                    e_before = e_prev;
+                } else if (!in && touched && target != 7) {
+                    e_after = dyn_mechanical_energy(v, &s);
+                }
+            }
+            printf("    target %d dt %g: deepest %.4f m, energy %.1f -> %.1f J\n", target, dts[d],
+                   worst, e_before, e_after);
+            ENSURE(touched);
+            if (target == 7) {
+                ENSURE(worst > 0.1 && worst < 0.45);
+            } else {
+                ENSURE(worst <= 0.02 + 1e-9);
+                ENSURE(!isnan(e_after)); /* it came off again */
+                ENSURE(e_after <= e_before);
+            }
+        }
     }
     return 0;
 }
@@ -798,5 +863,6 @@ const test_case test_constraints_cases[] = {
     {"energy_does_not_grow_coasting", test_energy_does_not_grow_coasting},
     {"astern_then_full_ahead_does_not_run_away", test_astern_then_full_ahead_does_not_run_away},
     {"projection_backstop", test_projection_backstop},
+    {"hard_contacts_at_top_speed", test_hard_contacts_at_top_speed},
     {NULL, NULL},
 };
