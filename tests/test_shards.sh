@@ -15,9 +15,10 @@ say() { echo "FAIL: $*"; fail=1; }
 # vehicle-steps/s and execution (the timing columns).
 untimed() { awk '/^[0-9]+ +[0-9.]+ +[0-9.]+ +[0-9]+ /{print $1, $2, $3, $4; next} {print}' "$1"; }
 
-# A tolerance tight enough that the pool's wall contacts violate it, so that
+# A tolerance tight enough that the pool's wall contacts violate it (below the
+# contact solver's 1 cm slop in concrete), so that
 # there are violations to merge and reproduce; a second pass at dt 0.05.
-C=(--vehicles 18 --seconds 40 --seed 11 --world pool --dt 0.05 --tolerance 0.01)
+C=(--vehicles 18 --seconds 40 --seed 11 --world pool --dt 0.05 --tolerance 0.005)
 "$A" stress "${C[@]}" --out "$T/full.json" >"$T/full.txt" 2>"$T/full.err"
 [ $? = 1 ] || say "unsharded run with violations did not exit 1"
 grep -q '^violating vehicles' "$T/full.txt" || say "no violation listed"; 
