@@ -74,6 +74,10 @@ set_tests_properties(constraints PROPERTIES LABELS "unit")
 add_test(NAME stress_short COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_stress.sh
   $<TARGET_FILE:auvsim>)
 set_tests_properties(stress_short PROPERTIES LABELS "cli")
+# Hard contacts: tapes at top speed into each wall and floor material.
+add_test(NAME contact_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/contact_figures.sh
+  $<TARGET_FILE:auvsim>)
+set_tests_properties(contact_figures PROPERTIES LABELS "cli")
 
 # DIS (net/): codec, geodesy, dead reckoning, and the link's I/O thread on
 # the loopback (threaded: TSan in CI).
