@@ -48,16 +48,25 @@ int cmd_bench(int argc, char **argv)
              plot ? " --plot " : "", plot ? plot : "", size ? " --size " : "", size ? size : "");
     bench_opts o = {.quick = quick != NULL, .csv_path = csv, .vehicle = vehicle,
                     .command = command, .plot_path = plot, .width = width, .height = height};
-    if (strcmp(pos[0], "dynamics") == 0)
-        return bench_dynamics(&o);
-    if (strcmp(pos[0], "terrain") == 0)
-        return bench_terrain(&o);
-    if (strcmp(pos[0], "engine") == 0)
-        return bench_engine(&o);
-    if (strcmp(pos[0], "frames") == 0)
-        return bench_frames(&o);
-    if (strcmp(pos[0], "worlds") == 0)
-        return bench_worlds(&o);
+    static const struct {
+        const char *name;
+        int (*fn)(const bench_opts *);
+    } benches[] = {{"dynamics", bench_dynamics},
+                   {"terrain", bench_terrain},
+                   {"engine", bench_engine},
+                   {"frames", bench_frames},
+                   {"worlds", bench_worlds}};
+    for (size_t i = 0; i < sizeof benches / sizeof benches[0]; i++) {
+        if (strcmp(pos[0], benches[i].name) == 0) {
+            const int status = benches[i].fn(&o);
+            /* The load the table was taken under, at its end too (the
+             * header has it at the start). */
+            char load[64];
+            bench_load(load, sizeof load);
+            printf("# load average at the end: %s\n", load);
+            return status;
+        }
+    }
     fprintf(stderr, "auvsim bench: unknown benchmark '%s' (dynamics, engine, terrain, frames, worlds)\n",
             pos[0]);
     return CLI_USAGE;

@@ -38,6 +38,23 @@ void bench_print_header(const bench_opts *o, const char *title);
 /* Median of n doubles (the array is sorted in place). */
 double bench_median(double *v, int n);
 
+/* Figures that are ratios of two timings (a speed-up, a fraction of a
+ * ceiling) are measured interleaved: round by round, each side once per
+ * round (A B A B ...), one ratio per round; the figure is the median of
+ * the rounds' ratios and its spread the half-range of those ratios about
+ * the median, in per cent ((max - min) / 2 / median). */
+#define BENCH_MAX_ROUNDS 32
+typedef struct bench_spread {
+    double median, min, max;
+    double pct; /* (max - min) / 2 / median * 100 */
+    int n;
+} bench_spread;
+/* Of n values (not modified). */
+bench_spread bench_spread_of(const double *v, int n);
+/* "uptime"'s load averages (1, 5, 15 min), for the table header; "?"
+ * where /proc/loadavg cannot be read. */
+void bench_load(char *buf, unsigned long size);
+
 #ifdef __cplusplus
 }
 #endif

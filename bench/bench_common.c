@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 #include "bench.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -45,8 +46,11 @@ void bench_print_header(const bench_opts *o, const char *title)
     gmtime_r(&now, &tm);
     strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", &tm);
     cpu_model(cpu, sizeof cpu);
-    printf("# %s\n# command: %s\n# date: %s; machine: %s, %ld cores\n", title,
-           o && o->command ? o->command : "?", date, cpu, sysconf(_SC_NPROCESSORS_ONLN));
+    char load[64];
+    bench_load(load, sizeof load);
+    printf("# %s\n# command: %s\n# date: %s; machine: %s, %ld cores; load average at start %s\n",
+           title, o && o->command ? o->command : "?", date, cpu, sysconf(_SC_NPROCESSORS_ONLN),
+           load);
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -61,4 +65,32 @@ double bench_median(double *v, int n)
         return 0;
     qsort(v, (size_t)n, sizeof *v, cmp_double);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+bench_spread bench_spread_of(const double *v, int n)
+{
+    bench_spread r = {0, 0, 0, 0, n};
+    if (n <= 0)
+        return r;
+    double tmp[BENCH_MAX_ROUNDS];
+    if (n > BENCH_MAX_ROUNDS)
+        n = r.n = BENCH_MAX_ROUNDS;
+    memcpy(tmp, v, sizeof *tmp * (size_t)n);
+    r.median = bench_median(tmp, n);
+    r.min = tmp[0];
+    r.max = tmp[n - 1];
+    r.pct = r.median != 0 ? 100 * (r.max - r.min) / 2 / fabs(r.median) : 0;
+    return r;
+}
+
+void bench_load(char *buf, unsigned long size)
+{
+    snprintf(buf, size, "?");
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (!f)
+        return;
+    double a, b, c;
+    if (fscanf(f, "%lf %lf %lf", &a, &b, &c) == 3)
+        snprintf(buf, size, "%.2f %.2f %.2f", a, b, c);
+    fclose(f);
 }

@@ -36,54 +36,122 @@ static void fleet_init(eng_fleet *f)
     }
 }
 
-typedef struct result {
+/* One sample: a fresh fleet (its threads started, arrays touched by one
+ * warm-up step), `steps` steps timed, the fleet destroyed, so that every
+ * sample of a configuration starts from the same state and no idle fleet's
+ * threads run beside the one measured. */
+typedef struct sample {
     double us_per_step; /* one step of the whole fleet */
     double bar_us;      /* mean barrier round seen by the coordinator */
     int threads;
     int ok;
-} result;
+} sample;
 
-static result measure(const dyn_vehicle *v, int count, eng_mode mode, int workers, bool pin,
-                      double budget_s)
+typedef struct config {
+    eng_mode mode;
+    bool pin;
+    int workers;
+} config;
+
+static eng_fleet *fleet_make(const dyn_vehicle *v, int count, const config *c)
 {
-    result r = {0, 0, 0, 0};
     eng_fleet_def d = eng_fleet_default_def();
     d.vehicle = v;
     d.count = count;
-    d.mode = mode;
-    d.workers = workers;
-    d.pin = pin;
+    d.mode = c->mode;
+    d.workers = c->workers;
+    d.pin = c->pin;
     eng_error err;
     eng_fleet *f = eng_fleet_create(&d, &err);
     if (!f) {
         fprintf(stderr, "bench engine: %s\n", err.msg);
-        return r;
+        return NULL;
     }
     fleet_init(f);
     eng_fleet_step(f); /* warm up: first touches of the arrays */
-    /* Steps per repeat sized to about budget_s / 5; the median of 5. */
+    return f;
+}
+
+static sample measure_once(const dyn_vehicle *v, int count, const config *c, long steps)
+{
+    sample r = {0, 0, 0, 0};
+    eng_fleet *f = fleet_make(v, count, c);
+    if (!f)
+        return r;
     double t0 = bench_now();
-    eng_fleet_step(f);
-    double one = bench_now() - t0;
-    long steps = (long)(budget_s / 5 / (one > 1e-7 ? one : 1e-7));
-    if (steps < 1)
-        steps = 1;
-    if (steps > 200000)
-        steps = 200000;
-    double rep[5];
-    for (int k = 0; k < 5; k++) {
-        t0 = bench_now();
-        for (long i = 0; i < steps; i++)
-            eng_fleet_step(f);
-        rep[k] = (bench_now() - t0) / (double)steps;
-    }
-    r.us_per_step = bench_median(rep, 5) * 1e6;
-    eng_barrier_stats bs = eng_fleet_barrier_stats(f);
-    r.bar_us = bs.mean_wait_s * 1e6;
+    for (long i = 0; i < steps; i++)
+        eng_fleet_step(f);
+    r.us_per_step = (bench_now() - t0) / (double)steps * 1e6;
+    r.bar_us = eng_fleet_barrier_stats(f).mean_wait_s * 1e6;
     r.threads = eng_fleet_threads(f);
     r.ok = 1;
     eng_fleet_destroy(f);
     return r;
+}
+
+/* Steps per sample so that one sample takes about `seconds`. */
+static long steps_for(const dyn_vehicle *v, int count, const config *c, double seconds)
+{
+    eng_fleet *f = fleet_make(v, count, c);
+    if (!f)
+        return 0;
+    double t0 = bench_now();
+    eng_fleet_step(f);
+    double one = bench_now() - t0;
+    eng_fleet_destroy(f);
+    long steps = (long)(seconds / (one > 1e-7 ? one : 1e-7));
+    return steps < 1 ? 1 : (steps > 200000 ? 200000 : steps);
+}
+
+#define CONFIGS 5
+
+/* The fleet table for `count` vehicles: every configuration once per round
+ * (serial, equations, equations pinned, fleet, fleet pinned; then again),
+ * each round's speed-up against that round's serial time, the median and
+ * spread of those. */
+static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int rounds,
+                       double budget, FILE *csv)
+{
+    const config cfg[CONFIGS] = {{ENG_MODE_SERIAL, false, 0},
+                                 {ENG_MODE_EQUATIONS, false, 6},
+                                 {ENG_MODE_EQUATIONS, true, 6},
+                                 {ENG_MODE_FLEET, false, fleet_workers},
+                                 {ENG_MODE_FLEET, true, fleet_workers}};
+    long steps[CONFIGS];
+    for (int c = 0; c < CONFIGS; c++) {
+        double b = budget;
+        if (cfg[c].mode == ENG_MODE_EQUATIONS && count >= 4096)
+            b = budget * 2;
+        steps[c] = steps_for(v, count, &cfg[c], b / rounds);
+    }
+    static sample smp[CONFIGS][BENCH_MAX_ROUNDS];
+    for (int r = 0; r < rounds; r++)
+        for (int c = 0; c < CONFIGS; c++)
+            smp[c][r] = steps[c] > 0 ? measure_once(v, count, &cfg[c], steps[c]) : (sample){0};
+    for (int c = 0; c < CONFIGS; c++) {
+        double us[BENCH_MAX_ROUNDS], bar[BENCH_MAX_ROUNDS], ratio[BENCH_MAX_ROUNDS];
+        int n = 0;
+        for (int r = 0; r < rounds; r++) {
+            if (!smp[c][r].ok || !smp[0][r].ok)
+                continue;
+            us[n] = smp[c][r].us_per_step;
+            bar[n] = smp[c][r].bar_us;
+            ratio[n] = smp[0][r].us_per_step / smp[c][r].us_per_step;
+            n++;
+        }
+        if (n == 0)
+            continue;
+        const bench_spread t = bench_spread_of(us, n), b = bench_spread_of(bar, n);
+        const bench_spread sp = bench_spread_of(ratio, n);
+        printf("%8d %-10s %4s %7d %12.2f %16.0f %12.2f %8.2fx %6.1f%%\n", count,
+               eng_mode_name(cfg[c].mode), cfg[c].pin ? "yes" : "no", smp[c][0].threads,
+               t.median, count / (t.median * 1e-6), b.median, sp.median, sp.pct);
+        if (csv)
+            fprintf(csv, "fleet,%s,%d,%d,%d,%d,%.4f,%.0f,%.4f,%.4f,%.4f,%.4f,%d\n",
+                    eng_mode_name(cfg[c].mode), count, cfg[c].workers, cfg[c].pin,
+                    smp[c][0].threads, t.median, count / (t.median * 1e-6), b.median, sp.median,
+                    sp.min, sp.max, n);
+    }
 }
 
 /* One vehicle at 1 kHz, real time, for `seconds`: CPU time used (all
@@ -140,49 +208,29 @@ int bench_engine(const bench_opts *o)
             return 1;
         }
         fprintf(csv, "table,mode,vehicles,workers,pinned,threads,us_per_step,"
-                     "vehicle_steps_per_s,barrier_us,speedup\n");
+                     "vehicle_steps_per_s,barrier_us,speedup,speedup_min,speedup_max,rounds\n");
     }
     eng_topo *topo = eng_topo_create();
     eng_topology info = eng_topo_info(topo);
     eng_topo_destroy(topo);
     int fleet_workers = info.cores > 1 ? info.cores - 1 : 1;
     bench_print_header(o, "auvsim bench engine: fleet stepping (rk4, dt 0.01 s)");
-    printf("# %s; fleet mode uses %d worker%s plus the caller, the equation mode 6 workers\n\n",
+    printf("# %s; fleet mode uses %d worker%s plus the caller, the equation mode 6 workers\n",
            info.desc, fleet_workers, fleet_workers == 1 ? "" : "s");
     static const int full_counts[] = {1, 16, 256, 4096, 65536};
     static const int quick_counts[] = {1, 16, 256};
     const int *counts = o->quick ? quick_counts : full_counts;
     const int ncounts = o->quick ? 3 : 5;
     const double budget = o->quick ? 0.05 : 1.0;
-    printf("%8s %-10s %4s %7s %12s %16s %12s %9s\n", "vehicles", "mode", "pin", "threads",
-           "us/step", "vehicle-steps/s", "barrier us", "speed-up");
-    for (int c = 0; c < ncounts; c++) {
-        int n = counts[c];
-        double serial_us = 0;
-        for (int m = ENG_MODE_SERIAL; m < ENG_MODE_COUNT; m++) {
-            for (int pin = 0; pin < 2; pin++) {
-                if (m == ENG_MODE_SERIAL && pin)
-                    continue; /* one thread: placement is moot */
-                int workers = m == ENG_MODE_SERIAL ? 0 : (m == ENG_MODE_EQUATIONS ? 6 : fleet_workers);
-                double b = budget;
-                if (m == ENG_MODE_EQUATIONS && n >= 4096)
-                    b = budget * 2;
-                result r = measure(&v, n, (eng_mode)m, workers, pin, b);
-                if (!r.ok)
-                    continue;
-                if (m == ENG_MODE_SERIAL)
-                    serial_us = r.us_per_step;
-                double speedup = serial_us > 0 ? serial_us / r.us_per_step : 0;
-                printf("%8d %-10s %4s %7d %12.2f %16.0f %12.2f %8.2fx\n", n,
-                       eng_mode_name((eng_mode)m), pin ? "yes" : "no", r.threads,
-                       r.us_per_step, n / (r.us_per_step * 1e-6), r.bar_us, speedup);
-                if (csv)
-                    fprintf(csv, "fleet,%s,%d,%d,%d,%d,%.4f,%.0f,%.4f,%.4f\n",
-                            eng_mode_name((eng_mode)m), n, workers, pin, r.threads,
-                            r.us_per_step, n / (r.us_per_step * 1e-6), r.bar_us, speedup);
-            }
-        }
-    }
+    const int rounds = o->quick ? 3 : 7;
+    printf("# %d rounds interleaved per fleet size (serial, equations, equations pinned, fleet, "
+           "fleet pinned; again): us/step and barrier us are medians over the rounds, speed-up "
+           "the median of each round's serial/mode ratio, spread half its range\n\n",
+           rounds);
+    printf("%8s %-10s %4s %7s %12s %16s %12s %9s %7s\n", "vehicles", "mode", "pin", "threads",
+           "us/step", "vehicle-steps/s", "barrier us", "speed-up", "spread");
+    for (int c = 0; c < ncounts; c++)
+        fleet_rows(&v, counts[c], fleet_workers, rounds, budget, csv);
     printf("\nbarrier us: mean time the stepping thread waits per round (serial mode has none).\n"
            "Rounds per rk4 step: equation mode with one block of vehicles (up to 64) 4 (stage\n"
            "events), with more blocks 10 (barriers); fleet mode 2.\n");

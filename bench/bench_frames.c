@@ -145,6 +145,36 @@ typedef struct table {
     cell c[NH][NL];
 } table;
 
+/* Every round's fps of each cell's VTRA (culling off) and ceiling series,
+ * for the figures that are ratios of the two: the fraction of the ceiling
+ * (both series interleaved frame by frame in one round) and the diagonal's
+ * speed-up over the brute-force grid (seconds apart in one round). Each
+ * figure is the median of its rounds' ratios, with their spread. */
+typedef struct rounds_rec {
+    double vt[NH][NL][BENCH_MAX_ROUNDS], st[NH][NL][BENCH_MAX_ROUNDS];
+    int n[NH][NL];
+} rounds_rec;
+
+/* The ceiling fraction of cell (hi, L - 1) over the rounds. */
+static bench_spread ceiling_fraction(const rounds_rec *rr, int hi, int l)
+{
+    double f[BENCH_MAX_ROUNDS];
+    for (int r = 0; r < rr->n[hi][l]; r++)
+        f[r] = rr->vt[hi][l][r] / rr->st[hi][l][r];
+    return bench_spread_of(f, rr->n[hi][l]);
+}
+
+/* The diagonal cell's speed-up over the brute-force grid (the ceiling's
+ * L = 1 cell) of horizon hi, round by round. */
+static bench_spread brute_speedup(const rounds_rec *rr, int hi)
+{
+    double f[BENCH_MAX_ROUNDS];
+    int n = rr->n[hi][hi] < rr->n[hi][0] ? rr->n[hi][hi] : rr->n[hi][0];
+    for (int r = 0; r < n; r++)
+        f[r] = rr->vt[hi][hi][r] / rr->st[hi][0][r];
+    return bench_spread_of(f, n);
+}
+
 /* One measured series: the VTRA frames with culling off or on, or the
  * static-mesh ceiling; its context, its mesh and its samples. */
 typedef struct series {
@@ -580,29 +610,32 @@ static void print_grid(const char *title, const table *tab, bool with_thesis)
     }
 }
 
-static void print_fraction_grid(const table *vt, const table *st)
+static void print_fraction_grid(const table *vt, const rounds_rec *rr)
 {
-    printf("\nVTRA fps as a fraction of the static-mesh ceiling (same cell, same triangles)\n%-8s",
+    printf("\nVTRA fps as a fraction of the static-mesh ceiling (same cell, same triangles): "
+           "median over the rounds of each round's ratio, +- half its range\n%-8s",
            "horizon");
     for (int L = 1; L <= NL; L++)
-        printf(" %8d", L);
+        printf(" %11d", L);
     printf("\n");
     for (int hi = 0; hi < NH; hi++) {
         if (!row_any(vt, hi))
             continue;
         printf("%-8d", horizon_of(hi));
         for (int L = 1; L <= NL; L++) {
-            const cell *a = &vt->c[hi][L - 1], *b = &st->c[hi][L - 1];
-            if (a->done && b->done)
-                printf(" %7.0f%%", 100 * a->fps / b->fps);
-            else
-                printf(" %8s", "");
+            if (vt->c[hi][L - 1].done && rr->n[hi][L - 1] > 0) {
+                const bench_spread f = ceiling_fraction(rr, hi, L - 1);
+                printf(" %4.0f%%+-%3.0f", 100 * f.median, 100 * (f.max - f.min) / 2);
+            } else {
+                printf(" %11s", "");
+            }
         }
         printf("\n");
     }
 }
 
-static void print_cells(const char *title, const table *tab, const table *ceil_tab)
+static void print_cells(const char *title, const table *tab, const table *ceil_tab,
+                        const rounds_rec *rr)
 {
     printf("\n%s\n%7s %6s %10s %10s %10s %9s %8s %8s %8s %7s %8s %8s %8s %9s %7s\n", title,
            "horizon", "levels", "vertices", "formula", "triangles", "fps", "p5_ms", "p95_ms",
@@ -618,13 +651,14 @@ static void print_cells(const char *title, const table *tab, const table *ceil_t
                    e->p95_ms, th, th > 0 ? e->fps / th : NAN, e->cpu_ms, e->upload_ms,
                    e->draw_ms);
             const cell *s = ceil_tab ? &ceil_tab->c[hi][L - 1] : NULL;
-            if (s && s->done)
-                printf(" %9.1f %6.0f%%", s->fps, 100 * e->fps / s->fps);
+            if (s && s->done && rr->n[hi][L - 1] > 0)
+                printf(" %9.1f %6.0f%%", s->fps, 100 * ceiling_fraction(rr, hi, L - 1).median);
             printf("\n");
         }
 }
 
-static void csv_row(FILE *f, const cell *e, const char *kind, int hi, double ceil_fps)
+static void csv_row(FILE *f, const cell *e, const char *kind, int hi, double ceil_fps,
+                    const bench_spread *frac)
 {
     double th = e->levels >= 1 ? thesis_fps[hi][e->levels - 1] : 0;
     fprintf(f, "%d,%d,1,%d,%.0f,%.0f,%.2f,%.3f,%.3f,", e->horizon, e->levels, e->culling,
@@ -635,15 +669,19 @@ static void csv_row(FILE *f, const cell *e, const char *kind, int hi, double cei
         fprintf(f, ",,");
     fprintf(f, "%s,%ld,%d,%.4f,%.4f,%.4f,", kind, e->formula, e->frames, e->cpu_ms,
             e->upload_ms, e->draw_ms);
-    if (ceil_fps > 0)
-        fprintf(f, "%.2f,%.3f", ceil_fps, e->fps / ceil_fps);
+    if (ceil_fps > 0 && frac)
+        fprintf(f, "%.2f,%.3f", ceil_fps, frac->median);
     else
         fprintf(f, ",");
-    fprintf(f, ",%d,%.2f\n", e->changes, e->settle_s);
+    fprintf(f, ",%d,%.2f,", e->changes, e->settle_s);
+    if (ceil_fps > 0 && frac)
+        fprintf(f, "%.3f,%.3f,%d\n", frac->min, frac->max, frac->n);
+    else
+        fprintf(f, ",,\n");
 }
 
 static int write_csv(const char *path, const table *vt, const table *cu, const table *st,
-                     const cell au[NH], const cell fx[NH])
+                     const cell au[NH], const cell fx[NH], const rounds_rec *rr)
 {
     FILE *f = fopen(path, "w");
     if (!f) {
@@ -652,22 +690,26 @@ static int write_csv(const char *path, const table *vt, const table *cu, const t
     }
     fprintf(f, "horizon,levels,max_res,culling,vertices,triangles,fps,p5_ms,p95_ms,thesis_fps,"
                "ratio,table,formula_vertices,frames,mesh_ms,upload_ms,draw_ms,ceiling_fps,"
-               "ceiling_fraction,auto_changes,auto_settle_s\n");
+               "ceiling_fraction,auto_changes,auto_settle_s,ceiling_fraction_min,"
+               "ceiling_fraction_max,rounds\n");
     for (int hi = 0; hi < NH; hi++)
         for (int L = 0; L < NL; L++) {
-            if (vt->c[hi][L].done)
-                csv_row(f, &vt->c[hi][L], "vtra", hi, st->c[hi][L].done ? st->c[hi][L].fps : 0);
+            if (vt->c[hi][L].done) {
+                const bench_spread fr = ceiling_fraction(rr, hi, L);
+                csv_row(f, &vt->c[hi][L], "vtra", hi,
+                        st->c[hi][L].done && rr->n[hi][L] > 0 ? st->c[hi][L].fps : 0, &fr);
+            }
             if (cu->c[hi][L].done)
-                csv_row(f, &cu->c[hi][L], "vtra", hi, 0);
+                csv_row(f, &cu->c[hi][L], "vtra", hi, 0, NULL);
             if (st->c[hi][L].done)
-                csv_row(f, &st->c[hi][L], L == 0 ? "static_full_grid" : "static", hi, 0);
+                csv_row(f, &st->c[hi][L], L == 0 ? "static_full_grid" : "static", hi, 0, NULL);
         }
     for (int hi = 0; hi < NH; hi++)
         if (au[hi].done)
-            csv_row(f, &au[hi], "auto", hi, 0);
+            csv_row(f, &au[hi], "auto", hi, 0, NULL);
     for (int hi = 0; hi < NH; hi++)
         if (fx[hi].done)
-            csv_row(f, &fx[hi], "vtra_effects", hi, 0);
+            csv_row(f, &fx[hi], "vtra_effects", hi, 0, NULL);
     return fclose(f) == 0 ? 0 : -1;
 }
 
@@ -877,6 +919,7 @@ static bool auto_in_run(const bench_ctx *c, int hi)
 
 static table vt_t, cu_t, st_t;
 static cell au[NH], fx_diag[NH];
+static rounds_rec rounds_t;
 
 int bench_frames(const bench_opts *o)
 {
@@ -965,7 +1008,9 @@ int bench_frames(const bench_opts *o)
     for (int i = 0; i < PATH_FRAMES; i++)
         alt_min = fmin(alt_min, ter_depth(&c.g, flight[i].x, flight[i].y) - flight[i].z);
 
-    const int rounds = o->quick ? 1 : 2;
+    const int rounds = o->quick ? 1 : 3;
+    rounds_rec *rr = &rounds_t;
+    memset(rr, 0, sizeof *rr);
     for (int hi = 0; hi < NH; hi++) {
         for (int L = 1; L <= NL; L++)
             c.total_units += cell_in_run(&c, hi, L) ? rounds : 0;
@@ -974,10 +1019,12 @@ int bench_frames(const bench_opts *o)
     }
     c.t_start = bench_now();
     char what[64];
-    /* Rounds: the whole table twice, minutes apart; each cell reports the
-     * round where its VTRA frames ran fastest (the least disturbed by the
-     * rest of the machine), with that round's culling-on and ceiling
-     * series, which ran interleaved with it. */
+    /* Rounds: the whole table three times, minutes apart; each cell's fps
+     * are those of the round where its VTRA frames ran fastest (the least
+     * disturbed by the rest of the machine), with that round's culling-on
+     * and ceiling series, which ran interleaved with it; the ratios (the
+     * fraction of the ceiling, the speed-up over brute force) are medians
+     * of every round's ratio (rounds_rec). */
     for (int round = 0; round < rounds; round++)
         for (int hi = 0; hi < NH; hi++)
             for (int L = 1; L <= NL; L++) {
@@ -987,7 +1034,13 @@ int bench_frames(const bench_opts *o)
                          horizon_of(hi), L);
                 progress(&c, what);
                 cell off, on, stat;
-                if (measure_cell(&c, &off, &on, &stat, horizon_of(hi), L) != 0)
+                const int ok = measure_cell(&c, &off, &on, &stat, horizon_of(hi), L) == 0;
+                if (ok && off.done && stat.done && rr->n[hi][L - 1] < BENCH_MAX_ROUNDS) {
+                    const int k = rr->n[hi][L - 1]++;
+                    rr->vt[hi][L - 1][k] = off.fps;
+                    rr->st[hi][L - 1][k] = stat.fps;
+                }
+                if (!ok)
                     fprintf(stderr, "\nauvsim bench frames: cannot build H %d L %d\n",
                             horizon_of(hi), L);
                 else if (!vt->c[hi][L - 1].done || off.fps > vt->c[hi][L - 1].fps) {
@@ -1028,7 +1081,7 @@ int bench_frames(const bench_opts *o)
            "morph on\n",
            c.g.cols, c.g.rows, c.g.dx, alt_min);
     printf("# malloc: mmap_threshold 32 MiB, trim_threshold 1 GiB (mallopt); "
-           "MESA_SHADER_CACHE_DISABLE=%s; LP_NUM_THREADS=%s; run %.0f s; best of %d interleaved rounds per cell%s\n",
+           "MESA_SHADER_CACHE_DISABLE=%s; LP_NUM_THREADS=%s; run %.0f s; %d rounds: fps the best round of each cell, ratios the median of the rounds%s\n",
            getenv("MESA_SHADER_CACHE_DISABLE"), lp ? lp : "(default)", run_s, rounds,
            o->quick ? " (--quick: a few cells, few frames)" : "");
 
@@ -1039,16 +1092,18 @@ int bench_frames(const bench_opts *o)
     print_grid("Ceiling: frames per second of the same mesh uploaded once, no VTRA work "
                "(levels 1 = brute-force full 2H x 2H grid)",
                st, false);
-    print_fraction_grid(vt, st);
+    print_fraction_grid(vt, rr);
     print_cells("Cells, culling off (ms columns are medians; mesh = ter_vtra_update, upld = "
                 "ren_terrain_upload, draw = begin..glFinish)",
-                vt, st);
-    print_cells("Cells, culling on", cu, NULL);
-    print_cells("Cells, static ceiling", st, NULL);
+                vt, st, rr);
+    print_cells("Cells, culling on", cu, NULL, rr);
+    print_cells("Cells, static ceiling", st, NULL, rr);
 
     printf("\nBrute force: the whole 2H x 2H square at full resolution, uploaded once\n");
-    printf("%7s %10s %10s %9s %8s %14s %9s\n", "horizon", "vertices", "triangles", "fps", "p95_ms",
-           "diagonal_fps", "speedup");
+    printf("(speedup: median over the rounds of the diagonal cell's fps / the full grid's fps "
+           "in the same round, spread half the range)\n");
+    printf("%7s %10s %10s %9s %8s %14s %9s %7s\n", "horizon", "vertices", "triangles", "fps",
+           "p95_ms", "diagonal_fps", "speedup", "spread");
     for (int hi = 0; hi < NH; hi++) {
         const cell *b = &st->c[hi][0];
         if (!b->done)
@@ -1056,8 +1111,10 @@ int bench_frames(const bench_opts *o)
         int Ld = hi + 1; /* the diagonal: H = 16 x 2^(L-1) */
         const cell *d = &vt->c[hi][Ld - 1];
         printf("%7d %10.0f %10.0f %9.2f %8.1f", b->horizon, b->verts, b->tris, b->fps, b->p95_ms);
-        if (d->done)
-            printf(" %11.1f@L%d %8.0fx", d->fps, Ld, d->fps / b->fps);
+        if (d->done) {
+            const bench_spread sp = brute_speedup(rr, hi);
+            printf(" %11.1f@L%d %8.1fx %6.1f%%", d->fps, Ld, sp.median, sp.pct);
+        }
         printf("\n");
     }
 
@@ -1124,8 +1181,8 @@ int bench_frames(const bench_opts *o)
     double fr_min = 1e9, fr_v[NH * NL];
     for (int hi = 0; hi < NH; hi++)
         for (int L = 0; L < NL; L++)
-            if (vt->c[hi][L].done && st->c[hi][L].done) {
-                double f = vt->c[hi][L].fps / st->c[hi][L].fps;
+            if (vt->c[hi][L].done && st->c[hi][L].done && rr->n[hi][L] > 0) {
+                double f = ceiling_fraction(rr, hi, L).median;
                 fr_v[fr_n++] = f;
                 fr_ok += f >= CEILING_FRACTION;
                 fr_min = fmin(fr_min, f);
@@ -1134,8 +1191,8 @@ int bench_frames(const bench_opts *o)
         double dsum = 0;
         int dn = 0;
         for (int hi = 0; hi < NH; hi++)
-            if (vt->c[hi][hi].done && st->c[hi][hi].done) {
-                dsum += vt->c[hi][hi].fps / st->c[hi][hi].fps;
+            if (vt->c[hi][hi].done && st->c[hi][hi].done && rr->n[hi][hi] > 0) {
+                dsum += ceiling_fraction(rr, hi, hi).median;
                 dn++;
             }
         double med = quantile(fr_v, fr_n, 0.5);
@@ -1147,7 +1204,7 @@ int bench_frames(const bench_opts *o)
 
     /* ---- files */
     if (o->csv_path) {
-        if (write_csv(o->csv_path, vt, cu, st, au, fx_diag) != 0)
+        if (write_csv(o->csv_path, vt, cu, st, au, fx_diag, rr) != 0)
             rc = 1;
         else
             printf("\nCSV: %s\n", o->csv_path);

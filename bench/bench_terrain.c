@@ -161,7 +161,7 @@ static int load_cell_mem(void *user, int ci, int cj, ter_grid *out, ter_error *e
  * constant speed; per frame the terrain thread's work: ter_pager_update,
  * then ter_vtra_update on the current window (a full build when a new
  * window was swapped in, since the mesh is on a new grid). */
-static void g9_paging(const ter_grid *bay, int quick)
+static double g9_paging(const ter_grid *bay, int quick)
 {
     const int n = 257, cells = 4, N = cells * (n - 1) + 1;
     mosaic_src ms = {bay, (bay->rows - N) / 2, (bay->cols - N) / 2, n};
@@ -176,7 +176,7 @@ static void g9_paging(const ter_grid *bay, int quick)
         printf("# G9: cannot create the pager: %s\n", pg ? "out of memory" : e.msg);
         if (pg)
             ter_pager_destroy(pg);
-        return;
+        return NAN;
     }
     const double step = 0.37 * bay->dx; /* m per frame, as the fast-flight column */
     const int frames = quick ? 300 : 1200;
@@ -232,8 +232,10 @@ static void g9_paging(const ter_grid *bay, int quick)
         printf("# G9 frame CPU time (the work itself, preemption excluded): median %.1f us, worst "
                "%.1f us (%.1fx median)\n", cmed, cmax, cmax / cmed);
     }
+    double ratio = NAN;
     if (ft && fc) {
         double med = quantile(ft, (size_t)frames, 0.5), p99 = quantile(ft, (size_t)frames, 0.99);
+        ratio = ft[frames - 1] / med;
         double worst = ft[frames - 1];
         printf("# G9 paging: 4 x 4 mosaic of %d-post cells cut from the bay, H %d L %d, %d frames "
                "2 ms apart, east at 0.37 posts/frame, %d window swaps (%d cells loaded): frame median %.1f us, "
@@ -246,6 +248,7 @@ static void g9_paging(const ter_grid *bay, int quick)
     free(fc);
     free_mesh(&m);
     ter_pager_destroy(pg);
+    return ratio;
 }
 
 int bench_terrain(const bench_opts *o)
@@ -277,10 +280,15 @@ int bench_terrain(const bench_opts *o)
                      "removed_sector,removed_frustum,full_us,incr_us,cruise_us\n");
     }
     printf("# cruise: observer moves 2 m/s at 60 Hz (0.033 m per frame)\n");
+    printf("# timings: medians of interleaved rounds (full build, fast-flight update from it, "
+           "cruise update from that; again)\n");
     printf("%5s %2s %4s %9s %9s %5s %9s %9s %7s %9s %9s %9s\n", "H", "L", "r0", "vertices",
            "formula", "seam", "triangles", "culled", "culled%", "full_us", "incr_us", "cruise_us");
     double *tf = malloc(sizeof *tf * MAXREP), *ti = malloc(sizeof *ti * MAXREP);
-    int rc = 0;
+    double *tc = malloc(sizeof *tc * MAXREP);
+    int rc = !tf || !ti || !tc;
+    if (rc)
+        fprintf(stderr, "bench terrain: out of memory\n");
     const int hmax = o->quick ? 256 : 1024;
     for (int H = 16; H <= hmax && rc == 0; H *= 2)
         for (int L = 1; L <= 8; L++) {
@@ -305,7 +313,10 @@ int bench_terrain(const bench_opts *o)
                 free(m.verts); free(m.index); free(m.blocks); free(vis);
                 break;
             }
-            /* repeats: enough for about 0.1 s per cell, at least 3 */
+            /* Repeats: enough for about 0.1 s per cell, at least 3, in
+             * interleaved rounds (a full build, an incremental update at
+             * fast flight from it, one at cruise from that; again a little
+             * further on), so that the three columns see the same machine. */
             double x = 1000, y = -2000;
             double a = bench_now();
             ter_vtra_build(&g, &p, x, y, &m);
@@ -314,27 +325,20 @@ int bench_terrain(const bench_opts *o)
             reps = reps < 3 ? 3 : (reps > (o->quick ? 10 : MAXREP) ? (o->quick ? 10 : MAXREP) : reps);
             for (int r = 0; r < reps; r++) {
                 a = bench_now();
-                ter_vtra_build(&g, &p, x + r * 0.1, y, &m);
+                ter_vtra_build(&g, &p, x, y, &m);
                 tf[r] = (bench_now() - a) * 1e6;
-            }
-            ter_vtra_build(&g, &p, x, y, &m);
-            for (int r = 0; r < reps; r++) {
                 x += 0.37 * g.dy;
                 y += 0.23 * g.dx;
                 a = bench_now();
                 ter_vtra_update(&m, x, y, NULL);
                 ti[r] = (bench_now() - a) * 1e6;
-            }
-            /* a cruising AUV: 2 m/s at 60 Hz */
-            double *ts = tf; /* reuse: full times already reduced below */
-            double full = bench_median(tf, reps), incr = bench_median(ti, reps);
-            for (int r = 0; r < reps; r++) {
-                x += 2.0 / 60;
+                x += 2.0 / 60; /* a cruising AUV: 2 m/s at 60 Hz */
                 a = bench_now();
                 ter_vtra_update(&m, x, y, NULL);
-                ts[r] = (bench_now() - a) * 1e6;
+                tc[r] = (bench_now() - a) * 1e6;
             }
-            double cruise = bench_median(ts, reps);
+            double full = bench_median(tf, reps), incr = bench_median(ti, reps);
+            double cruise = bench_median(tc, reps);
             long f = ter_vtra_formula(H, L, 1);
             double fz = ter_depth(&g, x, y) - 50;
             ter_frustum fr = {x, y, fz, 30 * TER_DEG, -10 * TER_DEG, 90 * TER_DEG, 60 * TER_DEG, 1e12};
@@ -374,12 +378,29 @@ int bench_terrain(const bench_opts *o)
         }
         if (!dd)
             printf("# G4: shared/data not found (set AUVSIM_DATA), real grids skipped\n");
-        g9_paging(&g, o->quick);
+        /* G9's figure is a ratio (the worst frame to the median of the same
+         * frames): the whole flight in rounds, the median of the rounds'
+         * ratios with their spread. */
+        const int g9_rounds = o->quick ? 1 : 3;
+        double g9[BENCH_MAX_ROUNDS];
+        int g9_n = 0;
+        for (int r = 0; r < g9_rounds; r++) {
+            const double q = g9_paging(&g, o->quick);
+            if (isfinite(q))
+                g9[g9_n++] = q;
+        }
+        if (g9_n > 0) {
+            const bench_spread sp = bench_spread_of(g9, g9_n);
+            printf("# G9 over %d rounds: worst frame %.1fx the median (median of the rounds; "
+                   "least %.1fx, most %.1fx); target <= 2x\n",
+                   g9_n, sp.median, sp.min, sp.max);
+        }
     }
     if (o->quick)
         printf("# quick: H <= 256 only, at most 10 repeats\n");
     free(tf);
     free(ti);
+    free(tc);
     if (csv)
         fclose(csv);
     ter_grid_free(&g);
