@@ -48,7 +48,7 @@ void bench_print_header(const bench_opts *o, const char *title)
     cpu_model(cpu, sizeof cpu);
     char load[64];
     bench_load(load, sizeof load);
-    printf("# %s\n# command: %s\n# date: %s; machine: %s, %ld cores; load average at start %s\n",
+    printf("# %s\n# command: %s\n# date: %s; machine: %s, %ld cores; load average %s\n",
            title, o && o->command ? o->command : "?", date, cpu, sysconf(_SC_NPROCESSORS_ONLN),
            load);
 }

@@ -161,8 +161,11 @@ static int load_cell_mem(void *user, int ci, int cj, ter_grid *out, ter_error *e
  * constant speed; per frame the terrain thread's work: ter_pager_update,
  * then ter_vtra_update on the current window (a full build when a new
  * window was swapped in, since the mesh is on a new grid). */
-static double g9_paging(const ter_grid *bay, int quick)
+/* Returns the worst frame over the median (wall time) and sets *cpu_ratio to
+ * the same for the thread's CPU time (preemption excluded); NAN on failure. */
+static double g9_paging(const ter_grid *bay, int quick, double *cpu_ratio)
 {
+    *cpu_ratio = NAN;
     const int n = 257, cells = 4, N = cells * (n - 1) + 1;
     mosaic_src ms = {bay, (bay->rows - N) / 2, (bay->cols - N) / 2, n};
     double x0 = bay->x0 + ms.r0 * bay->dy, y0 = bay->y0 + ms.c0 * bay->dx;
@@ -229,6 +232,7 @@ static double g9_paging(const ter_grid *bay, int quick)
                "time %.1f, %.1f, %.1f us\n", wi[0], ft[wi[0]], wi[1], ft[wi[1]], wi[2], ft[wi[2]],
                fc[wi[0]], fc[wi[1]], fc[wi[2]]);
         double cmed = quantile(fc, (size_t)frames, 0.5), cmax = fc[frames - 1];
+        *cpu_ratio = cmax / cmed;
         printf("# G9 frame CPU time (the work itself, preemption excluded): median %.1f us, worst "
                "%.1f us (%.1fx median)\n", cmed, cmax, cmax / cmed);
     }
@@ -382,18 +386,22 @@ int bench_terrain(const bench_opts *o)
          * frames): the whole flight in rounds, the median of the rounds'
          * ratios with their spread. */
         const int g9_rounds = o->quick ? 1 : 3;
-        double g9[BENCH_MAX_ROUNDS];
+        double g9[BENCH_MAX_ROUNDS], g9c[BENCH_MAX_ROUNDS];
         int g9_n = 0;
         for (int r = 0; r < g9_rounds; r++) {
-            const double q = g9_paging(&g, o->quick);
-            if (isfinite(q))
-                g9[g9_n++] = q;
+            double qc;
+            const double q = g9_paging(&g, o->quick, &qc);
+            if (isfinite(q) && isfinite(qc)) {
+                g9[g9_n] = q;
+                g9c[g9_n++] = qc;
+            }
         }
         if (g9_n > 0) {
-            const bench_spread sp = bench_spread_of(g9, g9_n);
-            printf("# G9 over %d rounds: worst frame %.1fx the median (median of the rounds; "
-                   "least %.1fx, most %.1fx); target <= 2x\n",
-                   g9_n, sp.median, sp.min, sp.max);
+            const bench_spread sp = bench_spread_of(g9, g9_n), sc = bench_spread_of(g9c, g9_n);
+            printf("# G9 over %d rounds: worst frame %.1fx the median in wall time (median of the "
+                   "rounds; least %.1fx, most %.1fx), %.1fx in CPU time (least %.1fx, most "
+                   "%.1fx); target <= 2x\n",
+                   g9_n, sp.median, sp.min, sp.max, sc.median, sc.min, sc.max);
         }
     }
     if (o->quick)
