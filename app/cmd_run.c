@@ -570,7 +570,7 @@ int cmd_run(int argc, char **argv)
         return CLI_BAD_INPUT;
     }
     run_out out = {csv.f, in.nevery, (uint64_t)in.nsteps, o.dt, 0, dyn_state_zero(), &in.v,
-                   &in.env, events.f, 0, {0}, 0, 0, NULL};
+                   &in.env, events.f, 0, {0}, 0, 0, 0, NULL};
     dyn_state_euler(&in.tape.init, NULL, NULL, &out.psi_cont);
     net_def nd;
     int dis_on = 0;
