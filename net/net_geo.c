@@ -193,9 +193,13 @@ net_geo *net_geo_create(const net_origin *o, char *err, size_t err_size)
         return NULL;
     }
     for (int k = 0; k < 3; k++) {
-        double w[3] = {0, 0, 0}, e[3];
+        double w[3] = {0, 0, 0}, e[3] = {0, 0, 0};
         w[k] = 1000.0;
-        net_geo_world_to_ecef(g, w, e);
+        if (net_geo_world_to_ecef(g, w, e) != 0) {
+            set_err(err, err_size, "PROJ cannot place the world's axes", g->ctx);
+            net_geo_destroy(g);
+            return NULL;
+        }
         for (int i = 0; i < 3; i++)
             g->axes[i * 3 + k] = (e[i] - e0[i]) / 1000.0;
     }
