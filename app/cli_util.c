@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 void cli_print_usage(FILE *f, const char *usage, const cli_flag *flags, int nflags)
 {
@@ -118,5 +119,55 @@ int cli_load_vehicle(const char *cmd, const char *path, dyn_vehicle *v)
         fprintf(stderr, "%s: warning: %d name%s not in the file, left at %s default%s: %s\n",
                 path, n, n == 1 ? "" : "s", n == 1 ? "its" : "their", n == 1 ? "" : "s", names);
     dyn_vehicle_doc_free(doc);
+    return 0;
+}
+
+int cli_out_open(cli_out *rf, const char *path, const char *header)
+{
+    memset(rf, 0, sizeof *rf);
+    rf->path = path;
+    if (!path)
+        return 0;
+    if (strcmp(path, "-") == 0) {
+        rf->f = stdout;
+    } else {
+        snprintf(rf->tmp, sizeof rf->tmp, "%s.tmp.%ld", path, (long)getpid());
+        rf->f = fopen(rf->tmp, "w");
+        if (!rf->f) {
+            fprintf(stderr, "%s: cannot write: ", path);
+            perror(NULL);
+            return -1;
+        }
+    }
+    fputs(header, rf->f);
+    return 0;
+}
+
+/* keep: rename into place; otherwise the temporary file is removed.
+ * Returns -1 when writing, closing or renaming failed. */
+int cli_out_close(cli_out *rf, int keep)
+{
+    if (!rf->f)
+        return 0;
+    if (rf->f == stdout) {
+        rf->f = NULL;
+        return fflush(stdout) == 0 ? 0 : -1;
+    }
+    int bad = fflush(rf->f) != 0;
+    bad = ferror(rf->f) || bad;
+    bad = fclose(rf->f) != 0 || bad;
+    rf->f = NULL;
+    if (bad)
+        fprintf(stderr, "%s: write failed\n", rf->path);
+    if (bad || !keep) {
+        remove(rf->tmp);
+        return bad ? -1 : 0;
+    }
+    if (rename(rf->tmp, rf->path) != 0) {
+        fprintf(stderr, "%s: cannot rename the finished file into place: ", rf->path);
+        perror(NULL);
+        remove(rf->tmp);
+        return -1;
+    }
     return 0;
 }

@@ -40,6 +40,21 @@ int cli_int(const char *flag, const char *text, long *out);
 struct dyn_vehicle;
 int cli_load_vehicle(const char *cmd, const char *path, struct dyn_vehicle *v);
 
+/* An output file written under a temporary name ("PATH.tmp.PID") and renamed
+ * into place by cli_out_close(keep = 1), so that a failed run leaves nothing
+ * half-written under the asked name; '-' is stdout, written as it goes; a
+ * NULL path is no output (f stays NULL). cli_out_open writes `header` and
+ * returns -1 with a message when the file cannot be created; cli_out_close
+ * returns -1 when writing, closing or renaming failed (and removes the
+ * temporary file, as it does when keep is 0). */
+typedef struct cli_out {
+    const char *path;
+    char tmp[4096];
+    FILE *f;
+} cli_out;
+int cli_out_open(cli_out *o, const char *path, const char *header);
+int cli_out_close(cli_out *o, int keep);
+
 /* Subcommands (each in its own cmd_*.c): argv[0] is the subcommand name. */
 int cmd_run(int argc, char **argv);
 int cmd_demo(int argc, char **argv);

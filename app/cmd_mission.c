@@ -39,62 +39,6 @@ typedef struct mission_opts {
     int quiet, world_given;
 } mission_opts;
 
-/* An output written under a temporary name and renamed when the run ends,
- * so that nothing half-written is left under the asked name ('-': stdout). */
-typedef struct out_file {
-    const char *path;
-    char tmp[4096];
-    FILE *f;
-} out_file;
-
-static int out_open(out_file *o, const char *path, const char *header)
-{
-    memset(o, 0, sizeof *o);
-    o->path = path;
-    if (!path)
-        return 0;
-    if (strcmp(path, "-") == 0) {
-        o->f = stdout;
-    } else {
-        snprintf(o->tmp, sizeof o->tmp, "%s.tmp.%ld", path, (long)getpid());
-        o->f = fopen(o->tmp, "w");
-        if (!o->f) {
-            fprintf(stderr, "%s: cannot write: ", path);
-            perror(NULL);
-            return -1;
-        }
-    }
-    fputs(header, o->f);
-    return 0;
-}
-
-static int out_close(out_file *o, int keep)
-{
-    if (!o->f)
-        return 0;
-    if (o->f == stdout) {
-        o->f = NULL;
-        return fflush(stdout) == 0 ? 0 : -1;
-    }
-    int bad = fflush(o->f) != 0;
-    bad = ferror(o->f) || bad;
-    bad = fclose(o->f) != 0 || bad;
-    o->f = NULL;
-    if (bad)
-        fprintf(stderr, "%s: write failed\n", o->path);
-    if (bad || !keep) {
-        remove(o->tmp);
-        return bad ? -1 : 0;
-    }
-    if (rename(o->tmp, o->path) != 0) {
-        fprintf(stderr, "%s: cannot rename the finished file into place: ", o->path);
-        perror(NULL);
-        remove(o->tmp);
-        return -1;
-    }
-    return 0;
-}
-
 static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont, const gnc_report *r)
 {
     double phi, theta, psi;
@@ -363,13 +307,13 @@ static int mission_run(int argc, char **argv)
         cap = mt > 0 ? mt + 900 : 3 * in.m.planned_s + 600;
     }
     const long nmax = lround(cap / o.dt);
-    out_file csv, ev;
-    if (out_open(&csv, o.csv_path, MISSION_CSV_HEADER) != 0) {
+    cli_out csv, ev;
+    if (cli_out_open(&csv, o.csv_path, MISSION_CSV_HEADER) != 0) {
         inputs_free(&in);
         return CLI_BAD_INPUT;
     }
-    if (out_open(&ev, o.events_path, MISSION_EVENTS_HEADER) != 0) {
-        out_close(&csv, 0);
+    if (cli_out_open(&ev, o.events_path, MISSION_EVENTS_HEADER) != 0) {
+        cli_out_close(&csv, 0);
         inputs_free(&in);
         return CLI_BAD_INPUT;
     }
@@ -387,8 +331,8 @@ static int mission_run(int argc, char **argv)
     eng_fleet *fleet = eng_fleet_create(&d, &eerr);
     if (!fleet) {
         fprintf(stderr, "auvsim mission: %s\n", eerr.msg);
-        out_close(&csv, 0);
-        out_close(&ev, 0);
+        cli_out_close(&csv, 0);
+        cli_out_close(&ev, 0);
         inputs_free(&in);
         return CLI_BAD_INPUT;
     }
@@ -452,8 +396,8 @@ static int mission_run(int argc, char **argv)
     const dyn_state fin = s[0];
     eng_fleet_destroy(fleet);
     int failed = blew;
-    failed = out_close(&ev, !failed) != 0 || failed;
-    failed = out_close(&csv, !failed) != 0 || failed;
+    failed = cli_out_close(&ev, !failed) != 0 || failed;
+    failed = cli_out_close(&csv, !failed) != 0 || failed;
     if (failed) {
         inputs_free(&in);
         return CLI_BAD_INPUT;

@@ -385,65 +385,6 @@ static int run_load_inputs(const run_opts *o, run_inputs *in)
     return 0;
 }
 
-/* An output file written under a temporary name and renamed when the run
- * succeeded, so that a failed run leaves nothing half-written under the
- * asked name ('-' is stdout, written as it goes). */
-typedef struct run_file {
-    const char *path;
-    char tmp[4096];
-    FILE *f;
-} run_file;
-
-static int run_file_open(run_file *rf, const char *path, const char *header)
-{
-    memset(rf, 0, sizeof *rf);
-    rf->path = path;
-    if (!path)
-        return 0;
-    if (strcmp(path, "-") == 0) {
-        rf->f = stdout;
-    } else {
-        snprintf(rf->tmp, sizeof rf->tmp, "%s.tmp.%ld", path, (long)getpid());
-        rf->f = fopen(rf->tmp, "w");
-        if (!rf->f) {
-            fprintf(stderr, "%s: cannot write: ", path);
-            perror(NULL);
-            return -1;
-        }
-    }
-    fputs(header, rf->f);
-    return 0;
-}
-
-/* keep: rename into place; otherwise the temporary file is removed.
- * Returns -1 when writing, closing or renaming failed. */
-static int run_file_close(run_file *rf, int keep)
-{
-    if (!rf->f)
-        return 0;
-    if (rf->f == stdout) {
-        rf->f = NULL;
-        return fflush(stdout) == 0 ? 0 : -1;
-    }
-    int bad = fflush(rf->f) != 0;
-    bad = ferror(rf->f) || bad;
-    bad = fclose(rf->f) != 0 || bad;
-    rf->f = NULL;
-    if (bad)
-        fprintf(stderr, "%s: write failed\n", rf->path);
-    if (bad || !keep) {
-        remove(rf->tmp);
-        return bad ? -1 : 0;
-    }
-    if (rename(rf->tmp, rf->path) != 0) {
-        fprintf(stderr, "%s: cannot rename the finished file into place: ", rf->path);
-        perror(NULL);
-        remove(rf->tmp);
-        return -1;
-    }
-    return 0;
-}
-
 /* What the engine reported about the run. */
 typedef struct run_result {
     int failed;
@@ -557,15 +498,15 @@ int cmd_run(int argc, char **argv)
         return rc;
     }
     const long clipped = warn_clipped(o.tape_path, &in.v, &in.tape);
-    run_file events, csv;
-    if (run_file_open(&events, o.events_path, RUN_EVENTS_HEADER) != 0) {
+    cli_out events, csv;
+    if (cli_out_open(&events, o.events_path, RUN_EVENTS_HEADER) != 0) {
         run_inputs_free(&in);
         return CLI_BAD_INPUT;
     }
-    if (run_file_open(&csv, o.csv_path,
+    if (cli_out_open(&csv, o.csv_path,
                       "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm\n") !=
         0) {
-        run_file_close(&events, 0);
+        cli_out_close(&events, 0);
         run_inputs_free(&in);
         return CLI_BAD_INPUT;
     }
@@ -587,8 +528,8 @@ int cmd_run(int argc, char **argv)
         }
     }
     if (rc) {
-        run_file_close(&events, 0);
-        run_file_close(&csv, 0);
+        cli_out_close(&events, 0);
+        cli_out_close(&csv, 0);
         run_inputs_free(&in);
         return rc;
     }
@@ -604,8 +545,8 @@ int cmd_run(int argc, char **argv)
             fprintf(stderr, "auvsim run: %s\n", nerr);
         out.dis = NULL;
     }
-    failed = run_file_close(&events, !failed) != 0 || failed;
-    failed = run_file_close(&csv, !failed) != 0 || failed;
+    failed = cli_out_close(&events, !failed) != 0 || failed;
+    failed = cli_out_close(&csv, !failed) != 0 || failed;
     if (failed) {
         run_inputs_free(&in);
         return CLI_BAD_INPUT;
