@@ -138,6 +138,7 @@ int cmd_demo(int argc, char **argv)
     }
     dyn_state *s = eng_fleet_states(fleet);
     s[0] = m.start;
+    pilot.floor_known = &eng_fleet_forces(fleet)[0].floor; /* the altimeter's floor */
     eng_fleet_commands(fleet)[0] = m.start_cmd;
     printf("auvsim demo: %s over the built-in bay (%d x %d posts, %.0f m spacing), current "
            "0.05 m/s N, 0.02 m/s E (known to the navigator)\n",

@@ -338,6 +338,7 @@ static int mission_run(int argc, char **argv)
     }
     dyn_state *s = eng_fleet_states(fleet);
     s[0] = in.m.start;
+    in.pilot.floor_known = &eng_fleet_forces(fleet)[0].floor; /* the altimeter's floor */
     eng_fleet_commands(fleet)[0] = in.m.start_cmd;
     double psi_cont;
     dyn_state_euler(&s[0], NULL, NULL, &psi_cont);

@@ -349,6 +349,7 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, doubl
         if (c->missions) {
             if (start_mission(w, v, &prog[i], &st[i], c->seconds, dt, &missions[i], &pilots[i]))
                 break;
+            pilots[i].floor_known = &eng_fleet_forces(f)[i].floor; /* the altimeter's floor */
             continue;
         }
         new_segment(&prog[i], v, 0, &cmd[i]);
@@ -393,9 +394,11 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, doubl
                 add_viol(t, vr, STRESS_V_SURFACE, -ex.z_top - w->env.freeboard, time);
             check_energy(t, vr, p, w, v, &st[i], cs, &ex, time, r->first + i);
             if (c->missions) {
-                if (pilots[i].phase == GNC_PHASE_DONE)
+                if (pilots[i].phase == GNC_PHASE_DONE) {
                     start_mission(w, v, p, &st[i], c->seconds - time, dt, &missions[i],
                                   &pilots[i]);
+                    pilots[i].floor_known = &fo[i].floor;
+                }
             } else if (time >= p->seg_end) {
                 new_segment(p, v, time, &cmd[i]);
                 t->clipped += dyn_command_clipped_count(v, &cmd[i]);

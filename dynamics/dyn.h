@@ -385,6 +385,22 @@ typedef int dyn_floor_fn(void *ctx, double x, double y, double *depth, double no
  * "Broad phase"). Same ctx as the floor; pure, called from every thread. */
 typedef double dyn_floor_bound_fn(void *ctx, double xmin, double ymin, double xmax,
                                   double ymax);
+/* What a floor query read of the floor's data (a grid cell, its posts and
+ * their decoded normals), kept so that the next query nearby answers
+ * without reading it again. Opaque to the dynamics; `valid` 0 before the
+ * first query. One per caller and thread (never shared). */
+typedef struct dyn_floor_cache {
+    int valid;
+    double data[16];
+} dyn_floor_cache;
+/* The floor through a cache (optional, beside dyn_floor_fn): for every
+ * (x, y) exactly dyn_floor_fn's answer, bit for bit, whatever the cache
+ * held; it reads the floor's data only when (x, y) is outside what the
+ * cache holds, and then refills it. The contacts query a vehicle's stations
+ * and fin tips through one cache per evaluation, so that a hull over one
+ * grid cell reads the grid once (docs/constraints.md, "Floor queries"). */
+typedef int dyn_floor_cached_fn(void *ctx, dyn_floor_cache *cache, double x, double y,
+                                double *depth, double normal[3], int *material);
 
 /* Contact features: which obstacle a contact is with. */
 typedef enum dyn_feature {
@@ -418,6 +434,9 @@ typedef struct dyn_env {
     /* A sea floor (bathymetry) by callback, NULL for none. */
     dyn_floor_fn *floor;
     void *floor_ctx;
+    /* The same floor through a cache, NULL for none (then every query reads
+     * the floor afresh); same ctx. */
+    dyn_floor_cached_fn *floor_cached;
     /* Its shallowest depth within a box, NULL for none (then every contact
      * point queries the floor at every evaluation). */
     dyn_floor_bound_fn *floor_shallowest;
@@ -519,12 +538,31 @@ typedef struct dyn_kin {
     double u_lin;
 } dyn_kin;
 
+/* The sea floor under one point, as the contacts sampled it. */
+typedef struct dyn_floor_sample {
+    int sampled;      /* 1: the fields below hold a query of env->floor at (x, y) */
+    int has_floor;    /* 1: there is a floor there (the callback returned 1) */
+    double x, y;      /* world point queried, m */
+    double depth;     /* floor depth, m, positive down */
+    double normal[3]; /* world unit normal, up out of the floor */
+    int material;     /* dyn_material */
+} dyn_floor_sample;
+
 /* Forces and moments of one evaluation, by equation and part. */
 typedef struct dyn_forces {
     double part[DYN_AXIS_COUNT][DYN_PART_COUNT]; /* N or N m */
     double tau[DYN_AXIS_COUNT];    /* sum of the parts, in part order */
     double nu_dot[DYN_AXIS_COUNT]; /* M^-1 tau */
     dyn_contact_set contacts;      /* the contacts of this evaluation */
+    /* Set by a step's forces_out (dyn_step, dyn_stepper_finish): the floor
+     * under the body origin at the state the step returns, which the
+     * contact solver samples (through the cell it has just read for the
+     * stations) whenever the floor is within the vehicle's reach there;
+     * `sampled` 0 otherwise (no floor in reach, no floor in the world).
+     * It is the next step's starting state, so a controller running before
+     * that step reads its altimeter here instead of querying the floor
+     * again: dyn_floor_under(). */
+    dyn_floor_sample floor;
 } dyn_forces;
 
 /* env NULL is the open world. */
@@ -650,6 +688,17 @@ void dyn_buoyancy_stations(const dyn_vehicle *v, const dyn_state *s, double forc
  * dyn_kin_prepare computes). Returns the contact count. */
 int dyn_contacts_find(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
                       dyn_contact_set *out);
+
+/* The sea floor under the body origin of state s (its world x, y): what an
+ * altimeter reads (the altitude is depth - s->pos[2]). `known` (may be
+ * NULL) is a sample the step already took, dyn_forces.floor of the step that
+ * returned s: used when it was sampled at exactly s's x and y, so the
+ * answer is the same bits as a fresh query; otherwise env->floor is queried
+ * once. Returns 1 with *out filled when there is a floor; 0 when there is
+ * none (no env, no floor callback, or off the floor). The pool's floor is a
+ * plane at env->pool_floor and is not included. */
+int dyn_floor_under(const dyn_env *env, const dyn_state *s, const dyn_floor_sample *known,
+                    dyn_floor_sample *out);
 
 /* The lowest and highest world z of any part of the vehicle (hull sections
  * and fin tips), and the largest distance any part reaches beyond the pool

@@ -349,8 +349,17 @@ typedef struct cand {
  * over and is far below anything physical. */
 #define BROAD_MARGIN 1e-6 /* m */
 
-static double reach_radius(const dyn_vehicle *v, double fins[DYN_FIN_POINTS][3])
+/* What the contacts use of the vehicle's shape: the fin tips and the reach
+ * radius, from the vehicle alone; computed once per evaluation and shared
+ * by every obstacle (not once per obstacle). */
+typedef struct contact_geom {
+    double fins[DYN_FIN_POINTS][3];
+    double radius;
+} contact_geom;
+
+static void geom_init(const dyn_vehicle *v, contact_geom *g)
 {
+    dyn_fin_points(v, g->fins);
     double r2 = 0;
     for (int i = 0; i < v->station_count; i++) {
         const double a = v->station_b[i] > v->station_h[i] ? v->station_b[i] : v->station_h[i];
@@ -358,17 +367,18 @@ static double reach_radius(const dyn_vehicle *v, double fins[DYN_FIN_POINTS][3])
         r2 = q > r2 ? q : r2;
     }
     for (int k = 0; k < DYN_FIN_POINTS; k++) {
-        const double q = fins[k][0] * fins[k][0] + fins[k][1] * fins[k][1] + fins[k][2] * fins[k][2];
+        const double *f = g->fins[k];
+        const double q = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
         r2 = q > r2 ? q : r2;
     }
-    return sqrt(r2) + BROAD_MARGIN;
+    g->radius = sqrt(r2) + BROAD_MARGIN;
 }
 
 /* How far along the body direction ub (unit) point i (station or fin tip)
  * can reach from the body origin: a station's section point (x_i, y, z),
  * (y/ay)^2 + (z/az)^2 <= 1, reaches at most ub0 x_i + max(ay, az) sxy along
  * ub, sxy = sqrt(ub1^2 + ub2^2); a fin tip exactly ub . tip. */
-static double point_reach(const dyn_vehicle *v, double fins[DYN_FIN_POINTS][3],
+static double point_reach(const dyn_vehicle *v, const double fins[DYN_FIN_POINTS][3],
                           const double ub[3], double sxy, int i)
 {
     const int n = v->station_count;
@@ -380,71 +390,100 @@ static double point_reach(const dyn_vehicle *v, double fins[DYN_FIN_POINTS][3],
     return ub[0] * f[0] + ub[1] * f[1] + ub[2] * f[2] + BROAD_MARGIN;
 }
 
-/* Every point of the vehicle that is inside obstacle `feat`: the stations'
- * support points towards it and the fin tips. Returns the count. */
-static int gather(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
-                  double R[3][3], dyn_feature feat, cand *out)
+/* One query of the sea floor: through the world's cache when it has one
+ * (the same bits either way). */
+static int floor_query(const dyn_env *env, dyn_floor_cache *fc, double x, double y,
+                       double *depth, double n[3], int *mat)
+{
+    if (env->floor_cached && fc)
+        return env->floor_cached(env->floor_ctx, fc, x, y, depth, n, mat);
+    return env->floor(env->floor_ctx, x, y, depth, n, mat);
+}
+
+/* The sea floor's points: the stations' support points towards it and the
+ * fin tips that may reach it. Per station one read of the floor's data at
+ * most: the query under the station's centre (for the normal that picks the
+ * support point) and the one under the support point (its depth, normal and
+ * material) go through the cache fc, and the support point is within the
+ * section's half-width of the centre, so it is nearly always in the same
+ * grid cell (docs/constraints.md, "Floor queries"). *narrow (may be NULL)
+ * is set to 1 when the broad phase let the floor be queried. */
+static int gather_floor(const dyn_vehicle *v, const contact_geom *g, const dyn_state *s,
+                        const dyn_env *env, double R[3][3], dyn_floor_cache *fc, cand *out,
+                        int *narrow)
 {
     const int n = v->station_count;
-    double fins[DYN_FIN_POINTS][3];
-    dyn_fin_points(v, fins);
-    const double radius = reach_radius(v, fins);
+    const double radius = g->radius;
     int count = 0;
-    if (feat == DYN_FEAT_FLOOR) {
-        /* Broad phase: the shallowest floor within the vehicle's reach in
-         * x and y; a point that cannot get below it is not queried. */
-        double shallowest = -INFINITY, sxy = 0;
-        if (env->floor_shallowest) {
-            shallowest = env->floor_shallowest(env->floor_ctx, s->pos[0] - radius,
-                                               s->pos[1] - radius, s->pos[0] + radius,
-                                               s->pos[1] + radius);
-            if (s->pos[2] + radius < shallowest)
-                return 0;
-            sxy = sqrt(R[2][1] * R[2][1] + R[2][2] * R[2][2]);
-        }
-        const double down_b[3] = {R[2][0], R[2][1], R[2][2]}; /* world down in body axes */
-        for (int i = 0; i < n + DYN_FIN_POINTS; i++) {
-            double rb[3];
-            double depth, nrm[3];
-            int mat = DYN_MAT_SAND;
-            if (shallowest > -INFINITY &&
-                s->pos[2] + point_reach(v, fins, down_b, sxy, i) < shallowest)
-                continue;
-            if (i < n) {
-                /* The section's deepest point along the floor normal under
-                 * its centre. */
-                const double cb[3] = {v->station_x[i], 0, 0};
-                double cw[3];
-                rot(R, cb, cw);
-                if (!env->floor(env->floor_ctx, s->pos[0] + cw[0], s->pos[1] + cw[1], &depth,
-                                nrm, &mat))
-                    continue;
-                const double down[3] = {-nrm[0], -nrm[1], -nrm[2]};
-                double ub[3];
-                rot_t(R, down, ub);
-                section_support(v, i, ub, rb);
-            } else {
-                memcpy(rb, fins[i - n], sizeof rb);
-            }
-            double pw[3];
-            rot(R, rb, pw);
-            for (int k = 0; k < 3; k++)
-                pw[k] += s->pos[k];
-            if (!env->floor(env->floor_ctx, pw[0], pw[1], &depth, nrm, &mat))
-                continue;
-            const double pen = (pw[2] - depth) * -nrm[2];
-            if (!(pen > 0))
-                continue;
-            cand *c = &out[count++];
-            memcpy(c->pw, pw, sizeof pw);
-            memcpy(c->rb, rb, sizeof rb);
-            memcpy(c->n, nrm, sizeof nrm);
-            c->depth = pen;
-            c->material = mat >= 0 && mat < DYN_MAT_SURFACE ? mat : DYN_MAT_SAND;
-            c->point = i < n ? i : DYN_MAX_STATIONS + (i - n);
-        }
-        return count;
+    /* Broad phase: the shallowest floor within the vehicle's reach in x and
+     * y; a point that cannot get below it is not queried. */
+    double shallowest = -INFINITY, sxy = 0;
+    if (env->floor_shallowest) {
+        shallowest = env->floor_shallowest(env->floor_ctx, s->pos[0] - radius,
+                                           s->pos[1] - radius, s->pos[0] + radius,
+                                           s->pos[1] + radius);
+        if (s->pos[2] + radius < shallowest)
+            return 0;
+        sxy = sqrt(R[2][1] * R[2][1] + R[2][2] * R[2][2]);
     }
+    if (narrow)
+        *narrow = 1;
+    const double down_b[3] = {R[2][0], R[2][1], R[2][2]}; /* world down in body axes */
+    for (int i = 0; i < n + DYN_FIN_POINTS; i++) {
+        double rb[3];
+        double depth, nrm[3];
+        int mat = DYN_MAT_SAND;
+        if (shallowest > -INFINITY &&
+            s->pos[2] + point_reach(v, g->fins, down_b, sxy, i) < shallowest)
+            continue;
+        if (i < n) {
+            /* The section's deepest point along the floor normal under its
+             * centre. */
+            const double cb[3] = {v->station_x[i], 0, 0};
+            double cw[3];
+            rot(R, cb, cw);
+            if (!floor_query(env, fc, s->pos[0] + cw[0], s->pos[1] + cw[1], &depth, nrm, &mat))
+                continue;
+            const double down[3] = {-nrm[0], -nrm[1], -nrm[2]};
+            double ub[3];
+            rot_t(R, down, ub);
+            section_support(v, i, ub, rb);
+        } else {
+            memcpy(rb, g->fins[i - n], sizeof rb);
+        }
+        double pw[3];
+        rot(R, rb, pw);
+        for (int k = 0; k < 3; k++)
+            pw[k] += s->pos[k];
+        if (!floor_query(env, fc, pw[0], pw[1], &depth, nrm, &mat))
+            continue;
+        const double pen = (pw[2] - depth) * -nrm[2];
+        if (!(pen > 0))
+            continue;
+        cand *c = &out[count++];
+        memcpy(c->pw, pw, sizeof pw);
+        memcpy(c->rb, rb, sizeof rb);
+        memcpy(c->n, nrm, sizeof nrm);
+        c->depth = pen;
+        c->material = mat >= 0 && mat < DYN_MAT_SURFACE ? mat : DYN_MAT_SAND;
+        c->point = i < n ? i : DYN_MAX_STATIONS + (i - n);
+    }
+    return count;
+}
+
+/* Every point of the vehicle that is inside obstacle `feat`: the stations'
+ * support points towards it and the fin tips. Returns the count. fc: the
+ * evaluation's floor cache (used for the sea floor only). */
+static int gather(const dyn_vehicle *v, const contact_geom *g, const dyn_state *s,
+                  const dyn_env *env, double R[3][3], dyn_feature feat, dyn_floor_cache *fc,
+                  cand *out)
+{
+    if (feat == DYN_FEAT_FLOOR)
+        return gather_floor(v, g, s, env, R, fc, out, NULL);
+    const int n = v->station_count;
+    const double radius = g->radius;
+    const double(*fins)[3] = g->fins;
+    int count = 0;
     /* Planes: interior n . p >= h. */
     double nw[3] = {0, 0, 0}, h = 0;
     int mat = DYN_MAT_CONCRETE;
@@ -469,7 +508,7 @@ static int gather(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
         const double sxy = sqrt(ub[1] * ub[1] + ub[2] * ub[2]);
         double most = -INFINITY;
         for (int i = 0; i < n + DYN_FIN_POINTS; i++) {
-            const double r = point_reach(v, fins, ub, sxy, i);
+            const double r = point_reach(v, g->fins, ub, sxy, i);
             most = r > most ? r : most;
         }
         if (h - np + most < 0)
@@ -552,10 +591,13 @@ static void contacts(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
     static _Thread_local cand buf[MAX_POINTS];
     memset(set, 0, sizeof *set);
     F[0] = F[1] = F[2] = Mo[0] = Mo[1] = Mo[2] = 0;
+    contact_geom g;
+    geom_init(v, &g);
+    dyn_floor_cache fc = {0};
     for (int feat = 0; feat < DYN_FEAT_COUNT; feat++) {
         if (!feature_on(env, feat))
             continue;
-        int n = gather(v, s, env, R, (dyn_feature)feat, buf);
+        int n = gather(v, &g, s, env, R, (dyn_feature)feat, &fc, buf);
         /* Fins cut into silt: a thin plate edge-on has next to no bearing
          * in it (N_c s_u over its thickness), so in silt only the hull's
          * sections bear and hold; the fin tips sink in with the hull
@@ -712,8 +754,10 @@ void dyn_vehicle_extent(const dyn_vehicle *v, const dyn_state *s, const dyn_env 
     static _Thread_local cand buf[MAX_POINTS];
     double R[3][3];
     dyn_state_rotation(s, R);
-    double fins[DYN_FIN_POINTS][3];
-    dyn_fin_points(v, fins);
+    contact_geom g;
+    geom_init(v, &g);
+    const double(*fins)[3] = ((const contact_geom *)&g)->fins;
+    dyn_floor_cache fc = {0};
     out->z_top = INFINITY;
     out->z_bottom = -INFINITY;
     out->beyond_wall = 0;
@@ -744,7 +788,7 @@ void dyn_vehicle_extent(const dyn_vehicle *v, const dyn_state *s, const dyn_env 
     for (int feat = 0; feat < DYN_FEAT_SURFACE; feat++) {
         if (!feature_on(env, feat))
             continue;
-        const int n = gather(v, s, env, R, (dyn_feature)feat, buf);
+        const int n = gather(v, &g, s, env, R, (dyn_feature)feat, &fc, buf);
         for (int j = 0; j < n; j++) {
             if (feat <= DYN_FEAT_WALL_EAST) {
                 if (buf[j].depth > out->beyond_wall)
@@ -918,24 +962,45 @@ static void pattern_impulse(const dyn_vehicle *v, const dyn_env *env, const dyn_
     apply_impulse(v, s, Jt, -lt);
 }
 
+/* The floor under the body origin of s, through the cache the stations
+ * have just filled (docs/constraints.md, "Floor queries"). */
+static void sample_under(const dyn_env *env, const dyn_state *s, dyn_floor_cache *fc,
+                         dyn_floor_sample *out)
+{
+    memset(out, 0, sizeof *out);
+    out->sampled = 1;
+    out->x = s->pos[0];
+    out->y = s->pos[1];
+    out->has_floor =
+        floor_query(env, fc, out->x, out->y, &out->depth, out->normal, &out->material) != 0;
+}
+
 int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, const dyn_state *s0,
-                            dyn_state *s)
+                            dyn_state *s, dyn_floor_sample *under)
 {
     static _Thread_local cand buf[MAX_POINTS];
+    if (under)
+        memset(under, 0, sizeof *under);
     if (!dyn_env_constrained(env))
         return 0;
+    contact_geom g;
+    geom_init(v, &g);
+    dyn_floor_cache fc = {0};
     int moved = 0;
     for (int it = 0; it < PROJ_ITERATIONS; it++) {
         double R[3][3];
         dyn_state_rotation(s, R);
         double worst = 0;
         int worst_feat = -1;
+        int floor_near = 0; /* the floor's narrow phase ran at this s */
         cand deepest;
         memset(&deepest, 0, sizeof deepest);
         for (int feat = 0; feat < DYN_FEAT_COUNT; feat++) {
             if (!feature_on(env, feat))
                 continue;
-            const int n = gather(v, s, env, R, (dyn_feature)feat, buf);
+            const int n = feat == DYN_FEAT_FLOOR
+                              ? gather_floor(v, &g, s, env, R, &fc, buf, &floor_near)
+                              : gather(v, &g, s, env, R, (dyn_feature)feat, &fc, buf);
             for (int j = 0; j < n; j++) {
                 const int m = feat == DYN_FEAT_SURFACE ? DYN_MAT_SURFACE : buf[j].material;
                 /* A floor above the ceiling (a beach, the coast) wins: the
@@ -949,8 +1014,13 @@ int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, const dyn_
                 }
             }
         }
-        if (!(worst > 1e-9))
+        if (!(worst > 1e-9)) {
+            /* s is final: the altimeter's sample where the floor is near
+             * (the cell is in the cache), none otherwise. */
+            if (under && floor_near)
+                sample_under(env, s, &fc, under);
             break;
+        }
         moved = 1;
         const int m = worst_feat == DYN_FEAT_SURFACE ? DYN_MAT_SURFACE : deepest.material;
         /* Move the body back along the obstacle's normal by the excess. */
@@ -959,7 +1029,7 @@ int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, const dyn_
         if (solve_table[m].pattern) {
             /* The hard pattern of that obstacle, at the corrected state
              * (same attitude, so R holds): its points of hard materials. */
-            const int n = gather(v, s, env, R, (dyn_feature)worst_feat, buf);
+            const int n = gather(v, &g, s, env, R, (dyn_feature)worst_feat, &fc, buf);
             int kept = 0;
             for (int j = 0; j < n; j++)
                 if (solve_table[buf[j].material].pattern)
@@ -988,6 +1058,24 @@ int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, const dyn_
         }
     }
     return moved;
+}
+
+int dyn_floor_under(const dyn_env *env, const dyn_state *s, const dyn_floor_sample *known,
+                    dyn_floor_sample *out)
+{
+    if (known && known->sampled && known->x == s->pos[0] && known->y == s->pos[1]) {
+        *out = *known;
+        return out->has_floor;
+    }
+    memset(out, 0, sizeof *out);
+    if (!env || !env->floor)
+        return 0;
+    out->sampled = 1;
+    out->x = s->pos[0];
+    out->y = s->pos[1];
+    out->has_floor =
+        env->floor(env->floor_ctx, out->x, out->y, &out->depth, out->normal, &out->material) != 0;
+    return out->has_floor;
 }
 
 double dyn_mechanical_energy(const dyn_vehicle *v, const dyn_state *s)

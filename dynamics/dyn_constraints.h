@@ -16,8 +16,10 @@ void dyn_constraints_prepare(const dyn_vehicle *v, const dyn_state *s, const dyn
  * restitution and friction impulse (sand, rock, concrete) or cancel the
  * point's normal velocity (silt and the ceiling's backstops)
  * (docs/constraints.md, "Hard contacts"). Returns 1 when it changed *s.
- * Pure: same states, same bits. */
+ * under (may be NULL) gets the floor under the body origin of the final *s
+ * where the floor is within the vehicle's reach (dyn_forces.floor), else
+ * `sampled` 0. Pure: same states, same bits. */
 int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, const dyn_state *s0,
-                            dyn_state *s);
+                            dyn_state *s, dyn_floor_sample *under);
 
 #endif

@@ -287,11 +287,14 @@ dyn_status dyn_stepper_finish(dyn_stepper *st, const dyn_vehicle *v, const dyn_e
     }
     /* Constrained worlds: the contact solver (position correction and
      * impulses, docs/constraints.md "Hard contacts"). */
+    dyn_floor_sample under = {0};
     if (env && dyn_env_constrained(env))
-        dyn_constraints_project(v, env, &st->s0, &y);
+        dyn_constraints_project(v, env, &st->s0, &y, forces_out ? &under : NULL);
     *out = y;
-    if (forces_out)
+    if (forces_out) {
         forces_copy(forces_out, &st->f0);
+        forces_out->floor = under;
+    }
     return DYN_OK;
 }
 

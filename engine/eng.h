@@ -129,7 +129,8 @@ void eng_fleet_destroy(eng_fleet *f);
  * commands between steps. */
 dyn_state *eng_fleet_states(eng_fleet *f);
 dyn_command *eng_fleet_commands(eng_fleet *f);
-/* Forces at the start of the last step, per vehicle. */
+/* Forces at the start of the last step, per vehicle (and in .floor the
+ * floor under it at the step's end, dyn_forces). */
 const dyn_forces *eng_fleet_forces(const eng_fleet *f);
 int eng_fleet_count(const eng_fleet *f);
 

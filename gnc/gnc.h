@@ -118,6 +118,12 @@ typedef struct gnc_meas {
 /* Exact measurements of the true state s in env (the floor by env->floor,
  * or the pool's). */
 void gnc_sense(const dyn_state *s, const dyn_env *env, gnc_meas *m);
+/* The same with the floor the step already sampled under the vehicle
+ * (dyn_forces.floor of the step that returned s, may be NULL): the
+ * altimeter reads it instead of querying the floor again (dyn_floor_under;
+ * the same bits either way). */
+void gnc_sense_known(const dyn_state *s, const dyn_env *env, const dyn_floor_sample *known,
+                     gnc_meas *m);
 
 typedef enum gnc_nav_mode {
     GNC_NAV_DEAD_RECKONING, /* heading and speed through the water (+ known current) */
@@ -271,6 +277,9 @@ typedef struct gnc_pilot {
     int event_count;
     long events_dropped;
     long updates;
+    /* The floor sample of the vehicle's last step (&dyn_forces.floor in its
+     * fleet's forces), NULL: the altimeter queries the floor itself. */
+    const dyn_floor_sample *floor_known;
 } gnc_pilot;
 
 /* Prepare to fly m with vehicle v in env (both read-only and outliving the

@@ -18,6 +18,12 @@
 
 void gnc_sense(const dyn_state *s, const dyn_env *env, gnc_meas *m)
 {
+    gnc_sense_known(s, env, NULL, m);
+}
+
+void gnc_sense_known(const dyn_state *s, const dyn_env *env, const dyn_floor_sample *known,
+                     gnc_meas *m)
+{
     memset(m, 0, sizeof *m);
     dyn_state_euler(s, &m->phi, &m->theta, &m->psi);
     memcpy(m->nu, s->nu, sizeof m->nu);
@@ -25,9 +31,11 @@ void gnc_sense(const dyn_state *s, const dyn_env *env, gnc_meas *m)
     m->depth = s->pos[2];
     if (!env)
         return;
-    double floor = 0, n[3];
-    int mat, have = 0;
-    if (env->floor && env->floor(env->floor_ctx, s->pos[0], s->pos[1], &floor, n, &mat)) {
+    double floor = 0;
+    int have = 0;
+    dyn_floor_sample under;
+    if (dyn_floor_under(env, s, known, &under)) {
+        floor = under.depth;
         have = 1;
     }
     if (env->pool) {

@@ -367,7 +367,7 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
     const double t = (double)(n - p->n0) * p->dt;
     const double h = p->updates ? (double)p->every * p->dt : 0.0;
     p->updates++;
-    gnc_sense(s, p->env, &p->meas);
+    gnc_sense_known(s, p->env, p->floor_known, &p->meas);
     gnc_nav_predict(&p->nav, &p->meas, s->pos, h);
     if (p->phase == GNC_PHASE_DONE) {
         if (!p->manual)

@@ -243,6 +243,22 @@ int ter_bay_landmarks(const ter_bay_desc *d, ter_bay_landmark *out, int cap);
 double ter_depth(const ter_grid *g, double x, double y);
 /* Same, clamped to the grid's edge instead of NAN, plus the bilinear normal. */
 double ter_depth_normal(const ter_grid *g, double x, double y, float n[3]);
+/* ter_depth_normal() in two steps, for callers that query many points close
+ * together (a hull's contact points, ~0.5 m apart on a grid of ~75 m cells):
+ * ter_cell_coords gives the clamped fractional post coordinates of (x, y)
+ * and the cell they fall in, ter_cell_read reads that cell's four posts and
+ * decodes their normals once, and ter_cell_depth_normal evaluates the
+ * bilinear depth and normal at any (fr, fc) of that cell. The three give
+ * ter_depth_normal()'s bits exactly (it is made of them). */
+typedef struct ter_cell {
+    int row, col;   /* the south-west post */
+    double z[4];    /* elevations of posts (row, col), (row, col+1), (row+1, col), (row+1, col+1) */
+    float n[4][3];  /* their normals, in the same order */
+} ter_cell;
+void ter_cell_coords(const ter_grid *g, double x, double y, double *fr, double *fc, int *row,
+                     int *col);
+void ter_cell_read(const ter_grid *g, int row, int col, ter_cell *cell);
+double ter_cell_depth_normal(const ter_cell *cell, double fr, double fc, float n[3]);
 /* Distance along a ray from world point o (x, y, z=depth) in unit direction d
  * to the first crossing of the floor (the bilinear surface), within max_dist.
  * Returns true and *dist on a hit; false when none (or o is outside). Marches

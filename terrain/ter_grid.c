@@ -393,7 +393,9 @@ void ter_post_normal(const ter_grid *g, int row, int col, float n[3])
 
 /* ---------------------------------------------------------------- queries */
 
-static double bilinear(const ter_grid *g, double fr, double fc, float *n)
+/* The cell bilinear interpolation uses for fractional post coordinates
+ * (fr, fc): floor, clamped to the last cell. */
+static void cell_index(const ter_grid *g, double fr, double fc, int *row, int *col)
 {
     int r = (int)floor(fr), c = (int)floor(fc);
     if (r > g->rows - 2)
@@ -404,26 +406,58 @@ static double bilinear(const ter_grid *g, double fr, double fc, float *n)
         r = 0;
     if (c < 0)
         c = 0;
-    double tr = fr - r, tc = fc - c;
-    const float *p = g->elev + (long)r * g->cols + c;
-    double z00 = p[0], z01 = p[1], z10 = p[g->cols], z11 = p[g->cols + 1];
-    double e = (z00 * (1 - tc) + z01 * tc) * (1 - tr) + (z10 * (1 - tc) + z11 * tc) * tr;
-    if (n) {
-        float a[3], b[3], cc[3], d[3];
-        ter_post_normal(g, r, c, a);
-        ter_post_normal(g, r, c + 1, b);
-        ter_post_normal(g, r + 1, c, cc);
-        ter_post_normal(g, r + 1, c + 1, d);
-        double len = 0, v[3];
-        for (int k = 0; k < 3; k++) {
-            v[k] = (a[k] * (1 - tc) + b[k] * tc) * (1 - tr) + (cc[k] * (1 - tc) + d[k] * tc) * tr;
-            len += v[k] * v[k];
-        }
-        len = sqrt(len);
-        for (int k = 0; k < 3; k++)
-            n[k] = (float)(v[k] / len);
+    *row = r;
+    *col = c;
+}
+
+void ter_cell_read(const ter_grid *g, int row, int col, ter_cell *cell)
+{
+    const float *p = g->elev + (long)row * g->cols + col;
+    cell->row = row;
+    cell->col = col;
+    cell->z[0] = p[0];
+    cell->z[1] = p[1];
+    cell->z[2] = p[g->cols];
+    cell->z[3] = p[g->cols + 1];
+    ter_post_normal(g, row, col, cell->n[0]);
+    ter_post_normal(g, row, col + 1, cell->n[1]);
+    ter_post_normal(g, row + 1, col, cell->n[2]);
+    ter_post_normal(g, row + 1, col + 1, cell->n[3]);
+}
+
+/* The bilinear blend of the four posts (elevation, positive up). */
+static double blend(double z00, double z01, double z10, double z11, double tr, double tc)
+{
+    return (z00 * (1 - tc) + z01 * tc) * (1 - tr) + (z10 * (1 - tc) + z11 * tc) * tr;
+}
+
+double ter_cell_depth_normal(const ter_cell *cell, double fr, double fc, float n[3])
+{
+    const double tr = fr - cell->row, tc = fc - cell->col;
+    const double e = blend(cell->z[0], cell->z[1], cell->z[2], cell->z[3], tr, tc);
+    const float *a = cell->n[0], *b = cell->n[1], *cc = cell->n[2], *d = cell->n[3];
+    double len = 0, v[3];
+    for (int k = 0; k < 3; k++) {
+        v[k] = (a[k] * (1 - tc) + b[k] * tc) * (1 - tr) + (cc[k] * (1 - tc) + d[k] * tc) * tr;
+        len += v[k] * v[k];
     }
+    len = sqrt(len);
+    for (int k = 0; k < 3; k++)
+        n[k] = (float)(v[k] / len);
     return -e;
+}
+
+static double bilinear(const ter_grid *g, double fr, double fc, float *n)
+{
+    int r, c;
+    cell_index(g, fr, fc, &r, &c);
+    if (n) {
+        ter_cell cell;
+        ter_cell_read(g, r, c, &cell);
+        return ter_cell_depth_normal(&cell, fr, fc, n);
+    }
+    const float *p = g->elev + (long)r * g->cols + c;
+    return -blend(p[0], p[1], p[g->cols], p[g->cols + 1], fr - r, fc - c);
 }
 
 double ter_depth(const ter_grid *g, double x, double y)
@@ -434,17 +468,28 @@ double ter_depth(const ter_grid *g, double x, double y)
     return bilinear(g, fr, fc, NULL);
 }
 
+void ter_cell_coords(const ter_grid *g, double x, double y, double *fr, double *fc, int *row,
+                     int *col)
+{
+    double r = (x - g->x0) / g->dy, c = (y - g->y0) / g->dx;
+    if (!(r >= 0))
+        r = 0;
+    if (r > g->rows - 1)
+        r = g->rows - 1;
+    if (!(c >= 0))
+        c = 0;
+    if (c > g->cols - 1)
+        c = g->cols - 1;
+    *fr = r;
+    *fc = c;
+    cell_index(g, r, c, row, col);
+}
+
 double ter_depth_normal(const ter_grid *g, double x, double y, float n[3])
 {
-    double fr = (x - g->x0) / g->dy, fc = (y - g->y0) / g->dx;
-    if (!(fr >= 0))
-        fr = 0;
-    if (fr > g->rows - 1)
-        fr = g->rows - 1;
-    if (!(fc >= 0))
-        fc = 0;
-    if (fc > g->cols - 1)
-        fc = g->cols - 1;
+    double fr, fc;
+    int r, c;
+    ter_cell_coords(g, x, y, &fr, &fc, &r, &c);
     return bilinear(g, fr, fc, n);
 }
 

@@ -9,6 +9,7 @@
 #include "wld.h"
 #include "dyn.h"
 #include "eng.h"
+#include "gnc.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -621,34 +622,84 @@ static int same_forces(const dyn_forces *a, const dyn_forces *b)
     return 1;
 }
 
-/* The broad phase only skips points that cannot touch: a vehicle diving
- * from 30 m above the bay's floor into it (and one cruising 12 m above it)
- * gets exactly, bit for bit, the states, contacts and forces of the same run
- * with the broad phase off (every point queried at every evaluation), and
- * the projection and the stress test's extent agree as well. */
+/* Grid reads by the contacts through the cache: a wrapper around the
+ * bay's cached floor that counts queries and the ones that read a cell
+ * (the cache's cell changed or was empty). */
+static long g_floor_queries, g_floor_reads;
+static int counting_floor(void *ctx, dyn_floor_cache *c, double x, double y, double *depth,
+                          double n[3], int *mat)
+{
+    dyn_floor_cache before = *c;
+    const int r = wld_floor_cached(ctx, c, x, y, depth, n, mat);
+    g_floor_queries++;
+    g_floor_reads += !before.valid || memcmp(before.data, c->data, sizeof c->data) != 0;
+    return r;
+}
+
+/* The broad phase only skips points that cannot touch, and the cached
+ * floor queries read the grid once per cell instead of twice per station:
+ * a vehicle diving from 60 m and from 30 m above the bay's floor into it
+ * (and one cruising 12 m above it) gets exactly, bit for bit, the states,
+ * contacts, forces and floor samples of the same run with the unculled,
+ * uncached code (every point queried afresh through the plain floor
+ * callback at every evaluation, two queries per station), and the
+ * projection and the stress test's extent agree as well. */
 static int test_floor_broad_phase_bit_identical(void)
 {
     ENSURE(load_bay() == 0);
     const dyn_vehicle *v = nps();
     dyn_env culled = g_bay.env, full = g_bay.env;
-    ENSURE(culled.floor_shallowest != NULL);
+    ENSURE(culled.floor_shallowest != NULL && culled.floor_cached != NULL);
+    culled.floor_cached = counting_floor;
     full.floor_shallowest = NULL;
+    full.floor_cached = NULL;
     double depth, n[3];
     int mat;
     ENSURE(wld_floor(&g_bay, 0, 0, &depth, n, &mat));
-    for (int run = 0; run < 2; run++) {
-        dyn_state a = at(0, 0, depth - (run ? 12 : 30), run ? 0 : 20, 45, 1.8), b = a;
+    static const double above[3] = {60, 30, 12}, pitch[3] = {-30, 20, 0};
+    static const int steps[3] = {1800, 900, 900};
+    for (int run = 0; run < 3; run++) {
+        const int cruise = run == 2;
+        dyn_state a = at(0, 0, depth - above[run], pitch[run], 45, 1.8), b = a;
         dyn_command c = {{0}};
         c.act[DYN_ACT_RPM] = 1500;
-        c.act[DYN_ACT_STERN] = run ? 0 : 20 * DYN_DEG;
-        c.act[DYN_ACT_RUDDER] = run ? 10 * DYN_DEG : 0;
+        c.act[DYN_ACT_STERN] = cruise ? 0 : 20 * DYN_DEG;
+        c.act[DYN_ACT_RUDDER] = cruise ? 10 * DYN_DEG : 0;
         int touched = 0;
-        for (int k = 0; k < 900; k++) {
+        long sampled = 0, near_queries = 0, near_reads = 0, near_evals = 0;
+        for (int k = 0; k < steps[run]; k++) {
             dyn_forces fa, fb;
+            const long q0 = g_floor_queries, r0 = g_floor_reads;
             ENSURE(dyn_step(v, &a, &c, &culled, 0.05, DYN_RK4, &fa, NULL, NULL, NULL) == DYN_OK);
             ENSURE(dyn_step(v, &b, &c, &full, 0.05, DYN_RK4, &fb, NULL, NULL, NULL) == DYN_OK);
             ENSURE(memcmp(&a, &b, sizeof a) == 0);
             ENSURE(same_forces(&fa, &fb));
+            if (g_floor_queries > q0) {
+                near_queries += g_floor_queries - q0;
+                near_reads += g_floor_reads - r0;
+                near_evals += 5; /* four rk4 stages and the contact solver */
+            }
+            /* The step's floor sample under the vehicle: where the floor
+             * is near, exactly what a fresh query under the final state
+             * gives (and what the altimeter reads). */
+            if (fa.floor.sampled) {
+                sampled++;
+                dyn_floor_sample fresh;
+                ENSURE(dyn_floor_under(&full, &a, NULL, &fresh) == fa.floor.has_floor);
+                ENSURE(fresh.x == fa.floor.x && fresh.y == fa.floor.y &&
+                       fresh.depth == fa.floor.depth &&
+                       memcmp(fresh.normal, fa.floor.normal, sizeof fresh.normal) == 0 &&
+                       fresh.material == fa.floor.material);
+                /* The altimeter reading it: the same bits as its own query. */
+                gnc_meas m1, m2;
+                gnc_sense_known(&a, &culled, &fa.floor, &m1);
+                gnc_sense(&a, &full, &m2);
+                ENSURE(m1.has_altitude == m2.has_altitude && m1.altitude == m2.altitude);
+            }
+            /* Without a broad phase every step is near: it samples too. */
+            ENSURE(!fa.floor.sampled ||
+                   (fb.floor.sampled && memcmp(&fa.floor.depth, &fb.floor.depth,
+                                               sizeof fa.floor.depth) == 0));
             dyn_extent ea, eb;
             dyn_vehicle_extent(v, &a, &culled, &ea);
             dyn_vehicle_extent(v, &b, &full, &eb);
@@ -657,7 +708,16 @@ static int test_floor_broad_phase_bit_identical(void)
                    ea.floor_material == eb.floor_material);
             touched |= (fa.contacts.features >> DYN_FEAT_FLOOR) & 1;
         }
-        ENSURE(touched == !run); /* the dive reaches the floor, the cruise does not */
+        ENSURE(touched == !cruise); /* the dives reach the floor, the cruise does not */
+        ENSURE(cruise ? sampled == 0 : sampled > 0);
+        if (!cruise) {
+            /* Fewer grid reads than stations: one cell holds the hull. */
+            printf("    dive from %.0f m: %ld floor queries, %ld grid reads in %ld evaluations "
+                   "near the floor (%.2f reads per evaluation, %d stations)\n",
+                   above[run], near_queries, near_reads, near_evals,
+                   (double)near_reads / (double)near_evals, v->station_count);
+            ENSURE(near_reads * 4 < near_evals * v->station_count);
+        }
     }
     return 0;
 }

@@ -50,6 +50,10 @@ dyn_material wld_material(double depth, const double normal[3]);
 
 /* The dyn_floor_fn of a wld_world with a grid (ctx = the wld_world). */
 int wld_floor(void *ctx, double x, double y, double *depth, double normal[3], int *material);
+/* Its dyn_floor_cached_fn: the same answers, the grid cell read once and
+ * kept in the cache while the queries stay in it (ter_cell_*). */
+int wld_floor_cached(void *ctx, dyn_floor_cache *cache, double x, double y, double *depth,
+                     double normal[3], int *material);
 /* Its dyn_floor_bound_fn: the shallowest floor wld_floor gives within the
  * box, from the grid's pyramid (ter_shallow_box). */
 double wld_floor_shallowest(void *ctx, double xmin, double ymin, double xmax, double ymax);

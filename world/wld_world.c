@@ -17,12 +17,10 @@ dyn_material wld_material(double depth, const double n[3])
     return DYN_MAT_SILT;
 }
 
-int wld_floor(void *ctx, double x, double y, double *depth, double normal[3],
-                    int *material)
+/* wld_floor's answer from the grid's bilinear depth d and normal n. */
+static int floor_answer(double d, const float n[3], double *depth, double normal[3],
+                        int *material)
 {
-    const wld_world *w = ctx;
-    float n[3];
-    const double d = ter_depth_normal(&w->grid, x, y, n);
     if (!isfinite(d))
         return 0;
     *depth = d;
@@ -42,6 +40,38 @@ int wld_floor(void *ctx, double x, double y, double *depth, double normal[3],
             normal[k] = -normal[k];
     *material = (int)wld_material(d, normal);
     return 1;
+}
+
+int wld_floor(void *ctx, double x, double y, double *depth, double normal[3],
+                    int *material)
+{
+    const wld_world *w = ctx;
+    float n[3];
+    const double d = ter_depth_normal(&w->grid, x, y, n);
+    return floor_answer(d, n, depth, normal, material);
+}
+
+_Static_assert(sizeof(ter_cell) <= sizeof(((dyn_floor_cache *)0)->data),
+               "a grid cell fits the dynamics' floor cache");
+
+int wld_floor_cached(void *ctx, dyn_floor_cache *cache, double x, double y, double *depth,
+                     double normal[3], int *material)
+{
+    const wld_world *w = ctx;
+    double fr, fc;
+    int row, col;
+    ter_cell cell;
+    ter_cell_coords(&w->grid, x, y, &fr, &fc, &row, &col);
+    if (cache->valid)
+        memcpy(&cell, cache->data, sizeof cell);
+    if (!cache->valid || cell.row != row || cell.col != col) {
+        ter_cell_read(&w->grid, row, col, &cell);
+        memcpy(cache->data, &cell, sizeof cell);
+        cache->valid = 1;
+    }
+    float n[3];
+    const double d = ter_cell_depth_normal(&cell, fr, fc, n);
+    return floor_answer(d, n, depth, normal, material);
 }
 
 double wld_floor_shallowest(void *ctx, double xmin, double ymin, double xmax, double ymax)
@@ -136,6 +166,7 @@ int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_opt
             return rc;
         dyn_env_world(&w->env, v, 1, 0, wld_floor, w);
         w->env.floor_shallowest = wld_floor_shallowest;
+        w->env.floor_cached = wld_floor_cached;
         return 0;
     }
     snprintf(msg, size, "unknown world '%s' (%s)", name, wld_names());
