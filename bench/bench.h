@@ -53,6 +53,31 @@ typedef struct bench_spread {
 } bench_spread;
 /* Of n values (not modified). */
 bench_spread bench_spread_of(const double *v, int n);
+/* Bracketed ratios: where one side is measured several times per round
+ * (the serial fleet between every mode: S M1 S M2 S ...), a sample of the
+ * other side is compared with the geometric mean of the reference samples
+ * just before and just after it, so that a drift of the machine's speed
+ * within the round cancels to first order. */
+double bench_bracket(double before, double after);
+
+/* What else the machine ran during a sample: the CPU time all processes
+ * used (/proc/stat: user, nice, system, irq, softirq, steal over every CPU)
+ * minus this process's own, as a share of one core (the kernel counts it in
+ * 10 ms ticks, so a 0.25 s sample reads it within about 0.1 core). A sample
+ * during which others took more than BENCH_BUSY_LIMIT of a core was
+ * disturbed (it shared
+ * a core with them, or the host took it): benchmarks measure it again, up
+ * to BENCH_RETRIES times, keep the least disturbed, and print the share. */
+#define BENCH_BUSY_LIMIT 0.25
+#define BENCH_RETRIES 2
+typedef struct bench_probe {
+    double wall, own_cpu, busy; /* s at the start */
+} bench_probe;
+void bench_probe_start(bench_probe *p);
+/* Others' share of one core since bench_probe_start (0 where /proc/stat
+ * cannot be read; resolution one clock tick, 10 ms, over the sample). */
+double bench_probe_others(const bench_probe *p);
+
 /* "uptime"'s load averages (1, 5, 15 min), for the table header; "?"
  * where /proc/loadavg cannot be read. */
 void bench_load(char *buf, unsigned long size);

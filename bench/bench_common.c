@@ -94,3 +94,47 @@ void bench_load(char *buf, unsigned long size)
         snprintf(buf, size, "%.2f %.2f %.2f", a, b, c);
     fclose(f);
 }
+
+double bench_bracket(double before, double after)
+{
+    return before > 0 && after > 0 ? sqrt(before * after) : (before > 0 ? before : after);
+}
+
+/* Busy CPU seconds of all CPUs since boot, or -1. */
+static double busy_seconds(void)
+{
+    FILE *f = fopen("/proc/stat", "r");
+    if (!f)
+        return -1;
+    unsigned long long u = 0, n = 0, sy = 0, id = 0, io = 0, irq = 0, sirq = 0, st = 0;
+    const int got = fscanf(f, "cpu %llu %llu %llu %llu %llu %llu %llu %llu", &u, &n, &sy, &id,
+                           &io, &irq, &sirq, &st);
+    fclose(f);
+    if (got < 4)
+        return -1;
+    const long hz = sysconf(_SC_CLK_TCK);
+    return (double)(u + n + sy + irq + sirq + st) / (double)(hz > 0 ? hz : 100);
+}
+
+static double own_cpu_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+void bench_probe_start(bench_probe *p)
+{
+    p->busy = busy_seconds();
+    p->own_cpu = own_cpu_seconds();
+    p->wall = bench_now();
+}
+
+double bench_probe_others(const bench_probe *p)
+{
+    const double busy = busy_seconds(), wall = bench_now() - p->wall;
+    if (p->busy < 0 || busy < 0 || !(wall > 0))
+        return 0;
+    const double others = (busy - p->busy) - (own_cpu_seconds() - p->own_cpu);
+    return others > 0 ? others / wall : 0;
+}

@@ -37,13 +37,15 @@ static void fleet_init(eng_fleet *f)
     }
 }
 
-/* One sample: a fresh fleet (its threads started, arrays touched by one
- * warm-up step), `steps` steps timed, the fleet destroyed, so that every
- * sample of a configuration starts from the same state and no idle fleet's
- * threads run beside the one measured. */
+/* One sample: a fresh fleet (its threads started, then warmed up for
+ * WARM_S of steps so that its threads are running, its arrays touched and
+ * the CPU's clock settled), `steps` steps timed, the fleet destroyed, so
+ * that every sample of a configuration starts from the same state and no
+ * idle fleet's threads run beside the one measured. */
 typedef struct sample {
     double us_per_step; /* one step of the whole fleet */
     double bar_us;      /* mean barrier round seen by the coordinator */
+    double others;      /* other processes' share of a core during the timed steps */
     int threads;
     int ok;
 } sample;
@@ -53,6 +55,10 @@ typedef struct config {
     bool pin;
     int workers;
 } config;
+
+#define WARM_S 0.03     /* s of warm-up steps before timing */
+#define SAMPLE_S 0.25   /* s a sample is timed for (at least MIN_STEPS steps) */
+#define MIN_STEPS 3
 
 static eng_fleet *fleet_make(const dyn_vehicle *v, int count, const config *c)
 {
@@ -69,49 +75,83 @@ static eng_fleet *fleet_make(const dyn_vehicle *v, int count, const config *c)
         return NULL;
     }
     fleet_init(f);
-    eng_fleet_step(f); /* warm up: first touches of the arrays */
+    const double t0 = bench_now();
+    do
+        eng_fleet_step(f); /* warm up */
+    while (bench_now() - t0 < WARM_S);
     return f;
 }
 
 static sample measure_once(const dyn_vehicle *v, int count, const config *c, long steps)
 {
-    sample r = {0, 0, 0, 0};
+    sample r = {0, 0, 0, 0, 0};
     eng_fleet *f = fleet_make(v, count, c);
     if (!f)
         return r;
+    const eng_barrier_stats b0 = eng_fleet_barrier_stats(f);
+    bench_probe probe;
+    bench_probe_start(&probe);
     double t0 = bench_now();
     for (long i = 0; i < steps; i++)
         eng_fleet_step(f);
     r.us_per_step = (bench_now() - t0) / (double)steps * 1e6;
-    r.bar_us = eng_fleet_barrier_stats(f).mean_wait_s * 1e6;
+    r.others = bench_probe_others(&probe);
+    const eng_barrier_stats b1 = eng_fleet_barrier_stats(f);
+    const double rounds = (double)(b1.rounds - b0.rounds);
+    r.bar_us = rounds > 0 ? (b1.mean_wait_s * (double)b1.rounds -
+                             b0.mean_wait_s * (double)b0.rounds) / rounds * 1e6
+                          : 0;
     r.threads = eng_fleet_threads(f);
     r.ok = 1;
     eng_fleet_destroy(f);
     return r;
 }
 
-/* Steps per sample so that one sample takes about `seconds`. */
+/* A sample measured again (up to BENCH_RETRIES times) while other
+ * processes took more than BENCH_BUSY_LIMIT of a core during it; the least
+ * disturbed is kept. *retried counts the extra samples. */
+static sample measure(const dyn_vehicle *v, int count, const config *c, long steps,
+                      int *retried)
+{
+    sample best = measure_once(v, count, c, steps);
+    for (int k = 0; k < BENCH_RETRIES && best.ok && best.others > BENCH_BUSY_LIMIT; k++) {
+        const sample again = measure_once(v, count, c, steps);
+        (*retried)++;
+        if (again.ok && again.others < best.others)
+            best = again;
+    }
+    return best;
+}
+
+/* Steps per sample so that one sample takes about `seconds` (at least
+ * MIN_STEPS), from the median of five warmed-up steps. */
 static long steps_for(const dyn_vehicle *v, int count, const config *c, double seconds)
 {
     eng_fleet *f = fleet_make(v, count, c);
     if (!f)
         return 0;
-    double t0 = bench_now();
-    eng_fleet_step(f);
-    double one = bench_now() - t0;
+    double one[5];
+    for (int k = 0; k < 5; k++) {
+        double t0 = bench_now();
+        eng_fleet_step(f);
+        one[k] = bench_now() - t0;
+    }
     eng_fleet_destroy(f);
-    long steps = (long)(seconds / (one > 1e-7 ? one : 1e-7));
-    return steps < 1 ? 1 : (steps > 200000 ? 200000 : steps);
+    const double m = bench_median(one, 5);
+    long steps = (long)(seconds / (m > 1e-7 ? m : 1e-7));
+    return steps < MIN_STEPS ? MIN_STEPS : (steps > 2000000 ? 2000000 : steps);
 }
 
 #define CONFIGS 5
 
-/* The fleet table for `count` vehicles: every configuration once per round
- * (serial, equations, equations pinned, fleet, fleet pinned; then again),
- * each round's speed-up against that round's serial time, the median and
- * spread of those. */
+/* The fleet table for `count` vehicles. Each round runs serial before and
+ * after every other configuration (S E S Ep S F S Fp, and the next round's
+ * first S closes the last bracket): a mode's speed-up in a round is the
+ * geometric mean of the two serial samples around it over its own time, so
+ * that the machine's drift within a round cancels; the figure is the median
+ * of the rounds' speed-ups with its spread. */
 static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int rounds,
-                       double budget, FILE *csv)
+                       double sample_s, FILE *csv)
 {
     const config cfg[CONFIGS] = {{ENG_MODE_SERIAL, false, 0},
                                  {ENG_MODE_EQUATIONS, false, 6},
@@ -119,40 +159,71 @@ static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int r
                                  {ENG_MODE_FLEET, false, fleet_workers},
                                  {ENG_MODE_FLEET, true, fleet_workers}};
     long steps[CONFIGS];
-    for (int c = 0; c < CONFIGS; c++) {
-        double b = budget;
-        if (cfg[c].mode == ENG_MODE_EQUATIONS && count >= 4096)
-            b = budget * 2;
-        steps[c] = steps_for(v, count, &cfg[c], b / rounds);
-    }
+    for (int c = 0; c < CONFIGS; c++)
+        steps[c] = steps_for(v, count, &cfg[c], sample_s);
+    /* ser[r][k]: serial sample k of round r (k = 0 before mode 1, k = c - 1
+     * before mode c); ser[rounds][0] closes the last round. */
+    static sample ser[BENCH_MAX_ROUNDS + 1][CONFIGS - 1];
     static sample smp[CONFIGS][BENCH_MAX_ROUNDS];
+    int retried = 0, samples = 0;
     for (int r = 0; r < rounds; r++)
-        for (int c = 0; c < CONFIGS; c++)
-            smp[c][r] = steps[c] > 0 ? measure_once(v, count, &cfg[c], steps[c]) : (sample){0};
+        for (int c = 1; c < CONFIGS; c++) {
+            ser[r][c - 1] = steps[0] > 0 ? measure(v, count, &cfg[0], steps[0], &retried)
+                                         : (sample){0};
+            smp[c][r] = steps[c] > 0 ? measure(v, count, &cfg[c], steps[c], &retried)
+                                     : (sample){0};
+            samples += 2;
+        }
+    ser[rounds][0] = steps[0] > 0 ? measure(v, count, &cfg[0], steps[0], &retried)
+                                  : (sample){0};
+    samples++;
     for (int c = 0; c < CONFIGS; c++) {
-        double us[BENCH_MAX_ROUNDS], bar[BENCH_MAX_ROUNDS], ratio[BENCH_MAX_ROUNDS];
-        int n = 0;
+        double us[BENCH_MAX_ROUNDS * CONFIGS], bar[BENCH_MAX_ROUNDS * CONFIGS];
+        double ratio[BENCH_MAX_ROUNDS], oth[BENCH_MAX_ROUNDS * CONFIGS];
+        int n = 0, nr = 0;
         for (int r = 0; r < rounds; r++) {
-            if (!smp[c][r].ok || !smp[0][r].ok)
+            if (c == 0) {
+                /* Every serial sample of the round (the ratio is 1). */
+                for (int k = 0; k < CONFIGS - 1; k++)
+                    if (ser[r][k].ok) {
+                        us[n] = ser[r][k].us_per_step;
+                        bar[n] = 0;
+                        oth[n] = ser[r][k].others;
+                        n++;
+                    }
+                ratio[nr++] = 1;
+                continue;
+            }
+            const sample *before = &ser[r][c - 1];
+            const sample *after = c < CONFIGS - 1 ? &ser[r][c] : &ser[r + 1][0];
+            if (!smp[c][r].ok || !before->ok || !after->ok)
                 continue;
             us[n] = smp[c][r].us_per_step;
             bar[n] = smp[c][r].bar_us;
-            ratio[n] = smp[0][r].us_per_step / smp[c][r].us_per_step;
+            oth[n] = smp[c][r].others;
             n++;
+            ratio[nr++] =
+                bench_bracket(before->us_per_step, after->us_per_step) / smp[c][r].us_per_step;
         }
-        if (n == 0)
+        if (n == 0 || nr == 0)
             continue;
-        const bench_spread t = bench_spread_of(us, n), b = bench_spread_of(bar, n);
-        const bench_spread sp = bench_spread_of(ratio, n);
-        printf("%8d %-10s %4s %7d %12.2f %16.0f %12.2f %8.2fx %6.1f%%\n", count,
-               eng_mode_name(cfg[c].mode), cfg[c].pin ? "yes" : "no", smp[c][0].threads,
-               t.median, count / (t.median * 1e-6), b.median, sp.median, sp.pct);
+        const bench_spread t = bench_spread_of(us, n < BENCH_MAX_ROUNDS ? n : BENCH_MAX_ROUNDS);
+        const bench_spread b = bench_spread_of(bar, n < BENCH_MAX_ROUNDS ? n : BENCH_MAX_ROUNDS);
+        const bench_spread o = bench_spread_of(oth, n < BENCH_MAX_ROUNDS ? n : BENCH_MAX_ROUNDS);
+        const bench_spread sp = bench_spread_of(ratio, nr);
+        const int threads = c == 0 ? ser[0][0].threads : smp[c][0].threads;
+        printf("%8d %-10s %4s %7d %12.2f %16.0f %12.2f %8.2fx %6.1f%% %5.2f..%-5.2f %6.2f\n",
+               count, eng_mode_name(cfg[c].mode), cfg[c].pin ? "yes" : "no", threads, t.median,
+               count / (t.median * 1e-6), b.median, sp.median, sp.pct, sp.min, sp.max,
+               o.median);
         if (csv)
-            fprintf(csv, "fleet,%s,%d,%d,%d,%d,%.4f,%.0f,%.4f,%.4f,%.4f,%.4f,%d\n",
-                    eng_mode_name(cfg[c].mode), count, cfg[c].workers, cfg[c].pin,
-                    smp[c][0].threads, t.median, count / (t.median * 1e-6), b.median, sp.median,
-                    sp.min, sp.max, n);
+            fprintf(csv, "fleet,%s,%d,%d,%d,%d,%.4f,%.0f,%.4f,%.4f,%.4f,%.4f,%d,%.3f\n",
+                    eng_mode_name(cfg[c].mode), count, cfg[c].workers, cfg[c].pin, threads,
+                    t.median, count / (t.median * 1e-6), b.median, sp.median, sp.min, sp.max,
+                    nr, o.median);
     }
+    printf("%8s %d samples, %d measured again (others above %.2f core)\n", "", samples, retried,
+           BENCH_BUSY_LIMIT);
 }
 
 /* One vehicle at 1 kHz, real time, for `seconds`: CPU time used (all
@@ -210,7 +281,8 @@ int bench_engine(const bench_opts *o)
             return 1;
         }
         fprintf(csv, "table,mode,vehicles,workers,pinned,threads,us_per_step,"
-                     "vehicle_steps_per_s,barrier_us,speedup,speedup_min,speedup_max,rounds\n");
+                     "vehicle_steps_per_s,barrier_us,speedup,speedup_min,speedup_max,rounds,"
+                     "others_cores\n");
     }
     eng_topo *topo = eng_topo_create();
     eng_topology info = eng_topo_info(topo);
@@ -223,16 +295,24 @@ int bench_engine(const bench_opts *o)
     static const int quick_counts[] = {1, 16, 256};
     const int *counts = o->quick ? quick_counts : full_counts;
     const int ncounts = o->quick ? 3 : 5;
-    const double budget = o->quick ? 0.05 : 1.0;
+    const double sample_s = o->quick ? 0.005 : SAMPLE_S;
     const int rounds = o->quick ? 3 : 7;
-    printf("# %d rounds interleaved per fleet size (serial, equations, equations pinned, fleet, "
-           "fleet pinned; again): us/step and barrier us are medians over the rounds, speed-up "
-           "the median of each round's serial/mode ratio, spread half its range\n\n",
-           rounds);
-    printf("%8s %-10s %4s %7s %12s %16s %12s %9s %7s\n", "vehicles", "mode", "pin", "threads",
-           "us/step", "vehicle-steps/s", "barrier us", "speed-up", "spread");
+    printf("# %d rounds per fleet size, serial around every mode (S E S Ep S F S Fp, S): each "
+           "sample a fresh fleet, %.0f ms of warm-up steps, then >= %d steps timed for about "
+           "%.2f s; us/step and barrier us medians over the samples, speed-up the median over "
+           "the rounds of (geometric mean of the serial samples before and after) / mode, "
+           "spread half the rounds' range (least..most); others: the median share of a core "
+           "other processes used during the samples (a sample above %.2f is measured again, "
+           "up to %d times)\n",
+           rounds, WARM_S * 1e3, MIN_STEPS, sample_s, BENCH_BUSY_LIMIT, BENCH_RETRIES);
+    printf("# placement: with --pin the caller is core 0 and fleet worker k core k mod %d (one "
+           "PU each, hwloc); an unpinned fleet's threads are the kernel's to place\n\n",
+           info.cores);
+    printf("%8s %-10s %4s %7s %12s %16s %12s %9s %7s %12s %6s\n", "vehicles", "mode", "pin",
+           "threads", "us/step", "vehicle-steps/s", "barrier us", "speed-up", "spread",
+           "least..most", "others");
     for (int c = 0; c < ncounts; c++)
-        fleet_rows(&v, counts[c], fleet_workers, rounds, budget, csv);
+        fleet_rows(&v, counts[c], fleet_workers, rounds, sample_s, csv);
     printf("\nbarrier us: mean time the stepping thread waits per round (serial mode has none).\n"
            "Rounds per rk4 step: equation mode with one block of vehicles (up to 64) 4 (stage\n"
            "events), with more blocks 10 (barriers); fleet mode 2.\n");
@@ -246,6 +326,9 @@ int bench_engine(const bench_opts *o)
                      "cpu_percent_of_one_core\n");
     realtime(&v, ENG_MODE_SERIAL, 0, secs, csv);
     realtime(&v, ENG_MODE_EQUATIONS, 6, secs, csv);
+    char load[64];
+    bench_load(load, sizeof load);
+    printf("# load average at the end: %s\n", load);
     if (csv && fio_commit(&csv_out) != 0) {
         perror(o->csv_path);
         return 1;

@@ -106,7 +106,10 @@ typedef struct eng_fleet_def {
     int workers;        /* threads besides the caller; 0 = serial. For
                            ENG_MODE_AUTO a negative value means "as many as
                            the cores allow" */
-    bool pin;           /* bind threads to cores (hwloc) */
+    bool pin;           /* bind threads to cores (hwloc); the creating thread
+                           (thread 0) is bound to core 0 until eng_fleet_destroy,
+                           which gives it back its former binding when called
+                           on that thread */
     dyn_integrator integrator;
     double dt;          /* s */
     dyn_env env;

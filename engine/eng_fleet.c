@@ -19,6 +19,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -82,6 +83,14 @@ struct eng_fleet {
     uint64_t bar_rounds;
     double bar_wait_s;
     uint64_t steps; /* steps taken: the n the controller is given */
+    /* With pin, the creating thread (thread 0) is bound to core 0 for the
+     * fleet's life; its binding before that, given back by destroy. Without
+     * it the caller stays on core 0 after the fleet is gone, and every
+     * thread it creates later inherits core 0: a later unpinned fleet's
+     * workers would share that one core with it. */
+    pthread_t creator;
+    cpu_set_t creator_cpus;
+    bool creator_saved;
 };
 
 static double now_s(void)
@@ -482,6 +491,9 @@ eng_fleet *eng_fleet_create(const eng_fleet_def *def, eng_error *err)
     eng_count_init(&f->eq_done, (uint32_t)(f->threads - 1), spin);
     if (def->pin) {
         char why[160];
+        f->creator = pthread_self();
+        f->creator_saved =
+            pthread_getaffinity_np(f->creator, sizeof f->creator_cpus, &f->creator_cpus) == 0;
         eng_topo_pin_self(f->topo, ENG_ROLE_DYNAMICS, 0, why, sizeof why);
         note_placement(f, "dynamics (thread 0)", why);
     }
@@ -530,6 +542,10 @@ void eng_fleet_destroy(eng_fleet *f)
             free(f->fail[t].items);
     if (f->topo)
         eng_topo_destroy(f->topo);
+    /* Only on the thread that was pinned (the engine's dynamics thread may
+     * have ended: then its binding ended with it). */
+    if (f->creator_saved && pthread_equal(f->creator, pthread_self()))
+        pthread_setaffinity_np(f->creator, sizeof f->creator_cpus, &f->creator_cpus);
     pthread_mutex_destroy(&f->placement_lock);
     free(f->fail);
     free(f->reasons);

@@ -2,6 +2,7 @@
  * Tests of the engine: hand-offs, fleets in every mode, the real-time
  * simulator's lifecycle, commands and recorder, and determinism. These are
  * the threaded tests: CI runs them under ThreadSanitizer. */
+#define _GNU_SOURCE /* pthread_getaffinity_np, CPU_SET */
 #include "harness.h"
 
 #include "dyn.h"
@@ -9,10 +10,12 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 static dyn_vehicle g_vehicle;
 
@@ -593,6 +596,53 @@ static int test_topology_and_pinning_do_not_fail(void)
     return 0;
 }
 
+/* A pinned fleet binds its creating thread to core 0 while it lives and
+ * gives the thread its binding back when destroyed: otherwise every thread
+ * created later (an unpinned fleet's workers) inherits core 0 and shares it
+ * (what made `bench engine`'s unpinned rows run on one core after the first
+ * pinned one). In a thread of its own, bound to every CPU first. */
+static void *pin_restore_main(void *arg)
+{
+    int *ok = arg;
+    cpu_set_t all, during, after;
+    CPU_ZERO(&all);
+    const long n = sysconf(_SC_NPROCESSORS_ONLN);
+    for (long c = 0; c < n && c < CPU_SETSIZE; c++)
+        CPU_SET((int)c, &all);
+    if (pthread_setaffinity_np(pthread_self(), sizeof all, &all) != 0)
+        return NULL;
+    cpu_set_t before;
+    pthread_getaffinity_np(pthread_self(), sizeof before, &before);
+    eng_fleet_def d = eng_fleet_default_def();
+    d.vehicle = nps();
+    d.count = 4;
+    d.mode = ENG_MODE_FLEET;
+    d.workers = 1;
+    d.pin = true;
+    eng_error err;
+    eng_fleet *f = eng_fleet_create(&d, &err);
+    if (!f)
+        return NULL;
+    eng_fleet_step(f);
+    pthread_getaffinity_np(pthread_self(), sizeof during, &during);
+    eng_fleet_destroy(f);
+    pthread_getaffinity_np(pthread_self(), sizeof after, &after);
+    printf("    CPUs of the creating thread: %d before, %d with the pinned fleet, %d after\n",
+           CPU_COUNT(&before), CPU_COUNT(&during), CPU_COUNT(&after));
+    *ok = CPU_EQUAL(&before, &after) && (n < 2 || CPU_COUNT(&during) <= CPU_COUNT(&before));
+    return NULL;
+}
+
+static int test_pinned_fleet_gives_the_caller_back(void)
+{
+    int ok = 0;
+    pthread_t t;
+    ENSURE(pthread_create(&t, NULL, pin_restore_main, &ok) == 0);
+    ENSURE(pthread_join(t, NULL) == 0);
+    ENSURE(ok);
+    return 0;
+}
+
 /* ---- the terrain thread -------------------------------------------------- */
 
 /* A 1025 x 1025 grid of rolling hills at 50 m spacing. */
@@ -716,5 +766,6 @@ const test_case test_engine_cases[] = {
     {"sim_reports_a_blow_up", test_sim_reports_a_blow_up},
     {"sim_stall_catches_up_or_slips", test_sim_stall_catches_up_or_slips},
     {"topology_and_pinning_do_not_fail", test_topology_and_pinning_do_not_fail},
+    {"pinned_fleet_gives_the_caller_back", test_pinned_fleet_gives_the_caller_back},
     {NULL, NULL},
 };
