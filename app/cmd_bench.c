@@ -59,12 +59,13 @@ int cmd_bench(int argc, char **argv)
                    {"gnc", bench_gnc}};
     for (size_t i = 0; i < sizeof benches / sizeof benches[0]; i++) {
         if (strcmp(pos[0], benches[i].name) == 0) {
+            bench_probe run;
+            bench_probe_start(&run);
             const int status = benches[i].fn(&o);
             /* The load the table was taken under, at its end too (the
-             * header has it at the start). */
-            char load[64];
-            bench_load(load, sizeof load);
-            printf("# load average at the end: %s\n", load);
+             * header has it at the start), and how much of a core other
+             * processes took while it ran. */
+            bench_print_footer(&run);
             return status;
         }
     }

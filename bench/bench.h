@@ -78,6 +78,11 @@ void bench_probe_start(bench_probe *p);
  * cannot be read; resolution one clock tick, 10 ms, over the sample). */
 double bench_probe_others(const bench_probe *p);
 
+/* A table's last line: the load average at its end and the share of a
+ * core other processes used over the whole run (from `run`, started with
+ * the table). */
+void bench_print_footer(const bench_probe *run);
+
 /* "uptime"'s load averages (1, 5, 15 min), for the table header; "?"
  * where /proc/loadavg cannot be read. */
 void bench_load(char *buf, unsigned long size);

@@ -138,3 +138,11 @@ double bench_probe_others(const bench_probe *p)
     const double others = (busy - p->busy) - (own_cpu_seconds() - p->own_cpu);
     return others > 0 ? others / wall : 0;
 }
+
+void bench_print_footer(const bench_probe *run)
+{
+    char load[64];
+    bench_load(load, sizeof load);
+    printf("# load average at the end: %s; other processes used %.2f of a core over the run\n",
+           load, bench_probe_others(run));
+}

@@ -114,6 +114,10 @@ static sample measure(const dyn_vehicle *v, int count, const config *c, long ste
                       int *retried)
 {
     sample best = measure_once(v, count, c, steps);
+    /* A machine busy all along (more retries than samples so far in the
+     * row) gains nothing from more: the spread and `others` say so. */
+    if (*retried > 8 * BENCH_RETRIES)
+        return best;
     for (int k = 0; k < BENCH_RETRIES && best.ok && best.others > BENCH_BUSY_LIMIT; k++) {
         const sample again = measure_once(v, count, c, steps);
         (*retried)++;
@@ -326,9 +330,6 @@ int bench_engine(const bench_opts *o)
                      "cpu_percent_of_one_core\n");
     realtime(&v, ENG_MODE_SERIAL, 0, secs, csv);
     realtime(&v, ENG_MODE_EQUATIONS, 6, secs, csv);
-    char load[64];
-    bench_load(load, sizeof load);
-    printf("# load average at the end: %s\n", load);
     if (csv && fio_commit(&csv_out) != 0) {
         perror(o->csv_path);
         return 1;

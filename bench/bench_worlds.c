@@ -96,15 +96,27 @@ int bench_worlds(const bench_opts *o)
     for (int k = 0; k < W_COUNT; k++)
         lowest[k] = -INFINITY;
     const int rounds = o->quick ? 2 : ROUNDS;
+    /* Each round starts with the sea and the next round's sea (or one more
+     * at the end) closes it: a world's ratio in a round is its time over
+     * the geometric mean of the sea's before and after it, so that a drift
+     * within the round cancels to first order. */
+    static const int order[W_COUNT] = {W_SEA, W_OPEN, W_POOL, W_BAY_FAR, W_BAY_NEAR};
+    double sea_after = 0;
     for (int r = 0; r < rounds; r++)
-        for (int k = 0; k < W_COUNT; k++)
+        for (int j = 0; j < W_COUNT; j++) {
+            const int k = order[j];
             us[k][r] = 1e6 * time_world(&v, envs[k], starts[k], n, &lowest[k]);
-    for (int r = 0; r < rounds; r++)
+        }
+    sea_after = 1e6 * time_world(&v, envs[W_SEA], starts[W_SEA], n, &lowest[W_SEA]);
+    for (int r = 0; r < rounds; r++) {
+        const double sea = bench_bracket(us[W_SEA][r], r + 1 < rounds ? us[W_SEA][r + 1] : sea_after);
         for (int k = 0; k < W_COUNT; k++)
-            ratio[k][r] = us[k][r] / us[W_SEA][r];
+            ratio[k][r] = k == W_SEA ? 1.0 : us[k][r] / sea;
+    }
     bench_print_header(o, "worlds: the cost of a step in each world (rk4, dt 0.01 s, one vehicle)");
     printf("# %ld steps a world a round (legs of 10 s straight and 10 s turning from the same "
-           "start), %d rounds interleaved (open sea pool bay bay ...)\n",
+           "start), %d rounds interleaved (sea open pool bay bay, sea ...; x sea: the world's time "
+           "over the geometric mean of the sea's before and after it in the round)\n",
            n, rounds);
     printf("# deepest the body origin went: bay rows %.1f m and %.1f m (the floor under the "
            "start %.1f m deep)\n",
