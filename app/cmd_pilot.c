@@ -3,6 +3,7 @@
  * (window, panels, input) and render/ (drawing); this is the command line. */
 #include "cli_util.h"
 #include "ui.h"
+#include "wld.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -41,10 +42,11 @@ int cmd_pilot(int argc, char **argv)
     const char *vehicle = NULL, *world = NULL, *tape = NULL, *record = NULL, *frames = NULL,
                *shot = NULL, *view = NULL, *size = NULL, *panels = NULL, *novsync = NULL,
                *full = NULL, *bay_posts = NULL, *help = NULL, *grid = NULL, *pin = NULL,
-               *verbose = NULL, *effects = NULL, *start = NULL, *heading = NULL;
+               *verbose = NULL, *effects = NULL, *start = NULL, *heading = NULL, *mode = NULL,
+               *workers = NULL, *no_auto = NULL, *ui_scale = NULL, *loop = NULL;
     const cli_flag flags[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default vehicles/nps_auv2.h)"},
-        {"--world", "W", &world, "bay | pool | flat | terrain:FILE (default bay)"},
+        {"--world", "W", &world, "bay | pool | open | sea | terrain:FILE (default bay)"},
         {"--tape", "F", &tape, "replay this tape"},
         {"--record", "F", &record, "record the run to this tape"},
         {"--frames", "N", &frames, "render N frames, print the median frame time, exit"},
@@ -57,8 +59,13 @@ int cmd_pilot(int argc, char **argv)
         {"--no-vsync", NULL, &novsync, "do not wait for the display's refresh"},
         {"--fullscreen", NULL, &full, "start full screen"},
         {"--bay-posts", "N", &bay_posts, "posts per side of the built-in bay (default 4097)"},
-        {"--pin", NULL, &pin, "place the dynamics, terrain and render threads on cores (hwloc)"},
-        {"--verbose", NULL, &verbose, "print where the threads run"},
+        {"--mode", "M", &mode, "serial | equations | fleet: how the dynamics step (default equations)"},
+        {"--workers", "N", &workers, "threads besides the dynamics thread (default 6: the six equation workers)"},
+        {"--no-auto-res", NULL, &no_auto, "fixed terrain levels (auto-resolution off)"},
+        {"--ui-scale", "X", &ui_scale, "panels and text scale, 0.5..4 (default: from the display)"},
+        {"--loop", NULL, &loop, "with --tape: play it again at its end"},
+        {"--pin", NULL, &pin, "place the dynamics, workers, terrain and render threads on cores (hwloc)"},
+        {"--verbose", NULL, &verbose, "print where the threads run, and the engine's figures on exit"},
         {"--start", "NAME|X,Y", &start,
          "start over a bay landmark (canyon_head, canyon_shelf_break, ...) or at X,Y m, "
          "20 m above the floor"},
@@ -77,13 +84,6 @@ int cmd_pilot(int argc, char **argv)
         return CLI_OK;
     if (rc != 0)
         return rc;
-    const char *x = getenv("DISPLAY"), *wl = getenv("WAYLAND_DISPLAY");
-    const bool have_display = (x && *x) || (wl && *wl);
-    if (!have_display && !frames) {
-        fprintf(stderr, "auvsim pilot: no display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
-                        "run 'auvsim demo' for the headless mission\n");
-        return CLI_NO_DISPLAY;
-    }
     ui_def d = ui_default_def();
     d.vehicle_path = vehicle;
     d.world = world ? world : "bay";
@@ -98,6 +98,58 @@ int cmd_pilot(int argc, char **argv)
     long nframes = 0;
     if (frames && cli_int("--frames", frames, &nframes) != 0)
         return CLI_USAGE;
+    if (frames && nframes < 1) {
+        fprintf(stderr, "auvsim pilot: --frames %ld: draw at least 1 frame (leave --frames out "
+                        "to fly interactively)\n", nframes);
+        return CLI_USAGE;
+    }
+    if (mode) {
+        d.mode = eng_mode_find(mode);
+        if (d.mode == ENG_MODE_COUNT || d.mode == ENG_MODE_AUTO) {
+            fprintf(stderr, "auvsim pilot: --mode: unknown mode '%s' (serial, equations, fleet)\n",
+                    mode);
+            return CLI_USAGE;
+        }
+    }
+    if (workers) {
+        long nw;
+        if (cli_int("--workers", workers, &nw) != 0)
+            return CLI_USAGE;
+        if (nw > 255) {
+            fprintf(stderr, "auvsim pilot: --workers %ld: at most 255\n", nw);
+            return CLI_USAGE;
+        }
+        d.workers = (int)nw;
+        /* As for run: --workers 0 alone is serial. */
+        if (nw == 0 && !mode)
+            d.mode = ENG_MODE_SERIAL;
+        if (nw == 0 && d.mode != ENG_MODE_SERIAL) {
+            fprintf(stderr, "auvsim pilot: --mode %s needs --workers 1 or more\n",
+                    eng_mode_name(d.mode));
+            return CLI_USAGE;
+        }
+    }
+    d.auto_res = !no_auto;
+    d.loop = loop != NULL;
+    if (ui_scale) {
+        double sc;
+        if (cli_double("--ui-scale", ui_scale, &sc) != 0)
+            return CLI_USAGE;
+        if (!(sc >= 0.5 && sc <= 4)) {
+            fprintf(stderr, "auvsim pilot: --ui-scale %g: must be 0.5 to 4\n", sc);
+            return CLI_USAGE;
+        }
+        d.ui_scale = sc;
+    }
+    {
+        /* A mistyped world is a usage error naming the worlds; only
+         * terrain:FILE or a path goes to the file system. */
+        char wmsg[512];
+        if (wld_check_name(d.world, wmsg, sizeof wmsg) != 0) {
+            fprintf(stderr, "auvsim pilot: --world: %s\n", wmsg);
+            return CLI_USAGE;
+        }
+    }
     if (bay_posts) {
         long bp;
         if (cli_int("--bay-posts", bay_posts, &bp) != 0)
@@ -142,6 +194,14 @@ int cmd_pilot(int argc, char **argv)
             fprintf(stderr, "auvsim pilot: --effects: %s\n", ferr);
             return CLI_USAGE;
         }
+    }
+    /* Usage errors first, then whether there is a display. */
+    const char *x = getenv("DISPLAY"), *wl = getenv("WAYLAND_DISPLAY");
+    const bool have_display = (x && *x) || (wl && *wl);
+    if (!have_display && !frames) {
+        fprintf(stderr, "auvsim pilot: no display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
+                        "run 'auvsim demo' for the headless mission\n");
+        return CLI_NO_DISPLAY;
     }
     /* Without a display, --frames draws headless (EGL surfaceless, no X
      * server needed); with one, in a window. */

@@ -16,6 +16,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -530,6 +531,21 @@ static void format_number(double v, char *buf, size_t size)
     }
 }
 
+/* A time stamp: the shortest decimal within 4 ulps of t. A step's time is
+ * n dt in floating point (351 * 0.01 = 3.5100000000000002); the decimal
+ * 3.51 is 1 ulp away, and the player matches stamps to steps within a
+ * millionth of a step, so it reads back as the same step. */
+static void format_time(double t, char *buf, size_t size)
+{
+    const double tol = 4 * DBL_EPSILON * fabs(t);
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(buf, size, "%.*g", prec, t);
+        if (fabs(strtod(buf, NULL) - t) <= tol && !strchr(buf, 'e'))
+            return;
+    }
+    format_number(t, buf, size);
+}
+
 /* An angle in radians as the shortest decimal of degrees that the parser
  * turns back into exactly the same radians (when one exists). */
 static void format_degrees(double rad, char *buf, size_t size)
@@ -626,7 +642,7 @@ int dyn_tape_writer_command(dyn_tape_writer *w, double t, const dyn_command *cmd
     if (t < w->last_t)
         t = w->last_t; /* a tape's times never decrease */
     char num[40];
-    format_number(t, num, sizeof num);
+    format_time(t, num, sizeof num);
     int bad = fputs(num, w->f) < 0;
     for (int a = 0; a < DYN_ACT_COUNT; a++) {
         if (cmd->act[a] == w->last_cmd[a] || !isfinite(cmd->act[a]))
@@ -647,7 +663,7 @@ int dyn_tape_writer_close(dyn_tape_writer *w, double end_t)
     if (!(end_t >= w->last_t))
         end_t = w->last_t;
     char num[40];
-    format_number(end_t, num, sizeof num);
+    format_time(end_t, num, sizeof num);
     int bad = fprintf(w->f, "end %s\n", num) < 0;
     bad |= fflush(w->f) != 0;
     bad |= fclose(w->f) != 0;

@@ -139,14 +139,18 @@ const char *eng_fleet_frozen_reason(const eng_fleet *f, int i);
 eng_mode eng_fleet_mode(const eng_fleet *f);
 int eng_fleet_threads(const eng_fleet *f); /* threads stepping, caller included */
 const char *eng_fleet_reason(const eng_fleet *f);
-/* Where each thread runs after --pin ("dynamics on core 0, ..."), or why not. */
+/* Where each thread runs after --pin ("dynamics on core 0, ..."), or why not.
+ * The workers write it as they start: eng_fleet_placement is for the
+ * fleet's own thread; any other thread copies it (under its lock). */
 const char *eng_fleet_placement(const eng_fleet *f);
+void eng_fleet_placement_copy(const eng_fleet *f, char *buf, size_t size);
 
-/* Barrier statistics: rounds waited and the mean time per round measured by
- * the coordinating thread (s). */
+/* Barrier statistics: rounds waited, and the mean and the worst time per
+ * round measured by the coordinating thread (s). The fleet's own thread. */
 typedef struct eng_barrier_stats {
     uint64_t rounds;
     double mean_wait_s;
+    double max_wait_s;
 } eng_barrier_stats;
 eng_barrier_stats eng_fleet_barrier_stats(const eng_fleet *f);
 
@@ -192,6 +196,20 @@ void eng_queue_pop(eng_queue *q);
  * Snapshots out: a lock-free triple buffer
  * ---------------------------------------------------------------------- */
 
+/* How the dynamics thread and its fleet run, measured on the dynamics
+ * thread and published with every snapshot (so a reader never races the
+ * writer): the Engine panel and `pilot --verbose` show it. */
+typedef struct eng_run_stats {
+    int mode;               /* eng_mode the fleet runs as (AUTO resolved) */
+    int threads;            /* threads stepping: the dynamics thread + workers */
+    uint64_t bar_rounds;    /* barrier (or stage hand-off) rounds since start */
+    double rounds_per_step; /* bar_rounds / steps */
+    double bar_mean_wait_s; /* the dynamics thread's mean wait per round */
+    double bar_max_wait_s;  /* and its worst */
+    double cpu_share;       /* dynamics thread CPU time / wall time, last ~0.5 s */
+    double step_mean_s;     /* wall time of eng_fleet_step, mean over the last ~0.5 s */
+} eng_run_stats;
+
 /* Everything the render thread and the panels read of one step. */
 typedef struct eng_snapshot {
     uint64_t step;      /* steps taken since start */
@@ -208,6 +226,8 @@ typedef struct eng_snapshot {
     double real_time_factor; /* measured: sim seconds per wall second */
     uint64_t late_steps;    /* steps that ran late (host stalls) */
     double slipped_s;       /* sim time given up after stalls */
+    double wall_s;          /* CLOCK_MONOTONIC when published: a reader's age of it */
+    eng_run_stats run;      /* the threads as they run (the Engine panel) */
 } eng_snapshot;
 
 /* Three slots; the writer always has one, the reader one, and the third is

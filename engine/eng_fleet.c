@@ -80,7 +80,7 @@ struct eng_fleet {
     pthread_mutex_t placement_lock;
 
     uint64_t bar_rounds;
-    double bar_wait_s;
+    double bar_wait_s, bar_wait_max_s;
 };
 
 static double now_s(void)
@@ -140,13 +140,21 @@ static void block_range(const eng_fleet *f, int b, int *lo, int *hi)
         *hi = f->count;
 }
 
+/* One round's wait of thread 0, for eng_fleet_barrier_stats. */
+static void note_wait(eng_fleet *f, double w)
+{
+    f->bar_wait_s += w;
+    f->bar_rounds++;
+    if (w > f->bar_wait_max_s)
+        f->bar_wait_max_s = w;
+}
+
 static void wait_bar(eng_fleet *f, int thread)
 {
     if (thread == 0) {
         double t0 = now_s();
         eng_barrier_wait(&f->bar);
-        f->bar_wait_s += now_s() - t0;
-        f->bar_rounds++;
+        note_wait(f, now_s() - t0);
     } else {
         eng_barrier_wait(&f->bar);
     }
@@ -277,8 +285,7 @@ static void step_one_block(eng_fleet *f)
         eng_event_post(&f->kin_ready);
         double t0 = now_s();
         eng_count_wait(&f->eq_done);
-        f->bar_wait_s += now_s() - t0;
-        f->bar_rounds++;
+        note_wait(f, now_s() - t0);
         live -= stage_range(f, 0, 0, f->count, k, stages);
     }
 }
@@ -539,6 +546,15 @@ eng_mode eng_fleet_mode(const eng_fleet *f) { return f->mode; }
 int eng_fleet_threads(const eng_fleet *f) { return f->threads; }
 const char *eng_fleet_reason(const eng_fleet *f) { return f->reason; }
 const char *eng_fleet_placement(const eng_fleet *f) { return f->placement; }
+
+void eng_fleet_placement_copy(const eng_fleet *f, char *buf, size_t size)
+{
+    /* The lock is the fleet's; copying under it changes nothing observable. */
+    pthread_mutex_t *lock = (pthread_mutex_t *)&f->placement_lock;
+    pthread_mutex_lock(lock);
+    snprintf(buf, size, "%s", f->placement);
+    pthread_mutex_unlock(lock);
+}
 void eng_fleet_set_vehicle(eng_fleet *f, const dyn_vehicle *v) { f->vehicle = *v; }
 int eng_fleet_frozen_count(const eng_fleet *f) { return f->frozen_count; }
 
@@ -549,7 +565,8 @@ const char *eng_fleet_frozen_reason(const eng_fleet *f, int i)
 
 eng_barrier_stats eng_fleet_barrier_stats(const eng_fleet *f)
 {
-    eng_barrier_stats s = {f->bar_rounds, f->bar_rounds ? f->bar_wait_s / f->bar_rounds : 0};
+    eng_barrier_stats s = {f->bar_rounds, f->bar_rounds ? f->bar_wait_s / f->bar_rounds : 0,
+                           f->bar_wait_max_s};
     return s;
 }
 

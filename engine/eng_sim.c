@@ -129,10 +129,33 @@ typedef struct pacing {
     uint64_t n_ref;
     uint64_t late;
     double slipped;
-    /* real-time factor over the last ~0.5 s */
+    /* real-time factor, CPU share and step time over the last ~0.5 s */
     double rtf_wall, rtf;
     uint64_t rtf_n;
+    double cpu_ref, cpu_share;
+    double step_sum, step_mean;
 } pacing;
+
+static double thread_cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+/* The run statistics of the snapshot (dynamics thread). */
+static void run_stats(const eng_sim *s, uint64_t n, const pacing *pc, eng_run_stats *o)
+{
+    const eng_barrier_stats b = eng_fleet_barrier_stats(s->fleet);
+    o->mode = (int)eng_fleet_mode(s->fleet);
+    o->threads = eng_fleet_threads(s->fleet);
+    o->bar_rounds = b.rounds;
+    o->rounds_per_step = n ? (double)b.rounds / (double)n : 0;
+    o->bar_mean_wait_s = b.mean_wait_s;
+    o->bar_max_wait_s = b.max_wait_s;
+    o->cpu_share = pc->cpu_share;
+    o->step_mean_s = pc->step_mean;
+}
 
 static void pacing_reset(pacing *p, uint64_t n)
 {
@@ -158,6 +181,8 @@ static void publish(eng_sim *s, uint64_t n, bool paused, const pacing *pc)
     o->real_time_factor = pc->rtf;
     o->late_steps = pc->late;
     o->slipped_s = pc->slipped;
+    run_stats(s, n, pc, &o->run);
+    o->wall_s = now_s();
     eng_triple_publish(&s->snaps);
 }
 
@@ -275,6 +300,7 @@ static void *dynamics_main(void *arg)
     pacing pc = {.scale = s->def.time_scale};
     pacing_reset(&pc, 0);
     pc.rtf_wall = pc.wall_ref;
+    pc.cpu_ref = thread_cpu_s();
     const int max_catch = s->def.max_catch_up > 0 ? s->def.max_catch_up : 10;
     bool paused = s->def.start_paused;
     uint64_t n = 0;
@@ -308,7 +334,9 @@ static void *dynamics_main(void *arg)
                 pc.late++;
             }
         }
+        const double s0 = now_s();
         int newly = eng_fleet_step(fleet);
+        pc.step_sum += now_s() - s0;
         n++;
         if (newly) {
             for (int i = 0; i < count; i++) {
@@ -325,7 +353,12 @@ static void *dynamics_main(void *arg)
             s->def.hook(s->def.hook_user, n, &states[0]);
         const double w = now_s();
         if (w - pc.rtf_wall > 0.5) {
+            const double cpu = thread_cpu_s();
             pc.rtf = (double)(n - pc.rtf_n) * dt / (w - pc.rtf_wall);
+            pc.cpu_share = (cpu - pc.cpu_ref) / (w - pc.rtf_wall);
+            pc.step_mean = n > pc.rtf_n ? pc.step_sum / (double)(n - pc.rtf_n) : 0;
+            pc.cpu_ref = cpu;
+            pc.step_sum = 0;
             pc.rtf_wall = w;
             pc.rtf_n = n;
         }

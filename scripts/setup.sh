@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(
   build-essential cmake pkg-config git python3 python3-numpy
-  libsdl2-dev libsdl2-ttf-dev libepoxy-dev libcglm-dev libhwloc-dev
+  libsdl2-dev libsdl2-ttf-dev libx11-dev libepoxy-dev libcglm-dev libhwloc-dev
   libgdal-dev libjson-c-dev libstb-dev libfontconfig-dev fonts-dejavu-core libcairo2-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth parallel
 )

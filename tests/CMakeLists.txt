@@ -8,6 +8,8 @@ add_executable(auvsim_tests
   test_terrain.c
   test_render.c
   test_ui.c
+  test_ui_pilot.c
+  test_ui_x11.c
   test_constraints.c
   test_mosaic.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -34,6 +36,11 @@ foreach(mod render ui)
   set_tests_properties(${mod} PROPERTIES LABELS "gl" ENVIRONMENT
     "MESA_SHADER_CACHE_DISABLE=true;SDL_VIDEODRIVER=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp;GLIBC_TUNABLES=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=1073741824")
 endforeach()
+# The window in a real X11 window without a window manager (issue 19):
+# full screen and vsync as the server has them.
+add_test(NAME ui_x11 COMMAND xvfb-run -a -s "-screen 0 1600x900x24" $<TARGET_FILE:auvsim_tests> ui_x11)
+set_tests_properties(ui_x11 PROPERTIES LABELS "gl" ENVIRONMENT
+  "MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
 # auvsim pilot --frames as a user runs it, headless: frames, median, PNG.
 add_test(NAME pilot_frames COMMAND env -u DISPLAY -u WAYLAND_DISPLAY $<TARGET_FILE:auvsim> pilot
   --frames 8 --bay-posts 257 --panels all --screenshot ${CMAKE_CURRENT_BINARY_DIR}/pilot_frames.png)

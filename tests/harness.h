@@ -43,6 +43,8 @@ extern const test_case test_mosaic_cases[]; /* tiles:DIR, written with GDAL */
 extern const test_case test_engine_cases[]; /* threaded: run under TSan in CI */
 extern const test_case test_render_cases[]; /* GL: headless EGL on llvmpipe */
 extern const test_case test_ui_cases[];     /* GL + synthetic SDL events */
+extern const test_case test_ui_pilot_cases[]; /* the window as a user tries it */
+extern const test_case test_ui_x11_cases[]; /* an X11 window: run under xvfb-run */
 extern const test_case test_constraints_cases[]; /* surface, pool, sea floor */
 
 /* Directory holding the source tree (for vehicles/ and ../shared/data). */

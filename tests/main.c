@@ -47,6 +47,8 @@ static const struct {
     {"engine", test_engine_cases},
     {"render", test_render_cases},
     {"ui", test_ui_cases},
+    {"ui", test_ui_pilot_cases},
+    {"ui_x11", test_ui_x11_cases},
     {"constraints", test_constraints_cases},
 };
 

@@ -46,6 +46,24 @@ grep_in err "unknown option '--nosuch'" "unknown flag message"
 # pilot with no display: message, exit 3.
 expect 3 "pilot without a display" -- env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot
 grep_in err "no display" "pilot says there is no display"
+# Usage errors before anything opens (issue 19 items 8 and 9, issue 22).
+expect 2 "pilot --frames 0" -- env -u DISPLAY "$AUVSIM" pilot --frames 0
+grep_in err "at least 1 frame" "pilot --frames 0 says why"
+expect 2 "pilot --world bogus" -- env -u DISPLAY "$AUVSIM" pilot --world bogus --frames 1
+grep_in err "unknown world 'bogus' \(open, sea, pool, bay, terrain:FILE\)" "pilot names the worlds"
+expect 2 "pilot --world bogus, no display" -- env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot --world bogus
+expect 1 "pilot --world terrain:missing" -- env -u DISPLAY "$AUVSIM" pilot --world terrain:/nonexistent.asc --frames 1
+expect 2 "pilot --mode bogus" -- env -u DISPLAY "$AUVSIM" pilot --mode bogus --frames 1
+grep_in err "serial, equations, fleet" "pilot --mode names the modes"
+expect 2 "pilot --mode equations --workers 0" -- env -u DISPLAY "$AUVSIM" pilot --mode equations --workers 0 --frames 1
+expect 2 "pilot --ui-scale 9" -- env -u DISPLAY "$AUVSIM" pilot --ui-scale 9 --frames 1
+# --verbose reports the engine on exit: six equation workers by default.
+expect 0 "pilot --verbose" -- env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot --frames 3 --bay-posts 257 --verbose
+grep_in err "Mode +equations: dynamics \+ 6 workers" "pilot --verbose: six equation workers"
+grep_in err "Barrier rounds +[1-9][.][0-9]+ a step" "pilot --verbose: barrier rounds"
+grep_in err "Late steps" "pilot --verbose: late steps"
+expect 0 "pilot --mode serial --verbose" -- env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot --frames 3 --bay-posts 257 --mode serial --verbose
+grep_in err "Mode +serial: the dynamics thread alone" "pilot --mode serial"
 
 # run: the interfaces.md example tape, default vehicle, CSV.
 cat >"$T/ex.tape" <<'TAPE'

@@ -93,10 +93,12 @@ static int test_rudder_control(void)
     int rc[4];
     ENSURE(ui_row_rect(a, UI_PANEL_CONTROLS, row, rc));
     const double lim = ui_vehicle(a)->act_max[DYN_ACT_RUDDER];
-    /* The slider spans x + 100 .. x + w - 6; click at 75 %. */
-    const int sx = rc[0] + 100, sw = rc[2] - 106;
+    /* Click at 25 % of the slider's bar: left of centre is to port, a
+     * positive rudder. */
+    int bar[4];
+    ENSURE(ui_slider_rect(a, UI_PANEL_CONTROLS, row, bar));
     unsigned long sent = ui_commands_sent(a);
-    push_click(sx + sw * 3 / 4, rc[1] + rc[3] / 2);
+    push_click(bar[0] + bar[2] / 4, rc[1] + rc[3] / 2);
     ENSURE(ui_pump(a));
     ENSURE(ui_commands_sent(a) == sent + 1);
     const double want = 0.5 * lim;

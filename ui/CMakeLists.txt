@@ -6,8 +6,12 @@ add_library(auvsim_ui STATIC
   ui_app.c
   ui_panels.c
   ui_map.c
+  ui_layout.c
+  ui_engine.c
   ui_platform_sdl.c)
 add_library(auvsim::ui ALIAS auvsim_ui)
 target_include_directories(auvsim_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(auvsim_ui PRIVATE auvsim_flags PkgConfig::SDL2
+# X11: the window's real size (SDL's follows full-screen requests nobody granted).
+pkg_check_modules(X11 REQUIRED IMPORTED_TARGET x11)
+target_link_libraries(auvsim_ui PRIVATE auvsim_flags PkgConfig::SDL2 PkgConfig::X11
   PUBLIC auvsim_render auvsim_engine auvsim_world Threads::Threads m)

@@ -50,6 +50,7 @@ typedef enum ui_panel_id {
     UI_PANEL_TERRAIN,
     UI_PANEL_COEFFICIENTS,
     UI_PANEL_FORCES,
+    UI_PANEL_ENGINE,   /* the threads as they run (issue 22) */
     UI_PANEL_COUNT
 } ui_panel_id;
 
@@ -117,7 +118,14 @@ typedef struct ui_def {
     unsigned panels;           /* visible panels: bit per ui_panel_id */
     double time_scale;         /* 1 = real time */
     bool pin;                  /* place the dynamics, terrain and render threads (hwloc) */
-    bool verbose;              /* print where the threads run (stderr) */
+    bool verbose;              /* print where the threads run (stderr), and the
+                                  Engine panel's figures on exit */
+    eng_mode mode;             /* the sim's fleet mode (default ENG_MODE_EQUATIONS) */
+    int workers;               /* threads besides the dynamics thread (default 6:
+                                  the six equation workers; serial ignores it) */
+    bool auto_res;             /* terrain auto-resolution from the frame time (default on) */
+    double ui_scale;           /* panels and text; 0: from the display (high-DPI) */
+    bool loop;                 /* play a tape again from its start at its end */
     unsigned effects;          /* REN_FX_* bits the scene starts with (default all) */
     const char *start;         /* NULL, a bay landmark ("canyon_head", ...) or "X,Y" (m) */
     double start_heading;      /* rad from north, with start */
@@ -165,6 +173,10 @@ bool ui_quit_requested(const ui_app *a);
  * pixels; false when hidden. For tests that click on controls. */
 bool ui_panel_rect(const ui_app *a, ui_panel_id p, int rect[4]);
 bool ui_row_rect(const ui_app *a, ui_panel_id p, int row, int rect[4]);
+/* The bar of a slider row (x, y, w, h); false when not a shown slider. */
+bool ui_slider_rect(const ui_app *a, ui_panel_id p, int row, int rect[4]);
+/* The panel drawn in front at (x, y) (the one a click goes to), or -1. */
+int ui_panel_at(const ui_app *a, int x, int y);
 /* Row index of a named row ("rudder", "record", "Xudot", ...), or -1. */
 int ui_row_find(const ui_app *a, ui_panel_id p, const char *name);
 /* The status line (the newest engine message or UI notice), and the
@@ -173,6 +185,16 @@ const char *ui_status(const ui_app *a);
 const eng_snapshot *ui_snapshot(const ui_app *a);
 /* Commands the UI has sent since create (for tests and the frames panel). */
 unsigned long ui_commands_sent(const ui_app *a);
+/* Where the camera was for the last frame (world NED, m), and the window's
+ * size in pixels as the app lays it out. */
+void ui_camera_eye(const ui_app *a, double eye[3]);
+void ui_size(const ui_app *a, int *width, int *height);
+bool ui_playing(const ui_app *a);
+bool ui_vsync(const ui_app *a); /* what the Vsync box shows */
+/* The Engine panel's lines (mode, threads and placement, barrier rounds and
+ * waits, CPU share, late steps and slip, frame age) as text, one per line,
+ * from the last snapshot drawn: the panel and `pilot --verbose` on exit. */
+void ui_engine_report(const ui_app *a, char *buf, size_t size);
 
 #ifdef __cplusplus
 }

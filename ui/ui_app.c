@@ -40,6 +40,11 @@ ui_def ui_default_def(void)
     d.vsync = true;
     d.time_scale = 1.0;
     d.effects = REN_FX_ALL;
+    /* The design card's shape: six equation workers at barriers feeding
+     * the dynamics thread (engine.md says why it costs little at 100 Hz). */
+    d.mode = ENG_MODE_EQUATIONS;
+    d.workers = 6;
+    d.auto_res = true;
     return d;
 }
 
@@ -117,7 +122,8 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     eng_sim_def d = eng_sim_default_def();
     d.fleet.vehicle = &a->veh;
     d.fleet.count = 1;
-    d.fleet.mode = ENG_MODE_SERIAL;
+    d.fleet.mode = a->def.mode;
+    d.fleet.workers = a->def.mode == ENG_MODE_SERIAL ? 0 : a->def.workers;
     d.fleet.pin = a->def.pin;
     /* The world bounds the vehicle: the free surface, the pool's walls and
      * floor, or the sea floor under it (world/, as auvsim run flies it). */
@@ -128,6 +134,12 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     d.start_paused = a->paused;
     d.tape = tape;
     d.record_path = record;
+    /* A replay ends with its tape: the sim stops there and the UI says so
+     * (ui_pump), instead of flying on under PLAY for ever. */
+    if (tape) {
+        const double end = dyn_tape_duration(tape);
+        d.stop_at = end > 0 ? end : 1e-9;
+    }
     d.vehicle_name = a->veh.name[0] ? a->veh.name : "NPS AUV II";
     eng_error err;
     eng_sim *s = eng_sim_create(&d, &err);
@@ -141,6 +153,9 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     a->cmd = *cmd;
     a->recording = record != NULL;
     a->playing = tape != NULL;
+    a->tape_ended = false;
+    a->tape_end_t = tape ? d.stop_at : 0;
+    a->def_dt = d.fleet.dt;
     snapshot_from_state(a, init, cmd);
     pthread_mutex_unlock(&a->lock);
     eng_sim_destroy(old);
@@ -192,13 +207,28 @@ static void default_record_path(ui_app *a)
     strftime(a->record_path, sizeof a->record_path, "pilot-%Y%m%d-%H%M%S.tape", &tm);
 }
 
+/* What an actuator cannot resolve: a fin's first-order lag decays towards
+ * zero for ever (3e-156 rad after a while), which means nothing on a
+ * servo. Below these the state a recording starts from (its init line) is
+ * zero: 1e-6 deg for a fin, 1e-6 rpm for the propeller. */
+static void zero_below_resolution(dyn_state *st)
+{
+    for (int k = 0; k < DYN_ACT_COUNT; k++) {
+        const double res = k == DYN_ACT_RPM ? 1e-6 : 1e-6 * DYN_DEG;
+        if (fabs(st->act[k]) < res)
+            st->act[k] = 0;
+    }
+}
+
 static void do_record(ui_app *a, bool on)
 {
     if (on == a->recording)
         return;
     if (!a->record_path[0])
         default_record_path(a);
-    if (restart_sim(a, &a->snap.state, &a->cmd, NULL, on ? a->record_path : NULL) == 0)
+    dyn_state from = a->snap.state;
+    zero_below_resolution(&from);
+    if (restart_sim(a, &from, &a->cmd, NULL, on ? a->record_path : NULL) == 0)
         status(a, on ? "recording to %s" : "recorded %s", a->record_path);
 }
 
@@ -252,10 +282,14 @@ static void set_param(ui_app *a, int id, double v)
 static void vehicle_save(ui_app *a, const char *path)
 {
     dyn_error err;
-    if (dyn_vehicle_save(a->doc, &a->veh, path, &err) != 0)
+    if (dyn_vehicle_save(a->doc, &a->veh, path, &err) != 0) {
         status(a, "%s", err.msg);
-    else
-        status(a, "vehicle saved to %s", path);
+        return;
+    }
+    /* The file the user chose is the vehicle's file from now on: the rows
+     * show it and the next Save to offers it. */
+    snprintf(a->vehicle_path, sizeof a->vehicle_path, "%s", path);
+    status(a, "vehicle saved to %s", path);
 }
 
 static void vehicle_load(ui_app *a, const char *path)
@@ -305,11 +339,26 @@ static void terrain_apply(ui_app *a)
     }
 }
 
+/* V and the Vsync box: ask for the other state. The box shows what the
+ * driver has: where there is no window (headless) nothing changes, and the
+ * render thread puts the box back when the driver refuses. */
+static void toggle_vsync(ui_app *a)
+{
+    if (!a->plat || !ui_platform_has_window(a->plat)) {
+        status(a, "vsync: no window (headless drawing does not wait for a display)");
+        return;
+    }
+    a->vsync = !a->vsync;
+    a->vsync_wanted = a->vsync;
+}
+
 static void set_view(ui_app *a, ren_view v)
 {
     if (v == REN_VIEW_DETACHED) {
+        /* Stay where the orbit camera was: from the cockpit (or above in
+         * the satellite view) the last eye is inside the hull or far up. */
         a->detached_eye = a->last_eye;
-        a->have_detached = true;
+        a->have_detached = a->view == REN_VIEW_ORBIT || a->view == REN_VIEW_DETACHED;
     }
     const bool was_sat = a->view == REN_VIEW_SATELLITE;
     a->view = v;
@@ -325,11 +374,16 @@ void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac)
     switch (row->kind) {
     case UI_ROW_SLIDER: {
         int act = row->key == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : row->key;
-        double lim = a->veh.act_max[act];
-        if (isfinite(frac))
-            set_slider(a, row->key, (frac * 2 - 1) * lim);
-        else if (dir)
-            nudge(a, row->key, dir * (act == DYN_ACT_RPM ? 50.0 : 2.0 * DYN_DEG));
+        if (isfinite(frac)) {
+            if (a->playing)
+                a->cmd = a->snap.cmd; /* take over from the tape */
+            set_slider(a, row->key, ui_slider_value_of(a, row->key, frac));
+        } else if (dir) {
+            /* Left / Right move the knob that way (the rudder's runs
+             * starboard to the right: a negative rudder). */
+            const double step = act == DYN_ACT_RPM ? 50.0 : 2.0 * DYN_DEG;
+            nudge(a, row->key, (row->key == DYN_ACT_RUDDER ? -dir : dir) * step);
+        }
         break;
     }
     case UI_ROW_PARAM:
@@ -350,7 +404,7 @@ void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac)
             snprintf(a->edit_buf, sizeof a->edit_buf, "%s", row->value);
         else
             snprintf(a->edit_buf, sizeof a->edit_buf, "%s",
-                     row->key == UI_ACT_TAPE_FILE       ? a->tape_path
+                     row->key == UI_ACT_TAPE_FILE       ? (a->tape_path[0] ? a->tape_path : a->record_path)
                      : row->key == UI_ACT_RECORD + 1000 ? a->record_path
                                                         : a->vehicle_path);
         if (a->plat)
@@ -361,7 +415,7 @@ void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac)
     default: {
         const int k = row->key;
         if (k >= UI_ACT_SHOW_PANEL && k < UI_ACT_SHOW_PANEL + UI_PANEL_COUNT) {
-            a->panel[k - UI_ACT_SHOW_PANEL].visible = !a->panel[k - UI_ACT_SHOW_PANEL].visible;
+            ui_show_panel(a, k - UI_ACT_SHOW_PANEL, !a->panel[k - UI_ACT_SHOW_PANEL].visible);
             break;
         }
         switch (k) {
@@ -419,9 +473,8 @@ void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac)
         case UI_ACT_FX + REN_FX_SNOW: case UI_ACT_FX + REN_FX_ABSORB:
         case UI_ACT_FX + REN_FX_CAUSTICS: case UI_ACT_FX + REN_FX_SURFACE:
         case UI_ACT_FX + REN_FX_LOD: a->fx ^= 1u << (row->key - UI_ACT_FX); break;
-        case UI_ACT_VSYNC:
-            a->vsync = !a->vsync;
-            break;
+        case UI_ACT_VSYNC: toggle_vsync(a); break;
+        case UI_ACT_LOOP: a->loop = !a->loop; break;
         default: break;
         }
     }
@@ -478,6 +531,7 @@ static int ren_setup(ui_app *a, char *err, size_t n)
     ren_def rd = ren_default_def();
     rd.width = a->width;
     rd.height = a->height;
+    rd.font_px = ui_px(a, rd.font_px);
     rd.backend = a->plat && ui_platform_has_window(a->plat) ? REN_BACKEND_CURRENT : REN_BACKEND_HEADLESS;
     if (rd.backend == REN_BACKEND_CURRENT && ui_platform_make_current(a->plat) != 0) {
         snprintf(err, n, "cannot make the window's GL context current");
@@ -485,8 +539,12 @@ static int ren_setup(ui_app *a, char *err, size_t n)
     }
     if (rd.backend == REN_BACKEND_CURRENT) {
         ui_platform_drawable_size(a->plat, &rd.width, &rd.height);
+        /* The box shows what the driver has, whatever was asked. */
         ui_platform_set_vsync(a->plat, a->vsync);
-        a->vsync_applied = a->vsync;
+        const bool now_on = ui_platform_vsync_on(a->plat);
+        pthread_mutex_lock(&a->lock);
+        a->vsync = a->vsync_applied = now_on;
+        pthread_mutex_unlock(&a->lock);
     }
     ren_error re;
     ren_ctx *r = ren_create(&rd, &re);
@@ -501,6 +559,7 @@ static int ren_setup(ui_app *a, char *err, size_t n)
     a->line_h = ren_text_height(r);
     a->width = rd.width;
     a->height = rd.height;
+    ui_layout(a); /* with the font's real line height */
     pthread_mutex_unlock(&a->lock);
     return 0;
 }
@@ -517,6 +576,17 @@ static void warn_defaulted(ui_app *a)
             a->vehicle_path, n, n == 1 ? "" : "s", n == 1 ? "its" : "their", n == 1 ? "" : "s",
             names);
     status(a, "warning: %d name%s left at default: %s", n, n == 1 ? "" : "s", names);
+}
+
+/* Which panels start shown: --panels, else master, controls,
+ * performance and frames. */
+static void default_panels(ui_app *a)
+{
+    for (int i = 0; i < UI_PANEL_COUNT; i++)
+        a->panel[i].visible = a->def.panels ? (a->def.panels >> i) & 1u
+                                            : i == UI_PANEL_MASTER || i == UI_PANEL_CONTROLS ||
+                                                  i == UI_PANEL_PERFORMANCE || i == UI_PANEL_FRAMES;
+    ui_layout(a);
 }
 
 ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
@@ -541,7 +611,11 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
     atomic_init(&a->render_done, false);
     a->width = def->width > 0 ? def->width : 1280;
     a->height = def->height > 0 ? def->height : 720;
-    a->line_h = 17;
+    a->scale = def->ui_scale > 0 ? def->ui_scale : 1.0;
+    a->line_h = ui_px(a, 17);
+    a->loop = def->loop;
+    for (int i = 0; i < UI_PANEL_COUNT; i++)
+        a->zorder[i] = i;
     a->focus = -1;
     a->drag_panel = -1;
     a->drag_slider_panel = -1;
@@ -549,7 +623,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
     a->orbit = ren_orbit_default();
     a->time_scale = def->time_scale > 0 ? def->time_scale : 1.0;
     a->trail = true;
-    a->vsync = def->vsync;
+    a->vsync = a->vsync_wanted = def->vsync;
     a->fullscreen = def->fullscreen;
     a->help = def->help;
     a->wire = def->grid;
@@ -613,6 +687,8 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         eng_terrain_def td = eng_terrain_default_def();
         td.grid = &a->world.grid;
         td.pin = def->pin;
+        td.settings.auto_res = def->auto_res;
+        a->auto_target_ms = td.auto_params.target_ms;
         a->tset = td.settings;
         eng_error ee;
         a->terrain = eng_terrain_create(&td, &ee);
@@ -644,7 +720,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
     }
     if (def->record_path)
         snprintf(a->record_path, sizeof a->record_path, "%s", def->record_path);
-    ui_panels_default_layout(a);
+    default_panels(a);
     if (restart_sim(a, &init, &cmd, a->have_tape ? &a->tape : NULL, def->record_path) != 0) {
         snprintf(err, err_size, "%s", a->status);
         ui_destroy(a);
@@ -657,9 +733,15 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         ui_destroy(a);
         return NULL;
     }
-    if (ui_platform_has_window(a->plat))
+    if (ui_platform_has_window(a->plat)) {
         ui_platform_drawable_size(a->plat, &a->width, &a->height);
-    ui_panels_default_layout(a);
+        /* High-DPI: a drawable larger than the window's points. */
+        if (!(def->ui_scale > 0)) {
+            a->scale = ui_platform_pixel_ratio(a->plat);
+            a->line_h = ui_px(a, 17);
+        }
+    }
+    ui_layout(a);
     if (a->view == REN_VIEW_SATELLITE)
         terrain_apply(a);
     if (!def->threaded && ren_setup(a, err, err_size) != 0) {
@@ -700,7 +782,8 @@ static bool in_rect(int x, int y, int rx, int ry, int rw, int rh)
 /* The panel under (x, y), topmost (drawn last) first; -1 when none. */
 static int panel_at(const ui_app *a, int x, int y, int *row_out, ui_row *rows, int *nrows)
 {
-    for (int i = UI_PANEL_COUNT - 1; i >= 0; i--) {
+    for (int z = UI_PANEL_COUNT - 1; z >= 0; z--) {
+        const int i = a->zorder[z];
         const ui_panel *p = &a->panel[i];
         if (!p->visible)
             continue;
@@ -724,8 +807,8 @@ static int panel_at(const ui_app *a, int x, int y, int *row_out, ui_row *rows, i
 
 static double slider_frac(const ui_app *a, int panel, int x)
 {
-    const ui_panel *p = &a->panel[panel];
-    double sx = p->x + 100, sw = p->w - 106;
+    float sx, sw;
+    ui_slider_span(a, panel, &sx, &sw);
     double f = (x - sx) / sw;
     return f < 0 ? 0 : f > 1 ? 1 : f;
 }
@@ -794,6 +877,44 @@ static bool focused_key(ui_app *a, int key)
     }
 }
 
+/* The orbit distance: never inside the hull (half its length and a
+ * margin), never beyond what the world holds (the pool's diagonal). */
+static double hull_radius(const ui_app *a)
+{
+    const dyn_vehicle *v = &a->veh;
+    double r = 0.5 * (v->station_x[v->station_count - 1] - v->station_x[0]);
+    return (r > 0.5 ? r : 0.5) + 0.5;
+}
+
+static void clamp_orbit(ui_app *a)
+{
+    const double lo = hull_radius(a) + 0.2;
+    const double hi = a->pool ? 0.5 * hypot(REN_POOL_LENGTH_M, REN_POOL_WIDTH_M) : 5000;
+    a->orbit.dist = a->orbit.dist < lo ? lo : a->orbit.dist > hi ? hi : a->orbit.dist;
+}
+
+/* F11: ask for full screen (or back), then follow the size the window has
+ * after the request: without a window manager nothing changes, and the
+ * window is drawn at the size it really has. */
+static void toggle_fullscreen(ui_app *a)
+{
+    if (!a->plat || !ui_platform_has_window(a->plat)) {
+        status(a, "full screen: no window (headless)");
+        return;
+    }
+    int w = a->width, h = a->height;
+    const bool got = ui_platform_set_fullscreen(a->plat, !a->fullscreen, &w, &h);
+    if (got)
+        a->fullscreen = !a->fullscreen;
+    else
+        status(a, "full screen refused (no window manager?): the window stays %d x %d", w, h);
+    if (w > 0 && h > 0 && (w != a->width || h != a->height)) {
+        a->width = w;
+        a->height = h;
+        ui_layout(a);
+    }
+}
+
 static void key(ui_app *a, int k, int mods)
 {
     const double fine = (mods & UI_MOD_SHIFT) ? 5 : 1;
@@ -824,9 +945,12 @@ static void key(ui_app *a, int k, int mods)
     case UI_KEY_DOWN: nudge(a, DYN_ACT_STERN, -2 * DYN_DEG * fine); break;
     case UI_KEY_PAGEUP: nudge(a, DYN_ACT_COUNT, 2 * DYN_DEG * fine); break;
     case UI_KEY_PAGEDOWN: nudge(a, DYN_ACT_COUNT, -2 * DYN_DEG * fine); break;
+    /* The propeller by the key's symbol: '+' is Shift+= on many layouts,
+     * so Shift must not make it a coarse step. */
     case '+':
-    case '=': nudge(a, DYN_ACT_RPM, 50 * fine); break;
-    case '-': nudge(a, DYN_ACT_RPM, -50 * fine); break;
+    case '=': nudge(a, DYN_ACT_RPM, 50); break;
+    case '-':
+    case '_': nudge(a, DYN_ACT_RPM, -50); break;
     case UI_KEY_BACKSPACE: set_act(a, DYN_ACT_RPM, 0); break;
     case '0':
         for (int i = 0; i < DYN_ACT_RPM; i++)
@@ -866,16 +990,13 @@ static void key(ui_app *a, int k, int mods)
     case 'x': do_stop(a); break;
     case 'g': a->wire = !a->wire; break;
     case 't': a->trail = !a->trail; break;
-    case 'v': a->vsync = !a->vsync; break;
-    case UI_KEY_F1 + 10:
-        a->fullscreen = !a->fullscreen;
-        if (a->plat)
-            ui_platform_set_fullscreen(a->plat, a->fullscreen);
-        break;
+    case 'v': toggle_vsync(a); break;
+    case UI_KEY_F1 + 10: toggle_fullscreen(a); break;
+    case UI_KEY_F12: ui_show_panel(a, UI_PANEL_ENGINE, !a->panel[UI_PANEL_ENGINE].visible); break;
     default:
         if (k >= UI_KEY_F1 + 1 && k <= UI_KEY_F1 + 9) {
             int p = k - UI_KEY_F1; /* F2 -> panel 1 (controls) */
-            a->panel[p].visible = !a->panel[p].visible;
+            ui_show_panel(a, p, !a->panel[p].visible);
         }
         break;
     }
@@ -883,10 +1004,7 @@ static void key(ui_app *a, int k, int mods)
         a->orbit.lat = 89 * DYN_DEG;
     if (a->orbit.lat < -89 * DYN_DEG)
         a->orbit.lat = -89 * DYN_DEG;
-    if (a->orbit.dist < 1)
-        a->orbit.dist = 1;
-    if (a->orbit.dist > 5000)
-        a->orbit.dist = 5000;
+    clamp_orbit(a);
 }
 
 void ui_handle_event(ui_app *a, const ui_event *e)
@@ -912,6 +1030,7 @@ void ui_handle_event(ui_app *a, const ui_event *e)
         }
         if (a->editing && !(p == a->edit_panel && row == a->edit_row))
             a->editing = false;
+        ui_raise(a, p);
         if (row == -2) {
             if (e->x >= a->panel[p].x + a->panel[p].w - 18)
                 a->panel[p].visible = false;
@@ -945,14 +1064,8 @@ void ui_handle_event(ui_app *a, const ui_event *e)
             ui_panel *p = &a->panel[a->drag_panel];
             p->x = e->x - a->drag_dx;
             p->y = e->y - a->drag_dy;
-            if (p->x < -p->w + 40)
-                p->x = -p->w + 40;
-            if (p->x > a->width - 40)
-                p->x = a->width - 40;
-            if (p->y < 0)
-                p->y = 0;
-            if (p->y > a->height - 30)
-                p->y = a->height - 30;
+            p->moved = true;
+            ui_layout_clamp(a, a->drag_panel);
         } else if (a->drag_slider_panel >= 0) {
             int n = ui_panel_rows(a, (ui_panel_id)a->drag_slider_panel, rows);
             if (a->drag_slider_row < n)
@@ -980,15 +1093,16 @@ void ui_handle_event(ui_app *a, const ui_event *e)
                 pn->scroll = 0;
         } else if (p < 0) {
             a->orbit.dist *= e->value > 0 ? 0.9 : 1.1;
-            if (a->orbit.dist < 1)
-                a->orbit.dist = 1;
+            clamp_orbit(a);
         }
         break;
     }
     case UI_EV_RESIZE:
+        /* Lay out again for the new size; dragged panels stay inside. */
         if (e->x > 0 && e->y > 0) {
             a->width = e->x;
             a->height = e->y;
+            ui_layout(a);
         }
         break;
     case UI_EV_AXIS:
@@ -1022,6 +1136,44 @@ void ui_handle_event(ui_app *a, const ui_event *e)
     pthread_mutex_unlock(&a->lock);
 }
 
+/* The replay reached its tape's end (the sim stopped there and the render
+ * thread drew its last state): stop, paused on that state, and say so; or
+ * play it again when the recorder loops. Main thread, lock held. */
+static void tape_end(ui_app *a)
+{
+    const double t = a->snap.t;
+    if (a->loop) {
+        do_play(a);
+        status(a, "tape ended at %.2f s: playing it again (loop)", t);
+        return;
+    }
+    a->cmd = a->snap.cmd;
+    a->paused = true;
+    restart_sim(a, &a->snap.state, &a->cmd, NULL, NULL);
+    status(a, "tape ended at %.2f s: paused (Space flies on, P plays it again)", t);
+}
+
+/* What the Engine panel shows of the threads' placement. Main thread. */
+static void copy_placements(ui_app *a)
+{
+    char fl[640] = "", tp[160] = "", rp[160] = "";
+    if (a->sim)
+        eng_fleet_placement_copy(eng_sim_fleet(a->sim), fl, sizeof fl);
+    if (a->terrain)
+        eng_terrain_placement(a->terrain, tp, sizeof tp);
+    if (a->rthread)
+        eng_render_placement(a->rthread, rp, sizeof rp);
+    pthread_mutex_lock(&a->lock);
+    /* What a thread said stays once it is gone (the report on exit). */
+    if (a->sim)
+        memcpy(a->place_fleet, fl, sizeof fl);
+    if (a->terrain)
+        memcpy(a->place_terrain, tp, sizeof tp);
+    if (a->rthread)
+        memcpy(a->place_render, rp, sizeof rp);
+    pthread_mutex_unlock(&a->lock);
+}
+
 bool ui_pump(ui_app *a)
 {
     ui_event e;
@@ -1033,6 +1185,11 @@ bool ui_pump(ui_app *a)
         snprintf(a->status, sizeof a->status, "%s", msg);
         pthread_mutex_unlock(&a->lock);
     }
+    pthread_mutex_lock(&a->lock);
+    if (a->playing && a->tape_ended)
+        tape_end(a);
+    pthread_mutex_unlock(&a->lock);
+    copy_placements(a);
     return !a->quit;
 }
 
@@ -1066,6 +1223,46 @@ static void constraint_status(ui_app *a)
     }
 }
 
+/* Where an orbit or detached camera may be: in the pool inside its walls
+ * and under a lid 2 m above the deck (the docs promise the pool camera
+ * stays in the pool); above the sea floor; outside the hull's bounding
+ * sphere (the detached observer is pushed aside by a vehicle passing it). */
+void ui_camera_keep(const ui_app *a, ren_pos *e, const double veh[3])
+{
+    const double margin = 0.3;
+    for (int pass = 0; pass < 2; pass++) {
+        if (a->pool) {
+            const double lx = REN_POOL_LENGTH_M / 2 - margin, ly = REN_POOL_WIDTH_M / 2 - margin;
+            e->x = e->x > lx ? lx : e->x < -lx ? -lx : e->x;
+            e->y = e->y > ly ? ly : e->y < -ly ? -ly : e->y;
+            if (e->z < -2.0)
+                e->z = -2.0;
+        }
+        double fz = ui_floor_depth(a, e->x, e->y);
+        if (isfinite(fz) && e->z > fz - margin)
+            e->z = fz - margin;
+        /* Out of the hull: along the line from the vehicle's centre, or,
+         * where the walls or the floor hold it there, sideways. */
+        const double rmin = hull_radius(a);
+        double d[3] = {e->x - veh[0], e->y - veh[1], e->z - veh[2]};
+        double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (n >= rmin)
+            break;
+        if (n < 1e-9) {
+            d[0] = -1, d[1] = 0, d[2] = 0;
+            n = 1;
+        }
+        if (pass == 1) {
+            /* Held in: go up (or down) past the hull instead. */
+            e->z = veh[2] + (veh[2] - rmin > (a->pool ? -2.0 : -1e9) ? -rmin : rmin);
+            break;
+        }
+        e->x = veh[0] + d[0] / n * rmin;
+        e->y = veh[1] + d[1] / n * rmin;
+        e->z = veh[2] + d[2] / n * rmin;
+    }
+}
+
 int ui_frame(ui_app *a)
 {
     if (!a->ren)
@@ -1080,7 +1277,15 @@ int ui_frame(ui_app *a)
         if (s) {
             a->snap = *s;
             a->have_snap = true;
+            /* How old the state drawn is (the one-frame-behind hand-off). */
+            if (s->wall_s > 0)
+                a->frame_age_ms = (t0 - s->wall_s) * 1e3;
         }
+        /* A replay's sim stops at the tape's end: once its last state is
+         * here, the main thread ends the replay (ui_pump). */
+        if (a->playing && !fresh && eng_sim_finished(a->sim) &&
+            a->snap.t >= a->tape_end_t - 1e-6 * a->def_dt)
+            a->tape_ended = true;
     }
     if (fresh)
         constraint_status(a);
@@ -1093,11 +1298,17 @@ int ui_frame(ui_app *a)
     int w = a->width, h = a->height;
     pthread_mutex_unlock(&a->lock);
     if (a->plat && ui_platform_has_window(a->plat) && a->vsync != a->vsync_applied) {
-        /* The swap interval belongs to the context: set it here. */
-        a->vsync_applied = a->vsync;
-        if (!ui_platform_set_vsync(a->plat, a->vsync))
-            snprintf(a->status, sizeof a->status, "vsync %s refused by the driver",
-                     a->vsync ? "on" : "off");
+        /* The swap interval belongs to the context: set it here. When the
+         * driver refuses, it keeps what it had, and so does the box. */
+        const bool want = a->vsync;
+        const bool ok = ui_platform_set_vsync(a->plat, want);
+        const bool now_on = ui_platform_vsync_on(a->plat);
+        pthread_mutex_lock(&a->lock);
+        a->vsync = a->vsync_applied = now_on;
+        if (!ok || now_on != want)
+            snprintf(a->status, sizeof a->status, "vsync %s refused by the driver: it is %s",
+                     want ? "on" : "off", now_on ? "on" : "off");
+        pthread_mutex_unlock(&a->lock);
     }
     int rw, rh;
     ren_size(r, &rw, &rh);
@@ -1137,18 +1348,11 @@ int ui_frame(ui_app *a)
         a->have_detached = true;
         pthread_mutex_unlock(&a->lock);
     }
-    /* Keep the camera out of the floor in the orbit views. */
+    /* Keep the camera in the world in the orbit views: above the floor,
+     * inside the pool, out of the hull. */
     if (view == REN_VIEW_ORBIT || view == REN_VIEW_DETACHED) {
         ren_pos e = sc.cam.eye;
-        if (a->pool && e.z > -0.3) {
-            /* Below the deck: stay inside the pool's walls. */
-            const double lx = REN_POOL_LENGTH_M / 2 - 0.3, ly = REN_POOL_WIDTH_M / 2 - 0.3;
-            e.x = e.x > lx ? lx : e.x < -lx ? -lx : e.x;
-            e.y = e.y > ly ? ly : e.y < -ly ? -ly : e.y;
-        }
-        double fz = ui_floor_depth(a, e.x, e.y);
-        if (isfinite(fz) && e.z > fz - 0.3)
-            e.z = fz - 0.3;
+        ui_camera_keep(a, &e, snap.state.pos);
         if (e.x != sc.cam.eye.x || e.y != sc.cam.eye.y || e.z != sc.cam.eye.z)
             ren_camera_for_view(REN_VIEW_DETACHED, &orbit, sc.H, &e, nose, sat_alt, &sc.cam);
     }
@@ -1219,6 +1423,7 @@ int ui_frame(ui_app *a)
     a->last_frame_s = t1;
     if (a->terrain)
         eng_terrain_frame_time(a->terrain, ms);
+    a->frame_ms_ema = a->frame_ms_ema > 0 ? 0.9 * a->frame_ms_ema + 0.1 * ms : ms;
     hist_push(&a->h_dt, (float)ms);
     hist_push(&a->h_fps, (float)(ms > 0 ? 1000.0 / ms : 0));
     a->frame_ms[a->frames_done % 4096] = ms;
@@ -1274,7 +1479,7 @@ static bool rt_frame(void *user)
      * so the dynamics thread keeps its core. Vsync off: as fast as it goes. */
     if (a->frames_target == 0) {
         double left = 1.0 / 60 - (now_s() - t0);
-        if (left > 0.0005 && a->vsync)
+        if (left > 0.0005 && a->vsync_wanted)
             usleep((useconds_t)(left * 1e6));
     }
     return true;
@@ -1351,6 +1556,25 @@ int ui_run(ui_app *a, int frames, const char *screenshot, double *median_ms)
             }
         }
     }
+    if (a->def.verbose) {
+        char rep[2048];
+        copy_placements(a);
+        pthread_mutex_lock(&a->lock);
+        ui_engine_report(a, rep, sizeof rep);
+        pthread_mutex_unlock(&a->lock);
+        fprintf(stderr, "auvsim pilot: engine at exit:\n");
+        for (char *line = rep, *nl; *line; line = nl + 1) {
+            nl = strchr(line, '\n');
+            if (nl)
+                *nl = '\0';
+            char *tab = strchr(line, '\t');
+            if (tab)
+                *tab = '\0';
+            fprintf(stderr, "  %-15s %s\n", line[0] ? line : "", tab ? tab + 1 : "");
+            if (!nl)
+                break;
+        }
+    }
     if (median_ms) {
         /* Skip the first frames (shader compiles, first mesh). */
         int n = a->frames_done < 4096 ? a->frames_done : 4096, skip = n > 10 ? 5 : 0;
@@ -1375,6 +1599,21 @@ bool ui_quit_requested(const ui_app *a) { return a->quit; }
 unsigned long ui_commands_sent(const ui_app *a) { return a->commands_sent; }
 const char *ui_status(const ui_app *a) { return a->status; }
 const eng_snapshot *ui_snapshot(const ui_app *a) { return &a->snap; }
+bool ui_playing(const ui_app *a) { return a->playing; }
+bool ui_vsync(const ui_app *a) { return a->vsync; }
+
+void ui_camera_eye(const ui_app *a, double eye[3])
+{
+    eye[0] = a->last_eye.x;
+    eye[1] = a->last_eye.y;
+    eye[2] = a->last_eye.z;
+}
+
+void ui_size(const ui_app *a, int *width, int *height)
+{
+    *width = a->width;
+    *height = a->height;
+}
 
 bool ui_panel_rect(const ui_app *a, ui_panel_id p, int rect[4])
 {
@@ -1404,6 +1643,26 @@ bool ui_row_rect(const ui_app *a, ui_panel_id p, int row, int rect[4])
     rect[2] = a->panel[p].w;
     rect[3] = ui_row_h(a);
     return true;
+}
+
+bool ui_slider_rect(const ui_app *a, ui_panel_id p, int row, int rect[4])
+{
+    static ui_row rows[UI_MAX_ROWS];
+    if (!ui_row_rect(a, p, row, rect) || ui_panel_rows(a, p, rows) <= row ||
+        rows[row].kind != UI_ROW_SLIDER)
+        return false;
+    float sx, sw;
+    ui_slider_span(a, p, &sx, &sw);
+    rect[0] = (int)lroundf(sx);
+    rect[2] = (int)lroundf(sw);
+    return true;
+}
+
+int ui_panel_at(const ui_app *a, int x, int y)
+{
+    static ui_row rows[UI_MAX_ROWS];
+    int row, n;
+    return panel_at(a, x, y, &row, rows, &n);
 }
 
 int ui_row_find(const ui_app *a, ui_panel_id p, const char *name)

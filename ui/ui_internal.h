@@ -28,7 +28,7 @@ typedef struct ui_row {
     int key;
     char name[24];  /* what ui_row_find matches */
     char label[64]; /* what is drawn */
-    char value[48];
+    char value[520]; /* paths whole: drawn by their tail when too long */
     bool on;        /* toggles */
     double frac;    /* sliders: 0..1 */
 } ui_row;
@@ -38,6 +38,7 @@ typedef struct ui_row {
 typedef struct ui_panel {
     int x, y, w;
     bool visible;
+    bool moved; /* dragged by the user: the layout keeps it (inside the window) */
     int scroll; /* first row shown (coefficients) */
     int sel;    /* keyboard selection */
 } ui_panel;
@@ -68,6 +69,7 @@ enum {
     UI_ACT_LOAD_VEHICLE,
     UI_ACT_TRAIL,
     UI_ACT_VSYNC,
+    UI_ACT_LOOP,
     UI_ACT_FX = 200, /* + ren_fx: toggle that effect */
 };
 
@@ -111,6 +113,10 @@ struct ui_app {
     char tape_path[512];
     unsigned long commands_sent;
     char status[256];
+    bool loop;            /* play the tape again at its end */
+    bool tape_ended;      /* render thread saw the replay's sim finish (under lock) */
+    double tape_end_t;
+    double def_dt;        /* the sim's step, s */
 
     /* view */
     ren_view view;
@@ -121,9 +127,13 @@ struct ui_app {
     bool trail, vsync, fullscreen, wire, plain;
     unsigned fx; /* REN_FX_* bits (the Terrain panel's effect toggles) */
     bool vsync_applied;
+    bool vsync_wanted; /* the last request: frames are paced at 60 Hz when set,
+                          even where the driver does not wait (Xvfb) */
 
     /* panels and input */
     ui_panel panel[UI_PANEL_COUNT];
+    int zorder[UI_PANEL_COUNT]; /* drawing order: the last is in front */
+    double scale;               /* UI scale (high-DPI) */
     int focus;              /* focused panel, or -1 */
     bool help;
     int line_h;
@@ -133,7 +143,7 @@ struct ui_app {
     bool orbit_drag;
     bool editing;
     int edit_panel, edit_row;
-    char edit_buf[512];
+    char edit_buf[520];
     float axis[6];
     bool quit;
 
@@ -152,11 +162,16 @@ struct ui_app {
     int chosen_h, chosen_l;
     atomic_bool render_done;
     char ren_info[256];
+    /* The Engine panel (under lock): the render thread's age of the
+     * snapshot it drew, its frame time, and the placements the main thread
+     * copied from the engine. */
+    double frame_age_ms, frame_ms_ema;
+    char place_fleet[640], place_terrain[160], place_render[160];
+    double auto_target_ms;
 };
 
 /* ui_panels.c */
 int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows);
-void ui_panels_default_layout(ui_app *a);
 int ui_panel_height(const ui_app *a, ui_panel_id p, int nrows);
 int ui_panel_rows_shown(const ui_app *a, ui_panel_id p, int nrows);
 void ui_panels_draw(ui_app *a);
@@ -166,8 +181,25 @@ void ui_map_draw(ui_app *a, const ren_scene *sc);
 int ui_row_h(const ui_app *a);
 int ui_title_h(const ui_app *a);
 
+/* ui_layout.c: lengths scaled for the display, the column layout, front
+ * to back order, slider geometry. Callers hold a->lock (or are alone). */
+int ui_px(const ui_app *a, double v);
+int ui_panel_width(const ui_app *a, ui_panel_id p);
+int ui_status_h(const ui_app *a);
+void ui_layout(ui_app *a);
+void ui_layout_clamp(ui_app *a, int p);
+void ui_raise(ui_app *a, int p);
+void ui_show_panel(ui_app *a, int p, bool on);
+void ui_slider_span(const ui_app *a, int panel, float *sx, float *sw);
+double ui_slider_frac_of(const ui_app *a, int key, double v);
+double ui_slider_value_of(const ui_app *a, int key, double frac);
+
+/* ui_engine.c */
+int ui_engine_lines(const ui_app *a);
+
 /* ui_app.c */
 void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac);
 double ui_floor_depth(const ui_app *a, double x, double y);
+void ui_camera_keep(const ui_app *a, ren_pos *eye, const double vehicle[3]);
 
 #endif

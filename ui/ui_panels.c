@@ -12,11 +12,11 @@
 
 static const char *panel_names[UI_PANEL_COUNT] = {
     "master", "controls", "performance", "frames", "recorder", "velocities",
-    "contour", "terrain", "coefficients", "forces"};
+    "contour", "terrain", "coefficients", "forces", "engine"};
 static const char *panel_titles[UI_PANEL_COUNT] = {
     "Master selection", "Controls", "Performance", "Frames", "Recorder",
     "Velocities and accelerations", "Bottom contour", "Terrain", "Coefficients",
-    "Force breakdown"};
+    "Force breakdown", "Engine threads"};
 
 const char *ui_panel_name(ui_panel_id p)
 {
@@ -33,28 +33,6 @@ ui_panel_id ui_panel_find(const char *name)
 
 int ui_row_h(const ui_app *a) { return a->line_h + 3; }
 int ui_title_h(const ui_app *a) { return a->line_h + 6; }
-
-void ui_panels_default_layout(ui_app *a)
-{
-    const int W = a->width, pw = 250, gap = 6;
-    const int lx = gap, rx = W - 300 - gap;
-    int y = gap;
-    a->panel[UI_PANEL_MASTER] = (ui_panel){lx, y, pw, true, 0, 0};
-    a->panel[UI_PANEL_CONTROLS] = (ui_panel){lx + pw + gap, y, 300, true, 0, 0};
-    a->panel[UI_PANEL_PERFORMANCE] = (ui_panel){rx, y, 300, true, 0, 0};
-    a->panel[UI_PANEL_FRAMES] = (ui_panel){rx, 250, 300, true, 0, 0};
-    /* Shown on demand; placed so that the recorder, velocities, contour
-     * and forces do not overlap each other, nor terrain and coefficients. */
-    a->panel[UI_PANEL_RECORDER] = (ui_panel){lx, 340, pw, false, 0, 0};
-    a->panel[UI_PANEL_VELOCITIES] = (ui_panel){rx - 306, y, 300, false, 0, 0};
-    a->panel[UI_PANEL_CONTOUR] = (ui_panel){rx, 440, 300, false, 0, 0};
-    a->panel[UI_PANEL_TERRAIN] = (ui_panel){lx + pw + gap, 164, 300, false, 0, 0};
-    a->panel[UI_PANEL_COEFFICIENTS] = (ui_panel){rx - 306, y, 300, false, 0, 0};
-    a->panel[UI_PANEL_FORCES] = (ui_panel){rx - 306 - 140, 400, 440, false, 0, 0};
-    for (int i = 0; i < UI_PANEL_COUNT; i++)
-        if (a->def.panels)
-            a->panel[i].visible = (a->def.panels >> i) & 1u;
-}
 
 /* ------------------------------------------------------------ rows */
 
@@ -81,7 +59,8 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         for (int i = 1; i < UI_PANEL_COUNT; i++) {
             r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_SHOW_PANEL + i, panel_names[i], panel_titles[i]);
             r->on = a->panel[i].visible;
-            snprintf(r->value, sizeof r->value, "F%d", i + 1);
+            /* F2..F10 in this order; F11 is full screen, so the engine is F12. */
+            snprintf(r->value, sizeof r->value, "F%d", i == UI_PANEL_ENGINE ? 12 : i + 1);
         }
         r = add(rows, &n, UI_ROW_ADJUST, UI_ACT_VIEW, "view", "View");
         snprintf(r->value, sizeof r->value, "%s", ren_view_name(a->view));
@@ -106,15 +85,18 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
             r = add(rows, &n, UI_ROW_SLIDER, c[i].act, c[i].name, c[i].label);
             int act = c[i].act == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : c[i].act;
-            double lim = a->veh.act_max[act];
             /* Playing a tape, the tape commands: show what is in force. */
             double v = a->playing ? a->snap.cmd.act[act] : a->cmd.act[act];
-            r->frac = lim > 0 ? (v / lim + 1) / 2 : 0.5;
+            r->frac = ui_slider_frac_of(a, c[i].act, v);
             if (act == DYN_ACT_RPM)
-                snprintf(r->value, sizeof r->value, "%.0f rpm (max %.0f)", v, lim);
+                snprintf(r->value, sizeof r->value, "%.0f rpm", v);
+            else if (act == DYN_ACT_RUDDER)
+                /* A positive rudder turns the vehicle to port (heading
+                 * falls): the slider has starboard on the right. */
+                snprintf(r->value, sizeof r->value, "%.1f deg %s", fabs(v) / DYN_DEG,
+                         v > 0 ? "port" : v < 0 ? "stbd" : "");
             else
-                snprintf(r->value, sizeof r->value, "%+.1f deg (max %.0f)", v / DYN_DEG,
-                         lim / DYN_DEG);
+                snprintf(r->value, sizeof r->value, "%+.1f deg", v / DYN_DEG);
         }
         add(rows, &n, UI_ROW_BUTTON, UI_ACT_CENTRE, "centre", "Centre the fins (0)");
         add(rows, &n, UI_ROW_BUTTON, UI_ACT_ALL_STOP, "allstop", "All stop (Backspace)");
@@ -128,10 +110,14 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         add(rows, &n, UI_ROW_BUTTON, UI_ACT_STOP, "stop", "Stop (X)");
         r = add(rows, &n, UI_ROW_ADJUST, UI_ACT_TAPE_SPEED, "speed", "Tape speed");
         snprintf(r->value, sizeof r->value, "x%g", a->time_scale);
+        r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_LOOP, "loop", "Loop the tape");
+        r->on = a->loop;
         r = add(rows, &n, UI_ROW_PATH, UI_ACT_TAPE_FILE, "tape", "Tape");
-        snprintf(r->value, sizeof r->value, "%.40s", a->tape_path[0] ? a->tape_path : "(none)");
+        /* What Play plays: the tape set, else the one just recorded. */
+        snprintf(r->value, sizeof r->value, "%s",
+                 a->tape_path[0] ? a->tape_path : a->record_path[0] ? a->record_path : "(none)");
         r = add(rows, &n, UI_ROW_PATH, UI_ACT_RECORD + 1000, "recfile", "Record to");
-        snprintf(r->value, sizeof r->value, "%.40s", a->record_path);
+        snprintf(r->value, sizeof r->value, "%s", a->record_path[0] ? a->record_path : "(a new file)");
         break;
     case UI_PANEL_TERRAIN:
         r = add(rows, &n, UI_ROW_ADJUST, UI_ACT_HORIZON, "horizon", "Horizon (posts)");
@@ -149,7 +135,8 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_AUTO, "auto", "Auto-resolution");
         r->on = a->tset.auto_res;
         if (a->tset.auto_res)
-            snprintf(r->value, sizeof r->value, "chose H %d, L %d", a->chosen_h, a->chosen_l);
+            snprintf(r->value, sizeof r->value, "%.1f ms: H %d, L %d", a->auto_target_ms,
+                     a->chosen_h, a->chosen_l);
         r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_MORPH, "morph", "Morph bands");
         r->on = a->tset.vtra.morph;
         for (int f = 0; f < REN_FX_COUNT; f++) {
@@ -165,9 +152,9 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         break;
     case UI_PANEL_COEFFICIENTS: {
         r = add(rows, &n, UI_ROW_PATH, UI_ACT_SAVE_VEHICLE, "save", "Save to");
-        snprintf(r->value, sizeof r->value, "%.40s", a->vehicle_path);
+        snprintf(r->value, sizeof r->value, "%s", a->vehicle_path);
         r = add(rows, &n, UI_ROW_PATH, UI_ACT_LOAD_VEHICLE, "load", "Load from");
-        snprintf(r->value, sizeof r->value, "%.40s", a->vehicle_path);
+        snprintf(r->value, sizeof r->value, "%s", a->vehicle_path);
         /* Added mass first (the dot coefficients, which the mass matrix is
          * made of), then X Y Z K M N, then geometry and options. */
         add(rows, &n, UI_ROW_HEADER, 0, "h-added", "Added mass");
@@ -215,9 +202,10 @@ static int content_h(const ui_app *a, ui_panel_id p)
     const int lh = a->line_h;
     switch (p) {
     case UI_PANEL_PERFORMANCE: return 10 * lh + 6;
-    case UI_PANEL_FRAMES: return 2 * (lh + 54) + 4;
-    case UI_PANEL_VELOCITIES: return 6 * (lh + 30) + 4;
-    case UI_PANEL_CONTOUR: return lh * 2 + 120;
+    case UI_PANEL_FRAMES: return 2 * (lh + ui_px(a, 54)) + 4;
+    case UI_PANEL_VELOCITIES: return 6 * (lh + ui_px(a, 30)) + 4;
+    case UI_PANEL_CONTOUR: return lh * 2 + ui_px(a, 120);
+    case UI_PANEL_ENGINE: return ui_engine_lines(a) * lh + 6;
     case UI_PANEL_TERRAIN: return 3 * lh + 26;
     case UI_PANEL_COEFFICIENTS: return 3 * lh + 4;
     case UI_PANEL_FORCES: return (DYN_PART_COUNT + 3) * lh + 6;
@@ -228,8 +216,13 @@ static int content_h(const ui_app *a, ui_panel_id p)
 
 int ui_panel_rows_shown(const ui_app *a, ui_panel_id p, int nrows)
 {
-    (void)a;
-    return p == UI_PANEL_COEFFICIENTS && nrows > 18 ? 18 : nrows;
+    if (p != UI_PANEL_COEFFICIENTS)
+        return nrows;
+    /* As many as fit above the status bar, 18 at most. */
+    const int room = a->height - ui_status_h(a) - ui_px(a, 10) - ui_title_h(a) - content_h(a, p) - 4;
+    int k = room / ui_row_h(a);
+    k = k > 18 ? 18 : k < 4 ? 4 : k;
+    return nrows > k ? k : nrows;
 }
 
 int ui_panel_height(const ui_app *a, ui_panel_id p, int nrows)
@@ -239,7 +232,8 @@ int ui_panel_height(const ui_app *a, ui_panel_id p, int nrows)
 
 /* ------------------------------------------------------------ drawing */
 
-static const ren_rgba BG = {0.04f, 0.07f, 0.10f, 0.78f}, TITLE = {0.10f, 0.22f, 0.32f, 0.92f},
+/* Panels are opaque: one over another must not mix their text. */
+static const ren_rgba BG = {0.04f, 0.07f, 0.10f, 1.0f}, TITLE = {0.10f, 0.22f, 0.32f, 1.0f},
                       FG = {0.92f, 0.95f, 0.97f, 1}, DIM = {0.60f, 0.68f, 0.74f, 1},
                       ACC = {1.0f, 0.72f, 0.18f, 1}, SEL = {0.20f, 0.40f, 0.55f, 0.6f},
                       PEN2 = {0.35f, 0.85f, 1.0f, 1}, RED = {0.95f, 0.30f, 0.25f, 1};
@@ -247,6 +241,22 @@ static const ren_rgba BG = {0.04f, 0.07f, 0.10f, 0.78f}, TITLE = {0.10f, 0.22f, 
 static void text_right(ren_ctx *r, float x_right, float y, const char *s, ren_rgba c)
 {
     ren_2d_text(r, x_right - ren_text_width(r, s), y, s, c);
+}
+
+/* Cut s to its tail, led by "...", so that it is at most `room` wide. */
+static void fit_tail(const ren_ctx *r, char *s, float room)
+{
+    if (ren_text_width(r, s) <= room)
+        return;
+    size_t n = strlen(s);
+    for (size_t k = 1; k < n; k++) {
+        char tmp[540];
+        snprintf(tmp, sizeof tmp, "...%s", s + k);
+        if (ren_text_width(r, tmp) <= room || k + 1 == n) {
+            memmove(s, tmp, strlen(tmp) + 1);
+            return;
+        }
+    }
 }
 
 static void chart(ren_ctx *r, const ui_app *a, float x, float y, float w, float h, const ui_hist *h1,
@@ -315,7 +325,11 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
             LINE("Floor clearance", "%.1f m (floor %.1f m)", floor - s->state.pos[2], floor);
         else
             LINE("Floor clearance", "off the grid");
-        LINE("Heading", "%.1f deg", s->heading / DYN_DEG);
+        /* [0, 360): 359.96 rounds to "360.0", which is 0.0. */
+        double hdg = s->heading / DYN_DEG;
+        if (hdg >= 359.95 || hdg < 0)
+            hdg = 0;
+        LINE("Heading", "%.1f deg", hdg);
         LINE("Pitch", "%+.1f deg", s->theta / DYN_DEG);
         LINE("Roll", "%+.1f deg", s->phi / DYN_DEG);
         LINE("Position", "N %.1f  E %.1f m", s->state.pos[0], s->state.pos[1]);
@@ -329,15 +343,16 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
         break;
     }
     case UI_PANEL_FRAMES:
-        chart(r, a, x + 4, y + lh, w - 8, 50, &a->h_dt, NULL, "Frame time", "ms", false);
-        chart(r, a, x + 4, y + 2 * lh + 58, w - 8, 50, &a->h_fps, NULL, "Frame rate", "fps", false);
+        chart(r, a, x + 4, y + lh, w - 8, (float)ui_px(a, 50), &a->h_dt, NULL, "Frame time", "ms", false);
+        chart(r, a, x + 4, y + 2 * lh + (float)ui_px(a, 58), w - 8, (float)ui_px(a, 50), &a->h_fps, NULL,
+              "Frame rate", "fps", false);
         break;
     case UI_PANEL_VELOCITIES: {
         static const char *nm[6] = {"u", "v", "w", "p", "q", "r"};
         static const char *un[6] = {"m/s", "m/s", "m/s", "deg/s", "deg/s", "deg/s"};
         for (int i = 0; i < 6; i++) {
-            chart(r, a, x + 4, y + lh + i * (lh + 30), w - 8, 26, &a->h_vel[i], &a->h_acc[i], nm[i],
-                  un[i], i != 0);
+            chart(r, a, x + 4, y + lh + (float)(i * (lh + ui_px(a, 30))), w - 8, (float)ui_px(a, 26),
+                  &a->h_vel[i], &a->h_acc[i], nm[i], un[i], i != 0);
         }
         break;
     }
@@ -348,11 +363,12 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
             dv.v[i] = -dv.v[i];
             fv.v[i] = -fv.v[i];
         }
-        chart(r, a, x + 4, y + lh, w - 8, 116, &dv, &fv, "Vehicle", "m (-depth)", false);
+        const float ch = (float)ui_px(a, 116);
+        chart(r, a, x + 4, y + lh, w - 8, ch, &dv, &fv, "Vehicle", "m (-depth)", false);
         float fl = a->h_floor.v[(a->h_floor.head + UI_HIST - 1) % UI_HIST];
         snprintf(buf, sizeof buf, "floor %.1f m", (double)fl);
-        ren_2d_text(r, x + 6, y + lh + 120, buf, PEN2);
-        ren_2d_text(r, x + 150, y + lh + 120, "vehicle", ACC);
+        ren_2d_text(r, x + 6, y + lh + ch + 4, buf, PEN2);
+        ren_2d_text(r, x + w / 2, y + lh + ch + 4, "vehicle", ACC);
         break;
     }
     case UI_PANEL_TERRAIN:
@@ -402,6 +418,25 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
         ren_2d_text(r, x + 6, y, a->recording ? "recording" : a->playing ? "playing" : "idle",
                     a->recording ? RED : DIM);
         break;
+    case UI_PANEL_ENGINE: {
+        static char rep[2048];
+        ui_engine_report(a, rep, sizeof rep);
+        int i = 0;
+        for (char *line = rep; *line; i++) {
+            char *nl = strchr(line, '\n'), *tab = strchr(line, '\t');
+            if (nl)
+                *nl = '\0';
+            if (tab && (!nl || tab < nl)) {
+                *tab = '\0';
+                ren_2d_text(r, x + 6, y + (float)(i * lh), line, DIM);
+                text_right(r, x + w - 6, y + (float)(i * lh), tab + 1, FG);
+            }
+            if (!nl)
+                break;
+            line = nl + 1;
+        }
+        break;
+    }
     default:
         break;
     }
@@ -436,14 +471,16 @@ static void draw_panel(ui_app *a, ui_panel_id p)
             break;
         case UI_ROW_SLIDER: {
             ren_2d_text(r, x + 6, ry + 1, row->label, FG);
-            float sx = x + 100, sw = w - 106, sy = ry + 3, sh = (float)rh - 6;
+            float sx, sw, sy = ry + 3, sh = (float)rh - 6;
+            ui_slider_span(a, p, &sx, &sw);
             ren_2d_rect(r, sx, sy, sw, sh, (ren_rgba){0.15f, 0.2f, 0.25f, 0.9f});
             ren_2d_rect(r, sx + sw / 2 - 0.5f, sy, 1, sh, DIM);
             float kx = sx + sw * (float)row->frac;
             float x0 = kx < sx + sw / 2 ? kx : sx + sw / 2, x1 = kx < sx + sw / 2 ? sx + sw / 2 : kx;
             ren_2d_rect(r, x0, sy + 2, x1 - x0, sh - 4, (ren_rgba){0.9f, 0.6f, 0.15f, 0.7f});
             ren_2d_rect(r, kx - 2, sy - 1, 4, sh + 2, ACC);
-            ren_2d_text(r, sx + 4, ry + 1, row->value, FG);
+            /* The value right of the bar, never on it. */
+            text_right(r, x + w - 6, ry + 1, row->value, FG);
             break;
         }
         case UI_ROW_TOGGLE:
@@ -464,15 +501,18 @@ static void draw_panel(ui_app *a, ui_panel_id p)
             break;
         case UI_ROW_PARAM:
         case UI_ROW_PATH:
+        {
             ren_2d_text(r, x + 6, ry + 1, row->label, row->kind == UI_ROW_PARAM ? FG : DIM);
-            if (editing) {
-                char eb[530];
-                snprintf(eb, sizeof eb, "%s_", a->edit_buf);
-                ren_2d_rect(r, x + 90, ry + 1, w - 96, (float)rh - 2, (ren_rgba){0.3f, 0.25f, 0.05f, 0.9f});
-                text_right(r, x + w - 6, ry + 1, eb, ACC);
-            } else {
-                text_right(r, x + w - 6, ry + 1, row->value, FG);
-            }
+            /* The value (or the text being typed) right of the label: its
+             * tail when it is too long, so the label is never overdrawn. */
+            const float vx = x + 12 + ren_text_width(r, row->label), room = x + w - 6 - vx;
+            char eb[530];
+            snprintf(eb, sizeof eb, "%s%s", editing ? a->edit_buf : row->value, editing ? "_" : "");
+            fit_tail(r, eb, room);
+            if (editing)
+                ren_2d_rect(r, vx - 3, ry + 1, x + w - vx, (float)rh - 2, (ren_rgba){0.3f, 0.25f, 0.05f, 0.9f});
+            text_right(r, x + w - 6, ry + 1, eb, editing ? ACC : FG);
+        }
             break;
         }
     }
@@ -487,7 +527,7 @@ static void draw_panel(ui_app *a, ui_panel_id p)
 
 static const char *help_lines[] = {
     "Flying",
-    "  Left / Right      rudder (turn to port / starboard), 2 deg a press",
+    "  Left / Right      rudder: turn to port / starboard, 2 deg a press",
     "  Up / Down         stern planes (dive / climb)",
     "  PgUp / PgDn       bow planes (nose up / down)",
     "  + / -             propeller rpm +- 50    Backspace  all stop   0  centre fins",
@@ -497,7 +537,7 @@ static const char *help_lines[] = {
     "  I / K latitude   J / L longitude   U / O distance   Q / E twist   (Shift: coarse)",
     "  Right-drag: orbit   wheel: distance",
     "Panels",
-    "  F2..F10 show/hide panels   Tab  focus next panel (then Up/Down, Left/Right, Return)",
+    "  F2..F10, F12 show/hide panels   Tab  focus next panel (Up/Down, Left/Right, Return)",
     "  drag a title bar to move a panel, its x hides it; click rows to act",
     "  Return on a coefficient: type a value, Return sends it (Escape cancels)",
     "Recorder and more",
@@ -509,21 +549,23 @@ static const char *help_lines[] = {
 void ui_panels_draw(ui_app *a)
 {
     ren_ctx *r = a->ren;
-    for (int i = 0; i < UI_PANEL_COUNT; i++)
-        if (a->panel[i].visible)
-            draw_panel(a, (ui_panel_id)i);
+    for (int k = 0; k < UI_PANEL_COUNT; k++) /* back to front */
+        if (a->panel[a->zorder[k]].visible)
+            draw_panel(a, (ui_panel_id)a->zorder[k]);
     /* Status bar. */
     const int lh = a->line_h;
     char buf[400];
-    float by = (float)(a->height - lh - 6);
-    ren_2d_rect(r, 0, by, (float)a->width, (float)lh + 6, (ren_rgba){0, 0, 0, 0.6f});
+    float by = (float)(a->height - ui_status_h(a));
+    ren_2d_rect(r, 0, by, (float)a->width, (float)ui_status_h(a), (ren_rgba){0, 0, 0, 0.8f});
     snprintf(buf, sizeof buf, "%s view | t %.1f s | %s%s%s | F1 help", ren_view_name(a->view),
              a->snap.t, a->paused ? "PAUSED | " : "",
              a->recording ? "REC | " : a->playing ? "PLAY | " : "", a->status[0] ? a->status : "ready");
     ren_2d_text(r, 6, by + 3, buf, FG);
     if (a->help) {
         const int n = (int)(sizeof help_lines / sizeof help_lines[0]);
-        float w = 640, h = (float)(n * lh + 16);
+        float w = (float)ui_px(a, 640), h = (float)(n * lh + 16);
+        if (w > (float)a->width - 8)
+            w = (float)a->width - 8;
         float x = ((float)a->width - w) / 2, y = ((float)a->height - h) / 2;
         ren_2d_rect(r, x, y, w, h, (ren_rgba){0.02f, 0.04f, 0.06f, 0.92f});
         ren_2d_frame(r, x, y, w, h, 1, ACC);

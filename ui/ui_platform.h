@@ -27,10 +27,21 @@ bool ui_platform_has_window(const ui_platform *p);
 int ui_platform_make_current(ui_platform *p);
 void ui_platform_release(ui_platform *p);
 void ui_platform_swap(ui_platform *p);
-/* Returns false when the driver refused (Xvfb refuses swap interval 0). */
+/* Ask for a swap interval; false when the driver refused (Xvfb refuses
+ * swap interval 0). The thread whose context is current. */
 bool ui_platform_set_vsync(ui_platform *p, bool on);
-void ui_platform_set_fullscreen(ui_platform *p, bool on);
+/* Whether the driver waits for the display now (what it reports, which is
+ * what the Vsync box shows). */
+bool ui_platform_vsync_on(ui_platform *p);
+/* Ask for full screen (or back) and report the size the window has after
+ * the request (*w, *h, pixels). false when the window did not change
+ * (no window manager to grant it): then SDL is put back to windowed. */
+bool ui_platform_set_fullscreen(ui_platform *p, bool on, int *w, int *h);
+/* The size the window's drawable really has (on X11 asked of the server:
+ * SDL's own figure follows requests that nobody granted). */
 void ui_platform_drawable_size(ui_platform *p, int *w, int *h);
+/* Drawable pixels per window point (high-DPI displays), 1 elsewhere. */
+double ui_platform_pixel_ratio(ui_platform *p);
 const char *ui_platform_driver(const ui_platform *p);
 void ui_platform_text_input(ui_platform *p, bool on);
 

@@ -4,6 +4,8 @@
 #include "ui_platform.h"
 
 #include <SDL.h>
+#include <SDL_syswm.h>
+#include <X11/Xlib.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -107,16 +109,69 @@ bool ui_platform_set_vsync(ui_platform *p, bool on)
     return p->win && SDL_GL_SetSwapInterval(on ? 1 : 0) == 0;
 }
 
-void ui_platform_set_fullscreen(ui_platform *p, bool on)
+bool ui_platform_vsync_on(ui_platform *p) { return p->win && SDL_GL_GetSwapInterval() != 0; }
+
+/* The X server's idea of the window's size; false when not on X11. */
+static bool x11_size(ui_platform *p, int *w, int *h)
 {
-    if (p->win && SDL_SetWindowFullscreen(p->win, on ? SDL_WINDOW_FULLSCREEN_DESKTOP : 0) == 0)
-        p->fullscreen = on;
+    SDL_SysWMinfo info;
+    SDL_VERSION(&info.version);
+    if (!SDL_GetWindowWMInfo(p->win, &info) || info.subsystem != SDL_SYSWM_X11)
+        return false;
+    XWindowAttributes at;
+    XSync(info.info.x11.display, False);
+    if (!XGetWindowAttributes(info.info.x11.display, info.info.x11.window, &at))
+        return false;
+    *w = at.width;
+    *h = at.height;
+    return true;
 }
 
 void ui_platform_drawable_size(ui_platform *p, int *w, int *h)
 {
-    if (p->win)
+    if (!p->win)
+        return;
+    if (!x11_size(p, w, h))
         SDL_GL_GetDrawableSize(p->win, w, h);
+}
+
+double ui_platform_pixel_ratio(ui_platform *p)
+{
+    if (!p->win)
+        return 1.0;
+    int ww, wh, dw, dh;
+    SDL_GetWindowSize(p->win, &ww, &wh);
+    SDL_GL_GetDrawableSize(p->win, &dw, &dh);
+    return ww > 0 && dw > ww ? (double)dw / ww : 1.0;
+}
+
+bool ui_platform_set_fullscreen(ui_platform *p, bool on, int *w, int *h)
+{
+    if (!p->win)
+        return false;
+    int w0 = 0, h0 = 0;
+    ui_platform_drawable_size(p, &w0, &h0);
+    if (SDL_SetWindowFullscreen(p->win, on ? SDL_WINDOW_FULLSCREEN_DESKTOP : 0) != 0) {
+        *w = w0, *h = h0;
+        return false;
+    }
+    /* A window manager grants it within a few frames; without one nothing
+     * happens (and SDL believes it did). */
+    int w1 = w0, h1 = h0;
+    for (int i = 0; i < 25 && w1 == w0 && h1 == h0; i++) {
+        SDL_Delay(10);
+        SDL_PumpEvents();
+        ui_platform_drawable_size(p, &w1, &h1);
+    }
+    *w = w1, *h = h1;
+    if (w1 == w0 && h1 == h0) {
+        /* Put SDL back in step with the window as it is. */
+        SDL_SetWindowFullscreen(p->win, p->fullscreen ? SDL_WINDOW_FULLSCREEN_DESKTOP : 0);
+        SDL_SetWindowSize(p->win, w0, h0);
+        return false;
+    }
+    p->fullscreen = on;
+    return true;
 }
 
 const char *ui_platform_driver(const ui_platform *p)

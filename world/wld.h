@@ -41,6 +41,10 @@ const char *wld_names(void);
 int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_options *opt,
              char *msg, size_t size);
 void wld_close(wld_world *w);
+/* What wld_open says of a name before opening anything: 0 for a world it
+ * knows or a file name (terrain:FILE, or a '/' or '.'), 2 with msg naming
+ * the worlds otherwise (the usage error of a mistyped name). */
+int wld_check_name(const char *name, char *msg, size_t size);
 
 /* The material map of a sea floor, a deterministic function of the floor
  * at a point (docs/constraints.md): rock where the slope exceeds 0.25

@@ -101,6 +101,22 @@ static int open_floor(wld_world *w, const char *name, const wld_options *opt, ch
     return 0;
 }
 
+int wld_check_name(const char *name, char *msg, size_t size)
+{
+    static const char *const builtin[] = {"open", "sea", "pool", "bay"};
+    for (size_t i = 0; i < sizeof builtin / sizeof builtin[0]; i++)
+        if (strcmp(name, builtin[i]) == 0)
+            return 0;
+    if (strncmp(name, "terrain:", 8) == 0 && name[8] == '\0') {
+        snprintf(msg, size, "world 'terrain:' names no file (terrain:FILE)");
+        return 2;
+    }
+    if (strncmp(name, "terrain:", 8) == 0 || looks_like_path(name))
+        return 0;
+    snprintf(msg, size, "unknown world '%s' (%s)", name, wld_names());
+    return 2;
+}
+
 int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_options *opt,
              char *msg, size_t size)
 {

@@ -1,0 +1,183 @@
+/* SPDX-License-Identifier: MIT
+ * Where the panels go (issue 14 "panels that fit", issue 19 item 3): a
+ * column layout computed from each panel's real height, redone on every
+ * resize, in any window down to 1024 x 600; panels the user dragged keep
+ * their place but are kept inside the window; the panel last opened,
+ * clicked or dragged is drawn in front and answers the mouse first; every
+ * length scales with the UI scale (high-DPI displays).
+ *
+ * The columns: from the left, master + recorder, then controls + terrain
+ * + engine; from the right, performance + frames + contour, then
+ * velocities + forces, with coefficients over the velocities' column. A
+ * panel that does not fit under the ones above it in its column starts a
+ * new column further in. Hidden panels are placed too, so that showing one
+ * puts it where the layout says. */
+#include "ui_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+int ui_px(const ui_app *a, double v) { return (int)lround(v * (a->scale > 0 ? a->scale : 1.0)); }
+
+int ui_panel_width(const ui_app *a, ui_panel_id p)
+{
+    switch (p) {
+    case UI_PANEL_MASTER:
+    case UI_PANEL_RECORDER: return ui_px(a, 250);
+    case UI_PANEL_CONTROLS: return ui_px(a, 330);
+    case UI_PANEL_FORCES: return ui_px(a, 440);
+    case UI_PANEL_ENGINE: return ui_px(a, 440);
+    default: return ui_px(a, 300);
+    }
+}
+
+int ui_status_h(const ui_app *a) { return a->line_h + 6; }
+
+/* The lowest y a panel's bottom may reach: above the status bar. */
+static int bottom(const ui_app *a) { return a->height - ui_status_h(a) - ui_px(a, 4); }
+
+static int height_of(const ui_app *a, ui_panel_id p)
+{
+    static ui_row rows[UI_MAX_ROWS]; /* callers hold a->lock */
+    return ui_panel_height(a, p, ui_panel_rows(a, p, rows));
+}
+
+typedef struct column_group {
+    bool right;   /* anchored to the right edge */
+    bool overlay; /* starts in the previous group's first column */
+    int n;
+    ui_panel_id p[4];
+} column_group;
+
+static const column_group groups[] = {
+    {false, false, 2, {UI_PANEL_MASTER, UI_PANEL_RECORDER}},
+    {false, false, 3, {UI_PANEL_CONTROLS, UI_PANEL_TERRAIN, UI_PANEL_ENGINE}},
+    {true, false, 3, {UI_PANEL_PERFORMANCE, UI_PANEL_FRAMES, UI_PANEL_CONTOUR}},
+    {true, false, 2, {UI_PANEL_VELOCITIES, UI_PANEL_FORCES}},
+    {true, true, 1, {UI_PANEL_COEFFICIENTS}},
+};
+
+/* Keep panel p inside the window: wholly when it fits, else its title. */
+void ui_layout_clamp(ui_app *a, int p)
+{
+    ui_panel *pn = &a->panel[p];
+    const int h = height_of(a, (ui_panel_id)p), bot = bottom(a);
+    if (pn->x > a->width - pn->w)
+        pn->x = a->width - pn->w;
+    if (pn->x < 0)
+        pn->x = 0;
+    if (pn->y > bot - h)
+        pn->y = bot - h;
+    if (pn->y < 0)
+        pn->y = 0;
+}
+
+void ui_layout(ui_app *a)
+{
+    const int gap = ui_px(a, 6), bot = bottom(a);
+    int left_x = gap, right_x = a->width - gap; /* the next column's free edge */
+    int prev_first_x = gap, prev_first_w = 0;
+    for (size_t g = 0; g < sizeof groups / sizeof groups[0]; g++) {
+        const column_group *cg = &groups[g];
+        /* This group's column: its width is its widest panel's. */
+        int cw = 0;
+        for (int i = 0; i < cg->n; i++) {
+            const int w = ui_panel_width(a, cg->p[i]);
+            cw = w > cw ? w : cw;
+        }
+        int cx;
+        if (cg->overlay)
+            cx = cg->right ? prev_first_x + prev_first_w - cw : prev_first_x;
+        else
+            cx = cg->right ? right_x - cw : left_x;
+        prev_first_x = cx;
+        prev_first_w = cw;
+        int y = gap, col_right = cx + cw, col_left = cx;
+        for (int i = 0; i < cg->n; i++) {
+            const ui_panel_id id = cg->p[i];
+            ui_panel *pn = &a->panel[id];
+            const int w = ui_panel_width(a, id), h = height_of(a, id);
+            if (y > gap && y + h > bot) {
+                /* Does not fit under the one above: a new column further in. */
+                if (cg->right) {
+                    col_right = col_left - gap;
+                    col_left = col_right - cw;
+                } else {
+                    col_left = col_right + gap;
+                    col_right = col_left + cw;
+                }
+                y = gap;
+            }
+            pn->w = w;
+            if (!pn->moved) {
+                pn->x = cg->right ? col_right - w : col_left;
+                pn->y = y;
+            }
+            y += h + gap;
+        }
+        if (!cg->overlay) {
+            if (cg->right)
+                right_x = col_left - gap;
+            else
+                left_x = col_right + gap;
+        }
+    }
+    for (int p = 0; p < UI_PANEL_COUNT; p++)
+        ui_layout_clamp(a, p);
+}
+
+void ui_raise(ui_app *a, int p)
+{
+    int k = 0;
+    while (k < UI_PANEL_COUNT && a->zorder[k] != p)
+        k++;
+    if (k == UI_PANEL_COUNT)
+        return;
+    memmove(&a->zorder[k], &a->zorder[k + 1], (size_t)(UI_PANEL_COUNT - 1 - k) * sizeof a->zorder[0]);
+    a->zorder[UI_PANEL_COUNT - 1] = p;
+}
+
+void ui_show_panel(ui_app *a, int p, bool on)
+{
+    a->panel[p].visible = on;
+    if (on) {
+        ui_layout_clamp(a, p);
+        ui_raise(a, p);
+    }
+}
+
+/* A slider row: the label column, the bar, the value column (so that no
+ * text is drawn over the bar). */
+void ui_slider_span(const ui_app *a, int panel, float *sx, float *sw)
+{
+    const ui_panel *p = &a->panel[panel];
+    const float label = 6.0f * (float)a->line_h, value = 6.5f * (float)a->line_h;
+    *sx = (float)p->x + (float)ui_px(a, 6) + label;
+    *sw = (float)p->w - label - value - (float)ui_px(a, 18);
+    if (*sw < 20)
+        *sw = 20;
+}
+
+/* Slider position of actuator `key` (DYN_ACT_COUNT: both bow planes) at
+ * value v, and back. The rudder's runs the other way: a positive rudder
+ * turns the vehicle to port, and starboard is on the right, as the Right
+ * arrow key and the game controller's stick have it. */
+static double slider_lim(const ui_app *a, int key)
+{
+    return a->veh.act_max[key == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : key];
+}
+
+double ui_slider_frac_of(const ui_app *a, int key, double v)
+{
+    const double lim = slider_lim(a, key);
+    if (!(lim > 0))
+        return 0.5;
+    const double f = (v / lim + 1) / 2;
+    return key == DYN_ACT_RUDDER ? 1 - f : f;
+}
+
+double ui_slider_value_of(const ui_app *a, int key, double frac)
+{
+    const double f = key == DYN_ACT_RUDDER ? 1 - frac : frac;
+    return (f * 2 - 1) * slider_lim(a, key);
+}
