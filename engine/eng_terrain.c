@@ -142,6 +142,23 @@ static int fit_levels(int horizon, int max_res, int want)
     return L;
 }
 
+/* The azimuth span of the ground the frustum sees, for the sector clip.
+ * A level camera sees hfov; one pitched down sees a wider footprint near
+ * its nadir (issue 19 item 11: at a long orbit distance the near ground
+ * fell outside an hfov-wide wedge and was not drawn). The corner rays are
+ * F +- tan(hfov/2) R +- tan(vfov/2) U; their horizontal forward part is at
+ * least cos(pitch) - |sin(pitch)| tan(vfov/2), and where that reaches zero
+ * the footprint surrounds the camera: no sector clip (2 pi). */
+static double sector_fov(const eng_observer *o)
+{
+    const double ta = tan(0.5 * o->hfov), tb = tan(0.5 * o->vfov);
+    const double fwd = cos(o->pitch) - fabs(sin(o->pitch)) * tb;
+    if (fwd <= 1e-3)
+        return 2 * 3.14159265358979323846;
+    const double span = 2 * atan(ta / fwd) + 0.02; /* and a margin for the edges */
+    return span < 2 * 3.14159265358979323846 ? span : 2 * 3.14159265358979323846;
+}
+
 static void build_one(eng_terrain *t, const ter_grid *g, bool grid_changed, double *last_t,
                       ter_auto_state *as)
 {
@@ -199,7 +216,7 @@ static void build_one(eng_terrain *t, const ter_grid *g, bool grid_changed, doub
     eng_terrain_mesh *out = &b->out;
     if (st.cull) {
         ter_frustum fr = {o.x, o.y, o.z, o.heading, o.pitch, o.hfov, o.vfov, o.far_dist};
-        out->draw_tris = ter_cull(m, true, o.heading, o.hfov, &fr, b->culled, b->culled_cap,
+        out->draw_tris = ter_cull(m, true, o.heading, sector_fov(&o), &fr, b->culled, b->culled_cap,
                                   &out->cull);
         out->draw_index = b->culled;
     } else {

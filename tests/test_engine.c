@@ -608,6 +608,61 @@ static int make_hills(ter_grid *g)
     return 0;
 }
 
+/* Does a drawn triangle of m cover world (x, y)? */
+static bool mesh_covers(const eng_terrain_mesh *m, double x, double y)
+{
+    const double px = x - m->mesh.origin_x, py = y - m->mesh.origin_y;
+    for (size_t t = 0; t < m->draw_tris; t++) {
+        const ter_vertex *v[3];
+        for (int k = 0; k < 3; k++)
+            v[k] = &m->mesh.verts[m->draw_index[3 * t + k]];
+        double s[3];
+        for (int k = 0; k < 3; k++) {
+            const ter_vertex *a = v[k], *b = v[(k + 1) % 3];
+            s[k] = (b->x - a->x) * (py - a->y) - (b->y - a->y) * (px - a->x);
+        }
+        if ((s[0] >= 0 && s[1] >= 0 && s[2] >= 0) || (s[0] <= 0 && s[1] <= 0 && s[2] <= 0))
+            return true;
+    }
+    return false;
+}
+
+/* Issue 19 item 11: a camera high up and pitched down (a long orbit
+ * distance) sees ground near its nadir that is wider than hfov in azimuth;
+ * the culled mesh must still cover the corners of the footprint. */
+static int test_terrain_cull_pitched_down(void)
+{
+    ter_grid g;
+    ENSURE(ter_grid_flat(&g, 1025, 1025, 10, 10, 100) == TER_OK);
+    eng_terrain_def d = eng_terrain_default_def();
+    d.grid = &g;
+    d.settings.vtra.horizon = 256;
+    d.settings.vtra.levels = 4;
+    d.settings.cull = true;
+    eng_error err;
+    eng_terrain *t = eng_terrain_create(&d, &err);
+    ENSURE(t != NULL);
+    const double pitch = -50 * DYN_DEG, hfov = 60 * DYN_DEG, vfov = 40 * DYN_DEG, alt = 400;
+    eng_observer o = {0, 0, 100 - alt, 0, pitch, hfov, vfov, 20000, 0};
+    eng_terrain_set_observer(t, &o);
+    eng_terrain_wait_current(t);
+    bool fresh;
+    const eng_terrain_mesh *m = eng_terrain_acquire(t, &fresh);
+    ENSURE(m && m->draw_tris > 0);
+    /* The bottom corners of the view: rays F +- ta R - tb U to the floor. */
+    const double cp = cos(pitch), sp = sin(pitch), ta = tan(hfov / 2) * 0.95, tb = tan(vfov / 2) * 0.95;
+    for (int side = -1; side <= 1; side += 2) {
+        /* heading 0: h = north (x), R = east (y); U = (-sp, 0, -cp) */
+        const double dx = cp + sp * tb, dy = side * ta, dz = -sp + cp * tb;
+        ENSURE(dz > 0); /* it meets the floor */
+        const double k = alt / dz;
+        ENSURE(mesh_covers(m, o.x + k * dx, o.y + k * dy));
+    }
+    eng_terrain_destroy(t);
+    ter_grid_free(&g);
+    return 0;
+}
+
 static int test_terrain_thread_builds_for_the_observer(void)
 {
     ter_grid g;
@@ -701,6 +756,7 @@ static int test_terrain_thread_auto_resolution(void)
 }
 
 const test_case test_engine_cases[] = {
+    {"terrain_cull_pitched_down", test_terrain_cull_pitched_down},
     {"terrain_thread_builds_for_the_observer", test_terrain_thread_builds_for_the_observer},
     {"terrain_thread_auto_resolution", test_terrain_thread_auto_resolution},
     {"queue_is_fifo_across_threads", test_queue_is_fifo_across_threads},

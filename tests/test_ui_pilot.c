@@ -141,9 +141,13 @@ static int test_playback_ends(void)
     key(SDLK_LEFT);
     ui_pump(a);
     FRAMES_UNTIL(a, ui_snapshot(a)->t > 0.3);
+    FRAMES_UNTIL(a, ui_snapshot(a)->state.act[DYN_ACT_RUDDER] > 1.5 * DYN_DEG);
     key(SDLK_0);
     ui_pump(a);
-    FRAMES_UNTIL(a, ui_snapshot(a)->t > 2.0);
+    FRAMES_UNTIL(a, ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER] == 0 &&
+                        fabs(ui_snapshot(a)->state.act[DYN_ACT_RUDDER]) < 1e-7 * DYN_DEG);
+    ENSURE(fabs(ui_snapshot(a)->state.act[DYN_ACT_RUDDER]) < 1e-7 * DYN_DEG);
+    ENSURE(ui_snapshot(a)->state.act[DYN_ACT_RUDDER] != 0); /* decayed, not zero */
     key(SDLK_r);
     ui_pump(a);
     FRAMES_UNTIL(a, ui_snapshot(a)->t > 0.31);

@@ -259,6 +259,7 @@ static void do_play(ui_app *a)
         return;
     }
     a->have_tape = true;
+    a->paused = false; /* Play plays, also after a replay ended paused */
     if (restart_sim(a, &a->tape.init, &a->tape.init_cmd, &a->tape, NULL) == 0) {
         if (a->ren)
             ren_trail_clear(a->ren);
