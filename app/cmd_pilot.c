@@ -43,7 +43,8 @@ int cmd_pilot(int argc, char **argv)
                *shot = NULL, *view = NULL, *size = NULL, *panels = NULL, *novsync = NULL,
                *full = NULL, *bay_posts = NULL, *help = NULL, *grid = NULL, *pin = NULL,
                *verbose = NULL, *effects = NULL, *start = NULL, *heading = NULL, *mode = NULL,
-               *workers = NULL, *no_auto = NULL, *ui_scale = NULL, *loop = NULL;
+               *workers = NULL, *no_auto = NULL, *ui_scale = NULL, *loop = NULL,
+               *no_rt = NULL;
     const cli_flag flags[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default vehicles/nps_auv2.h)"},
         {"--world", "W", &world, "bay | pool | open | sea | terrain:FILE (default bay)"},
@@ -64,6 +65,7 @@ int cmd_pilot(int argc, char **argv)
         {"--no-auto-res", NULL, &no_auto, "fixed terrain levels (auto-resolution off)"},
         {"--ui-scale", "X", &ui_scale, "panels and text scale, 0.5..4 (default: from the display)"},
         {"--loop", NULL, &loop, "with --tape: play it again at its end"},
+        {"--no-realtime", NULL, &no_rt, "the dynamics at normal priority (default: SCHED_FIFO when allowed)"},
         {"--pin", NULL, &pin, "place the dynamics, workers, terrain and render threads on cores (hwloc)"},
         {"--verbose", NULL, &verbose, "print where the threads run, and the engine's figures on exit"},
         {"--start", "NAME|X,Y", &start,
@@ -131,6 +133,8 @@ int cmd_pilot(int argc, char **argv)
     }
     d.auto_res = !no_auto;
     d.loop = loop != NULL;
+    if (no_rt)
+        d.rt_priority = 0;
     if (ui_scale) {
         double sc;
         if (cli_double("--ui-scale", ui_scale, &sc) != 0)

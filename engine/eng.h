@@ -208,6 +208,8 @@ typedef struct eng_run_stats {
     double bar_max_wait_s;  /* and its worst */
     double cpu_share;       /* dynamics thread CPU time / wall time, last ~0.5 s */
     double step_mean_s;     /* wall time of eng_fleet_step, mean over the last ~0.5 s */
+    int rt_priority;        /* SCHED_FIFO priority of the dynamics thread and its
+                               workers, 0 when they run at normal priority */
 } eng_run_stats;
 
 /* Everything the render thread and the panels read of one step. */
@@ -264,6 +266,11 @@ typedef struct eng_sim_def {
     const char *record_path; /* record every applied command to this tape, or NULL */
     const char *vehicle_name; /* for the recorder's header comment */
     double stop_at;        /* stop stepping at this sim time (<= 0: never) */
+    /* > 0: run the dynamics thread (and the workers it starts, which inherit
+     * it) under SCHED_FIFO at this priority, so that a loaded machine does
+     * not make steps late. Refused (no privilege): a message, and normal
+     * priority. */
+    int rt_priority;
     /* Called on the dynamics thread before the first step (n = 0) and after
      * every step n with the state of vehicle 0 at t = n dt: `auvsim run`
      * writes its CSV from here. May be NULL. */

@@ -19,6 +19,7 @@
 #include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <stdarg.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -58,6 +59,7 @@ struct eng_sim {
     uint8_t *reported; /* frozen vehicles already announced */
     bool joined;
     char failure_copy[MSG_LEN];
+    int rt_priority; /* granted (dynamics thread) */
 };
 
 static double now_s(void)
@@ -155,6 +157,7 @@ static void run_stats(const eng_sim *s, uint64_t n, const pacing *pc, eng_run_st
     o->bar_max_wait_s = b.max_wait_s;
     o->cpu_share = pc->cpu_share;
     o->step_mean_s = pc->step_mean;
+    o->rt_priority = s->rt_priority;
 }
 
 static void pacing_reset(pacing *p, uint64_t n)
@@ -268,6 +271,16 @@ static void *dynamics_main(void *arg)
     prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
     eng_fleet_def fd = s->def.fleet;
     fd.vehicle = &s->vehicle;
+    if (s->def.rt_priority > 0) {
+        /* Before the fleet starts its workers: they inherit the policy. */
+        struct sched_param sp = {.sched_priority = s->def.rt_priority};
+        const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+        if (rc == 0)
+            s->rt_priority = s->def.rt_priority;
+        else
+            post(s, "real-time priority refused (%s): the dynamics run at normal priority",
+                 strerror(rc));
+    }
     eng_error err;
     eng_fleet *fleet = eng_fleet_create(&fd, &err);
     pthread_mutex_lock(&s->lock);

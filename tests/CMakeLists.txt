@@ -36,6 +36,11 @@ foreach(mod render ui)
   set_tests_properties(${mod} PROPERTIES LABELS "gl" ENVIRONMENT
     "MESA_SHADER_CACHE_DISABLE=true;SDL_VIDEODRIVER=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp;GLIBC_TUNABLES=glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=1073741824")
 endforeach()
+# The window's engine (six workers, every mode the same tape) under TSan
+# too: labelled threads as well as gl.
+add_test(NAME ui_engine COMMAND auvsim_tests ui engine_)
+set_tests_properties(ui_engine PROPERTIES LABELS "gl;threads" ENVIRONMENT
+  "MESA_SHADER_CACHE_DISABLE=true;SDL_VIDEODRIVER=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
 # The window in a real X11 window without a window manager (issue 19):
 # full screen and vsync as the server has them.
 add_test(NAME ui_x11 COMMAND xvfb-run -a -s "-screen 0 1600x900x24" $<TARGET_FILE:auvsim_tests> ui_x11)

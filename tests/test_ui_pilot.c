@@ -496,6 +496,7 @@ static int fly_tape(eng_mode mode, int workers, const char *tape, const char *ou
         fprintf(stderr, "ui_create: %s\n", err);
     ENSURE(a);
     ENSURE(ui_frame(a) == 0);
+    ENSURE(ui_pump(a)); /* the first frame is drawn: the dynamics start */
     for (int i = 0; i < 2000 && !eng_sim_finished(ui_sim(a)); i++)
         sleep_ms(2);
     ENSURE(eng_sim_finished(ui_sim(a)));
@@ -592,7 +593,7 @@ const test_case test_ui_pilot_cases[] = {
     {"rudder_starboard", test_rudder_starboard},
     {"vsync_headless", test_vsync_headless},
     {"plus_key", test_plus_key},
-    {"default_six_workers", test_default_six_workers},
-    {"modes_same_tape", test_modes_same_tape},
+    {"engine_six_workers_default", test_default_six_workers},
+    {"engine_modes_same_tape", test_modes_same_tape},
     {NULL, NULL},
 };

@@ -129,6 +129,8 @@ typedef struct ui_def {
     unsigned effects;          /* REN_FX_* bits the scene starts with (default all) */
     const char *start;         /* NULL, a bay landmark ("canyon_head", ...) or "X,Y" (m) */
     double start_heading;      /* rad from north, with start */
+    int rt_priority;           /* SCHED_FIFO priority of the dynamics thread and its
+                                  workers (default 10; 0: normal priority) */
 } ui_def;
 
 ui_def ui_default_def(void);

@@ -45,6 +45,9 @@ ui_def ui_default_def(void)
     d.mode = ENG_MODE_EQUATIONS;
     d.workers = 6;
     d.auto_res = true;
+    /* A real-time simulator: the dynamics thread (2 % of a core) must not
+     * wait behind other work for its 10 ms deadlines. */
+    d.rt_priority = 10;
     return d;
 }
 
@@ -131,7 +134,8 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     d.init = *init;
     d.init_cmd = *cmd;
     d.time_scale = a->time_scale;
-    d.start_paused = a->paused;
+    d.start_paused = a->paused || a->hold;
+    d.rt_priority = a->def.rt_priority;
     d.tape = tape;
     d.record_path = record;
     /* A replay ends with its tape: the sim stops there and the UI says so
@@ -615,6 +619,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
     a->scale = def->ui_scale > 0 ? def->ui_scale : 1.0;
     a->line_h = ui_px(a, 17);
     a->loop = def->loop;
+    a->hold = true; /* until the first frame is drawn (ui_pump) */
     for (int i = 0; i < UI_PANEL_COUNT; i++)
         a->zorder[i] = i;
     a->focus = -1;
@@ -1189,6 +1194,14 @@ bool ui_pump(ui_app *a)
     pthread_mutex_lock(&a->lock);
     if (a->playing && a->tape_ended)
         tape_end(a);
+    if (a->hold && a->drawn_first) {
+        /* The first frame is up: the dynamics start now, not while the
+         * renderer compiled its shaders (those steps ran late). */
+        a->hold = false;
+        const eng_cmd go = {ENG_CMD_PAUSE, 0, 0, -1.0}; /* not the pilot's: not counted */
+        if (!a->paused && a->sim && !eng_sim_command(a->sim, &go))
+            status(a, "command queue full: the sim stays paused (Space starts it)");
+    }
     pthread_mutex_unlock(&a->lock);
     copy_placements(a);
     return !a->quit;
@@ -1297,11 +1310,12 @@ int ui_frame(ui_app *a)
     const bool have_det = a->have_detached, trail = a->trail, grid = a->wire, plain = a->plain;
     const unsigned fx = a->fx;
     int w = a->width, h = a->height;
+    const bool vsync_asked = a->vsync;
     pthread_mutex_unlock(&a->lock);
-    if (a->plat && ui_platform_has_window(a->plat) && a->vsync != a->vsync_applied) {
+    if (a->plat && ui_platform_has_window(a->plat) && vsync_asked != a->vsync_applied) {
         /* The swap interval belongs to the context: set it here. When the
          * driver refuses, it keeps what it had, and so does the box. */
-        const bool want = a->vsync;
+        const bool want = vsync_asked;
         const bool ok = ui_platform_set_vsync(a->plat, want);
         const bool now_on = ui_platform_vsync_on(a->plat);
         pthread_mutex_lock(&a->lock);
@@ -1384,16 +1398,19 @@ int ui_frame(ui_app *a)
             eng_terrain_wait_current(a->terrain);
         bool mfresh = false;
         const eng_terrain_mesh *m = eng_terrain_acquire(a->terrain, &mfresh);
+        int ch, cl;
+        eng_terrain_chosen(a->terrain, &ch, &cl);
+        /* What the panels show is read by the main thread too: under the lock. */
+        pthread_mutex_lock(&a->lock);
         if (m && (mfresh || m->generation != a->mesh_gen)) {
             ren_terrain_upload(r, &m->mesh, m->draw_index, m->draw_tris);
             a->mesh_gen = m->generation;
             a->mesh_tris = m->draw_tris;
             a->mesh_build_ms = m->build_ms;
         }
-        int ch, cl;
-        eng_terrain_chosen(a->terrain, &ch, &cl);
         a->chosen_h = ch;
         a->chosen_l = cl;
+        pthread_mutex_unlock(&a->lock);
     }
     a->last_eye = sc.cam.eye;
     /* History for the strip charts. */
@@ -1424,7 +1441,10 @@ int ui_frame(ui_app *a)
     a->last_frame_s = t1;
     if (a->terrain)
         eng_terrain_frame_time(a->terrain, ms);
+    pthread_mutex_lock(&a->lock);
+    a->drawn_first = true;
     a->frame_ms_ema = a->frame_ms_ema > 0 ? 0.9 * a->frame_ms_ema + 0.1 * ms : ms;
+    pthread_mutex_unlock(&a->lock);
     hist_push(&a->h_dt, (float)ms);
     hist_push(&a->h_fps, (float)(ms > 0 ? 1000.0 / ms : 0));
     a->frame_ms[a->frames_done % 4096] = ms;

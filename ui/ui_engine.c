@@ -63,6 +63,8 @@ void ui_engine_report(const ui_app *a, char *buf, size_t size)
     else
         put(buf, size, &len, "Mode", "%s: dynamics + %d worker%s", eng_mode_name((eng_mode)st->mode),
             workers, workers == 1 ? "" : "s");
+    if (st->threads > 0)
+        put(buf, size, &len, "Scheduling", "%s", st->rt_priority > 0 ? "real time (SCHED_FIFO), dynamics and workers" : "normal priority");
     put(buf, size, &len, "Barrier rounds", "%.2f a step, wait mean %.1f us, worst %.0f us",
         st->rounds_per_step, st->bar_mean_wait_s * 1e6, st->bar_max_wait_s * 1e6);
     put(buf, size, &len, "Dynamics CPU", "%.1f %% of a core, step %.0f us wall", st->cpu_share * 100,

@@ -117,6 +117,8 @@ struct ui_app {
     bool tape_ended;      /* render thread saw the replay's sim finish (under lock) */
     double tape_end_t;
     double def_dt;        /* the sim's step, s */
+    bool hold;            /* the sim waits (paused) for the first frame */
+    bool drawn_first;     /* render thread: a frame is drawn (under lock) */
 
     /* view */
     ren_view view;
