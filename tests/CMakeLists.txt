@@ -44,8 +44,11 @@ set_tests_properties(ui_engine PROPERTIES LABELS "gl;threads" ENVIRONMENT
 # The window in a real X11 window without a window manager (issue 19):
 # full screen and vsync as the server has them.
 add_test(NAME ui_x11 COMMAND xvfb-run -a -s "-screen 0 1600x900x24" $<TARGET_FILE:auvsim_tests> ui_x11)
+# Leak checking off here alone: Mesa's GLX driver is unloaded at exit and
+# leaves allocations LeakSanitizer cannot name (no module to suppress); the
+# headless ui tests check the same code for leaks.
 set_tests_properties(ui_x11 PROPERTIES LABELS "gl" ENVIRONMENT
-  "MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
+  "MESA_SHADER_CACHE_DISABLE=true;ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 # auvsim pilot --frames as a user runs it, headless: frames, median, PNG.
 add_test(NAME pilot_frames COMMAND env -u DISPLAY -u WAYLAND_DISPLAY $<TARGET_FILE:auvsim> pilot
   --frames 8 --bay-posts 257 --panels all --screenshot ${CMAKE_CURRENT_BINARY_DIR}/pilot_frames.png)
