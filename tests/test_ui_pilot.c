@@ -282,8 +282,10 @@ static int test_resize_layout(void)
     for (int p = 0; p < UI_PANEL_COUNT; p++)
         ENSURE(inside(a, (ui_panel_id)p, 1024, 600));
     /* Drag the performance panel by its title to the bottom right corner
-     * and beyond: it stays inside, and in front. (The engine panel's
-     * second column lies over it at this size: hide it.) */
+     * and beyond: it stays inside, and in front. (At this size the panels
+     * shown on demand lie over it: hide them again.) */
+    for (SDL_Keycode k = SDLK_F5; k <= SDLK_F10; k++)
+        key(k);
     key(SDLK_F12);
     ui_pump(a);
     int rc[4];
