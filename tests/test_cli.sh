@@ -50,7 +50,8 @@ grep_in err "no display" "pilot says there is no display"
 expect 2 "pilot --frames 0" -- env -u DISPLAY "$AUVSIM" pilot --frames 0
 grep_in err "at least 1 frame" "pilot --frames 0 says why"
 expect 2 "pilot --world bogus" -- env -u DISPLAY "$AUVSIM" pilot --world bogus --frames 1
-grep_in err "unknown world 'bogus' \(open, sea, pool, bay, terrain:FILE\)" "pilot names the worlds"
+grep_in err "unknown world 'bogus' \(open, sea, pool, bay, terrain:FILE" "pilot names the worlds"
+expect 2 "pilot --world tiles:" -- env -u DISPLAY "$AUVSIM" pilot --world tiles: --frames 1
 expect 2 "pilot --world bogus, no display" -- env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot --world bogus
 expect 1 "pilot --world terrain:missing" -- env -u DISPLAY "$AUVSIM" pilot --world terrain:/nonexistent.asc --frames 1
 expect 2 "pilot --mode bogus" -- env -u DISPLAY "$AUVSIM" pilot --mode bogus --frames 1

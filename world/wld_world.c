@@ -107,11 +107,12 @@ int wld_check_name(const char *name, char *msg, size_t size)
     for (size_t i = 0; i < sizeof builtin / sizeof builtin[0]; i++)
         if (strcmp(name, builtin[i]) == 0)
             return 0;
-    if (strncmp(name, "terrain:", 8) == 0 && name[8] == '\0') {
-        snprintf(msg, size, "world 'terrain:' names no file (terrain:FILE)");
+    const int terrain = strncmp(name, "terrain:", 8) == 0, tiles = strncmp(name, "tiles:", 6) == 0;
+    if ((terrain && name[8] == '\0') || (tiles && name[6] == '\0')) {
+        snprintf(msg, size, "world '%s' names no file or directory (terrain:FILE, tiles:DIR)", name);
         return 2;
     }
-    if (strncmp(name, "terrain:", 8) == 0 || looks_like_path(name))
+    if (terrain || tiles || looks_like_path(name))
         return 0;
     snprintf(msg, size, "unknown world '%s' (%s)", name, wld_names());
     return 2;
