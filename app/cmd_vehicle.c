@@ -25,6 +25,37 @@ static const char vehicle_usage[] =
 
 static void print_vehicle_usage(FILE *f) { fprintf(f, "usage: %s\n", vehicle_usage); }
 
+/* The prologue the three subcommands share: the file loaded with its
+ * document (for saving back), or its error printed. 0, or CLI_BAD_INPUT. */
+typedef struct loaded_vehicle {
+    dyn_vehicle *v;
+    dyn_vehicle_doc *doc;
+} loaded_vehicle;
+
+static int load_vehicle(const char *path, loaded_vehicle *lv)
+{
+    lv->doc = NULL;
+    lv->v = malloc(sizeof *lv->v);
+    if (!lv->v) {
+        fprintf(stderr, "%s: out of memory\n", path);
+        return CLI_BAD_INPUT;
+    }
+    dyn_error err;
+    if (dyn_vehicle_load(path, lv->v, &lv->doc, &err) != 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        free(lv->v);
+        lv->v = NULL;
+        return CLI_BAD_INPUT;
+    }
+    return 0;
+}
+
+static void free_vehicle(loaded_vehicle *lv)
+{
+    dyn_vehicle_doc_free(lv->doc);
+    free(lv->v);
+}
+
 static int vehicle_check(int argc, char **argv)
 {
     const char *usage = "auvsim vehicle check F   (validate a vehicle file and describe it)";
@@ -40,16 +71,10 @@ static int vehicle_check(int argc, char **argv)
         cli_print_usage(stderr, usage, NULL, 0);
         return CLI_USAGE;
     }
-    dyn_vehicle *v = malloc(sizeof *v);
-    if (!v)
+    loaded_vehicle lv;
+    if (load_vehicle(pos[0], &lv) != 0)
         return CLI_BAD_INPUT;
-    dyn_vehicle_doc *doc = NULL;
-    dyn_error err;
-    if (dyn_vehicle_load(pos[0], v, &doc, &err) != 0) {
-        fprintf(stderr, "%s\n", err.msg);
-        free(v);
-        return CLI_BAD_INPUT;
-    }
+    const dyn_vehicle *v = lv.v;
     printf("%s: ok\n", pos[0]);
     printf("name: %s\n", v->name[0] ? v->name : "(none: VEHICLE_NAME not set)");
     printf("mass: %.3f kg (W %g N, B %g N, g %g m/s^2)\n", v->mass, v->p[DYN_P_W], v->p[DYN_P_B],
@@ -65,13 +90,12 @@ static int vehicle_check(int argc, char **argv)
     }
     printf("condition number (1-norm): %.6g\n", v->mass_cond);
     char buf[4096];
-    int n = dyn_vehicle_doc_defaulted(doc, buf, sizeof buf);
+    int n = dyn_vehicle_doc_defaulted(lv.doc, buf, sizeof buf);
     if (n == 0)
         printf("defaulted: none\n");
     else
         printf("defaulted (%d): %s\n", n, buf);
-    dyn_vehicle_doc_free(doc);
-    free(v);
+    free_vehicle(&lv);
     return CLI_OK;
 }
 
@@ -90,19 +114,16 @@ static int vehicle_save(int argc, char **argv)
         cli_print_usage(stderr, usage, NULL, 0);
         return CLI_USAGE;
     }
-    dyn_vehicle *v = malloc(sizeof *v);
-    if (!v)
+    loaded_vehicle lv;
+    if (load_vehicle(pos[0], &lv) != 0)
         return CLI_BAD_INPUT;
-    dyn_vehicle_doc *doc = NULL;
     dyn_error err;
     rc = CLI_OK;
-    if (dyn_vehicle_load(pos[0], v, &doc, &err) != 0 ||
-        dyn_vehicle_save(doc, v, pos[1], &err) != 0) {
+    if (dyn_vehicle_save(lv.doc, lv.v, pos[1], &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
         rc = CLI_BAD_INPUT;
     }
-    dyn_vehicle_doc_free(doc);
-    free(v);
+    free_vehicle(&lv);
     return rc;
 }
 
@@ -127,16 +148,11 @@ static int vehicle_set(int argc, char **argv)
         cli_print_usage(stderr, usage, flags, 1);
         return CLI_USAGE;
     }
-    dyn_vehicle *v = malloc(sizeof *v);
-    if (!v)
+    loaded_vehicle lv;
+    if (load_vehicle(pos[0], &lv) != 0)
         return CLI_BAD_INPUT;
-    dyn_vehicle_doc *doc = NULL;
+    dyn_vehicle *v = lv.v;
     dyn_error err;
-    if (dyn_vehicle_load(pos[0], v, &doc, &err) != 0) {
-        fprintf(stderr, "%s\n", err.msg);
-        free(v);
-        return CLI_BAD_INPUT;
-    }
     rc = CLI_OK;
     for (int i = 1; i < npos && rc == CLI_OK; i++) {
         const char *eq = strchr(pos[i], '=');
@@ -168,12 +184,11 @@ static int vehicle_set(int argc, char **argv)
             rc = CLI_BAD_INPUT;
         }
     }
-    if (rc == CLI_OK && dyn_vehicle_save(doc, v, out, &err) != 0) {
+    if (rc == CLI_OK && dyn_vehicle_save(lv.doc, v, out, &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
         rc = CLI_BAD_INPUT;
     }
-    dyn_vehicle_doc_free(doc);
-    free(v);
+    free_vehicle(&lv);
     return rc;
 }
 
