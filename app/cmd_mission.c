@@ -28,7 +28,10 @@ static double now_s(void)
 
 #define MISSION_CSV_HEADER                                                               \
     "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm,leg,psi_ref,z_ref," \
-    "u_ref,xte,nav_x,nav_y,nav_z,altitude\n"
+    "u_ref,xte,nav_x,nav_y,nav_z,altitude" MISSION_FX_HEADER "\n"
+/* Issue 12's columns (docs/interfaces.md): the sonar's nearest return
+ * (empty when none), the faults struck and the replans so far. */
+#define MISSION_FX_HEADER ",sonar_range,sonar_bearing,faults,replans"
 #define MISSION_EVENTS_HEADER "t,kind,leg,detail\n"
 
 typedef struct mission_opts {
@@ -39,7 +42,21 @@ typedef struct mission_opts {
     int quiet, world_given;
 } mission_opts;
 
-static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont, const gnc_report *r)
+static void csv_fx_columns(FILE *f, const gnc_pilot *p)
+{
+    const gnc_sonar *so = &p->fx.sonar;
+    if (so->nearest >= 0)
+        fprintf(f, ",%.10g,%.10g", so->r[so->nearest].range, so->r[so->nearest].bearing);
+    else
+        fputs(",,", f);
+    int faults = 0;
+    for (int i = 0; i < p->m->fx.fault_count; i++)
+        faults += p->fx.fault_on[i];
+    fprintf(f, ",%d,%d", faults, p->fx.replans);
+}
+
+static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont, const gnc_report *r,
+                    const gnc_pilot *p)
 {
     double phi, theta, psi;
     dyn_state_euler(s, &phi, &theta, &psi);
@@ -52,6 +69,7 @@ static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont, cons
             r->nav[2]);
     if (r->has_altitude)
         fprintf(f, "%.10g", r->altitude);
+    csv_fx_columns(f, p);
     fputc('\n', f);
 }
 
@@ -86,7 +104,7 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
         {"--csv-every", "S", &every_s, "CSV row interval, s, a multiple of dt (default 0.1)"},
         {"--events", "F", &o->events_path, "write the event log (t,kind,leg,detail) here"},
         {"--seed", "K", &seed_s,
-         "seed for the mission's random factors (none yet: the sensors are exact; issue 12)"},
+         "seed for the mission's random factors (the sonar's range noise)"},
         {"--workers", "N", &workers_s,
          "0 = serial, N = the six equations on N workers, auto (default)"},
         {"--autopilot", "LAW", &o->law_s, "smc | pid (default: the mission's, else smc)"},
@@ -204,6 +222,8 @@ static int load_inputs(const char *cmd, const mission_opts *o, mission_inputs *i
     }
     in->have_world = 1;
     memcpy(in->wld.env.current, in->m.current, sizeof in->m.current);
+    in->wld.env.obstacles = in->m.fx.obstacle_count ? in->m.fx.obstacles : NULL;
+    in->wld.env.obstacle_count = in->m.fx.obstacle_count;
     const double max_dt = dyn_env_max_dt(&in->wld.env, DYN_RK4);
     if (o->dt > max_dt * (1 + 1e-12)) {
         fprintf(stderr, "%s: --dt %g: the %s world's contacts need dt <= %g s\n", cmd, o->dt,
@@ -216,6 +236,7 @@ static int load_inputs(const char *cmd, const mission_opts *o, mission_inputs *i
         fprintf(stderr, "%s\n", gerr.msg);
         return CLI_BAD_INPUT;
     }
+    gnc_pilot_set_seed(&in->pilot, (uint64_t)o->seed);
     int warned = 0;
     for (int i = 0; i < in->m.step_count && !warned; i++)
         if (in->m.steps[i].min_altitude > 0 && !in->wld.env.floor && !in->wld.env.pool) {
@@ -259,7 +280,35 @@ typedef struct run_stats {
     long waypoints;
     double max_abs_xte, max_nav_err, min_alt;
     int have_alt;
+    unsigned long long obstacles_touched; /* bit per obstacle (the first 64) in contact */
+    double deepest_obstacle;              /* m, the deepest obstacle penetration seen */
+    double last_touch[64];                /* s, when each was last touched */
 } run_stats;
+
+/* Contacts with the mission's obstacles after a step: each one begun is a
+ * `collision` event (the pilot's queue, so it keeps the log's order). */
+static void note_obstacle_contacts(mission_inputs *in, const dyn_state *s, double t, run_stats *st)
+{
+    dyn_contact_set set;
+    dyn_contacts_find(&in->v, s, &in->wld.env, &set);
+    unsigned long long now = 0;
+    for (int k = 0; k < set.kept; k++) {
+        const dyn_contact *c = &set.c[k];
+        if (c->feature != DYN_FEAT_OBSTACLE || c->obstacle < 0)
+            continue;
+        if (c->depth > st->deepest_obstacle)
+            st->deepest_obstacle = c->depth;
+        const unsigned long long bit = 1ull << (c->obstacle & 63);
+        /* One collision until it has been clear of it for a second (a
+         * hull bouncing along a wreck touches it again and again). */
+        if (!(st->obstacles_touched & bit) && !(now & bit) &&
+            t - st->last_touch[c->obstacle & 63] > 1.0)
+            gnc_pilot_contact(&in->pilot, t, c->obstacle, c->speed, c->depth);
+        now |= bit;
+        st->last_touch[c->obstacle & 63] = t;
+    }
+    st->obstacles_touched = now;
+}
 
 static void note_stats(run_stats *st, const dyn_state *s, const gnc_report *r)
 {
@@ -341,11 +390,14 @@ static int mission_run(int argc, char **argv)
     eng_fleet_commands(fleet)[0] = in.m.start_cmd;
     double psi_cont;
     dyn_state_euler(&s[0], NULL, NULL, &psi_cont);
-    run_stats st = {0, 0, 0, 0, 0};
+    run_stats st;
+    memset(&st, 0, sizeof st);
+    for (int i = 0; i < 64; i++)
+        st.last_touch[i] = -INFINITY;
     gnc_report rep;
     gnc_pilot_report(&in.pilot, &s[0], &rep);
     if (csv.f)
-        csv_row(csv.f, 0, &s[0], psi_cont, &rep);
+        csv_row(csv.f, 0, &s[0], psi_cont, &rep, &in.pilot);
     long n = 0;
     int blew = 0, capped = 0;
     while (1) {
@@ -360,6 +412,8 @@ static int mission_run(int argc, char **argv)
             break;
         }
         n++;
+        if (in.wld.env.obstacle_count > 0)
+            note_obstacle_contacts(&in, &s[0], (double)n * o.dt, &st);
         gnc_event e;
         while (gnc_pilot_next_event(&in.pilot, &e)) {
             if (strcmp(e.kind, "waypoint_reached") == 0)
@@ -374,7 +428,7 @@ static int mission_run(int argc, char **argv)
         gnc_pilot_report(&in.pilot, &s[0], &rep);
         note_stats(&st, &s[0], &rep);
         if (csv.f && (n % nevery == 0 || done || n >= nmax))
-            csv_row(csv.f, (double)n * o.dt, &s[0], psi_cont, &rep);
+            csv_row(csv.f, (double)n * o.dt, &s[0], psi_cont, &rep, &in.pilot);
         if (done)
             break;
     }
@@ -413,6 +467,12 @@ static int mission_run(int argc, char **argv)
                 gnc_law_name(in.pilot.ap.law), st.max_abs_xte, st.max_nav_err);
         if (st.have_alt)
             fprintf(sf, ", min altitude %.2f m", st.min_alt);
+        if (in.m.fx.obstacle_count)
+            fprintf(sf, "\nobstacles %d: %ld contacts, deepest %.3f m; sonar scans %ld; replans %d",
+                    in.m.fx.obstacle_count, in.pilot.fx.contacts, st.deepest_obstacle,
+                    in.pilot.fx.sonar.scans, in.pilot.fx.replans);
+        else if (in.pilot.fx.replans)
+            fprintf(sf, "\nreplans %d", in.pilot.fx.replans);
         fprintf(sf, "\nwall time %.3f s, real-time factor %.0fx\n", wall,
                 wall > 0 ? t_end / wall : 0.0);
     }

@@ -5,6 +5,7 @@ add_library(auvsim_dynamics STATIC
   dyn_state.c
   dyn_forces.c
   dyn_constraints.c
+  dyn_obstacles.c
   dyn_integrate.c
   dyn_vehfile.c
   dyn_tape.c)

@@ -395,9 +395,12 @@ typedef enum dyn_feature {
     DYN_FEAT_POOL_FLOOR, /* z = pool_floor */
     DYN_FEAT_FLOOR,      /* the sea floor of env->floor */
     DYN_FEAT_SURFACE,    /* the surface ceiling */
+    DYN_FEAT_OBSTACLE,   /* one of env->obstacles (dyn_contact.obstacle says which) */
     DYN_FEAT_COUNT
 } dyn_feature;
-const char *dyn_feature_name(dyn_feature f); /* "south wall", ..., "surface" */
+const char *dyn_feature_name(dyn_feature f); /* "south wall", ..., "surface", "obstacle" */
+
+typedef struct dyn_obstacle dyn_obstacle; /* below, "Obstacles" */
 
 /* The water the vehicle moves in, and the world it is bounded by. All zero
  * (as `dyn_env e = {{0}}` makes it) is the open world of interfaces.md: no
@@ -421,6 +424,11 @@ typedef struct dyn_env {
     /* Its shallowest depth within a box, NULL for none (then every contact
      * point queries the floor at every evaluation). */
     dyn_floor_bound_fn *floor_shallowest;
+    /* Unplanned obstacles (spheres, vertical cylinders, boxes), solid to
+     * the contacts as the walls are (dyn_obstacles.c); NULL / 0 for none.
+     * The array is read-only while vehicles step and outlives the env. */
+    const dyn_obstacle *obstacles;
+    int obstacle_count;
 } dyn_env;
 
 /* The NPS pool of interfaces.md (120 x 60 x 8 ft, origin at its centre at
@@ -477,6 +485,7 @@ typedef struct dyn_contact {
     int material;     /* dyn_material */
     int feature;      /* dyn_feature */
     int body_point;   /* station index, or DYN_MAX_STATIONS + fin index */
+    int obstacle;     /* DYN_FEAT_OBSTACLE: the index into env->obstacles, else -1 */
 } dyn_contact;
 
 /* Contacts kept per evaluation, the deepest first (the force sums use all). */
@@ -776,6 +785,49 @@ typedef struct dyn_tape_player {
 void dyn_tape_player_init(dyn_tape_player *p, const dyn_tape *tape);
 /* Returns the number of events applied to cmd. */
 int dyn_tape_player_advance(dyn_tape_player *p, double t, double dt, dyn_command *cmd);
+
+/* ------------------------------------------------------------------------
+ * Obstacles (dyn_obstacles.c, docs/constraints.md "Obstacles"): a moored
+ * mine, a wreck, a rock. Solid to the contacts as walls are (the same
+ * springs, solver and materials), seen by ray casts (the sonar).
+ * ---------------------------------------------------------------------- */
+
+typedef enum dyn_obstacle_shape {
+    DYN_OBST_SPHERE,   /* centre, radius */
+    DYN_OBST_CYLINDER, /* vertical axis: centre, radius, half[2] the half height */
+    DYN_OBST_BOX,      /* centre, half sizes along its own axes, turned by yaw about down */
+    DYN_OBST_SHAPE_COUNT
+} dyn_obstacle_shape;
+const char *dyn_obstacle_shape_name(dyn_obstacle_shape s); /* "sphere", "cylinder", "box" */
+
+/* The smallest half-extent an obstacle may have: at the top speed and the
+ * largest step (0.19 m a step) no point can cross the middle of one in a
+ * step, so the solver never pushes it out through the far side. */
+#define DYN_OBSTACLE_MIN_HALF 0.25 /* m */
+
+struct dyn_obstacle {
+    int shape;        /* dyn_obstacle_shape */
+    double c[3];      /* centre, world NED m */
+    double radius;    /* sphere, cylinder, m */
+    double half[3];   /* box: half length (along yaw), half width, half height; cylinder: half[2] */
+    double yaw;       /* box: heading of its length axis, rad from north */
+    int material;     /* dyn_material: rock, sand or concrete (hard contacts) */
+    char name[32];    /* for events ("" : "obstacle N") */
+    /* Derived by dyn_obstacle_finish. */
+    double cyaw, syaw;
+    double bound;     /* radius of a sphere about c that holds it, m */
+};
+
+/* Derive cyaw, syaw, bound. Returns 0, or -1 with a reason in why (a size
+ * below DYN_OBSTACLE_MIN_HALF, not finite, a soft material). */
+int dyn_obstacle_finish(dyn_obstacle *o, char *why, size_t size);
+/* Signed distance from p to the obstacle's surface (m, < 0 inside) and the
+ * unit outward normal at the nearest surface point. */
+double dyn_obstacle_distance(const dyn_obstacle *o, const double p[3], double normal[3]);
+/* The first hit of the ray p + t d (d unit), 0 <= t <= tmax: t, or
+ * INFINITY for none (a ray starting inside hits at 0). */
+double dyn_obstacle_ray(const dyn_obstacle *o, const double p[3], const double d[3],
+                        double tmax);
 
 /* FNV-1a hash of a state's bytes: the determinism checks compare these. */
 uint64_t dyn_state_hash(const dyn_state *s, uint64_t h);

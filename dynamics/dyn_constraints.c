@@ -77,7 +77,7 @@ const char *dyn_material_name(dyn_material m)
 const char *dyn_feature_name(dyn_feature f)
 {
     static const char *const n[] = {"south wall", "north wall", "west wall", "east wall",
-                                    "pool floor", "sea floor", "surface"};
+                                    "pool floor", "sea floor", "surface", "obstacle"};
     return f >= 0 && f < DYN_FEAT_COUNT ? n[f] : "?";
 }
 
@@ -101,7 +101,8 @@ void dyn_env_world(dyn_env *env, const dyn_vehicle *v, int surface, int pool,
 
 int dyn_env_constrained(const dyn_env *env)
 {
-    return env && (env->surface || env->pool || env->floor);
+    return env && (env->surface || env->pool || env->floor ||
+                   (env->obstacles && env->obstacle_count > 0));
 }
 
 double dyn_env_max_dt(const dyn_env *env, int integrator)
@@ -330,14 +331,12 @@ double dyn_vehicle_freeboard(const dyn_vehicle *v)
 
 /* ---- contacts ------------------------------------------------------------ */
 
-/* One candidate point against one obstacle. */
-typedef struct cand {
-    double pw[3], rb[3], n[3];
-    double depth;
-    int material, point;
-} cand;
+/* One candidate point against one obstacle (dyn_constraints.h). */
+typedef dyn_cand cand;
 
-#define MAX_POINTS (DYN_MAX_STATIONS + DYN_FIN_POINTS)
+/* Room for the most points one obstacle gives (the obstacles' gather has
+ * half-station points too). */
+#define MAX_POINTS DYN_OBSTACLE_POINTS
 
 /* ---- broad phase ---------------------------------------------------------
  * Skips only work that cannot produce a contact, so that the contacts are
@@ -385,6 +384,8 @@ static double point_reach(const dyn_vehicle *v, double fins[DYN_FIN_POINTS][3],
 static int gather(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
                   double R[3][3], dyn_feature feat, cand *out)
 {
+    if ((int)feat >= DYN_FEAT_OBSTACLE) /* obstacles: dyn_obstacles.c */
+        return dyn_obstacle_gather(v, s, &env->obstacles[feat - DYN_FEAT_OBSTACLE], R, out);
     const int n = v->station_count;
     double fins[DYN_FIN_POINTS][3];
     dyn_fin_points(v, fins);
@@ -499,6 +500,8 @@ static int gather(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
 
 static int feature_on(const dyn_env *env, int f)
 {
+    if (f >= DYN_FEAT_OBSTACLE)
+        return f < dyn_contact_slots(env);
     if (f <= DYN_FEAT_POOL_FLOOR)
         return env->pool;
     if (f == DYN_FEAT_FLOOR)
@@ -552,7 +555,7 @@ static void contacts(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
     static _Thread_local cand buf[MAX_POINTS];
     memset(set, 0, sizeof *set);
     F[0] = F[1] = F[2] = Mo[0] = Mo[1] = Mo[2] = 0;
-    for (int feat = 0; feat < DYN_FEAT_COUNT; feat++) {
+    for (int feat = 0; feat < dyn_contact_slots(env); feat++) {
         if (!feature_on(env, feat))
             continue;
         int n = gather(v, s, env, R, (dyn_feature)feat, buf);
@@ -586,7 +589,7 @@ static void contacts(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
             }
         }
         const double me = jacobian_mass(v, Jf);
-        set->features |= 1u << feat;
+        set->features |= 1u << (feat < DYN_FEAT_OBSTACLE ? feat : DYN_FEAT_OBSTACLE);
         set->count += n;
         for (int j = 0; j < n; j++) {
             const cand *c = &buf[j];
@@ -652,7 +655,8 @@ static void contacts(const dyn_vehicle *v, const dyn_state *s, const dyn_env *en
             rec.speed = -vn;
             rec.force = fn;
             rec.material = c->material;
-            rec.feature = feat;
+            rec.feature = feat < DYN_FEAT_OBSTACLE ? feat : DYN_FEAT_OBSTACLE;
+            rec.obstacle = feat < DYN_FEAT_OBSTACLE ? -1 : feat - DYN_FEAT_OBSTACLE;
             rec.body_point = c->point;
             keep_contact(set, &rec);
         }
@@ -932,7 +936,7 @@ int dyn_constraints_project(const dyn_vehicle *v, const dyn_env *env, const dyn_
         int worst_feat = -1;
         cand deepest;
         memset(&deepest, 0, sizeof deepest);
-        for (int feat = 0; feat < DYN_FEAT_COUNT; feat++) {
+        for (int feat = 0; feat < dyn_contact_slots(env); feat++) {
             if (!feature_on(env, feat))
                 continue;
             const int n = gather(v, s, env, R, (dyn_feature)feat, buf);

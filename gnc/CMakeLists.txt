@@ -6,6 +6,9 @@ add_library(auvsim_gnc STATIC
   gnc_nav.c
   gnc_mission.c
   gnc_pilot.c
+  gnc_factors.c
+  gnc_sonar.c
+  gnc_replan.c
   gnc_response.c)
 add_library(auvsim::gnc ALIAS auvsim_gnc)
 target_include_directories(auvsim_gnc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -169,6 +169,8 @@ typedef struct gnc_autopilot {
     double int_psi, int_z; /* PID integrals (anti-windup by clamping and conditional integration) */
     double sigma_steer, sigma_dive, sigma_bow, sigma_speed; /* last surfaces, for display */
     const dyn_vehicle *v;
+    int stern_out; /* issue 12: the stern planes are held by a fault: the bow planes take
+                      depth on their own (docs/autonomy.md, "Faults") */
 } gnc_autopilot;
 
 /* 0, or -1 with err (the design at U0 failed). */
@@ -181,8 +183,126 @@ void gnc_autopilot_update(gnc_autopilot *a, const gnc_meas *m, const gnc_ref *re
                           dyn_command *cmd);
 
 /* ------------------------------------------------------------------------
- * Missions (docs/interfaces.md, section Missions)
+ * Mission factors (issue 12; gnc_factors.c, gnc_sonar.c, gnc_replan.c;
+ * docs/autonomy.md "Obstacles, sonar, faults, replanner"): unplanned
+ * obstacles, the forward-looking sonar, faults and the replanner.
  * ---------------------------------------------------------------------- */
+
+#define GNC_MAX_OBSTACLES 64
+#define GNC_SONAR_MAX_BEAMS 128
+#define GNC_MAX_FAULTS 16
+#define GNC_MAX_DETOUR 3
+#define GNC_SEEN_MAX 96
+
+/* The forward-looking sonar: beams x rows rays spread evenly over a fan
+ * `width` wide (azimuth, about the bow) and `height` high (elevation,
+ * about `tilt` down), from the bow. A return is the first hit within
+ * `range` of the floor (env->floor), the pool's walls and floor, or an
+ * obstacle; its range has Gaussian noise of sigma noise + noise_frac x
+ * range (seeded: the same seed gives the same returns). */
+typedef struct gnc_sonar_config {
+    int enabled;
+    int beams, rows;
+    double width, height, tilt; /* rad: full fan angles, the fan's depression */
+    double range;               /* m */
+    double rate_hz;             /* scans per second (at most the pilot's rate) */
+    double noise, noise_frac;   /* m, fraction of the range */
+} gnc_sonar_config;
+
+typedef struct gnc_sonar_return {
+    int hit;          /* 0: nothing within range on this beam */
+    double range;     /* measured, m */
+    double bearing;   /* beam azimuth from the bow, rad, + to starboard */
+    double elevation; /* beam elevation, rad, + up */
+    double point[3];  /* the return placed by the navigator's estimate (world m) */
+    int source;       /* what it truly hit (display and tests only; the pilot never reads
+                         it): -2 none, -1 floor or pool, else the obstacle index */
+} gnc_sonar_return;
+
+typedef struct gnc_sonar {
+    gnc_sonar_config cfg;
+    long scans;          /* scans made */
+    double t;            /* mission time of the last scan, s */
+    int count;           /* beams of the last scan (beams x rows) */
+    int nearest;         /* index of the nearest return, -1 none */
+    gnc_sonar_return r[GNC_SONAR_MAX_BEAMS];
+} gnc_sonar;
+
+typedef enum gnc_fault_kind {
+    GNC_FAULT_RUDDER_JAM, /* the rudder held at `angle` */
+    GNC_FAULT_STERN_JAM,  /* the stern planes held at `angle` */
+    GNC_FAULT_BOW_JAM,    /* both bow planes held at `angle` */
+    GNC_FAULT_RUDDER_LOST, /* the fin gone: no force (as a fin at 0) */
+    GNC_FAULT_STERN_LOST,
+    GNC_FAULT_BOW_LOST,
+    GNC_FAULT_PROP_LOST,  /* the propeller stops */
+    GNC_FAULT_PROP_LIMIT, /* at most `fraction` of RPM_MAX */
+    GNC_FAULT_DEPTH_DROPOUT,     /* the pressure gauge gives nothing */
+    GNC_FAULT_DEPTH_DRIFT,       /* its bias grows by `rate` m/s */
+    GNC_FAULT_COMPASS_DROPOUT,   /* the compass gives nothing */
+    GNC_FAULT_COMPASS_DRIFT,     /* its heading bias grows by `rate` deg/s */
+    GNC_FAULT_ALTIMETER_DROPOUT, /* no altitude */
+    GNC_FAULT_SONAR_DROPOUT,     /* no returns */
+    GNC_FAULT_KIND_COUNT
+} gnc_fault_kind;
+const char *gnc_fault_kind_name(gnc_fault_kind k); /* "stern_jam", ... */
+gnc_fault_kind gnc_fault_kind_find(const char *name);
+
+/* When a fault strikes: at mission time `value` (GNC_COND_TIME, `at=`), or
+ * when a true quantity first passes it (`when=depth>30`). */
+typedef enum gnc_cond_var {
+    GNC_COND_TIME, GNC_COND_DEPTH, GNC_COND_ALTITUDE, GNC_COND_X, GNC_COND_Y, GNC_COND_SPEED,
+    GNC_COND_COUNT
+} gnc_cond_var;
+
+typedef struct gnc_fault {
+    int kind;           /* gnc_fault_kind */
+    int line;           /* the mission line */
+    int cond_var;       /* gnc_cond_var */
+    int cond_above;     /* 1: var > value, 0: var < value (time: always >=) */
+    double cond_value;
+    double value;       /* jam angle (rad), prop fraction, drift rate (m/s or rad/s) */
+} gnc_fault;
+
+/* The sensor faults in force, as the sensor models apply them: a dropout
+ * bit per sensor and the drifting biases. */
+enum { GNC_SENSOR_DEPTH = 1, GNC_SENSOR_COMPASS = 2, GNC_SENSOR_ALTIMETER = 4,
+       GNC_SENSOR_SONAR = 8 };
+typedef struct gnc_sensor_faults {
+    unsigned dropout;    /* GNC_SENSOR_* bits */
+    double depth_bias;   /* m, added to the pressure depth */
+    double heading_bias; /* rad, added to the compass */
+} gnc_sensor_faults;
+
+typedef enum gnc_emergency {
+    GNC_EMERGENCY_SURFACE, /* surface where it is (default) */
+    GNC_EMERGENCY_RETURN,  /* fly back to the start at the depth in force, then surface */
+    GNC_EMERGENCY_COUNT
+} gnc_emergency;
+
+/* What a mission file says about them (parsed by gnc_factors_item). */
+typedef struct gnc_mission_factors {
+    dyn_obstacle obstacles[GNC_MAX_OBSTACLES];
+    int obstacle_lines[GNC_MAX_OBSTACLES];
+    int obstacle_count;
+    gnc_sonar_config sonar;
+    int avoid;          /* the replanner detours around sonar returns on the path */
+    double clearance;   /* m, the detour's distance from what was seen */
+    gnc_fault faults[GNC_MAX_FAULTS];
+    int fault_count;
+    gnc_emergency emergency;
+    int emergency_line;
+} gnc_mission_factors;
+
+/* A mission line that may be one of the factors' items (obstacle, sonar,
+ * avoid, fault, emergency): returns 1 when it is not (the caller goes on),
+ * 0 when it was taken, -1 with err "path:line: message". keys[0] is the
+ * item; vals[i] is NULL for a bare word. */
+int gnc_factors_item(gnc_mission_factors *f, const char *path, int line, int n,
+                     char *const *keys, char *const *vals, gnc_error *err);
+/* The defaults (sonar on, avoid on, clearance 10 m, emergency surface). */
+void gnc_factors_defaults(gnc_mission_factors *f);
+
 
 typedef enum gnc_step_kind { GNC_STEP_GOTO, GNC_STEP_LOITER, GNC_STEP_SURFACE } gnc_step_kind;
 
@@ -213,6 +333,7 @@ typedef struct gnc_mission {
     gnc_step *steps;
     int step_count, step_capacity;
     double planned_s;       /* a rough mission length (legs at their speeds), s */
+    gnc_mission_factors fx; /* obstacles, sonar, faults, replanner (issue 12) */
 } gnc_mission;
 
 /* Parse a mission; 0, or -1 with err "path:line: message". */
@@ -239,6 +360,36 @@ typedef struct gnc_event {
 } gnc_event;
 
 #define GNC_EVENT_QUEUE 32
+
+/* The pilot's side of the mission factors: the sonar's last scan, the
+ * faults in force, the replanner's detour. Public so that the window can
+ * draw them. */
+typedef struct gnc_pilot_factors {
+    gnc_sonar sonar;
+    uint64_t seed;
+    unsigned char fault_on[GNC_MAX_FAULTS];
+    double fault_t[GNC_MAX_FAULTS];
+    gnc_sensor_faults sensor;
+    unsigned jammed;            /* bit per dyn_actuator held by a fault */
+    double jam[DYN_ACT_COUNT];  /* the value it is held at (rad, rpm) */
+    double rpm_limit;           /* rpm, the propeller's limit in force */
+    double held_depth, held_psi; /* dead-reckoned depth and heading while a gauge is out */
+    int emergency;              /* 1: a fault the vehicle cannot fly through struck */
+    double diverge_s;           /* s the depth error has grown since a fin fault */
+    double last_ez;
+    /* The detour: legs flown before the current step resumes. */
+    int detour_count, detour_idx;
+    gnc_step detour[GNC_MAX_DETOUR];
+    int replans, step_replans;
+    int detour_side;            /* -1 port, +1 starboard: the side a detour passes on */
+    /* What the sonar has seen in the way (uncharted returns in the path's
+     * depth band), the last GNC_SEEN_MAX of them, until the leg is done. */
+    double seen[GNC_SEEN_MAX][3];
+    int seen_count, seen_next;
+    int returning;              /* emergency return: flying `ret` before surfacing */
+    gnc_step ret;
+    long contacts;              /* obstacle contacts reported (gnc_pilot_contact) */
+} gnc_pilot_factors;
 
 typedef struct gnc_pilot {
     const gnc_mission *m;
@@ -271,6 +422,7 @@ typedef struct gnc_pilot {
     int event_count;
     long events_dropped;
     long updates;
+    gnc_pilot_factors fx; /* issue 12: sonar, faults, replans */
 } gnc_pilot;
 
 /* Prepare to fly m with vehicle v in env (both read-only and outliving the
@@ -302,6 +454,21 @@ void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r);
  * to go along it (negative past the end). */
 double gnc_cross_track(double x0, double y0, double x1, double y1, double x, double y,
                        double *along_left);
+
+/* The seed of the mission's random factors (the sonar's noise): the same
+ * seed, the same run. Call after gnc_pilot_init. */
+void gnc_pilot_set_seed(gnc_pilot *p, uint64_t seed);
+
+/* Tell the pilot of a contact with obstacle `obstacle` begun at time t
+ * (the program's contact check after a step): it becomes a `collision`
+ * event. */
+void gnc_pilot_contact(gnc_pilot *p, double t, int obstacle, double speed, double depth);
+
+/* One sonar scan from the true state s (what gnc_pilot_control runs at
+ * the sonar's rate; exposed for tests and the bench). */
+void gnc_sonar_scan(gnc_sonar *so, const dyn_vehicle *v, const dyn_state *s,
+                    const dyn_env *env, const gnc_nav *nav, const gnc_meas *m, uint64_t seed,
+                    double t);
 
 /* Take the next queued event (1) or 0 when none. */
 int gnc_pilot_next_event(gnc_pilot *p, gnc_event *out);

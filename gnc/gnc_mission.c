@@ -452,8 +452,17 @@ static int parse_item(parse_ctx *c, word *w, int n)
         c->m->law = law;
         return 0;
     }
+    /* Issue 12's items: obstacle, sonar, avoid, fault, emergency (gnc_factors.c). */
+    char *keys[MAX_WORDS], *vals[MAX_WORDS];
+    for (int i = 0; i < n; i++) {
+        keys[i] = w[i].key;
+        vals[i] = w[i].val;
+    }
+    const int fr = gnc_factors_item(&c->m->fx, c->path, c->line, n, keys, vals, c->err);
+    if (fr <= 0)
+        return fr;
     return fail(c, "unknown item '%s' (name start current speed radius limits goto survey "
-                   "loiter surface navigation autopilot)",
+                   "loiter surface navigation autopilot obstacle sonar avoid fault emergency)",
                 it);
 }
 
@@ -493,6 +502,7 @@ int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_missio
     m->start = dyn_state_zero();
     m->nav = GNC_NAV_DEAD_RECKONING;
     m->law = GNC_LAW_SMC;
+    gnc_factors_defaults(&m->fx);
     parse_ctx c = {.path = path, .err = err, .m = m, .speed = 1.5, .radius = 10,
                    .min_alt = -1, .max_depth = -1, .max_time = -1};
     char buf[MAX_LINE];

@@ -7,6 +7,7 @@
  * the true state it is given, so fleets are bit-identical at any worker
  * count (docs/autonomy.md). */
 #include "gnc.h"
+#include "gnc_factors.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -26,7 +27,9 @@
 
 static double wrap_pi(double a) { return atan2(sin(a), cos(a)); }
 
-static void push_event(gnc_pilot *p, double t, const char *kind, int leg, const char *fmt, ...)
+#define push_event gnc_pilot_event
+
+void gnc_pilot_event(gnc_pilot *p, double t, const char *kind, int leg, const char *fmt, ...)
 {
     if (p->event_count == GNC_EVENT_QUEUE) {
         p->events_dropped++;
@@ -135,6 +138,7 @@ int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
     p->ref.psi = psi;
     p->ref.z = m->start.pos[2];
     p->ref.u = U0;
+    gnc_fx_init(p);
     return 0;
 }
 
@@ -144,6 +148,9 @@ int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
 
 static const gnc_step *cur(const gnc_pilot *p)
 {
+    const gnc_step *fx = gnc_fx_current(p); /* a detour or the emergency return */
+    if (fx)
+        return fx;
     return p->step >= 0 && p->step < p->m->step_count ? &p->m->steps[p->step] : NULL;
 }
 
@@ -272,11 +279,16 @@ static void guide_goto(gnc_pilot *p, const gnc_step *s, double t, double h)
     p->xte_est = e;
     const double dist = hypot(s->x1 - x, s->y1 - y);
     if (dist < s->radius || p->along_left < 0) {
+        if (gnc_fx_current(p)) { /* a detour's or the return's leg: the replanner's */
+            gnc_fx_leg_reached(p, t);
+            return;
+        }
         char timing[80] = "";
         if (s->time >= 0)
             snprintf(timing, sizeof timing, ", time on top %g s (%+.1f s)", s->time, t - s->time);
         push_event(p, t, "waypoint_reached", s->line, "%g %g, %.1f m from it (estimate)%s%s",
                    s->x1, s->y1, dist, dist < s->radius ? "" : ", passed abeam", timing);
+        gnc_fx_leg_reached(p, t);
         next_step(p, t);
         return;
     }
@@ -368,10 +380,12 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
     const double h = p->updates ? (double)p->every * p->dt : 0.0;
     p->updates++;
     gnc_sense(s, p->env, &p->meas);
+    gnc_fx_sense(p, s, t, h); /* faults, the sonar, detours (gnc_factors.c) */
     gnc_nav_predict(&p->nav, &p->meas, s->pos, h);
     if (p->phase == GNC_PHASE_DONE) {
         if (!p->manual)
             memset(cmd, 0, sizeof *cmd);
+        gnc_fx_actuate(p, cmd);
         return;
     }
     if (p->phase == GNC_PHASE_RUNNING) {
@@ -390,19 +404,26 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
             finish(p, t, "mission complete: surfaced");
     } else if (p->phase == GNC_PHASE_ABORTING) {
         const gnc_step *st = cur(p);
-        if (guide_surface(p, t, st ? st->line : 0)) {
+        if (p->fx.returning)
+            guide_goto(p, st, t, h); /* the emergency plan's way home */
+        else if (guide_surface(p, t, st ? st->line : 0)) {
             char d[260];
             snprintf(d, sizeof d, "aborted: %s", p->abort_reason);
             finish(p, t, d);
         }
     }
-    if (p->manual)
+    gnc_fx_guide(p, t, h);
+    if (p->manual) {
+        gnc_fx_actuate(p, cmd);
         return;
+    }
     if (p->phase == GNC_PHASE_DONE) {
         memset(cmd, 0, sizeof *cmd);
+        gnc_fx_actuate(p, cmd);
         return;
     }
     gnc_autopilot_update(&p->ap, &p->meas, &p->ref, h > 0 ? h : (double)p->every * p->dt, cmd);
+    gnc_fx_actuate(p, cmd);
 }
 
 void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r)
