@@ -375,8 +375,10 @@ typedef struct gnc_pilot_factors {
     double rpm_limit;           /* rpm, the propeller's limit in force */
     double held_depth, held_psi; /* dead-reckoned depth and heading while a gauge is out */
     int emergency;              /* 1: a fault the vehicle cannot fly through struck */
+    double u_fault;             /* m/s, the most speed a fault leaves the vehicle (0: none) */
     double diverge_s;           /* s the depth error has grown since a fin fault */
     double last_ez;
+    double stuck_s, stuck_z;    /* surfacing on the bow planes: s since it last rose, depth then */
     /* The detour: legs flown before the current step resumes. */
     int detour_count, detour_idx;
     gnc_step detour[GNC_MAX_DETOUR];

@@ -465,6 +465,10 @@ static double cond_value(const gnc_pilot *p, const dyn_state *s, int var, double
     }
 }
 
+#define JAM_PITCH (5.0 * DYN_DEG) /* the pitch a held stern plane may cause */
+#define FAULT_U_MIN 0.5           /* m/s: the slowest a leg is flown */
+#define BOW_SURFACE_U 0.8         /* m/s: surfacing on the bow planes alone (fastest rise measured: 0.017 m/s) */
+
 /* What the vehicle does about a fault: the fin and propeller faults hold
  * the actuator; the autopilot is told (it knows its actuators' positions),
  * so that the bow planes take depth when the stern planes are gone, and a
@@ -498,8 +502,32 @@ static void strike(gnc_pilot *p, int i, double t)
         x->jammed |= 1u << DYN_ACT_STERN;
         x->jam[DYN_ACT_STERN] = a > lim ? lim : a < -lim ? -lim : a;
         p->ap.stern_out = 1;
-        snprintf(what, sizeof what, "stern planes held at %.1f deg: the bow planes take depth",
-                 x->jam[DYN_ACT_STERN] / DYN_DEG);
+        /* The held planes pitch the vehicle by theta = -Md ds / M_theta
+         * (the dive model at the design speed; Md grows as U^2, the
+         * restoring moment does not): slow to where that is at most
+         * JAM_PITCH, so that the bow planes can hold the depth. */
+        const gnc_smc_loop *dl = &p->ap.d.dive;
+        const double ds = fabs(x->jam[DYN_ACT_STERN]);
+        double u = p->ref.u;
+        if (ds > 0 && fabs(dl->b[0]) > 0)
+            u = p->ap.d.U * sqrt(JAM_PITCH * fabs(dl->A[0][1]) / (fabs(dl->b[0]) * ds));
+        if (u < p->ref.u) {
+            x->u_fault = u;
+            snprintf(what, sizeof what,
+                     "stern planes held at %.1f deg: slowing to %.2f m/s, the bow planes take "
+                     "depth",
+                     x->jam[DYN_ACT_STERN] / DYN_DEG, u < FAULT_U_MIN ? FAULT_U_MIN : u);
+            if (u < FAULT_U_MIN) {
+                snprintf(what, sizeof what,
+                         "stern planes held at %.1f deg: they pitch the vehicle beyond %.0f deg "
+                         "at any speed the fins still steer at",
+                         x->jam[DYN_ACT_STERN] / DYN_DEG, JAM_PITCH / DYN_DEG);
+                fatal = 1;
+            }
+        } else {
+            snprintf(what, sizeof what, "stern planes held at %.1f deg: the bow planes take depth",
+                     x->jam[DYN_ACT_STERN] / DYN_DEG);
+        }
         break;
     }
     case GNC_FAULT_BOW_JAM:
@@ -560,6 +588,7 @@ static void strike(gnc_pilot *p, int i, double t)
         char why[220];
         snprintf(why, sizeof why, "fault %s (line %d): %s", name, ft->line, what);
         x->emergency = 1;
+        x->diverge_s = 0;
         gnc_replan_emergency(p, t, why);
     }
 }
@@ -649,6 +678,43 @@ void gnc_fx_sense(gnc_pilot *p, const dyn_state *s, double t, double h)
 #define FAULT_DEPTH_ERR 3.0  /* m */
 #define FAULT_DIVERGE_S 20.0 /* s */
 
+/* A vehicle that does not rise while it surfaces with its stern planes
+ * held (jammed nose down, or lost: the bow planes alone): the NPS AUV II
+ * is neutral and carries no drop weight, so when the depth has not come
+ * up by STUCK_RISE for STUCK_S the pilot stops the propeller (so as not
+ * to drive it deeper) and ends the mission there, aborted. */
+#define STUCK_S 120.0  /* s */
+#define STUCK_RISE 0.5 /* m */
+static void surfacing_watch(gnc_pilot *p, double t, double h)
+{
+    gnc_pilot_factors *x = &p->fx;
+    const double z = p->meas.depth;
+    if (x->stuck_s == 0 || z < x->stuck_z - STUCK_RISE) {
+        x->stuck_z = z; /* the best depth so far, and when */
+        x->stuck_s = h > 0 ? h : 1e-9;
+        return;
+    }
+    x->stuck_s += h;
+    if (x->stuck_s < STUCK_S)
+        return;
+    p->phase = GNC_PHASE_DONE;
+    p->ref.stop = 1;
+    p->aborted = 1;
+    const gnc_step *st = p->step >= 0 && p->step < p->m->step_count ? &p->m->steps[p->step] : NULL;
+    if (!p->abort_reason[0])
+        snprintf(p->abort_reason, sizeof p->abort_reason,
+                 "fault: the stern planes held, the bow planes cannot bring the vehicle up");
+    const size_t len = strlen(p->abort_reason);
+    const char tail[] = "; it cannot surface";
+    if (len + sizeof tail <= sizeof p->abort_reason && !strstr(p->abort_reason, tail))
+        memcpy(p->abort_reason + len, tail, sizeof tail);
+    gnc_pilot_event(p, t, "abort", st ? st->line : 0,
+                    "cannot surface: at %.1f m, not %.1f m higher in %.0f s with the stern planes "
+                    "held; propeller stopped",
+                    z, STUCK_RISE, STUCK_S);
+    gnc_pilot_event(p, t, "done", st ? st->line : 0, "aborted: %s", p->abort_reason);
+}
+
 void gnc_fx_guide(gnc_pilot *p, double t, double h)
 {
     gnc_pilot_factors *x = &p->fx;
@@ -656,7 +722,23 @@ void gnc_fx_guide(gnc_pilot *p, double t, double h)
      * autopilot's headroom. */
     const double u_lim = 0.97 * x->rpm_limit * 0.012 * 2 * DYN_PI / 60;
     if (x->rpm_limit < p->v->act_max[DYN_ACT_RPM] && p->ref.u > u_lim)
-        p->ref.u = u_lim > 0.5 ? u_lim : 0.5;
+        p->ref.u = u_lim > FAULT_U_MIN ? u_lim : FAULT_U_MIN;
+    if (x->u_fault > 0 && p->ref.u > x->u_fault)
+        p->ref.u = x->u_fault > FAULT_U_MIN ? x->u_fault : FAULT_U_MIN;
+    const int surfacing =
+        (p->phase == GNC_PHASE_ABORTING && !x->returning) ||
+        (p->phase == GNC_PHASE_RUNNING && p->step >= 0 && p->step < p->m->step_count &&
+         !gnc_fx_current(p) && p->m->steps[p->step].kind == GNC_STEP_SURFACE);
+    if (surfacing && (x->jammed & (1u << DYN_ACT_STERN))) {
+        /* Surfacing on the bow planes alone, slower: at 1.5 m/s their lift
+         * is cancelled by the hull's (it pitches the nose down 1.7 deg);
+         * slower, the restoring moment, which does not scale with U^2,
+         * keeps the hull level and the planes' lift tells (the vehicle
+         * rises 0.017 m/s at 0.8 m/s, 0.013 at 0.5, 0.015 at 1.1). */
+        p->ref.u = BOW_SURFACE_U;
+        surfacing_watch(p, t, h);
+        return;
+    }
     if (!(x->jammed & (1u << DYN_ACT_STERN | 1u << DYN_ACT_BOW_PORT)) || x->emergency ||
         p->phase != GNC_PHASE_RUNNING)
         return;
@@ -674,6 +756,7 @@ void gnc_fx_guide(gnc_pilot *p, double t, double h)
                  (x->jammed & (1u << DYN_ACT_STERN)) ? "stern planes" : "bow planes",
                  x->diverge_s, ez);
         x->emergency = 1;
+        x->diverge_s = 0;
         gnc_replan_emergency(p, t, why);
     }
 }
