@@ -321,7 +321,25 @@ int dyn_obstacle_gather(const dyn_vehicle *v, const dyn_state *s, const dyn_obst
         rot(R, rb, pw);
         for (int k = 0; k < 3; k++)
             pw[k] += s->pos[k];
-        const double pen = -dyn_obstacle_distance(o, pw, nrm);
+        double pen = -dyn_obstacle_distance(o, pw, nrm);
+        if (i < n || i >= n + DYN_FIN_POINTS) {
+            /* Against a curved face the section's centre can be deeper
+             * than its support point (a bow meeting a pile face-on: the
+             * support point of a disk seen edge-on jumps to its rim at the
+             * slightest turn). */
+            const double cb[3] = {rb[0], 0, 0};
+            double cw[3], cn[3];
+            rot(R, cb, cw);
+            for (int k = 0; k < 3; k++)
+                cw[k] += s->pos[k];
+            const double pc = -dyn_obstacle_distance(o, cw, cn);
+            if (pc > pen) {
+                pen = pc;
+                memcpy(pw, cw, sizeof pw);
+                memcpy(rb, cb, sizeof rb);
+                memcpy(nrm, cn, sizeof nrm);
+            }
+        }
         if (!(pen > 0))
             continue;
         dyn_cand *c = &out[count++];

@@ -11,6 +11,7 @@ add_executable(auvsim_tests
   test_constraints.c
   test_mosaic.c
   test_gnc.c
+  test_factors.c
   test_net.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The mosaic tests write their cells with GDAL.
@@ -58,6 +59,12 @@ set_tests_properties(cli PROPERTIES LABELS "cli" ENVIRONMENT
 # missions through the engine's control hook also under TSan.
 add_test(NAME gnc COMMAND auvsim_tests gnc)
 set_tests_properties(gnc PROPERTIES LABELS "unit")
+# Issue 12's obstacles, sonar, faults and replanner (docs/autonomy.md).
+add_test(NAME factors COMMAND auvsim_tests factors)
+set_tests_properties(factors PROPERTIES LABELS "unit")
+add_test(NAME factors_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_factors.sh
+  $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(factors_cli PROPERTIES LABELS "cli")
 add_test(NAME gnc_fleet COMMAND auvsim_tests gnc fleet_missions)
 set_tests_properties(gnc_fleet PROPERTIES LABELS "threads")
 

@@ -49,6 +49,7 @@ static const struct {
     {"ui", test_ui_cases},
     {"constraints", test_constraints_cases},
     {"gnc", test_gnc_cases},
+    {"factors", test_factors_cases},
     {"net", test_net_cases},
 };
 
