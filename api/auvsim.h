@@ -256,7 +256,8 @@ AUV_API auv_status auv_sim_contacts(const auv_sim *sim, int vehicle, auv_contact
 
 /* Names for indices, NULL when out of range: "surge" .. "yaw";
  * "Newton-Euler" .. "constraints and contact"; "rudder" .. "rpm"; "sand", "rock",
- * "silt", "concrete", "surface"; "south wall" .. "surface". */
+ * "silt", "concrete", "surface"; "south wall" .. "surface", "obstacle" (the
+ * obstacles of a mission, issue 12). */
 AUV_API const char *auv_axis_name(int axis);
 AUV_API const char *auv_part_name(int part);
 AUV_API const char *auv_actuator_name(int actuator);

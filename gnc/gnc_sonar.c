@@ -12,7 +12,7 @@
 #include <string.h>
 
 #define FLOOR_STEP 4.0   /* m between the march's floor samples along a beam */
-#define FLOOR_BISECT 10  /* halvings of the crossing step: 4 mm */
+#define FLOOR_SECANTS 3  /* regula falsi steps on the crossing step */
 
 static uint64_t splitmix(uint64_t *x)
 {
@@ -48,33 +48,66 @@ static double floor_ray(const dyn_env *env, const double o[3], const double d[3]
 {
     if (!env->floor)
         return INFINITY;
+    if (env->floor_shallowest) {
+        /* The beam's own box: the shallowest floor under it. */
+        const double x1 = o[0] + tmax * d[0], y1 = o[1] + tmax * d[1];
+        const double b = env->floor_shallowest(env->floor_ctx, o[0] < x1 ? o[0] : x1,
+                                               o[1] < y1 ? o[1] : y1, o[0] > x1 ? o[0] : x1,
+                                               o[1] > y1 ? o[1] : y1);
+        if (b > shallowest)
+            shallowest = b;
+    }
     const double deepest = o[2] + (d[2] > 0 ? tmax * d[2] : 0);
     if (deepest < shallowest)
-        return INFINITY; /* the whole beam is above the shallowest floor in reach */
+        return INFINITY; /* the whole beam is above the shallowest floor under it */
     double fd;
     if (floor_depth(env, o[0], o[1], &fd) && o[2] >= fd)
         return 0; /* the transducer is in the floor */
+    /* Nothing to find before the beam gets down to the shallowest floor. */
     double t0 = 0;
-    for (double t1 = FLOOR_STEP;; t1 += FLOOR_STEP) {
+    if (isfinite(shallowest) && shallowest > o[2] && d[2] > 0)
+        t0 = (shallowest - o[2]) / d[2];
+    if (t0 >= tmax)
+        return INFINITY;
+    /* f(t) = depth of the beam - depth of the floor: < 0 in the water. */
+    double f0 = floor_depth(env, o[0] + t0 * d[0], o[1] + t0 * d[1], &fd)
+                    ? o[2] + t0 * d[2] - fd
+                    : -INFINITY;
+    if (f0 >= 0)
+        return t0;
+    for (double t1 = t0 + FLOOR_STEP;; t1 += FLOOR_STEP) {
         if (t1 > tmax)
             t1 = tmax;
-        const double z1 = o[2] + t1 * d[2];
-        if (z1 >= shallowest && floor_depth(env, o[0] + t1 * d[0], o[1] + t1 * d[1], &fd) &&
-            z1 >= fd) {
-            double lo = t0, hi = t1;
-            for (int k = 0; k < FLOOR_BISECT; k++) {
-                const double mid = 0.5 * (lo + hi);
-                if (floor_depth(env, o[0] + mid * d[0], o[1] + mid * d[1], &fd) &&
-                    o[2] + mid * d[2] >= fd)
-                    hi = mid;
-                else
-                    lo = mid;
+        const double f1 = floor_depth(env, o[0] + t1 * d[0], o[1] + t1 * d[1], &fd)
+                              ? o[2] + t1 * d[2] - fd
+                              : -INFINITY;
+        if (f1 >= 0) {
+            if (!isfinite(f0))
+                return t1;
+            /* Regula falsi: the bilinear floor is nearly straight over a
+             * step, so a few secants place the crossing within mm. */
+            double lo = t0, hi = t1, flo = f0, fhi = f1;
+            for (int k = 0; k < FLOOR_SECANTS; k++) {
+                const double tm = lo - flo * (hi - lo) / (fhi - flo);
+                const double fm = floor_depth(env, o[0] + tm * d[0], o[1] + tm * d[1], &fd)
+                                      ? o[2] + tm * d[2] - fd
+                                      : -INFINITY;
+                if (!isfinite(fm))
+                    break;
+                if (fm >= 0) {
+                    hi = tm;
+                    fhi = fm;
+                } else {
+                    lo = tm;
+                    flo = fm;
+                }
             }
-            return hi;
+            return hi - fhi * (hi - lo) / (fhi - flo);
         }
         if (t1 >= tmax)
             return INFINITY;
         t0 = t1;
+        f0 = f1;
     }
 }
 

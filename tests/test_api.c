@@ -95,7 +95,7 @@ static void test_null_handles(void)
     auv_quat_from_euler(0, 0, 0, NULL);
     CHECK(auv_axis_name(6) == NULL && auv_part_name(-1) == NULL &&
               auv_actuator_name(5) == NULL && auv_material_name(99) == NULL &&
-              auv_feature_name(7) == NULL && strcmp(auv_part_name(6), "constraints and contact") == 0,
+              auv_feature_name(8) == NULL && strcmp(auv_part_name(6), "constraints and contact") == 0,
           "names out of range are NULL");
     CHECK(strcmp(auv_status_name((auv_status)99), "unknown status") == 0, "status 99");
 

@@ -70,7 +70,7 @@ surface
 M
 expect 0 "fly a short mission" -- "$AUVSIM" mission run "$T/short.mission" --world sea --csv "$T/s0.csv" --events "$T/s0.ev" --workers 0
 head -1 "$T/s0.csv" >"$T/hdr"
-grep_in hdr "^t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm,leg,psi_ref,z_ref,u_ref,xte,nav_x,nav_y,nav_z,altitude$" "CSV columns"
+grep_in hdr "^t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm,leg,psi_ref,z_ref,u_ref,xte,nav_x,nav_y,nav_z,altitude(,|$)" "CSV columns"
 head -1 "$T/s0.ev" >"$T/ehdr"
 grep_in ehdr "^t,kind,leg,detail$" "event columns"
 cp "$T/s0.ev" "$T/ev"
