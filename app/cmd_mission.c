@@ -36,6 +36,7 @@ static double now_s(void)
 
 typedef struct mission_opts {
     const char *path, *world, *vehicle, *csv_path, *events_path, *law_s, *nav_s;
+    const char *obstacles_path; /* issue 12: --obstacles F */
     double dt, every, rate, duration;
     long workers, seed;
     eng_mode mode;
@@ -86,7 +87,7 @@ static void event_row(FILE *f, const gnc_event *e)
 
 static const char MISSION_USAGE[] =
     "auvsim mission run F [--world W] [--vehicle F] [--dt S] [--csv F] [--csv-every S] "
-    "[--events F] [--seed K] [--workers N] [--autopilot smc|pid] [--navigation "
+    "[--events F] [--seed K] [--workers N] [--autopilot smc|pid] [--obstacles F] [--navigation "
     "dead-reckoning|truth] [--rate HZ] [--duration S]\n"
     "       auvsim mission check F [--vehicle F] [--world W]";
 
@@ -114,6 +115,8 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
         {"--duration", "S", &dur_s,
          "stop after S s (default: max_time, else 3 x the planned time + 600 s)"},
         {"--quiet", NULL, &quiet, "no summary on stdout"},
+        {"--obstacles", "F", &o->obstacles_path,
+         "add the obstacle lines of file F to the mission's (docs/interfaces.md)"},
     };
     const int nflags = (int)(sizeof flags / sizeof flags[0]);
     const char *pos[1];
@@ -202,6 +205,10 @@ static int load_inputs(const char *cmd, const mission_opts *o, mission_inputs *i
         return CLI_BAD_INPUT;
     }
     in->have_mission = 1;
+    if (o->obstacles_path && gnc_obstacles_load(o->obstacles_path, &in->m.fx, &gerr) != 0) {
+        fprintf(stderr, "%s\n", gerr.msg);
+        return CLI_BAD_INPUT;
+    }
     if (o->nav_s)
         in->m.nav = gnc_nav_mode_find(o->nav_s);
     if (cli_load_vehicle(cmd, o->vehicle, &in->v) != 0)

@@ -300,6 +300,10 @@ typedef struct gnc_mission_factors {
  * item; vals[i] is NULL for a bare word. */
 int gnc_factors_item(gnc_mission_factors *f, const char *path, int line, int n,
                      char *const *keys, char *const *vals, gnc_error *err);
+/* An obstacle file (`mission run --obstacles F`): `obstacle` lines as in a
+ * mission, `#` comments, blank lines; appended to f's obstacles. 0, or -1
+ * with err "path:line: message". */
+int gnc_obstacles_load(const char *path, gnc_mission_factors *f, gnc_error *err);
 /* The defaults (sonar on, avoid on, clearance 10 m, emergency surface). */
 void gnc_factors_defaults(gnc_mission_factors *f);
 

@@ -424,6 +424,59 @@ int gnc_factors_item(gnc_mission_factors *f, const char *path, int line, int n,
     return 1;
 }
 
+int gnc_obstacles_load(const char *path, gnc_mission_factors *f, gnc_error *err)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) {
+        snprintf(err->msg, sizeof err->msg, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    char buf[4096];
+    int line = 0, rc = 0;
+    const fx_ctx c0 = {path, 0, err};
+    while (rc == 0 && fgets(buf, sizeof buf, fp)) {
+        fx_ctx c = c0;
+        c.line = ++line;
+        const size_t len = strlen(buf);
+        if (len == sizeof buf - 1 && buf[len - 1] != '\n') {
+            rc = fail(&c, "line longer than %zu characters", sizeof buf - 2);
+            break;
+        }
+        char *hash = strchr(buf, '#');
+        if (hash)
+            *hash = '\0';
+        char *keys[40], *vals[40], *save = NULL;
+        int n = 0;
+        for (char *t = strtok_r(buf, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save)) {
+            if (n == 40) {
+                rc = fail(&c, "too many words (at most 40)");
+                break;
+            }
+            char *eq = strchr(t, '=');
+            keys[n] = t;
+            vals[n] = NULL;
+            if (eq) {
+                *eq = '\0';
+                vals[n] = eq + 1;
+            }
+            n++;
+        }
+        if (rc || n == 0)
+            continue;
+        if (strcmp(keys[0], "obstacle") != 0 || vals[0]) {
+            rc = fail(&c, "'%s': an obstacle file has only obstacle lines", keys[0]);
+            break;
+        }
+        rc = item_obstacle(f, &c, n, keys, vals);
+    }
+    if (rc == 0 && ferror(fp)) {
+        snprintf(err->msg, sizeof err->msg, "%s: read error", path);
+        rc = -1;
+    }
+    fclose(fp);
+    return rc;
+}
+
 /* ---- faults in flight --------------------------------------------------- */
 
 void gnc_fx_init(gnc_pilot *p)

@@ -56,5 +56,17 @@ rc=$?
 [ $rc -eq 1 ] || bad "small obstacle: exit $rc, want 1"
 grep -q "c.mission:3: obstacle: radius 0.2 m: at least 0.25 m" "$T/c.out" || bad "small obstacle message: $(cat "$T/c.out")"
 
+# An obstacle file: its obstacles join the mission's; a line that is not one is file:line.
+printf 'start z=20 u=1.5\nnavigation truth\ngoto x=600 y=0 z=20\n' >"$T/p.mission"
+"$BIN" mission run "$T/p.mission" --world sea --dt 0.05 --obstacles "$EX/obstacles.txt" \
+  --events "$T/p.ev" >"$T/p.out" 2>&1 || bad "--obstacles: exit $?: $(cat "$T/p.out")"
+grep -q 'obstacles 2: 0 contacts' "$T/p.out" || bad "--obstacles summary: $(cat "$T/p.out")"
+grep -q ',replan,.*detour' "$T/p.ev" || bad "--obstacles: no detour round the mine"
+printf 'obstacle shape=sphere x=1 y=1 z=5 radius=1\ngoto x=1\n' >"$T/bad.obs"
+"$BIN" mission run "$T/p.mission" --world sea --obstacles "$T/bad.obs" >"$T/o.out" 2>&1
+rc=$?
+[ $rc -eq 1 ] || bad "bad obstacle file: exit $rc"
+grep -q "bad.obs:2: 'goto': an obstacle file has only obstacle lines" "$T/o.out" || bad "bad obstacle file: $(cat "$T/o.out")"
+
 [ $fail -eq 0 ] && echo "factors_cli: all passed"
 exit $fail
