@@ -274,10 +274,11 @@ static int mission_check(int argc, char **argv)
                 last = in.m.steps[i].line;
             }
         printf("%s: ok: \"%s\": %d flown items, %d legs, about %.0f s planned; navigation %s, "
-               "autopilot %s%s\n",
+               "autopilot %s%s; %d obstacles, %d faults, sonar %s\n",
                o.path, in.m.name, items, in.m.step_count, in.m.planned_s,
                gnc_nav_mode_name(in.m.nav), gnc_law_name(in.pilot.ap.law),
-               in.m.current_known ? ", current known" : "");
+               in.m.current_known ? ", current known" : "", in.m.fx.obstacle_count,
+               in.m.fx.fault_count, in.m.fx.sonar.enabled ? "on" : "off");
     }
     inputs_free(&in);
     return rc;
