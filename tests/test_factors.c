@@ -338,6 +338,7 @@ typedef struct flight {
 
 static int fly_start(flight *f, const char *text, double dt)
 {
+    gnc_mission_free(&f->m); /* the flight before (a zeroed one has none) */
     memset(f, 0, sizeof *f);
     gnc_error err;
     if (gnc_mission_parse(text, strlen(text), "t.mission", &f->m, &err) != 0) {
@@ -478,6 +479,7 @@ static int test_fault_effects(void)
     ENSURE(count(&f, "fault") == 1);
     ENSURE(f.p.fx.sonar.count == 0 && f.p.fx.sonar.nearest < 0);
     ENSURE(f.s.pos[0] > 50);
+    gnc_mission_free(&f.m);
     return 0;
 }
 
@@ -507,6 +509,7 @@ static int test_replan_detour(void)
                      0.05) == 0);
     ENSURE(fly(&f, 300) == 0);
     ENSURE(f.deepest > 0 && f.deepest <= 0.02 && f.p.fx.replans == 0);
+    gnc_mission_free(&f.m);
     return 0;
 }
 
@@ -539,6 +542,7 @@ static int test_replan_emergency(void)
     ENSURE(fly(&f, 600) == 0);
     ENSURE(f.p.aborted && f.p.phase == GNC_PHASE_DONE && count(&f, "surfaced") == 1);
     ENSURE(strstr(f.p.abort_reason, "cannot hold its depth") != NULL);
+    gnc_mission_free(&f.m);
     return 0;
 }
 
