@@ -507,10 +507,20 @@ static void edit_commit(ui_app *a)
         }
         set_param(a, row->key, v);
     } else if (row->key == UI_ACT_TAPE_FILE) {
-        snprintf(a->tape_path, sizeof a->tape_path, "%s", a->edit_buf);
+        const size_t len = strlen(a->edit_buf);
+        if (len >= sizeof a->tape_path) { /* a path too long is refused, not cut */
+            status(a, "tape path longer than %zu characters", sizeof a->tape_path - 1);
+            return;
+        }
+        memcpy(a->tape_path, a->edit_buf, len + 1);
         status(a, "tape %s: press Play", a->tape_path);
     } else if (row->key == UI_ACT_RECORD + 1000) {
-        snprintf(a->record_path, sizeof a->record_path, "%s", a->edit_buf);
+        const size_t len = strlen(a->edit_buf);
+        if (len >= sizeof a->record_path) {
+            status(a, "record path longer than %zu characters", sizeof a->record_path - 1);
+            return;
+        }
+        memcpy(a->record_path, a->edit_buf, len + 1);
     } else if (row->key == UI_ACT_SAVE_VEHICLE) {
         vehicle_save(a, a->edit_buf);
     } else if (row->key == UI_ACT_LOAD_VEHICLE) {
