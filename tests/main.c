@@ -51,6 +51,7 @@ static const struct {
     {"ui_x11", test_ui_x11_cases},
     {"constraints", test_constraints_cases},
     {"gnc", test_gnc_cases},
+    {"factors", test_factors_cases},
     {"net", test_net_cases},
 };
 
