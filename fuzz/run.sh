@@ -15,7 +15,7 @@ names=()
 for a in "$@"; do
   case "$a" in -*) opts+=("$a") ;; *) names+=("$a") ;; esac
 done
-((${#names[@]})) || names=(vehfile tape text_grid esri raw)
+((${#names[@]})) || names=(vehfile tape text_grid esri raw mission dis)
 if [ ! -f "$B/CMakeCache.txt" ]; then
   CC=clang cmake -S . -B "$B" -DAUVSIM_FUZZ=ON -DAUVSIM_TESTS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     ${AUVSIM_CMAKE_ARGS:-} >/dev/null || exit 1

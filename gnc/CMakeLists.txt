@@ -9,4 +9,4 @@ add_library(auvsim_gnc STATIC
   gnc_response.c)
 add_library(auvsim::gnc ALIAS auvsim_gnc)
 target_include_directories(auvsim_gnc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(auvsim_gnc PRIVATE auvsim_flags PUBLIC auvsim_dynamics m)
+target_link_libraries(auvsim_gnc PRIVATE auvsim_flags auvsim_fileio PUBLIC auvsim_dynamics m)

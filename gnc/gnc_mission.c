@@ -4,6 +4,7 @@
  * is an error "file:line: what is wrong". Surveys are expanded here into
  * their gotos; speed, radius and limits are folded into every step after
  * them. */
+#include "fio.h"
 #include "gnc.h"
 
 #include <errno.h>
@@ -13,7 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MAX_LINE 4096
 #define MAX_WORDS 32
 #define MAX_STEPS 200000
 
@@ -39,12 +39,13 @@ typedef struct parse_ctx {
 
 static int fail(parse_ctx *c, const char *fmt, ...)
 {
-    char buf[400];
+    char buf[400], raw[sizeof c->err->msg];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    snprintf(c->err->msg, sizeof c->err->msg, "%s:%d: %s", c->path, c->line, buf);
+    snprintf(raw, sizeof raw, "%s:%d: %s", c->path, c->line, buf);
+    fio_escape(c->err->msg, sizeof c->err->msg, raw); /* words quoted from the file: one line */
     return -1;
 }
 
@@ -475,7 +476,7 @@ static int parse_line(parse_ctx *c, char *s)
             t[--len] = '\0';
         if (!len)
             return fail(c, "name: give the mission a name");
-        snprintf(c->m->name, sizeof c->m->name, "%s", t);
+        fio_escape(c->m->name, sizeof c->m->name, t); /* printed in summaries and panels */
         return 0;
     }
     word w[MAX_WORDS];
@@ -495,32 +496,39 @@ int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_missio
     m->law = GNC_LAW_SMC;
     parse_ctx c = {.path = path, .err = err, .m = m, .speed = 1.5, .radius = 10,
                    .min_alt = -1, .max_depth = -1, .max_time = -1};
-    char buf[MAX_LINE];
+    /* Lines of any length: one buffer, grown to the longest line. */
+    char *buf = NULL;
+    size_t cap = 0;
     size_t i = 0;
     c.line = 0;
     while (i < len) {
         c.line++;
-        size_t j = i;
-        while (j < len && text[j] != '\n')
-            j++;
-        size_t n = j - i;
+        const char *nl = memchr(text + i, '\n', len - i);
+        const size_t j = nl ? (size_t)(nl - text) : len;
+        const size_t n = j - i;
         if (memchr(text + i, '\0', n)) {
             fail(&c, "a NUL byte (not a text file?)");
-            gnc_mission_free(m);
-            return -1;
+            break;
         }
-        if (n >= MAX_LINE) {
-            fail(&c, "line longer than %d characters", MAX_LINE - 1);
-            gnc_mission_free(m);
-            return -1;
+        if (n + 1 > cap) {
+            char *nb = realloc(buf, n + 1);
+            if (!nb) {
+                fail(&c, "out of memory for a line of %zu characters", n);
+                break;
+            }
+            buf = nb;
+            cap = n + 1;
         }
         memcpy(buf, text + i, n);
         buf[n] = '\0';
-        if (parse_line(&c, buf) != 0) {
-            gnc_mission_free(m);
-            return -1;
-        }
+        if (parse_line(&c, buf) != 0)
+            break;
         i = j + 1;
+    }
+    free(buf);
+    if (i < len) {
+        gnc_mission_free(m);
+        return -1;
     }
     c.line++;
     if (!c.have_start) {
