@@ -147,3 +147,75 @@ void cli_dis_report(const char *cmd, const net_link *l)
     net_stats_format(&s, buf, sizeof buf);
     fprintf(stderr, "%s: dis: %s\n", cmd, buf);
 }
+
+int cli_dis_open(const char *cmd, cli_dis_opts *o, const wld_world *w, const dyn_vehicle *v,
+                 int entities, const double current[3], int verbose, net_link **link)
+{
+    *link = NULL;
+    net_def nd;
+    int on = 0;
+    int rc = cli_dis_def(cmd, o, w, v, entities, current, &nd, &on);
+    if (rc || !on)
+        return rc;
+    char err[600];
+    *link = net_link_create(&nd, err, sizeof err);
+    if (!*link) {
+        fprintf(stderr, "%s: %s\n", cmd, err);
+        return CLI_BAD_INPUT;
+    }
+    if (verbose)
+        fprintf(stderr, "%s: dis: %s:%d exercise %d, entities %d:%d:1..%d, origin %s\n", cmd,
+                nd.host, nd.port, nd.exercise, nd.site, nd.app, entities, nd.origin.source);
+    return 0;
+}
+
+void cli_dis_publish(net_link *link, double t, const dyn_state *states, int count,
+                     const uint8_t *frozen)
+{
+    if (!link)
+        return;
+    for (int i = 0; i < count; i++)
+        net_link_publish(link, i, t, &states[i], frozen && frozen[i]);
+}
+
+int cli_dis_close(const char *cmd, net_link *link)
+{
+    if (!link)
+        return 0;
+    net_link_stop(link);
+    cli_dis_report(cmd, link);
+    char err[600] = "";
+    if (net_link_destroy(link, err, sizeof err) != 0) {
+        fprintf(stderr, "%s: %s\n", cmd, err[0] ? err : "dis: the log could not be written");
+        return -1;
+    }
+    return 0;
+}
+
+int cli_contact_onsets(const dyn_vehicle *v, const dyn_state *s, const dyn_env *env,
+                       unsigned *prev_features, dyn_contact_set *set,
+                       const dyn_contact *out[DYN_FEAT_COUNT])
+{
+    dyn_contacts_find(v, s, env, set);
+    const unsigned fresh = set->features & ~*prev_features;
+    *prev_features = set->features;
+    int n = 0;
+    for (int f = 0; f < DYN_FEAT_COUNT && fresh; f++) {
+        if (!(fresh & (1u << f)))
+            continue;
+        /* The deepest kept point on that feature stands for the contact. */
+        for (int k = 0; k < set->kept; k++)
+            if (set->c[k].feature == f) {
+                out[n++] = &set->c[k];
+                break;
+            }
+    }
+    return n;
+}
+
+void cli_dis_collisions(net_link *link, int index, double t, const dyn_state *s,
+                        const dyn_contact *const *onsets, int count)
+{
+    for (int k = 0; k < count && link; k++)
+        net_link_collision(link, index, t, s, onsets[k]->point, onsets[k]->speed);
+}

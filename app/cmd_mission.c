@@ -3,6 +3,7 @@
  * Missions) flown headless by the vehicle's own autopilot, as fast as
  * possible, through the engine's fleet (the pilot runs inside its step), to
  * the CSV and the event log; exit 4 when the mission was aborted. */
+#include "cli_dis.h"
 #include "cli_util.h"
 #include "wld.h"
 
@@ -10,6 +11,7 @@
 #include "eng.h"
 #include "gnc.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,11 +35,31 @@ static double now_s(void)
 
 typedef struct mission_opts {
     const char *path, *world, *vehicle, *csv_path, *events_path, *law_s, *nav_s;
-    double dt, every, rate, duration;
+    double dt, every, rate, duration, scale;
     long workers, seed;
     eng_mode mode;
-    int quiet, world_given;
+    int quiet, world_given, verbose;
+    cli_dis_opts dis;
 } mission_opts;
+
+/* --time-scale: wait until step n is due (t0 the wall time of step 0);
+ * a stall of more than 0.2 s of wall time is given up (the reference
+ * moves) rather than caught up in a burst. Sim results do not depend on it. */
+static void pace(double *t0, long *n0, long n, double dt, double scale)
+{
+    const double due = *t0 + (double)(n - *n0) * dt / scale;
+    const double now = now_s();
+    if (now - due > 0.2) {
+        *t0 = now;
+        *n0 = n;
+        return;
+    }
+    if (now >= due)
+        return;
+    struct timespec ts = {(time_t)due, (long)((due - floor(due)) * 1e9)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR)
+        ;
+}
 
 static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont, const gnc_report *r)
 {
@@ -69,15 +91,15 @@ static void event_row(FILE *f, const gnc_event *e)
 static const char MISSION_USAGE[] =
     "auvsim mission run F [--world W] [--vehicle F] [--dt S] [--csv F] [--csv-every S] "
     "[--events F] [--seed K] [--workers N] [--autopilot smc|pid] [--navigation "
-    "dead-reckoning|truth] [--rate HZ] [--duration S]\n"
+    "dead-reckoning|truth] [--rate HZ] [--duration S] [--dis HOST:PORT ...]\n"
     "       auvsim mission check F [--vehicle F] [--world W]";
 
 static int parse_opts(int argc, char **argv, mission_opts *o, int run)
 {
     const char *dt_s = NULL, *every_s = NULL, *rate_s = NULL, *dur_s = NULL, *workers_s = NULL,
-               *seed_s = NULL, *quiet = NULL;
+               *seed_s = NULL, *quiet = NULL, *verbose = NULL, *scale_s = NULL;
     memset(o, 0, sizeof *o);
-    const cli_flag flags[] = {
+    const cli_flag base[] = {
         {"--world", "W", &o->world,
          "open | sea | pool | bay (default) | terrain:FILE (check: only when given)"},
         {"--vehicle", "F", &o->vehicle, "vehicle file (default: the built-in vehicles/nps_auv2.h)"},
@@ -95,9 +117,18 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
         {"--rate", "HZ", &rate_s, "autopilot and navigator update rate (default 10)"},
         {"--duration", "S", &dur_s,
          "stop after S s (default: max_time, else 3 x the planned time + 600 s)"},
+        {"--time-scale", "X", &scale_s,
+         "0 = as fast as possible (default); X = X times real time (0.01 to 1000), e.g. 1 to "
+         "fly in a live DIS exercise"},
         {"--quiet", NULL, &quiet, "no summary on stdout"},
+        {"--verbose", NULL, &verbose, "run: say how the DIS link was set up"},
     };
-    const int nflags = (int)(sizeof flags / sizeof flags[0]);
+    /* run: the --dis options of `auvsim run` (docs/dis.md). */
+    enum { NBASE = sizeof base / sizeof base[0] };
+    cli_flag flags[NBASE + CLI_DIS_NFLAGS];
+    memcpy(flags, base, sizeof base);
+    cli_dis_flags(&o->dis, flags + NBASE);
+    const int nflags = run ? NBASE + CLI_DIS_NFLAGS : NBASE;
     const char *pos[1];
     int npos;
     int rc = cli_parse(argc, argv, 2, MISSION_USAGE, flags, nflags, pos, 1, &npos);
@@ -112,12 +143,18 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
     o->path = pos[0];
     o->dt = 0.01, o->every = 0.1, o->rate = 10, o->duration = -1;
     o->quiet = quiet != NULL;
+    o->verbose = verbose != NULL;
     if ((dt_s && cli_double("--dt", dt_s, &o->dt)) ||
         (every_s && cli_double("--csv-every", every_s, &o->every)) ||
         (rate_s && cli_double("--rate", rate_s, &o->rate)) ||
         (dur_s && cli_double("--duration", dur_s, &o->duration)) ||
-        (seed_s && cli_int("--seed", seed_s, &o->seed)))
+        (seed_s && cli_int("--seed", seed_s, &o->seed)) ||
+        (scale_s && cli_double("--time-scale", scale_s, &o->scale)))
         return CLI_USAGE;
+    if (o->scale != 0 && !(o->scale >= 0.01 && o->scale <= 1000)) {
+        fprintf(stderr, "auvsim mission: --time-scale %g: use 0.01 to 1000, or 0\n", o->scale);
+        return CLI_USAGE;
+    }
     if (!(o->dt > 0) || o->dt > 1.0) {
         fprintf(stderr, "auvsim mission: --dt must be in (0, 1] s (got %g)\n", o->dt);
         return CLI_USAGE;
@@ -317,6 +354,19 @@ static int mission_run(int argc, char **argv)
         inputs_free(&in);
         return CLI_BAD_INPUT;
     }
+    /* DIS: the vehicle an entity, as in `auvsim run` (the link only reads
+     * the states: the CSV is the same with or without it). */
+    net_link *dis = NULL;
+    rc = cli_dis_open("auvsim mission run", &o.dis, &in.wld, &in.v, 1, in.wld.env.current,
+                      o.verbose, &dis);
+    if (rc) {
+        cli_out_close(&csv, 0);
+        cli_out_close(&ev, 0);
+        inputs_free(&in);
+        return rc;
+    }
+    const int contacts = dis && dyn_env_constrained(&in.wld.env);
+    unsigned prev_features = 0;
     eng_fleet_def d = eng_fleet_default_def();
     d.vehicle = &in.v;
     d.count = 1;
@@ -331,6 +381,7 @@ static int mission_run(int argc, char **argv)
     eng_fleet *fleet = eng_fleet_create(&d, &eerr);
     if (!fleet) {
         fprintf(stderr, "auvsim mission: %s\n", eerr.msg);
+        cli_dis_close("auvsim mission run", dis);
         cli_out_close(&csv, 0);
         cli_out_close(&ev, 0);
         inputs_free(&in);
@@ -346,20 +397,34 @@ static int mission_run(int argc, char **argv)
     gnc_pilot_report(&in.pilot, &s[0], &rep);
     if (csv.f)
         csv_row(csv.f, 0, &s[0], psi_cont, &rep);
-    long n = 0;
+    cli_dis_publish(dis, 0, &s[0], 1, NULL);
+    long n = 0, pace_n = 0;
+    double pace_t = t0;
     int blew = 0, capped = 0;
     while (1) {
         if (n >= nmax) {
             capped = 1;
             break;
         }
+        if (o.scale > 0)
+            pace(&pace_t, &pace_n, n, o.dt, o.scale);
         if (eng_fleet_step(fleet)) {
             fprintf(stderr, "auvsim mission: t = %.6g s: the simulation blew up: %s; stopped\n",
                     (double)n * o.dt, eng_fleet_frozen_reason(fleet, 0));
             blew = 1;
+            const uint8_t frozen = 1;
+            cli_dis_publish(dis, (double)n * o.dt, &s[0], 1, &frozen);
             break;
         }
         n++;
+        cli_dis_publish(dis, (double)n * o.dt, &s[0], 1, NULL);
+        if (contacts) {
+            dyn_contact_set set;
+            const dyn_contact *fresh[DYN_FEAT_COUNT];
+            const int nf = cli_contact_onsets(&in.v, &s[0], &in.wld.env, &prev_features, &set,
+                                              fresh);
+            cli_dis_collisions(dis, 0, (double)n * o.dt, &s[0], fresh, nf);
+        }
         gnc_event e;
         while (gnc_pilot_next_event(&in.pilot, &e)) {
             if (strcmp(e.kind, "waypoint_reached") == 0)
@@ -396,6 +461,7 @@ static int mission_run(int argc, char **argv)
     const dyn_state fin = s[0];
     eng_fleet_destroy(fleet);
     int failed = blew;
+    failed = cli_dis_close("auvsim mission run", dis) != 0 || failed;
     failed = cli_out_close(&ev, !failed) != 0 || failed;
     failed = cli_out_close(&csv, !failed) != 0 || failed;
     if (failed) {

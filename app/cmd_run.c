@@ -109,27 +109,16 @@ typedef struct run_out {
 static void run_contacts(run_out *o, uint64_t n, const dyn_state *s)
 {
     dyn_contact_set set;
-    dyn_contacts_find(o->v, s, o->env, &set);
-    const unsigned fresh = set.features & ~o->prev_features;
-    o->prev_features = set.features;
+    const dyn_contact *fresh[DYN_FEAT_COUNT];
+    const int nf = cli_contact_onsets(o->v, s, o->env, &o->prev_features, &set, fresh);
     for (int k = 0; k < set.kept; k++)
         if (set.c[k].feature != DYN_FEAT_SURFACE && set.c[k].depth > o->deepest)
             o->deepest = set.c[k].depth;
-    if (!fresh)
-        return;
-    for (int f = 0; f < DYN_FEAT_COUNT; f++) {
-        if (!(fresh & (1u << f)))
-            continue;
-        /* The deepest kept point on that feature stands for the contact. */
-        const dyn_contact *c = NULL;
-        for (int k = 0; k < set.kept && !c; k++)
-            if (set.c[k].feature == f)
-                c = &set.c[k];
-        if (!c)
-            continue;
+    cli_dis_collisions(o->dis, 0, (double)n * o->dt, s, fresh, nf);
+    for (int k = 0; k < nf; k++) {
+        const dyn_contact *c = fresh[k];
         o->contacts++;
         o->contacts_by_material[c->material]++;
-        net_link_collision(o->dis, 0, (double)n * o->dt, s, c->point, c->speed);
         if (o->events)
             fprintf(o->events, "%.10g,0,%.6f,%.6f,%.6f,%.6f,%s,%s,%.6f,%.3f\n",
                     (double)n * o->dt, c->point[0], c->point[1], c->point[2], c->speed,
@@ -162,8 +151,7 @@ static void run_dis_hook(void *user, uint64_t n, double t, const dyn_state *stat
     (void)n;
     (void)forces; /* contacts go out from run_contacts, with the events CSV */
     run_out *o = user;
-    for (int i = 0; i < count; i++)
-        net_link_publish(o->dis, i, t, &states[i], frozen[i] != 0);
+    cli_dis_publish(o->dis, t, states, count, frozen);
 }
 
 /* A command beyond the vehicle's limits is not an error (the actuator
@@ -513,20 +501,8 @@ int cmd_run(int argc, char **argv)
     run_out out = {csv.f, in.nevery, (uint64_t)in.nsteps, o.dt, 0, dyn_state_zero(), &in.v,
                    &in.env, events.f, 0, {0}, 0, 0, 0, NULL};
     dyn_state_euler(&in.tape.init, NULL, NULL, &out.psi_cont);
-    net_def nd;
-    int dis_on = 0;
-    rc = cli_dis_def("auvsim run", &o.dis, &in.wld, &in.v, 1, in.env.current, &nd, &dis_on);
-    if (rc == 0 && dis_on) {
-        char nerr[600];
-        out.dis = net_link_create(&nd, nerr, sizeof nerr);
-        if (!out.dis) {
-            fprintf(stderr, "auvsim run: %s\n", nerr);
-            rc = CLI_BAD_INPUT;
-        } else if (o.verbose) {
-            fprintf(stderr, "auvsim run: dis: %s:%d exercise %d, entity %d:%d:1, origin %s\n",
-                    nd.host, nd.port, nd.exercise, nd.site, nd.app, nd.origin.source);
-        }
-    }
+    rc = cli_dis_open("auvsim run", &o.dis, &in.wld, &in.v, 1, in.env.current, o.verbose,
+                      &out.dis);
     if (rc) {
         cli_out_close(&events, 0);
         cli_out_close(&csv, 0);
@@ -536,15 +512,8 @@ int cmd_run(int argc, char **argv)
     run_result res;
     run_simulate(&o, &in, &out, &res);
     int failed = res.failed;
-    if (out.dis) {
-        char nerr[600] = "";
-        net_link_stop(out.dis);
-        cli_dis_report("auvsim run", out.dis);
-        failed = net_link_destroy(out.dis, nerr, sizeof nerr) != 0 || failed;
-        if (failed && nerr[0])
-            fprintf(stderr, "auvsim run: %s\n", nerr);
-        out.dis = NULL;
-    }
+    failed = cli_dis_close("auvsim run", out.dis) != 0 || failed;
+    out.dis = NULL;
     failed = cli_out_close(&events, !failed) != 0 || failed;
     failed = cli_out_close(&csv, !failed) != 0 || failed;
     if (failed) {

@@ -7,6 +7,8 @@
 #
 #   dis_check.py fields CSV TSHARK.tsv LAT LON SITE APP   (tshark's fields)
 #   dis_check.py opendis CSV OPENDIS.jsonl LAT LON SITE APP
+#   (either with a last argument N,E,D: the world's current, m/s, which the
+#   velocity over the ground includes)
 #   dis_check.py remotes SENDER.csv RECEIVER_REMOTES.csv SITE APP
 import csv
 import json
@@ -63,10 +65,11 @@ def angle_between(a, b):
 
 def read_csv(path):
     with open(path) as f:
-        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+        # a mission CSV's altitude is empty in a world without a floor
+        return [{k: float(v) for k, v in r.items() if v != ""} for r in csv.DictReader(f)]
 
 
-def expected(row, lat, lon):
+def expected(row, lat, lon, current=(0.0, 0.0, 0.0)):
     """The ESPDU fields a CSV row should give: ECEF location, velocity and
     the body's rotation relative to ECEF."""
     o = ecef_of(lat, lon, 0.0)
@@ -75,11 +78,12 @@ def expected(row, lat, lon):
     ned = [row["x"], row["y"], row["z"]]
     loc = [o[i] + mulv(R, ned)[i] for i in range(3)]
     Rnb = rot_zyx(row["phi"], row["theta"], row["psi"])
-    vel = mulv(R, mulv(Rnb, [row["u"], row["v"], row["w"]]))
+    ground = [a + c for a, c in zip(mulv(Rnb, [row["u"], row["v"], row["w"]]), current)]
+    vel = mulv(R, ground)
     return loc, vel, mul(R, Rnb)
 
 
-def check_records(rows, recs, lat, lon, site, app, who):
+def check_records(rows, recs, lat, lon, site, app, who, current=(0.0, 0.0, 0.0)):
     by_t = {round(r["t"], 6): r for r in rows}
     dt = rows[1]["t"] - rows[0]["t"]
     bad = 0
@@ -97,7 +101,7 @@ def check_records(rows, recs, lat, lon, site, app, who):
             bad += 1
             continue
         n += 1
-        loc, vel, Reb = expected(row, lat, lon)
+        loc, vel, Reb = expected(row, lat, lon, current)
         dl = math.dist(loc, rec["loc"])
         dv = math.dist(vel, rec["vel"])
         dang = angle_between(Reb, rot_zyx(rec["ori"][2], rec["ori"][1], rec["ori"][0]))
@@ -195,7 +199,8 @@ def main():
         recs = tshark_records(sys.argv[3]) if mode == "fields" else opendis_records(sys.argv[3])
         lat, lon = float(sys.argv[4]), float(sys.argv[5])
         site, app = int(sys.argv[6]), int(sys.argv[7])
-        sys.exit(1 if check_records(rows, recs, lat, lon, site, app, mode) else 0)
+        current = [float(c) for c in sys.argv[8].split(",")] if len(sys.argv) > 8 else [0.0] * 3
+        sys.exit(1 if check_records(rows, recs, lat, lon, site, app, mode, current) else 0)
     if mode == "remotes":
         sys.exit(check_remotes(sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5])))
     sys.exit(2)

@@ -11,8 +11,9 @@
 #  3. two auvsim processes in one exercise (multicast on lo) each receive the
 #     other's entity, and its dead-reckoned position stays within 1 m and
 #     3 deg of the sender's truth;
-#  4. a flood of malformed datagrams during a run leaves its CSV
-#     byte-identical to a run without DIS at all, and every one is counted;
+#  4. a flood of malformed datagrams during a run and a mission (one
+#     exercise) leaves their CSVs (and the mission's events) byte-identical
+#     to runs without DIS at all, and every one is counted;
 #  5. `auvsim dis play` replays a log into an exercise another auvsim sees.
 # Usage: test_dis.sh AUVSIM_BINARY SOURCE_DIR BUILD_DIR
 # Exit 77 (skipped) only when the npm registry cannot be reached.
@@ -40,6 +41,15 @@ init u=1.5 z=10 rpm=1000
 9.0 rudder=0 stern=0
 end 12.0
 EOF
+cat >"$T/short.mission" <<'EOF'
+# auvsim mission 1
+name short
+start x=0 y=0 z=10 u=1.5
+current speed=0.3 toward=90 known=1
+goto x=200 y=0 z=15
+goto x=200 y=150 z=15
+surface
+EOF
 cat >"$T/straight.tape" <<'EOF'
 # auvsim tape 1
 init u=1.5 z=20 psi=90 rpm=1000
@@ -64,6 +74,15 @@ tshark -r "$T/turn.pcap" -d udp.port==$P,dis -T fields -E separator=/t "${TSHARK
   >"$T/turn.tsv" 2>"$T/tshark.err" || { echo "FAIL: tshark"; cat "$T/tshark.err"; fail=1; }
 grep -q "^7	1	" "$T/turn.tsv" || { echo "FAIL: tshark found no v7 Entity State PDU"; head "$T/turn.tsv"; fail=1; }
 python3 "$HERE/dis_check.py" fields "$T/turn.csv" "$T/turn.tsv" $LAT $LON 3 17 || fail=1
+# mission run --dis: the same entity, fields and heartbeat as run's
+"$AUVSIM" mission run "$T/short.mission" --world sea --csv "$T/mis.csv" --csv-every 0.01 \
+  --dis 127.0.0.1:$P --dis-site 3 --dis-app 19 --dis-log "$T/mis.pcap" --quiet 2>"$T/mis.err" \
+  || { echo "FAIL: mission run --dis exit $?"; cat "$T/mis.err"; fail=1; }
+grep -q "^auvsim mission run: dis: sent [0-9]" "$T/mis.err" || { echo "FAIL: no mission DIS summary"; cat "$T/mis.err"; fail=1; }
+tshark -r "$T/mis.pcap" -d udp.port==$P,dis -T fields -E separator=/t "${TSHARK_FIELDS[@]}" \
+  >"$T/mis.tsv" 2>"$T/tshark.err" || { echo "FAIL: tshark (mission)"; cat "$T/tshark.err"; fail=1; }
+# (the mission's current, 0.3 m/s toward the east, is in the velocity over the ground)
+python3 "$HERE/dis_check.py" fields "$T/mis.csv" "$T/mis.tsv" $LAT $LON 3 19 0,0.3,0 || { echo "FAIL: mission PDUs"; fail=1; }
 
 echo "[$SECONDS s] 2. open-dis (npm), installed into the build directory once"
 OD=$(cd "$BUILD" && pwd)/npm-open-dis
@@ -146,18 +165,30 @@ while time.time() < end:
     time.sleep(0.0005)
 print(n)
 EOF
+python3 "$T/flood.py" $G $P 3.5 >"$T/flood.n" &
+pf=$!
+sleep 0.2
+# a run and a mission in the flooded exercise (each also hears the other):
+# the run's 12 s at 3x, the mission's 257 s at 100x, both inside the flood
 "$AUVSIM" run --tape "$T/turn.tape" --world sea --time-scale 3 --csv "$T/flood.csv" \
   --dis $G:$P --dis-app 31 --quiet 2>"$T/flood.err" &
 pr=$!
-python3 "$T/flood.py" $G $P 3.5 >"$T/flood.n" &
-pf=$!
+"$AUVSIM" mission run "$T/short.mission" --world sea --time-scale 100 --csv "$T/mflood.csv" \
+  --events "$T/mflood.ev" --dis $G:$P --dis-app 32 --quiet 2>"$T/mflood.err" &
+pm=$!
 wait $pr || { echo "FAIL: run under the flood"; cat "$T/flood.err"; fail=1; }
+wait $pm || { echo "FAIL: mission under the flood"; cat "$T/mflood.err"; fail=1; }
 wait $pf
 "$AUVSIM" run --tape "$T/turn.tape" --world sea --csv "$T/quiet.csv" --quiet 2>/dev/null
+"$AUVSIM" mission run "$T/short.mission" --world sea --csv "$T/mquiet.csv" --events "$T/mquiet.ev" --quiet 2>/dev/null
 cmp -s "$T/flood.csv" "$T/quiet.csv" || { echo "FAIL: the flood changed the CSV"; fail=1; }
+cmp -s "$T/mflood.csv" "$T/mquiet.csv" || { echo "FAIL: the flood changed the mission's CSV"; fail=1; }
+cmp -s "$T/mflood.ev" "$T/mquiet.ev" || { echo "FAIL: the flood changed the mission's events"; fail=1; }
 bad=$(sed -n 's/.* bad \([0-9]*\) .*/\1/p' "$T/flood.err")
-echo "flood: $(cat "$T/flood.n") datagrams sent, the run counted ${bad:-?} bad"
+mbad=$(sed -n 's/.* bad \([0-9]*\) .*/\1/p' "$T/mflood.err")
+echo "flood: $(cat "$T/flood.n") datagrams sent, the run counted ${bad:-?} bad, the mission ${mbad:-?}"
 [ "${bad:-0}" -gt 1000 ] || { echo "FAIL: the bad datagrams were not counted"; cat "$T/flood.err"; fail=1; }
+[ "${mbad:-0}" -gt 1000 ] || { echo "FAIL: the mission did not count the bad datagrams"; cat "$T/mflood.err"; fail=1; }
 grep -q "received 0 \|remotes" "$T/flood.err" || true
 
 echo "[$SECONDS s] 5. dis play: the tshark run's log replayed into an exercise"
@@ -179,6 +210,9 @@ echo "[$SECONDS s] errors: usage and bad files"
 "$AUVSIM" run --tape "$T/turn.tape" --dis 127.0.0.1:$P --dis-exercise 300 >/dev/null 2>"$T/e3"; [ $? = 2 ] || { echo "FAIL: exercise 300"; fail=1; }
 "$AUVSIM" run --tape "$T/turn.tape" --dis 127.0.0.1:$P --dis-log /nonexistent/dir/x.pcap >/dev/null 2>"$T/e4"; [ $? = 1 ] || { echo "FAIL: unwritable log"; cat "$T/e4"; fail=1; }
 "$AUVSIM" dis dump "$T/turn.tape" >/dev/null 2>"$T/e5"; [ $? = 1 ] || { echo "FAIL: dump of a non-pcap"; fail=1; }
+"$AUVSIM" mission run "$T/short.mission" --world sea --dis-app 3 >/dev/null 2>"$T/e6"; [ $? = 2 ] && grep -q "needs --dis" "$T/e6" || { echo "FAIL: mission --dis-app without --dis"; cat "$T/e6"; fail=1; }
+"$AUVSIM" mission check "$T/short.mission" --dis 127.0.0.1:$P >/dev/null 2>"$T/e7"; [ $? = 2 ] || { echo "FAIL: mission check --dis (run only)"; fail=1; }
+"$AUVSIM" mission run "$T/short.mission" --world sea --time-scale 5000 >/dev/null 2>"$T/e8"; [ $? = 2 ] || { echo "FAIL: mission --time-scale 5000"; fail=1; }
 
 [ $fail = 0 ] && echo "test_dis: all passed"
 exit $fail
