@@ -746,7 +746,8 @@ int dyn_tape_load(const char *path, dyn_tape *tape, dyn_error *err);
 int dyn_tape_parse(const char *text, size_t len, const char *path, dyn_tape *tape,
                    dyn_error *err);
 void dyn_tape_free(dyn_tape *tape);
-/* The run length a tape implies: its end line, else last event + 10 s. */
+/* The run length a tape implies: its end line, else last event + 10 s (at
+ * most DYN_TAPE_MAX_TIME, the longest `end` a tape may have). */
 double dyn_tape_duration(const dyn_tape *tape);
 /* Append an event (used by the parser and the recorder). 0 or -1 (no memory). */
 int dyn_tape_push(dyn_tape *tape, double t, int key, double value, int line);

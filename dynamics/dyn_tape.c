@@ -169,7 +169,9 @@ double dyn_tape_duration(const dyn_tape *tape)
     if (tape->has_end)
         return tape->end;
     double last = tape->event_count > 0 ? tape->events[tape->event_count - 1].t : 0.0;
-    return last + 10.0;
+    /* At most the longest tape, so that the tape recorded from this run
+     * (its `end` this duration) reads back. */
+    return fmin(last + 10.0, DYN_TAPE_MAX_TIME);
 }
 
 /* The parser's state between lines. */

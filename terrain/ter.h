@@ -98,13 +98,17 @@ enum {
  * invent the terrain). A file is also checked to be big enough to hold the
  * posts it declares (text: 2 bytes a value; raw: 4; compressed rasters:
  * TER_MAX_RATIO grid bytes a file byte, above 64 MiB), so that a few bytes
- * cannot ask for gigabytes. */
+ * cannot ask for gigabytes. Every finite post is within TER_MAX_ELEVATION
+ * metres of sea level (the Earth's relief spans -11 km to +9 km; a value
+ * beyond 100 km is not an elevation, and its slopes would overflow the
+ * normals' float arithmetic). */
 #define TER_MAX_SIDE 200000
 #define TER_MAX_POSTS 400040001L
 #define TER_MIN_SPACING 1e-3
 #define TER_MAX_SPACING 1e6
 #define TER_MIN_VALID_DIVISOR 100
 #define TER_MAX_RATIO 4096
+#define TER_MAX_ELEVATION 1e5
 
 typedef struct ter_grid {
     int cols, rows;      /* posts east, posts north (each >= 2) */

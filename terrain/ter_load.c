@@ -104,8 +104,18 @@ static ter_status check_valid_posts(const ter_grid *g, const char *path, ter_err
 {
     const long n = (long)g->rows * g->cols;
     long valid = 0;
-    for (long i = 0; i < n; i++)
-        valid += isfinite(g->elev[i]) != 0;
+    for (long i = 0; i < n; i++) {
+        const float z = g->elev[i];
+        if (!isfinite(z))
+            continue;
+        if (fabsf(z) > TER_MAX_ELEVATION)
+            return ter__err(err, TER_ERR_FORMAT,
+                            "%s: the post at row %ld from the south, column %ld from the "
+                            "west is %g m: beyond the %g m of any elevation "
+                            "(TER_MAX_ELEVATION; an undeclared NoData value?)",
+                            path, i / g->cols, i % g->cols, (double)z, TER_MAX_ELEVATION);
+        valid++;
+    }
     if (valid == 0 || valid < n / TER_MIN_VALID_DIVISOR)
         return ter__err(err, TER_ERR_FORMAT,
                         "%s: only %ld of %ld posts hold data (NoData, voids or not finite): at "

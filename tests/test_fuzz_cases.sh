@@ -55,6 +55,10 @@ run_case 1 '^text_geo_lat100\.grid:4: geographic: latitude 100' "$C" -- "$AUVSIM
 run_case 1 '^raw_inf\.f32\.hdr:3: geographic needs .* finite' "$C" -- "$AUVSIM" terrain info raw_inf.f32
 run_case 1 '^gdal_cellsize_inf\.asc:5: cellsize: not a finite number' "$C" -- "$AUVSIM" terrain info gdal_cellsize_inf.asc
 run_case 1 '^esri_builtin_cellsize_1e308\.asc:5: georeference: ' "$C" -- "$AUVSIM" terrain info esri_builtin_cellsize_1e308.asc
+# --- found by the fuzzers of fuzz/ (tests/fuzz-cases/README.md) ---
+run_case 1 '^fuzz_text_grid_depth_1e35\.grid: the post at row 0 from the south, column 1 from the west is 141000 m: beyond the 100000 m' "$C" -- "$AUVSIM" terrain info fuzz_text_grid_depth_1e35.grid
+run_case 1 '^fuzz_esri_depth_inf\.asc: the post at row 0 from the south, column 1 from the west is 5\.88889e\+37 m: beyond' "$C" -- "$AUVSIM" terrain info fuzz_esri_depth_inf.asc
+run_case 1 '^fuzz_mission_ctl\.mission:1: \\x03: the mission must begin with a start line' "$C" -- "$AUVSIM" mission check fuzz_mission_ctl.mission
 # Each case with run --world terrain:F refused the same way (it used to fly
 # as if there were no floor).
 printf 'init z=5 u=1\nend 1\n' >"$T/short.tape"
@@ -103,6 +107,17 @@ awk 'BEGIN { for (i = 0; i < 40000; i++) printf "%c%c%c%c", 0, 0, 200, 194 }' >"
 awk 'BEGIN { printf "#"; for (i = 0; i < 7000; i++) printf "0123456789";
   printf "\ncols 20000\nrows 2\ndx 10\ndy 10\n" }' >"$T/wide.f32.hdr"
 expect_wide "$T/wide.f32"
+
+# A mission: a 70 kB comment line and a 40 kB name line read (the name kept
+# to its first 127 characters); a control byte in a word is escaped.
+awk 'BEGIN { printf "# auvsim mission 1\n#"; for (i = 0; i < 7000; i++) printf "0123456789";
+  printf "\nname "; for (i = 0; i < 4000; i++) printf "abcdefghij";
+  printf "\nstart z=5 u=1.5\ngoto x=100 y=0 z=5\n" }' >"$T/wide.mission"
+"$AUVSIM" mission check "$T/wide.mission" >"$T/out" 2>"$T/err" && grep -q '"abcdefghij.*": 1 flown items' "$T/out" && ok ||
+  { bad "long mission lines not read"; head -3 "$T/err"; }
+printf '# auvsim mission 1\nstart z=5 u=1.5\ngoto x=100 y=0 z=5 spe\033ed=2\n' >"$C/ctl.mission"
+run_case 1 "^ctl\\.mission:3: goto: unknown key 'spe\\\\x1bed'" "$C" -- "$AUVSIM" mission check ctl.mission
+rm -f "$C/ctl.mission"
 
 # --- outputs through a temporary file: a write that fails (a file size
 # limit, as a full disk) leaves the old file as it was and nothing else ---
