@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 #include "cli_util.h"
+#include "fio.h"
 #include "dyn.h"
 
 #include <errno.h>
@@ -131,42 +132,36 @@ int cli_out_open(cli_out *rf, const char *path, const char *header)
     if (strcmp(path, "-") == 0) {
         rf->f = stdout;
     } else {
-        snprintf(rf->tmp, sizeof rf->tmp, "%s.tmp.%ld", path, (long)getpid());
-        rf->f = fopen(rf->tmp, "w");
-        if (!rf->f) {
-            fprintf(stderr, "%s: cannot write: ", path);
-            perror(NULL);
+        if (fio_open(&rf->out, path) != 0) {
+            fprintf(stderr, "%s: cannot write: %s\n", path, strerror(errno));
             return -1;
         }
+        rf->f = rf->out.f;
     }
     fputs(header, rf->f);
     return 0;
 }
 
-/* keep: rename into place; otherwise the temporary file is removed.
+/* keep: into place (fio_commit); otherwise the temporary file is removed.
  * Returns -1 when writing, closing or renaming failed. */
 int cli_out_close(cli_out *rf, int keep)
 {
     if (!rf->f)
         return 0;
-    if (rf->f == stdout) {
-        rf->f = NULL;
-        return fflush(stdout) == 0 ? 0 : -1;
-    }
-    int bad = fflush(rf->f) != 0;
-    bad = ferror(rf->f) || bad;
-    bad = fclose(rf->f) != 0 || bad;
+    FILE *f = rf->f;
     rf->f = NULL;
-    if (bad)
-        fprintf(stderr, "%s: write failed\n", rf->path);
-    if (bad || !keep) {
-        remove(rf->tmp);
-        return bad ? -1 : 0;
+    if (f == stdout) {
+        if (fflush(stdout) == 0 && !ferror(stdout))
+            return 0;
+        fprintf(stderr, "%s: write failed: %s\n", "stdout", strerror(errno));
+        return -1;
     }
-    if (rename(rf->tmp, rf->path) != 0) {
-        fprintf(stderr, "%s: cannot rename the finished file into place: ", rf->path);
-        perror(NULL);
-        remove(rf->tmp);
+    if (!keep) {
+        fio_abort(&rf->out);
+        return 0;
+    }
+    if (fio_commit(&rf->out) != 0) {
+        fprintf(stderr, "%s: write failed: %s\n", rf->path, strerror(errno));
         return -1;
     }
     return 0;

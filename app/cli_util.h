@@ -5,6 +5,8 @@
 #ifndef AUVSIM_CLI_UTIL_H
 #define AUVSIM_CLI_UTIL_H
 
+#include "fio.h"
+
 #include <stdio.h>
 
 enum { CLI_OK = 0, CLI_BAD_INPUT = 1, CLI_USAGE = 2, CLI_NO_DISPLAY = 3 };
@@ -40,16 +42,18 @@ int cli_int(const char *flag, const char *text, long *out);
 struct dyn_vehicle;
 int cli_load_vehicle(const char *cmd, const char *path, struct dyn_vehicle *v);
 
-/* An output file written under a temporary name ("PATH.tmp.PID") and renamed
- * into place by cli_out_close(keep = 1), so that a failed run leaves nothing
- * half-written under the asked name; '-' is stdout, written as it goes; a
- * NULL path is no output (f stays NULL). cli_out_open writes `header` and
+/* An output file of a command: '-' is stdout, written as it goes; a NULL
+ * path is no output (f stays NULL); any other path is a fileio fio_file (a
+ * temporary file beside it, renamed into place by cli_out_close(keep = 1)
+ * only when everything was written), so that a failed run leaves nothing
+ * half-written under the asked name. cli_out_open writes `header` and
  * returns -1 with a message when the file cannot be created; cli_out_close
- * returns -1 when writing, closing or renaming failed (and removes the
- * temporary file, as it does when keep is 0). */
+ * returns -1 with "FILE: write failed: reason" when writing, closing or
+ * renaming failed (and removes the temporary file, as it does when keep is
+ * 0). */
 typedef struct cli_out {
     const char *path;
-    char tmp[4096];
+    fio_file out;
     FILE *f;
 } cli_out;
 int cli_out_open(cli_out *o, const char *path, const char *header);

@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: MIT
  * The stress campaign's table, shard files and merge: see stress.h. */
+#include "fio.h"
 #include "stress.h"
 
 #include <json.h>
@@ -318,19 +319,18 @@ int stress_write_json(const char *path, const stress_result *r, char *msg, size_
 
     const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY |
                                                                 JSON_C_TO_STRING_NOSLASHESCAPE);
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
-    FILE *f = fopen(tmp, "w");
-    int bad = !f;
-    if (f) {
-        bad = fputs(text, f) < 0 || fputc('\n', f) == EOF;
-        bad = fflush(f) != 0 || ferror(f) || bad;
-        bad = fclose(f) != 0 || bad;
+    fio_file out;
+    int bad = fio_open(&out, path) != 0;
+    if (!bad && (fputs(text, out.f) < 0 || fputc('\n', out.f) == EOF)) {
+        const int e = errno;
+        fio_abort(&out);
+        errno = e;
+        bad = 1;
     }
+    bad = bad || fio_commit(&out) != 0;
     json_object_put(root);
-    if (bad || rename(tmp, path) != 0) {
+    if (bad) {
         snprintf(msg, size, "%s: cannot write: %s", path, strerror(errno));
-        remove(tmp);
         return -1;
     }
     return 0;

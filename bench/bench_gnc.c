@@ -9,8 +9,10 @@
 
 #include "dyn.h"
 #include "eng.h"
+#include "fio.h"
 #include "gnc.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -172,19 +174,21 @@ int bench_gnc(const bench_opts *o)
         fprintf(stderr, "%s\n", err.msg);
         return 1;
     }
+    /* Through a temporary file, renamed into place when complete. */
+    fio_file out = {0};
     FILE *csv = NULL;
     if (o->csv_path) {
-        csv = fopen(o->csv_path, "w");
-        if (!csv) {
-            perror(o->csv_path);
+        if (fio_open(&out, o->csv_path) != 0) {
+            fprintf(stderr, "%s: cannot write: %s\n", o->csv_path, strerror(errno));
             return 1;
         }
+        csv = out.f;
     }
     bench_print_header(o, "auvsim bench gnc: the autopilot's step responses and its cost");
     response_table(&v, csv);
     cost_table(&v, o->quick, csv);
-    if (csv && fclose(csv) != 0) {
-        perror(o->csv_path);
+    if (csv && fio_commit(&out) != 0) {
+        fprintf(stderr, "%s: write failed: %s\n", o->csv_path, strerror(errno));
         return 1;
     }
     return 0;
