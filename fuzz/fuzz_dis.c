@@ -6,7 +6,8 @@
  * PDU's length is within what is left of the datagram and at least a
  * header; a PDU that decodes encodes and decodes again to the same fields;
  * an entity that is accepted has a finite world position, a rotation that
- * is one, and a dead-reckoned pose that stays finite until it is dropped. */
+ * is one, and a dead-reckoned pose that stays finite (and within 10^9 m,
+ * drawable as floats) until it is dropped. */
 #include "fuzz_common.h"
 #include "net.h"
 
@@ -66,8 +67,8 @@ static void check_entity(const net_espdu *e)
     for (double t = 0; t <= NET_TIMEOUT_S; t += 1.5) {
         double p[3], rot[9];
         net_dr_at(&d, t, p, rot);
-        for (int k = 0; k < 3; k++)
-            FUZZ_CHECK(isfinite(p[k]));
+        for (int k = 0; k < 3; k++) /* drawable: within what a float holds, by far */
+            FUZZ_CHECK(isfinite(p[k]) && fabs(p[k]) < 1e9);
         check_rotation(rot);
     }
 }

@@ -9,7 +9,8 @@
 #include <math.h>
 
 /* A load either fails with a one-line message naming the file and no grid,
- * or gives a grid within the limits of ter.h, finite everywhere. */
+ * or gives a grid within the limits of ter.h (elevations within
+ * TER_MAX_ELEVATION), finite everywhere. */
 static inline void fuzz_check_load(ter_status s, ter_grid *g, const ter_error *e, const char *path)
 {
     if (s != TER_OK) {
@@ -33,7 +34,7 @@ static inline void fuzz_check_load(ter_status s, ter_grid *g, const ter_error *e
     }
     const long n = (long)g->cols * g->rows;
     for (long i = 0; i < n; i++)
-        FUZZ_CHECK(isfinite(g->elev[i]));
+        FUZZ_CHECK(isfinite(g->elev[i]) && fabsf(g->elev[i]) <= TER_MAX_ELEVATION);
     FUZZ_CHECK(g->emin <= g->emax);
     FUZZ_CHECK(isfinite(ter_depth(g, 0, 0)));
     ter_grid_free(g);

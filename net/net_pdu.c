@@ -236,6 +236,16 @@ static net_bad decode_espdu(rbuf *b, net_espdu *e)
     const double r = sqrt(e->loc[0] * e->loc[0] + e->loc[1] * e->loc[1] + e->loc[2] * e->loc[2]);
     if (r > 1e8)
         return NET_BAD_VALUE;
+    /* Nor is a speed over 100 km/s or an acceleration over 100 km/s^2:
+     * dead-reckoned for the 12 s time-out they would carry the entity past
+     * what a float (the renderer's) holds. */
+    const double v = sqrt((double)e->vel[0] * e->vel[0] + (double)e->vel[1] * e->vel[1] +
+                          (double)e->vel[2] * e->vel[2]);
+    const double a = sqrt((double)e->dr_acc[0] * e->dr_acc[0] +
+                          (double)e->dr_acc[1] * e->dr_acc[1] +
+                          (double)e->dr_acc[2] * e->dr_acc[2]);
+    if (v > 1e5 || a > 1e5)
+        return NET_BAD_VALUE;
     return NET_OK;
 }
 

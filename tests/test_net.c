@@ -125,6 +125,18 @@ static int test_bad_datagrams(void)
     memcpy(b, good, sizeof good);
     memset(b + 48, 0xff, 8); /* location x: NaN */
     ENSURE(net_pdu_decode(b, sizeof good, &p, &used) == NET_BAD_VALUE);
+    /* finite but absurd: 2e5 m/s, then 2e5 m/s^2 (dead-reckoned, past a float) */
+    net_espdu fast = e;
+    fast.vel[0] = 2e5f;
+    net_espdu_encode(&fast, b, sizeof good);
+    ENSURE(net_pdu_decode(b, sizeof good, &p, &used) == NET_BAD_VALUE);
+    fast = e;
+    fast.dr_acc[2] = -2e5f;
+    net_espdu_encode(&fast, b, sizeof good);
+    ENSURE(net_pdu_decode(b, sizeof good, &p, &used) == NET_BAD_VALUE);
+    fast.dr_acc[2] = -9e4f; /* within the bound */
+    net_espdu_encode(&fast, b, sizeof good);
+    ENSURE(net_pdu_decode(b, sizeof good, &p, &used) == NET_OK);
     memcpy(b, good, sizeof good);
     b[2] = 2; /* a Fire PDU: well formed, not used */
     ENSURE(net_pdu_decode(b, sizeof good, &p, &used) == NET_IGNORED && used == sizeof good);
