@@ -3,6 +3,7 @@
  * (window, panels, input) and render/ (drawing); this is the command line. */
 #include "cli_dis.h"
 #include "cli_util.h"
+#include "gnc.h"
 #include "ui.h"
 #include "wld.h"
 
@@ -30,7 +31,7 @@ static int parse_panels(const char *panels, unsigned *out)
         if (p == UI_PANEL_COUNT) {
             fprintf(stderr, "auvsim pilot: --panels: unknown panel '%s' (master, controls, "
                             "performance, frames, recorder, velocities, contour, terrain, "
-                            "coefficients, forces, dis, all, none)\n", t);
+                            "coefficients, forces, dis, engine, mission, all, none)\n", t);
             return -1;
         }
         *out |= 1u << p;
@@ -45,12 +46,15 @@ int cmd_pilot(int argc, char **argv)
                *full = NULL, *bay_posts = NULL, *help = NULL, *grid = NULL, *pin = NULL,
                *verbose = NULL, *effects = NULL, *start = NULL, *heading = NULL, *mode = NULL,
                *workers = NULL, *no_auto = NULL, *ui_scale = NULL, *loop = NULL,
-               *no_rt = NULL;
+               *no_rt = NULL, *mission = NULL, *time_scale = NULL;
     cli_dis_opts dis;
     const cli_flag base[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default vehicles/nps_auv2.h)"},
         {"--world", "W", &world, "bay | pool | open | sea | terrain:FILE (default bay)"},
         {"--tape", "F", &tape, "replay this tape"},
+        {"--mission", "F", &mission,
+         "the autopilot flies this mission (C takes over, A hands back)"},
+        {"--time-scale", "X", &time_scale, "sim seconds per wall second, 0.01..1000 (default 1)"},
         {"--record", "F", &record, "record the run to this tape"},
         {"--frames", "N", &frames, "render N frames, print the median frame time, exit"},
         {"--screenshot", "F.png", &shot, "with --frames: write the last frame as PNG"},
@@ -147,6 +151,21 @@ int cmd_pilot(int argc, char **argv)
         }
     }
     d.auto_res = !no_auto;
+    if (time_scale) {
+        double ts;
+        if (cli_double("--time-scale", time_scale, &ts) != 0)
+            return CLI_USAGE;
+        if (!(ts >= 0.01 && ts <= 1000)) {
+            fprintf(stderr, "auvsim pilot: --time-scale %g: must be 0.01 to 1000\n", ts);
+            return CLI_USAGE;
+        }
+        d.time_scale = ts;
+    }
+    if (mission && tape) {
+        fprintf(stderr, "auvsim pilot: --mission and --tape: the tape's commands would fight "
+                        "the autopilot (a mission's tape replays with --tape alone)\n");
+        return CLI_USAGE;
+    }
     d.loop = loop != NULL;
     if (no_rt)
         d.rt_priority = 0;
@@ -226,10 +245,22 @@ int cmd_pilot(int argc, char **argv)
      * server needed); with one, in a window. */
     d.window = have_display;
     d.threaded = true;
+    /* The mission outlives the window (the pilot reads it). */
+    static gnc_mission ms;
+    if (mission) {
+        gnc_error ge;
+        if (gnc_mission_load(mission, &ms, &ge) != 0) {
+            fprintf(stderr, "%s\n", ge.msg);
+            return CLI_BAD_INPUT;
+        }
+        d.mission = &ms;
+    }
     char err[1024];
     ui_app *app = ui_create(&d, err, sizeof err);
     if (!app) {
         fprintf(stderr, "auvsim pilot: %s\n", err);
+        if (mission)
+            gnc_mission_free(&ms);
         return CLI_BAD_INPUT;
     }
     double median = NAN;
@@ -250,6 +281,15 @@ int cmd_pilot(int argc, char **argv)
         net_stats_format(&ns, buf, sizeof buf);
         printf("dis: %d other entities in the last frame; %s\n", ui_dis_remote_count(app), buf);
     }
+    bool aborted = false;
+    if (mission) {
+        char sum[600];
+        ui_mission_summary(app, sum, sizeof sum, &aborted);
+        printf("%s\n", sum);
+    }
     ui_destroy(app);
-    return r == 0 ? CLI_OK : CLI_BAD_INPUT;
+    if (mission)
+        gnc_mission_free(&ms);
+    /* As `mission run`: 4 when the mission was aborted. */
+    return r != 0 ? CLI_BAD_INPUT : aborted ? 4 : CLI_OK;
 }

@@ -177,6 +177,9 @@ typedef enum eng_cmd_kind {
     ENG_CMD_STEP,     /* while paused: take one step */
     ENG_CMD_TIME_SCALE, /* value: 0.1 .. 100, or 0 for as fast as possible */
     ENG_CMD_SET_PARAM,  /* set vehicle parameter `key` (dyn_param_id) to value */
+    ENG_CMD_CONTROL,    /* for the controller: key and value handed to
+                           eng_sim_def.control_command at the step boundary
+                           (the autopilot's take-over and hand-back) */
 } eng_cmd_kind;
 
 typedef struct eng_cmd {
@@ -222,6 +225,8 @@ typedef struct eng_run_stats {
                                workers, 0 when they run at normal priority */
 } eng_run_stats;
 
+#define ENG_CONTROL_REPORT_MAX 16384 /* bytes of a controller's report */
+
 /* Everything the render thread and the panels read of one step. */
 typedef struct eng_snapshot {
     uint64_t step;      /* steps taken since start */
@@ -240,6 +245,11 @@ typedef struct eng_snapshot {
     double slipped_s;       /* sim time given up after stalls */
     double wall_s;          /* CLOCK_MONOTONIC when published: a reader's age of it */
     eng_run_stats run;      /* the threads as they run (the Engine panel) */
+    /* The controller's report of this step (eng_sim_def.control_report):
+     * control_size bytes the engine carries and never reads, so that the
+     * render thread sees the autopilot's state of the very step it draws. */
+    size_t control_size;
+    _Alignas(16) unsigned char control[ENG_CONTROL_REPORT_MAX];
 } eng_snapshot;
 
 /* Three slots; the writer always has one, the reader one, and the third is
@@ -294,6 +304,18 @@ typedef struct eng_sim_def {
     void (*fleet_hook)(void *user, uint64_t n, double t, const dyn_state *states,
                        const dyn_forces *forces, int count, const uint8_t *frozen);
     void *fleet_hook_user;
+    /* With fleet.control set, the sim calls the controller itself, on the
+     * dynamics thread at the start of every step n (after the queue's and
+     * the tape's commands, before the integration: the inputs the fleet
+     * would give it), so that the recorder writes the commands it issued at
+     * the step they act on and a replay of the tape alone reproduces the
+     * run. Both hooks below get fleet.control_ctx and run on the dynamics
+     * thread; either may be NULL. control_command takes ENG_CMD_CONTROL's
+     * key and value between steps, before step n. control_report writes at
+     * most `size` bytes of the controller's state after step n (s: vehicle
+     * 0's state at t = n dt) into the snapshot and returns how many. */
+    void (*control_command)(void *ctx, uint64_t n, int key, double value);
+    size_t (*control_report)(void *ctx, uint64_t n, const dyn_state *s, void *out, size_t size);
 } eng_sim_def;
 
 eng_sim_def eng_sim_default_def(void);

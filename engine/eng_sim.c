@@ -186,6 +186,12 @@ static void publish(eng_sim *s, uint64_t n, bool paused, const pacing *pc)
     o->late_steps = pc->late;
     o->slipped_s = pc->slipped;
     run_stats(s, n, pc, &o->run);
+    o->control_size = 0;
+    if (s->def.control_report) {
+        const size_t k = s->def.control_report(s->def.fleet.control_ctx, n, st, o->control,
+                                               sizeof o->control);
+        o->control_size = k <= sizeof o->control ? k : 0;
+    }
     o->wall_s = now_s();
     eng_triple_publish(&s->snaps);
 }
@@ -248,6 +254,13 @@ static bool drain_commands(eng_sim *s, double t, bool *paused, pacing *pc, uint6
                      c.value);
             }
             break;
+        case ENG_CMD_CONTROL:
+            if (s->def.control_command && isfinite(c.value))
+                s->def.control_command(s->def.fleet.control_ctx, n, c.key, c.value);
+            else
+                post(s, "ignored a controller command (key %d): %s", c.key,
+                     s->def.control_command ? "not a number" : "no controller");
+            break;
         case ENG_CMD_SET_PARAM: {
             dyn_error err;
             const char *name = dyn_param_name((dyn_param_id)c.key);
@@ -264,6 +277,21 @@ static bool drain_commands(eng_sim *s, double t, bool *paused, pacing *pc, uint6
         }
     }
     return false;
+}
+
+/* The controller of every vehicle not frozen, at the start of step n, with
+ * the inputs eng_fleet_step would give it (its own call is switched off):
+ * the commands it writes are then recorded at this step. */
+static void run_control(eng_sim *s, uint64_t n)
+{
+    eng_control_fn *fn = s->def.fleet.control;
+    if (!fn)
+        return;
+    dyn_state *st = eng_fleet_states(s->fleet);
+    dyn_command *cmd = eng_fleet_commands(s->fleet);
+    for (int i = 0; i < eng_fleet_count(s->fleet); i++)
+        if (!eng_fleet_frozen_reason(s->fleet, i))
+            fn(s->def.fleet.control_ctx, i, n, &st[i], &cmd[i]);
 }
 
 /* Every vehicle's state to the fleet hook (the DIS link's publisher). */
@@ -284,6 +312,7 @@ static void *dynamics_main(void *arg)
     prctl(PR_SET_TIMERSLACK, 1UL, 0, 0, 0);
     eng_fleet_def fd = s->def.fleet;
     fd.vehicle = &s->vehicle;
+    fd.control = NULL; /* called by run_control, before the recorder looks */
     if (s->def.rt_priority > 0) {
         /* Before the fleet starts its workers: they inherit the policy. */
         struct sched_param sp = {.sched_priority = s->def.rt_priority};
@@ -350,6 +379,7 @@ static void *dynamics_main(void *arg)
         }
         if (s->def.tape && dyn_tape_player_advance(&s->player, t, dt, &cmds[0]) > 0)
             broadcast_cmd(s);
+        run_control(s, n);
         record_if_changed(s, t);
         if (pc.scale > 0 && !single) {
             const double due = pc.wall_ref + (double)(n - pc.n_ref) * dt / pc.scale;

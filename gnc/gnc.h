@@ -303,6 +303,16 @@ void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r);
 double gnc_cross_track(double x0, double y0, double x1, double y1, double x, double y,
                        double *along_left);
 
+/* The pilot takes over (manual 1: the autopilot leaves the commands alone;
+ * the navigator, the guidance and the limits go on, so the panel shows
+ * what the autopilot would ask, while the line-of-sight integral is held)
+ * or hands back (0: the autopilot flies again from its next update, on the
+ * step in force, from the state the vehicle is in; the PID integrals start
+ * from zero, so a windup learnt before the take-over does not kick the
+ * fins). Called between steps, before step n; logs a take_over or a
+ * hand_back event. A repeat of the mode in force does nothing. */
+void gnc_pilot_set_manual(gnc_pilot *p, uint64_t n, int manual);
+
 /* Take the next queued event (1) or 0 when none. */
 int gnc_pilot_next_event(gnc_pilot *p, gnc_event *out);
 

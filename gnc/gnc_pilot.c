@@ -283,7 +283,9 @@ static void guide_goto(gnc_pilot *p, const gnc_step *s, double t, double h)
     const double D = p->lookahead;
     const double alpha = atan2(s->y1 - s->y0, s->x1 - s->x0);
     const double ee = e + p->ilos_gain * p->ilos_int;
-    if (fabs(e) < 0.25 * D) /* integrate near the line only: no windup on capture */
+    /* Integrate near the line only (no windup on capture), and not while
+     * the pilot flies by hand (what it would learn is the pilot's). */
+    if (fabs(e) < 0.25 * D && !p->manual)
         p->ilos_int += h * D * e / (ee * ee + D * D);
     p->ref.psi = wrap_pi(alpha - atan((e + p->ilos_gain * p->ilos_int) / D));
     p->ref.r = 0;
@@ -423,6 +425,26 @@ void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r)
     if (floor_at(p->env, s->pos[0], s->pos[1], &d)) {
         r->has_altitude = 1;
         r->altitude = d - s->pos[2];
+    }
+}
+
+void gnc_pilot_set_manual(gnc_pilot *p, uint64_t n, int manual)
+{
+    manual = manual != 0;
+    if (manual == p->manual)
+        return;
+    const double t = p->updates ? (double)(n - p->n0) * p->dt : 0.0;
+    const gnc_step *st = cur(p);
+    const int line = st ? st->line : 0;
+    p->manual = manual;
+    if (manual) {
+        push_event(p, t, "take_over", line, "the pilot flies by hand; the autopilot stands by");
+    } else {
+        p->ap.int_psi = p->ap.int_z = 0;
+        push_event(p, t, "hand_back", line, "the autopilot flies again, %s",
+                   p->phase == GNC_PHASE_RUNNING    ? "on the current leg"
+                   : p->phase == GNC_PHASE_ABORTING ? "surfacing (aborting)"
+                                                    : "mission done: all stop");
     }
 }
 

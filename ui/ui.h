@@ -29,6 +29,7 @@
 #define AUVSIM_UI_H
 
 #include "eng.h"
+#include "gnc.h"
 #include "net.h"
 #include "ren.h"
 
@@ -53,6 +54,7 @@ typedef enum ui_panel_id {
     UI_PANEL_FORCES,
     UI_PANEL_DIS, /* the DIS exercise: the link and the other entities */
     UI_PANEL_ENGINE,   /* the threads as they run (issue 22) */
+    UI_PANEL_MISSION,  /* the mission the autopilot flies (issue 11) */
     UI_PANEL_COUNT
 } ui_panel_id;
 
@@ -140,6 +142,12 @@ typedef struct ui_def {
     net_def dis;
     int rt_priority;           /* SCHED_FIFO priority of the dynamics thread and its
                                   workers (default 10; 0: normal priority) */
+    /* A mission (parsed by the caller; read-only, outliving the app): the
+     * vehicle starts where it says and the gnc autopilot flies it, at
+     * mission_rate_hz (0: 10 Hz), until the pilot takes over. Not with a
+     * tape (the tape would fight the autopilot). */
+    const gnc_mission *mission;
+    double mission_rate_hz;
 } ui_def;
 
 ui_def ui_default_def(void);
@@ -210,6 +218,29 @@ bool ui_vsync(const ui_app *a); /* what the Vsync box shows */
  * waits, CPU share, late steps and slip, frame age) as text, one per line,
  * from the last snapshot drawn: the panel and `pilot --verbose` on exit. */
 void ui_engine_report(const ui_app *a, char *buf, size_t size);
+
+/* The mission in the window (docs/pilot.md): the pilot's state published
+ * with the snapshot the last frame drew, the last events, and where it
+ * ended. ui_mission_get is false without a mission. */
+#define UI_MISSION_RECENT 8
+typedef struct ui_mission_report {
+    gnc_pilot pilot;       /* phase, step, references, navigator, manual */
+    uint64_t base;         /* mission step of the sim's step 0 (the sim restarts
+                              on Record and Stop; the mission's time goes on) */
+    uint64_t step;         /* the mission step this report is of */
+    long events_total;     /* events logged since the start */
+    int recent_count;      /* the last ones, oldest first */
+    gnc_event recent[UI_MISSION_RECENT];
+    bool done;             /* the pilot reached GNC_PHASE_DONE ... */
+    uint64_t done_step;    /* ... at this mission step (what `mission run` stops at) */
+    dyn_state done_state;  /* the state there: `mission run`'s final state */
+} ui_mission_report;
+bool ui_mission_get(const ui_app *a, ui_mission_report *out);
+/* The Mission panel's lines ("key\tvalue\n"), from the last report drawn. */
+void ui_mission_panel_text(const ui_app *a, char *buf, size_t size);
+/* One line for stdout on exit: the mission's outcome, or "" without one;
+ * *aborted set when it was aborted. */
+void ui_mission_summary(const ui_app *a, char *buf, size_t size, bool *aborted);
 
 #ifdef __cplusplus
 }

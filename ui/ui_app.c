@@ -146,6 +146,7 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     }
     d.vehicle_name = a->veh.name[0] ? a->veh.name : "NPS AUV II";
     ui_dis_sim_def(a, &d);
+    ui_mission_sim_def(a, &d, init);
     eng_error err;
     eng_sim *s = eng_sim_create(&d, &err);
     if (!s) {
@@ -165,6 +166,7 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     pthread_mutex_unlock(&a->lock);
     eng_sim_destroy(old);
     ui_dis_sim_started(a, &d);
+    ui_mission_sim_started(a);
     return 0;
 }
 
@@ -182,6 +184,10 @@ static void set_act(ui_app *a, int act, double v)
     const double lim = a->veh.act_max[act];
     if (!isfinite(v))
         return;
+    if (ui_mission_flying(a)) {
+        status(a, "the autopilot flies the mission: C takes over");
+        return;
+    }
     v = v > lim ? lim : v < -lim ? -lim : v;
     a->cmd.act[act] = v;
     send(a, ENG_CMD_ACTUATOR, act, v);
@@ -250,6 +256,11 @@ static void do_stop(ui_app *a)
 static void do_play(ui_app *a)
 {
     const char *path = a->tape_path[0] ? a->tape_path : a->record_path;
+    if (a->mission) {
+        /* The tape's commands would fight the autopilot's. */
+        status(a, "a mission is flying: play its tape in a window of its own (pilot --tape F)");
+        return;
+    }
     if (!path[0]) {
         status(a, "no tape to play: set the tape path in the recorder");
         return;
@@ -482,6 +493,7 @@ void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac)
         case UI_ACT_FX + REN_FX_LOD: a->fx ^= 1u << (row->key - UI_ACT_FX); break;
         case UI_ACT_VSYNC: toggle_vsync(a); break;
         case UI_ACT_LOOP: a->loop = !a->loop; break;
+        case UI_ACT_AUTOPILOT: ui_mission_set_manual(a, ui_mission_flying(a)); break;
         default: break;
         }
     }
@@ -507,10 +519,10 @@ static void edit_commit(ui_app *a)
         }
         set_param(a, row->key, v);
     } else if (row->key == UI_ACT_TAPE_FILE) {
-        snprintf(a->tape_path, sizeof a->tape_path, "%s", a->edit_buf);
+        snprintf(a->tape_path, sizeof a->tape_path, "%.511s", a->edit_buf);
         status(a, "tape %s: press Play", a->tape_path);
     } else if (row->key == UI_ACT_RECORD + 1000) {
-        snprintf(a->record_path, sizeof a->record_path, "%s", a->edit_buf);
+        snprintf(a->record_path, sizeof a->record_path, "%.511s", a->edit_buf);
     } else if (row->key == UI_ACT_SAVE_VEHICLE) {
         vehicle_save(a, a->edit_buf);
     } else if (row->key == UI_ACT_LOAD_VEHICLE) {
@@ -593,7 +605,8 @@ static void default_panels(ui_app *a)
         a->panel[i].visible = a->def.panels ? (a->def.panels >> i) & 1u
                                             : i == UI_PANEL_MASTER || i == UI_PANEL_CONTROLS ||
                                                   i == UI_PANEL_PERFORMANCE || i == UI_PANEL_FRAMES ||
-                                                  (i == UI_PANEL_DIS && a->dis != NULL);
+                                                  (i == UI_PANEL_DIS && a->dis != NULL) ||
+                                                  (i == UI_PANEL_MISSION && a->mission != NULL);
     ui_layout(a);
 }
 
@@ -715,6 +728,10 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         init.nu[0] = 1.5;
         cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 1200;
     }
+    if (ui_mission_create(a, &init, &cmd, err, err_size) != 0) {
+        ui_destroy(a);
+        return NULL;
+    }
     if (def->tape_path) {
         dyn_error te2;
         if (dyn_tape_load(def->tape_path, &a->tape, &te2) != 0) {
@@ -771,6 +788,7 @@ void ui_destroy(ui_app *a)
     eng_render_destroy(a->rthread);
     eng_sim_destroy(a->sim);
     ui_dis_close(a); /* after the sim: its hook publishes */
+    ui_mission_destroy(a); /* after the sim: its controller */
     eng_terrain_destroy(a->terrain);
     if (a->ren) {
         if (a->plat && ui_platform_has_window(a->plat))
@@ -1005,6 +1023,9 @@ static void key(ui_app *a, int k, int mods)
     case 'g': a->wire = !a->wire; break;
     case 't': a->trail = !a->trail; break;
     case 'v': toggle_vsync(a); break;
+    case 'c': ui_mission_set_manual(a, true); break;
+    case 'a': ui_mission_set_manual(a, false); break;
+    case 'm': ui_show_panel(a, UI_PANEL_MISSION, !a->panel[UI_PANEL_MISSION].visible); break;
     case UI_KEY_F1 + 10: toggle_fullscreen(a); break;
     case UI_KEY_F12: ui_show_panel(a, UI_PANEL_ENGINE, !a->panel[UI_PANEL_ENGINE].visible); break;
     default:
@@ -1299,6 +1320,7 @@ int ui_frame(ui_app *a)
         if (s) {
             a->snap = *s;
             a->have_snap = true;
+            ui_mission_take(a, s);
             /* How old the state drawn is (the one-frame-behind hand-off). */
             if (s->wall_s > 0)
                 a->frame_age_ms = (t0 - s->wall_s) * 1e3;
@@ -1437,6 +1459,7 @@ int ui_frame(ui_app *a)
     ren_draw_scene(r, &sc);
     ren_2d_begin(r);
     pthread_mutex_lock(&a->lock);
+    ui_mission_draw_path(a, &sc); /* under the map's vehicle arrow */
     if (view == REN_VIEW_SATELLITE)
         ui_map_draw(a, &sc);
     ui_panels_draw(a);

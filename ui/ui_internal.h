@@ -70,6 +70,7 @@ enum {
     UI_ACT_TRAIL,
     UI_ACT_VSYNC,
     UI_ACT_LOOP,
+    UI_ACT_AUTOPILOT, /* the Mission panel: on hands back, off takes over */
     UI_ACT_FX = 200, /* + ren_fx: toggle that effect */
 };
 
@@ -114,6 +115,7 @@ struct ui_app {
     unsigned long commands_sent;
     char status[256];
     struct ui_dis *dis;     /* the DIS link and what it heard (ui_dis.c), or NULL */
+    struct ui_mission *mission; /* the mission the autopilot flies (ui_mission.c), or NULL */
     bool loop;            /* play the tape again at its end */
     bool tape_ended;      /* render thread saw the replay's sim finish (under lock) */
     double tape_end_t;
@@ -185,6 +187,27 @@ void ui_dis_sim_started(ui_app *a, const eng_sim_def *d);
 void ui_dis_frame(ui_app *a, ren_scene *sc);
 int ui_dis_panel_content_h(const ui_app *a);
 void ui_dis_panel_draw(ui_app *a, float x, float y, float w);
+
+/* ui_mission.c: the mission in the window. create after the world is
+ * loaded (it sets the world's current and the start), before the first
+ * sim; sim_def installs the autopilot in each new sim (from the state the
+ * last snapshot drew, so the mission's time goes on across restarts);
+ * take copies the report out of a fresh snapshot (render thread, lock
+ * held). */
+int ui_mission_create(ui_app *a, dyn_state *init, dyn_command *cmd, char *err, size_t err_size);
+void ui_mission_destroy(ui_app *a);
+void ui_mission_sim_def(ui_app *a, eng_sim_def *d, const dyn_state *init);
+void ui_mission_sim_started(ui_app *a); /* after the new sim was made with d */
+void ui_mission_take(ui_app *a, const eng_snapshot *s);
+/* Whether the autopilot has the commands (as the pilot last asked). */
+bool ui_mission_flying(const ui_app *a);
+/* Take over (manual) or hand back: an ENG_CMD_CONTROL to the sim. Main thread. */
+void ui_mission_set_manual(ui_app *a, bool manual);
+int ui_mission_panel_content_h(const ui_app *a);
+void ui_mission_panel_draw(ui_app *a, float x, float y, float w);
+/* The path, the waypoints and the navigator's estimate over the scene or
+ * the map, in the 2-D batch (render thread, lock held). */
+void ui_mission_draw_path(ui_app *a, const ren_scene *sc);
 
 /* ui_panels.c */
 int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows);

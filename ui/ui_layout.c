@@ -6,8 +6,8 @@
  * clicked or dragged is drawn in front and answers the mouse first; every
  * length scales with the UI scale (high-DPI displays).
  *
- * The columns: from the left, master + recorder, then controls + terrain
- * + engine; from the right, performance + frames + contour, then
+ * The columns: from the left, master + recorder, then controls + mission
+ * + terrain + engine; from the right, performance + frames + contour, then
  * velocities + forces + DIS exercise, with coefficients over the velocities' column. A
  * panel that does not fit under the ones above it in its column starts a
  * new column further in. Hidden panels are placed too, so that showing one
@@ -28,6 +28,7 @@ int ui_panel_width(const ui_app *a, ui_panel_id p)
     case UI_PANEL_FORCES: return ui_px(a, 440);
     case UI_PANEL_ENGINE: return ui_px(a, 440);
     case UI_PANEL_DIS: return ui_px(a, 420);
+    case UI_PANEL_MISSION: return ui_px(a, 400);
     default: return ui_px(a, 300);
     }
 }
@@ -52,7 +53,7 @@ typedef struct column_group {
 
 static const column_group groups[] = {
     {false, false, 2, {UI_PANEL_MASTER, UI_PANEL_RECORDER}},
-    {false, false, 3, {UI_PANEL_CONTROLS, UI_PANEL_TERRAIN, UI_PANEL_ENGINE}},
+    {false, false, 4, {UI_PANEL_CONTROLS, UI_PANEL_MISSION, UI_PANEL_TERRAIN, UI_PANEL_ENGINE}},
     {true, false, 3, {UI_PANEL_PERFORMANCE, UI_PANEL_FRAMES, UI_PANEL_CONTOUR}},
     {true, false, 3, {UI_PANEL_VELOCITIES, UI_PANEL_FORCES, UI_PANEL_DIS}},
     {true, true, 1, {UI_PANEL_COEFFICIENTS}},

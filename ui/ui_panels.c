@@ -12,11 +12,11 @@
 
 static const char *panel_names[UI_PANEL_COUNT] = {
     "master", "controls", "performance", "frames", "recorder", "velocities",
-    "contour", "terrain", "coefficients", "forces", "dis", "engine"};
+    "contour", "terrain", "coefficients", "forces", "dis", "engine", "mission"};
 static const char *panel_titles[UI_PANEL_COUNT] = {
     "Master selection", "Controls", "Performance", "Frames", "Recorder",
     "Velocities and accelerations", "Bottom contour", "Terrain", "Coefficients",
-    "Force breakdown", "DIS exercise", "Engine threads"};
+    "Force breakdown", "DIS exercise", "Engine threads", "Mission"};
 
 const char *ui_panel_name(ui_panel_id p)
 {
@@ -63,6 +63,8 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
              * F12, and the DIS panel has no key. */
             if (i == UI_PANEL_ENGINE)
                 snprintf(r->value, sizeof r->value, "F12");
+            else if (i == UI_PANEL_MISSION)
+                snprintf(r->value, sizeof r->value, "M");
             else if (i < 10)
                 snprintf(r->value, sizeof r->value, "F%d", i + 1);
         }
@@ -90,7 +92,7 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
             r = add(rows, &n, UI_ROW_SLIDER, c[i].act, c[i].name, c[i].label);
             int act = c[i].act == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : c[i].act;
             /* Playing a tape, the tape commands: show what is in force. */
-            double v = a->playing ? a->snap.cmd.act[act] : a->cmd.act[act];
+            double v = a->playing || ui_mission_flying(a) ? a->snap.cmd.act[act] : a->cmd.act[act];
             r->frac = ui_slider_frac_of(a, c[i].act, v);
             if (act == DYN_ACT_RPM)
                 snprintf(r->value, sizeof r->value, "%.0f rpm", v);
@@ -194,6 +196,13 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         }
         break;
     }
+    case UI_PANEL_MISSION:
+        if (a->mission) {
+            r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_AUTOPILOT, "autopilot",
+                    "Autopilot flies (C take over, A hand back)");
+            r->on = ui_mission_flying(a);
+        }
+        break;
     default:
         break;
     }
@@ -215,6 +224,7 @@ static int content_h(const ui_app *a, ui_panel_id p)
     case UI_PANEL_FORCES: return (DYN_PART_COUNT + 3) * lh + 6;
     case UI_PANEL_RECORDER: return lh + 4;
     case UI_PANEL_DIS: return ui_dis_panel_content_h(a);
+    case UI_PANEL_MISSION: return ui_mission_panel_content_h(a);
     default: return 0;
     }
 }
@@ -422,6 +432,9 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
     case UI_PANEL_DIS:
         ui_dis_panel_draw(a, x, y, w);
         break;
+    case UI_PANEL_MISSION:
+        ui_mission_panel_draw(a, x, y, w);
+        break;
     case UI_PANEL_RECORDER:
         ren_2d_text(r, x + 6, y, a->recording ? "recording" : a->playing ? "playing" : "idle",
                     a->recording ? RED : DIM);
@@ -548,6 +561,8 @@ static const char *help_lines[] = {
     "  F2..F10, F12 show/hide panels   Tab  focus next panel (Up/Down, Left/Right, Return)",
     "  drag a title bar to move a panel, its x hides it; click rows to act",
     "  Return on a coefficient: type a value, Return sends it (Escape cancels)",
+    "Missions (pilot --mission F)",
+    "  C  take over: fly by hand     A  hand back to the autopilot     M  mission panel",
     "Recorder and more",
     "  R record   P play   X stop   G grid   T trail   V vsync   F11 full screen",
     "  Gamepad: left stick rudder / stern planes, right stick bow planes, triggers rpm",

@@ -1,0 +1,477 @@
+/* SPDX-License-Identifier: MIT
+ * The mission in the window (issue 11, "Piloting"): the gnc autopilot flies
+ * a mission in the window's sim, the pilot can take over and hand back, a
+ * Mission panel shows where it stands, and the path is drawn over the
+ * scene and the map.
+ *
+ * Who owns what (docs/pilot.md, "Missions in the window"):
+ *   - the dynamics thread owns the pilot (gnc_pilot) of the sim it steps:
+ *     eng_sim calls the controller at the start of every step, takes the
+ *     take-over / hand-back as an ENG_CMD_CONTROL between steps, and has
+ *     the report below written into each snapshot;
+ *   - the render thread copies that report out of the snapshot it draws
+ *     (under the panel lock), so the panel and the path are of the very
+ *     step drawn, and nothing is shared with the dynamics thread;
+ *   - the main thread asks for take-over and hand-back through the queue.
+ * The sim restarts on Record and Stop (ui_app.c): the new one gets its own
+ * slot, filled from the report of the state it starts from, so the old
+ * and the new sim never touch the same pilot and the mission's time goes
+ * on (base). */
+#include "ui_internal.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+_Static_assert(sizeof(ui_mission_report) <= ENG_CONTROL_REPORT_MAX,
+               "the mission report must fit the snapshot's controller bytes");
+
+typedef struct ui_mission {
+    const gnc_mission *m;
+    dyn_vehicle v;  /* the design's copy: the app's takes on-line edits */
+    dyn_env env;    /* the world's, with the mission's current */
+    ui_mission_report live[2]; /* dynamics thread's: one per sim, alternating */
+    int slot, next;            /* the running sim's slot; the one being made */
+    ui_mission_report view;    /* from the snapshot drawn (under a->lock) */
+    long seen_events;          /* render thread: events already on the status line */
+    bool manual_asked;         /* main thread (under a->lock) */
+} ui_mission;
+
+/* ------------------------------------------------- dynamics thread */
+
+static void mission_control(void *ctx, int vehicle, uint64_t n, const dyn_state *s,
+                            dyn_command *cmd)
+{
+    ui_mission_report *L = ctx;
+    (void)vehicle; /* the window flies one vehicle */
+    gnc_pilot_control(&L->pilot, L->base + n, s, cmd);
+}
+
+static void mission_command(void *ctx, uint64_t n, int key, double value)
+{
+    ui_mission_report *L = ctx;
+    (void)key; /* one command: manual on / off */
+    gnc_pilot_set_manual(&L->pilot, L->base + n, value != 0);
+}
+
+static size_t mission_report(void *ctx, uint64_t n, const dyn_state *s, void *out, size_t size)
+{
+    ui_mission_report *L = ctx;
+    gnc_event e;
+    while (gnc_pilot_next_event(&L->pilot, &e)) {
+        if (L->recent_count == UI_MISSION_RECENT) {
+            memmove(&L->recent[0], &L->recent[1], (UI_MISSION_RECENT - 1) * sizeof e);
+            L->recent_count--;
+        }
+        L->recent[L->recent_count++] = e;
+        L->events_total++;
+    }
+    L->step = L->base + n;
+    if (!L->done && L->pilot.phase == GNC_PHASE_DONE) {
+        /* `mission run` stops after the step in which the pilot finished:
+         * this one. */
+        L->done = true;
+        L->done_step = L->step;
+        L->done_state = *s;
+    }
+    if (size < sizeof *L)
+        return 0;
+    memcpy(out, L, sizeof *L);
+    return sizeof *L;
+}
+
+/* ------------------------------------------------- main thread */
+
+int ui_mission_create(ui_app *a, dyn_state *init, dyn_command *cmd, char *err, size_t err_size)
+{
+    const gnc_mission *m = a->def.mission;
+    if (!m)
+        return 0;
+    if (a->def.tape_path) {
+        snprintf(err, err_size, "--mission and --tape: a tape's commands would fight the "
+                                "autopilot (replay a mission's tape with --tape alone)");
+        return -1;
+    }
+    ui_mission *mi = calloc(1, sizeof *mi);
+    if (!mi) {
+        snprintf(err, err_size, "out of memory");
+        return -1;
+    }
+    a->mission = mi;
+    mi->m = m;
+    mi->v = a->veh;
+    /* The world's current is the mission's, in the sim and the pilot's
+     * env alike, as `mission run` has it. */
+    memcpy(a->world.env.current, m->current, sizeof m->current);
+    mi->env = a->world.env;
+    const double dt = eng_sim_default_def().fleet.dt;
+    gnc_error ge;
+    if (gnc_pilot_init(&mi->live[0].pilot, m, &mi->v, &mi->env, dt, a->def.mission_rate_hz, -1,
+                       &ge) != 0) {
+        snprintf(err, err_size, "%s", ge.msg);
+        return -1;
+    }
+    for (int i = 0; i < m->step_count; i++)
+        if (m->steps[i].min_altitude > 0 && !mi->env.floor && !mi->env.pool) {
+            fprintf(stderr, "%s:%d: warning: min_altitude: the %s world has no floor to "
+                            "measure it against: not checked\n",
+                    m->path, m->steps[i].line, a->world.name);
+            break;
+        }
+    mi->slot = -1;
+    mi->view = mi->live[0];
+    *init = m->start;
+    *cmd = m->start_cmd;
+    return 0;
+}
+
+void ui_mission_destroy(ui_app *a)
+{
+    free(a->mission);
+    a->mission = NULL;
+}
+
+void ui_mission_sim_def(ui_app *a, eng_sim_def *d, const dyn_state *init)
+{
+    ui_mission *mi = a->mission;
+    (void)init; /* the report drawn is of the state the sim starts from */
+    if (!mi || d->tape)
+        return;
+    pthread_mutex_lock(&a->lock);
+    mi->next = mi->slot < 0 ? 0 : 1 - mi->slot;
+    ui_mission_report *L = &mi->live[mi->next];
+    if (mi->slot >= 0)
+        *L = mi->view; /* the pilot as it was at the state drawn */
+    L->base = L->step;
+    pthread_mutex_unlock(&a->lock);
+    d->fleet.control = mission_control;
+    d->fleet.control_ctx = L;
+    d->control_command = mission_command;
+    d->control_report = mission_report;
+}
+
+void ui_mission_sim_started(ui_app *a)
+{
+    ui_mission *mi = a->mission;
+    if (!mi)
+        return;
+    pthread_mutex_lock(&a->lock);
+    mi->slot = mi->next;
+    mi->view = mi->live[mi->slot];
+    pthread_mutex_unlock(&a->lock);
+    /* The new sim starts in the mode the pilot last asked for. */
+    if (mi->manual_asked != (mi->view.pilot.manual != 0)) {
+        const eng_cmd c = {ENG_CMD_CONTROL, 0, mi->manual_asked ? 1.0 : 0.0, -1.0};
+        if (a->sim && eng_sim_command(a->sim, &c))
+            a->commands_sent++;
+    }
+}
+
+bool ui_mission_flying(const ui_app *a) { return a->mission && !a->mission->manual_asked; }
+
+void ui_mission_set_manual(ui_app *a, bool manual)
+{
+    ui_mission *mi = a->mission;
+    if (!mi) {
+        snprintf(a->status, sizeof a->status, "no mission: the pilot flies (pilot --mission F)");
+        return;
+    }
+    if (manual == mi->manual_asked)
+        return;
+    const eng_cmd c = {ENG_CMD_CONTROL, 0, manual ? 1.0 : 0.0, -1.0};
+    if (!a->sim || !eng_sim_command(a->sim, &c)) {
+        snprintf(a->status, sizeof a->status, "command queue full: %s not sent",
+                 manual ? "take-over" : "hand-back");
+        return;
+    }
+    a->commands_sent++;
+    mi->manual_asked = manual;
+    if (manual) {
+        /* The keys and sliders fly on from what the autopilot commanded. */
+        a->cmd = a->snap.cmd;
+        snprintf(a->status, sizeof a->status,
+                 "taken over: you fly (the autopilot stands by; A hands back)");
+    } else {
+        snprintf(a->status, sizeof a->status,
+                 "handed back: the autopilot flies the current leg (C takes over)");
+    }
+}
+
+/* ------------------------------------------------- render thread */
+
+void ui_mission_take(ui_app *a, const eng_snapshot *s)
+{
+    ui_mission *mi = a->mission;
+    if (!mi || s->control_size != sizeof(ui_mission_report))
+        return;
+    memcpy(&mi->view, s->control, sizeof mi->view);
+    const ui_mission_report *v = &mi->view;
+    if (v->events_total > mi->seen_events && v->recent_count > 0) {
+        const gnc_event *e = &v->recent[v->recent_count - 1];
+        snprintf(a->status, sizeof a->status, "mission t %.1f s: %s (line %d) %s", e->t, e->kind,
+                 e->leg, e->detail);
+    }
+    mi->seen_events = v->events_total;
+}
+
+bool ui_mission_get(const ui_app *a, ui_mission_report *out)
+{
+    if (!a->mission)
+        return false;
+    ui_app *w = (ui_app *)a; /* the lock only */
+    pthread_mutex_lock(&w->lock);
+    *out = a->mission->view;
+    pthread_mutex_unlock(&w->lock);
+    return true;
+}
+
+static const char *phase_name(const gnc_pilot *p)
+{
+    switch (p->phase) {
+    case GNC_PHASE_RUNNING: return p->manual ? "manual (mission running)" : "running";
+    case GNC_PHASE_ABORTING: return p->manual ? "manual (aborting)" : "aborting: surfacing";
+    case GNC_PHASE_DONE: return p->manual ? "manual (mission done)" : "done";
+    }
+    return "?";
+}
+
+static const char *kind_name(gnc_step_kind k)
+{
+    return k == GNC_STEP_GOTO ? "goto" : k == GNC_STEP_LOITER ? "loiter" : "surface";
+}
+
+void ui_mission_summary(const ui_app *a, char *buf, size_t size, bool *aborted)
+{
+    buf[0] = '\0';
+    *aborted = false;
+    ui_mission_report r;
+    if (!ui_mission_get(a, &r))
+        return;
+    const gnc_pilot *p = &r.pilot;
+    const double dt = a->def_dt > 0 ? a->def_dt : 0.01;
+    *aborted = p->aborted != 0;
+    if (r.done)
+        snprintf(buf, size, "mission \"%s\": %s at t = %.1f s; final position %.1f %.1f m, "
+                 "depth %.2f m; %ld events",
+                 a->mission->m->name, p->aborted ? "ABORTED" : "completed",
+                 (double)r.done_step * dt, r.done_state.pos[0], r.done_state.pos[1],
+                 r.done_state.pos[2], r.events_total);
+    else
+        snprintf(buf, size, "mission \"%s\": %s at t = %.1f s (not finished), line %d; %ld events",
+                 a->mission->m->name, phase_name(p), (double)r.step * dt,
+                 p->step >= 0 && p->step < p->m->step_count ? p->m->steps[p->step].line : 0,
+                 r.events_total);
+}
+
+/* "key\tvalue\n" lines: the panel and the tests read the same text. */
+static void put(char *buf, size_t size, size_t *len, const char *key, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
+
+static void put(char *buf, size_t size, size_t *len, const char *key, const char *fmt, ...)
+{
+    if (*len + 2 >= size)
+        return;
+    char val[320];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(val, sizeof val, fmt, ap);
+    va_end(ap);
+    int k = snprintf(buf + *len, size - *len, "%s\t%s\n", key, val);
+    if (k > 0)
+        *len += (size_t)k < size - *len ? (size_t)k : size - *len - 1;
+}
+
+#define PANEL_EVENTS 5
+
+void ui_mission_panel_text(const ui_app *a, char *buf, size_t size)
+{
+    size_t len = 0;
+    buf[0] = '\0';
+    const ui_mission *mi = a->mission;
+    if (!mi) {
+        put(buf, size, &len, "Mission", "none (auvsim pilot --mission F)");
+        return;
+    }
+    const ui_mission_report *r = &mi->view;
+    const gnc_pilot *p = &r->pilot;
+    const gnc_mission *m = mi->m;
+    const dyn_state *s = &a->snap.state;
+    const double dt = a->def_dt > 0 ? a->def_dt : 0.01;
+    put(buf, size, &len, "Mission", "%s", m->name[0] ? m->name : m->path);
+    put(buf, size, &len, "Phase", "%s%s", phase_name(p),
+        mi->manual_asked != (p->manual != 0) ? " (asked: changing)" : "");
+    const gnc_step *st = p->step >= 0 && p->step < m->step_count ? &m->steps[p->step] : NULL;
+    if (!st)
+        put(buf, size, &len, "Leg", "not begun (t %.1f s)", (double)r->step * dt);
+    else if (st->kind == GNC_STEP_GOTO)
+        put(buf, size, &len, "Leg", "line %d: goto %g %g (step %d of %d)", st->line, st->x1,
+            st->y1, p->step + 1, m->step_count);
+    else if (st->kind == GNC_STEP_LOITER)
+        put(buf, size, &len, "Leg", "line %d: loiter %.0f of %g s (step %d of %d)", st->line,
+            (double)r->step * dt - p->t_step, st->seconds, p->step + 1, m->step_count);
+    else
+        put(buf, size, &len, "Leg", "line %d: %s (step %d of %d)", st->line, kind_name(st->kind),
+            p->step + 1, m->step_count);
+    double hd = p->ref.psi / DYN_DEG;
+    if (hd < 0)
+        hd += 360;
+    put(buf, size, &len, "Heading", "ref %05.1f deg, now %05.1f", hd, a->snap.heading / DYN_DEG);
+    if (st && st->altitude_mode) {
+        const double fl = ui_floor_depth(a, s->pos[0], s->pos[1]);
+        if (isfinite(fl))
+            put(buf, size, &len, "Altitude", "hold %g m: depth ref %.1f m, altitude now %.1f m",
+                st->alt, p->ref.z, fl - s->pos[2]);
+        else
+            put(buf, size, &len, "Altitude", "hold %g m: depth ref %.1f m", st->alt, p->ref.z);
+    } else {
+        put(buf, size, &len, "Depth", "ref %.1f m, now %.1f m", p->ref.z, s->pos[2]);
+    }
+    put(buf, size, &len, "Speed", "ref %.2f m/s, now %.2f", p->ref.stop ? 0.0 : p->ref.u,
+        s->nu[0]);
+    if (p->have_line && st && st->kind == GNC_STEP_GOTO) {
+        const double xt = gnc_cross_track(p->line[0], p->line[1], p->line[2], p->line[3],
+                                          s->pos[0], s->pos[1], NULL);
+        put(buf, size, &len, "Cross-track", "%+.2f m (estimate), true %+.2f m", p->xte_est, xt);
+        const double u = s->nu[0] > 0.1 ? s->nu[0] : 0;
+        if (u > 0)
+            put(buf, size, &len, "To go", "%.1f m, about %.0f s", p->along_left,
+                p->along_left / u);
+        else
+            put(buf, size, &len, "To go", "%.1f m", p->along_left);
+    } else if (st && st->kind == GNC_STEP_LOITER) {
+        put(buf, size, &len, "Cross-track", "%+.2f m off the circle (estimate)", p->xte_est);
+        put(buf, size, &len, "To go", "%.0f s of loiter", st->seconds - ((double)r->step * dt - p->t_step));
+    } else {
+        put(buf, size, &len, "Cross-track", "no leg");
+        put(buf, size, &len, "To go", "-");
+    }
+    const double en = hypot(p->nav.pos[0] - s->pos[0], p->nav.pos[1] - s->pos[1]);
+    put(buf, size, &len, "Navigator", "%s N %.1f E %.1f",
+        p->nav.mode == GNC_NAV_TRUTH ? "truth" : "dead reckoning", p->nav.pos[0], p->nav.pos[1]);
+    put(buf, size, &len, "Nav error", "%.2f m from the truth, 1 sigma %.2f m", en,
+        sqrt(p->nav.var_xy > 0 ? p->nav.var_xy : 0));
+    put(buf, size, &len, "Abort", "%s", p->abort_reason[0] ? p->abort_reason : "none");
+    put(buf, size, &len, "Events", "%ld (the last below)", r->events_total);
+    const int first = r->recent_count > PANEL_EVENTS ? r->recent_count - PANEL_EVENTS : 0;
+    for (int i = first; i < r->recent_count; i++) {
+        const gnc_event *e = &r->recent[i];
+        char t[32];
+        snprintf(t, sizeof t, "%.1f", e->t);
+        put(buf, size, &len, t, "%s L%d %s", e->kind, e->leg, e->detail);
+    }
+}
+
+int ui_mission_panel_content_h(const ui_app *a)
+{
+    return (13 + PANEL_EVENTS) * a->line_h + 6;
+}
+
+/* The text's head that fits `room` pixels, with "..." when cut. */
+static void fit_head(const ren_ctx *r, char *s, float room)
+{
+    size_t n = strlen(s);
+    if (ren_text_width(r, s) <= room)
+        return;
+    while (n > 3) {
+        n--;
+        s[n] = '\0';
+        char tmp[400];
+        snprintf(tmp, sizeof tmp, "%s...", s);
+        if (ren_text_width(r, tmp) <= room) {
+            snprintf(s + n, 4, "...");
+            return;
+        }
+    }
+}
+
+void ui_mission_panel_draw(ui_app *a, float x, float y, float w)
+{
+    ren_ctx *r = a->ren;
+    const int lh = a->line_h;
+    const ren_rgba fg = {0.92f, 0.95f, 0.97f, 1}, dim = {0.60f, 0.68f, 0.74f, 1},
+                   warn = {1.0f, 0.55f, 0.35f, 1};
+    static char text[4096]; /* render thread, lock held */
+    ui_mission_panel_text(a, text, sizeof text);
+    const float kw = 6.5f * (float)lh;
+    int i = 0;
+    for (char *line = text; *line; i++) {
+        char *nl = strchr(line, '\n'), *tab = strchr(line, '\t');
+        if (nl)
+            *nl = '\0';
+        if (tab) {
+            *tab = '\0';
+            const bool alarm = (strcmp(line, "Abort") == 0 && strcmp(tab + 1, "none") != 0) ||
+                               (strcmp(line, "Phase") == 0 && strncmp(tab + 1, "running", 7) != 0);
+            ren_2d_text(r, x + 6, y + (float)(i * lh), line, dim);
+            char v[400];
+            snprintf(v, sizeof v, "%s", tab + 1);
+            fit_head(r, v, w - kw - 12);
+            ren_2d_text(r, x + 6 + kw, y + (float)(i * lh), v, alarm ? warn : fg);
+        }
+        if (!nl)
+            break;
+        line = nl + 1;
+    }
+}
+
+/* The depth a leg's end is drawn at: its depth, or its altitude above the
+ * floor there (the vehicle's depth where the floor is unknown). */
+static double leg_depth(const ui_app *a, const gnc_step *st, double x, double y)
+{
+    if (!st->altitude_mode)
+        return st->z;
+    const double fl = ui_floor_depth(a, x, y);
+    return isfinite(fl) ? fl - st->alt : a->snap.state.pos[2];
+}
+
+static void circle(ren_ctx *r, const ren_camera *c, double x, double y, double z, double rad,
+                   float width, ren_rgba col)
+{
+    enum { K = 48 };
+    ren_pos pts[K + 1];
+    for (int k = 0; k <= K; k++) {
+        const double ang = 2 * DYN_PI * k / K;
+        pts[k] = (ren_pos){x + rad * cos(ang), y + rad * sin(ang), z};
+    }
+    ren_2d_polyline_world(r, c, pts, K + 1, width, col);
+}
+
+void ui_mission_draw_path(ui_app *a, const ren_scene *sc)
+{
+    const ui_mission *mi = a->mission;
+    if (!mi)
+        return;
+    ren_ctx *r = a->ren;
+    const ren_camera *c = &sc->cam;
+    const gnc_mission *m = mi->m;
+    const gnc_pilot *p = &mi->view.pilot;
+    const ren_rgba done = {0.45f, 0.60f, 0.55f, 0.8f}, ahead = {0.30f, 0.95f, 0.55f, 0.95f},
+                   now = {1.0f, 0.90f, 0.20f, 1.0f}, est = {0.30f, 0.85f, 1.0f, 1.0f};
+    const int cur = p->step;
+    for (int i = 0; i < m->step_count; i++) {
+        const gnc_step *st = &m->steps[i];
+        const ren_rgba col = i == cur ? now : i < cur ? done : ahead;
+        if (st->kind == GNC_STEP_GOTO) {
+            const ren_pos seg[2] = {{st->x0, st->y0, leg_depth(a, st, st->x0, st->y0)},
+                                    {st->x1, st->y1, leg_depth(a, st, st->x1, st->y1)}};
+            ren_2d_polyline_world(r, c, seg, 2, i == cur ? 3.0f : 2.0f, col);
+            ren_2d_marker_world(r, c, seg[1], REN_MARK_RING, i == cur ? 18.0f : 11.0f, 0, col);
+        } else if (st->kind == GNC_STEP_LOITER) {
+            const double z = leg_depth(a, st, st->x1, st->y1);
+            circle(r, c, st->x1, st->y1, z, st->loiter_radius, i == cur ? 3.0f : 2.0f, col);
+            ren_2d_marker_world(r, c, (ren_pos){st->x1, st->y1, z}, REN_MARK_CROSS, 10.0f, 0,
+                                col);
+        }
+    }
+    /* The navigator's estimate against the truth: a line between them,
+     * and the one-sigma circle of its horizontal uncertainty. */
+    const ren_pos tru = {a->snap.state.pos[0], a->snap.state.pos[1], a->snap.state.pos[2]};
+    const ren_pos e = {p->nav.pos[0], p->nav.pos[1], p->nav.pos[2]};
+    const ren_pos link[2] = {e, tru};
+    ren_2d_polyline_world(r, c, link, 2, 1.5f, est);
+    ren_2d_marker_world(r, c, e, REN_MARK_CROSS, 14.0f, 0, est);
+    if (p->nav.var_xy > 0)
+        circle(r, c, e.x, e.y, e.z, sqrt(p->nav.var_xy), 1.5f, est);
+}
