@@ -360,6 +360,23 @@ static void check_limits(gnc_pilot *p, const dyn_state *s, double t)
         abort_mission(p, t, st->line, why);
 }
 
+/* A fin command as a tape can carry it: tapes write angles in degrees and
+ * read them back as deg * DYN_DEG, which reaches most doubles but not all.
+ * A value that is its own round trip (r / DEG * DEG == r) is written and
+ * read exactly, so a recording of an autopilot's flight (pilot --mission
+ * --record) replays it bit for bit. The change is an ulp or two: far
+ * below any servo's resolution. */
+static double tape_angle(double r)
+{
+    for (int i = 0; i < 4; i++) {
+        const double q = r / DYN_DEG * DYN_DEG;
+        if (q == r)
+            break;
+        r = q;
+    }
+    return r;
+}
+
 void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command *cmd)
 {
     if (p->updates == 0)
@@ -405,6 +422,8 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
         return;
     }
     gnc_autopilot_update(&p->ap, &p->meas, &p->ref, h > 0 ? h : (double)p->every * p->dt, cmd);
+    for (int k = 0; k < DYN_ACT_RPM; k++)
+        cmd->act[k] = tape_angle(cmd->act[k]);
 }
 
 void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r)

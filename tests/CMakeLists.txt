@@ -9,6 +9,7 @@ add_executable(auvsim_tests
   test_render.c
   test_ui.c
   test_ui_pilot.c
+  test_ui_mission.c
   test_ui_x11.c
   test_constraints.c
   test_mosaic.c
@@ -43,6 +44,14 @@ endforeach()
 add_test(NAME ui_engine COMMAND auvsim_tests ui engine_)
 set_tests_properties(ui_engine PROPERTIES LABELS "gl;threads" ENVIRONMENT
   "MESA_SHADER_CACHE_DISABLE=true;SDL_VIDEODRIVER=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
+# pilot --mission: the mission flown in the window (the sim's threads, so
+# under TSan too), and its command line.
+add_test(NAME ui_mission COMMAND auvsim_tests ui_mission)
+set_tests_properties(ui_mission PROPERTIES LABELS "gl;threads" ENVIRONMENT
+  "MESA_SHADER_CACHE_DISABLE=true;SDL_VIDEODRIVER=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
+add_test(NAME pilot_mission_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_pilot_mission.sh $<TARGET_FILE:auvsim>)
+set_tests_properties(pilot_mission_cli PROPERTIES LABELS "cli;gl" ENVIRONMENT
+  "MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
 # The window in a real X11 window without a window manager (issue 19):
 # full screen and vsync as the server has them.
 add_test(NAME ui_x11 COMMAND xvfb-run -a -s "-screen 0 1600x900x24" $<TARGET_FILE:auvsim_tests> ui_x11)

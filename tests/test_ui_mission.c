@@ -1,0 +1,293 @@
+/* SPDX-License-Identifier: MIT
+ * pilot --mission (issue 11, "Piloting"): the mission flown in the window,
+ * headless (EGL), with the window's threads (the sim's dynamics thread and
+ * its workers): the same result as `mission run` in every mode, a tape
+ * recorded in the window that replays the flight, take-over and hand-back,
+ * the Mission panel's content. Runs under TSan (label threads). */
+#include "harness.h"
+#include "ui.h"
+#include "wld.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static const char MISSION[] = "# auvsim mission 1\n"
+                              "name window test\n"
+                              "start x=0 y=0 z=10 psi=0 u=1.5\n"
+                              "current speed=0.2 toward=90\n"
+                              "speed 1.5\n"
+                              "radius 6\n"
+                              "goto x=30 y=0 z=12\n"
+                              "goto x=30 y=25 z=10\n"
+                              "surface\n";
+
+static void sleep_ms(int ms)
+{
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+static double wall_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static int load_mission(gnc_mission *m)
+{
+    gnc_error ge;
+    if (gnc_mission_parse(MISSION, strlen(MISSION), "window.mission", m, &ge) != 0) {
+        fprintf(stderr, "%s\n", ge.msg);
+        return 1;
+    }
+    return 0;
+}
+
+/* `mission run`'s loop (app/cmd_mission.c) in the sea world: the state
+ * after the step in which the pilot finished, and that step. */
+static int headless(const gnc_mission *m, dyn_state *fin, uint64_t *n_done)
+{
+    dyn_vehicle v;
+    dyn_error de;
+    size_t len;
+    const char *text = dyn_default_vehicle_text(&len);
+    ENSURE(dyn_vehicle_parse(text, len, DYN_DEFAULT_VEHICLE_NAME, &v, NULL, &de) == 0);
+    wld_world w;
+    char msg[512];
+    ENSURE(wld_open(&w, "sea", &v, NULL, msg, sizeof msg) == 0);
+    memcpy(w.env.current, m->current, sizeof m->current);
+    static gnc_pilot p;
+    gnc_error ge;
+    ENSURE(gnc_pilot_init(&p, m, &v, &w.env, 0.01, 10, -1, &ge) == 0);
+    eng_fleet_def d = eng_fleet_default_def();
+    d.vehicle = &v;
+    d.count = 1;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.dt = 0.01;
+    d.env = w.env;
+    d.control = gnc_fleet_control;
+    d.control_ctx = &p;
+    eng_error ee;
+    eng_fleet *f = eng_fleet_create(&d, &ee);
+    ENSURE(f);
+    eng_fleet_states(f)[0] = m->start;
+    eng_fleet_commands(f)[0] = m->start_cmd;
+    uint64_t n = 0;
+    gnc_event e;
+    while (p.phase != GNC_PHASE_DONE && n < 100000) {
+        ENSURE(eng_fleet_step(f) == 0);
+        n++;
+        while (gnc_pilot_next_event(&p, &e))
+            ;
+    }
+    ENSURE(p.phase == GNC_PHASE_DONE && !p.aborted);
+    *fin = eng_fleet_states(f)[0];
+    *n_done = n;
+    eng_fleet_destroy(f);
+    wld_close(&w);
+    return 0;
+}
+
+static ui_app *mission_app(const gnc_mission *m, eng_mode mode, int workers, const char *record,
+                           double scale)
+{
+    ui_def d = ui_default_def();
+    d.world = "sea";
+    d.width = 480;
+    d.height = 600;
+    d.window = false;
+    d.threaded = false;
+    d.mode = mode;
+    d.workers = workers;
+    d.time_scale = scale;
+    d.mission = m;
+    d.record_path = record;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    return a;
+}
+
+/* Draw frames (each takes the newest report) until pred or 60 s. */
+#define FRAMES_UNTIL(a, pred)                                      \
+    do {                                                           \
+        const double t_end_ = wall_s() + 60;                       \
+        while (!(pred) && wall_s() < t_end_) {                     \
+            ui_pump(a);                                            \
+            ui_frame(a);                                           \
+            sleep_ms(5);                                           \
+        }                                                          \
+    } while (0)
+
+static ui_mission_report rep_of(const ui_app *a)
+{
+    static ui_mission_report r;
+    memset(&r, 0, sizeof r);
+    ui_mission_get(a, &r);
+    return r;
+}
+
+static int has_event(const ui_mission_report *r, const char *kind)
+{
+    for (int i = 0; i < r->recent_count; i++)
+        if (strcmp(r->recent[i].kind, kind) == 0)
+            return 1;
+    return 0;
+}
+
+/* The mission flown in the window in each mode ends in `mission run`'s
+ * final state at its step, bit for bit; the tape recorded in the window
+ * (serial) replays it, without the mission, to the same state. */
+static int test_same_as_headless(void)
+{
+    static gnc_mission m;
+    ENSURE(load_mission(&m) == 0);
+    dyn_state ref;
+    uint64_t n_ref = 0;
+    ENSURE(headless(&m, &ref, &n_ref) == 0);
+    const struct {
+        eng_mode m;
+        int w;
+    } modes[] = {{ENG_MODE_SERIAL, 0}, {ENG_MODE_EQUATIONS, 6}, {ENG_MODE_FLEET, 2}};
+    char tape[512];
+    snprintf(tape, sizeof tape, "%s/window-mission.tape", test_tmp_dir());
+    for (size_t i = 0; i < sizeof modes / sizeof modes[0]; i++) {
+        ui_app *a = mission_app(&m, modes[i].m, modes[i].w, i == 0 ? tape : NULL, 1000);
+        ENSURE(a);
+        FRAMES_UNTIL(a, rep_of(a).done);
+        const ui_mission_report r = rep_of(a);
+        ENSURE(r.done);
+        ENSURE(eng_fleet_mode(eng_sim_fleet(ui_sim(a))) == modes[i].m);
+        if (r.done_step != n_ref || memcmp(&r.done_state, &ref, sizeof ref) != 0) {
+            fprintf(stderr, "%s, %d workers: done at step %llu (headless %llu), x %.17g / %.17g\n",
+                    eng_mode_name(modes[i].m), modes[i].w, (unsigned long long)r.done_step,
+                    (unsigned long long)n_ref, r.done_state.pos[0], ref.pos[0]);
+            ui_destroy(a);
+            gnc_mission_free(&m);
+            return 1;
+        }
+        ENSURE(has_event(&r, "done"));
+        char sum[600];
+        bool ab = true;
+        ui_mission_summary(a, sum, sizeof sum, &ab);
+        ENSURE(!ab && strstr(sum, "completed") != NULL);
+        ui_destroy(a);
+    }
+    /* The tape holds the autopilot's commands at the steps they acted on. */
+    dyn_tape t;
+    dyn_error de;
+    ENSURE(dyn_tape_load(tape, &t, &de) == 0);
+    dyn_vehicle v;
+    size_t len;
+    const char *text = dyn_default_vehicle_text(&len);
+    ENSURE(dyn_vehicle_parse(text, len, DYN_DEFAULT_VEHICLE_NAME, &v, NULL, &de) == 0);
+    wld_world w;
+    char msg[512];
+    ENSURE(wld_open(&w, "sea", &v, NULL, msg, sizeof msg) == 0);
+    memcpy(w.env.current, m.current, sizeof m.current);
+    eng_fleet_def fd = eng_fleet_default_def();
+    fd.vehicle = &v;
+    fd.count = 1;
+    fd.mode = ENG_MODE_SERIAL;
+    fd.workers = 0;
+    fd.env = w.env;
+    eng_fleet *f = eng_fleet_create(&fd, &(eng_error){{0}});
+    ENSURE(f);
+    eng_fleet_states(f)[0] = t.init;
+    eng_fleet_commands(f)[0] = t.init_cmd;
+    dyn_tape_player pl;
+    dyn_tape_player_init(&pl, &t);
+    for (uint64_t n = 0; n < n_ref; n++) {
+        dyn_tape_player_advance(&pl, (double)n * 0.01, 0.01, &eng_fleet_commands(f)[0]);
+        ENSURE(eng_fleet_step(f) == 0);
+    }
+    const int same = memcmp(&eng_fleet_states(f)[0], &ref, sizeof ref) == 0;
+    if (!same) {
+        const double *g = (const double *)&eng_fleet_states(f)[0], *h = (const double *)&ref;
+        for (size_t k = 0; k < sizeof ref / sizeof(double); k++)
+            if (g[k] != h[k])
+                fprintf(stderr, "tape replay: state[%zu] %.17g, headless %.17g\n", k, g[k], h[k]);
+    }
+    eng_fleet_destroy(f);
+    wld_close(&w);
+    dyn_tape_free(&t);
+    gnc_mission_free(&m);
+    ENSURE(same);
+    return 0;
+}
+
+static void press(ui_app *a, int k)
+{
+    ui_event e;
+    memset(&e, 0, sizeof e);
+    e.kind = UI_EV_KEY;
+    e.key = k;
+    ui_handle_event(a, &e);
+}
+
+/* C takes over (the autopilot leaves the commands to the keys), A hands
+ * back (it flies on to the end); both are events; the panel says so. */
+static int test_take_over_hand_back(void)
+{
+    static gnc_mission m;
+    ENSURE(load_mission(&m) == 0);
+    ui_app *a = mission_app(&m, ENG_MODE_SERIAL, 0, NULL, 4);
+    ENSURE(a);
+    int rect[4];
+    ENSURE(ui_panel_rect(a, UI_PANEL_MISSION, rect)); /* shown by default */
+    FRAMES_UNTIL(a, rep_of(a).step > 300);
+    /* The autopilot flies: the keys are refused. */
+    const unsigned long sent = ui_commands_sent(a);
+    press(a, UI_KEY_LEFT);
+    ENSURE(ui_commands_sent(a) == sent);
+    ENSURE(strstr(ui_status(a), "C takes over") != NULL);
+    char text[4096];
+    ui_mission_panel_text(a, text, sizeof text);
+    ENSURE(strstr(text, "Mission\twindow test\n") != NULL);
+    ENSURE(strstr(text, "Phase\trunning\n") != NULL);
+    ENSURE(strstr(text, "Leg\tline 7: goto 30 0") != NULL);
+    ENSURE(strstr(text, "Cross-track\t") != NULL && strstr(text, "To go\t") != NULL);
+    ENSURE(strstr(text, "Navigator\tdead reckoning N ") != NULL);
+    ENSURE(strstr(text, "leg_begun L7") != NULL);
+    /* Take over. */
+    press(a, 'c');
+    FRAMES_UNTIL(a, rep_of(a).pilot.manual);
+    ui_mission_report r = rep_of(a);
+    ENSURE(r.pilot.manual && has_event(&r, "take_over"));
+    press(a, UI_KEY_LEFT); /* 2 deg more rudder than the autopilot had */
+    press(a, UI_KEY_LEFT);
+    ENSURE(ui_commands_sent(a) == sent + 3);
+    const uint64_t s0 = r.step;
+    FRAMES_UNTIL(a, rep_of(a).step > s0 + 100);
+    const double rud = ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER];
+    FRAMES_UNTIL(a, rep_of(a).step > s0 + 250); /* many autopilot periods */
+    ENSURE(ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER] == rud);
+    ui_mission_panel_text(a, text, sizeof text);
+    ENSURE(strstr(text, "Phase\tmanual") != NULL);
+    /* Hand back: the autopilot has the commands again, on the same leg. */
+    const int step_before = r.pilot.step;
+    press(a, 'a');
+    FRAMES_UNTIL(a, !rep_of(a).pilot.manual);
+    r = rep_of(a);
+    ENSURE(!r.pilot.manual && has_event(&r, "hand_back"));
+    ENSURE(r.pilot.phase == GNC_PHASE_RUNNING && r.pilot.step == step_before);
+    const uint64_t s1 = r.step;
+    FRAMES_UNTIL(a, rep_of(a).step > s1 + 50);
+    ENSURE(ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER] != rud);
+    press(a, UI_KEY_LEFT); /* refused again */
+    ENSURE(ui_commands_sent(a) == sent + 4);
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    return 0;
+}
+
+const test_case test_ui_mission_cases[] = {
+    {"same_as_headless", test_same_as_headless},
+    {"take_over_hand_back", test_take_over_hand_back},
+    {NULL, NULL},
+};
