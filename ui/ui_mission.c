@@ -321,8 +321,8 @@ void ui_mission_panel_text(const ui_app *a, char *buf, size_t size)
     if (st && st->altitude_mode) {
         const double fl = ui_floor_depth(a, s->pos[0], s->pos[1]);
         if (isfinite(fl))
-            put(buf, size, &len, "Altitude", "hold %g m: depth ref %.1f m, altitude now %.1f m",
-                st->alt, p->ref.z, fl - s->pos[2]);
+            put(buf, size, &len, "Altitude", "%g m: now %.1f m (depth ref %.1f)", st->alt,
+                fl - s->pos[2], p->ref.z);
         else
             put(buf, size, &len, "Altitude", "hold %g m: depth ref %.1f m", st->alt, p->ref.z);
     } else {
@@ -350,7 +350,7 @@ void ui_mission_panel_text(const ui_app *a, char *buf, size_t size)
     const double en = hypot(p->nav.pos[0] - s->pos[0], p->nav.pos[1] - s->pos[1]);
     put(buf, size, &len, "Navigator", "%s N %.1f E %.1f",
         p->nav.mode == GNC_NAV_TRUTH ? "truth" : "dead reckoning", p->nav.pos[0], p->nav.pos[1]);
-    put(buf, size, &len, "Nav error", "%.2f m from the truth, 1 sigma %.2f m", en,
+    put(buf, size, &len, "Nav error", "%.2f m off the truth, sigma %.2f m", en,
         sqrt(p->nav.var_xy > 0 ? p->nav.var_xy : 0));
     put(buf, size, &len, "Abort", "%s", p->abort_reason[0] ? p->abort_reason : "none");
     put(buf, size, &len, "Events", "%ld (the last below)", r->events_total);
