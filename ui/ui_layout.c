@@ -28,7 +28,7 @@ int ui_panel_width(const ui_app *a, ui_panel_id p)
     case UI_PANEL_FORCES: return ui_px(a, 440);
     case UI_PANEL_ENGINE: return ui_px(a, 440);
     case UI_PANEL_DIS: return ui_px(a, 420);
-    case UI_PANEL_MISSION: return ui_px(a, 400);
+    case UI_PANEL_MISSION: return ui_px(a, 340);
     default: return ui_px(a, 300);
     }
 }

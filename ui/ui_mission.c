@@ -365,7 +365,7 @@ void ui_mission_panel_text(const ui_app *a, char *buf, size_t size)
 
 int ui_mission_panel_content_h(const ui_app *a)
 {
-    return (13 + PANEL_EVENTS) * a->line_h + 6;
+    return (12 + PANEL_EVENTS) * a->line_h + 6;
 }
 
 /* The text's head that fits `room` pixels, with "..." when cut. */
@@ -394,7 +394,7 @@ void ui_mission_panel_draw(ui_app *a, float x, float y, float w)
                    warn = {1.0f, 0.55f, 0.35f, 1};
     static char text[4096]; /* render thread, lock held */
     ui_mission_panel_text(a, text, sizeof text);
-    const float kw = 6.5f * (float)lh;
+    const float kw = 5.6f * (float)lh;
     int i = 0;
     for (char *line = text; *line; i++) {
         char *nl = strchr(line, '\n'), *tab = strchr(line, '\t');
