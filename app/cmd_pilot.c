@@ -161,6 +161,11 @@ int cmd_pilot(int argc, char **argv)
         }
         d.time_scale = ts;
     }
+    if (mission && start) {
+        fprintf(stderr, "auvsim pilot: --start with --mission: the mission's start item says "
+                        "where the vehicle starts\n");
+        return CLI_USAGE;
+    }
     if (mission && tape) {
         fprintf(stderr, "auvsim pilot: --mission and --tape: the tape's commands would fight "
                         "the autopilot (a mission's tape replays with --tape alone)\n");

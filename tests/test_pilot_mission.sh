@@ -51,5 +51,11 @@ if [ -z "$want" ] || [ "$want" != "$got" ] || [ "$wpos" != "$gpos" ]; then
   cat "$T/out"
   fail=1
 fi
+check 2 "--mission with --start" $P --frames 1 --mission "$T/m.mission" --start 10,10
+# An abort (max_time) is exit 4, as for mission run, with the reason.
+sed 's/^radius 6$/radius 6\nlimits max_time=3/' "$T/m.mission" >"$T/abort.mission"
+check 4 "aborted mission" $P --world sea --mission "$T/abort.mission" --time-scale 1000 --frames 150 \
+  --panels none
+grep -q 'ABORTED' "$T/out" || { echo "FAIL: no ABORTED in: $(cat "$T/out")"; fail=1; }
 [ $fail = 0 ] && echo "pilot --mission: all checks passed"
 exit $fail
