@@ -140,6 +140,15 @@ static int has_event(const ui_mission_report *r, const char *kind)
     return 0;
 }
 
+static void press(ui_app *a, int k)
+{
+    ui_event e;
+    memset(&e, 0, sizeof e);
+    e.kind = UI_EV_KEY;
+    e.key = k;
+    ui_handle_event(a, &e);
+}
+
 /* The mission flown in the window in each mode ends in `mission run`'s
  * final state at its step, bit for bit; the tape recorded in the window
  * (serial) replays it, without the mission, to the same state. */
@@ -221,14 +230,6 @@ static int test_same_as_headless(void)
     return 0;
 }
 
-static void press(ui_app *a, int k)
-{
-    ui_event e;
-    memset(&e, 0, sizeof e);
-    e.kind = UI_EV_KEY;
-    e.key = k;
-    ui_handle_event(a, &e);
-}
 
 /* C takes over (the autopilot leaves the commands to the keys), A hands
  * back (it flies on to the end); both are events; the panel says so. */
@@ -286,8 +287,80 @@ static int test_take_over_hand_back(void)
     return 0;
 }
 
+/* The recorder's "Record to" path: click the row, erase, type, Return. */
+static int type_path(ui_app *a, const char *path)
+{
+    press(a, UI_KEY_F1 + 4); /* F5: the recorder */
+    int row = ui_row_find(a, UI_PANEL_RECORDER, "recfile"), rc[4];
+    ENSURE(row >= 0 && ui_row_rect(a, UI_PANEL_RECORDER, row, rc));
+    ui_event e;
+    memset(&e, 0, sizeof e);
+    e.kind = UI_EV_MOUSE_DOWN;
+    e.button = 1;
+    e.x = rc[0] + rc[2] / 2;
+    e.y = rc[1] + rc[3] / 2;
+    ui_handle_event(a, &e);
+    e.kind = UI_EV_MOUSE_UP;
+    ui_handle_event(a, &e);
+    for (int i = 0; i < 600; i++)
+        press(a, UI_KEY_BACKSPACE);
+    for (size_t i = 0; i < strlen(path); i += 20) {
+        memset(&e, 0, sizeof e);
+        e.kind = UI_EV_TEXT;
+        snprintf(e.text, sizeof e.text, "%.20s", path + i);
+        ui_handle_event(a, &e);
+    }
+    press(a, UI_KEY_RETURN);
+    return 0;
+}
+
+/* Record and Stop restart the window's sim from the state drawn: the
+ * mission goes on from there (its time, its leg, its events), the tape
+ * starts there, and the run still ends as the mission does. */
+static int test_record_mid_mission(void)
+{
+    static gnc_mission m;
+    ENSURE(load_mission(&m) == 0);
+    ui_app *a = mission_app(&m, ENG_MODE_EQUATIONS, 2, NULL, 8);
+    ENSURE(a);
+    FRAMES_UNTIL(a, rep_of(a).pilot.step == 0 && rep_of(a).step > 200);
+    ui_mission_report r0 = rep_of(a);
+    ENSURE(r0.pilot.step == 0);
+    char tape[512];
+    snprintf(tape, sizeof tape, "%s/mid-mission.tape", test_tmp_dir());
+    ENSURE(type_path(a, tape) == 0);
+    press(a, 'r');
+    ENSURE(ui_recording(a) != NULL);
+    ui_mission_report r1 = rep_of(a); /* the new sim's start: the state drawn */
+    ENSURE(r1.step == r0.step && r1.base == r0.step && r1.pilot.step == r0.pilot.step);
+    ENSURE(r1.events_total == r0.events_total);
+    FRAMES_UNTIL(a, rep_of(a).step > r0.step + 300);
+    r1 = rep_of(a);
+    ENSURE(r1.base == r0.step && r1.pilot.updates > r0.pilot.updates);
+    ENSURE(!has_event(&r1, "take_over"));
+    press(a, 'x'); /* stop recording: restarts again, the mission flies on */
+    ENSURE(ui_recording(a) == NULL);
+    for (int i = 0; i < 3; i++)
+        press(a, ']'); /* x64 to the end */
+    FRAMES_UNTIL(a, rep_of(a).done);
+    const ui_mission_report r2 = rep_of(a);
+    ENSURE(r2.done && !r2.pilot.aborted && r2.base > r0.step);
+    /* One leg_begun per leg, none repeated by the restarts. */
+    int legs = 0;
+    for (int i = 0; i < r2.recent_count; i++)
+        legs += strcmp(r2.recent[i].kind, "leg_begun") == 0;
+    ENSURE(r2.events_total == 7 && legs == 3);
+    ui_destroy(a);
+    FILE *f = fopen(tape, "r");
+    ENSURE(f);
+    fclose(f);
+    gnc_mission_free(&m);
+    return 0;
+}
+
 const test_case test_ui_mission_cases[] = {
     {"same_as_headless", test_same_as_headless},
     {"take_over_hand_back", test_take_over_hand_back},
+    {"record_mid_mission", test_record_mid_mission},
     {NULL, NULL},
 };

@@ -35,6 +35,7 @@ typedef struct ui_mission {
     ui_mission_report live[2]; /* dynamics thread's: one per sim, alternating */
     int slot, next;            /* the running sim's slot; the one being made */
     ui_mission_report view;    /* from the snapshot drawn (under a->lock) */
+    ui_mission_report start;   /* main thread: the slot being made, as it starts */
     long seen_events;          /* render thread: events already on the status line */
     bool manual_asked;         /* main thread (under a->lock) */
 } ui_mission;
@@ -145,6 +146,7 @@ void ui_mission_sim_def(ui_app *a, eng_sim_def *d, const dyn_state *init)
     if (mi->slot >= 0)
         *L = mi->view; /* the pilot as it was at the state drawn */
     L->base = L->step;
+    mi->start = *L; /* the new sim's thread owns *L once it runs */
     pthread_mutex_unlock(&a->lock);
     d->fleet.control = mission_control;
     d->fleet.control_ctx = L;
@@ -159,7 +161,7 @@ void ui_mission_sim_started(ui_app *a)
         return;
     pthread_mutex_lock(&a->lock);
     mi->slot = mi->next;
-    mi->view = mi->live[mi->slot];
+    mi->view = mi->start;
     pthread_mutex_unlock(&a->lock);
     /* The new sim starts in the mode the pilot last asked for. */
     if (mi->manual_asked != (mi->view.pilot.manual != 0)) {
