@@ -260,14 +260,23 @@ static int test_take_over_hand_back(void)
     FRAMES_UNTIL(a, rep_of(a).pilot.manual);
     ui_mission_report r = rep_of(a);
     ENSURE(r.pilot.manual && has_event(&r, "take_over"));
+    const double before = ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER];
     press(a, UI_KEY_LEFT); /* 2 deg more rudder than the autopilot had */
     press(a, UI_KEY_LEFT);
     ENSURE(ui_commands_sent(a) == sent + 3);
-    const uint64_t s0 = r.step;
-    FRAMES_UNTIL(a, rep_of(a).step > s0 + 100);
+    /* The frame drawn may be older than the keys: wait for them. */
+    FRAMES_UNTIL(a, ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER] != before);
     const double rud = ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER];
+    ENSURE(rud != before);
+    const uint64_t s0 = rep_of(a).step;
     FRAMES_UNTIL(a, rep_of(a).step > s0 + 250); /* many autopilot periods */
-    ENSURE(ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER] == rud);
+    if (ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER] != rud) {
+        const ui_mission_report rr = rep_of(a);
+        fprintf(stderr, "rudder %.17g then %.17g (step %llu -> %llu), manual %d, phase %d\n", rud,
+                ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER], (unsigned long long)s0,
+                (unsigned long long)rr.step, rr.pilot.manual, (int)rr.pilot.phase);
+        return 1;
+    }
     ui_mission_panel_text(a, text, sizeof text);
     ENSURE(strstr(text, "Phase\tmanual") != NULL);
     /* Hand back: the autopilot has the commands again, on the same leg. */
