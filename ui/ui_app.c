@@ -146,7 +146,7 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     }
     d.vehicle_name = a->veh.name[0] ? a->veh.name : "NPS AUV II";
     ui_dis_sim_def(a, &d);
-    ui_mission_sim_def(a, &d, init);
+    ui_mission_sim_def(a, &d); /* the pilot, as drawn with the state init */
     eng_error err;
     eng_sim *s = eng_sim_create(&d, &err);
     if (!s) {

@@ -196,7 +196,7 @@ void ui_dis_panel_draw(ui_app *a, float x, float y, float w);
  * held). */
 int ui_mission_create(ui_app *a, dyn_state *init, dyn_command *cmd, char *err, size_t err_size);
 void ui_mission_destroy(ui_app *a);
-void ui_mission_sim_def(ui_app *a, eng_sim_def *d, const dyn_state *init);
+void ui_mission_sim_def(ui_app *a, eng_sim_def *d);
 void ui_mission_sim_started(ui_app *a); /* after the new sim was made with d */
 void ui_mission_take(ui_app *a, const eng_snapshot *s);
 /* Whether the autopilot has the commands (as the pilot last asked). */

@@ -134,10 +134,9 @@ void ui_mission_destroy(ui_app *a)
     a->mission = NULL;
 }
 
-void ui_mission_sim_def(ui_app *a, eng_sim_def *d, const dyn_state *init)
+void ui_mission_sim_def(ui_app *a, eng_sim_def *d)
 {
     ui_mission *mi = a->mission;
-    (void)init; /* the report drawn is of the state the sim starts from */
     if (!mi || d->tape)
         return;
     pthread_mutex_lock(&a->lock);
