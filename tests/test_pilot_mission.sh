@@ -21,7 +21,7 @@ check() { # want_rc desc cmd...
     fail=1
   fi
 }
-P="env -u DISPLAY -u WAYLAND_DISPLAY $AUVSIM pilot --size 320x240 --effects none"
+P="env -u DISPLAY -u WAYLAND_DISPLAY $AUVSIM pilot --size 200x150 --effects none --mode serial"
 printf '# auvsim mission 1\nstart x=0 y=0 z=10\nspeed 1.5\nhover x=3\n' >"$T/bad.mission"
 check 1 "bad mission" $P --frames 1 --mission "$T/bad.mission"
 grep -q "bad.mission:4: " "$T/err" || { echo "FAIL: no file:line: in: $(cat "$T/err")"; fail=1; }
@@ -42,7 +42,7 @@ check 0 "mission run" "$AUVSIM" mission run "$T/m.mission" --world sea
 want=$(sed -n 's/.*completed at t = \([0-9.]*\) s.*/\1/p' "$T/out")
 wpos=$(sed -n 's/^final position \([-0-9.]* [-0-9.]*\) m, depth \([0-9.]*\) m.*/\1 \2/p' "$T/out")
 # 40 s of mission at x1000: done well within the frames drawn.
-check 0 "pilot --mission" $P --world sea --mission "$T/m.mission" --time-scale 1000 --frames 150 \
+check 0 "pilot --mission" $P --world sea --mission "$T/m.mission" --time-scale 1000 --frames 100 \
   --panels mission
 got=$(sed -n 's/.*completed at t = \([0-9.]*\) s.*/\1/p' "$T/out")
 gpos=$(sed -n 's/.*final position \([-0-9.]* [-0-9.]*\) m, depth \([0-9.]*\) m.*/\1 \2/p' "$T/out")
@@ -54,7 +54,7 @@ fi
 check 2 "--mission with --start" $P --frames 1 --mission "$T/m.mission" --start 10,10
 # An abort (max_time) is exit 4, as for mission run, with the reason.
 sed 's/^radius 6$/radius 6\nlimits max_time=3/' "$T/m.mission" >"$T/abort.mission"
-check 4 "aborted mission" $P --world sea --mission "$T/abort.mission" --time-scale 1000 --frames 150 \
+check 4 "aborted mission" $P --world sea --mission "$T/abort.mission" --time-scale 1000 --frames 100 \
   --panels none
 grep -q 'ABORTED' "$T/out" || { echo "FAIL: no ABORTED in: $(cat "$T/out")"; fail=1; }
 [ $fail = 0 ] && echo "pilot --mission: all checks passed"
