@@ -145,6 +145,15 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
         d.stop_at = end > 0 ? end : 1e-9;
     }
     d.vehicle_name = a->veh.name[0] ? a->veh.name : "NPS AUV II";
+    if (a->mission && a->sim) {
+        /* A pilot's heap parts (a navigation filter) are shared by the
+         * report's copies: never two sims flying it at once. */
+        pthread_mutex_lock(&a->lock);
+        eng_sim *old = a->sim;
+        a->sim = NULL;
+        pthread_mutex_unlock(&a->lock);
+        eng_sim_destroy(old);
+    }
     ui_dis_sim_def(a, &d);
     ui_mission_sim_def(a, &d); /* the pilot, as drawn with the state init */
     eng_error err;
