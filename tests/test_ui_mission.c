@@ -241,6 +241,24 @@ static int test_take_over_hand_back(void)
     ENSURE(a);
     int rect[4];
     ENSURE(ui_panel_rect(a, UI_PANEL_MISSION, rect)); /* shown by default */
+    /* In the smallest window the layout serves, the default panels and
+     * the Mission panel do not overlap. */
+    ui_event rs;
+    memset(&rs, 0, sizeof rs);
+    rs.kind = UI_EV_RESIZE;
+    rs.x = 1024;
+    rs.y = 600;
+    ui_handle_event(a, &rs);
+    const ui_panel_id shown[] = {UI_PANEL_MASTER, UI_PANEL_CONTROLS, UI_PANEL_PERFORMANCE,
+                                 UI_PANEL_FRAMES, UI_PANEL_MISSION};
+    for (int i = 0; i < 5; i++)
+        for (int j = i + 1; j < 5; j++) {
+            int r1[4], r2[4];
+            ENSURE(ui_panel_rect(a, shown[i], r1) && ui_panel_rect(a, shown[j], r2));
+            ENSURE(r1[0] + r1[2] <= r2[0] || r2[0] + r2[2] <= r1[0] || r1[1] + r1[3] <= r2[1] ||
+                   r2[1] + r2[3] <= r1[1]);
+            ENSURE(r1[0] >= 0 && r1[0] + r1[2] <= 1024 && r1[1] + r1[3] <= 600);
+        }
     FRAMES_UNTIL(a, rep_of(a).step > 300);
     /* The autopilot flies: the keys are refused. */
     const unsigned long sent = ui_commands_sent(a);

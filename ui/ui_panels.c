@@ -57,14 +57,15 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
     switch (p) {
     case UI_PANEL_MASTER:
         for (int i = 1; i < UI_PANEL_COUNT; i++) {
+            if (i == UI_PANEL_MISSION)
+                continue; /* its key is M: one row more and the master's column
+                             no longer fits a 1024 x 600 window */
             r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_SHOW_PANEL + i, panel_names[i], panel_titles[i]);
             r->on = a->panel[i].visible;
             /* F2..F10 in this order; F11 is full screen, so the engine is
              * F12, and the DIS panel has no key. */
             if (i == UI_PANEL_ENGINE)
                 snprintf(r->value, sizeof r->value, "F12");
-            else if (i == UI_PANEL_MISSION)
-                snprintf(r->value, sizeof r->value, "M");
             else if (i < 10)
                 snprintf(r->value, sizeof r->value, "F%d", i + 1);
         }
