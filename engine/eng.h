@@ -225,7 +225,7 @@ typedef struct eng_run_stats {
                                workers, 0 when they run at normal priority */
 } eng_run_stats;
 
-#define ENG_CONTROL_REPORT_MAX 16384 /* bytes of a controller's report */
+#define ENG_CONTROL_REPORT_MAX 32768 /* bytes of a controller's report */
 
 /* Everything the render thread and the panels read of one step. */
 typedef struct eng_snapshot {

@@ -198,6 +198,9 @@ static void set_act(ui_app *a, int act, double v)
         return;
     }
     v = v > lim ? lim : v < -lim ? -lim : v;
+    if (act != DYN_ACT_RPM) /* a fin as a tape carries it (degrees that read back exactly) */
+        for (int i = 0; i < 4 && v / DYN_DEG * DYN_DEG != v; i++)
+            v = v / DYN_DEG * DYN_DEG;
     a->cmd.act[act] = v;
     send(a, ENG_CMD_ACTUATOR, act, v);
 }
@@ -528,10 +531,20 @@ static void edit_commit(ui_app *a)
         }
         set_param(a, row->key, v);
     } else if (row->key == UI_ACT_TAPE_FILE) {
-        snprintf(a->tape_path, sizeof a->tape_path, "%.511s", a->edit_buf);
+        const size_t len = strlen(a->edit_buf);
+        if (len >= sizeof a->tape_path) { /* a path too long is refused, not cut */
+            status(a, "tape path longer than %zu characters", sizeof a->tape_path - 1);
+            return;
+        }
+        memcpy(a->tape_path, a->edit_buf, len + 1);
         status(a, "tape %s: press Play", a->tape_path);
     } else if (row->key == UI_ACT_RECORD + 1000) {
-        snprintf(a->record_path, sizeof a->record_path, "%.511s", a->edit_buf);
+        const size_t len = strlen(a->edit_buf);
+        if (len >= sizeof a->record_path) {
+            status(a, "record path longer than %zu characters", sizeof a->record_path - 1);
+            return;
+        }
+        memcpy(a->record_path, a->edit_buf, len + 1);
     } else if (row->key == UI_ACT_SAVE_VEHICLE) {
         vehicle_save(a, a->edit_buf);
     } else if (row->key == UI_ACT_LOAD_VEHICLE) {

@@ -106,14 +106,27 @@ int ui_mission_create(ui_app *a, dyn_state *init, dyn_command *cmd, char *err, s
     /* The world's current is the mission's, in the sim and the pilot's
      * env alike, as `mission run` has it. */
     memcpy(a->world.env.current, m->current, sizeof m->current);
+    /* The mission's obstacles are solid in the window's world too. */
+    a->world.env.obstacles = m->fx.obstacle_count ? m->fx.obstacles : NULL;
+    a->world.env.obstacle_count = m->fx.obstacle_count;
     mi->env = a->world.env;
     const double dt = eng_sim_default_def().fleet.dt;
+    const double max_dt = dyn_env_max_dt(&mi->env, DYN_RK4);
+    if (dt > max_dt * (1 + 1e-12)) {
+        snprintf(err, err_size, "%s: the %s world's contacts need dt <= %g s; the window steps "
+                                "at %g s",
+                 m->path, a->world.name, max_dt, dt);
+        return -1;
+    }
     gnc_error ge;
     if (gnc_pilot_init(&mi->live[0].pilot, m, &mi->v, &mi->env, dt, a->def.mission_rate_hz, -1,
                        &ge) != 0) {
         snprintf(err, err_size, "%s", ge.msg);
         return -1;
     }
+    /* The seed of the mission's random factors (the sonar's noise): 0, as
+     * `mission run` has it by default. */
+    gnc_pilot_set_seed(&mi->live[0].pilot, 0);
     for (int i = 0; i < m->step_count; i++)
         if (m->steps[i].min_altitude > 0 && !mi->env.floor && !mi->env.pool) {
             fprintf(stderr, "%s:%d: warning: min_altitude: the %s world has no floor to "
