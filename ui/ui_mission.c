@@ -479,6 +479,30 @@ void ui_mission_draw_path(ui_app *a, const ren_scene *sc)
                                 col);
         }
     }
+    /* The mission's obstacles (outlined at their centre's depth: rings for
+     * spheres and cylinders, the box's footprint) and the sonar's last
+     * returns (placed by the navigator's estimate, as the pilot sees them). */
+    const ren_rgba obst = {1.0f, 0.35f, 0.30f, 0.95f}, echo = {1.0f, 0.65f, 0.90f, 1.0f};
+    for (int i = 0; i < m->fx.obstacle_count; i++) {
+        const dyn_obstacle *o = &m->fx.obstacles[i];
+        if (o->shape == DYN_OBST_BOX) {
+            const double cy = cos(o->yaw), sy = sin(o->yaw);
+            ren_pos box[5];
+            for (int k = 0; k < 5; k++) {
+                const double l = (k == 0 || k == 3 || k == 4) ? o->half[0] : -o->half[0];
+                const double w = (k == 0 || k == 1 || k == 4) ? o->half[1] : -o->half[1];
+                box[k] = (ren_pos){o->c[0] + l * cy - w * sy, o->c[1] + l * sy + w * cy, o->c[2]};
+            }
+            ren_2d_polyline_world(r, c, box, 5, 2.0f, obst);
+        } else {
+            circle(r, c, o->c[0], o->c[1], o->c[2], o->radius, 2.0f, obst);
+        }
+    }
+    const gnc_sonar *so = &p->fx.sonar;
+    for (int i = 0; i < so->count && i < GNC_SONAR_MAX_BEAMS; i++)
+        if (so->r[i].hit)
+            ren_2d_marker_world(r, c, (ren_pos){so->r[i].point[0], so->r[i].point[1], so->r[i].point[2]},
+                                REN_MARK_DOT, i == so->nearest ? 7.0f : 4.0f, 0, echo);
     /* The navigator's estimate against the truth: a line between them,
      * and the one-sigma circle of its horizontal uncertainty. */
     const ren_pos tru = {a->snap.state.pos[0], a->snap.state.pos[1], a->snap.state.pos[2]};
