@@ -295,7 +295,9 @@ static void guide_goto(gnc_pilot *p, const gnc_step *s, double t, double h)
     const double D = p->lookahead;
     const double alpha = atan2(s->y1 - s->y0, s->x1 - s->x0);
     const double ee = e + p->ilos_gain * p->ilos_int;
-    if (fabs(e) < 0.25 * D) /* integrate near the line only: no windup on capture */
+    /* Integrate near the line only (no windup on capture), and not while
+     * the pilot flies by hand (what it would learn is the pilot's). */
+    if (fabs(e) < 0.25 * D && !p->manual)
         p->ilos_int += h * D * e / (ee * ee + D * D);
     p->ref.psi = wrap_pi(alpha - atan((e + p->ilos_gain * p->ilos_int) / D));
     p->ref.r = 0;
@@ -370,6 +372,32 @@ static void check_limits(gnc_pilot *p, const dyn_state *s, double t)
         abort_mission(p, t, st->line, why);
 }
 
+/* A fin command as a tape can carry it: tapes write angles in degrees and
+ * read them back as deg * DYN_DEG, which reaches most doubles but not all.
+ * A value that is its own round trip (r / DEG * DEG == r) is written and
+ * read exactly, so a recording of an autopilot's flight (pilot --mission
+ * --record) replays it bit for bit. The change is an ulp or two: far
+ * below any servo's resolution. */
+static double tape_angle(double r)
+{
+    for (int i = 0; i < 4; i++) {
+        const double q = r / DYN_DEG * DYN_DEG;
+        if (q == r)
+            break;
+        r = q;
+    }
+    return r;
+}
+
+/* The faults' effects on the commands (gnc_factors.c), then the fins at
+ * the resolution a tape carries, whoever commanded them. */
+static void actuate(gnc_pilot *p, dyn_command *cmd)
+{
+    gnc_fx_actuate(p, cmd);
+    for (int k = 0; k < DYN_ACT_RPM; k++)
+        cmd->act[k] = tape_angle(cmd->act[k]);
+}
+
 void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command *cmd)
 {
     if (p->updates == 0)
@@ -385,7 +413,7 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
     if (p->phase == GNC_PHASE_DONE) {
         if (!p->manual)
             memset(cmd, 0, sizeof *cmd);
-        gnc_fx_actuate(p, cmd);
+        actuate(p, cmd);
         return;
     }
     if (p->phase == GNC_PHASE_RUNNING) {
@@ -414,16 +442,16 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
     }
     gnc_fx_guide(p, t, h);
     if (p->manual) {
-        gnc_fx_actuate(p, cmd);
+        actuate(p, cmd);
         return;
     }
     if (p->phase == GNC_PHASE_DONE) {
         memset(cmd, 0, sizeof *cmd);
-        gnc_fx_actuate(p, cmd);
+        actuate(p, cmd);
         return;
     }
     gnc_autopilot_update(&p->ap, &p->meas, &p->ref, h > 0 ? h : (double)p->every * p->dt, cmd);
-    gnc_fx_actuate(p, cmd);
+    actuate(p, cmd);
 }
 
 void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r)
@@ -444,6 +472,26 @@ void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r)
     if (floor_at(p->env, s->pos[0], s->pos[1], &d)) {
         r->has_altitude = 1;
         r->altitude = d - s->pos[2];
+    }
+}
+
+void gnc_pilot_set_manual(gnc_pilot *p, uint64_t n, int manual)
+{
+    manual = manual != 0;
+    if (manual == p->manual)
+        return;
+    const double t = p->updates ? (double)(n - p->n0) * p->dt : 0.0;
+    const gnc_step *st = cur(p);
+    const int line = st ? st->line : 0;
+    p->manual = manual;
+    if (manual) {
+        push_event(p, t, "take_over", line, "the pilot flies by hand; the autopilot stands by");
+    } else {
+        p->ap.int_psi = p->ap.int_z = 0;
+        push_event(p, t, "hand_back", line, "the autopilot flies again, %s",
+                   p->phase == GNC_PHASE_RUNNING    ? "on the current leg"
+                   : p->phase == GNC_PHASE_ABORTING ? "surfacing (aborting)"
+                                                    : "mission done: all stop");
     }
 }
 
