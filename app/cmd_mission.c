@@ -28,7 +28,11 @@ static double now_s(void)
 
 #define MISSION_CSV_HEADER                                                               \
     "t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm,leg,psi_ref,z_ref," \
-    "u_ref,xte,nav_x,nav_y,nav_z,altitude\n"
+    "u_ref,xte,nav_x,nav_y,nav_z,altitude," MISSION_CSV_NAV_COLUMNS "\n"
+/* issue 12: the navigator's uncertainty and current, the true current, the sensors */
+#define MISSION_CSV_NAV_COLUMNS                                                           \
+    "nav_sigma_x,nav_sigma_y,nav_current_n,nav_current_e,current_n,current_e,current_down," \
+    "meas_depth,meas_psi,dvl_lock,dvl_u,dvl_v,dvl_w,meas_altitude,gps_x,gps_y"
 #define MISSION_EVENTS_HEADER "t,kind,leg,detail\n"
 
 typedef struct mission_opts {
@@ -52,6 +56,19 @@ static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont, cons
             r->nav[2]);
     if (r->has_altitude)
         fprintf(f, "%.10g", r->altitude);
+    const gnc_meas *m = &r->meas;
+    const double *dv = m->dvl_bottom ? m->dvl_ground : m->dvl_water;
+    fprintf(f, ",%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%.10g,%.10g,%.10g,",
+            r->nav_sigma[0], r->nav_sigma[1], r->nav_current[0], r->nav_current[1],
+            r->current[0], r->current[1], r->current[2], m->depth, m->psi, m->dvl_bottom, dv[0],
+            dv[1], dv[2]);
+    if (m->has_altitude)
+        fprintf(f, "%.10g", m->altitude);
+    fputc(',', f);
+    if (m->gps_valid)
+        fprintf(f, "%.10g,%.10g", m->gps[0], m->gps[1]);
+    else
+        fputc(',', f);
     fputc('\n', f);
 }
 
@@ -69,7 +86,7 @@ static void event_row(FILE *f, const gnc_event *e)
 static const char MISSION_USAGE[] =
     "auvsim mission run F [--world W] [--vehicle F] [--dt S] [--csv F] [--csv-every S] "
     "[--events F] [--seed K] [--workers N] [--autopilot smc|pid] [--navigation "
-    "dead-reckoning|truth] [--rate HZ] [--duration S]\n"
+    "dead-reckoning|truth|dvl|tan] [--rate HZ] [--duration S]\n"
     "       auvsim mission check F [--vehicle F] [--world W]";
 
 static int parse_opts(int argc, char **argv, mission_opts *o, int run)
@@ -86,12 +103,12 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
         {"--csv-every", "S", &every_s, "CSV row interval, s, a multiple of dt (default 0.1)"},
         {"--events", "F", &o->events_path, "write the event log (t,kind,leg,detail) here"},
         {"--seed", "K", &seed_s,
-         "seed for the mission's random factors (none yet: the sensors are exact; issue 12)"},
+         "seed of the sensors' noise and the particle filter (default 0)"},
         {"--workers", "N", &workers_s,
          "0 = serial, N = the six equations on N workers, auto (default)"},
         {"--autopilot", "LAW", &o->law_s, "smc | pid (default: the mission's, else smc)"},
         {"--navigation", "MODE", &o->nav_s,
-         "dead-reckoning | truth (default: the mission's, else dead-reckoning)"},
+         "dead-reckoning | truth | dvl | tan (default: the mission's, else dead-reckoning)"},
         {"--rate", "HZ", &rate_s, "autopilot and navigator update rate (default 10)"},
         {"--duration", "S", &dur_s,
          "stop after S s (default: max_time, else 3 x the planned time + 600 s)"},
@@ -137,7 +154,8 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
         return CLI_USAGE;
     }
     if (o->nav_s && gnc_nav_mode_find(o->nav_s) == GNC_NAV_COUNT) {
-        fprintf(stderr, "auvsim mission: --navigation '%s': dead-reckoning or truth\n", o->nav_s);
+        fprintf(stderr, "auvsim mission: --navigation '%s': dead-reckoning, truth, dvl or tan\n",
+                o->nav_s);
         return CLI_USAGE;
     }
     o->mode = ENG_MODE_AUTO;
@@ -168,6 +186,7 @@ typedef struct mission_inputs {
 
 static void inputs_free(mission_inputs *in)
 {
+    gnc_pilot_free(&in->pilot);
     if (in->have_mission)
         gnc_mission_free(&in->m);
     if (in->have_world)
@@ -204,6 +223,10 @@ static int load_inputs(const char *cmd, const mission_opts *o, mission_inputs *i
     }
     in->have_world = 1;
     memcpy(in->wld.env.current, in->m.current, sizeof in->m.current);
+    if (in->m.field.active) { /* issue 12: a current changing in time, depth and place */
+        in->wld.env.current_fn = gnc_current_fn;
+        in->wld.env.current_ctx = &in->m.field;
+    }
     const double max_dt = dyn_env_max_dt(&in->wld.env, DYN_RK4);
     if (o->dt > max_dt * (1 + 1e-12)) {
         fprintf(stderr, "%s: --dt %g: the %s world's contacts need dt <= %g s\n", cmd, o->dt,
@@ -212,7 +235,8 @@ static int load_inputs(const char *cmd, const mission_opts *o, mission_inputs *i
     }
     const int law = o->law_s ? (int)gnc_law_find(o->law_s) : -1;
     if (gnc_pilot_init(&in->pilot, &in->m, &in->v, &in->wld.env, o->dt, o->rate, law, &gerr) !=
-        0) {
+            0 ||
+        gnc_pilot_seed(&in->pilot, (uint64_t)o->seed, 0, &gerr) != 0) {
         fprintf(stderr, "%s\n", gerr.msg);
         return CLI_BAD_INPUT;
     }

@@ -403,6 +403,11 @@ const char *dyn_feature_name(dyn_feature f); /* "south wall", ..., "surface" */
  * (as `dyn_env e = {{0}}` makes it) is the open world of interfaces.md: no
  * surface, no floor, no walls, exactly the textbook equations. The world is
  * shared read-only by every thread during steps. */
+/* A current field (optional): the water's velocity (world NED, m/s) at world
+ * point pos at time t (s). Pure (read-only data behind ctx): called from
+ * every thread that steps vehicles, at once. */
+typedef void dyn_current_fn(void *ctx, double t, const double pos[3], double out[3]);
+
 typedef struct dyn_env {
     double current[3]; /* world-frame current velocity (north, east, down), m/s */
     /* The free surface at z = 0: buoyancy from the submerged part of each
@@ -421,7 +426,20 @@ typedef struct dyn_env {
     /* Its shallowest depth within a box, NULL for none (then every contact
      * point queries the floor at every evaluation). */
     dyn_floor_bound_fn *floor_shallowest;
+    /* A current that changes in time and space, NULL for none (then
+     * `current` is the constant current). A step evaluates it once, at the
+     * body origin's position at the step's start and at time t, and holds it
+     * over the step (every stage and the contacts see that value, as they see
+     * `current`): the field changes over minutes and hundreds of metres, a
+     * step lasts 0.01 s and moves 2 cm. The inertial force of the water's own
+     * acceleration is left out (docs/autonomy.md, "Changing currents"). */
+    dyn_current_fn *current_fn;
+    void *current_ctx;
+    double t; /* s: the time steps are taken at (the engine writes it before each step) */
 } dyn_env;
+
+/* The current env gives at pos and time t: the field's, else the constant. */
+void dyn_env_current_at(const dyn_env *env, double t, const double pos[3], double out[3]);
 
 /* The NPS pool of interfaces.md (120 x 60 x 8 ft, origin at its centre at
  * the surface). */
@@ -611,6 +629,8 @@ typedef struct dyn_stepper {
     dyn_forces f0;    /* the first stage's forces, for display */
     dyn_deriv k[4];   /* stage derivatives */
     int stage;
+    int held;         /* env has a current field: `env` holds its value for this step */
+    dyn_env env;      /* the step's world with the field's current held */
 } dyn_stepper;
 void dyn_stepper_begin(dyn_stepper *st, const dyn_vehicle *v, const dyn_state *s,
                        const dyn_env *env);

@@ -62,6 +62,13 @@ void dyn_derivative(const dyn_vehicle *v, const dyn_state *s, const dyn_command 
 {
     dyn_forces local;
     dyn_forces *F = f ? f : &local;
+    dyn_env held;
+    if (env && env->current_fn) {
+        held = *env;
+        env->current_fn(env->current_ctx, env->t, s->pos, held.current);
+        held.current_fn = NULL;
+        env = &held;
+    }
     dyn_kin k;
     dyn_kin_prepare(v, s, env, &k);
     (eq ? eq : eval_serial)(eq_ctx, v, &k, F->part);
@@ -198,9 +205,33 @@ static void blame_state(const dyn_state *s, const char *what, dyn_error *err)
     }
 }
 
+void dyn_env_current_at(const dyn_env *env, double t, const double pos[3], double out[3])
+{
+    if (env && env->current_fn) {
+        env->current_fn(env->current_ctx, t, pos, out);
+        return;
+    }
+    for (int i = 0; i < 3; i++)
+        out[i] = env ? env->current[i] : 0.0;
+}
+
+/* The world the step is taken in: env itself, or, with a current field, a
+ * copy holding the field's current at the step's start. */
+static const dyn_env *step_env(dyn_stepper *st, const dyn_env *env)
+{
+    return st->held ? &st->env : env;
+}
+
 void dyn_stepper_begin(dyn_stepper *st, const dyn_vehicle *v, const dyn_state *s,
                        const dyn_env *env)
 {
+    st->held = env && env->current_fn;
+    if (st->held) {
+        st->env = *env;
+        env->current_fn(env->current_ctx, env->t, s->pos, st->env.current);
+        st->env.current_fn = NULL;
+        env = &st->env;
+    }
     st->s0 = *s;
     st->y = *s;
     st->stage = 0;
@@ -233,6 +264,7 @@ dyn_status dyn_stepper_stage(dyn_stepper *st, const dyn_vehicle *v, const dyn_co
                              const dyn_env *env, double dt, dyn_integrator integ,
                              dyn_error *err)
 {
+    env = step_env(st, env);
     const int k = st->stage;
     dyn_forces_finish(v, &st->f);
     contacts_copy(&st->f.contacts, &st->kin.contacts);
@@ -256,6 +288,7 @@ dyn_status dyn_stepper_finish(dyn_stepper *st, const dyn_vehicle *v, const dyn_e
                               double dt, dyn_integrator integ, dyn_state *out,
                               dyn_forces *forces_out, dyn_error *err)
 {
+    env = step_env(st, env);
     dyn_state y = st->s0;
     switch (integ) {
     case DYN_EULER:

@@ -567,6 +567,9 @@ eng_barrier_stats eng_fleet_barrier_stats(const eng_fleet *f)
 
 int eng_fleet_step(eng_fleet *f)
 {
+    /* The time a current field is evaluated at, written before any thread
+     * steps (the barrier or the event publishes it). */
+    f->def.env.t = (double)f->steps * f->def.dt;
     if (f->event_path) {
         step_one_block(f);
     } else {

@@ -6,7 +6,11 @@ add_library(auvsim_gnc STATIC
   gnc_nav.c
   gnc_mission.c
   gnc_pilot.c
-  gnc_response.c)
+  gnc_response.c
+  gnc_sensors.c
+  gnc_navfilter.c
+  gnc_current.c
+  gnc_navmission.c)
 add_library(auvsim::gnc ALIAS auvsim_gnc)
 target_include_directories(auvsim_gnc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auvsim_gnc PRIVATE auvsim_flags PUBLIC auvsim_dynamics m)

@@ -113,18 +113,109 @@ typedef struct gnc_meas {
     int has_altitude;       /* the altimeter sees a floor */
     double altitude;        /* m above the floor under the vehicle */
     double R[3][3];         /* body -> world rotation of the attitude */
+    /* Issue 12's sensors (gnc_sensors_sample; exact in `sensors perfect`). */
+    double t;               /* mission time of the measurement, s */
+    unsigned fresh;         /* bit (1u << gnc_sensor_id): a new sample came this update */
+    int dvl_bottom;         /* the DVL has bottom lock: dvl_ground is valid */
+    double dvl_ground[3];   /* DVL bottom track: velocity over the ground, body axes, m/s */
+    double dvl_water[3];    /* DVL water track: velocity through the water, body axes, m/s */
+    double dvl_beam[4];     /* slant ranges of the four beams (fwd, aft, port, stbd), m; 0 none */
+    double alt_range;       /* the altimeter's slant range along body z, m (0: none) */
+    int gps_valid;          /* a GPS position (the antenna is out of the water) */
+    double gps[2];          /* GPS position x (north), y (east), m */
 } gnc_meas;
 
 /* Exact measurements of the true state s in env (the floor by env->floor,
  * or the pool's). */
 void gnc_sense(const dyn_state *s, const dyn_env *env, gnc_meas *m);
 
+/* ------------------------------------------------------------------------
+ * Sensors with noise (issue 12; gnc_sensors.c, docs/autonomy.md "Sensors")
+ * ---------------------------------------------------------------------- */
+
+/* A pilot's random numbers: xoshiro256** (Blackman & Vigna) seeded through
+ * splitmix64 from (seed, stream); each sensor has its own stream, so that a
+ * run is the same bits whatever the thread count and whatever else draws. */
+typedef struct gnc_rng {
+    uint64_t s[4];
+} gnc_rng;
+void gnc_rng_seed(gnc_rng *r, uint64_t seed, uint64_t stream);
+uint64_t gnc_rng_next(gnc_rng *r);
+double gnc_rng_uniform(gnc_rng *r); /* [0, 1) */
+double gnc_rng_normal(gnc_rng *r);  /* N(0, 1) (Box-Muller, one value per call) */
+
+typedef enum gnc_sensor_id {
+    GNC_SENSOR_DEPTH,     /* pressure depth, m */
+    GNC_SENSOR_COMPASS,   /* heading, rad */
+    GNC_SENSOR_ATTITUDE,  /* roll and pitch (inclinometers), rad */
+    GNC_SENSOR_GYRO,      /* body rates p q r, rad/s */
+    GNC_SENSOR_DVL,       /* velocity (bottom and water track), m/s; beam ranges */
+    GNC_SENSOR_ALTIMETER, /* slant range along body z, m */
+    GNC_SENSOR_GPS,       /* horizontal position at the surface, m */
+    GNC_SENSOR_COUNT
+} gnc_sensor_id;
+const char *gnc_sensor_name(gnc_sensor_id id); /* "depth", "compass", ... */
+gnc_sensor_id gnc_sensor_find(const char *name); /* GNC_SENSOR_COUNT when unknown */
+
+/* One sensor's error model (SI: m, rad, m/s, rad/s). A sample at time t is
+ *   y = x + b(t) + white N(0,1)          (range sensors: + scale x N(0,1))
+ *   b(0) = bias N(0,1) (a turn-on bias drawn per run),
+ *   b(t2) = b(t1) + walk sqrt(t2 - t1) N(0,1)  (a random walk),
+ * taken every 1/rate s and lost with probability dropout (the last good
+ * sample then holds and no fresh bit is set). */
+typedef struct gnc_noise_model {
+    double bias;    /* 1-sigma of the turn-on bias */
+    double white;   /* 1-sigma of the white noise of a sample */
+    double walk;    /* the bias's random walk, units / sqrt(s) */
+    double dropout; /* probability that a sample is lost, 0..1 */
+    double rate;    /* samples per second, Hz */
+    double range;   /* dvl, altimeter: the farthest floor seen, m; gps: the deepest the antenna works, m */
+    double scale;   /* dvl, altimeter: white noise proportional to the value (fraction) */
+    double water;   /* dvl: the white noise of water track, m/s */
+} gnc_noise_model;
+
+typedef struct gnc_sensor_config {
+    int perfect; /* 1: exact measurements (the default: `sensors perfect`) */
+    gnc_noise_model m[GNC_SENSOR_COUNT];
+} gnc_sensor_config;
+/* The stated default models (docs/autonomy.md); perfect = 1. */
+void gnc_sensor_defaults(gnc_sensor_config *c);
+
+typedef struct gnc_sensor_state {
+    gnc_rng rng;
+    double bias[3];  /* the bias now, per axis */
+    double t_last;   /* when the last sample was due, s (< 0 before the first) */
+    long samples, dropped;
+} gnc_sensor_state;
+
+typedef struct gnc_sensors {
+    gnc_sensor_config cfg;
+    gnc_sensor_state s[GNC_SENSOR_COUNT];
+    gnc_meas held; /* the last good samples */
+    int started;
+} gnc_sensors;
+
+/* Seed the sensors of vehicle `vehicle` from the run's seed. */
+void gnc_sensors_init(gnc_sensors *z, const gnc_sensor_config *c, uint64_t seed, int vehicle);
+/* The measurement at mission time t of the true state s in env (the true
+ * current from env at env time t_env): samples due are taken (noisy, or exact
+ * when cfg.perfect), the rest hold. */
+void gnc_sensors_sample(gnc_sensors *z, double t, double t_env, const dyn_state *s,
+                        const dyn_env *env, gnc_meas *m);
+/* The slant range from pos along unit direction d (world) to env's floor,
+ * within max_range; 0 when none (a footprint by fixed-point iteration: exact
+ * where the floor's slope along the beam is less than the beam's). */
+double gnc_floor_range(const dyn_env *env, const double pos[3], const double d[3],
+                       double max_range, int iterations);
+
 typedef enum gnc_nav_mode {
     GNC_NAV_DEAD_RECKONING, /* heading and speed through the water (+ known current) */
     GNC_NAV_TRUTH,          /* the true position (a perfect navigator) */
+    GNC_NAV_DVL,            /* Kalman filter: DVL bottom / water track, current, GPS */
+    GNC_NAV_TAN,            /* the DVL filter with terrain-aided fixes (particle filter) */
     GNC_NAV_COUNT
 } gnc_nav_mode;
-const char *gnc_nav_mode_name(gnc_nav_mode m); /* "dead-reckoning", "truth" */
+const char *gnc_nav_mode_name(gnc_nav_mode m); /* "dead-reckoning", "truth", "dvl", "tan" */
 gnc_nav_mode gnc_nav_mode_find(const char *name);
 
 /* The navigator's estimate. */
@@ -136,7 +227,37 @@ typedef struct gnc_nav {
     double vel_prev[3];  /* last world velocity (trapezoidal dead reckoning) */
     double drift_rate;   /* variance growth per metre run, m^2 / m */
     int started;
+    /* dvl and tan (gnc_navfilter.c): the Kalman filter's state X = (x, y,
+     * current north, current east, compass bias) and covariance P. */
+    double X[5], P[5][5];
+    double q_current;    /* the current's random walk the filter assumes, (m/s)^2 / s */
+    const gnc_sensor_config *sens; /* the models the filter is tuned to */
+    double sigma_xy[2];  /* 1-sigma of x and y of the estimate given out, m */
+    double t_last;       /* the last update's time, s */
+    long gps_fixes, tan_fixes;
+    struct gnc_tan *tan; /* tan: the particle filter (allocated by gnc_nav_filter_init) */
 } gnc_nav;
+
+/* The navigation settings of a mission (`navigation` keys). */
+typedef struct gnc_nav_config {
+    double current_sigma;  /* prior 1-sigma of each current component, m/s */
+    double current_walk;   /* the current's random walk, m/s / sqrt(s) */
+    double init_sigma;     /* prior 1-sigma of the start position, m */
+    int particles;         /* tan: particle count */
+    double tan_interval;   /* tan: seconds between terrain updates */
+    double map_sigma;      /* tan: the chart's depth error, m */
+} gnc_nav_config;
+void gnc_nav_config_defaults(gnc_nav_config *c);
+
+/* dvl and tan: start the filter (after gnc_nav_init) with its models; 0, or
+ * -1 when the particles cannot be allocated. The particles draw from rng
+ * (the pilot's, seeded by the run's seed). */
+int gnc_nav_filter_init(gnc_nav *n, const gnc_nav_config *c, const gnc_sensor_config *sens,
+                        uint64_t seed, int vehicle);
+/* One update of the filter at the measurement's time (m->t) in env (its
+ * floor is the chart the terrain updates match against). */
+void gnc_nav_filter_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env);
+void gnc_nav_free(gnc_nav *n);
 
 /* Start at the known initial position pos (the mission's start). */
 void gnc_nav_init(gnc_nav *n, gnc_nav_mode mode, const double pos[3], const double current[3]);
@@ -184,6 +305,44 @@ void gnc_autopilot_update(gnc_autopilot *a, const gnc_meas *m, const gnc_ref *re
  * Missions (docs/interfaces.md, section Missions)
  * ---------------------------------------------------------------------- */
 
+/* A current that changes in time, with depth and with position (issue 12;
+ * gnc_current.c, the mission's current_* items):
+ *   c(t, x, y, z) = s(z) [ base(t) + sum tides(t) + sum jets(x, y, t) ] (+ w down)
+ * base(t): the `current` line at t = 0 and the `current_at` keyframes,
+ * linear in between, held after the last; a tide: amplitude A along a
+ * direction, A sin(2 pi t / period + phase); a jet: speed exp(-(d/width)^2)
+ * along a line through (x, y) (d the distance from it; a canyon's axis),
+ * tidal when it has a period; s(z): the `current_depth` profile, linear in
+ * depth between its points, held beyond (1 without points). */
+#define GNC_CURRENT_MAX 16
+typedef struct gnc_current_field {
+    int active;      /* anything beyond the constant `current`: the world flies the field */
+    int nkeys;
+    double key_t[GNC_CURRENT_MAX], key_v[GNC_CURRENT_MAX][3];
+    int key_known[GNC_CURRENT_MAX];
+    int nlayers;
+    double layer_z[GNC_CURRENT_MAX], layer_s[GNC_CURRENT_MAX];
+    int layers_known;
+    int ntides;
+    struct gnc_tide {
+        double a[2], period, phase;
+        int known;
+    } tide[GNC_CURRENT_MAX];
+    int njets;
+    struct gnc_jet {
+        double x, y, dir[2], width, speed, period, phase;
+        int known;
+    } jet[GNC_CURRENT_MAX];
+    double base[3];  /* the `current` line */
+    int base_known;
+} gnc_current_field;
+/* The field's current at (t, pos); known_only: only the parts the mission
+ * tells the navigator of (known=1; the depth profile counts when known). */
+void gnc_current_eval(const gnc_current_field *f, double t, const double pos[3], int known_only,
+                      double out[3]);
+/* dyn_current_fn for env->current_fn (ctx: a gnc_current_field). */
+void gnc_current_fn(void *ctx, double t, const double pos[3], double out[3]);
+
 typedef enum gnc_step_kind { GNC_STEP_GOTO, GNC_STEP_LOITER, GNC_STEP_SURFACE } gnc_step_kind;
 
 /* One flown step: a mission item after expansion (a survey becomes its
@@ -213,7 +372,22 @@ typedef struct gnc_mission {
     gnc_step *steps;
     int step_count, step_capacity;
     double planned_s;       /* a rough mission length (legs at their speeds), s */
+    /* Issue 12's navigation items (gnc_navmission.c): */
+    gnc_sensor_config sensors;  /* `sensors`, `sensor` (default perfect) */
+    int sensor_lines;           /* the first `sensor` line (0: none) */
+    int sensors_line;           /* the `sensors` line (0: none) */
+    gnc_nav_config navcfg;      /* `navigation MODE key=...` */
+    gnc_current_field field;    /* `current_at`, `current_depth`, `current_tide`, `current_jet` */
 } gnc_mission;
+
+/* The navigation items of a mission (sensors, sensor, navigation,
+ * current_at, current_depth, current_tide, current_jet): 1 when words[0]
+ * is one of them and was parsed, 0 when it is not one of them, -1 with err
+ * "path:line: message". vals[i] is NULL for a bare word. */
+int gnc_mission_nav_item(gnc_mission *m, const char *path, int line, int n, char **keys,
+                         char **vals, gnc_error *err);
+/* After the whole file: the checks across lines; 0 or -1 with err. */
+int gnc_mission_nav_finish(gnc_mission *m, const char *path, gnc_error *err);
 
 /* Parse a mission; 0, or -1 with err "path:line: message". */
 int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_mission *m,
@@ -271,7 +445,16 @@ typedef struct gnc_pilot {
     int event_count;
     long events_dropped;
     long updates;
+    gnc_sensors sensors; /* issue 12: the vehicle's sensors (seeded by gnc_pilot_seed) */
 } gnc_pilot;
+
+/* Seed the pilot's sensors and navigation filter from the run's seed and
+ * the vehicle's index (before the first gnc_pilot_control; gnc_pilot_init
+ * seeds with 0, 0). 0, or -1 with err when the filter cannot be allocated. */
+int gnc_pilot_seed(gnc_pilot *p, uint64_t seed, int vehicle, gnc_error *err);
+/* Free what the pilot allocated (the particle filter); safe on any
+ * initialised pilot, and twice. */
+void gnc_pilot_free(gnc_pilot *p);
 
 /* Prepare to fly m with vehicle v in env (both read-only and outliving the
  * pilot; env NULL only validates m against v, for `mission check` without a
@@ -294,6 +477,11 @@ typedef struct gnc_report {
     double nav[3];
     int has_altitude;
     double altitude;  /* true altitude above the floor */
+    /* Issue 12 (the CSV's extra columns): */
+    double nav_sigma[2];  /* the navigator's 1-sigma in x and y, m */
+    double nav_current[2]; /* the current the navigator assumes or estimates, m/s */
+    double current[3];    /* the true current at the vehicle, m/s */
+    gnc_meas meas;        /* the last measurement */
 } gnc_report;
 void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r);
 

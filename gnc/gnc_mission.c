@@ -433,16 +433,16 @@ static int parse_item(parse_ctx *c, word *w, int n)
         c->m->planned_s += c->z / 0.3 + 60;
         return push_step(c, &s);
     }
-    const char *name = NULL;
-    if (strcmp(it, "navigation") == 0) {
-        if (item_word(c, it, w, n, &name) != 0)
-            return -1;
-        gnc_nav_mode m = gnc_nav_mode_find(name);
-        if (m == GNC_NAV_COUNT)
-            return fail(c, "navigation: '%s': use dead-reckoning or truth", name);
-        c->m->nav = m;
-        return 0;
+    /* issue 12's navigation items (navigation, sensors, current_*): gnc_navmission.c */
+    char *keys[MAX_WORDS], *vals[MAX_WORDS];
+    for (int i = 0; i < n; i++) {
+        keys[i] = w[i].key;
+        vals[i] = w[i].val;
     }
+    const int nav = gnc_mission_nav_item(c->m, c->path, c->line, n, keys, vals, c->err);
+    if (nav != 0)
+        return nav < 0 ? -1 : 0;
+    const char *name = NULL;
     if (strcmp(it, "autopilot") == 0) {
         if (item_word(c, it, w, n, &name) != 0)
             return -1;
@@ -453,7 +453,8 @@ static int parse_item(parse_ctx *c, word *w, int n)
         return 0;
     }
     return fail(c, "unknown item '%s' (name start current speed radius limits goto survey "
-                   "loiter surface navigation autopilot)",
+                   "loiter surface navigation autopilot sensors sensor current_at "
+                   "current_depth current_tide current_jet)",
                 it);
 }
 
@@ -493,6 +494,8 @@ int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_missio
     m->start = dyn_state_zero();
     m->nav = GNC_NAV_DEAD_RECKONING;
     m->law = GNC_LAW_SMC;
+    gnc_sensor_defaults(&m->sensors);
+    gnc_nav_config_defaults(&m->navcfg);
     parse_ctx c = {.path = path, .err = err, .m = m, .speed = 1.5, .radius = 10,
                    .min_alt = -1, .max_depth = -1, .max_time = -1};
     char buf[MAX_LINE];
@@ -526,6 +529,10 @@ int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_missio
     if (!c.have_start) {
         snprintf(err->msg, sizeof err->msg, "%s:%d: no start line (the initial state is required)",
                  path, c.line > 1 ? c.line - 1 : 1);
+        gnc_mission_free(m);
+        return -1;
+    }
+    if (gnc_mission_nav_finish(m, path, err) != 0) {
         gnc_mission_free(m);
         return -1;
     }

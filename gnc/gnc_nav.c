@@ -44,7 +44,8 @@ void gnc_sense(const dyn_state *s, const dyn_env *env, gnc_meas *m)
 
 const char *gnc_nav_mode_name(gnc_nav_mode m)
 {
-    return m == GNC_NAV_DEAD_RECKONING ? "dead-reckoning" : m == GNC_NAV_TRUTH ? "truth" : "?";
+    static const char *const names[GNC_NAV_COUNT] = {"dead-reckoning", "truth", "dvl", "tan"};
+    return m >= 0 && m < GNC_NAV_COUNT ? names[m] : "?";
 }
 
 gnc_nav_mode gnc_nav_mode_find(const char *name)

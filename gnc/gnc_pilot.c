@@ -129,7 +129,14 @@ int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
     const double U0 = m->step_count ? m->steps[0].speed : 1.5;
     if (gnc_autopilot_init(&p->ap, v, l, U0, err) != 0)
         return -1;
-    gnc_nav_init(&p->nav, m->nav, m->start.pos, m->current_known ? m->current : NULL);
+    double cur0[3] = {0, 0, 0};
+    if (m->field.active)
+        gnc_current_eval(&m->field, 0, m->start.pos, 1, cur0);
+    else if (m->current_known)
+        memcpy(cur0, m->current, sizeof cur0);
+    gnc_nav_init(&p->nav, m->nav, m->start.pos, m->field.active || m->current_known ? cur0 : NULL);
+    if (gnc_pilot_seed(p, 0, 0, err) != 0)
+        return -1;
     double phi, th, psi;
     dyn_state_euler(&m->start, &phi, &th, &psi);
     p->ref.psi = psi;
@@ -137,6 +144,21 @@ int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
     p->ref.u = U0;
     return 0;
 }
+
+int gnc_pilot_seed(gnc_pilot *p, uint64_t seed, int vehicle, gnc_error *err)
+{
+    gnc_sensors_init(&p->sensors, &p->m->sensors, seed, vehicle);
+    if (p->nav.mode != GNC_NAV_DVL && p->nav.mode != GNC_NAV_TAN)
+        return 0;
+    if (gnc_nav_filter_init(&p->nav, &p->m->navcfg, &p->m->sensors, seed, vehicle) != 0) {
+        snprintf(err->msg, sizeof err->msg, "%s: navigation: out of memory for %d particles",
+                 p->m->path, p->m->navcfg.particles);
+        return -1;
+    }
+    return 0;
+}
+
+void gnc_pilot_free(gnc_pilot *p) { gnc_nav_free(&p->nav); }
 
 /* ------------------------------------------------------------------------
  * Steps
@@ -367,8 +389,14 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
     const double t = (double)(n - p->n0) * p->dt;
     const double h = p->updates ? (double)p->every * p->dt : 0.0;
     p->updates++;
-    gnc_sense(s, p->env, &p->meas);
-    gnc_nav_predict(&p->nav, &p->meas, s->pos, h);
+    gnc_sensors_sample(&p->sensors, t, (double)n * p->dt, s, p->env, &p->meas);
+    if (p->nav.mode == GNC_NAV_DVL || p->nav.mode == GNC_NAV_TAN) {
+        gnc_nav_filter_update(&p->nav, &p->meas, p->env);
+    } else {
+        if (p->m->field.active) /* the parts of the field the mission says are known */
+            gnc_current_eval(&p->m->field, t, p->nav.pos, 1, p->nav.current);
+        gnc_nav_predict(&p->nav, &p->meas, s->pos, h);
+    }
     if (p->phase == GNC_PHASE_DONE) {
         if (!p->manual)
             memset(cmd, 0, sizeof *cmd);
@@ -419,6 +447,17 @@ void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r)
         r->xte = gnc_cross_track(p->line[0], p->line[1], p->line[2], p->line[3], s->pos[0],
                                  s->pos[1], NULL);
     memcpy(r->nav, p->nav.pos, sizeof r->nav);
+    if (p->nav.mode == GNC_NAV_DVL || p->nav.mode == GNC_NAV_TAN) {
+        r->nav_sigma[0] = p->nav.sigma_xy[0];
+        r->nav_sigma[1] = p->nav.sigma_xy[1];
+    } else {
+        r->nav_sigma[0] = r->nav_sigma[1] = sqrt(p->nav.var_xy);
+    }
+    r->nav_current[0] = p->nav.current[0];
+    r->nav_current[1] = p->nav.current[1];
+    /* at the last update's time (the field changes over minutes) */
+    dyn_env_current_at(p->env, (double)p->n0 * p->dt + p->meas.t, s->pos, r->current);
+    r->meas = p->meas;
     double d;
     if (floor_at(p->env, s->pos[0], s->pos[1], &d)) {
         r->has_altitude = 1;

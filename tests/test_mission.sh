@@ -70,7 +70,8 @@ surface
 M
 expect 0 "fly a short mission" -- "$AUVSIM" mission run "$T/short.mission" --world sea --csv "$T/s0.csv" --events "$T/s0.ev" --workers 0
 head -1 "$T/s0.csv" >"$T/hdr"
-grep_in hdr "^t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm,leg,psi_ref,z_ref,u_ref,xte,nav_x,nav_y,nav_z,altitude$" "CSV columns"
+# the contract's columns, then issue 12's extras after them
+grep_in hdr "^t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm,leg,psi_ref,z_ref,u_ref,xte,nav_x,nav_y,nav_z,altitude,nav_sigma_x,nav_sigma_y,nav_current_n,nav_current_e,current_n,current_e,current_down,meas_depth,meas_psi,dvl_lock,dvl_u,dvl_v,dvl_w,meas_altitude,gps_x,gps_y$" "CSV columns"
 head -1 "$T/s0.ev" >"$T/ehdr"
 grep_in ehdr "^t,kind,leg,detail$" "event columns"
 cp "$T/s0.ev" "$T/ev"
