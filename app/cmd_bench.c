@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT
- * auvsim bench dynamics|engine|terrain|frames|worlds|gnc [--quick] [--csv F] [--plot F.png] [--size WxH] */
+ * auvsim bench dynamics|engine|terrain|frames|worlds|gnc|nav [--quick] [--csv F] [--plot F.png] [--size WxH] */
 #include "cli_util.h"
 
 #include "bench.h"
@@ -16,7 +16,7 @@ int cmd_bench(int argc, char **argv)
         {"--plot", "F.png", &plot, "frames: the plot (default beside the CSV, or frames.png)"},
         {"--size", "WxH", &size, "frames: target size in pixels (default 1280x720)"},
     };
-    const char *usage = "auvsim bench dynamics|engine|terrain|frames|worlds|gnc [--quick] [--csv F] "
+    const char *usage = "auvsim bench dynamics|engine|terrain|frames|worlds|gnc|nav [--quick] [--csv F] "
                         "[--plot F.png] [--size WxH]";
     const char *pos[1];
     int npos;
@@ -28,7 +28,7 @@ int cmd_bench(int argc, char **argv)
         return rc;
     if (npos != 1) {
         fprintf(stderr,
-                "auvsim bench: which benchmark? (dynamics, engine, terrain, frames, worlds, gnc)\n");
+                "auvsim bench: which benchmark? (dynamics, engine, terrain, frames, worlds, gnc, nav)\n");
         cli_print_usage(stderr, usage, flags, (int)(sizeof flags / sizeof flags[0]));
         return CLI_USAGE;
     }
@@ -56,7 +56,8 @@ int cmd_bench(int argc, char **argv)
                    {"engine", bench_engine},
                    {"frames", bench_frames},
                    {"worlds", bench_worlds},
-                   {"gnc", bench_gnc}};
+                   {"gnc", bench_gnc},
+                   {"nav", bench_nav}};
     for (size_t i = 0; i < sizeof benches / sizeof benches[0]; i++) {
         if (strcmp(pos[0], benches[i].name) == 0) {
             const int status = benches[i].fn(&o);
@@ -68,7 +69,7 @@ int cmd_bench(int argc, char **argv)
             return status;
         }
     }
-    fprintf(stderr, "auvsim bench: unknown benchmark '%s' (dynamics, engine, terrain, frames, worlds, gnc)\n",
+    fprintf(stderr, "auvsim bench: unknown benchmark '%s' (dynamics, engine, terrain, frames, worlds, gnc, nav)\n",
             pos[0]);
     return CLI_USAGE;
 }

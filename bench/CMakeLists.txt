@@ -6,7 +6,8 @@ add_library(auvsim_bench STATIC
   bench_terrain.c
   bench_frames.c
   bench_worlds.c
-  bench_gnc.c)
+  bench_gnc.c
+  bench_nav.c)
 add_library(auvsim::bench ALIAS auvsim_bench)
 target_include_directories(auvsim_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auvsim_bench PRIVATE auvsim_flags PUBLIC auvsim_dynamics auvsim_terrain auvsim_world auvsim_engine auvsim_gnc)

@@ -28,6 +28,9 @@ int bench_engine(const bench_opts *o);
 int bench_worlds(const bench_opts *o);
 /* The autopilot's step responses and its cost per step (bench/bench_gnc.c). */
 int bench_gnc(const bench_opts *o);
+/* Navigation error in a 2-hour bay survey (dead reckoning, dvl, tan) and the
+ * sensors' cost (bench/bench_nav.c). */
+int bench_nav(const bench_opts *o);
 /* The frame-rate table of the thesis's Fig 4.6 (bench/bench_frames.c):
  * returns 0, 1 when the world cannot be made or a file not written, 3 when
  * no GL context could be had (neither EGL surfaceless nor an SDL window). */

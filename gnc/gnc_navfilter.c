@@ -40,8 +40,8 @@ void gnc_nav_config_defaults(gnc_nav_config *c)
     c->current_sigma = 0.5;
     c->current_walk = 0.002;
     c->init_sigma = 2.0;
-    c->particles = 300;
-    c->tan_interval = 2.0;
+    c->particles = 200;
+    c->tan_interval = 3.0;
     c->map_sigma = 1.0;
 }
 

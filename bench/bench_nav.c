@@ -1,0 +1,283 @@
+/* SPDX-License-Identifier: MIT
+ * auvsim bench nav: issue 12's navigation figures (docs/autonomy.md,
+ * "Navigation measured"). A 2-hour lawnmower survey over the bay's canyon
+ * head, at 30 m altitude, in a current the navigator is not told of (a
+ * drift, a tide and a tidal jet along the canyon axis, weaker with depth),
+ * with the noisy sensors' default models, flown by dead reckoning, the DVL
+ * filter and terrain-aided navigation, from seeded runs: the navigation
+ * error against time (median and largest over the seeds), with the filters'
+ * stated uncertainty and their normalised estimation error squared. Then
+ * what the sensors and the filters cost: the fleet step with the pilot on
+ * noisy sensors (and with the tan filter) against the same on exact sensors,
+ * interleaved A B A B, the median of the per-round ratios. */
+#include "bench.h"
+
+#include "dyn.h"
+#include "eng.h"
+#include "gnc.h"
+#include "wld.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static const char SURVEY[] =
+    "name bench nav: 2 h survey over the canyon head, current unknown\n"
+    "start x=1000 y=1800 z=30 psi=0 u=1.5\n"
+    "current speed=0.15 toward=60\n"
+    "current_tide speed=0.1 toward=150 period=44712\n"
+    "current_jet x=2500 y=3000 heading=255 width=400 speed=0.2 period=44712 phase=90\n"
+    "current_depth z=0 scale=1\n"
+    "current_depth z=300 scale=0.5\n"
+    "sensors noisy\n"
+    "speed 1.5\n"
+    "survey x=1000 y=1800 length=1800 width=1600 spacing=400 heading=0 altitude=30\n"
+    "surface\n";
+
+#define NAV_SAMPLES 9 /* every 15 min, 0 .. 120 */
+#define NAV_MAX_SEEDS 8
+
+typedef struct nav_result {
+    double err[NAV_SAMPLES];   /* horizontal navigation error, m */
+    double sigma[NAV_SAMPLES]; /* the navigator's 1-sigma (rms of x and y), m */
+    double nees_sum;           /* sum of (e' P^-1 e) over the 10 Hz rows, diagonal P */
+    long nees_n;
+    double t_end, wall;
+    int gps_fixes;
+    long tan_fixes;
+} nav_result;
+
+/* Fly the survey once; 0, or -1 (message printed). */
+static int fly(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc_nav_mode mode,
+               uint64_t seed, double cap_s, long steps_only, nav_result *out)
+{
+    static gnc_pilot pilot;
+    gnc_error gerr;
+    memset(out, 0, sizeof *out);
+    m->nav = mode;
+    w->env.current_fn = gnc_current_fn;
+    w->env.current_ctx = &m->field;
+    memcpy(w->env.current, m->current, sizeof m->current);
+    if (gnc_pilot_init(&pilot, m, v, &w->env, 0.01, 10, -1, &gerr) != 0 ||
+        gnc_pilot_seed(&pilot, seed, 0, &gerr) != 0) {
+        printf("%s\n", gerr.msg);
+        return -1;
+    }
+    eng_fleet_def d = eng_fleet_default_def();
+    d.vehicle = v;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.dt = 0.01;
+    d.env = w->env;
+    d.control = gnc_fleet_control;
+    d.control_ctx = &pilot;
+    eng_error err;
+    eng_fleet *f = eng_fleet_create(&d, &err);
+    if (!f) {
+        printf("%s\n", err.msg);
+        gnc_pilot_free(&pilot);
+        return -1;
+    }
+    dyn_state *s = eng_fleet_states(f);
+    s[0] = m->start;
+    eng_fleet_commands(f)[0] = m->start_cmd;
+    const long nmax = steps_only > 0 ? steps_only : lround(cap_s / 0.01);
+    const double t0 = bench_now();
+    long n = 0;
+    int next = 0;
+    for (; n <= nmax; n++) {
+        gnc_report r;
+        if (steps_only <= 0 && n % 10 == 0) {
+            gnc_pilot_report(&pilot, &s[0], &r);
+            const double ex = r.nav[0] - s[0].pos[0], ey = r.nav[1] - s[0].pos[1];
+            const double t = (double)n * 0.01;
+            if (r.nav_sigma[0] > 0 && r.nav_sigma[1] > 0 && n > 0) {
+                out->nees_sum += ex * ex / (r.nav_sigma[0] * r.nav_sigma[0]) +
+                                 ey * ey / (r.nav_sigma[1] * r.nav_sigma[1]);
+                out->nees_n++;
+            }
+            if (next < NAV_SAMPLES && t >= next * 900.0 - 1e-9) {
+                out->err[next] = hypot(ex, ey);
+                out->sigma[next] =
+                    sqrt(0.5 * (r.nav_sigma[0] * r.nav_sigma[0] + r.nav_sigma[1] * r.nav_sigma[1]));
+                next++;
+            }
+        }
+        if (n == nmax || pilot.phase == GNC_PHASE_DONE)
+            break;
+        if (eng_fleet_step(f)) {
+            printf("the run blew up: %s\n", eng_fleet_frozen_reason(f, 0));
+            break;
+        }
+        gnc_event e;
+        while (gnc_pilot_next_event(&pilot, &e))
+            ;
+    }
+    out->wall = bench_now() - t0;
+    out->t_end = (double)n * 0.01;
+    for (int k = next; k < NAV_SAMPLES; k++)
+        out->err[k] = out->sigma[k] = NAN; /* the mission ended before */
+    out->gps_fixes = (int)pilot.nav.gps_fixes;
+    out->tan_fixes = pilot.nav.tan_fixes;
+    eng_fleet_destroy(f);
+    gnc_pilot_free(&pilot);
+    return 0;
+}
+
+static double median_of(const double *x, int n)
+{
+    double t[NAV_MAX_SEEDS];
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (!isnan(x[i]))
+            t[k++] = x[i];
+    return k ? bench_median(t, k) : NAN;
+}
+
+static double max_of(const double *x, int n)
+{
+    double m = NAN;
+    for (int i = 0; i < n; i++)
+        if (!isnan(x[i]) && (isnan(m) || x[i] > m))
+            m = x[i];
+    return m;
+}
+
+static void error_tables(const dyn_vehicle *v, wld_world *w, gnc_mission *m, int quick, FILE *csv)
+{
+    const int seeds = quick ? 1 : 5;
+    const double cap = quick ? 1800.0 : 8400.0;
+    const gnc_nav_mode modes[3] = {GNC_NAV_DEAD_RECKONING, GNC_NAV_DVL, GNC_NAV_TAN};
+    static nav_result res[3][NAV_MAX_SEEDS];
+    for (int k = 0; k < 3; k++)
+        for (int sd = 0; sd < seeds; sd++)
+            if (fly(v, w, m, modes[k], (uint64_t)(sd + 1), cap, 0, &res[k][sd]) != 0)
+                return;
+    printf("\n## Navigation error against time: the 2-hour bay survey, current unknown\n"
+           "(%d seeded runs each, seeds 1..%d; noisy sensors at their default models; median "
+           "and largest horizontal error over the seeds, m; sigma: the filter's stated 1-sigma, "
+           "median)\n",
+           seeds, seeds);
+    printf("| t min | dead reckoning median | max | dvl median | max | dvl sigma | tan median | "
+           "max | tan sigma |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    if (csv)
+        fprintf(csv, "t_min,dr_median,dr_max,dvl_median,dvl_max,dvl_sigma,tan_median,tan_max,"
+                     "tan_sigma\n");
+    for (int j = 0; j < NAV_SAMPLES; j++) {
+        double col[3][3];
+        for (int k = 0; k < 3; k++) {
+            double e[NAV_MAX_SEEDS], s[NAV_MAX_SEEDS];
+            for (int sd = 0; sd < seeds; sd++) {
+                e[sd] = res[k][sd].err[j];
+                s[sd] = res[k][sd].sigma[j];
+            }
+            col[k][0] = median_of(e, seeds);
+            col[k][1] = max_of(e, seeds);
+            col[k][2] = median_of(s, seeds);
+        }
+        if (isnan(col[0][0]) && isnan(col[1][0]) && isnan(col[2][0]))
+            continue;
+        printf("| %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", j * 15,
+               col[0][0], col[0][1], col[1][0], col[1][1], col[1][2], col[2][0], col[2][1],
+               col[2][2]);
+        if (csv)
+            fprintf(csv, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", j * 15, col[0][0],
+                    col[0][1], col[1][0], col[1][1], col[1][2], col[2][0], col[2][1], col[2][2]);
+    }
+    printf("\n| navigator | mean NEES (2 dof: 2 is consistent) | runs | mission s (median) | "
+           "terrain updates (median) |\n|---|---:|---:|---:|---:|\n");
+    for (int k = 1; k < 3; k++) {
+        double nees = 0, te[NAV_MAX_SEEDS], tf[NAV_MAX_SEEDS];
+        long nn = 0;
+        for (int sd = 0; sd < seeds; sd++) {
+            nees += res[k][sd].nees_sum;
+            nn += res[k][sd].nees_n;
+            te[sd] = res[k][sd].t_end;
+            tf[sd] = (double)res[k][sd].tan_fixes;
+        }
+        printf("| %s | %.2f | %d | %.0f | %.0f |\n", gnc_nav_mode_name(modes[k]),
+               nn ? nees / (double)nn : NAN, seeds, median_of(te, seeds), median_of(tf, seeds));
+        if (csv)
+            fprintf(csv, "nees_%s,%.4f\n", gnc_nav_mode_name(modes[k]), nn ? nees / (double)nn : NAN);
+    }
+}
+
+static void cost_table(const dyn_vehicle *v, wld_world *w, gnc_mission *m, int quick, FILE *csv)
+{
+    const long steps = quick ? 3000 : 30000;
+    const int rounds = quick ? 3 : 9;
+    double ra[16], rb[16], rc[16], ratio_a[16], ratio_c[16];
+    nav_result r;
+    for (int k = 0; k < rounds; k++) {
+        m->sensors.perfect = 1;
+        fly(v, w, m, GNC_NAV_DEAD_RECKONING, 1, 0, steps, &r);
+        rb[k] = r.wall > 0 ? (double)steps / r.wall : 0;
+        m->sensors.perfect = 0;
+        fly(v, w, m, GNC_NAV_DEAD_RECKONING, 1, 0, steps, &r);
+        ra[k] = r.wall > 0 ? (double)steps / r.wall : 0;
+        fly(v, w, m, GNC_NAV_TAN, 1, 0, steps, &r);
+        rc[k] = r.wall > 0 ? (double)steps / r.wall : 0;
+        ratio_a[k] = ra[k] > 0 ? rb[k] / ra[k] : 0;
+        ratio_c[k] = rc[k] > 0 ? rb[k] / rc[k] : 0;
+    }
+    const double mb = bench_median(rb, rounds), ma = bench_median(ra, rounds),
+                 mc = bench_median(rc, rounds);
+    const double qa = bench_median(ratio_a, rounds), qc = bench_median(ratio_c, rounds);
+    printf("\n## What the sensors and the filters cost: one vehicle in the bay, serial fleet "
+           "step, rk4 0.01 s, pilot at 10 Hz\n(B: exact sensors, dead reckoning; A: noisy "
+           "sensors, dead reckoning; C: noisy sensors, tan filter (%d particles every %g s); %d "
+           "interleaved rounds B A C of %ld steps)\n",
+           m->navcfg.particles, m->navcfg.tan_interval, rounds, steps);
+    printf("| run | steps/s (median) | time / B (median) | min | max |\n|---|---:|---:|---:|---:|\n");
+    printf("| B exact sensors | %.0f | 1 | | |\n", mb);
+    printf("| A noisy sensors | %.0f | %.3f | %.3f | %.3f |\n", ma, qa, ratio_a[0],
+           ratio_a[rounds - 1]);
+    printf("| C noisy + tan | %.0f | %.3f | %.3f | %.3f |\n", mc, qc, ratio_c[0],
+           ratio_c[rounds - 1]);
+    if (csv)
+        fprintf(csv, "cost_b_steps_per_s,%.0f\ncost_a_ratio,%.4f\ncost_c_ratio,%.4f\n", mb, qa, qc);
+}
+
+int bench_nav(const bench_opts *o)
+{
+    static dyn_vehicle v;
+    dyn_error err;
+    if (dyn_vehicle_load_or_default(o->vehicle, &v, &err) != 0) {
+        fprintf(stderr, "%s\n", err.msg);
+        return 1;
+    }
+    static wld_world w;
+    char msg[600];
+    if (wld_open(&w, "bay", &v, NULL, msg, sizeof msg) != 0) {
+        fprintf(stderr, "auvsim bench nav: bay: %s\n", msg);
+        return 1;
+    }
+    gnc_mission m;
+    gnc_error gerr;
+    if (gnc_mission_parse(SURVEY, strlen(SURVEY), "bench-nav", &m, &gerr) != 0) {
+        fprintf(stderr, "%s\n", gerr.msg);
+        wld_close(&w);
+        return 1;
+    }
+    FILE *csv = NULL;
+    if (o->csv_path && !(csv = fopen(o->csv_path, "w"))) {
+        perror(o->csv_path);
+        gnc_mission_free(&m);
+        wld_close(&w);
+        return 1;
+    }
+    bench_print_header(o, "auvsim bench nav: navigation error in the bay survey, and the cost "
+                          "of the sensors");
+    printf("\nthe mission (`auvsim mission run` flies the same with --navigation MODE --seed K):\n"
+           "```\n%s```\n",
+           SURVEY);
+    error_tables(&v, &w, &m, o->quick, csv);
+    cost_table(&v, &w, &m, o->quick, csv);
+    gnc_mission_free(&m);
+    wld_close(&w);
+    if (csv && fclose(csv) != 0) {
+        perror(o->csv_path);
+        return 1;
+    }
+    return 0;
+}
