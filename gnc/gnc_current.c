@@ -16,9 +16,10 @@ static void base_at(const gnc_current_field *f, double t, int known_only, double
     if (!known_only || f->base_known)
         memcpy(v0, f->base, sizeof v0);
     for (int k = 0; k < f->nkeys; k++) {
-        double v1[3] = {0, 0, 0};
-        if (!known_only || f->key_known[k])
-            memcpy(v1, f->key_v[k], sizeof v1);
+        if (known_only && !f->key_known[k])
+            continue; /* the navigator does not know of this change */
+        double v1[3];
+        memcpy(v1, f->key_v[k], sizeof v1);
         const double t1 = f->key_t[k];
         if (t < t1) {
             const double a = t1 > t0 ? (t - t0) / (t1 - t0) : 1.0;

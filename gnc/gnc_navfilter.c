@@ -33,6 +33,7 @@ typedef struct gnc_tan {
     double q_acc;          /* position process variance accumulated, m^2 */
     double t_next;         /* the next terrain update, s */
     double interval, map_sigma;
+    double alpha;          /* the share of the last update's information taken (tempering) */
 } gnc_tan;
 
 void gnc_nav_config_defaults(gnc_nav_config *c)
@@ -60,6 +61,14 @@ int gnc_nav_filter_init(gnc_nav *n, const gnc_nav_config *c, const gnc_sensor_co
     n->X[3] = n->current[1];
     const double s0 = sens->perfect ? 0.0 : c->init_sigma;
     n->P[0][0] = n->P[1][1] = sq(s0) + 1e-6;
+    /* The vehicle does not know exactly where it starts: the estimate
+     * begins init_sigma off the mission's start, drawn from the run's seed. */
+    gnc_rng start;
+    gnc_rng_seed(&start, seed, (uint64_t)vehicle * 64u + 41u);
+    n->X[0] += s0 * gnc_rng_normal(&start);
+    n->X[1] += s0 * gnc_rng_normal(&start);
+    n->pos[0] = n->X[0];
+    n->pos[1] = n->X[1];
     n->P[2][2] = n->P[3][3] = sq(c->current_sigma);
     const double sb = sens->perfect ? 0.0 : sens->m[GNC_SENSOR_COMPASS].bias;
     n->P[4][4] = sq(sb) + 1e-12;
@@ -320,7 +329,11 @@ static void beam_world(const gnc_meas *m, int b, double d[3])
         d[i] = m->R[i][0] * dirs[b][0] + m->R[i][1] * dirs[b][1] + m->R[i][2] * dirs[b][2];
 }
 
-static void tan_resample(gnc_tan *t)
+/* Systematic resampling, then regularisation: every copy jittered by a
+ * Gaussian kernel of the posterior's spread (sx, sy, sb), the bandwidth
+ * (4 / (N (d + 2)))^(1 / (d + 4)) of Silverman's rule for d = 2, so that
+ * copies of one particle part without widening the posterior much. */
+static void tan_resample(gnc_tan *t, double sx, double sy, double sb)
 {
     const int N = t->n;
     double *nx = t->tmp, *ny = t->tmp + N, *nb = t->tmp + 2 * N;
@@ -335,13 +348,26 @@ static void tan_resample(gnc_tan *t)
         nb[j] = t->b[i];
         u += step;
     }
-    /* Roughening: a little jitter so that copies of one particle part. */
+    const double h = pow(4.0 / (N * 4.0), 1.0 / 6.0);
+    const double jx = h * (sx > 0.05 ? sx : 0.05), jy = h * (sy > 0.05 ? sy : 0.05);
     for (int j = 0; j < N; j++) {
-        t->x[j] = nx[j] + 0.3 * gnc_rng_normal(&t->rng);
-        t->y[j] = ny[j] + 0.3 * gnc_rng_normal(&t->rng);
-        t->b[j] = nb[j] + 0.01 * DYN_DEG * gnc_rng_normal(&t->rng);
+        t->x[j] = nx[j] + jx * gnc_rng_normal(&t->rng);
+        t->y[j] = ny[j] + jy * gnc_rng_normal(&t->rng);
+        t->b[j] = nb[j] + h * sb * gnc_rng_normal(&t->rng);
         t->w[j] = step;
     }
+}
+
+/* The effective sample size of weights w_i exp(alpha l_i) (l relative to its max). */
+static double ess_at(const gnc_tan *t, const double *l, double alpha)
+{
+    double s = 0, s2 = 0;
+    for (int i = 0; i < t->n; i++) {
+        const double w = t->w[i] * exp(alpha * l[i]);
+        s += w;
+        s2 += w * w;
+    }
+    return s2 > 0 ? s * s / s2 : 0;
 }
 
 static void tan_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env)
@@ -390,19 +416,42 @@ static void tan_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env)
         }
     if (k == 0 || !env)
         return;
+    /* l: each particle's log-likelihood of the ranges, relative to the best. */
+    double *l = t->tmp;
     double lmax = -INFINITY;
     for (int i = 0; i < N; i++) {
         const double p[3] = {t->x[i], t->y[i], m->depth};
-        double l = log(t->w[i] > 0 ? t->w[i] : 1e-300);
+        double li = 0;
         for (int j = 0; j < k; j++)
-            l += range_loglik(meas[j], gnc_floor_range(env, p, dirs[j], 1.5 * maxr[j], 3), var[j]);
-        t->tmp[i] = l;
-        if (l > lmax)
-            lmax = l;
+            li += range_loglik(meas[j], gnc_floor_range(env, p, dirs[j], 1.5 * maxr[j], 3), var[j]);
+        l[i] = li;
+        if (li > lmax)
+            lmax = li;
     }
+    for (int i = 0; i < N; i++)
+        l[i] -= lmax;
+    /* Tempering: when the ranges would leave fewer than N/3 effective
+     * particles (a likelihood far narrower than the cloud: the first fixes
+     * from an uncertain start), only the fraction alpha of their
+     * information is taken, so that the cloud narrows over several updates
+     * instead of collapsing on the particle that happened to lie nearest.
+     * Information left out makes the filter cautious, never overconfident. */
+    double alpha = 1.0;
+    if (ess_at(t, l, 1.0) < N / 3.0) {
+        double lo = 0, hi = 1;
+        for (int it = 0; it < 12; it++) {
+            const double mid = 0.5 * (lo + hi);
+            if (ess_at(t, l, mid) < N / 3.0)
+                hi = mid;
+            else
+                lo = mid;
+        }
+        alpha = lo;
+    }
+    t->alpha = alpha;
     double sum = 0;
     for (int i = 0; i < N; i++) {
-        t->w[i] = exp(t->tmp[i] - lmax);
+        t->w[i] *= exp(alpha * l[i]);
         sum += t->w[i];
     }
     double ess_inv = 0;
@@ -426,7 +475,7 @@ static void tan_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env)
         cbb += t->w[i] * db * db;
     }
     if (1.0 / ess_inv < 0.5 * N)
-        tan_resample(t);
+        tan_resample(t, sqrt(cxx), sqrt(cyy), sqrt(cbb));
     /* The Kalman filter takes the particles' position and bias; their
      * cross-covariances with the current are dropped. */
     n->X[0] = mx;

@@ -11,7 +11,8 @@ add_executable(auvsim_tests
   test_constraints.c
   test_mosaic.c
   test_gnc.c
-  test_net.c)
+  test_net.c
+  test_nav.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The mosaic tests write their cells with GDAL.
 if(AUVSIM_HAVE_GDAL)
@@ -58,6 +59,8 @@ set_tests_properties(cli PROPERTIES LABELS "cli" ENVIRONMENT
 # missions through the engine's control hook also under TSan.
 add_test(NAME gnc COMMAND auvsim_tests gnc)
 set_tests_properties(gnc PROPERTIES LABELS "unit")
+add_test(NAME nav COMMAND auvsim_tests nav)
+set_tests_properties(nav PROPERTIES LABELS "unit")
 add_test(NAME gnc_fleet COMMAND auvsim_tests gnc fleet_missions)
 set_tests_properties(gnc_fleet PROPERTIES LABELS "threads")
 

@@ -45,7 +45,8 @@ extern const test_case test_render_cases[]; /* GL: headless EGL on llvmpipe */
 extern const test_case test_ui_cases[];     /* GL + synthetic SDL events */
 extern const test_case test_constraints_cases[]; /* surface, pool, sea floor */
 extern const test_case test_gnc_cases[];         /* autopilot, navigator, missions */
-extern const test_case test_net_cases[];         /* DIS: codec, geodesy, link (threads) */
+extern const test_case test_net_cases[];
+extern const test_case test_nav_cases[];         /* sensors, navigation filters, currents */         /* DIS: codec, geodesy, link (threads) */
 
 /* Directory holding the source tree (for vehicles/ and ../shared/data). */
 const char *test_source_dir(void);

@@ -50,6 +50,7 @@ static const struct {
     {"constraints", test_constraints_cases},
     {"gnc", test_gnc_cases},
     {"net", test_net_cases},
+    {"nav", test_nav_cases},
 };
 
 int main(int argc, char **argv)
