@@ -43,6 +43,7 @@ typedef struct nav_result {
     double nees_sum;           /* sum of (e' P^-1 e) over the 10 Hz rows, diagonal P */
     long nees_n;
     double t_end, wall;
+    double err_final, sigma_final; /* at the end of the run */
     int gps_fixes;
     long tan_fixes;
 } nav_result;
@@ -115,6 +116,13 @@ static int fly(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc_nav_mode 
     }
     out->wall = bench_now() - t0;
     out->t_end = (double)n * 0.01;
+    if (steps_only <= 0) { /* the last row: the end of the run */
+        gnc_report r;
+        gnc_pilot_report(&pilot, &s[0], &r);
+        out->err_final = hypot(r.nav[0] - s[0].pos[0], r.nav[1] - s[0].pos[1]);
+        out->sigma_final =
+            sqrt(0.5 * (r.nav_sigma[0] * r.nav_sigma[0] + r.nav_sigma[1] * r.nav_sigma[1]));
+    }
     for (int k = next; k < NAV_SAMPLES; k++)
         out->err[k] = out->sigma[k] = NAN; /* the mission ended before */
     out->gps_fixes = (int)pilot.nav.gps_fixes;
@@ -183,6 +191,28 @@ static void error_tables(const dyn_vehicle *v, wld_world *w, gnc_mission *m, int
         if (csv)
             fprintf(csv, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", j * 15, col[0][0],
                     col[0][1], col[1][0], col[1][1], col[1][2], col[2][0], col[2][1], col[2][2]);
+    }
+    {
+        double col[3][4];
+        for (int k = 0; k < 3; k++) {
+            double e[NAV_MAX_SEEDS], sg[NAV_MAX_SEEDS], te[NAV_MAX_SEEDS];
+            for (int sd = 0; sd < seeds; sd++) {
+                e[sd] = res[k][sd].err_final;
+                sg[sd] = res[k][sd].sigma_final;
+                te[sd] = res[k][sd].t_end;
+            }
+            col[k][0] = median_of(e, seeds);
+            col[k][1] = max_of(e, seeds);
+            col[k][2] = median_of(sg, seeds);
+            col[k][3] = median_of(te, seeds) / 60.0;
+        }
+        printf("| end (%.0f / %.0f / %.0f min) | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | "
+               "%.1f |\n",
+               col[0][3], col[1][3], col[2][3], col[0][0], col[0][1], col[1][0], col[1][1],
+               col[1][2], col[2][0], col[2][1], col[2][2]);
+        if (csv)
+            fprintf(csv, "end,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", col[0][0], col[0][1],
+                    col[1][0], col[1][1], col[1][2], col[2][0], col[2][1], col[2][2]);
     }
     printf("\n| navigator | mean NEES (2 dof: 2 is consistent) | runs | mission s (median) | "
            "terrain updates (median) |\n|---|---:|---:|---:|---:|\n");

@@ -138,11 +138,13 @@ void gnc_sense(const dyn_state *s, const dyn_env *env, gnc_meas *m);
  * run is the same bits whatever the thread count and whatever else draws. */
 typedef struct gnc_rng {
     uint64_t s[4];
+    double spare; /* Box-Muller's second value */
+    int has_spare;
 } gnc_rng;
 void gnc_rng_seed(gnc_rng *r, uint64_t seed, uint64_t stream);
 uint64_t gnc_rng_next(gnc_rng *r);
 double gnc_rng_uniform(gnc_rng *r); /* [0, 1) */
-double gnc_rng_normal(gnc_rng *r);  /* N(0, 1) (Box-Muller, one value per call) */
+double gnc_rng_normal(gnc_rng *r);  /* N(0, 1) (Box-Muller, both values used) */
 
 typedef enum gnc_sensor_id {
     GNC_SENSOR_DEPTH,     /* pressure depth, m */
@@ -230,6 +232,7 @@ typedef struct gnc_nav {
     /* dvl and tan (gnc_navfilter.c): the Kalman filter's state X = (x, y,
      * current north, current east, compass bias) and covariance P. */
     double X[5], P[5][5];
+    double start[3];     /* the known start it began from (gnc_nav_init) */
     double q_current;    /* the current's random walk the filter assumes, (m/s)^2 / s */
     const gnc_sensor_config *sens; /* the models the filter is tuned to */
     double sigma_xy[2];  /* 1-sigma of x and y of the estimate given out, m */

@@ -61,6 +61,7 @@ void gnc_nav_init(gnc_nav *n, gnc_nav_mode mode, const double pos[3], const doub
     memset(n, 0, sizeof *n);
     n->mode = mode;
     memcpy(n->pos, pos, sizeof n->pos);
+    memcpy(n->start, pos, sizeof n->start);
     if (current)
         memcpy(n->current, current, sizeof n->current);
     n->drift_rate = DR_VAR_PER_M;

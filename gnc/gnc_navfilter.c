@@ -55,8 +55,8 @@ int gnc_nav_filter_init(gnc_nav *n, const gnc_nav_config *c, const gnc_sensor_co
     n->sens = sens;
     memset(n->X, 0, sizeof n->X);
     memset(n->P, 0, sizeof n->P);
-    n->X[0] = n->pos[0];
-    n->X[1] = n->pos[1];
+    n->X[0] = n->start[0];
+    n->X[1] = n->start[1];
     n->X[2] = n->current[0];
     n->X[3] = n->current[1];
     const double s0 = sens->perfect ? 0.0 : c->init_sigma;
@@ -267,19 +267,21 @@ void gnc_nav_filter_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env)
         }
     }
     const gnc_noise_model *dv = &n->sens->m[GNC_SENSOR_DVL];
-    /* Bottom lock: ground minus water track is the current, seen through
-     * the biased compass: z = Rz(b) c. */
+    /* Bottom lock: ground minus water track is the current. It is seen
+     * through the compass's bias (Rz(b) c), but that rotation, |c| b, is far
+     * below the tracks' noise, and letting the measurement inform b would
+     * make the filter explain every turn of a tidal current by a compass
+     * bias: the difference is turned by the estimated bias and measures c
+     * alone. */
     if (lock && (m->fresh & (1u << GNC_SENSOR_DVL))) {
         double wg[2], ww[2];
         world_h(m, m->dvl_ground, wg);
         world_h(m, m->dvl_water, ww);
-        const double z[2] = {wg[0] - ww[0], wg[1] - ww[1]};
-        const double cn = n->X[2], ce = n->X[3];
-        const double hz[2] = {cb * cn - sb * ce, sb * cn + cb * ce};
-        double H[2][NX] = {{0, 0, cb, -sb, -sb * cn - cb * ce},
-                                 {0, 0, sb, cb, cb * cn - sb * ce}};
+        const double dx = wg[0] - ww[0], dy = wg[1] - ww[1];
+        const double z[2] = {cb * dx + sb * dy, -sb * dx + cb * dy};
+        double H[2][NX] = {{0, 0, 1, 0, 0}, {0, 0, 0, 1, 0}};
         const double r = n->sens->perfect ? 1e-6 : sq(dv->white) + sq(dv->water) + 1e-8;
-        const double innov[2] = {z[0] - hz[0], z[1] - hz[1]};
+        const double innov[2] = {z[0] - n->X[2], z[1] - n->X[3]};
         update2(n, H, innov, r);
     }
     if (m->gps_valid && (m->fresh & (1u << GNC_SENSOR_GPS))) {

@@ -29,6 +29,8 @@ void gnc_rng_seed(gnc_rng *r, uint64_t seed, uint64_t stream)
     uint64_t x = seed ^ (stream * 0xd1342543de82ef95ull + 0x2545f4914f6cdd1dull);
     for (int i = 0; i < 4; i++)
         r->s[i] = splitmix64(&x);
+    r->spare = 0;
+    r->has_spare = 0;
 }
 
 static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
@@ -51,9 +53,16 @@ double gnc_rng_uniform(gnc_rng *r) { return (double)(gnc_rng_next(r) >> 11) * 0x
 
 double gnc_rng_normal(gnc_rng *r)
 {
+    if (r->has_spare) {
+        r->has_spare = 0;
+        return r->spare;
+    }
     /* u1 in (0, 1]: log never sees 0. */
     const double u1 = 1.0 - gnc_rng_uniform(r), u2 = gnc_rng_uniform(r);
-    return sqrt(-2.0 * log(u1)) * cos(2.0 * DYN_PI * u2);
+    const double rad = sqrt(-2.0 * log(u1)), a = 2.0 * DYN_PI * u2;
+    r->spare = rad * sin(a);
+    r->has_spare = 1;
+    return rad * cos(a);
 }
 
 /* ------------------------------------------------------------------------

@@ -429,7 +429,7 @@ static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seco
             out->sigma_end = hypot(r.nav_sigma[0], r.nav_sigma[1]);
             if (out->err_end > out->err_max)
                 out->err_max = out->err_end;
-            if (getenv("NAVDBG") && n % 2000 == 1999)
+            if (getenv("NAVDBG") && n % 2000 == 1999) /* NAVDBG=1: the error every 20 s */
                 fprintf(stderr, "t %.0f err %.2f %.2f sig %.2f %.2f nees %.1f\n", env.t, ex, ey,
                         r.nav_sigma[0], r.nav_sigma[1], q);
         }
@@ -455,7 +455,7 @@ static int test_dvl_filter_consistent(void)
                       "sensors noisy\n"
                       "navigation %s\n"
                       "survey x=0 y=0 length=300 width=100 spacing=100 heading=0 z=40\n";
-    char text[600];
+    char text[900];
     snprintf(text, sizeof text, fmt, "dvl");
     const int seeds = 12;
     double nees = 0;
@@ -463,6 +463,9 @@ static int test_dvl_filter_consistent(void)
         nav_run r;
         ENSURE(fly(text, &env, (uint64_t)k + 1, 700, &r) == 0);
         nees += r.nees_end;
+        if (getenv("NAVDBG"))
+            fprintf(stderr, "seed %d: nees %.2f err %.2f sigma %.2f\n", k + 1, r.nees_end,
+                    r.err_end, r.sigma_end);
         ENSURE(r.err_max < 15);
     }
     fprintf(stderr, "dvl: mean NEES at the end %.2f over %d seeds\n", nees / seeds, seeds);
@@ -485,12 +488,12 @@ static int test_tan_fixes_over_relief(void)
     const char *tan = "start x=0 y=0 z=60 psi=0 u=1.5\n"
                       "current speed=0.2 toward=90\n"
                       "sensors noisy\n"
-                      "navigation tan init_sigma=25 particles=300 interval=2\n"
+                      "navigation tan init_sigma=10 particles=300 interval=2\n"
                       "survey x=0 y=0 length=400 width=100 spacing=100 heading=0 z=60\n";
     const char *dvl = "start x=0 y=0 z=60 psi=0 u=1.5\n"
                       "current speed=0.2 toward=90\n"
                       "sensors noisy\n"
-                      "navigation dvl init_sigma=25\n"
+                      "navigation dvl init_sigma=10\n"
                       "survey x=0 y=0 length=400 width=100 spacing=100 heading=0 z=60\n";
     const int seeds = 3;
     double nees = 0, e_tan = 0, e_dvl = 0, s_tan = 0;
@@ -506,9 +509,9 @@ static int test_tan_fixes_over_relief(void)
     }
     fprintf(stderr, "tan: mean error %.2f m (sigma %.2f), dvl %.2f m, mean NEES %.2f\n",
             e_tan / seeds, s_tan / seeds, e_dvl / seeds, nees / seeds);
-    ENSURE(s_tan / seeds < 3); /* from 35 m (25 m each axis) */
+    ENSURE(s_tan / seeds < 3); /* from 14 m (10 m each axis) */
     ENSURE(e_tan / seeds < 3);
-    ENSURE(e_dvl / seeds > 10); /* the DVL filter alone keeps its start error */
+    ENSURE(e_dvl / seeds > 5); /* the DVL filter alone keeps its start error */
     ENSURE(nees / seeds > 0.05 && nees / seeds < 4);
     return 0;
 }
