@@ -69,6 +69,11 @@ set_tests_properties(gnc_fleet PROPERTIES LABELS "threads")
 add_test(NAME mission_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mission.sh
   $<TARGET_FILE:auvsim>)
 set_tests_properties(mission_cli PROPERTIES LABELS "cli")
+# Issue 12's navigation through the command line: noisy sensors and the
+# tan filter bit-identical at every worker count and per seed.
+add_test(NAME nav_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_nav.sh
+  $<TARGET_FILE:auvsim>)
+set_tests_properties(nav_cli PROPERTIES LABELS "cli")
 
 # Dynamic constraints (docs/constraints.md): surface, pool, sea floor.
 add_test(NAME constraints COMMAND auvsim_tests constraints)

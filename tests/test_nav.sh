@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# Issue 12's navigation half as a user meets it through `auvsim mission`:
+# noisy sensors, the tan filter and a changing current give the same CSV at
+# every worker count and for the same --seed (another seed, another run);
+# the issue 12 columns; GPS only at the surface; exact sensors by default;
+# bad items are file:line errors with nothing written.
+# Usage: test_nav.sh AUVSIM_BINARY
+set -u
+AUVSIM=$1
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+expect() {
+  local want=$1 desc=$2
+  shift 3
+  "$@" >"$T/out" 2>"$T/err"
+  local rc=$?
+  if [ "$rc" = "$want" ]; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL: $desc: exit $rc, wanted $want"; sed 's/^/  stderr: /' "$T/err" | head -5
+  fi
+}
+grep_in() {
+  if grep -qE -- "$2" "$T/$1"; then pass=$((pass + 1)); else
+    fail=$((fail + 1)); echo "FAIL: $3: /$2/ not in $1"; sed 's/^/  /' "$T/$1" | head -5
+  fi
+}
+ok() { if eval "$1"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $2"; fi; }
+# column $2 of CSV row $3 of file $1 (1-based, header included)
+col() { sed -n "${3}p" "$1" | cut -d, -f"$2"; }
+
+cat >"$T/tan.mission" <<'M'
+name tan over the canyon head
+start x=1800 y=2400 z=40 psi=45 u=1.5
+current speed=0.15 toward=60
+current_tide speed=0.1 toward=150 period=600
+current_jet x=2500 y=3000 heading=255 width=400 speed=0.2
+current_depth z=0 scale=1
+current_depth z=300 scale=0.5
+sensors noisy
+sensor dvl dropout=0.1
+navigation tan particles=100 interval=2
+goto x=2100 y=2700 altitude=30
+goto x=2100 y=2900 altitude=30
+M
+expect 0 "check the tan mission" -- "$AUVSIM" mission check "$T/tan.mission"
+grep_in out "navigation tan" "check names the navigation"
+expect 0 "fly it, serial" -- "$AUVSIM" mission run "$T/tan.mission" --csv "$T/t0.csv" --seed 7 --workers 0
+grep_in out "navigation tan" "the summary names the navigation"
+for w in 2 auto; do
+  expect 0 "fly it, workers $w" -- "$AUVSIM" mission run "$T/tan.mission" --csv "$T/t$w.csv" --seed 7 --workers $w
+  ok 'cmp -s "$T/t0.csv" "$T/t$w.csv"' "the same CSV with --workers $w"
+done
+expect 0 "another seed" -- "$AUVSIM" mission run "$T/tan.mission" --csv "$T/t8.csv" --seed 8 --workers 0
+ok '! cmp -s "$T/t0.csv" "$T/t8.csv"' "another seed, other noise"
+# the columns: sigma positive, bottom lock over the canyon head at 30 m,
+# the current changing along the way (the field), sensors noisy
+ok '[ "$(col "$T/t0.csv" 28 100 | cut -c1)" != "-" ] && [ -n "$(col "$T/t0.csv" 28 100)" ]' "nav_sigma_x given"
+ok '[ "$(col "$T/t0.csv" 37 1000)" = 1 ]' "dvl_lock over the floor at 30 m"
+ok '[ "$(col "$T/t0.csv" 32 2)" != "$(col "$T/t0.csv" 32 2000)" ]' "the current changes"
+ok 'awk -F, "NR > 2 { d = \$35 - \$4; if (d < 0) d = -d; if (d > m) m = d } END { exit !(m > 0.03) }" "$T/t0.csv"' "meas_depth is noisy"
+ok '[ -z "$(col "$T/t0.csv" 42 1000)" ]' "no GPS at 30 m depth"
+
+# Exact sensors by default: the depth gauge reads the depth.
+cat >"$T/plain.mission" <<'M'
+start x=0 y=0 z=10 u=1.5
+goto x=150 y=0 z=12
+M
+expect 0 "a mission without sensor items" -- "$AUVSIM" mission run "$T/plain.mission" --world sea --csv "$T/p.csv"
+# (the gauge is read at the pilot's update, which is the previous row's state)
+ok 'awk -F, "NR > 2 && \$35 != z { bad++ } { z = \$4 } END { exit bad > 0 }" "$T/p.csv"' "meas_depth = z: exact by default"
+
+# GPS at the surface only: fixes while on top, none once dived.
+cat >"$T/gps.mission" <<'M'
+start x=0 y=0 z=0 u=1.5
+sensors noisy
+navigation dvl init_sigma=20
+goto x=100 y=0 z=0
+goto x=300 y=0 z=20
+M
+expect 0 "fly from the surface" -- "$AUVSIM" mission run "$T/gps.mission" --world sea --csv "$T/g.csv" --seed 3
+ok '[ -n "$(col "$T/g.csv" 42 30)" ]' "a GPS position at the surface"
+ok '[ -z "$(col "$T/g.csv" 42 "$(wc -l <"$T/g.csv")")" ]' "none at 20 m"
+ok 'awk -F, "NR == 600 { exit !(\$28 < 5) }" "$T/g.csv"' "the fixes shrank sigma from 20 m"
+
+# Bad items: file:line, exit 1, nothing written.
+printf 'start x=0\nsensor sonar white=1\ngoto x=1 y=1 z=1\n' >"$T/bad1.mission"
+expect 1 "an unknown sensor" -- "$AUVSIM" mission run "$T/bad1.mission" --csv "$T/bad.csv"
+grep_in err "bad1.mission:2: sensor: unknown sensor 'sonar'" "file:line: message"
+ok '[ ! -e "$T/bad.csv" ]' "a bad mission leaves no CSV"
+printf 'start x=0\ncurrent_depth z=10 scale=1\ncurrent_depth z=5 scale=1\ngoto x=1 y=1 z=1\n' >"$T/bad2.mission"
+expect 1 "a depth profile out of order" -- "$AUVSIM" mission check "$T/bad2.mission"
+grep_in err "bad2.mission:3: current_depth: z=5 m must be deeper" "file:line: message"
+printf 'start x=0\nnavigation dvl particles=9\ngoto x=1 y=1 z=1\n' >"$T/bad3.mission"
+expect 1 "a tan key on dvl" -- "$AUVSIM" mission check "$T/bad3.mission"
+grep_in err "bad3.mission:2: navigation dvl: particles= is for tan" "file:line: message"
+expect 2 "a bad --navigation" -- "$AUVSIM" mission run "$T/plain.mission" --navigation kalman
+expect 0 "--navigation dvl" -- "$AUVSIM" mission check "$T/plain.mission" --navigation dvl
+
+echo "test_nav: $pass passed, $fail failed"
+[ "$fail" = 0 ]
