@@ -185,9 +185,17 @@ static void error_tables(const dyn_vehicle *v, wld_world *w, gnc_mission *m, int
         }
         if (isnan(col[0][0]) && isnan(col[1][0]) && isnan(col[2][0]))
             continue;
-        printf("| %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", j * 15,
-               col[0][0], col[0][1], col[1][0], col[1][1], col[1][2], col[2][0], col[2][1],
-               col[2][2]);
+        char cell[3][3][16];
+        for (int k = 0; k < 3; k++)
+            for (int q = 0; q < 3; q++) {
+                if (isnan(col[k][q])) /* that run had ended: the end row has it */
+                    snprintf(cell[k][q], sizeof cell[k][q], "-");
+                else
+                    snprintf(cell[k][q], sizeof cell[k][q], "%.1f", col[k][q]);
+            }
+        printf("| %d | %s | %s | %s | %s | %s | %s | %s | %s |\n", j * 15, cell[0][0],
+               cell[0][1], cell[1][0], cell[1][1], cell[1][2], cell[2][0], cell[2][1],
+               cell[2][2]);
         if (csv)
             fprintf(csv, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", j * 15, col[0][0],
                     col[0][1], col[1][0], col[1][1], col[1][2], col[2][0], col[2][1], col[2][2]);

@@ -205,10 +205,11 @@ void gnc_sensors_init(gnc_sensors *z, const gnc_sensor_config *c, uint64_t seed,
 void gnc_sensors_sample(gnc_sensors *z, double t, double t_env, const dyn_state *s,
                         const dyn_env *env, gnc_meas *m);
 /* The slant range from pos along unit direction d (world) to env's floor,
- * within max_range; 0 when none (a footprint by fixed-point iteration: exact
- * where the floor's slope along the beam is less than the beam's). */
+ * within max_range; 0 when none. The footprint by fixed-point iteration
+ * from the guess r0 (0: straight below): it converges where the floor's
+ * slope along the beam is less than the beam's, to 5 mm or `iterations`. */
 double gnc_floor_range(const dyn_env *env, const double pos[3], const double d[3],
-                       double max_range, int iterations);
+                       double max_range, double r0, int iterations);
 
 typedef enum gnc_nav_mode {
     GNC_NAV_DEAD_RECKONING, /* heading and speed through the water (+ known current) */

@@ -418,14 +418,17 @@ static void tan_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env)
         }
     if (k == 0 || !env)
         return;
-    /* l: each particle's log-likelihood of the ranges, relative to the best. */
+    /* l: each particle's log-likelihood of the ranges, relative to the best.
+     * The predicted footprints iterate from the measured range: for the
+     * particles that matter (near the truth) two floor queries converge. */
     double *l = t->tmp;
     double lmax = -INFINITY;
     for (int i = 0; i < N; i++) {
         const double p[3] = {t->x[i], t->y[i], m->depth};
         double li = 0;
         for (int j = 0; j < k; j++)
-            li += range_loglik(meas[j], gnc_floor_range(env, p, dirs[j], 1.5 * maxr[j], 3), var[j]);
+            li += range_loglik(
+                meas[j], gnc_floor_range(env, p, dirs[j], 1.5 * maxr[j], meas[j], 2), var[j]);
         l[i] = li;
         if (li > lmax)
             lmax = li;

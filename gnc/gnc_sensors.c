@@ -162,11 +162,11 @@ static double noisy(gnc_sensors *z, gnc_sensor_id id, int axis, double x)
 }
 
 double gnc_floor_range(const dyn_env *env, const double pos[3], const double d[3],
-                       double max_range, int iterations)
+                       double max_range, double r0, int iterations)
 {
     if (!env || d[2] <= 0.05)
         return 0;
-    double r = 0;
+    double r = r0 > 0 ? r0 : 0;
     for (int k = 0; k < iterations; k++) {
         double depth = 0, n[3];
         int mat, have = 0;
@@ -234,7 +234,7 @@ static int beam_ranges(const dyn_env *env, const dyn_state *s, double R[3][3],
         double db[3], dw[3];
         beam_dir(b, db);
         rotate(R, db, dw);
-        out[b] = gnc_floor_range(env, s->pos, dw, range, 8);
+        out[b] = gnc_floor_range(env, s->pos, dw, range, 0, 8);
         seen += out[b] > 0;
     }
     return seen >= 3;
@@ -244,7 +244,7 @@ static double altimeter_range(const dyn_env *env, const dyn_state *s, double R[3
                               double range)
 {
     const double dz[3] = {R[0][2], R[1][2], R[2][2]};
-    return gnc_floor_range(env, s->pos, dz, range, 8);
+    return gnc_floor_range(env, s->pos, dz, range, 0, 8);
 }
 
 /* `sensors perfect`: gnc_sense's exact values at every update (what the
