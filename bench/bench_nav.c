@@ -20,6 +20,16 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
+
+/* This thread's CPU time: the serial fleet steps on it, and under load
+ * (other jobs on the machine) it counts the work, not the waiting. */
+static double cpu_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
 
 static const char SURVEY[] =
     "name bench nav: 2 h survey over the canyon head, current unknown\n"
@@ -42,7 +52,7 @@ typedef struct nav_result {
     double sigma[NAV_SAMPLES]; /* the navigator's 1-sigma (rms of x and y), m */
     double nees_sum;           /* sum of (e' P^-1 e) over the 10 Hz rows, diagonal P */
     long nees_n;
-    double t_end, wall;
+    double t_end, wall, cpu;
     double err_final, sigma_final; /* at the end of the run */
     int gps_fixes;
     long tan_fixes;
@@ -83,7 +93,7 @@ static int fly(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc_nav_mode 
     s[0] = m->start;
     eng_fleet_commands(f)[0] = m->start_cmd;
     const long nmax = steps_only > 0 ? steps_only : lround(cap_s / 0.01);
-    const double t0 = bench_now();
+    const double t0 = bench_now(), c0 = cpu_now();
     long n = 0;
     int next = 0;
     for (; n <= nmax; n++) {
@@ -115,6 +125,7 @@ static int fly(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc_nav_mode 
             ;
     }
     out->wall = bench_now() - t0;
+    out->cpu = cpu_now() - c0;
     out->t_end = (double)n * 0.01;
     if (steps_only <= 0) { /* the last row: the end of the run */
         gnc_report r;
@@ -243,37 +254,48 @@ static void error_tables(const dyn_vehicle *v, wld_world *w, gnc_mission *m, int
 static void cost_table(const dyn_vehicle *v, wld_world *w, gnc_mission *m, int quick, FILE *csv)
 {
     const long steps = quick ? 3000 : 30000;
-    const int rounds = quick ? 3 : 9;
-    double ra[16], rb[16], rc[16], ratio_a[16], ratio_c[16];
+    const int rounds = quick ? 3 : 11;
+    /* per round: CPU and wall seconds per step of B, A, C; the ratios */
+    double cb[16], ca[16], cc[16], wb[16], wa[16], wc[16], qa[16], qc[16], qaw[16], qcw[16];
     nav_result r;
     for (int k = 0; k < rounds; k++) {
         m->sensors.perfect = 1;
         fly(v, w, m, GNC_NAV_DEAD_RECKONING, 1, 0, steps, &r);
-        rb[k] = r.wall > 0 ? (double)steps / r.wall : 0;
+        cb[k] = r.cpu / steps;
+        wb[k] = r.wall / steps;
         m->sensors.perfect = 0;
         fly(v, w, m, GNC_NAV_DEAD_RECKONING, 1, 0, steps, &r);
-        ra[k] = r.wall > 0 ? (double)steps / r.wall : 0;
+        ca[k] = r.cpu / steps;
+        wa[k] = r.wall / steps;
         fly(v, w, m, GNC_NAV_TAN, 1, 0, steps, &r);
-        rc[k] = r.wall > 0 ? (double)steps / r.wall : 0;
-        ratio_a[k] = ra[k] > 0 ? rb[k] / ra[k] : 0;
-        ratio_c[k] = rc[k] > 0 ? rb[k] / rc[k] : 0;
+        cc[k] = r.cpu / steps;
+        wc[k] = r.wall / steps;
+        qa[k] = ca[k] / cb[k];
+        qc[k] = cc[k] / cb[k];
+        qaw[k] = wa[k] / wb[k];
+        qcw[k] = wc[k] / wb[k];
     }
-    const double mb = bench_median(rb, rounds), ma = bench_median(ra, rounds),
-                 mc = bench_median(rc, rounds);
-    const double qa = bench_median(ratio_a, rounds), qc = bench_median(ratio_c, rounds);
+    const double mb = bench_median(cb, rounds), ma = bench_median(ca, rounds),
+                 mc = bench_median(cc, rounds);
+    const double ra = bench_median(qa, rounds), rc = bench_median(qc, rounds);
+    const double raw = bench_median(qaw, rounds), rcw = bench_median(qcw, rounds);
     printf("\n## What the sensors and the filters cost: one vehicle in the bay, serial fleet "
            "step, rk4 0.01 s, pilot at 10 Hz\n(B: exact sensors, dead reckoning; A: noisy "
            "sensors, dead reckoning; C: noisy sensors, tan filter (%d particles every %g s); %d "
-           "interleaved rounds B A C of %ld steps)\n",
+           "interleaved rounds B A C of %ld steps; this thread's CPU time per step, and the wall "
+           "clock's ratio beside it)\n",
            m->navcfg.particles, m->navcfg.tan_interval, rounds, steps);
-    printf("| run | steps/s (median) | time / B (median) | min | max |\n|---|---:|---:|---:|---:|\n");
-    printf("| B exact sensors | %.0f | 1 | | |\n", mb);
-    printf("| A noisy sensors | %.0f | %.3f | %.3f | %.3f |\n", ma, qa, ratio_a[0],
-           ratio_a[rounds - 1]);
-    printf("| C noisy + tan | %.0f | %.3f | %.3f | %.3f |\n", mc, qc, ratio_c[0],
-           ratio_c[rounds - 1]);
+    printf("| run | CPU us / step (median) | CPU time / B (median) | min | max | wall time / B "
+           "(median) |\n|---|---:|---:|---:|---:|---:|\n");
+    printf("| B exact sensors | %.3f | 1 | | | 1 |\n", mb * 1e6);
+    printf("| A noisy sensors | %.3f | %.3f | %.3f | %.3f | %.3f |\n", ma * 1e6, ra, qa[0],
+           qa[rounds - 1], raw);
+    printf("| C noisy + tan | %.3f | %.3f | %.3f | %.3f | %.3f |\n", mc * 1e6, rc, qc[0],
+           qc[rounds - 1], rcw);
     if (csv)
-        fprintf(csv, "cost_b_steps_per_s,%.0f\ncost_a_ratio,%.4f\ncost_c_ratio,%.4f\n", mb, qa, qc);
+        fprintf(csv, "cost_b_cpu_us,%.4f\ncost_a_ratio_cpu,%.4f\ncost_c_ratio_cpu,%.4f\n"
+                     "cost_a_ratio_wall,%.4f\ncost_c_ratio_wall,%.4f\n",
+                mb * 1e6, ra, rc, raw, rcw);
 }
 
 int bench_nav(const bench_opts *o)

@@ -8,11 +8,12 @@
  *     force), speed (rpm from the surge equation). Gains and sliding surfaces
  *     are derived from the vehicle's coefficients at the commanded speed
  *     (gnc_design_make). A PID autopilot beside it, selectable.
- *   - Navigator (VIII.B.2): its own position estimate, truth or dead
+ *   - Navigator (VIII.B.2): its own position estimate, truth, dead
  *     reckoning (heading and speed through the water, plus the current when
- *     the mission says it is known), with a variance and a fix interface
- *     (gnc_nav_fix) for the sensor fusion of later work. The autopilot
- *     steers on the estimate, never on the truth.
+ *     the mission says it is known), or (issue 12) a Kalman filter on the
+ *     DVL with GPS fixes at the surface and terrain-aided fixes by a
+ *     particle filter, on sensors with noise models. The autopilot steers on
+ *     the estimate, never on the truth.
  *   - Guidance: line-of-sight path following of straight legs with integral
  *     drift compensation, depth or altitude per leg, time on top, loiter
  *     circles, surfacing.
@@ -103,9 +104,8 @@ double gnc_trim_rpm(double u);
  * Measurements and the navigator
  * ---------------------------------------------------------------------- */
 
-/* What the vehicle's sensors give the navigator and the autopilot. Today
- * these are exact (gnc_sense); noise models, dropouts and fixes are later
- * work (issue 12) and enter here and through gnc_nav_fix. */
+/* What the vehicle's sensors give the navigator and the autopilot: exact
+ * (gnc_sense, `sensors perfect`) or noisy (gnc_sensors_sample). */
 typedef struct gnc_meas {
     double phi, theta, psi; /* attitude (compass, inclinometers), rad */
     double nu[6];           /* velocity through the water (u v w, p q r) */
@@ -126,7 +126,7 @@ typedef struct gnc_meas {
 } gnc_meas;
 
 /* Exact measurements of the true state s in env (the floor by env->floor,
- * or the pool's). */
+ * or the pool's): attitude, rates, water speeds, depth, altitude. */
 void gnc_sense(const dyn_state *s, const dyn_env *env, gnc_meas *m);
 
 /* ------------------------------------------------------------------------

@@ -3,7 +3,7 @@
  * navigator get from the true state, and the navigator's own estimate of
  * the position (truth, or dead reckoning from heading and speed through the
  * water plus the current it is told of), with a variance that a fix
- * shrinks (the interface the sensor fusion of later work uses). */
+ * shrinks. The filters of issue 12 (dvl, tan) are in gnc_navfilter.c. */
 #include "gnc.h"
 
 #include <math.h>
@@ -12,8 +12,8 @@
 /* Dead reckoning's error growth: a 1 % of distance run (1 sigma) drift,
  * as a variance per metre: (0.01 d)^2 grows like d^2; kept linear in d
  * (a random walk of 0.1 m^2 per metre) so that the Kalman update stays
- * scalar. Stated in docs/autonomy.md; the sensor models of issue 12
- * replace it. */
+ * scalar. Stated in docs/autonomy.md; the dvl and tan filters
+ * (gnc_navfilter.c) carry a covariance from the sensors' models instead. */
 #define DR_VAR_PER_M 0.1
 
 void gnc_sense(const dyn_state *s, const dyn_env *env, gnc_meas *m)
