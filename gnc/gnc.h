@@ -347,7 +347,12 @@ void gnc_current_eval(const gnc_current_field *f, double t, const double pos[3],
 /* dyn_current_fn for env->current_fn (ctx: a gnc_current_field). */
 void gnc_current_fn(void *ctx, double t, const double pos[3], double out[3]);
 
-typedef enum gnc_step_kind { GNC_STEP_GOTO, GNC_STEP_LOITER, GNC_STEP_SURFACE } gnc_step_kind;
+typedef enum gnc_step_kind {
+    GNC_STEP_GOTO,
+    GNC_STEP_LOITER,
+    GNC_STEP_SURFACE,
+    GNC_STEP_FIX, /* issue 12's gps_fix: rise, take GPS fixes for `seconds` at the surface, go on */
+} gnc_step_kind;
 
 /* One flown step: a mission item after expansion (a survey becomes its
  * gotos; speed, radius and limits are folded into each step). */
@@ -360,7 +365,7 @@ typedef struct gnc_step {
     double speed;          /* m/s through the water */
     double time;           /* time on top, s from the start; < 0 none */
     double radius;         /* acceptance radius, m */
-    double seconds, loiter_radius; /* loiter */
+    double seconds, loiter_radius; /* loiter; gps_fix: seconds at the surface */
     double min_altitude, max_depth, max_time; /* limits in force (< 0: none) */
 } gnc_step;
 
@@ -450,6 +455,8 @@ typedef struct gnc_pilot {
     long events_dropped;
     long updates;
     gnc_sensors sensors; /* issue 12: the vehicle's sensors (seeded by gnc_pilot_seed) */
+    double fix_since;    /* gps_fix: when the surface was reached (< 0: not yet) */
+    long fix_count0;     /* gps_fix: the navigator's GPS fixes when the item began */
 } gnc_pilot;
 
 /* Seed the pilot's sensors and navigation filter from the run's seed and

@@ -388,6 +388,20 @@ static int item_loiter(parse_ctx *c, word *w, int n)
     return push_step(c, &s);
 }
 
+/* issue 12: gps_fix [seconds=T]: surface for GPS fixes, then go on. */
+static int item_gps_fix(parse_ctx *c, word *w, int n)
+{
+    kv keys[] = {{"seconds", 0, 0}};
+    if (take_pairs(c, "gps_fix", w, n, keys, 1) != 0)
+        return -1;
+    if (keys[0].have && positive(c, "gps_fix", "seconds", keys[0].val) != 0)
+        return -1;
+    gnc_step s = step_base(c, GNC_STEP_FIX);
+    s.seconds = keys[0].have ? keys[0].val : 60.0;
+    c->m->planned_s += 2 * c->z / 0.3 + s.seconds;
+    return push_step(c, &s);
+}
+
 static int item_word(parse_ctx *c, const char *item, word *w, int n, const char **out)
 {
     if (n != 2 || w[1].val)
@@ -402,7 +416,8 @@ static int parse_item(parse_ctx *c, word *w, int n)
     if (w[0].val)
         return fail(c, "'%s=%s': a line starts with an item name", w[0].key, w[0].val);
     const int flown = strcmp(it, "goto") == 0 || strcmp(it, "survey") == 0 ||
-                      strcmp(it, "loiter") == 0 || strcmp(it, "surface") == 0;
+                      strcmp(it, "loiter") == 0 || strcmp(it, "surface") == 0 ||
+                      strcmp(it, "gps_fix") == 0;
     if (strcmp(it, "start") == 0)
         return item_start(c, w, n);
     if (!c->have_start)
@@ -425,6 +440,8 @@ static int parse_item(parse_ctx *c, word *w, int n)
         return item_survey(c, w, n);
     if (strcmp(it, "loiter") == 0)
         return item_loiter(c, w, n);
+    if (strcmp(it, "gps_fix") == 0)
+        return item_gps_fix(c, w, n);
     if (strcmp(it, "surface") == 0) {
         if (n != 1)
             return fail(c, "surface: takes no keys ('%s')", w[1].key);
@@ -453,7 +470,7 @@ static int parse_item(parse_ctx *c, word *w, int n)
         return 0;
     }
     return fail(c, "unknown item '%s' (name start current speed radius limits goto survey "
-                   "loiter surface navigation autopilot sensors sensor current_at "
+                   "loiter surface navigation autopilot sensors sensor gps_fix current_at "
                    "current_depth current_tide current_jet)",
                 it);
 }
@@ -538,7 +555,7 @@ int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_missio
     }
     if (m->step_count == 0) {
         snprintf(err->msg, sizeof err->msg,
-                 "%s:%d: nothing to fly (no goto, survey, loiter or surface)", path,
+                 "%s:%d: nothing to fly (no goto, survey, loiter, gps_fix or surface)", path,
                  c.line > 1 ? c.line - 1 : 1);
         gnc_mission_free(m);
         return -1;

@@ -207,6 +207,10 @@ static void begin_step(gnc_pilot *p, int idx, double t)
         p->have_line = 0; /* the circle is the path now; a surface after it has no line */
         push_event(p, t, "leg_begun", s->line, "loiter %g s on a %g m circle about %g %g",
                    s->seconds, s->loiter_radius, s->x1, s->y1);
+    } else if (s->kind == GNC_STEP_FIX) {
+        p->fix_since = -1;
+        p->fix_count0 = p->nav.gps_fixes;
+        push_event(p, t, "leg_begun", s->line, "gps fix: %g s at the surface", s->seconds);
     } else {
         push_event(p, t, "leg_begun", s->line, "surface");
     }
@@ -351,6 +355,28 @@ static int guide_surface(gnc_pilot *p, double t, int line)
     return 0;
 }
 
+/* gps_fix (issue 12): rise as for surfacing, hold the heading at the
+ * surface with way on for `seconds` (GPS fixes reach the navigator while the
+ * antenna is out of the water), then go on with the next item. */
+static void guide_fix(gnc_pilot *p, const gnc_step *s, double t)
+{
+    p->ref.z = 0;
+    p->ref.r = 0;
+    p->ref.theta_max = p->theta_surface;
+    p->ref.u = s->speed < 1.0 ? 1.0 : s->speed;
+    if (p->meas.depth >= SURFACED_DEPTH && p->fix_since < 0)
+        return;
+    if (p->fix_since < 0)
+        p->fix_since = t;
+    if (t - p->fix_since >= s->seconds) {
+        push_event(p, t, "waypoint_reached", s->line,
+                   "gps fix: %ld fixes in %g s at the surface, navigation sigma %.1f m",
+                   p->nav.gps_fixes - p->fix_count0, s->seconds,
+                   hypot(p->nav.sigma_xy[0], p->nav.sigma_xy[1]));
+        next_step(p, t);
+    }
+}
+
 static void abort_mission(gnc_pilot *p, double t, int line, const char *reason)
 {
     snprintf(p->abort_reason, sizeof p->abort_reason, "%s", reason);
@@ -413,6 +439,8 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
             guide_goto(p, st, t, h);
         else if (st->kind == GNC_STEP_LOITER)
             guide_loiter(p, st, t);
+        else if (st->kind == GNC_STEP_FIX)
+            guide_fix(p, st, t);
         if (p->phase == GNC_PHASE_RUNNING && (st = cur(p))->kind == GNC_STEP_SURFACE &&
             guide_surface(p, t, st->line))
             finish(p, t, "mission complete: surfaced");

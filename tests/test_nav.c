@@ -579,6 +579,9 @@ static int test_nav_mission_errors(void)
         {"start\ncurrent_jet x=0 y=0 heading=0 width=0 speed=1\n", "m:2: current_jet: width=0"},
         {"start\ncurrent_jet x=0 y=0 heading=0 width=9 speed=1 phase=3\n",
          "m:2: current_jet: phase= needs period="},
+        {"start\ngps_fix seconds=-1\n", "m:2: gps_fix: seconds=-1 must be positive"},
+        {"start\ngps_fix time=3\n", "m:2: gps_fix: unknown key 'time'"},
+        {"start\nsurface\ngps_fix\n", "m:3: gps_fix: after surface"},
         {"start\ncurrent_jet x=0 y=0 heading=0 width=9 speed=1 wide\n",
          "m:2: current_jet: 'wide' is not key=value"},
     };

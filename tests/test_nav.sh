@@ -83,6 +83,27 @@ ok '[ -n "$(col "$T/g.csv" 42 30)" ]' "a GPS position at the surface"
 ok '[ -z "$(col "$T/g.csv" 42 "$(wc -l <"$T/g.csv")")" ]' "none at 20 m"
 ok 'awk -F, "NR == 600 { exit !(\$28 < 5) }" "$T/g.csv"' "the fixes shrank sigma from 20 m"
 
+# gps_fix: up for GPS fixes in the middle of a mission, then on; the fixes
+# take out what the unknown current did to the estimate.
+cat >"$T/fix.mission" <<'M'
+start x=0 y=0 z=20 psi=0 u=1.5
+current speed=0.2 toward=90
+sensors noisy
+navigation dvl init_sigma=5
+goto x=600 y=0 z=20
+gps_fix seconds=60
+goto x=1200 y=0 z=20
+M
+expect 0 "a gps_fix mission" -- "$AUVSIM" mission run "$T/fix.mission" --world sea --csv "$T/f.csv" --events "$T/f.ev" --seed 2
+grep_in f.ev ",leg_begun,6,\"gps fix: 60 s at the surface\"" "the fix begins"
+grep_in f.ev ",waypoint_reached,6,\"gps fix: [1-9][0-9]* fixes" "fixes taken"
+grep_in f.ev ",waypoint_reached,7," "on to the next waypoint"
+# the navigation error: large before the fix (the current unknown), small just after
+ok 'awk -F, "NR > 1 && \$1 > 390 && \$1 < 396 { d = sqrt((\$24 - \$2)^2 + (\$25 - \$3)^2); if (d > a) a = d } NR > 1 && \$1 > 500 && \$1 < 505 { d = sqrt((\$24 - \$2)^2 + (\$25 - \$3)^2); if (d > b) b = d } END { exit !(a > 30 && b < 5) }" "$T/f.csv"' "the fix corrects the estimate"
+printf 'start x=0\ngps_fix seconds=0\n' >"$T/bad4.mission"
+expect 1 "gps_fix seconds=0" -- "$AUVSIM" mission check "$T/bad4.mission"
+grep_in err "bad4.mission:2: gps_fix: seconds=0 must be positive" "file:line: message"
+
 # Bad items: file:line, exit 1, nothing written.
 printf 'start x=0\nsensor sonar white=1\ngoto x=1 y=1 z=1\n' >"$T/bad1.mission"
 expect 1 "an unknown sensor" -- "$AUVSIM" mission run "$T/bad1.mission" --csv "$T/bad.csv"
