@@ -261,6 +261,10 @@ int gnc_nav_filter_init(gnc_nav *n, const gnc_nav_config *c, const gnc_sensor_co
 /* One update of the filter at the measurement's time (m->t) in env (its
  * floor is the chart the terrain updates match against). */
 void gnc_nav_filter_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env);
+/* tan: the particle cloud, for drawing (x, y world m; w weights summing to
+ * 1); returns the count, 0 (and NULLs) without a particle filter. The
+ * arrays belong to n and change at its next update. */
+int gnc_nav_particles(const gnc_nav *n, const double **x, const double **y, const double **w);
 void gnc_nav_free(gnc_nav *n);
 
 /* Start at the known initial position pos (the mission's start). */

@@ -104,6 +104,18 @@ int gnc_nav_filter_init(gnc_nav *n, const gnc_nav_config *c, const gnc_sensor_co
     return 0;
 }
 
+int gnc_nav_particles(const gnc_nav *n, const double **x, const double **y, const double **w)
+{
+    if (!n->tan) {
+        *x = *y = *w = NULL;
+        return 0;
+    }
+    *x = n->tan->x;
+    *y = n->tan->y;
+    *w = n->tan->w;
+    return n->tan->n;
+}
+
 void gnc_nav_free(gnc_nav *n)
 {
     if (n->tan) {

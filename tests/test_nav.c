@@ -379,6 +379,7 @@ static int test_current_field_in_dynamics(void)
 typedef struct nav_run {
     double nees_mean, nees_end, err_max, err_end, sigma_end;
     long gps, tan;
+    int particles; /* the cloud at the end, its weights summing to 1 */
 } nav_run;
 
 static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seconds, nav_run *out)
@@ -437,6 +438,13 @@ static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seco
     out->nees_mean = nn ? nees / (double)nn : 0;
     out->gps = p.nav.gps_fixes;
     out->tan = p.nav.tan_fixes;
+    const double *px, *py, *pw;
+    out->particles = gnc_nav_particles(&p.nav, &px, &py, &pw);
+    double wsum = 0;
+    for (int i = 0; i < out->particles; i++)
+        wsum += pw[i];
+    if (out->particles && fabs(wsum - 1) > 1e-9)
+        out->particles = -1;
     gnc_pilot_free(&p);
     gnc_mission_free(&m);
     return 0;
@@ -502,6 +510,7 @@ static int test_tan_fixes_over_relief(void)
         ENSURE(fly(tan, &env, (uint64_t)k + 1, 300, &a) == 0);
         ENSURE(fly(dvl, &env, (uint64_t)k + 1, 300, &b) == 0);
         ENSURE(a.tan > 100);
+        ENSURE(a.particles == 300);
         nees += a.nees_mean;
         e_tan += a.err_end;
         e_dvl += b.err_end;
