@@ -6,6 +6,9 @@ add_library(auvsim_gnc STATIC
   gnc_nav.c
   gnc_mission.c
   gnc_pilot.c
+  gnc_factors.c
+  gnc_sonar.c
+  gnc_replan.c
   gnc_response.c
   gnc_sensors.c
   gnc_navfilter.c

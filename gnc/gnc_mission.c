@@ -469,9 +469,13 @@ static int parse_item(parse_ctx *c, word *w, int n)
         c->m->law = law;
         return 0;
     }
+    /* Issue 12's items: obstacle, sonar, avoid, fault, emergency (gnc_factors.c). */
+    const int fr = gnc_factors_item(&c->m->fx, c->path, c->line, n, keys, vals, c->err);
+    if (fr <= 0)
+        return fr;
     return fail(c, "unknown item '%s' (name start current speed radius limits goto survey "
-                   "loiter surface navigation autopilot sensors sensor gps_fix current_at "
-                   "current_depth current_tide current_jet)",
+                   "loiter surface navigation autopilot obstacle sonar avoid fault emergency "
+                   "sensors sensor gps_fix current_at current_depth current_tide current_jet)",
                 it);
 }
 
@@ -511,6 +515,7 @@ int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_missio
     m->start = dyn_state_zero();
     m->nav = GNC_NAV_DEAD_RECKONING;
     m->law = GNC_LAW_SMC;
+    gnc_factors_defaults(&m->fx);
     gnc_sensor_defaults(&m->sensors);
     gnc_nav_config_defaults(&m->navcfg);
     parse_ctx c = {.path = path, .err = err, .m = m, .speed = 1.5, .radius = 10,

@@ -47,8 +47,9 @@ extern const test_case test_ui_pilot_cases[]; /* the window as a user tries it *
 extern const test_case test_ui_x11_cases[]; /* an X11 window: run under xvfb-run */
 extern const test_case test_constraints_cases[]; /* surface, pool, sea floor */
 extern const test_case test_gnc_cases[];         /* autopilot, navigator, missions */
-extern const test_case test_net_cases[];
-extern const test_case test_nav_cases[];         /* sensors, navigation filters, currents */         /* DIS: codec, geodesy, link (threads) */
+extern const test_case test_factors_cases[];     /* obstacles, sonar, faults, replanner */
+extern const test_case test_net_cases[];         /* DIS: codec, geodesy, link (threads) */
+extern const test_case test_nav_cases[];         /* sensors, navigation filters, currents */
 
 /* Directory holding the source tree (for vehicles/ and ../shared/data). */
 const char *test_source_dir(void);

@@ -26,8 +26,9 @@ grep_in() {
   fi
 }
 ok() { if eval "$1"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $2"; fi; }
-# column $2 of CSV row $3 of file $1 (1-based, header included)
-col() { sed -n "${3}p" "$1" | cut -d, -f"$2"; }
+# the index of column named $2 in CSV $1; column $2 (by name) of row $3 (1-based, header included)
+ci() { head -1 "$1" | tr , '\n' | grep -nx -- "$2" | cut -d: -f1; }
+col() { sed -n "${3}p" "$1" | cut -d, -f"$(ci "$1" "$2")"; }
 
 cat >"$T/tan.mission" <<'M'
 name tan over the canyon head
@@ -53,13 +54,15 @@ for w in 2 auto; do
 done
 expect 0 "another seed" -- "$AUVSIM" mission run "$T/tan.mission" --csv "$T/t8.csv" --seed 8 --workers 0
 ok '! cmp -s "$T/t0.csv" "$T/t8.csv"' "another seed, other noise"
+head -1 "$T/t0.csv" >"$T/hdr"
+grep_in hdr "^t,x,y,z,phi,theta,psi,u,v,w,p,q,r,rudder,stern,bow_port,bow_stbd,rpm,leg,psi_ref,z_ref,u_ref,xte,nav_x,nav_y,nav_z,altitude,.*nav_sigma_x,nav_sigma_y,nav_current_n,nav_current_e,current_n,current_e,current_down,meas_depth,meas_psi,dvl_lock,dvl_u,dvl_v,dvl_w,meas_altitude,gps_x,gps_y" "the contract's columns, then the navigation columns"
 # the columns: sigma positive, bottom lock over the canyon head at 30 m,
 # the current changing along the way (the field), sensors noisy
-ok '[ "$(col "$T/t0.csv" 28 100 | cut -c1)" != "-" ] && [ -n "$(col "$T/t0.csv" 28 100)" ]' "nav_sigma_x given"
-ok '[ "$(col "$T/t0.csv" 37 1000)" = 1 ]' "dvl_lock over the floor at 30 m"
-ok '[ "$(col "$T/t0.csv" 32 2)" != "$(col "$T/t0.csv" 32 2000)" ]' "the current changes"
-ok 'awk -F, "NR > 2 { d = \$35 - \$4; if (d < 0) d = -d; if (d > m) m = d } END { exit !(m > 0.03) }" "$T/t0.csv"' "meas_depth is noisy"
-ok '[ -z "$(col "$T/t0.csv" 42 1000)" ]' "no GPS at 30 m depth"
+ok '[ "$(col "$T/t0.csv" nav_sigma_x 100 | cut -c1)" != "-" ] && [ -n "$(col "$T/t0.csv" nav_sigma_x 100)" ]' "nav_sigma_x given"
+ok '[ "$(col "$T/t0.csv" dvl_lock 1000)" = 1 ]' "dvl_lock over the floor at 30 m"
+ok '[ "$(col "$T/t0.csv" current_n 2)" != "$(col "$T/t0.csv" current_n 2000)" ]' "the current changes"
+ok 'awk -F, -v c="$(ci "$T/t0.csv" meas_depth)" "NR > 2 { d = \$c - \$4; if (d < 0) d = -d; if (d > m) m = d } END { exit !(m > 0.03) }" "$T/t0.csv"' "meas_depth is noisy"
+ok '[ -z "$(col "$T/t0.csv" gps_x 1000)" ]' "no GPS at 30 m depth"
 
 # Exact sensors by default: the depth gauge reads the depth.
 cat >"$T/plain.mission" <<'M'
@@ -68,7 +71,7 @@ goto x=150 y=0 z=12
 M
 expect 0 "a mission without sensor items" -- "$AUVSIM" mission run "$T/plain.mission" --world sea --csv "$T/p.csv"
 # (the gauge is read at the pilot's update, which is the previous row's state)
-ok 'awk -F, "NR > 2 && \$35 != z { bad++ } { z = \$4 } END { exit bad > 0 }" "$T/p.csv"' "meas_depth = z: exact by default"
+ok 'awk -F, -v c="$(ci "$T/p.csv" meas_depth)" "NR > 2 && \$c != z { bad++ } { z = \$4 } END { exit bad > 0 }" "$T/p.csv"' "meas_depth = z: exact by default"
 
 # GPS at the surface only: fixes while on top, none once dived.
 cat >"$T/gps.mission" <<'M'
@@ -79,9 +82,9 @@ goto x=100 y=0 z=0
 goto x=300 y=0 z=20
 M
 expect 0 "fly from the surface" -- "$AUVSIM" mission run "$T/gps.mission" --world sea --csv "$T/g.csv" --seed 3
-ok '[ -n "$(col "$T/g.csv" 42 30)" ]' "a GPS position at the surface"
-ok '[ -z "$(col "$T/g.csv" 42 "$(wc -l <"$T/g.csv")")" ]' "none at 20 m"
-ok 'awk -F, "NR == 600 { exit !(\$28 < 5) }" "$T/g.csv"' "the fixes shrank sigma from 20 m"
+ok '[ -n "$(col "$T/g.csv" gps_x 30)" ]' "a GPS position at the surface"
+ok '[ -z "$(col "$T/g.csv" gps_x "$(wc -l <"$T/g.csv")")" ]' "none at 20 m"
+ok 'awk -F, -v c="$(ci "$T/g.csv" nav_sigma_x)" "NR == 600 { exit !(\$c < 5) }" "$T/g.csv"' "the fixes shrank sigma from 20 m"
 
 # gps_fix: up for GPS fixes in the middle of a mission, then on; the fixes
 # take out what the unknown current did to the estimate.
