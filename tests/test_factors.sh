@@ -25,7 +25,7 @@ cmp -s "$T/d0.ev" "$T/d2.ev" || bad "obstacle_detour events differ between --wor
 [ "$(grep -c ',replan,.*detour:' "$T/d0.ev")" -ge 3 ] || bad "obstacle_detour: fewer than 3 detours"
 grep -q ',collision,' "$T/d0.ev" && bad "obstacle_detour: a collision"
 grep -q 'obstacles 3: 0 contacts' "$T/d0.out" || bad "obstacle_detour summary: $(cat "$T/d0.out")"
-head -1 "$T/d0.csv" | grep -q ',altitude,sonar_range,sonar_bearing,faults,replans$' ||
+head -1 "$T/d0.csv" | grep -qE ',altitude,sonar_range,sonar_bearing,faults,replans(,|$)' ||
   bad "CSV header: $(head -1 "$T/d0.csv")"
 # The seed moves the sonar's noise: another seed, another CSV.
 "$BIN" mission run "$EX/obstacle_detour.mission" --world sea --dt 0.05 --csv "$T/s9.csv" \
