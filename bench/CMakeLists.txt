@@ -7,6 +7,7 @@ add_library(auvsim_bench STATIC
   bench_frames.c
   bench_worlds.c
   bench_gnc.c
+  bench_nav.c
   bench_sonar.c)
 add_library(auvsim::bench ALIAS auvsim_bench)
 target_include_directories(auvsim_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -28,6 +28,9 @@ int bench_engine(const bench_opts *o);
 int bench_worlds(const bench_opts *o);
 /* The autopilot's step responses and its cost per step (bench/bench_gnc.c). */
 int bench_gnc(const bench_opts *o);
+/* Navigation error in a 2-hour bay survey (dead reckoning, dvl, tan) and the
+ * sensors' cost (bench/bench_nav.c). */
+int bench_nav(const bench_opts *o);
 /* The forward-looking sonar's cost per step, interleaved (bench/bench_sonar.c). */
 int bench_sonar(const bench_opts *o);
 /* The frame-rate table of the thesis's Fig 4.6 (bench/bench_frames.c):

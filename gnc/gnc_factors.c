@@ -605,26 +605,26 @@ static void strike(gnc_pilot *p, int i, double t)
                  x->rpm_limit, 0.97 * x->rpm_limit * 0.012 * 2 * DYN_PI / 60);
         break;
     case GNC_FAULT_DEPTH_DROPOUT:
-        x->sensor.dropout |= GNC_SENSOR_DEPTH;
+        x->sensor.dropout |= GNC_DROP_DEPTH;
         x->held_depth = p->meas.depth;
         snprintf(what, sizeof what, "no pressure depth: depth dead-reckoned from attitude and "
                                     "speed; the mission cannot go on");
         fatal = 1;
         break;
     case GNC_FAULT_COMPASS_DROPOUT:
-        x->sensor.dropout |= GNC_SENSOR_COMPASS;
+        x->sensor.dropout |= GNC_DROP_COMPASS;
         x->held_psi = p->meas.psi;
         snprintf(what, sizeof what, "no compass: heading from the yaw-rate gyro; the mission "
                                     "cannot go on");
         fatal = 1;
         break;
     case GNC_FAULT_ALTIMETER_DROPOUT:
-        x->sensor.dropout |= GNC_SENSOR_ALTIMETER;
+        x->sensor.dropout |= GNC_DROP_ALTIMETER;
         snprintf(what, sizeof what, "no altimeter: altitude legs on the chart, min_altitude "
                                     "not checked");
         break;
     case GNC_FAULT_SONAR_DROPOUT:
-        x->sensor.dropout |= GNC_SENSOR_SONAR;
+        x->sensor.dropout |= GNC_DROP_SONAR;
         snprintf(what, sizeof what, "no sonar returns: obstacles unseen");
         break;
     case GNC_FAULT_DEPTH_DRIFT:
@@ -666,12 +666,12 @@ static void apply_sensor_faults(gnc_pilot *p, double t, double h)
     }
     m->depth += x->sensor.depth_bias;
     m->psi = atan2(sin(m->psi + x->sensor.heading_bias), cos(m->psi + x->sensor.heading_bias));
-    if (x->sensor.dropout & GNC_SENSOR_DEPTH) {
+    if (x->sensor.dropout & GNC_DROP_DEPTH) {
         const double zdot = m->R[2][0] * m->nu[0] + m->R[2][1] * m->nu[1] + m->R[2][2] * m->nu[2];
         x->held_depth += zdot * h;
         m->depth = x->held_depth;
     }
-    if (x->sensor.dropout & GNC_SENSOR_COMPASS) {
+    if (x->sensor.dropout & GNC_DROP_COMPASS) {
         /* psi_dot = (q sin phi + r cos phi) / cos theta */
         const double c = cos(m->theta);
         if (fabs(c) > 1e-3)
@@ -679,9 +679,9 @@ static void apply_sensor_faults(gnc_pilot *p, double t, double h)
         x->held_psi = atan2(sin(x->held_psi), cos(x->held_psi));
         m->psi = x->held_psi;
     }
-    if (x->sensor.dropout & GNC_SENSOR_ALTIMETER)
+    if (x->sensor.dropout & GNC_DROP_ALTIMETER)
         m->has_altitude = 0;
-    if (x->sensor.heading_bias != 0 || (x->sensor.dropout & GNC_SENSOR_COMPASS)) {
+    if (x->sensor.heading_bias != 0 || (x->sensor.dropout & GNC_DROP_COMPASS)) {
         /* The rotation the navigator uses follows the compass. */
         dyn_state q = dyn_state_zero();
         dyn_state_set_euler(&q, m->phi, m->theta, m->psi);
@@ -711,7 +711,7 @@ void gnc_fx_sense(gnc_pilot *p, const dyn_state *s, double t, double h)
         if (every < 1)
             every = 1;
         if ((p->updates - 1) % every == 0) {
-            if (x->sensor.dropout & GNC_SENSOR_SONAR) {
+            if (x->sensor.dropout & GNC_DROP_SONAR) {
                 x->sonar.count = 0;
                 x->sonar.nearest = -1;
                 x->sonar.t = t;

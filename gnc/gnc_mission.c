@@ -389,6 +389,20 @@ static int item_loiter(parse_ctx *c, word *w, int n)
     return push_step(c, &s);
 }
 
+/* issue 12: gps_fix [seconds=T]: surface for GPS fixes, then go on. */
+static int item_gps_fix(parse_ctx *c, word *w, int n)
+{
+    kv keys[] = {{"seconds", 0, 0}};
+    if (take_pairs(c, "gps_fix", w, n, keys, 1) != 0)
+        return -1;
+    if (keys[0].have && positive(c, "gps_fix", "seconds", keys[0].val) != 0)
+        return -1;
+    gnc_step s = step_base(c, GNC_STEP_FIX);
+    s.seconds = keys[0].have ? keys[0].val : 60.0;
+    c->m->planned_s += 2 * c->z / 0.3 + s.seconds;
+    return push_step(c, &s);
+}
+
 static int item_word(parse_ctx *c, const char *item, word *w, int n, const char **out)
 {
     if (n != 2 || w[1].val)
@@ -403,7 +417,8 @@ static int parse_item(parse_ctx *c, word *w, int n)
     if (w[0].val)
         return fail(c, "'%s=%s': a line starts with an item name", w[0].key, w[0].val);
     const int flown = strcmp(it, "goto") == 0 || strcmp(it, "survey") == 0 ||
-                      strcmp(it, "loiter") == 0 || strcmp(it, "surface") == 0;
+                      strcmp(it, "loiter") == 0 || strcmp(it, "surface") == 0 ||
+                      strcmp(it, "gps_fix") == 0;
     if (strcmp(it, "start") == 0)
         return item_start(c, w, n);
     if (!c->have_start)
@@ -426,6 +441,8 @@ static int parse_item(parse_ctx *c, word *w, int n)
         return item_survey(c, w, n);
     if (strcmp(it, "loiter") == 0)
         return item_loiter(c, w, n);
+    if (strcmp(it, "gps_fix") == 0)
+        return item_gps_fix(c, w, n);
     if (strcmp(it, "surface") == 0) {
         if (n != 1)
             return fail(c, "surface: takes no keys ('%s')", w[1].key);
@@ -434,16 +451,16 @@ static int parse_item(parse_ctx *c, word *w, int n)
         c->m->planned_s += c->z / 0.3 + 60;
         return push_step(c, &s);
     }
-    const char *name = NULL;
-    if (strcmp(it, "navigation") == 0) {
-        if (item_word(c, it, w, n, &name) != 0)
-            return -1;
-        gnc_nav_mode m = gnc_nav_mode_find(name);
-        if (m == GNC_NAV_COUNT)
-            return fail(c, "navigation: '%s': use dead-reckoning or truth", name);
-        c->m->nav = m;
-        return 0;
+    /* issue 12's navigation items (navigation, sensors, current_*): gnc_navmission.c */
+    char *keys[MAX_WORDS], *vals[MAX_WORDS];
+    for (int i = 0; i < n; i++) {
+        keys[i] = w[i].key;
+        vals[i] = w[i].val;
     }
+    const int nav = gnc_mission_nav_item(c->m, c->path, c->line, n, keys, vals, c->err);
+    if (nav != 0)
+        return nav < 0 ? -1 : 0;
+    const char *name = NULL;
     if (strcmp(it, "autopilot") == 0) {
         if (item_word(c, it, w, n, &name) != 0)
             return -1;
@@ -454,16 +471,12 @@ static int parse_item(parse_ctx *c, word *w, int n)
         return 0;
     }
     /* Issue 12's items: obstacle, sonar, avoid, fault, emergency (gnc_factors.c). */
-    char *keys[MAX_WORDS], *vals[MAX_WORDS];
-    for (int i = 0; i < n; i++) {
-        keys[i] = w[i].key;
-        vals[i] = w[i].val;
-    }
     const int fr = gnc_factors_item(&c->m->fx, c->path, c->line, n, keys, vals, c->err);
     if (fr <= 0)
         return fr;
     return fail(c, "unknown item '%s' (name start current speed radius limits goto survey "
-                   "loiter surface navigation autopilot obstacle sonar avoid fault emergency)",
+                   "loiter surface navigation autopilot obstacle sonar avoid fault emergency "
+                   "sensors sensor gps_fix current_at current_depth current_tide current_jet)",
                 it);
 }
 
@@ -504,6 +517,8 @@ int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_missio
     m->nav = GNC_NAV_DEAD_RECKONING;
     m->law = GNC_LAW_SMC;
     gnc_factors_defaults(&m->fx);
+    gnc_sensor_defaults(&m->sensors);
+    gnc_nav_config_defaults(&m->navcfg);
     parse_ctx c = {.path = path, .err = err, .m = m, .speed = 1.5, .radius = 10,
                    .min_alt = -1, .max_depth = -1, .max_time = -1};
     /* Lines of any length: one buffer, grown to the longest line. */
@@ -547,9 +562,13 @@ int gnc_mission_parse(const char *text, size_t len, const char *path, gnc_missio
         gnc_mission_free(m);
         return -1;
     }
+    if (gnc_mission_nav_finish(m, path, err) != 0) {
+        gnc_mission_free(m);
+        return -1;
+    }
     if (m->step_count == 0) {
         snprintf(err->msg, sizeof err->msg,
-                 "%s:%d: nothing to fly (no goto, survey, loiter or surface)", path,
+                 "%s:%d: nothing to fly (no goto, survey, loiter, gps_fix or surface)", path,
                  c.line > 1 ? c.line - 1 : 1);
         gnc_mission_free(m);
         return -1;

@@ -132,7 +132,14 @@ int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
     const double U0 = m->step_count ? m->steps[0].speed : 1.5;
     if (gnc_autopilot_init(&p->ap, v, l, U0, err) != 0)
         return -1;
-    gnc_nav_init(&p->nav, m->nav, m->start.pos, m->current_known ? m->current : NULL);
+    double cur0[3] = {0, 0, 0};
+    if (m->field.active)
+        gnc_current_eval(&m->field, 0, m->start.pos, 1, cur0);
+    else if (m->current_known)
+        memcpy(cur0, m->current, sizeof cur0);
+    gnc_nav_init(&p->nav, m->nav, m->start.pos, m->field.active || m->current_known ? cur0 : NULL);
+    if (gnc_pilot_seed(p, 0, 0, err) != 0)
+        return -1;
     double phi, th, psi;
     dyn_state_euler(&m->start, &phi, &th, &psi);
     p->ref.psi = psi;
@@ -141,6 +148,21 @@ int gnc_pilot_init(gnc_pilot *p, const gnc_mission *m, const dyn_vehicle *v,
     gnc_fx_init(p);
     return 0;
 }
+
+int gnc_pilot_seed(gnc_pilot *p, uint64_t seed, int vehicle, gnc_error *err)
+{
+    gnc_sensors_init(&p->sensors, &p->m->sensors, seed, vehicle);
+    if (p->nav.mode != GNC_NAV_DVL && p->nav.mode != GNC_NAV_TAN)
+        return 0;
+    if (gnc_nav_filter_init(&p->nav, &p->m->navcfg, &p->m->sensors, seed, vehicle) != 0) {
+        snprintf(err->msg, sizeof err->msg, "%s: navigation: out of memory for %d particles",
+                 p->m->path, p->m->navcfg.particles);
+        return -1;
+    }
+    return 0;
+}
+
+void gnc_pilot_free(gnc_pilot *p) { gnc_nav_free(&p->nav); }
 
 /* ------------------------------------------------------------------------
  * Steps
@@ -192,6 +214,10 @@ static void begin_step(gnc_pilot *p, int idx, double t)
         p->have_line = 0; /* the circle is the path now; a surface after it has no line */
         push_event(p, t, "leg_begun", s->line, "loiter %g s on a %g m circle about %g %g",
                    s->seconds, s->loiter_radius, s->x1, s->y1);
+    } else if (s->kind == GNC_STEP_FIX) {
+        p->fix_since = -1;
+        p->fix_count0 = p->nav.gps_fixes;
+        push_event(p, t, "leg_begun", s->line, "gps fix: %g s at the surface", s->seconds);
     } else {
         push_event(p, t, "leg_begun", s->line, "surface");
     }
@@ -343,6 +369,28 @@ static int guide_surface(gnc_pilot *p, double t, int line)
     return 0;
 }
 
+/* gps_fix (issue 12): rise as for surfacing, hold the heading at the
+ * surface with way on for `seconds` (GPS fixes reach the navigator while the
+ * antenna is out of the water), then go on with the next item. */
+static void guide_fix(gnc_pilot *p, const gnc_step *s, double t)
+{
+    p->ref.z = 0;
+    p->ref.r = 0;
+    p->ref.theta_max = p->theta_surface;
+    p->ref.u = s->speed < 1.0 ? 1.0 : s->speed;
+    if (p->meas.depth >= SURFACED_DEPTH && p->fix_since < 0)
+        return;
+    if (p->fix_since < 0)
+        p->fix_since = t;
+    if (t - p->fix_since >= s->seconds) {
+        push_event(p, t, "waypoint_reached", s->line,
+                   "gps fix: %ld fixes in %g s at the surface, navigation sigma %.1f m",
+                   p->nav.gps_fixes - p->fix_count0, s->seconds,
+                   hypot(p->nav.sigma_xy[0], p->nav.sigma_xy[1]));
+        next_step(p, t);
+    }
+}
+
 static void abort_mission(gnc_pilot *p, double t, int line, const char *reason)
 {
     snprintf(p->abort_reason, sizeof p->abort_reason, "%s", reason);
@@ -407,9 +455,16 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
     const double t = (double)(n - p->n0) * p->dt;
     const double h = p->updates ? (double)p->every * p->dt : 0.0;
     p->updates++;
-    gnc_sense_known(s, p->env, p->floor_known, &p->meas);
+    p->sensors.floor_known = p->floor_known; /* the altimeter's shared sample */
+    gnc_sensors_sample(&p->sensors, t, (double)n * p->dt, s, p->env, &p->meas);
     gnc_fx_sense(p, s, t, h); /* faults, the sonar, detours (gnc_factors.c) */
-    gnc_nav_predict(&p->nav, &p->meas, s->pos, h);
+    if (p->nav.mode == GNC_NAV_DVL || p->nav.mode == GNC_NAV_TAN) {
+        gnc_nav_filter_update(&p->nav, &p->meas, p->env);
+    } else {
+        if (p->m->field.active) /* the parts of the field the mission says are known */
+            gnc_current_eval(&p->m->field, t, p->nav.pos, 1, p->nav.current);
+        gnc_nav_predict(&p->nav, &p->meas, s->pos, h);
+    }
     if (p->phase == GNC_PHASE_DONE) {
         if (!p->manual)
             memset(cmd, 0, sizeof *cmd);
@@ -427,6 +482,8 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
             guide_goto(p, st, t, h);
         else if (st->kind == GNC_STEP_LOITER)
             guide_loiter(p, st, t);
+        else if (st->kind == GNC_STEP_FIX)
+            guide_fix(p, st, t);
         if (p->phase == GNC_PHASE_RUNNING && (st = cur(p))->kind == GNC_STEP_SURFACE &&
             guide_surface(p, t, st->line))
             finish(p, t, "mission complete: surfaced");
@@ -468,6 +525,17 @@ void gnc_pilot_report(const gnc_pilot *p, const dyn_state *s, gnc_report *r)
         r->xte = gnc_cross_track(p->line[0], p->line[1], p->line[2], p->line[3], s->pos[0],
                                  s->pos[1], NULL);
     memcpy(r->nav, p->nav.pos, sizeof r->nav);
+    if (p->nav.mode == GNC_NAV_DVL || p->nav.mode == GNC_NAV_TAN) {
+        r->nav_sigma[0] = p->nav.sigma_xy[0];
+        r->nav_sigma[1] = p->nav.sigma_xy[1];
+    } else {
+        r->nav_sigma[0] = r->nav_sigma[1] = sqrt(p->nav.var_xy);
+    }
+    r->nav_current[0] = p->nav.current[0];
+    r->nav_current[1] = p->nav.current[1];
+    /* at the last update's time (the field changes over minutes) */
+    dyn_env_current_at(p->env, (double)p->n0 * p->dt + p->meas.t, s->pos, r->current);
+    r->meas = p->meas;
     double d;
     if (floor_at(p->env, s->pos[0], s->pos[1], &d)) {
         r->has_altitude = 1;

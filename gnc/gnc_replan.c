@@ -291,7 +291,7 @@ void gnc_replan_emergency(gnc_pilot *p, double t, const char *reason)
     p->ref.psi = p->meas.psi;
     const int can_return = p->m->fx.emergency == GNC_EMERGENCY_RETURN &&
                            !(x->jammed & (1u << DYN_ACT_RUDDER)) && x->rpm_limit > 0 &&
-                           !(x->sensor.dropout & GNC_SENSOR_COMPASS);
+                           !(x->sensor.dropout & GNC_DROP_COMPASS);
     if (can_return) {
         gnc_step *r = &x->ret;
         if (st)

@@ -15,7 +15,8 @@ add_executable(auvsim_tests
   test_mosaic.c
   test_gnc.c
   test_factors.c
-  test_net.c)
+  test_net.c
+  test_nav.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The mosaic tests write their cells with GDAL.
 if(AUVSIM_HAVE_GDAL)
@@ -83,6 +84,8 @@ set_tests_properties(cli PROPERTIES LABELS "cli" ENVIRONMENT
 # missions through the engine's control hook also under TSan.
 add_test(NAME gnc COMMAND auvsim_tests gnc)
 set_tests_properties(gnc PROPERTIES LABELS "unit")
+add_test(NAME nav COMMAND auvsim_tests nav)
+set_tests_properties(nav PROPERTIES LABELS "unit")
 # Issue 12's obstacles, sonar, faults and replanner (docs/autonomy.md).
 add_test(NAME factors COMMAND auvsim_tests factors)
 set_tests_properties(factors PROPERTIES LABELS "unit")
@@ -97,6 +100,11 @@ set_tests_properties(gnc_fleet PROPERTIES LABELS "threads")
 add_test(NAME mission_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mission.sh
   $<TARGET_FILE:auvsim>)
 set_tests_properties(mission_cli PROPERTIES LABELS "cli")
+# Issue 12's navigation through the command line: noisy sensors and the
+# tan filter bit-identical at every worker count and per seed.
+add_test(NAME nav_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_nav.sh
+  $<TARGET_FILE:auvsim>)
+set_tests_properties(nav_cli PROPERTIES LABELS "cli")
 
 # Dynamic constraints (docs/constraints.md): surface, pool, sea floor.
 add_test(NAME constraints COMMAND auvsim_tests constraints)

@@ -54,6 +54,7 @@ static const struct {
     {"gnc", test_gnc_cases},
     {"factors", test_factors_cases},
     {"net", test_net_cases},
+    {"nav", test_nav_cases},
 };
 
 int main(int argc, char **argv)

@@ -454,7 +454,7 @@ static int test_fault_effects(void)
     /* The gauge out: depth dead-reckoned (close to the truth), abort. */
     ENSURE(fly_start(&f, BASE "fault kind=depth_dropout at=5\ngoto x=2000 y=0 z=20\n", 0.05) == 0);
     ENSURE(fly(&f, 40) == 0);
-    ENSURE(f.p.aborted && (f.p.fx.sensor.dropout & GNC_SENSOR_DEPTH));
+    ENSURE(f.p.aborted && (f.p.fx.sensor.dropout & GNC_DROP_DEPTH));
     ENSURE(fabs(f.p.meas.depth - f.s.pos[2]) < 1.0);
     /* The compass drifting: heading bias rate x time; the vehicle turns off. */
     ENSURE(fly_start(&f, BASE "fault kind=compass_drift at=10 rate=0.1\ngoto x=2000 y=0 z=20\n", 0.05) == 0);
