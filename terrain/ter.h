@@ -360,6 +360,17 @@ ter_status ter_vtra_build(const ter_grid *g, const ter_vtra_params *p, double x,
  * counts the levels whose vertices changed. */
 ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt);
 
+/* Move the mesh onto grid g2 whose post (r, c) holds the data of post
+ * (r + dr, c + dc) of the mesh's grid (the pager's next window, which
+ * overlaps the last one), then update to (x, y) as ter_vtra_update does.
+ * With dr, dc multiples of the coarsest step (max_res 2^(levels-1)) the
+ * vertices and triangles are kept, their post indices shifted, and only
+ * the vertices near either grid's edge are made again; otherwise, or for a
+ * clipped mesh, it is a full build on g2. Either way the result equals
+ * ter_vtra_build(g2, ..., x, y) as ter_vtra_update's does. */
+ter_status ter_vtra_rebase(ter_mesh *m, const ter_grid *g2, long dr, long dc, double x,
+                           double y, int *levels_rebuilt);
+
 /* ---------------------------------------------------------------- culling */
 
 typedef struct ter_frustum {
@@ -438,6 +449,7 @@ typedef struct ter_pager_desc {
 typedef struct ter_pager ter_pager;
 typedef struct ter_pager_stats {
     int resident, loading, loads_done, loads_failed, evictions, windows_built;
+    long reader_waits;       /* floor reads that found their cell absent and waited for it */
     double load_ms_ema;      /* measured per-cell load time */
     double trigger_m;        /* horizon + speed * load time * 2 */
 } ter_pager_stats;
@@ -456,6 +468,17 @@ const ter_grid *ter_pager_window(ter_pager *p, unsigned *gen);
 /* Block until the queue is empty (tests, start-up). */
 void ter_pager_wait(ter_pager *p);
 ter_pager_stats ter_pager_get_stats(ter_pager *p);
+/* The floor from the cells themselves, from any thread (the dynamics' floor
+ * contact and altitude), clamped at the mosaic's edge like
+ * ter_depth_normal: the same bilinear formula on the same posts, so a
+ * mosaic cut from a grid answers exactly as the grid does. Lock-free while
+ * the cell is resident (RCU-style: the loader frees a dropped cell only
+ * once no reader is inside); otherwise the caller waits while the loader
+ * thread loads it first, so the answer never depends on timing. A cell
+ * that failed to load reads as a flat floor at absent_depth. */
+double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3]);
+/* "" or the last cell that failed to load and why ("cell 2,3: file: ..."). */
+void ter_pager_error(ter_pager *p, char *buf, size_t size);
 
 #ifdef __cplusplus
 }

@@ -404,7 +404,11 @@ static double bilinear(const ter_grid *g, double fr, double fc, float *n)
         r = 0;
     if (c < 0)
         c = 0;
-    double tr = fr - r, tc = fc - c;
+    return ter__bilinear_at(g, r, c, fr - r, fc - c, n);
+}
+
+double ter__bilinear_at(const ter_grid *g, int r, int c, double tr, double tc, float *n)
+{
     const float *p = g->elev + (long)r * g->cols + c;
     double z00 = p[0], z01 = p[1], z10 = p[g->cols], z11 = p[g->cols + 1];
     double e = (z00 * (1 - tc) + z01 * tc) * (1 - tr) + (z10 * (1 - tc) + z11 * tc) * tr;

@@ -10,6 +10,10 @@
 
 void ter__compute_normals(ter_grid *g, int r_lo, int r_hi);
 void ter__finish_range(ter_grid *g);
+/* The bilinear depth (and normal, when n) in the quad whose south-west post
+ * is (r, c), at fractions (tr, tc) of it: the one formula of ter_depth and
+ * ter_depth_normal, so that the pager's cell reads give the same bits. */
+double ter__bilinear_at(const ter_grid *g, int r, int c, double tr, double tc, float *n);
 /* Fill err (may be NULL) with a printf-style message; returns status. */
 ter_status ter__err(ter_error *err, ter_status s, const char *fmt, ...)
 #if defined(__GNUC__)

@@ -5,7 +5,17 @@
  * at post (a (n-1), b (n-1)), normals recomputed across the seams) into a
  * back buffer. The caller's thread only queues wishes and swaps the finished
  * window in at ter_pager_update, so it never waits on a disk. Memory: at most
- * max_cells cells plus two windows. */
+ * max_cells cells plus two windows.
+ *
+ * Floor reads from other threads (the dynamics) go to the cells themselves,
+ * RCU-style: every resident cell is published in a table of atomic
+ * pointers (one per cell of the mosaic), a reader counts itself in
+ * `readers`, loads the pointer and reads the immutable cell; the loader
+ * unpublishes a cell before it drops it and frees it only once it has seen
+ * no reader inside (so a reader that found it has finished). A reader that
+ * finds no cell asks the loader for it and waits: the answer never depends
+ * on timing. A cell that fails to load is published as a flat floor at
+ * absent_depth, with the loader's message kept for ter_pager_error. */
 #if defined(__linux__) && !defined(_DEFAULT_SOURCE)
 #define _DEFAULT_SOURCE /* syscall(SYS_gettid) */
 #endif
@@ -14,6 +24,9 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
+#include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -23,15 +36,17 @@
 #include <unistd.h>
 #endif
 
-enum { C_EMPTY, C_READY, C_ABSENT };
+enum { C_EMPTY, C_READY, C_ABSENT, C_LOADING };
 enum { W_FREE, W_BUILDING, W_READY };
 #define MAXQ 64
 
 typedef struct cell {
     int ci, cj, state;
     unsigned stamp;
-    ter_grid g;
+    ter_grid *g; /* C_READY: the loaded cell, published in pub[] */
 } cell;
+
+#define MAXRETIRED 64
 
 struct ter_pager {
     ter_pager_desc d;
@@ -48,6 +63,16 @@ struct ter_pager {
     int front; /* index of the front window in win[] */
     unsigned gen, stamp;
     ter_pager_stats st;
+    /* floor reads (any thread): pub[ci * cells_east + cj] is the resident
+     * cell, the flat cell for a failed one, or NULL */
+    _Atomic(const ter_grid *) *pub;
+    atomic_int readers;
+    ter_grid flat;                     /* what a failed cell reads as */
+    ter_grid *retired[MAXRETIRED];     /* unpublished, freed once no reader is inside */
+    int nretired;
+    int dem_i, dem_j, dem;             /* a reader's missing cell, loaded first */
+    pthread_cond_t pub_cv;             /* a cell was published */
+    char error[256];                   /* the last cell that failed, and why */
 };
 
 static double now_ms(void)
@@ -70,6 +95,54 @@ static int in3x3(int ci, int cj, int wi, int wj)
     return abs(ci - wi) <= 1 && abs(cj - wj) <= 1;
 }
 
+static long cell_index(const ter_pager *p, int ci, int cj)
+{
+    return (long)ci * p->d.cells_east + cj;
+}
+
+static int in_mosaic(const ter_pager *p, int ci, int cj)
+{
+    return ci >= 0 && cj >= 0 && ci < p->d.cells_north && cj < p->d.cells_east;
+}
+
+static void free_cell_grid(ter_grid *g)
+{
+    ter_grid_free(g);
+    free(g);
+}
+
+/* Free the retired cells once no reader is inside: a reader that loaded one
+ * of their pointers did so before it was unpublished, so it counted itself
+ * before that; seeing the count at 0 afterwards means it has left. Lock
+ * held. */
+static void reclaim(ter_pager *p)
+{
+    if (p->nretired == 0 || atomic_load(&p->readers) != 0)
+        return;
+    for (int i = 0; i < p->nretired; i++)
+        free_cell_grid(p->retired[i]);
+    p->nretired = 0;
+}
+
+/* Take a cell out of the readers' table before it is dropped. Lock held. */
+static void unpublish(ter_pager *p, cell *c)
+{
+    if (in_mosaic(p, c->ci, c->cj))
+        atomic_store(&p->pub[cell_index(p, c->ci, c->cj)], NULL);
+    if (!c->g)
+        return;
+    reclaim(p);
+    while (p->nretired == MAXRETIRED) { /* readers never stay long inside */
+        pthread_mutex_unlock(&p->mu);
+        sched_yield();
+        pthread_mutex_lock(&p->mu);
+        reclaim(p);
+    }
+    p->retired[p->nretired++] = c->g;
+    c->g = NULL;
+    reclaim(p);
+}
+
 /* A slot for a new cell: an empty one, else the least recently wished cell
  * that no window needs. Worker thread, lock held. */
 static cell *slot_for(ter_pager *p)
@@ -80,13 +153,14 @@ static cell *slot_for(ter_pager *p)
         if (c->state == C_EMPTY)
             return c;
         if ((p->want && in3x3(c->ci, c->cj, p->want_ci, p->want_cj)) ||
-            (p->back_state != W_FREE && in3x3(c->ci, c->cj, p->back_ci, p->back_cj)))
+            (p->back_state != W_FREE && in3x3(c->ci, c->cj, p->back_ci, p->back_cj)) ||
+            (p->dem && c->ci == p->dem_i && c->cj == p->dem_j) || c->state == C_LOADING)
             continue;
         if (!best || c->stamp < best->stamp)
             best = c;
     }
     if (best) {
-        ter_grid_free(&best->g);
+        unpublish(p, best);
         best->state = C_EMPTY;
         p->st.evictions++;
         p->st.resident--;
@@ -105,20 +179,30 @@ static void load_one(ter_pager *p, int ci, int cj)
     c->ci = ci;
     c->cj = cj;
     c->stamp = p->stamp;
-    c->state = C_ABSENT; /* reserve */
+    c->state = C_LOADING; /* reserved: not evicted, not yet read */
+    c->g = NULL;
     p->st.loading++;
     pthread_mutex_unlock(&p->mu);
-    ter_grid g;
-    memset(&g, 0, sizeof g);
+    ter_grid *g = calloc(1, sizeof *g);
     ter_error err;
+    err.msg[0] = '\0';
     double t0 = now_ms();
-    int ok = 0;
-    if (ci >= 0 && cj >= 0 && ci < p->d.cells_north && cj < p->d.cells_east)
-        ok = p->d.load(p->d.user, ci, cj, &g, &err) == 0 && g.rows == p->d.cell_posts &&
-             g.cols == p->d.cell_posts;
+    int ok = 0, inside = in_mosaic(p, ci, cj);
+    if (inside && g) {
+        ok = p->d.load(p->d.user, ci, cj, g, &err) == 0;
+        if (ok && (g->rows != p->d.cell_posts || g->cols != p->d.cell_posts)) {
+            snprintf(err.msg, sizeof err.msg, "%d x %d posts, not %d x %d", g->cols, g->rows,
+                     p->d.cell_posts, p->d.cell_posts);
+            ok = 0;
+        }
+    } else if (inside) {
+        snprintf(err.msg, sizeof err.msg, "out of memory");
+    }
     double ms = now_ms() - t0;
-    if (!ok && g.elev)
-        ter_grid_free(&g);
+    if (!ok && g) {
+        free_cell_grid(g);
+        g = NULL;
+    }
     pthread_mutex_lock(&p->mu);
     p->st.loading--;
     if (ok) {
@@ -126,32 +210,39 @@ static void load_one(ter_pager *p, int ci, int cj)
         c->state = C_READY;
         p->st.loads_done++;
         p->st.load_ms_ema = p->st.load_ms_ema > 0 ? 0.7 * p->st.load_ms_ema + 0.3 * ms : ms;
+        atomic_store(&p->pub[cell_index(p, ci, cj)], g);
     } else {
-        p->st.loads_failed += ci >= 0 && cj >= 0 && ci < p->d.cells_north && cj < p->d.cells_east;
+        c->state = C_ABSENT;
+        if (inside) {
+            p->st.loads_failed++;
+            snprintf(p->error, sizeof p->error, "cell %d,%d: %s (a flat floor at %g m there)",
+                     ci, cj, err.msg[0] ? err.msg : "cannot be loaded", p->d.absent_depth);
+            atomic_store(&p->pub[cell_index(p, ci, cj)], &p->flat);
+        }
     }
     p->st.resident++;
+    pthread_cond_broadcast(&p->pub_cv);
 }
 
+/* The window is a copy of its cells, normals included, so that it and the
+ * floor reads see the same posts. */
 static void build_window(ter_pager *p, ter_grid *w, int wi, int wj)
 {
     const int n = p->d.cell_posts, W = w->cols;
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 3; b++) {
             const cell *c = find_cell(p, wi - 1 + a, wj - 1 + b);
+            const ter_grid *src = c && c->state == C_READY ? c->g : &p->flat;
             for (int r = 0; r < n; r++) {
-                float *dst = w->elev + (long)(a * (n - 1) + r) * W + b * (n - 1);
-                if (c && c->state == C_READY)
-                    memcpy(dst, c->g.elev + (long)r * n, sizeof(float) * (size_t)n);
-                else
-                    for (int k = 0; k < n; k++)
-                        dst[k] = (float)-p->d.absent_depth;
+                long o = (long)(a * (n - 1) + r) * W + b * (n - 1), i = (long)r * n;
+                memcpy(w->elev + o, src->elev + i, sizeof(float) * (size_t)n);
+                memcpy(w->nrm + 2 * o, src->nrm + 2 * i, sizeof(int16_t) * 2 * (size_t)n);
+                memcpy(w->flags + o, src->flags + i, (size_t)n);
             }
         }
     w->x0 = p->d.x0 + (double)(wi - 1) * (n - 1) * p->d.dy;
     w->y0 = p->d.y0 + (double)(wj - 1) * (n - 1) * p->d.dx;
-    memset(w->flags, 0, (size_t)W * W);
     ter__finish_range(w);
-    ter__compute_normals(w, 0, w->rows);
 }
 
 static void *worker(void *arg)
@@ -167,7 +258,8 @@ static void *worker(void *arg)
 #endif
     pthread_mutex_lock(&p->mu);
     for (;;) {
-        while (!p->quit && p->nq == 0 &&
+        reclaim(p);
+        while (!p->quit && p->nq == 0 && !p->dem &&
                !(p->want && p->back_state == W_FREE &&
                  !(p->have_front && p->front_ci == p->want_ci && p->front_cj == p->want_cj))) {
             p->busy = 0;
@@ -177,7 +269,22 @@ static void *worker(void *arg)
         if (p->quit)
             break;
         p->busy = 1;
-        /* window cells first */
+        /* a reader waiting on a cell first, then the window's cells */
+        if (p->dem) {
+            int di = p->dem_i, dj = p->dem_j;
+            if (!find_cell(p, di, dj))
+                load_one(p, di, dj);
+            if (find_cell(p, di, dj)) {
+                p->dem = 0; /* published (loaded or flat): the reader wakes to it */
+                pthread_cond_broadcast(&p->pub_cv);
+            } else { /* no slot free: the windows hold them all until a swap */
+                pthread_mutex_unlock(&p->mu);
+                sched_yield();
+                pthread_mutex_lock(&p->mu);
+            }
+            continue;
+        }
+        /* window cells */
         int wi = p->want_ci, wj = p->want_cj, need = 0;
         if (p->want) {
             for (int a = -1; a <= 1 && !need; a++)
@@ -229,10 +336,16 @@ ter_pager *ter_pager_create(const ter_pager_desc *d, ter_error *err)
     }
     p->d = *d;
     p->cells = calloc((size_t)d->max_cells, sizeof *p->cells);
+    p->pub = calloc((size_t)d->cells_north * (size_t)d->cells_east, sizeof *p->pub);
     int W = 3 * (d->cell_posts - 1) + 1;
-    if (!p->cells || ter_grid_create(&p->win[0], W, W, d->dx, d->dy) != TER_OK ||
+    if (!p->cells || !p->pub ||
+        ter_grid_flat(&p->flat, d->cell_posts, d->cell_posts, d->dx, d->dy, d->absent_depth) !=
+            TER_OK ||
+        ter_grid_create(&p->win[0], W, W, d->dx, d->dy) != TER_OK ||
         ter_grid_create(&p->win[1], W, W, d->dx, d->dy) != TER_OK) {
         ter_grid_free(&p->win[0]);
+        ter_grid_free(&p->flat);
+        free(p->pub);
         free(p->cells);
         free(p);
         ter__err(err, TER_ERR_NOMEM, "pager: out of memory for %d x %d windows", W, W);
@@ -243,9 +356,15 @@ ter_pager *ter_pager_create(const ter_pager_desc *d, ter_error *err)
     pthread_mutex_init(&p->mu, NULL);
     pthread_cond_init(&p->cv, NULL);
     pthread_cond_init(&p->idle_cv, NULL);
+    pthread_cond_init(&p->pub_cv, NULL);
+    atomic_init(&p->readers, 0);
+    for (long i = 0; i < (long)d->cells_north * d->cells_east; i++)
+        atomic_init(&p->pub[i], NULL);
     if (pthread_create(&p->th, NULL, worker, p) != 0) {
         ter_grid_free(&p->win[0]);
         ter_grid_free(&p->win[1]);
+        ter_grid_free(&p->flat);
+        free(p->pub);
         free(p->cells);
         free(p);
         ter__err(err, TER_ERR_IO, "pager: cannot start the loader thread");
@@ -261,16 +380,23 @@ void ter_pager_destroy(ter_pager *p)
     pthread_mutex_lock(&p->mu);
     p->quit = 1;
     pthread_cond_broadcast(&p->cv);
+    pthread_cond_broadcast(&p->pub_cv);
     pthread_mutex_unlock(&p->mu);
     pthread_join(p->th, NULL);
+    /* no reader may be inside now: the caller stops them before this */
     for (int i = 0; i < p->d.max_cells; i++)
-        if (p->cells[i].state == C_READY)
-            ter_grid_free(&p->cells[i].g);
+        if (p->cells[i].g)
+            free_cell_grid(p->cells[i].g);
+    for (int i = 0; i < p->nretired; i++)
+        free_cell_grid(p->retired[i]);
     ter_grid_free(&p->win[0]);
     ter_grid_free(&p->win[1]);
+    ter_grid_free(&p->flat);
     pthread_mutex_destroy(&p->mu);
     pthread_cond_destroy(&p->cv);
     pthread_cond_destroy(&p->idle_cv);
+    pthread_cond_destroy(&p->pub_cv);
+    free(p->pub);
     free(p->cells);
     free(p);
 }
@@ -360,7 +486,7 @@ void ter_pager_wait(ter_pager *p)
     pthread_mutex_lock(&p->mu);
     for (;;) {
         swap_ready(p);
-        int pending = p->nq > 0 || p->busy || p->back_state != W_FREE ||
+        int pending = p->nq > 0 || p->busy || p->dem || p->back_state != W_FREE ||
                       (p->want && !(p->have_front && p->front_ci == p->want_ci &&
                                     p->front_cj == p->want_cj));
         if (!pending)
@@ -384,4 +510,73 @@ ter_pager_stats ter_pager_get_stats(ter_pager *p)
     ter_pager_stats s = p->st;
     pthread_mutex_unlock(&p->mu);
     return s;
+}
+
+/* The cell holding the quad around (x, y), clamped to the mosaic as
+ * ter_depth_normal clamps to a grid: the quad's south-west post (r, c) and
+ * fractions (tr, tc) in the mosaic, computed exactly as for one grid. */
+static void locate(const ter_pager *p, double x, double y, int *ci, int *cj, int *r, int *c,
+                   double *tr, double *tc)
+{
+    const int n = p->d.cell_posts;
+    const long rows = (long)p->d.cells_north * (n - 1) + 1, cols = (long)p->d.cells_east * (n - 1) + 1;
+    double fr = (x - p->d.x0) / p->d.dy, fc = (y - p->d.y0) / p->d.dx;
+    if (!(fr >= 0))
+        fr = 0;
+    if (fr > rows - 1)
+        fr = (double)(rows - 1);
+    if (!(fc >= 0))
+        fc = 0;
+    if (fc > cols - 1)
+        fc = (double)(cols - 1);
+    long R = (long)floor(fr), C = (long)floor(fc);
+    R = R > rows - 2 ? rows - 2 : R;
+    C = C > cols - 2 ? cols - 2 : C;
+    *tr = fr - (double)R;
+    *tc = fc - (double)C;
+    *ci = (int)(R / (n - 1));
+    *cj = (int)(C / (n - 1));
+    *r = (int)(R - (long)*ci * (n - 1));
+    *c = (int)(C - (long)*cj * (n - 1));
+}
+
+double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3])
+{
+    int ci, cj, r, c;
+    double tr, tc;
+    locate(p, x, y, &ci, &cj, &r, &c, &tr, &tc);
+    _Atomic(const ter_grid *) *slot = &p->pub[cell_index(p, ci, cj)];
+    atomic_fetch_add(&p->readers, 1);
+    const ter_grid *g = atomic_load(slot);
+    if (g) {
+        double d = ter__bilinear_at(g, r, c, tr, tc, n);
+        atomic_fetch_sub(&p->readers, 1);
+        return d;
+    }
+    atomic_fetch_sub(&p->readers, 1);
+    /* not resident: the loader loads it first; read it under the lock, in
+     * which it cannot be dropped */
+    pthread_mutex_lock(&p->mu);
+    p->st.reader_waits++;
+    while (!(g = atomic_load(slot)) && !p->quit) {
+        p->dem = 1;
+        p->dem_i = ci;
+        p->dem_j = cj;
+        pthread_cond_broadcast(&p->cv);
+        pthread_cond_wait(&p->pub_cv, &p->mu);
+    }
+    double d = p->d.absent_depth;
+    if (g)
+        d = ter__bilinear_at(g, r, c, tr, tc, n);
+    else if (n) /* the pager is being destroyed */
+        n[0] = n[1] = 0, n[2] = -1;
+    pthread_mutex_unlock(&p->mu);
+    return d;
+}
+
+void ter_pager_error(ter_pager *p, char *buf, size_t size)
+{
+    pthread_mutex_lock(&p->mu);
+    snprintf(buf, size, "%s", p->error);
+    pthread_mutex_unlock(&p->mu);
 }

@@ -877,6 +877,82 @@ ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
     return TER_OK;
 }
 
+/* Rebase: the mesh moves onto grid g2, whose post (r, c) holds the data of
+ * post (r + dr, c + dc) of the mesh's grid (a pager's next window). With dr
+ * and dc multiples of the coarsest step every block, hole and seam keeps
+ * its shape, so the vertices and triangles stay; only the post indices
+ * shift. A vertex whose stencil (its coarse target and gradients reach 3
+ * steps) left either grid was clamped in one and not the other, and is
+ * made again from g2; blocks of such levels get their bounds again. Then
+ * the ordinary incremental update follows the observer. */
+static int stencil_inside(long v, long reach, long lo, long hi)
+{
+    return v - reach >= lo && v + reach <= hi;
+}
+
+ter_status ter_vtra_rebase(ter_mesh *m, const ter_grid *g2, long dr, long dc, double x,
+                           double y, int *levels_rebuilt)
+{
+    const ter_grid *g1 = m->grid;
+    const int L = m->p.levels;
+    const long S = (long)m->p.max_res << (L - 1);
+    if (!g1 || !g2 || !g2->elev)
+        return TER_ERR_ARG;
+    if (m->clipped || dr % S != 0 || dc % S != 0 || g1->dx != g2->dx || g1->dy != g2->dy) {
+        ter_vtra_params p = m->p;
+        if (levels_rebuilt)
+            *levels_rebuilt = L;
+        return ter_vtra_build(g2, &p, x, y, m);
+    }
+    for (int k = 0; k < L; k++) {
+        const long s = (long)m->p.max_res << k;
+        m->br[k] -= (int)(dr / s);
+        m->bc[k] -= (int)(dc / s);
+    }
+    m->pr -= (double)dr;
+    m->pc -= (double)dc;
+    m->grid = g2;
+    /* the rows and columns both grids hold, in g2's indices */
+    const long rlo = -dr > 0 ? -dr : 0, clo = -dc > 0 ? -dc : 0;
+    const long rhi = (g1->rows - 1 - dr) < (g2->rows - 1) ? g1->rows - 1 - dr : g2->rows - 1;
+    const long chi = (g1->cols - 1 - dc) < (g2->cols - 1) ? g1->cols - 1 - dc : g2->cols - 1;
+    int remade[TER_MAX_LEVELS] = {0};
+    for (int k = 0; k < L; k++) {
+        lev l = make_lev(m, k);
+        const long reach = 3L * l.s;
+        ter_vertex *v = m->verts + m->vbase[k], *end = m->verts + m->vbase[k + 1];
+        for (; v < end; v++) {
+            v->row -= (int32_t)dr;
+            v->col -= (int32_t)dc;
+            if (stencil_inside(v->row, reach, rlo, rhi) &&
+                stencil_inside(v->col, reach, clo, chi))
+                continue;
+            const int i = v->row / l.s - l.br, j = v->col / l.s - l.bc;
+            const float vx = v->x, vy = v->y;
+            make_vertex(m, &l, i, j, v);
+            v->x = vx; /* the same world point: keep it relative to the same origin */
+            v->y = vy;
+            remade[k] = 1;
+        }
+    }
+    for (size_t b = 0; b < m->block_count; b++) {
+        ter_block *bl = m->blocks + b;
+        if (!bl->tri_count)
+            continue;
+        bl->rmin -= (int32_t)dr;
+        bl->rmax -= (int32_t)dr;
+        bl->cmin -= (int32_t)dc;
+        bl->cmax -= (int32_t)dc;
+    }
+    for (int k = 0; k < L; k++) {
+        int cells = remade[k] ? TRI_BOUNDS : TRI_KEEP;
+        int seam = k == 0 || !(remade[k] || remade[k - 1]) ? TRI_KEEP : TRI_BOUNDS;
+        if (cells != TRI_KEEP || seam != TRI_KEEP)
+            fill_level_tris_rows(m, k, cells, seam, 0, 1 << 30);
+    }
+    return ter_vtra_update(m, x, y, levels_rebuilt);
+}
+
 /* ---------------------------------------------------------------- culling */
 
 static double wrap_pi(double a)

@@ -10,6 +10,7 @@ add_executable(auvsim_tests
   test_ui.c
   test_constraints.c
   test_mosaic.c
+  test_paging.c
   test_gnc.c
   test_net.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -40,6 +40,7 @@ extern const test_case test_dynamics_io_cases[]; /* vehicle files and tapes */
 extern const test_case test_dynamics_fast_cases[]; /* precomputed, vectorised evaluation */
 extern const test_case test_terrain_cases[];
 extern const test_case test_mosaic_cases[]; /* tiles:DIR, written with GDAL */
+extern const test_case test_paging_cases[]; /* the pager: cells, floor reads, rebase */
 extern const test_case test_engine_cases[]; /* threaded: run under TSan in CI */
 extern const test_case test_render_cases[]; /* GL: headless EGL on llvmpipe */
 extern const test_case test_ui_cases[];     /* GL + synthetic SDL events */

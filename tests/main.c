@@ -44,6 +44,7 @@ static const struct {
     {"dynamics", test_dynamics_fast_cases},
     {"terrain", test_terrain_cases},
     {"terrain", test_mosaic_cases},
+    {"terrain", test_paging_cases},
     {"engine", test_engine_cases},
     {"render", test_render_cases},
     {"ui", test_ui_cases},

@@ -1,0 +1,385 @@
+/* SPDX-License-Identifier: MIT
+ * The pager as the dynamics and the terrain thread use it (issue 17):
+ * flights across a 4 x 4 mosaic cut from one grid in every direction and
+ * diagonally, with the floor read from the cells (on this thread and on a
+ * second one, as the dynamics does) equal to the source grid's bit for bit
+ * everywhere, seams included; the mesh rebased across every window swap
+ * equal to a full build; corrupt and missing cells read as a flat floor
+ * with an error; the resident cells within the budget. Under TSan
+ * (ctest label "threads") the second reader checks the RCU-style reads. */
+#include "harness.h"
+#include "ter.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { PG_N = 65, PG_CELLS = 4, PG_POSTS = PG_CELLS * (PG_N - 1) + 1 };
+#define PG_SP 50.0
+
+/* A rough floor with features at every scale (deterministic). */
+static int pg_source(ter_grid *g)
+{
+    if (ter_grid_create(g, PG_POSTS, PG_POSTS, PG_SP, PG_SP) != TER_OK)
+        return 1;
+    for (int r = 0; r < PG_POSTS; r++)
+        for (int c = 0; c < PG_POSTS; c++) {
+            unsigned h = ((unsigned)r * 73856093u) ^ ((unsigned)c * 19349663u);
+            h = (h ^ (h >> 13)) * 0x5bd1e995u;
+            g->elev[(long)r * PG_POSTS + c] =
+                (float)(-300.0 + 80.0 * sin(r * 0.05) * cos(c * 0.037) + 20.0 * sin(r * 0.31 + c * 0.2) +
+                        (double)(h % 1000u) * 0.004);
+        }
+    ter_grid_finish(g, false);
+    return 0;
+}
+
+/* The loader: a copy of the source's posts, normals and flags (as the
+ * built-in bay is served), failing for the cells listed. */
+typedef struct pg_src {
+    const ter_grid *g;
+    int fail_ci, fail_cj;  /* returns an error */
+    int short_ci, short_cj; /* returns a cell of the wrong size */
+    atomic_int loads;
+} pg_src;
+
+static int pg_load(void *user, int ci, int cj, ter_grid *out, ter_error *err)
+{
+    pg_src *s = user;
+    atomic_fetch_add(&s->loads, 1);
+    if (ci == s->fail_ci && cj == s->fail_cj) {
+        snprintf(err->msg, sizeof err->msg, "cell_%d_%d.tif: not a raster", ci, cj);
+        return 1;
+    }
+    int n = ci == s->short_ci && cj == s->short_cj ? PG_N - 1 : PG_N;
+    if (ter_grid_create(out, n, n, PG_SP, PG_SP) != TER_OK)
+        return 1;
+    for (int r = 0; r < n; r++) {
+        long i = (long)(ci * (PG_N - 1) + r) * PG_POSTS + cj * (PG_N - 1);
+        memcpy(out->elev + (long)r * n, s->g->elev + i, sizeof(float) * (size_t)n);
+        memcpy(out->nrm + 2L * r * n, s->g->nrm + 2 * i, sizeof(int16_t) * 2 * (size_t)n);
+        memcpy(out->flags + (long)r * n, s->g->flags + i, (size_t)n);
+    }
+    out->emin = s->g->emin;
+    out->emax = s->g->emax;
+    return 0;
+}
+
+static ter_pager *pg_create(pg_src *s, int max_cells)
+{
+    ter_pager_desc d = {PG_N,     PG_CELLS, PG_CELLS, PG_SP, PG_SP,    s->g->x0, s->g->y0,
+                        pg_load,  s,        max_cells, 250.0, 32 * PG_SP};
+    ter_error e;
+    return ter_pager_create(&d, &e);
+}
+
+/* The floor from the cells equals the grid's at (x, y), depth and normal. */
+static int pg_same_floor(ter_pager *p, const ter_grid *g, double x, double y)
+{
+    float a[3], b[3];
+    double da = ter_pager_depth_normal(p, x, y, a), db = ter_depth_normal(g, x, y, b);
+    ENSURE(da == db);
+    ENSURE(a[0] == b[0] && a[1] == b[1] && a[2] == b[2]);
+    return 0;
+}
+
+/* The second reader: the dynamics thread's floor queries around a moving
+ * point that the flight publishes. */
+typedef struct pg_reader {
+    ter_pager *p;
+    const ter_grid *g;
+    _Atomic double x, y;
+    atomic_int stop, bad, reads;
+} pg_reader;
+
+static void *pg_read_main(void *arg)
+{
+    pg_reader *r = arg;
+    unsigned k = 1;
+    while (!atomic_load(&r->stop)) {
+        k = k * 1103515245u + 12345u;
+        double x = atomic_load(&r->x) + ((double)(k >> 16 & 1023) - 512) * 0.7;
+        double y = atomic_load(&r->y) + ((double)(k >> 6 & 1023) - 512) * 0.7;
+        float a[3], b[3];
+        double da = ter_pager_depth_normal(r->p, x, y, a), db = ter_depth_normal(r->g, x, y, b);
+        if (da != db || a[0] != b[0] || a[1] != b[1] || a[2] != b[2])
+            atomic_fetch_add(&r->bad, 1);
+        atomic_fetch_add(&r->reads, 1);
+    }
+    return NULL;
+}
+
+static int pg_mesh_alloc(ter_mesh *m, const ter_vtra_params *p)
+{
+    memset(m, 0, sizeof *m);
+    size_t nv, nt, nb;
+    ENSURE(ter_vtra_capacity(p, &nv, &nt, &nb) == TER_OK);
+    m->verts = malloc(nv * sizeof *m->verts);
+    m->index = malloc(nt * 3 * sizeof *m->index);
+    m->blocks = malloc(nb * sizeof *m->blocks);
+    m->vert_cap = nv;
+    m->tri_cap = nt;
+    m->block_cap = nb;
+    ENSURE(m->verts && m->index && m->blocks);
+    return 0;
+}
+
+static void pg_mesh_free(ter_mesh *m)
+{
+    free(m->verts);
+    free(m->index);
+    free(m->blocks);
+}
+
+/* Two meshes are the same: every vertex, triangle and block bit for bit
+ * (vertex x, y relative to each one's origin, to 2 cm). */
+static int pg_same_mesh(const ter_mesh *a, const ter_mesh *b)
+{
+    ENSURE(a->vert_count == b->vert_count && a->tri_count == b->tri_count &&
+           a->block_count == b->block_count);
+    ENSURE(memcmp(a->index, b->index, 12 * a->tri_count) == 0);
+    for (size_t i = 0; i < a->vert_count; i++) {
+        const ter_vertex *u = a->verts + i, *v = b->verts + i;
+        ENSURE(u->row == v->row && u->col == v->col && u->level == v->level);
+        ENSURE(u->z0 == v->z0 && u->z1 == v->z1 && u->nx == v->nx && u->ny == v->ny);
+        ENSURE(u->z == v->z && u->morph == v->morph);
+        ENSURE_NEAR(a->origin_x + u->x, b->origin_x + v->x, 0.02);
+        ENSURE_NEAR(a->origin_y + u->y, b->origin_y + v->y, 0.02);
+    }
+    for (size_t i = 0; i < a->block_count; i++) {
+        const ter_block *p = a->blocks + i, *q = b->blocks + i;
+        ENSURE(p->first_tri == q->first_tri && p->tri_count == q->tri_count);
+        if (p->tri_count)
+            ENSURE(p->rmin == q->rmin && p->rmax == q->rmax && p->cmin == q->cmin &&
+                   p->cmax == q->cmax && p->zmin == q->zmin && p->zmax == q->zmax);
+    }
+    return 0;
+}
+
+/* One flight from (fx0, fy0) to (fx1, fy1) in cell units of the mosaic. */
+static int pg_fly(const ter_grid *src, double fx0, double fy0, double fx1, double fy1)
+{
+    pg_src s = {src, -1, -1, -1, -1, 0};
+    ter_pager *p = pg_create(&s, 18);
+    ENSURE(p);
+    pg_reader rd = {p, src, 0, 0, 0, 0, 0};
+    const double cw = (PG_N - 1) * PG_SP;
+    atomic_store(&rd.x, src->x0 + fx0 * cw);
+    atomic_store(&rd.y, src->y0 + fy0 * cw);
+    pthread_t th;
+    ENSURE(pthread_create(&th, NULL, pg_read_main, &rd) == 0);
+    ter_vtra_params vp = {64, 3, 1, true, 0.3f}; /* reaches the window edge */
+    ter_mesh m, full;
+    ENSURE(pg_mesh_alloc(&m, &vp) == 0 && pg_mesh_alloc(&full, &vp) == 0);
+    const ter_grid *w = NULL;
+    double wx0 = 0, wy0 = 0;
+    unsigned gen = 0;
+    int swaps = 0, rebased = 0, bad = 0;
+    const int steps = 120;
+    for (int i = 0; i <= steps && !bad; i++) {
+        double t = (double)i / steps;
+        double x = src->x0 + (fx0 + t * (fx1 - fx0)) * cw, y = src->y0 + (fy0 + t * (fy1 - fy0)) * cw;
+        atomic_store(&rd.x, x);
+        atomic_store(&rd.y, y);
+        ter_pager_update(p, x, y, 3.0);
+        if (i % 10 == 0)
+            ter_pager_wait(p); /* now and then; the reads never depend on it */
+        /* the floor under and around the vehicle, seams included */
+        for (int q = -2; q <= 2; q++) {
+            bad |= pg_same_floor(p, src, x + q * 0.37 * PG_SP, y - q * 0.61 * PG_SP);
+            double sx = src->x0 + round((x - src->x0) / cw) * cw; /* the nearest seams */
+            double sy = src->y0 + round((y - src->y0) / cw) * cw;
+            bad |= pg_same_floor(p, src, sx, y + q * 3.1);
+            bad |= pg_same_floor(p, src, x + q * 3.3, sy);
+            bad |= pg_same_floor(p, src, sx, sy);
+        }
+        unsigned g2;
+        const ter_grid *w2 = ter_pager_window(p, &g2);
+        if (!w2)
+            continue;
+        if (!w) {
+            ENSURE(ter_vtra_build(w2, &vp, x, y, &m) == TER_OK);
+        } else if (g2 != gen) {
+            /* the swap: the mesh follows onto the new window incrementally */
+            long dr = lround((w2->x0 - wx0) / PG_SP), dc = lround((w2->y0 - wy0) / PG_SP);
+            ENSURE(ter_vtra_rebase(&m, w2, dr, dc, x, y, NULL) == TER_OK);
+            swaps++;
+            rebased += !m.clipped;
+        } else {
+            ENSURE(ter_vtra_update(&m, x, y, NULL) == TER_OK);
+        }
+        w = w2;
+        gen = g2;
+        wx0 = w2->x0;
+        wy0 = w2->y0;
+        /* the window is the source, post for post and normal for normal */
+        for (int r = 0; r < w->rows; r += 7)
+            for (int c = 0; c < w->cols; c += 5) {
+                double wx = w->x0 + r * PG_SP, wy = w->y0 + c * PG_SP;
+                double fr = (wx - src->x0) / PG_SP, fc = (wy - src->y0) / PG_SP;
+                if (fr < 0 || fc < 0 || fr > PG_POSTS - 1 || fc > PG_POSTS - 1)
+                    continue;
+                long si = lround(fr) * PG_POSTS + lround(fc), wi = (long)r * w->cols + c;
+                ENSURE(w->elev[wi] == src->elev[si]);
+                ENSURE(w->nrm[2 * wi] == src->nrm[2 * si] && w->nrm[2 * wi + 1] == src->nrm[2 * si + 1]);
+            }
+        ENSURE(ter_vtra_build(w, &vp, x, y, &full) == TER_OK);
+        ENSURE(pg_same_mesh(&m, &full) == 0);
+        ter_pager_stats st = ter_pager_get_stats(p);
+        ENSURE(st.resident <= 18);
+    }
+    ENSURE(!bad);
+    while (atomic_load(&rd.reads) < 200)
+        ;
+    atomic_store(&rd.stop, 1);
+    pthread_join(th, NULL);
+    ENSURE(atomic_load(&rd.bad) == 0);
+    ter_pager_stats st = ter_pager_get_stats(p);
+    ENSURE(st.loads_failed == 0 && swaps >= 2 && rebased >= 1);
+    char msg[256];
+    ter_pager_error(p, msg, sizeof msg);
+    ENSURE(msg[0] == '\0');
+    pg_mesh_free(&m);
+    pg_mesh_free(&full);
+    ter_pager_destroy(p);
+    return 0;
+}
+
+static int test_paging_flights_across_4x4(void)
+{
+    ter_grid src;
+    ENSURE(pg_source(&src) == 0);
+    /* east, west, north, south, and both diagonals: across every seam */
+    static const double f[6][4] = {{1.5, 0.3, 1.5, 3.7}, {2.5, 3.7, 2.5, 0.3},
+                                   {0.3, 1.4, 3.7, 1.4}, {3.7, 2.6, 0.3, 2.6},
+                                   {0.3, 0.3, 3.7, 3.7}, {3.7, 0.4, 0.4, 3.6}};
+    for (int k = 0; k < 6; k++)
+        ENSURE(pg_fly(&src, f[k][0], f[k][1], f[k][2], f[k][3]) == 0);
+    /* outside the mosaic the floor is clamped at its edge, as for a grid */
+    pg_src s = {&src, -1, -1, -1, -1, 0};
+    ter_pager *p = pg_create(&s, 18);
+    ENSURE(p);
+    ENSURE(pg_same_floor(p, &src, src.x0 - 500, src.y0 + 1234) == 0);
+    ENSURE(pg_same_floor(p, &src, src.x0 + 1e6, src.y0 - 1e6) == 0);
+    /* with no terrain thread at all (a batch run), reads load on demand */
+    ter_pager_stats st = ter_pager_get_stats(p);
+    ENSURE(st.reader_waits >= 1 && st.loads_done >= 2);
+    ter_pager_destroy(p);
+    ter_grid_free(&src);
+    return 0;
+}
+
+/* The same flight read with and without waiting for the loader, in two
+ * pagers: the floors are the same numbers (timing never shows). */
+static int test_paging_deterministic(void)
+{
+    ter_grid src;
+    ENSURE(pg_source(&src) == 0);
+    pg_src s1 = {&src, -1, -1, -1, -1, 0}, s2 = {&src, -1, -1, -1, -1, 0};
+    ter_pager *a = pg_create(&s1, 18), *b = pg_create(&s2, 18);
+    ENSURE(a && b);
+    const double cw = (PG_N - 1) * PG_SP;
+    for (int i = 0; i < 400; i++) {
+        double x = src.x0 + (0.2 + i * 0.009) * cw, y = src.y0 + (3.8 - i * 0.0085) * cw;
+        ter_pager_update(a, x, y, 50.0);
+        if (i % 3 == 0) {
+            ter_pager_update(b, x, y, 50.0);
+            ter_pager_wait(b);
+        }
+        float na[3], nb[3];
+        double da = ter_pager_depth_normal(a, x, y, na), db = ter_pager_depth_normal(b, x, y, nb);
+        ENSURE(da == db && na[0] == nb[0] && na[1] == nb[1] && na[2] == nb[2]);
+    }
+    ter_pager_destroy(a);
+    ter_pager_destroy(b);
+    ter_grid_free(&src);
+    return 0;
+}
+
+/* A cell that fails (an error) or is corrupt (the wrong size) is an error
+ * message and a flat floor there; its neighbours and their seams stay. */
+static int test_paging_failed_cells_are_flat(void)
+{
+    ter_grid src;
+    ENSURE(pg_source(&src) == 0);
+    pg_src s = {&src, 1, 2, 2, 1, 0};
+    ter_pager *p = pg_create(&s, 18);
+    ENSURE(p);
+    const double cw = (PG_N - 1) * PG_SP;
+    /* inside the failed cell (1, 2) and the short one (2, 1) */
+    double x = src.x0 + 1.5 * cw, y = src.y0 + 2.5 * cw;
+    float n[3];
+    ENSURE(ter_pager_depth_normal(p, x, y, n) == 250.0);
+    ENSURE(n[0] == 0 && n[1] == 0 && n[2] == -1.0f);
+    ENSURE(ter_pager_depth_normal(p, src.x0 + 2.5 * cw, src.y0 + 1.5 * cw, n) == 250.0);
+    char msg[256];
+    ter_pager_error(p, msg, sizeof msg);
+    ENSURE(strstr(msg, "cell ") && strstr(msg, "flat floor at 250 m"));
+    ENSURE(strstr(msg, "not a raster") || strstr(msg, "posts, not 65 x 65"));
+    /* next to them, the data */
+    ENSURE(pg_same_floor(p, &src, src.x0 + 1.5 * cw, src.y0 + 1.5 * cw) == 0);
+    ENSURE(pg_same_floor(p, &src, src.x0 + 2.5 * cw, src.y0 + 2.5 * cw) == 0);
+    /* the window over them: flat where they are, the source elsewhere */
+    ter_pager_update(p, x, y, 2.0);
+    ter_pager_wait(p);
+    const ter_grid *w = ter_pager_window(p, NULL);
+    ENSURE(w);
+    const long wr = PG_N - 1 + PG_N / 2;                  /* the centre cell's middle row */
+    ENSURE(w->elev[wr * w->cols + wr] == -250.0f);         /* cell (1, 2) */
+    long west = wr * w->cols + PG_N / 2, si = wr * PG_POSTS + wr; /* cell (1, 1) */
+    ENSURE(w->elev[west] == src.elev[si]);
+    ter_pager_stats st = ter_pager_get_stats(p);
+    ENSURE(st.loads_failed == 2);
+    /* failed cells are not retried every frame: the loads stay bounded */
+    int loads = atomic_load(&s.loads);
+    for (int i = 0; i < 50; i++) {
+        ter_pager_update(p, x, y, 2.0);
+        ENSURE(ter_pager_depth_normal(p, x, y, NULL) == 250.0);
+    }
+    ter_pager_wait(p);
+    ENSURE(atomic_load(&s.loads) == loads);
+    ter_pager_destroy(p);
+    ter_grid_free(&src);
+    return 0;
+}
+
+/* The memory budget: a long flight through 16 cells with room for 18 keeps
+ * at most 18 resident, evicting the ones behind, and reads stay exact
+ * after a cell was dropped and loaded again. */
+static int test_paging_budget(void)
+{
+    ter_grid src;
+    ENSURE(pg_source(&src) == 0);
+    pg_src s = {&src, -1, -1, -1, -1, 0};
+    ter_pager *p = pg_create(&s, 18);
+    ENSURE(p);
+    const double cw = (PG_N - 1) * PG_SP;
+    /* a lawnmower over the whole mosaic and back */
+    for (int leg = 0; leg < 4; leg++)
+        for (int i = 0; i <= 40; i++) {
+            double x = src.x0 + (0.5 + leg) * cw;
+            double fy = leg % 2 ? 3.9 - i * 0.095 : 0.1 + i * 0.095;
+            double y = src.y0 + fy * cw;
+            ter_pager_update(p, x, y, 10.0);
+            ter_pager_wait(p);
+            ENSURE(pg_same_floor(p, &src, x + 7, y - 3) == 0);
+            ter_pager_stats st = ter_pager_get_stats(p);
+            ENSURE(st.resident <= 18);
+        }
+    ENSURE(pg_same_floor(p, &src, src.x0 + 0.5 * cw, src.y0 + 0.5 * cw) == 0);
+    ter_pager_stats st = ter_pager_get_stats(p);
+    ENSURE(st.evictions > 0 && st.loads_done > 16);
+    ter_pager_destroy(p);
+    ter_grid_free(&src);
+    return 0;
+}
+
+const test_case test_paging_cases[] = {
+    {"paging_flights_across_4x4", test_paging_flights_across_4x4},
+    {"paging_deterministic", test_paging_deterministic},
+    {"paging_failed_cells_are_flat", test_paging_failed_cells_are_flat},
+    {"paging_budget", test_paging_budget},
+    {NULL, NULL},
+};
