@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: MIT
- * auvsim bench dynamics|engine|terrain|frames|worlds|gnc [--quick] [--csv F] [--plot F.png] [--size WxH] */
+ * auvsim bench dynamics|engine|terrain|paging|frames|worlds|gnc [--quick] [--csv F] [--plot F.png] [--size WxH] */
 #include "cli_util.h"
 
 #include "bench.h"
@@ -16,7 +16,7 @@ int cmd_bench(int argc, char **argv)
         {"--plot", "F.png", &plot, "frames: the plot (default beside the CSV, or frames.png)"},
         {"--size", "WxH", &size, "frames: target size in pixels (default 1280x720)"},
     };
-    const char *usage = "auvsim bench dynamics|engine|terrain|frames|worlds|gnc [--quick] [--csv F] "
+    const char *usage = "auvsim bench dynamics|engine|terrain|paging|frames|worlds|gnc [--quick] [--csv F] "
                         "[--plot F.png] [--size WxH]";
     const char *pos[1];
     int npos;
@@ -53,6 +53,7 @@ int cmd_bench(int argc, char **argv)
         int (*fn)(const bench_opts *);
     } benches[] = {{"dynamics", bench_dynamics},
                    {"terrain", bench_terrain},
+                   {"paging", bench_paging},
                    {"engine", bench_engine},
                    {"frames", bench_frames},
                    {"worlds", bench_worlds},

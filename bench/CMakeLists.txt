@@ -4,6 +4,7 @@ add_library(auvsim_bench STATIC
   bench_dynamics.c
   bench_engine.c
   bench_terrain.c
+  bench_paging.c
   bench_frames.c
   bench_worlds.c
   bench_gnc.c)

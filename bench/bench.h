@@ -23,6 +23,16 @@ typedef struct bench_opts {
  * stderr). */
 int bench_dynamics(const bench_opts *o);
 int bench_terrain(const bench_opts *o);
+/* G9 (bench/bench_paging.c): window swaps during a flight across many cells
+ * of a mosaic cut from the bay, the mesh carried across each swap by
+ * ter_vtra_rebase and, in alternate rounds, by a full build; the summary
+ * and the frame-time trace around the swaps (--csv: every frame). */
+int bench_paging(const bench_opts *o);
+/* One flight each way, the summary rows; bench_terrain's G9 line. Returns
+ * the rebase flight's worst swap frame over its median frame, NAN on
+ * failure. */
+struct ter_grid;
+double bench_g9(const struct ter_grid *bay, int quick);
 int bench_engine(const bench_opts *o);
 /* The cost of a step in each world (open, sea, pool, bay), interleaved. */
 int bench_worlds(const bench_opts *o);

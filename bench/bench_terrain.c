@@ -14,15 +14,6 @@
 #include <string.h>
 #include <time.h>
 
-/* CPU seconds of the calling thread (a frame's own work, without the time
- * it was preempted). */
-static double thread_cpu(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 #define MAXREP 200
 
 static int cmp_dbl(const void *a, const void *b)
@@ -134,126 +125,6 @@ static const char *data_dir(void)
         }
     }
     return NULL;
-}
-
-/* G9: a mosaic cut from the bay, loaded by the pager's thread from memory
- * (a copy plus normals per cell, as a fast cell cache would). */
-typedef struct mosaic_src {
-    const ter_grid *src;
-    int r0, c0, n;
-} mosaic_src;
-
-static int load_cell_mem(void *user, int ci, int cj, ter_grid *out, ter_error *err)
-{
-    const mosaic_src *ms = user;
-    (void)err;
-    if (ter_grid_create(out, ms->n, ms->n, ms->src->dx, ms->src->dy) != TER_OK)
-        return 1;
-    for (int r = 0; r < ms->n; r++)
-        memcpy(out->elev + (long)r * ms->n,
-               ms->src->elev + (long)(ms->r0 + ci * (ms->n - 1) + r) * ms->src->cols + ms->c0 +
-                   cj * (ms->n - 1),
-               sizeof(float) * (size_t)ms->n);
-    ter_grid_finish(out, false);
-    return 0;
-}
-
-/* Fly east across cell edges of a 4 x 4 mosaic of 257-post cells at
- * constant speed; per frame the terrain thread's work: ter_pager_update,
- * then ter_vtra_update on the current window (a full build when a new
- * window was swapped in, since the mesh is on a new grid). */
-/* Returns the worst frame over the median (wall time) and sets *cpu_ratio to
- * the same for the thread's CPU time (preemption excluded); NAN on failure. */
-static double g9_paging(const ter_grid *bay, int quick, double *cpu_ratio)
-{
-    *cpu_ratio = NAN;
-    const int n = 257, cells = 4, N = cells * (n - 1) + 1;
-    mosaic_src ms = {bay, (bay->rows - N) / 2, (bay->cols - N) / 2, n};
-    double x0 = bay->x0 + ms.r0 * bay->dy, y0 = bay->y0 + ms.c0 * bay->dx;
-    ter_vtra_params p = {256, 4, 1, true, 0.3f};
-    ter_pager_desc d = {n, cells, cells, bay->dx, bay->dy, x0, y0, load_cell_mem, &ms, 18, 4000,
-                        p.horizon * bay->dx};
-    ter_error e;
-    ter_pager *pg = ter_pager_create(&d, &e);
-    ter_mesh m;
-    if (!pg || alloc_mesh(&m, &p)) {
-        printf("# G9: cannot create the pager: %s\n", pg ? "out of memory" : e.msg);
-        if (pg)
-            ter_pager_destroy(pg);
-        return NAN;
-    }
-    const double step = 0.37 * bay->dx; /* m per frame, as the fast-flight column */
-    const int frames = quick ? 300 : 1200;
-    double x = x0 + 1.5 * (n - 1) * bay->dy, y = y0 + 1.6 * (n - 1) * bay->dx;
-    ter_pager_update(pg, x, y, step * 60);
-    ter_pager_wait(pg);
-    unsigned gen = 0, g2;
-    const ter_grid *w = ter_pager_window(pg, &gen);
-    ter_vtra_build(w, &p, x, y, &m);
-    double *ft = malloc(sizeof *ft * (size_t)frames), *fc = malloc(sizeof *fc * (size_t)frames);
-    int swaps = 0;
-    double swap_worst = 0;
-    for (int f = 0; f < frames && ft && fc; f++) {
-        y += step;
-        double a = bench_now(), ac = thread_cpu();
-        ter_pager_update(pg, x, y, step * 60);
-        const ter_grid *w2 = ter_pager_window(pg, &g2);
-        int swapped = g2 != gen;
-        if (swapped)
-            ter_vtra_build(w2, &p, x, y, &m);
-        else
-            ter_vtra_update(&m, x, y, NULL);
-        ft[f] = (bench_now() - a) * 1e6;
-        fc[f] = (thread_cpu() - ac) * 1e6;
-        /* pace the frames (the loader runs between them, as in a real
-         * frame loop); 2 ms, not 16.7, to keep the bench short */
-        double next = a + 2e-3, left = next - bench_now();
-        if (left > 0) {
-            struct timespec ts = {0, (long)(left * 1e9)};
-            nanosleep(&ts, NULL);
-        }
-        if (swapped) {
-            swaps++;
-            swap_worst = ft[f] > swap_worst ? ft[f] : swap_worst;
-            gen = g2;
-        }
-    }
-    ter_pager_stats st = ter_pager_get_stats(pg);
-    int wi[3] = {-1, -1, -1};
-    for (int f = 0; ft && f < frames; f++)
-        for (int q = 0; q < 3; q++)
-            if (wi[q] < 0 || ft[f] > ft[wi[q]]) {
-                for (int r = 2; r > q; r--)
-                    wi[r] = wi[r - 1];
-                wi[q] = f;
-                break;
-            }
-    if (ft && fc) {
-        printf("# G9 worst frames (wall): #%d %.1f us, #%d %.1f us, #%d %.1f us; their thread CPU "
-               "time %.1f, %.1f, %.1f us\n", wi[0], ft[wi[0]], wi[1], ft[wi[1]], wi[2], ft[wi[2]],
-               fc[wi[0]], fc[wi[1]], fc[wi[2]]);
-        double cmed = quantile(fc, (size_t)frames, 0.5), cmax = fc[frames - 1];
-        *cpu_ratio = cmax / cmed;
-        printf("# G9 frame CPU time (the work itself, preemption excluded): median %.1f us, worst "
-               "%.1f us (%.1fx median)\n", cmed, cmax, cmax / cmed);
-    }
-    double ratio = NAN;
-    if (ft && fc) {
-        double med = quantile(ft, (size_t)frames, 0.5), p99 = quantile(ft, (size_t)frames, 0.99);
-        ratio = ft[frames - 1] / med;
-        double worst = ft[frames - 1];
-        printf("# G9 paging: 4 x 4 mosaic of %d-post cells cut from the bay, H %d L %d, %d frames "
-               "2 ms apart, east at 0.37 posts/frame, %d window swaps (%d cells loaded): frame median %.1f us, "
-               "p99 %.1f us, worst %.1f us (%.1fx median; worst swap frame %.1f us); target "
-               "worst <= 2x median\n",
-               n, p.horizon, p.levels, frames, swaps, st.loads_done, med, p99, worst,
-               worst / med, swap_worst);
-    }
-    free(ft);
-    free(fc);
-    free_mesh(&m);
-    ter_pager_destroy(pg);
-    return ratio;
 }
 
 int bench_terrain(const bench_opts *o)
@@ -384,27 +255,12 @@ int bench_terrain(const bench_opts *o)
         }
         if (!dd)
             printf("# G4: shared/data not found (set AUVSIM_DATA), real grids skipped\n");
-        /* G9's figure is a ratio (the worst frame to the median of the same
-         * frames): the whole flight in rounds, the median of the rounds'
-         * ratios with their spread. */
-        const int g9_rounds = o->quick ? 1 : 3;
-        double g9[BENCH_MAX_ROUNDS], g9c[BENCH_MAX_ROUNDS];
-        int g9_n = 0;
-        for (int r = 0; r < g9_rounds; r++) {
-            double qc;
-            const double q = g9_paging(&g, o->quick, &qc);
-            if (isfinite(q) && isfinite(qc)) {
-                g9[g9_n] = q;
-                g9c[g9_n++] = qc;
-            }
-        }
-        if (g9_n > 0) {
-            const bench_spread sp = bench_spread_of(g9, g9_n), sc = bench_spread_of(g9c, g9_n);
-            printf("# G9 over %d rounds: worst frame %.1fx the median in wall time (median of the "
-                   "rounds; least %.1fx, most %.1fx), %.1fx in CPU time (least %.1fx, most "
-                   "%.1fx); target <= 2x\n",
-                   g9_n, sp.median, sp.min, sp.max, sc.median, sc.min, sc.max);
-        }
+        /* G9: the window swaps of a flight across many cells (bench_paging.c;
+         * `auvsim bench paging` flies it in rounds and prints the trace) */
+        const double g9 = bench_g9(&g, o->quick);
+        if (isfinite(g9))
+            printf("# G9: worst swap frame %.2fx the median (wall, one flight; target <= 1.5x; "
+                   "`auvsim bench paging` for rounds and the frame-time trace)\n", g9);
     }
     if (o->quick)
         printf("# quick: H <= 256 only, at most 10 repeats\n");

@@ -935,20 +935,30 @@ ter_status ter_vtra_rebase(ter_mesh *m, const ter_grid *g2, long dr, long dc, do
             remade[k] = 1;
         }
     }
-    for (size_t b = 0; b < m->block_count; b++) {
-        ter_block *bl = m->blocks + b;
-        if (!bl->tri_count)
-            continue;
-        bl->rmin -= (int32_t)dr;
-        bl->rmax -= (int32_t)dr;
-        bl->cmin -= (int32_t)dc;
-        bl->cmax -= (int32_t)dc;
-    }
+    /* Blocks: shifted; those with a remade vertex (their posts within the
+     * reach of an edge) bounded again from their triangles, as the seams
+     * are; the same min and max as a build's. */
     for (int k = 0; k < L; k++) {
-        int cells = remade[k] ? TRI_BOUNDS : TRI_KEEP;
-        int seam = k == 0 || !(remade[k] || remade[k - 1]) ? TRI_KEEP : TRI_BOUNDS;
-        if (cells != TRI_KEEP || seam != TRI_KEEP)
-            fill_level_tris_rows(m, k, cells, seam, 0, 1 << 30);
+        const long reach = 3L * ((long)m->p.max_res << k);
+        for (uint32_t b = m->bbase[k]; b < m->bbase[k + 1]; b++) {
+            ter_block *bl = m->blocks + b;
+            if (!bl->tri_count)
+                continue;
+            bl->rmin -= (int32_t)dr;
+            bl->rmax -= (int32_t)dr;
+            bl->cmin -= (int32_t)dc;
+            bl->cmax -= (int32_t)dc;
+            if (!(remade[k] || (k > 0 && remade[k - 1])) ||
+                (bl->rmin - reach >= rlo && bl->rmax + reach <= rhi && bl->cmin - reach >= clo &&
+                 bl->cmax + reach <= chi))
+                continue;
+            const uint32_t a = bl->first_tri, e = a + bl->tri_count;
+            block_init(bl, a);
+            bl->tri_count = e - a;
+            for (uint32_t t = a; t < e; t++)
+                for (int c = 0; c < 3; c++)
+                    bound_post(bl, m->verts + m->index[3 * (size_t)t + c]);
+        }
     }
     return ter_vtra_update(m, x, y, levels_rebuilt);
 }
