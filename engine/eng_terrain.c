@@ -29,6 +29,8 @@ typedef struct mesh_buf {
     uint32_t *culled;
     size_t culled_cap;
     bool valid; /* built at least once (ter_vtra_update needs that) */
+    unsigned grid_gen;  /* the pager window's generation it was built on */
+    double grid_x0, grid_y0; /* and that window's origin (a window buffer is reused) */
 } mesh_buf;
 
 struct eng_terrain {
@@ -142,7 +144,7 @@ static int fit_levels(int horizon, int max_res, int want)
     return L;
 }
 
-static void build_one(eng_terrain *t, const ter_grid *g, bool grid_changed, double *last_t,
+static void build_one(eng_terrain *t, const ter_grid *g, unsigned grid_gen, double *last_t,
                       ter_auto_state *as)
 {
     pthread_mutex_lock(&t->lock);
@@ -180,9 +182,22 @@ static void build_one(eng_terrain *t, const ter_grid *g, bool grid_changed, doub
     }
     double t0 = now_s();
     ter_mesh *m = &b->out.mesh;
-    bool incremental = b->valid && !grid_changed && m->grid == g && same_params(&m->p, &p);
-    ter_status rc = incremental ? ter_vtra_update(m, o.x, o.y, NULL)
-                                : ter_vtra_build(g, &p, o.x, o.y, m);
+    bool same = b->valid && same_params(&m->p, &p);
+    bool incremental = same && m->grid == g && b->grid_gen == grid_gen;
+    ter_status rc;
+    if (incremental) {
+        rc = ter_vtra_update(m, o.x, o.y, NULL);
+    } else if (same && t->def.pager) {
+        /* a new pager window: the mesh carried onto it (G9, no hitch) */
+        long dr = lround((g->x0 - b->grid_x0) / g->dy), dc = lround((g->y0 - b->grid_y0) / g->dx);
+        rc = ter_vtra_rebase(m, g, dr, dc, o.x, o.y, NULL);
+        incremental = true;
+    } else {
+        rc = ter_vtra_build(g, &p, o.x, o.y, m);
+    }
+    b->grid_gen = grid_gen;
+    b->grid_x0 = g->x0;
+    b->grid_y0 = g->y0;
     if (rc != TER_OK) {
         b->valid = false;
         pthread_mutex_lock(&t->lock);
@@ -266,18 +281,16 @@ static void *terrain_main(void *arg)
             break;
         if (!have)
             continue;
-        bool grid_changed = false;
         if (t->def.pager) {
             ter_pager_update(t->def.pager, o.x, o.y, o.speed);
             unsigned gen = 0;
             const ter_grid *w = ter_pager_window(t->def.pager, &gen);
             if (!w)
                 continue;
-            grid_changed = w != grid || gen != window_gen;
             grid = w;
             window_gen = gen;
         }
-        build_one(t, grid, grid_changed, &last_t, &as);
+        build_one(t, grid, window_gen, &last_t, &as);
     }
     return NULL;
 }
