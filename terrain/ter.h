@@ -444,6 +444,8 @@ typedef struct ter_pager_desc {
     int max_cells;           /* resident cell cache bound (>= 18: two 3x3 windows) */
     double absent_depth;
     double horizon_m;        /* the VTRA horizon in metres (for the trigger) */
+    int posts_north, posts_east; /* the source's extent in posts, where its last cells are
+                                    partial (0: whole cells); floor reads clamp to it */
 } ter_pager_desc;
 
 typedef struct ter_pager ter_pager;

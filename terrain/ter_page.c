@@ -519,7 +519,11 @@ static void locate(const ter_pager *p, double x, double y, int *ci, int *cj, int
                    double *tr, double *tc)
 {
     const int n = p->d.cell_posts;
-    const long rows = (long)p->d.cells_north * (n - 1) + 1, cols = (long)p->d.cells_east * (n - 1) + 1;
+    long rows = (long)p->d.cells_north * (n - 1) + 1, cols = (long)p->d.cells_east * (n - 1) + 1;
+    if (p->d.posts_north >= 2 && p->d.posts_north < rows)
+        rows = p->d.posts_north;
+    if (p->d.posts_east >= 2 && p->d.posts_east < cols)
+        cols = p->d.posts_east;
     double fr = (x - p->d.x0) / p->d.dy, fc = (y - p->d.y0) / p->d.dx;
     if (!(fr >= 0))
         fr = 0;

@@ -614,6 +614,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 1200;
         eng_terrain_def td = eng_terrain_default_def();
         td.grid = &a->world.grid;
+        td.pager = a->world.pager; /* bay, tiles:DIR: the mesh on the pager's windows */
         td.pin = def->pin;
         a->tset = td.settings;
         eng_error ee;

@@ -23,7 +23,18 @@ typedef struct wld_world {
     ter_shallow shallow; /* the grid's shallowest-floor pyramid (the contacts' broad phase) */
     dyn_env env;   /* env.floor_ctx points at this struct: do not move it */
     char warning[512]; /* "" or what the caller should tell the user (a mosaic's failed cells) */
+    /* bay and tiles:DIR: the grid served as cells of WLD_CELL_POSTS posts
+     * through the terrain pager (docs/terrain.md, "Paging"); the floor
+     * (wld_floor) reads the cells, the window's terrain thread drives it. */
+    ter_pager *pager;
 } wld_world;
+
+/* The cells a world's pager serves: 513 posts (512 steps) a side, so that
+ * a 3 x 3 window (1537 posts) holds a VTRA horizon of up to 512 posts; at
+ * most WLD_PAGER_CELLS resident (24 x 513^2 x 9 bytes = 57 MB) plus two
+ * windows (2 x 1537^2 x 9 bytes = 43 MB). */
+#define WLD_CELL_POSTS 513
+#define WLD_PAGER_CELLS 24
 
 /* How a world is built; zero (or NULL) for the defaults. */
 typedef struct wld_options {

@@ -22,7 +22,9 @@ int wld_floor(void *ctx, double x, double y, double *depth, double normal[3],
 {
     const wld_world *w = ctx;
     float n[3];
-    const double d = ter_depth_normal(&w->grid, x, y, n);
+    /* the pager's cells give the grid's numbers bit for bit (docs/terrain.md) */
+    const double d = w->pager ? ter_pager_depth_normal(w->pager, x, y, n)
+                              : ter_depth_normal(&w->grid, x, y, n);
     if (!isfinite(d))
         return 0;
     *depth = d;
@@ -51,6 +53,66 @@ double wld_floor_shallowest(void *ctx, double xmin, double ymin, double xmax, do
 }
 
 const char *wld_names(void) { return "open, sea, pool, bay, terrain:FILE, tiles:DIR"; }
+
+/* The pager's loader (its thread): cell (ci, cj) of the world's grid, posts,
+ * normals and flags copied; posts beyond a partial last cell repeat the
+ * grid's edge (floor reads clamp before them; the window shows them). */
+static int load_world_cell(void *user, int ci, int cj, ter_grid *out, ter_error *err)
+{
+    const ter_grid *g = user;
+    const int n = WLD_CELL_POSTS;
+    if (ter_grid_create(out, n, n, g->dx, g->dy) != TER_OK) {
+        snprintf(err->msg, sizeof err->msg, "out of memory for a %d x %d cell", n, n);
+        return 1;
+    }
+    for (int r = 0; r < n; r++) {
+        long sr = (long)ci * (n - 1) + r;
+        sr = sr < g->rows ? sr : g->rows - 1;
+        for (int c = 0; c < n; c++) {
+            long sc = (long)cj * (n - 1) + c;
+            sc = sc < g->cols ? sc : g->cols - 1;
+            long i = sr * g->cols + sc, o = (long)r * n + c;
+            out->elev[o] = g->elev[i];
+            out->nrm[2 * o] = g->nrm[2 * i];
+            out->nrm[2 * o + 1] = g->nrm[2 * i + 1];
+            out->flags[o] = g->flags[i];
+        }
+    }
+    out->x0 = g->x0 + (double)ci * (n - 1) * g->dy;
+    out->y0 = g->y0 + (double)cj * (n - 1) * g->dx;
+    out->emin = g->emin;
+    out->emax = g->emax;
+    return 0;
+}
+
+static int open_pager(wld_world *w, char *msg, size_t size)
+{
+    const ter_grid *g = &w->grid;
+    const int n = WLD_CELL_POSTS;
+    ter_pager_desc d;
+    memset(&d, 0, sizeof d);
+    d.cell_posts = n;
+    d.cells_north = (g->rows - 2) / (n - 1) + 1;
+    d.cells_east = (g->cols - 2) / (n - 1) + 1;
+    d.dx = g->dx;
+    d.dy = g->dy;
+    d.x0 = g->x0;
+    d.y0 = g->y0;
+    d.load = load_world_cell;
+    d.user = &w->grid;
+    d.max_cells = WLD_PAGER_CELLS;
+    d.absent_depth = -(double)g->emax; /* outside the grid: its shallowest */
+    d.horizon_m = 256 * g->dx;
+    d.posts_north = g->rows;
+    d.posts_east = g->cols;
+    ter_error err;
+    w->pager = ter_pager_create(&d, &err);
+    if (!w->pager) {
+        snprintf(msg, size, "%s: %s", w->name, err.msg);
+        return 1;
+    }
+    return 0;
+}
 
 static int looks_like_path(const char *name)
 {
@@ -94,6 +156,15 @@ static int open_floor(wld_world *w, const char *name, const wld_options *opt, ch
     /* The broad phase's summary of the grid, built once here. */
     if (ter_shallow_build(&w->shallow, &w->grid) != TER_OK) {
         snprintf(msg, size, "%s: out of memory for the floor's pyramid", name);
+        ter_grid_free(&w->grid);
+        w->has_grid = 0;
+        return 1;
+    }
+    /* The bay and mosaics are served as cells through the pager, the path
+     * a world of many cells takes. */
+    if ((strcmp(name, "bay") == 0 || strcmp(w->grid.report.format, "mosaic") == 0) &&
+        open_pager(w, msg, size) != 0) {
+        ter_shallow_free(&w->shallow);
         ter_grid_free(&w->grid);
         w->has_grid = 0;
         return 1;
@@ -144,6 +215,8 @@ int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_opt
 
 void wld_close(wld_world *w)
 {
+    ter_pager_destroy(w->pager); /* its readers (the dynamics) have stopped */
+    w->pager = NULL;
     if (w->has_grid) {
         ter_shallow_free(&w->shallow);
         ter_grid_free(&w->grid);
