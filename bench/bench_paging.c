@@ -72,7 +72,12 @@ static int g9_load(void *user, int ci, int cj, ter_grid *out, ter_error *err)
     return 0;
 }
 
-enum { G9_N = 257, G9_CELLS = 8 };
+/* A flight: cells of n posts, cells x cells of them cut from the bay's
+ * centre, `frames` frames at `step` posts a frame on each axis. */
+typedef struct g9_conf {
+    int n, cells, frames;
+    double step;
+} g9_conf;
 
 typedef struct g9_frame {
     double wall_us, cpu_us;
@@ -83,11 +88,14 @@ typedef struct g9_result {
     int frames, swaps, late, loads;
     double med, p99, worst, swap_worst;         /* wall, us */
     double cmed, cworst, cswap_worst;           /* thread CPU, us */
+    double cp95;                                /* thread CPU, us: the frames without a swap */
 } g9_result;
 
 /* One flight; rebase selects the way across a swap. */
-static int g9_fly(const ter_grid *bay, int rebase, g9_frame *fr, g9_result *res)
+static int g9_fly(const ter_grid *bay, const g9_conf *cf, int rebase, g9_frame *fr,
+                  g9_result *res)
 {
+    const int G9_N = cf->n, G9_CELLS = cf->cells;
     const int N = G9_CELLS * (G9_N - 1) + 1;
     if (bay->rows < N || bay->cols < N)
         return 1;
@@ -110,9 +118,8 @@ static int g9_fly(const ter_grid *bay, int rebase, g9_frame *fr, g9_result *res)
     m.block_cap = nb;
     int rc = !pg || !m.verts || !m.index || !m.blocks;
     const int frames = res->frames;
-    /* north-east across the mosaic, 0.7 post a frame on each axis (a fast
-     * flight: 53 m a frame on the bay's 75 m posts) */
-    const double step = 0.7 * bay->dx, cw = (G9_N - 1) * bay->dx;
+    /* north-east across the mosaic */
+    const double step = cf->step * bay->dx, cw = (G9_N - 1) * bay->dx;
     double x = x0 + 1.2 * cw, y = y0 + 1.3 * cw;
     unsigned gen = 0;
     const ter_grid *w = NULL;
@@ -179,6 +186,13 @@ static int g9_fly(const ter_grid *bay, int rebase, g9_frame *fr, g9_result *res)
             res->cswap_worst = fmax(res->cswap_worst, fr[f].cpu_us);
         }
     }
+    int ns = 0;
+    for (int f = 0; f < frames; f++)
+        if (!fr[f].swap)
+            v[ns++] = fr[f].cpu_us;
+    res->cp95 = quant(v, ns, 0.95);
+    for (int f = 0; f < frames; f++)
+        v[f] = fr[f].wall_us;
     res->med = quant(v, frames, 0.5);
     res->p99 = quant(v, frames, 0.99);
     res->worst = quant(v, frames, 1.0);
@@ -191,22 +205,26 @@ static int g9_fly(const ter_grid *bay, int rebase, g9_frame *fr, g9_result *res)
 
 static void g9_print(const char *way, const g9_result *r)
 {
-    printf("%-7s %6d %5d %4d %5d %9.1f %9.1f %9.1f %9.1f %6.2f %9.1f %9.1f %6.2f\n", way,
-           r->frames, r->swaps, r->late, r->loads, r->med, r->p99, r->worst, r->swap_worst,
-           r->swap_worst / r->med, r->cmed, r->cswap_worst, r->cswap_worst / r->cmed);
+    printf("%-7s %6d %5d %4d %5d %9.1f %9.1f %9.1f %9.1f %6.2f %9.1f %9.1f %6.2f %9.1f %6.2f\n",
+           way, r->frames, r->swaps, r->late, r->loads, r->med, r->p99, r->worst, r->swap_worst,
+           r->swap_worst / r->med, r->cmed, r->cswap_worst, r->cswap_worst / r->cmed, r->cp95,
+           r->cp95 / r->cmed);
 }
 
-static void g9_head(void)
+static void g9_head(const g9_conf *cf)
 {
-    printf("# G9: 8 x 8 mosaic of 257-post cells cut from the bay (each cell loaded by the "
-           "pager's thread: a copy of posts, normals, flags), H 256 L 4, frames 2 ms apart, "
-           "north-east at 0.7 post per frame on each axis; per frame ter_pager_update plus the "
-           "mesh: an incremental update, and at a window swap the way named\n");
+    printf("# G9: %d x %d mosaic of %d-post cells cut from the bay (each cell loaded by the "
+           "pager's thread: a copy of posts, normals, flags), H 256 L 4, %d frames 2 ms apart, "
+           "north-east at %.2f post per frame on each axis; per frame ter_pager_update plus the "
+           "mesh: an incremental update, and at a window swap the way named\n",
+           cf->cells, cf->cells, cf->n, cf->frames, cf->step);
     printf("# swap/med: the worst swap frame over the median frame; target <= 1.5 (wall and "
            "CPU); late: frames with the observer outside the window's centre cell\n");
-    printf("%-7s %6s %5s %4s %5s %9s %9s %9s %9s %6s %9s %9s %6s\n", "way", "frames", "swaps",
-           "late", "loads", "med_us", "p99_us", "worst_us", "swap_us", "swap/m", "cpu_med",
-           "cpu_swap", "swap/m");
+    printf("# cpu_p95: the 95th percentile of the frames without a swap (CPU), to show the "
+           "spread a swap frame is measured against\n");
+    printf("%-7s %6s %5s %4s %5s %9s %9s %9s %9s %6s %9s %9s %6s %9s %6s\n", "way", "frames",
+           "swaps", "late", "loads", "med_us", "p99_us", "worst_us", "swap_us", "swap/m",
+           "cpu_med", "cpu_swap", "swap/m", "cpu_p95", "p95/m");
 }
 
 /* Used by bench_terrain: one round of each way, the summary only. Returns
@@ -214,15 +232,16 @@ static void g9_head(void)
  * failure. */
 double bench_g9(const ter_grid *bay, int quick)
 {
-    const int frames = quick ? 300 : 1200;
-    g9_frame *fr = malloc(sizeof *fr * (size_t)frames);
+    /* the worlds' cells (WLD_CELL_POSTS), the whole bay */
+    const g9_conf cf = {513, 8, quick ? 600 : 2400, 1.0};
+    g9_frame *fr = malloc(sizeof *fr * (size_t)cf.frames);
     if (!fr)
         return NAN;
-    g9_head();
+    g9_head(&cf);
     double ratio = NAN;
     for (int way = 1; way >= 0; way--) {
-        g9_result r = {.frames = frames};
-        if (g9_fly(bay, way, fr, &r) != 0) {
+        g9_result r = {.frames = cf.frames};
+        if (g9_fly(bay, &cf, way, fr, &r) != 0) {
             printf("# G9: the flight failed (out of memory?)\n");
             break;
         }
@@ -243,9 +262,16 @@ int bench_paging(const bench_opts *o)
         fprintf(stderr, "bench paging: cannot generate the bay (out of memory?)\n");
         return 1;
     }
-    const int frames = o->quick ? 300 : 1200, rounds = o->quick ? 1 : 3;
-    g9_frame *fr[2] = {malloc(sizeof(g9_frame) * (size_t)frames),
-                       malloc(sizeof(g9_frame) * (size_t)frames)};
+    const int rounds = o->quick ? 1 : 3;
+    /* the worlds' cells (WLD_CELL_POSTS = 513: the mesh never reaches a
+     * window's edge, the rebase only shifts indices), then the tightest
+     * window for H 256 (257-post cells: the vertices at the edges are made
+     * again) */
+    const g9_conf confs[2] = {{513, 8, o->quick ? 600 : 2400, 1.0},
+                              {257, 8, o->quick ? 300 : 1200, 0.7}};
+    const int fmax_ = confs[0].frames;
+    g9_frame *fr[2] = {malloc(sizeof(g9_frame) * (size_t)fmax_),
+                       malloc(sizeof(g9_frame) * (size_t)fmax_)};
     FILE *csv = NULL;
     fio_file out = {0};
     int rc = !fr[0] || !fr[1];
@@ -255,40 +281,43 @@ int bench_paging(const bench_opts *o)
             fprintf(stderr, "%s: cannot write\n", o->csv_path);
             rc = 1;
         } else {
-            fprintf(csv, "round,way,frame,wall_us,cpu_us,swap\n");
+            fprintf(csv, "cell_posts,round,way,frame,wall_us,cpu_us,swap\n");
         }
     }
-    if (!rc)
-        g9_head();
-    double ratio[2][8], cratio[2][8];
-    for (int r = 0; r < rounds && !rc; r++)
-        for (int way = 1; way >= 0 && !rc; way--) { /* alternate: rebase, full, rebase ... */
-            g9_result res = {.frames = frames};
-            rc = g9_fly(&bay, way, fr[way], &res);
-            if (rc) {
-                fprintf(stderr, "bench paging: the flight failed (out of memory?)\n");
-                break;
+    for (int ci = 0; ci < 2 && !rc; ci++) {
+        const g9_conf *cf = &confs[ci];
+        const int frames = cf->frames;
+        g9_head(cf);
+        double ratio[2][8], cratio[2][8];
+        for (int r = 0; r < rounds && !rc; r++)
+            for (int way = 1; way >= 0 && !rc; way--) { /* alternate: rebase, full, rebase ... */
+                g9_result res = {.frames = frames};
+                rc = g9_fly(&bay, cf, way, fr[way], &res);
+                if (rc) {
+                    fprintf(stderr, "bench paging: the flight failed (out of memory?)\n");
+                    break;
+                }
+                g9_print(way ? "rebase" : "full", &res);
+                ratio[way][r] = res.swap_worst / res.med;
+                cratio[way][r] = res.cswap_worst / res.cmed;
+                for (int f = 0; csv && f < frames; f++)
+                    fprintf(csv, "%d,%d,%s,%d,%.1f,%.1f,%d\n", cf->n, r, way ? "rebase" : "full",
+                            f, fr[way][f].wall_us, fr[way][f].cpu_us, fr[way][f].swap);
             }
-            g9_print(way ? "rebase" : "full", &res);
-            ratio[way][r] = res.swap_worst / res.med;
-            cratio[way][r] = res.cswap_worst / res.cmed;
-            for (int f = 0; csv && f < frames; f++)
-                fprintf(csv, "%d,%s,%d,%.1f,%.1f,%d\n", r, way ? "rebase" : "full", f,
-                        fr[way][f].wall_us, fr[way][f].cpu_us, fr[way][f].swap);
-        }
-    if (!rc) {
+        if (rc)
+            break;
         for (int way = 1; way >= 0; way--) {
             bench_spread sw = bench_spread_of(ratio[way], rounds);
             bench_spread sc = bench_spread_of(cratio[way], rounds);
-            printf("# G9 %s: worst swap frame %.2fx the median in wall time (median of %d rounds; "
-                   "least %.2fx, most %.2fx), %.2fx in CPU time (least %.2fx, most %.2fx); "
-                   "target <= 1.5x\n",
-                   way ? "rebase" : "full", sw.median, rounds, sw.min, sw.max, sc.median, sc.min,
-                   sc.max);
+            printf("# G9 %d-post cells, %s: worst swap frame %.2fx the median in wall time "
+                   "(median of %d rounds; least %.2fx, most %.2fx), %.2fx in CPU time (least "
+                   "%.2fx, most %.2fx); target <= 1.5x\n",
+                   cf->n, way ? "rebase" : "full", sw.median, rounds, sw.min, sw.max, sc.median,
+                   sc.min, sc.max);
         }
         /* the trace: the last round's frames around each swap */
-        printf("# trace (last round): frame, wall us and CPU us of the frames around each swap "
-               "(* the swap frame), rebase | full\n");
+        printf("# trace (%d-post cells, last round): frame, wall us and CPU us of the frames "
+               "around each swap (* the swap frame), rebase | full\n", cf->n);
         printf("%6s %10s %10s | %10s %10s\n", "frame", "rb_wall", "rb_cpu", "full_wall",
                "full_cpu");
         for (int f = 0; f < frames; f++) {
