@@ -9,6 +9,7 @@
  * (ctest label "threads") the second reader checks the RCU-style reads. */
 #include "harness.h"
 #include "ter.h"
+#include "wld.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -376,7 +377,53 @@ static int test_paging_budget(void)
     return 0;
 }
 
+/* The world `bay` is served through the pager: its floor (wld_floor, what
+ * the dynamics' contact and altitude call) equals the grid's bit for bit,
+ * on the seams of its 513-post cells too (a 1025-post bay: 2 x 2 cells,
+ * the seam through the origin), and outside the grid (clamped). So bay
+ * runs give the numbers they gave before the pager. */
+static int test_paging_world_bay_floor_is_the_grid(void)
+{
+    static dyn_vehicle v;
+    dyn_error de;
+    ENSURE(dyn_vehicle_load_or_default(NULL, &v, &de) == 0);
+    wld_world *w = malloc(sizeof *w);
+    ENSURE(w);
+    wld_options o = {.bay_posts = 1025};
+    char msg[512];
+    ENSURE(wld_open(w, "bay", &v, &o, msg, sizeof msg) == 0);
+    ENSURE(w->pager != NULL);
+    const ter_grid *g = &w->grid;
+    unsigned k = 7;
+    long bad = 0;
+    for (int i = 0; i < 4000; i++) {
+        k = k * 1103515245u + 12345u;
+        double x = ((double)(k >> 8 & 0xffff) / 65535.0 - 0.5) * 1.1 * (g->rows - 1) * g->dy;
+        k = k * 1103515245u + 12345u;
+        double y = ((double)(k >> 8 & 0xffff) / 65535.0 - 0.5) * 1.1 * (g->cols - 1) * g->dx;
+        if (i % 4 == 1)
+            x = 0; /* the seam */
+        if (i % 4 == 2)
+            y = g->y0 + 512 * g->dx;
+        double d, n[3];
+        int mat;
+        float fn[3];
+        ENSURE(wld_floor(w, x, y, &d, n, &mat) == 1);
+        double e = ter_depth_normal(g, x, y, fn);
+        double len = sqrt((double)fn[0] * fn[0] + (double)fn[1] * fn[1] + (double)fn[2] * fn[2]);
+        bad += d != e || n[0] != fn[0] / len || n[1] != fn[1] / len || n[2] != fn[2] / len;
+    }
+    ENSURE(bad == 0);
+    ter_pager_stats st = ter_pager_get_stats(w->pager);
+    ENSURE(st.loads_done == 4 && st.loads_failed == 0);
+    wld_close(w);
+    ENSURE(w->pager == NULL);
+    free(w);
+    return 0;
+}
+
 const test_case test_paging_cases[] = {
+    {"paging_world_bay_floor_is_the_grid", test_paging_world_bay_floor_is_the_grid},
     {"paging_flights_across_4x4", test_paging_flights_across_4x4},
     {"paging_deterministic", test_paging_deterministic},
     {"paging_failed_cells_are_flat", test_paging_failed_cells_are_flat},
