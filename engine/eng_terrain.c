@@ -302,8 +302,12 @@ static void *terrain_main(void *arg)
             ter_pager_update(t->def.pager, o.x, o.y, o.speed);
             unsigned gen = 0;
             const ter_grid *w = ter_pager_window(t->def.pager, &gen);
-            if (!w)
+            if (!w) {
+                /* no window yet: let the loader work (it runs at a lower
+                 * priority; spinning here would starve it) */
+                ter_pager_wait(t->def.pager);
                 continue;
+            }
             grid = w;
             window_gen = gen;
         }
