@@ -48,6 +48,7 @@ extern const test_case test_ui_pilot_cases[]; /* the window as a user tries it *
 extern const test_case test_ui_x11_cases[]; /* an X11 window: run under xvfb-run */
 extern const test_case test_constraints_cases[]; /* surface, pool, sea floor */
 extern const test_case test_gnc_cases[];         /* autopilot, navigator, missions */
+extern const test_case test_factors_cases[];     /* obstacles, sonar, faults, replanner */
 extern const test_case test_net_cases[];         /* DIS: codec, geodesy, link (threads) */
 
 /* Directory holding the source tree (for vehicles/ and ../shared/data). */
