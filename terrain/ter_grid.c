@@ -431,9 +431,9 @@ static double blend(double z00, double z01, double z10, double z11, double tr, d
     return (z00 * (1 - tc) + z01 * tc) * (1 - tr) + (z10 * (1 - tc) + z11 * tc) * tr;
 }
 
-double ter_cell_depth_normal(const ter_cell *cell, double fr, double fc, float n[3])
+/* The cell's depth and normal at (tr, tc) from its corner post. */
+static double cell_eval(const ter_cell *cell, double tr, double tc, float n[3])
 {
-    const double tr = fr - cell->row, tc = fc - cell->col;
     const double e = blend(cell->z[0], cell->z[1], cell->z[2], cell->z[3], tr, tc);
     const float *a = cell->n[0], *b = cell->n[1], *cc = cell->n[2], *d = cell->n[3];
     double len = 0, v[3];
@@ -445,6 +445,25 @@ double ter_cell_depth_normal(const ter_cell *cell, double fr, double fc, float n
     for (int k = 0; k < 3; k++)
         n[k] = (float)(v[k] / len);
     return -e;
+}
+
+double ter_cell_depth_normal(const ter_cell *cell, double fr, double fc, float n[3])
+{
+    return cell_eval(cell, fr - cell->row, fc - cell->col, n);
+}
+
+/* The pager's cells (ter_page.c): the same arithmetic as ter_cell_depth_normal
+ * from the cell's row and column and the fractions within it, so that a paged
+ * floor gives the grid's numbers bit for bit. */
+double ter__bilinear_at(const ter_grid *g, int r, int c, double tr, double tc, float *n)
+{
+    if (!n) {
+        const float *p = g->elev + (long)r * g->cols + c;
+        return -blend(p[0], p[1], p[g->cols], p[g->cols + 1], tr, tc);
+    }
+    ter_cell cell;
+    ter_cell_read(g, r, c, &cell);
+    return cell_eval(&cell, tr, tc, n);
 }
 
 static double bilinear(const ter_grid *g, double fr, double fc, float *n)

@@ -13,6 +13,7 @@ add_executable(auvsim_tests
   test_ui_x11.c
   test_constraints.c
   test_mosaic.c
+  test_paging.c
   test_gnc.c
   test_factors.c
   test_net.c
