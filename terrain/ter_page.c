@@ -215,7 +215,7 @@ static void load_one(ter_pager *p, int ci, int cj)
         c->state = C_ABSENT;
         if (inside) {
             p->st.loads_failed++;
-            snprintf(p->error, sizeof p->error, "cell %d,%d: %s (a flat floor at %g m there)",
+            snprintf(p->error, sizeof p->error, "cell %d,%d: %.180s (a flat floor at %g m there)",
                      ci, cj, err.msg[0] ? err.msg : "cannot be loaded", p->d.absent_depth);
             atomic_store(&p->pub[cell_index(p, ci, cj)], &p->flat);
         }
