@@ -143,6 +143,11 @@ int ui_mission_create(ui_app *a, dyn_state *init, dyn_command *cmd, char *err, s
 
 void ui_mission_destroy(ui_app *a)
 {
+    /* The navigation filter's particles (dvl/tan missions) are one heap
+     * block that every copy of the pilot (live[], view, start) points at:
+     * freed once, after the sim stopped. */
+    if (a->mission)
+        gnc_pilot_free(&a->mission->live[0].pilot);
     free(a->mission);
     a->mission = NULL;
 }
