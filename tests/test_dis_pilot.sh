@@ -12,8 +12,11 @@ trap 'rm -rf "$T"' EXIT
 P=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 G=239.255.79.$((RANDOM % 200 + 20))
 fail=0
+# 120 frames: long enough (2 to 3 s at this size) that the two windows
+# overlap whatever their start-up skew (40 frames took 0.8 s once the pilot
+# drew faster, and the windows sometimes missed each other)
 for k in 1 2; do
-  env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot --frames 40 --size 640x360 --bay-posts 257 \
+  env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot --frames 120 --size 640x360 --bay-posts 257 \
     --panels dis --dis $G:$P --dis-app $((300 + k)) --dis-marking WINDOW$k \
     --screenshot "$OUT/pilot_dis_$k.png" >"$T/p$k.out" 2>"$T/p$k.err" &
 done
@@ -21,6 +24,9 @@ wait
 # Each saw the other: in its last frame, or (the window that finished last)
 # it saw the other arrive and then leave the exercise (its deactivation).
 drawn=0
+# 120 frames: long enough (2 to 3 s at this size) that the two windows
+# overlap whatever their start-up skew (40 frames took 0.8 s once the pilot
+# drew faster, and the windows sometimes missed each other)
 for k in 1 2; do
   if grep -q "^dis: 1 other entities in the last frame" "$T/p$k.out"; then drawn=$((drawn + 1))
   elif ! grep -q "^dis: 0 other .* deactivated 1," "$T/p$k.out"; then
