@@ -15,10 +15,13 @@ fail=0
 # Window 2 flies a mission under the autopilot (pilot --mission with --dis).
 printf '# auvsim mission 1\nname dis window\nstart x=0 y=0 z=15 u=1.5\nspeed 1.5\ngoto x=200 y=0 z=20\nsurface\n' \
   >"$T/m.mission"
+# 120 frames: long enough (2 to 3 s at this size) that the two windows
+# overlap whatever their start-up skew (40 frames took 0.8 s once the pilot
+# drew faster, and the windows sometimes missed each other)
 for k in 1 2; do
   extra=""
   [ $k = 2 ] && extra="--mission $T/m.mission"
-  env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot --frames 40 --size 640x360 --bay-posts 257 \
+  env -u DISPLAY -u WAYLAND_DISPLAY "$AUVSIM" pilot --frames 120 --size 640x360 --bay-posts 257 \
     --panels dis --dis $G:$P --dis-app $((300 + k)) --dis-marking WINDOW$k $extra \
     --screenshot "$OUT/pilot_dis_$k.png" >"$T/p$k.out" 2>"$T/p$k.err" &
 done
@@ -26,6 +29,9 @@ wait
 # Each saw the other: in its last frame, or (the window that finished last)
 # it saw the other arrive and then leave the exercise (its deactivation).
 drawn=0
+# 120 frames: long enough (2 to 3 s at this size) that the two windows
+# overlap whatever their start-up skew (40 frames took 0.8 s once the pilot
+# drew faster, and the windows sometimes missed each other)
 for k in 1 2; do
   if grep -q "^dis: 1 other entities in the last frame" "$T/p$k.out"; then drawn=$((drawn + 1))
   elif ! grep -q "^dis: 0 other .* deactivated 1," "$T/p$k.out"; then
