@@ -571,7 +571,8 @@ static ter_status esri_read_header(lexer *l, text_header *h, ter_error *err)
         }
         char key[32];
         double v;
-        if (sscanf(l->buf, " %31s %lf", key, &v) != 2 || isdigit((unsigned char)key[0]) ||
+        int used = 0;
+        if (sscanf(l->buf, " %31s %lf%n", key, &v, &used) != 2 || isdigit((unsigned char)key[0]) ||
             key[0] == '-' || key[0] == '.') {
             if (pos < 0 || fseek(l->f, pos, SEEK_SET) != 0) {
                 s = ter__err(err, TER_ERR_IO, "%s: cannot seek: %s", path, strerror(errno));
@@ -582,6 +583,15 @@ static ter_status esri_read_header(lexer *l, text_header *h, ter_error *err)
         }
         for (char *k = key; *k; k++)
             *k = (char)tolower((unsigned char)*k);
+        /* The whole value is the number: "yllcorner 2orner000" is not 2. */
+        const char *rest = l->buf + used;
+        while (isspace((unsigned char)*rest))
+            rest++;
+        if (*rest) {
+            s = ter__err(err, TER_ERR_FORMAT, "%s:%d: %s: characters after the number",
+                         path, l->line, key);
+            return s;
+        }
         if (!isfinite(v)) {
             s = ter__err(err, TER_ERR_FORMAT, "%s:%d: %s: not a finite number", path, l->line,
                          key);

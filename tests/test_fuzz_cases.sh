@@ -46,6 +46,7 @@ rm -f "$C/README.md"
 
 # --- the cases of shared/fuzz-cases ---
 run_case 1 '^esri_ncols_wrap\.asc:1: ncols 4294967298: must be a whole number' "$C" -- "$AUVSIM" terrain info esri_ncols_wrap.asc
+run_case 1 '^esri_key_trailing\.asc:4: yllcorner: characters after the number' "$C" -- "$AUVSIM" terrain info esri_key_trailing.asc
 run_case 1 '^void_fill_2000\.tif: only 1 of 4000000 posts hold data' "$C" -- "$AUVSIM" terrain info void_fill_2000.tif
 run_case 1 '^sparse_20000\.tif: declares 20000 x 20000 posts' "$C" -- "$AUVSIM" terrain info sparse_20000.tif
 run_case 1 '^tape_end_1e17\.tape:2: end 1e17 s is beyond the longest tape' "$C" -- "$AUVSIM" run --tape tape_end_1e17.tape
