@@ -7,6 +7,7 @@
  * Everything is a function of the pilot's own state and the true state it
  * is given, so a mission with faults is as deterministic as one without. */
 #include "gnc_factors.h"
+#include "gnc_kv.h"
 
 #include <errno.h>
 #include <math.h>
@@ -79,72 +80,26 @@ static int fail(const fx_ctx *c, const char *fmt, ...)
     return -1;
 }
 
-static int number(const char *s, double *out)
-{
-    if (!s || !*s)
-        return -1;
-    char *end;
-    errno = 0;
-    const double v = strtod(s, &end);
-    if (*end != '\0' || errno == ERANGE || !isfinite(v))
-        return -1;
-    *out = v;
-    return 0;
-}
-
-/* An item's key=value words: each key known (numbers unless listed in
- * `words`), at most once. */
-typedef struct fkv {
-    const char *key;
-    int is_word;
-    int have;
-    double num;
-    const char *str;
-} fkv;
-
+/* An item's key=value words (gnc_kv.h): each key known (numbers unless
+ * is_word), at most once. */
 static int take(const fx_ctx *c, const char *item, int n, char *const *keys, char *const *vals,
-                fkv *kv, int nkv)
+                gnc_kv *kv, int nkv)
 {
-    for (int i = 1; i < n; i++) {
-        if (!vals[i])
-            return fail(c, "%s: '%s' is not key=value", item, keys[i]);
-        int k = 0;
-        while (k < nkv && strcmp(kv[k].key, keys[i]) != 0)
-            k++;
-        if (k == nkv) {
-            char known[300] = "";
-            for (int j = 0; j < nkv; j++) {
-                const size_t len = strlen(known);
-                snprintf(known + len, sizeof known - len, "%s%s", j ? " " : "", kv[j].key);
-            }
-            return fail(c, "%s: unknown key '%s' (known: %s)", item, keys[i], known);
-        }
-        if (kv[k].have)
-            return fail(c, "%s: %s given twice", item, keys[i]);
-        kv[k].have = 1;
-        kv[k].str = vals[i];
-        if (!kv[k].is_word && number(vals[i], &kv[k].num) != 0)
-            return fail(c, "%s: %s='%s' is not a finite number", item, keys[i], vals[i]);
-    }
+    char msg[400];
+    if (gnc_kv_take(item, n, keys, vals, 1, kv, nkv, msg, sizeof msg) != 0)
+        return fail(c, "%s", msg);
     return 0;
 }
 
-static fkv *get(fkv *kv, int n, const char *key)
+static int need(const fx_ctx *c, const char *item, gnc_kv *kv, int n, const char *key)
 {
-    for (int i = 0; i < n; i++)
-        if (strcmp(kv[i].key, key) == 0)
-            return &kv[i];
-    return NULL;
-}
-
-static int need(const fx_ctx *c, const char *item, fkv *kv, int n, const char *key)
-{
-    if (!get(kv, n, key)->have)
-        return fail(c, "%s: %s= is required", item, key);
+    char msg[400];
+    if (gnc_kv_need(item, kv, n, key, msg, sizeof msg) != 0)
+        return fail(c, "%s", msg);
     return 0;
 }
 
-static int positive(const fx_ctx *c, const char *item, fkv *k)
+static int positive(const fx_ctx *c, const char *item, gnc_kv *k)
 {
     if (k->have && !(k->num > 0))
         return fail(c, "%s: %s=%g must be positive", item, k->key, k->num);
@@ -154,7 +109,7 @@ static int positive(const fx_ctx *c, const char *item, fkv *k)
 static int item_obstacle(gnc_mission_factors *f, const fx_ctx *c, int n, char *const *keys,
                          char *const *vals)
 {
-    fkv kv[] = {{"shape", 1, 0, 0, 0},   {"x", 0, 0, 0, 0},      {"y", 0, 0, 0, 0},
+    gnc_kv kv[] = {{"shape", 1, 0, 0, 0},   {"x", 0, 0, 0, 0},      {"y", 0, 0, 0, 0},
                 {"z", 0, 0, 0, 0},       {"radius", 0, 0, 0, 0}, {"length", 0, 0, 0, 0},
                 {"width", 0, 0, 0, 0},   {"height", 0, 0, 0, 0}, {"heading", 0, 0, 0, 0},
                 {"material", 1, 0, 0, 0}, {"name", 1, 0, 0, 0}};
@@ -183,7 +138,7 @@ static int item_obstacle(gnc_mission_factors *f, const fx_ctx *c, int n, char *c
         {"radius", NULL, NULL}, {"radius", "height", NULL}, {"length", "width", "height"}};
     const char *sizes[] = {"radius", "length", "width", "height", "heading"};
     for (int i = 0; i < 5; i++) {
-        fkv *k = get(kv, nk, sizes[i]);
+        gnc_kv *k = gnc_kv_get(kv, nk, sizes[i]);
         int wanted = s == DYN_OBST_BOX && i == 4;
         for (int j = 0; j < 3; j++)
             wanted |= want[s][j] && strcmp(want[s][j], sizes[i]) == 0;
@@ -235,7 +190,7 @@ static int item_sonar(gnc_mission_factors *f, const fx_ctx *c, int n, char *cons
         f->sonar.enabled = strcmp(keys[1], "on") == 0;
         return 0;
     }
-    fkv kv[] = {{"beams", 0, 0, 0, 0}, {"rows", 0, 0, 0, 0},  {"width", 0, 0, 0, 0},
+    gnc_kv kv[] = {{"beams", 0, 0, 0, 0}, {"rows", 0, 0, 0, 0},  {"width", 0, 0, 0, 0},
                 {"height", 0, 0, 0, 0}, {"tilt", 0, 0, 0, 0}, {"range", 0, 0, 0, 0},
                 {"rate", 0, 0, 0, 0},  {"noise", 0, 0, 0, 0}, {"noise_frac", 0, 0, 0, 0}};
     const int nk = (int)(sizeof kv / sizeof kv[0]);
@@ -290,7 +245,7 @@ static int item_avoid(gnc_mission_factors *f, const fx_ctx *c, int n, char *cons
         f->avoid = strcmp(keys[1], "on") == 0;
         return 0;
     }
-    fkv kv[] = {{"clearance", 0, 0, 0, 0}};
+    gnc_kv kv[] = {{"clearance", 0, 0, 0, 0}};
     if (take(c, "avoid", n, keys, vals, kv, 1) != 0)
         return -1;
     if (!kv[0].have)
@@ -324,7 +279,7 @@ static int parse_when(const fx_ctx *c, const char *s, gnc_fault *ft)
                        "for a time use at=)",
                     s, var);
     double val;
-    if (number(op + 1, &val) != 0)
+    if (gnc_kv_number(op + 1, &val) != 0)
         return fail(c, "fault: when='%s': '%s' is not a finite number", s, op + 1);
     ft->cond_var = v;
     ft->cond_above = *op == '>';
@@ -335,7 +290,7 @@ static int parse_when(const fx_ctx *c, const char *s, gnc_fault *ft)
 static int item_fault(gnc_mission_factors *f, const fx_ctx *c, int n, char *const *keys,
                       char *const *vals)
 {
-    fkv kv[] = {{"kind", 1, 0, 0, 0},  {"at", 0, 0, 0, 0},       {"when", 1, 0, 0, 0},
+    gnc_kv kv[] = {{"kind", 1, 0, 0, 0},  {"at", 0, 0, 0, 0},       {"when", 1, 0, 0, 0},
                 {"angle", 0, 0, 0, 0}, {"fraction", 0, 0, 0, 0}, {"rate", 0, 0, 0, 0}};
     const int nk = (int)(sizeof kv / sizeof kv[0]);
     if (take(c, "fault", n, keys, vals, kv, nk) != 0)

@@ -6,6 +6,7 @@
  * them. */
 #include "fio.h"
 #include "gnc.h"
+#include "gnc_kv.h"
 
 #include <errno.h>
 #include <math.h>
@@ -49,19 +50,6 @@ static int fail(parse_ctx *c, const char *fmt, ...)
     return -1;
 }
 
-static int parse_number(const char *s, double *out)
-{
-    if (!s || !*s)
-        return -1;
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (*end != '\0' || errno == ERANGE || !isfinite(v))
-        return -1;
-    *out = v;
-    return 0;
-}
-
 static int split_words(parse_ctx *c, char *s, word *w, int *n)
 {
     *n = 0;
@@ -84,53 +72,26 @@ static int split_words(parse_ctx *c, char *s, word *w, int *n)
     return 0;
 }
 
-/* key=value words of an item: each known key at most once, every word
- * used, numbers finite. */
-typedef struct kv {
-    const char *key;
-    int have;
-    double val;
-} kv;
-
-static int take_pairs(parse_ctx *c, const char *item, word *w, int n, kv *keys, int nkeys)
+/* key=value words of an item (gnc_kv.h): each known key at most once,
+ * every word used, numbers finite. */
+static int take_pairs(parse_ctx *c, const char *item, word *w, int n, gnc_kv *keys, int nkeys)
 {
-    for (int i = 1; i < n; i++) {
-        if (!w[i].val)
-            return fail(c, "%s: '%s' is not key=value", item, w[i].key);
-        int k = 0;
-        while (k < nkeys && strcmp(keys[k].key, w[i].key) != 0)
-            k++;
-        if (k == nkeys) {
-            char known[300] = "";
-            for (int j = 0; j < nkeys; j++) {
-                size_t len = strlen(known);
-                snprintf(known + len, sizeof known - len, "%s%s", j ? " " : "", keys[j].key);
-            }
-            return fail(c, "%s: unknown key '%s' (known: %s)", item, w[i].key, known);
-        }
-        if (keys[k].have)
-            return fail(c, "%s: %s given twice", item, w[i].key);
-        if (parse_number(w[i].val, &keys[k].val) != 0)
-            return fail(c, "%s: %s='%s' is not a finite number", item, w[i].key, w[i].val);
-        keys[k].have = 1;
+    char *k[MAX_WORDS], *v[MAX_WORDS], msg[400];
+    for (int i = 0; i < n; i++) {
+        k[i] = w[i].key;
+        v[i] = w[i].val;
     }
+    if (gnc_kv_take(item, n, k, v, 1, keys, nkeys, msg, sizeof msg) != 0)
+        return fail(c, "%s", msg);
     return 0;
 }
 
-static kv *find_kv(kv *keys, int n, const char *key)
+static int need(parse_ctx *c, const char *item, gnc_kv *keys, int n, const char *key, double *out)
 {
-    for (int i = 0; i < n; i++)
-        if (strcmp(keys[i].key, key) == 0)
-            return &keys[i];
-    return NULL;
-}
-
-static int need(parse_ctx *c, const char *item, kv *keys, int n, const char *key, double *out)
-{
-    kv *k = find_kv(keys, n, key);
-    if (!k || !k->have)
-        return fail(c, "%s: %s= is required", item, key);
-    *out = k->val;
+    char msg[400];
+    if (gnc_kv_need(item, keys, n, key, msg, sizeof msg) != 0)
+        return fail(c, "%s", msg);
+    *out = gnc_kv_get(keys, n, key)->num;
     return 0;
 }
 
@@ -192,24 +153,24 @@ static int add_goto(parse_ctx *c, double x, double y, double speed, double time)
 }
 
 /* z= or altitude=, exactly one; sets the vertical mode from here on. */
-static int vertical(parse_ctx *c, const char *item, kv *keys, int n)
+static int vertical(parse_ctx *c, const char *item, gnc_kv *keys, int n)
 {
-    kv *z = find_kv(keys, n, "z"), *a = find_kv(keys, n, "altitude");
+    gnc_kv *z = gnc_kv_get(keys, n, "z"), *a = gnc_kv_get(keys, n, "altitude");
     if (z->have && a->have)
         return fail(c, "%s: give z= or altitude=, not both", item);
     if (!z->have && !a->have)
         return fail(c, "%s: z= (depth) or altitude= (above the floor) is required", item);
     if (z->have) {
-        if (z->val < 0)
+        if (z->num < 0)
             return fail(c, "%s: z=%g is above the surface (depth is positive down)", item,
-                        z->val);
+                        z->num);
         c->alt_mode = 0;
-        c->z = z->val;
+        c->z = z->num;
     } else {
-        if (positive(c, item, "altitude", a->val) != 0)
+        if (positive(c, item, "altitude", a->num) != 0)
             return -1;
         c->alt_mode = 1;
-        c->alt = a->val;
+        c->alt = a->num;
     }
     return 0;
 }
@@ -218,11 +179,12 @@ static int item_start(parse_ctx *c, word *w, int n)
 {
     if (c->have_start)
         return fail(c, "start: given twice (the initial state is set once)");
-    kv keys[] = {{"x", 0, 0},      {"y", 0, 0},        {"z", 0, 0},        {"phi", 0, 0},
-                 {"theta", 0, 0},  {"psi", 0, 0},      {"u", 0, 0},        {"v", 0, 0},
-                 {"w", 0, 0},      {"p", 0, 0},        {"q", 0, 0},        {"r", 0, 0},
-                 {"rudder", 0, 0}, {"stern", 0, 0},    {"bow_port", 0, 0}, {"bow_stbd", 0, 0},
-                 {"bow", 0, 0},    {"rpm", 0, 0}};
+    gnc_kv keys[] = {{"x", 0, 0, 0, 0},        {"y", 0, 0, 0, 0},     {"z", 0, 0, 0, 0},
+                     {"phi", 0, 0, 0, 0},      {"theta", 0, 0, 0, 0}, {"psi", 0, 0, 0, 0},
+                     {"u", 0, 0, 0, 0},        {"v", 0, 0, 0, 0},     {"w", 0, 0, 0, 0},
+                     {"p", 0, 0, 0, 0},        {"q", 0, 0, 0, 0},     {"r", 0, 0, 0, 0},
+                     {"rudder", 0, 0, 0, 0},   {"stern", 0, 0, 0, 0}, {"bow_port", 0, 0, 0, 0},
+                     {"bow_stbd", 0, 0, 0, 0}, {"bow", 0, 0, 0, 0},   {"rpm", 0, 0, 0, 0}};
     const int nk = (int)(sizeof keys / sizeof keys[0]);
     if (take_pairs(c, "start", w, n, keys, nk) != 0)
         return -1;
@@ -230,17 +192,17 @@ static int item_start(parse_ctx *c, word *w, int n)
         return fail(c, "start: bow= sets both bow planes: not with bow_port= or bow_stbd=");
     dyn_state s = dyn_state_zero();
     for (int i = 0; i < 3; i++)
-        s.pos[i] = keys[i].val;
-    dyn_state_set_euler(&s, keys[3].val * DYN_DEG, keys[4].val * DYN_DEG, keys[5].val * DYN_DEG);
+        s.pos[i] = keys[i].num;
+    dyn_state_set_euler(&s, keys[3].num * DYN_DEG, keys[4].num * DYN_DEG, keys[5].num * DYN_DEG);
     for (int i = 0; i < 3; i++) {
-        s.nu[i] = keys[6 + i].val;
-        s.nu[3 + i] = keys[9 + i].val * DYN_DEG;
+        s.nu[i] = keys[6 + i].num;
+        s.nu[3 + i] = keys[9 + i].num * DYN_DEG;
     }
-    s.act[DYN_ACT_RUDDER] = keys[12].val * DYN_DEG;
-    s.act[DYN_ACT_STERN] = keys[13].val * DYN_DEG;
-    s.act[DYN_ACT_BOW_PORT] = (keys[16].have ? keys[16].val : keys[14].val) * DYN_DEG;
-    s.act[DYN_ACT_BOW_STBD] = (keys[16].have ? keys[16].val : keys[15].val) * DYN_DEG;
-    s.act[DYN_ACT_RPM] = keys[17].val;
+    s.act[DYN_ACT_RUDDER] = keys[12].num * DYN_DEG;
+    s.act[DYN_ACT_STERN] = keys[13].num * DYN_DEG;
+    s.act[DYN_ACT_BOW_PORT] = (keys[16].have ? keys[16].num : keys[14].num) * DYN_DEG;
+    s.act[DYN_ACT_BOW_STBD] = (keys[16].have ? keys[16].num : keys[15].num) * DYN_DEG;
+    s.act[DYN_ACT_RPM] = keys[17].num;
     c->m->start = s;
     memcpy(c->m->start_cmd.act, s.act, sizeof s.act);
     c->have_start = 1;
@@ -254,7 +216,8 @@ static int item_current(parse_ctx *c, word *w, int n)
 {
     if (c->have_current)
         return fail(c, "current: given twice (the world has one constant current)");
-    kv keys[] = {{"speed", 0, 0}, {"toward", 0, 0}, {"w", 0, 0}, {"known", 0, 0}};
+    gnc_kv keys[] = {
+        {"speed", 0, 0, 0, 0}, {"toward", 0, 0, 0, 0}, {"w", 0, 0, 0, 0}, {"known", 0, 0, 0, 0}};
     if (take_pairs(c, "current", w, n, keys, 4) != 0)
         return -1;
     double sp = 0, dir = 0;
@@ -262,12 +225,12 @@ static int item_current(parse_ctx *c, word *w, int n)
         return -1;
     if (sp < 0)
         return fail(c, "current: speed=%g must not be negative", sp);
-    if (keys[3].have && keys[3].val != 0 && keys[3].val != 1)
-        return fail(c, "current: known=%g: use 0 or 1", keys[3].val);
+    if (keys[3].have && keys[3].num != 0 && keys[3].num != 1)
+        return fail(c, "current: known=%g: use 0 or 1", keys[3].num);
     c->m->current[0] = sp * cos(dir * DYN_DEG);
     c->m->current[1] = sp * sin(dir * DYN_DEG);
-    c->m->current[2] = keys[2].val;
-    c->m->current_known = keys[3].have && keys[3].val == 1;
+    c->m->current[2] = keys[2].num;
+    c->m->current_known = keys[3].have && keys[3].num == 1;
     c->have_current = 1;
     return 0;
 }
@@ -277,7 +240,7 @@ static int item_scalar(parse_ctx *c, const char *item, word *w, int n, double *o
     if (n != 2 || w[1].val)
         return fail(c, "%s: expected '%s VALUE' (one number)", item, item);
     double v;
-    if (parse_number(w[1].key, &v) != 0)
+    if (gnc_kv_number(w[1].key, &v) != 0)
         return fail(c, "%s: '%s' is not a finite number", item, w[1].key);
     if (positive(c, item, "the value", v) != 0)
         return -1;
@@ -287,27 +250,28 @@ static int item_scalar(parse_ctx *c, const char *item, word *w, int n, double *o
 
 static int item_limits(parse_ctx *c, word *w, int n)
 {
-    kv keys[] = {{"min_altitude", 0, 0}, {"max_depth", 0, 0}, {"max_time", 0, 0}};
+    gnc_kv keys[] = {
+        {"min_altitude", 0, 0, 0, 0}, {"max_depth", 0, 0, 0, 0}, {"max_time", 0, 0, 0, 0}};
     if (take_pairs(c, "limits", w, n, keys, 3) != 0)
         return -1;
     if (!keys[0].have && !keys[1].have && !keys[2].have)
         return fail(c, "limits: name at least one of min_altitude= max_depth= max_time=");
     for (int i = 0; i < 3; i++)
-        if (keys[i].have && positive(c, "limits", keys[i].key, keys[i].val) != 0)
+        if (keys[i].have && positive(c, "limits", keys[i].key, keys[i].num) != 0)
             return -1;
     if (keys[0].have)
-        c->min_alt = keys[0].val;
+        c->min_alt = keys[0].num;
     if (keys[1].have)
-        c->max_depth = keys[1].val;
+        c->max_depth = keys[1].num;
     if (keys[2].have)
-        c->max_time = keys[2].val;
+        c->max_time = keys[2].num;
     return 0;
 }
 
 static int item_goto(parse_ctx *c, word *w, int n)
 {
-    kv keys[] = {{"x", 0, 0}, {"y", 0, 0}, {"z", 0, 0}, {"altitude", 0, 0}, {"speed", 0, 0},
-                 {"time", 0, 0}};
+    gnc_kv keys[] = {{"x", 0, 0, 0, 0},        {"y", 0, 0, 0, 0},     {"z", 0, 0, 0, 0},
+                     {"altitude", 0, 0, 0, 0}, {"speed", 0, 0, 0, 0}, {"time", 0, 0, 0, 0}};
     if (take_pairs(c, "goto", w, n, keys, 6) != 0)
         return -1;
     double x = 0, y = 0;
@@ -316,23 +280,23 @@ static int item_goto(parse_ctx *c, word *w, int n)
         return -1;
     double speed = c->speed, time = -1;
     if (keys[4].have) {
-        if (positive(c, "goto", "speed", keys[4].val) != 0)
+        if (positive(c, "goto", "speed", keys[4].num) != 0)
             return -1;
-        speed = keys[4].val;
+        speed = keys[4].num;
     }
     if (keys[5].have) {
-        if (positive(c, "goto", "time", keys[5].val) != 0)
+        if (positive(c, "goto", "time", keys[5].num) != 0)
             return -1;
-        time = keys[5].val;
+        time = keys[5].num;
     }
     return add_goto(c, x, y, speed, time);
 }
 
 static int item_survey(parse_ctx *c, word *w, int n)
 {
-    kv keys[] = {{"x", 0, 0},       {"y", 0, 0},       {"length", 0, 0}, {"width", 0, 0},
-                 {"spacing", 0, 0}, {"heading", 0, 0}, {"z", 0, 0},      {"altitude", 0, 0},
-                 {"speed", 0, 0}};
+    gnc_kv keys[] = {{"x", 0, 0, 0, 0},     {"y", 0, 0, 0, 0},        {"length", 0, 0, 0, 0},
+                     {"width", 0, 0, 0, 0}, {"spacing", 0, 0, 0, 0},  {"heading", 0, 0, 0, 0},
+                     {"z", 0, 0, 0, 0},     {"altitude", 0, 0, 0, 0}, {"speed", 0, 0, 0, 0}};
     const int nk = 9;
     if (take_pairs(c, "survey", w, n, keys, nk) != 0)
         return -1;
@@ -351,9 +315,9 @@ static int item_survey(parse_ctx *c, word *w, int n)
         return -1;
     double speed = c->speed;
     if (keys[8].have) {
-        if (positive(c, "survey", "speed", keys[8].val) != 0)
+        if (positive(c, "survey", "speed", keys[8].num) != 0)
             return -1;
-        speed = keys[8].val;
+        speed = keys[8].num;
     }
     const double lines = floor(width / spacing + 1e-9) + 1;
     if (lines > MAX_STEPS / 2)
@@ -374,17 +338,17 @@ static int item_survey(parse_ctx *c, word *w, int n)
 
 static int item_loiter(parse_ctx *c, word *w, int n)
 {
-    kv keys[] = {{"seconds", 0, 0}, {"radius", 0, 0}};
+    gnc_kv keys[] = {{"seconds", 0, 0, 0, 0}, {"radius", 0, 0, 0, 0}};
     if (take_pairs(c, "loiter", w, n, keys, 2) != 0)
         return -1;
     double secs = 0;
     if (need(c, "loiter", keys, 2, "seconds", &secs) || positive(c, "loiter", "seconds", secs))
         return -1;
-    if (keys[1].have && positive(c, "loiter", "radius", keys[1].val) != 0)
+    if (keys[1].have && positive(c, "loiter", "radius", keys[1].num) != 0)
         return -1;
     gnc_step s = step_base(c, GNC_STEP_LOITER);
     s.seconds = secs;
-    s.loiter_radius = keys[1].have ? keys[1].val : 30.0;
+    s.loiter_radius = keys[1].have ? keys[1].num : 30.0;
     c->m->planned_s += secs + s.loiter_radius / c->speed;
     return push_step(c, &s);
 }
@@ -392,13 +356,13 @@ static int item_loiter(parse_ctx *c, word *w, int n)
 /* issue 12: gps_fix [seconds=T]: surface for GPS fixes, then go on. */
 static int item_gps_fix(parse_ctx *c, word *w, int n)
 {
-    kv keys[] = {{"seconds", 0, 0}};
+    gnc_kv keys[] = {{"seconds", 0, 0, 0, 0}};
     if (take_pairs(c, "gps_fix", w, n, keys, 1) != 0)
         return -1;
-    if (keys[0].have && positive(c, "gps_fix", "seconds", keys[0].val) != 0)
+    if (keys[0].have && positive(c, "gps_fix", "seconds", keys[0].num) != 0)
         return -1;
     gnc_step s = step_base(c, GNC_STEP_FIX);
-    s.seconds = keys[0].have ? keys[0].val : 60.0;
+    s.seconds = keys[0].have ? keys[0].num : 60.0;
     c->m->planned_s += 2 * c->z / 0.3 + s.seconds;
     return push_step(c, &s);
 }
