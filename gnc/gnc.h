@@ -248,6 +248,13 @@ typedef struct gnc_nav {
     double sigma_xy[2];  /* 1-sigma of x and y of the estimate given out, m */
     double t_last;       /* the last update's time, s */
     long gps_fixes, tan_fixes;
+    /* tan: divergence (docs/autonomy.md, "Divergence"): the count of
+     * losses detected and of recoveries, and one pending for the pilot's
+     * event (cleared by it), with what was seen. */
+    long tan_divergences, tan_recoveries;
+    int tan_event;          /* 1: nav_diverged pending, 2: nav_recovered pending */
+    double tan_event_chi2;  /* the best particle's normalised range residual, per range */
+    double tan_event_sigma; /* the re-spread cloud's 1-sigma, or the recovered sigma, m */
     struct gnc_tan *tan; /* tan: the particle filter (allocated by gnc_nav_filter_init) */
 } gnc_nav;
 
@@ -259,6 +266,7 @@ typedef struct gnc_nav_config {
     int particles;         /* tan: particle count */
     double tan_interval;   /* tan: seconds between terrain updates */
     double map_sigma;      /* tan: the chart's depth error, m */
+    double init_offset[2]; /* the estimate's start off the true start (init_dx, init_dy), m */
 } gnc_nav_config;
 void gnc_nav_config_defaults(gnc_nav_config *c);
 

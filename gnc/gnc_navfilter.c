@@ -34,7 +34,19 @@ typedef struct gnc_tan {
     double t_next;         /* the next terrain update, s */
     double interval, map_sigma;
     double alpha;          /* the share of the last update's information taken (tempering) */
+    /* Divergence ("Divergence" in docs/autonomy.md): consecutive updates
+     * whose ranges even the best particle cannot explain, the updates left
+     * before detection is armed again after a re-spread, the re-spread's
+     * 1-sigma (0: none in force) and the next one's. */
+    int bad_run, hold;
+    double spread, next_spread;
+    int good_run;
 } gnc_tan;
+
+#define TAN_BAD_RUN 5     /* inconsistent updates in a row that make a divergence */
+#define TAN_HOLD 20       /* updates after a re-spread before detection is armed again */
+#define TAN_SPREAD_MIN 25 /* m: the smallest re-spread 1-sigma */
+#define TAN_SPREAD_MAX 400 /* m: the largest (the search's doubling stops there) */
 
 void gnc_nav_config_defaults(gnc_nav_config *c)
 {
@@ -44,6 +56,7 @@ void gnc_nav_config_defaults(gnc_nav_config *c)
     c->particles = 200;
     c->tan_interval = 3.0;
     c->map_sigma = 1.0;
+    c->init_offset[0] = c->init_offset[1] = 0;
 }
 
 static double sq(double x) { return x * x; }
@@ -67,6 +80,10 @@ int gnc_nav_filter_init(gnc_nav *n, const gnc_nav_config *c, const gnc_sensor_co
     gnc_rng_seed(&start, seed, (uint64_t)vehicle * 64u + 41u);
     n->X[0] += s0 * gnc_rng_normal(&start);
     n->X[1] += s0 * gnc_rng_normal(&start);
+    n->X[0] += c->init_offset[0]; /* a bad initial fix (init_dx, init_dy): not in P */
+    n->X[1] += c->init_offset[1];
+    n->tan_divergences = n->tan_recoveries = 0;
+    n->tan_event = 0;
     n->pos[0] = n->X[0];
     n->pos[1] = n->X[1];
     n->P[2][2] = n->P[3][3] = sq(c->current_sigma);
@@ -384,6 +401,114 @@ static double ess_at(const gnc_tan *t, const double *l, double alpha)
     return s2 > 0 ? s * s / s2 : 0;
 }
 
+/* The cloud's weighted mean and covariance into the Kalman filter's
+ * position and bias (their cross-covariances with the current dropped). */
+static void tan_estimate(gnc_nav *n, double *sx, double *sy, double *sb)
+{
+    const gnc_tan *t = n->tan;
+    double mx = 0, my = 0, mb = 0;
+    for (int i = 0; i < t->n; i++) {
+        mx += t->w[i] * t->x[i];
+        my += t->w[i] * t->y[i];
+        mb += t->w[i] * t->b[i];
+    }
+    double cxx = 0, cyy = 0, cxy = 0, cbb = 0;
+    for (int i = 0; i < t->n; i++) {
+        const double dx = t->x[i] - mx, dy = t->y[i] - my, db = t->b[i] - mb;
+        cxx += t->w[i] * dx * dx;
+        cyy += t->w[i] * dy * dy;
+        cxy += t->w[i] * dx * dy;
+        cbb += t->w[i] * db * db;
+    }
+    n->X[0] = mx;
+    n->X[1] = my;
+    n->X[4] = mb;
+    for (int i = 0; i < NX; i++)
+        if (i != 2 && i != 3)
+            for (int j = 0; j < NX; j++)
+                n->P[i][j] = n->P[j][i] = 0;
+    n->P[0][0] = cxx + 1e-6;
+    n->P[1][1] = cyy + 1e-6;
+    n->P[0][1] = n->P[1][0] = cxy;
+    n->P[4][4] = cbb + 1e-12;
+    *sx = sqrt(cxx);
+    *sy = sqrt(cyy);
+    *sb = sqrt(cbb);
+}
+
+/* The particles spread afresh about the estimate with 1-sigma `spread` in x
+ * and y (the bias keeps its own spread), equal weights. */
+static void tan_respread(gnc_nav *n, double spread)
+{
+    gnc_tan *t = n->tan;
+    const double cx = n->X[0], cy = n->X[1];
+    for (int i = 0; i < t->n; i++) {
+        t->x[i] = cx + spread * gnc_rng_normal(&t->rng);
+        t->y[i] = cy + spread * gnc_rng_normal(&t->rng);
+        t->w[i] = 1.0 / t->n;
+    }
+    double sx, sy, sb;
+    tan_estimate(n, &sx, &sy, &sb);
+}
+
+/* Divergence. The best particle's log-likelihood lbest over `ranges`
+ * ranges says whether any place in the cloud explains them: a consistent
+ * range scores about -0.5 (its chi-square(1) mean), a 3-sigma one -4.4, an
+ * outlier -6.9 (the 1e-3 floor). A mean per range below TAN_LOST_LL (every
+ * range 2.6 sigma off, or most of them outliers) from even the best of the
+ * particles is inconsistent: the measurement is gated out (the cloud keeps
+ * its prediction and only grows), and TAN_BAD_RUN of them in a row mean the
+ * cloud has lost the vehicle: the particles are spread again about the
+ * estimate, TAN_SPREAD_MIN m or four times the cloud's sigma, doubling at
+ * each loss until one recovery (to TAN_SPREAD_MAX), and the filter states
+ * that spread as its uncertainty; detection waits TAN_HOLD updates while
+ * the new cloud narrows (its sparse particles need not fit at first).
+ * Returns 1 when the update should go on with these ranges. */
+#define TAN_LOST_LL (-3.5)
+static int tan_consistent(gnc_nav *n, double lbest, int ranges)
+{
+    gnc_tan *t = n->tan;
+    const int ok = lbest >= TAN_LOST_LL * ranges;
+    if (t->hold > 0) {
+        t->hold--;
+        return 1;
+    }
+    if (ok) {
+        t->bad_run = 0;
+        if (t->spread > 0 && ++t->good_run >= TAN_BAD_RUN &&
+            sqrt(0.5 * (n->P[0][0] + n->P[1][1])) < 0.1 * t->spread) {
+            n->tan_recoveries++;
+            n->tan_event = 2;
+            n->tan_event_chi2 = -2 * lbest / ranges;
+            n->tan_event_sigma = sqrt(0.5 * (n->P[0][0] + n->P[1][1]));
+            t->spread = t->next_spread = 0;
+        }
+        return 1;
+    }
+    t->good_run = 0;
+    double sx, sy, sb;
+    tan_estimate(n, &sx, &sy, &sb); /* the prediction stands: the cloud has only grown */
+    if (++t->bad_run < TAN_BAD_RUN)
+        return 0;
+    double spread = 4 * (sx > sy ? sx : sy);
+    if (spread < TAN_SPREAD_MIN)
+        spread = TAN_SPREAD_MIN;
+    if (spread < t->next_spread)
+        spread = t->next_spread;
+    if (spread > TAN_SPREAD_MAX)
+        spread = TAN_SPREAD_MAX;
+    t->spread = spread;
+    t->next_spread = 2 * spread;
+    t->bad_run = 0;
+    t->hold = TAN_HOLD;
+    tan_respread(n, spread);
+    n->tan_divergences++;
+    n->tan_event = 1;
+    n->tan_event_chi2 = -2 * lbest / ranges;
+    n->tan_event_sigma = spread;
+    return 0;
+}
+
 static void tan_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env)
 {
     gnc_tan *t = n->tan;
@@ -435,6 +560,7 @@ static void tan_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env)
      * particles that matter (near the truth) two floor queries converge. */
     double *l = t->tmp;
     double lmax = -INFINITY;
+    const int ranges = k;
     for (int i = 0; i < N; i++) {
         const double p[3] = {t->x[i], t->y[i], m->depth};
         double li = 0;
@@ -447,6 +573,8 @@ static void tan_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env)
     }
     for (int i = 0; i < N; i++)
         l[i] -= lmax;
+    if (!tan_consistent(n, lmax, ranges)) /* divergence: gated, or the cloud re-spread */
+        return;
     /* Tempering: when the ranges would leave fewer than N/3 effective
      * particles (a likelihood far narrower than the cloud: the first fixes
      * from an uncertain start), only the fraction alpha of their
@@ -476,35 +604,12 @@ static void tan_update(gnc_nav *n, const gnc_meas *m, const dyn_env *env)
         t->w[i] /= sum;
         ess_inv += t->w[i] * t->w[i];
     }
-    /* The estimate: the weighted mean and covariance. */
-    double mx = 0, my = 0, mb = 0;
-    for (int i = 0; i < N; i++) {
-        mx += t->w[i] * t->x[i];
-        my += t->w[i] * t->y[i];
-        mb += t->w[i] * t->b[i];
-    }
-    double cxx = 0, cyy = 0, cxy = 0, cbb = 0;
-    for (int i = 0; i < N; i++) {
-        const double dx = t->x[i] - mx, dy = t->y[i] - my, db = t->b[i] - mb;
-        cxx += t->w[i] * dx * dx;
-        cyy += t->w[i] * dy * dy;
-        cxy += t->w[i] * dx * dy;
-        cbb += t->w[i] * db * db;
-    }
+    /* The estimate: the weighted mean and covariance; resampled when the
+     * effective size falls below N/2 (after the estimate: its spread sets
+     * the kernel's). */
+    double sx, sy, sb;
+    tan_estimate(n, &sx, &sy, &sb);
     if (1.0 / ess_inv < 0.5 * N)
-        tan_resample(t, sqrt(cxx), sqrt(cyy), sqrt(cbb));
-    /* The Kalman filter takes the particles' position and bias; their
-     * cross-covariances with the current are dropped. */
-    n->X[0] = mx;
-    n->X[1] = my;
-    n->X[4] = mb;
-    for (int i = 0; i < NX; i++)
-        if (i != 2 && i != 3)
-            for (int j = 0; j < NX; j++)
-                n->P[i][j] = n->P[j][i] = 0;
-    n->P[0][0] = cxx + 1e-6;
-    n->P[1][1] = cyy + 1e-6;
-    n->P[0][1] = n->P[1][0] = cxy;
-    n->P[4][4] = cbb + 1e-12;
+        tan_resample(t, sx, sy, sb);
     n->tan_fixes++;
 }

@@ -5,8 +5,8 @@
  * `current_jet`. gnc_mission.c hands every line whose item it does not know
  * here; each error is "file:line: message". */
 #include "gnc.h"
+#include "gnc_kv.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -30,67 +30,33 @@ static int nfail(const nctx *c, const char *fmt, ...)
     return -1;
 }
 
-typedef struct nkv {
-    const char *key;
-    int have;
-    double val;
-} nkv;
-
-/* key=value words from index `from`: each key known, at most once, a finite number. */
+/* key=value words from index `from` (gnc_kv.h). */
 static int pairs(const nctx *c, const char *item, int n, char **keys, char **vals, int from,
-                 nkv *kv, int nk)
+                 gnc_kv *kv, int nk)
 {
-    for (int i = from; i < n; i++) {
-        if (!vals[i])
-            return nfail(c, "%s: '%s' is not key=value", item, keys[i]);
-        int k = 0;
-        while (k < nk && strcmp(kv[k].key, keys[i]) != 0)
-            k++;
-        if (k == nk) {
-            char known[300] = "";
-            for (int j = 0; j < nk; j++) {
-                size_t len = strlen(known);
-                snprintf(known + len, sizeof known - len, "%s%s", j ? " " : "", kv[j].key);
-            }
-            return nfail(c, "%s: unknown key '%s' (known: %s)", item, keys[i], known);
-        }
-        if (kv[k].have)
-            return nfail(c, "%s: %s given twice", item, keys[i]);
-        char *end;
-        errno = 0;
-        const double v = strtod(vals[i], &end);
-        if (!*vals[i] || *end || errno == ERANGE || !isfinite(v))
-            return nfail(c, "%s: %s='%s' is not a finite number", item, keys[i], vals[i]);
-        kv[k].val = v;
-        kv[k].have = 1;
-    }
+    char msg[400];
+    if (gnc_kv_take(item, n, keys, vals, from, kv, nk, msg, sizeof msg) != 0)
+        return nfail(c, "%s", msg);
     return 0;
 }
 
-static nkv *get(nkv *kv, int nk, const char *key)
+static int required(const nctx *c, const char *item, gnc_kv *kv, int nk, const char *key)
 {
-    for (int i = 0; i < nk; i++)
-        if (strcmp(kv[i].key, key) == 0)
-            return &kv[i];
-    return NULL;
-}
-
-static int required(const nctx *c, const char *item, nkv *kv, int nk, const char *key)
-{
-    if (!get(kv, nk, key)->have)
-        return nfail(c, "%s: %s= is required", item, key);
+    char msg[400];
+    if (gnc_kv_need(item, kv, nk, key, msg, sizeof msg) != 0)
+        return nfail(c, "%s", msg);
     return 0;
 }
 
-static int known_flag(const nctx *c, const char *item, nkv *kv, int nk, int *out)
+static int known_flag(const nctx *c, const char *item, gnc_kv *kv, int nk, int *out)
 {
-    nkv *k = get(kv, nk, "known");
+    gnc_kv *k = gnc_kv_get(kv, nk, "known");
     *out = 0;
     if (!k->have)
         return 0;
-    if (k->val != 0 && k->val != 1)
-        return nfail(c, "%s: known=%g: use 0 or 1", item, k->val);
-    *out = k->val == 1;
+    if (k->num != 0 && k->num != 1)
+        return nfail(c, "%s: known=%g: use 0 or 1", item, k->num);
+    *out = k->num == 1;
     return 0;
 }
 
@@ -125,8 +91,9 @@ static int item_sensor(gnc_mission *m, const nctx *c, int n, char **keys, char *
         return nfail(c, "sensor: unknown sensor '%s' (depth compass attitude gyro dvl "
                         "altimeter gps)",
                      keys[1]);
-    nkv kv[] = {{"bias", 0, 0}, {"white", 0, 0}, {"walk", 0, 0},  {"dropout", 0, 0},
-                {"rate", 0, 0}, {"range", 0, 0}, {"scale", 0, 0}, {"water", 0, 0}};
+    gnc_kv kv[] = {{"bias", 0, 0, 0, 0},    {"white", 0, 0, 0, 0}, {"walk", 0, 0, 0, 0},
+                   {"dropout", 0, 0, 0, 0}, {"rate", 0, 0, 0, 0},  {"range", 0, 0, 0, 0},
+                   {"scale", 0, 0, 0, 0},   {"water", 0, 0, 0, 0}};
     const int nk = 8;
     char item[40];
     snprintf(item, sizeof item, "sensor %s", keys[1]);
@@ -144,34 +111,34 @@ static int item_sensor(gnc_mission *m, const nctx *c, int n, char **keys, char *
     if (kv[7].have && id != GNC_SENSOR_DVL)
         return nfail(c, "%s: water= is for the dvl", item);
     for (int i = 0; i < nk; i++)
-        if (kv[i].have && kv[i].val < 0)
-            return nfail(c, "%s: %s=%g must not be negative", item, kv[i].key, kv[i].val);
-    if (kv[3].have && !(kv[3].val < 1))
-        return nfail(c, "%s: dropout=%g: a probability below 1", item, kv[3].val);
-    if (kv[4].have && !(kv[4].val > 0 && kv[4].val <= 1000))
-        return nfail(c, "%s: rate=%g Hz: use more than 0, at most 1000", item, kv[4].val);
-    if (kv[5].have && !(kv[5].val > 0))
-        return nfail(c, "%s: range=%g must be positive", item, kv[5].val);
+        if (kv[i].have && kv[i].num < 0)
+            return nfail(c, "%s: %s=%g must not be negative", item, kv[i].key, kv[i].num);
+    if (kv[3].have && !(kv[3].num < 1))
+        return nfail(c, "%s: dropout=%g: a probability below 1", item, kv[3].num);
+    if (kv[4].have && !(kv[4].num > 0 && kv[4].num <= 1000))
+        return nfail(c, "%s: rate=%g Hz: use more than 0, at most 1000", item, kv[4].num);
+    if (kv[5].have && !(kv[5].num > 0))
+        return nfail(c, "%s: range=%g must be positive", item, kv[5].num);
     const int angular = id == GNC_SENSOR_COMPASS || id == GNC_SENSOR_ATTITUDE ||
                         id == GNC_SENSOR_GYRO;
     const double u = angular ? DYN_DEG : 1.0;
     gnc_noise_model *nm = &m->sensors.m[id];
     if (kv[0].have)
-        nm->bias = kv[0].val * u;
+        nm->bias = kv[0].num * u;
     if (kv[1].have)
-        nm->white = kv[1].val * u;
+        nm->white = kv[1].num * u;
     if (kv[2].have)
-        nm->walk = kv[2].val * u;
+        nm->walk = kv[2].num * u;
     if (kv[3].have)
-        nm->dropout = kv[3].val;
+        nm->dropout = kv[3].num;
     if (kv[4].have)
-        nm->rate = kv[4].val;
+        nm->rate = kv[4].num;
     if (kv[5].have)
-        nm->range = kv[5].val;
+        nm->range = kv[5].num;
     if (kv[6].have)
-        nm->scale = kv[6].val;
+        nm->scale = kv[6].num;
     if (kv[7].have)
-        nm->water = kv[7].val;
+        nm->water = kv[7].num;
     if (!m->sensor_lines)
         m->sensor_lines = c->line;
     return 1;
@@ -189,9 +156,11 @@ static int item_navigation(gnc_mission *m, const nctx *c, int n, char **keys, ch
     const gnc_nav_mode mode = gnc_nav_mode_find(keys[1]);
     if (mode == GNC_NAV_COUNT)
         return nfail(c, "navigation: '%s': use dead-reckoning, truth, dvl or tan", keys[1]);
-    nkv kv[] = {{"current_sigma", 0, 0}, {"current_walk", 0, 0}, {"init_sigma", 0, 0},
-                {"particles", 0, 0},     {"interval", 0, 0},     {"map_sigma", 0, 0}};
-    const int nk = 6;
+    gnc_kv kv[] = {{"current_sigma", 0, 0, 0, 0}, {"current_walk", 0, 0, 0, 0},
+                   {"init_sigma", 0, 0, 0, 0},    {"particles", 0, 0, 0, 0},
+                   {"interval", 0, 0, 0, 0},      {"map_sigma", 0, 0, 0, 0},
+                   {"init_dx", 0, 0, 0, 0},       {"init_dy", 0, 0, 0, 0}};
+    const int nk = 8;
     if (pairs(c, "navigation", n, keys, vals, 2, kv, nk) != 0)
         return -1;
     const int filter = mode == GNC_NAV_DVL || mode == GNC_NAV_TAN;
@@ -201,31 +170,35 @@ static int item_navigation(gnc_mission *m, const nctx *c, int n, char **keys, ch
         if (!filter)
             return nfail(c, "navigation %s: %s= is for the dvl and tan filters", keys[1],
                          kv[i].key);
-        if (i >= 3 && mode != GNC_NAV_TAN)
+        if (i >= 3 && i <= 5 && mode != GNC_NAV_TAN)
             return nfail(c, "navigation %s: %s= is for tan", keys[1], kv[i].key);
-        if (kv[i].val < 0)
-            return nfail(c, "navigation: %s=%g must not be negative", kv[i].key, kv[i].val);
+        if (i <= 5 && kv[i].num < 0) /* init_dx, init_dy: either sign */
+            return nfail(c, "navigation: %s=%g must not be negative", kv[i].key, kv[i].num);
     }
     gnc_nav_config *nc = &m->navcfg;
     if (kv[0].have)
-        nc->current_sigma = kv[0].val;
+        nc->current_sigma = kv[0].num;
     if (kv[1].have)
-        nc->current_walk = kv[1].val;
+        nc->current_walk = kv[1].num;
     if (kv[2].have)
-        nc->init_sigma = kv[2].val;
+        nc->init_sigma = kv[2].num;
     if (kv[3].have) {
-        if (kv[3].val != floor(kv[3].val) || kv[3].val < 10 || kv[3].val > 100000)
+        if (kv[3].num != floor(kv[3].num) || kv[3].num < 10 || kv[3].num > 100000)
             return nfail(c, "navigation: particles=%g: a whole number from 10 to 100000",
-                         kv[3].val);
-        nc->particles = (int)kv[3].val;
+                         kv[3].num);
+        nc->particles = (int)kv[3].num;
     }
     if (kv[4].have) {
-        if (!(kv[4].val > 0))
-            return nfail(c, "navigation: interval=%g s must be positive", kv[4].val);
-        nc->tan_interval = kv[4].val;
+        if (!(kv[4].num > 0))
+            return nfail(c, "navigation: interval=%g s must be positive", kv[4].num);
+        nc->tan_interval = kv[4].num;
     }
     if (kv[5].have)
-        nc->map_sigma = kv[5].val;
+        nc->map_sigma = kv[5].num;
+    if (kv[6].have)
+        nc->init_offset[0] = kv[6].num;
+    if (kv[7].have)
+        nc->init_offset[1] = kv[7].num;
     m->nav = mode;
     return 1;
 }
@@ -242,7 +215,11 @@ static void toward(double speed, double deg, double out[2])
 
 static int item_current_at(gnc_mission *m, const nctx *c, int n, char **keys, char **vals)
 {
-    nkv kv[] = {{"t", 0, 0}, {"speed", 0, 0}, {"toward", 0, 0}, {"w", 0, 0}, {"known", 0, 0}};
+    gnc_kv kv[] = {{"t", 0, 0, 0, 0},
+                   {"speed", 0, 0, 0, 0},
+                   {"toward", 0, 0, 0, 0},
+                   {"w", 0, 0, 0, 0},
+                   {"known", 0, 0, 0, 0}};
     const int nk = 5;
     gnc_current_field *f = &m->field;
     int known;
@@ -254,15 +231,15 @@ static int item_current_at(gnc_mission *m, const nctx *c, int n, char **keys, ch
     if (f->nkeys == GNC_CURRENT_MAX)
         return nfail(c, "current_at: at most %d keyframes", GNC_CURRENT_MAX);
     const double prev = f->nkeys ? f->key_t[f->nkeys - 1] : 0.0;
-    if (!(kv[0].val > prev))
+    if (!(kv[0].num > prev))
         return nfail(c, "current_at: t=%g s must be after the previous keyframe (%g s)",
-                     kv[0].val, prev);
-    if (kv[1].val < 0)
-        return nfail(c, "current_at: speed=%g must not be negative", kv[1].val);
+                     kv[0].num, prev);
+    if (kv[1].num < 0)
+        return nfail(c, "current_at: speed=%g must not be negative", kv[1].num);
     const int k = f->nkeys++;
-    f->key_t[k] = kv[0].val;
-    toward(kv[1].val, kv[2].val, f->key_v[k]);
-    f->key_v[k][2] = kv[3].val;
+    f->key_t[k] = kv[0].num;
+    toward(kv[1].num, kv[2].num, f->key_v[k]);
+    f->key_v[k][2] = kv[3].num;
     f->key_known[k] = known;
     f->active = 1;
     return 1;
@@ -270,7 +247,7 @@ static int item_current_at(gnc_mission *m, const nctx *c, int n, char **keys, ch
 
 static int item_current_depth(gnc_mission *m, const nctx *c, int n, char **keys, char **vals)
 {
-    nkv kv[] = {{"z", 0, 0}, {"scale", 0, 0}, {"known", 0, 0}};
+    gnc_kv kv[] = {{"z", 0, 0, 0, 0}, {"scale", 0, 0, 0, 0}, {"known", 0, 0, 0, 0}};
     const int nk = 3;
     gnc_current_field *f = &m->field;
     int known;
@@ -281,20 +258,20 @@ static int item_current_depth(gnc_mission *m, const nctx *c, int n, char **keys,
         return -1;
     if (f->nlayers == GNC_CURRENT_MAX)
         return nfail(c, "current_depth: at most %d points", GNC_CURRENT_MAX);
-    if (kv[0].val < 0)
-        return nfail(c, "current_depth: z=%g is above the surface", kv[0].val);
-    if (f->nlayers && !(kv[0].val > f->layer_z[f->nlayers - 1]))
+    if (kv[0].num < 0)
+        return nfail(c, "current_depth: z=%g is above the surface", kv[0].num);
+    if (f->nlayers && !(kv[0].num > f->layer_z[f->nlayers - 1]))
         return nfail(c, "current_depth: z=%g m must be deeper than the previous point (%g m)",
-                     kv[0].val, f->layer_z[f->nlayers - 1]);
-    if (kv[1].val < 0)
-        return nfail(c, "current_depth: scale=%g must not be negative", kv[1].val);
+                     kv[0].num, f->layer_z[f->nlayers - 1]);
+    if (kv[1].num < 0)
+        return nfail(c, "current_depth: scale=%g must not be negative", kv[1].num);
     if (f->nlayers && known != f->layers_known)
         return nfail(c, "current_depth: known=%d, but the profile's first point said known=%d "
                         "(the navigator knows the whole profile or none of it)",
                      known, f->layers_known);
     const int k = f->nlayers++;
-    f->layer_z[k] = kv[0].val;
-    f->layer_s[k] = kv[1].val;
+    f->layer_z[k] = kv[0].num;
+    f->layer_s[k] = kv[1].num;
     f->layers_known = known;
     f->active = 1;
     return 1;
@@ -302,8 +279,11 @@ static int item_current_depth(gnc_mission *m, const nctx *c, int n, char **keys,
 
 static int item_current_tide(gnc_mission *m, const nctx *c, int n, char **keys, char **vals)
 {
-    nkv kv[] = {{"speed", 0, 0}, {"toward", 0, 0}, {"period", 0, 0}, {"phase", 0, 0},
-                {"known", 0, 0}};
+    gnc_kv kv[] = {{"speed", 0, 0, 0, 0},
+                   {"toward", 0, 0, 0, 0},
+                   {"period", 0, 0, 0, 0},
+                   {"phase", 0, 0, 0, 0},
+                   {"known", 0, 0, 0, 0}};
     const int nk = 5;
     gnc_current_field *f = &m->field;
     int known;
@@ -315,14 +295,14 @@ static int item_current_tide(gnc_mission *m, const nctx *c, int n, char **keys, 
         return -1;
     if (f->ntides == GNC_CURRENT_MAX)
         return nfail(c, "current_tide: at most %d", GNC_CURRENT_MAX);
-    if (kv[0].val < 0)
-        return nfail(c, "current_tide: speed=%g must not be negative", kv[0].val);
-    if (!(kv[2].val > 0))
-        return nfail(c, "current_tide: period=%g s must be positive", kv[2].val);
+    if (kv[0].num < 0)
+        return nfail(c, "current_tide: speed=%g must not be negative", kv[0].num);
+    if (!(kv[2].num > 0))
+        return nfail(c, "current_tide: period=%g s must be positive", kv[2].num);
     struct gnc_tide *t = &f->tide[f->ntides++];
-    toward(kv[0].val, kv[1].val, t->a);
-    t->period = kv[2].val;
-    t->phase = kv[3].val * DYN_DEG;
+    toward(kv[0].num, kv[1].num, t->a);
+    t->period = kv[2].num;
+    t->phase = kv[3].num * DYN_DEG;
     t->known = known;
     f->active = 1;
     return 1;
@@ -330,8 +310,9 @@ static int item_current_tide(gnc_mission *m, const nctx *c, int n, char **keys, 
 
 static int item_current_jet(gnc_mission *m, const nctx *c, int n, char **keys, char **vals)
 {
-    nkv kv[] = {{"x", 0, 0},     {"y", 0, 0},      {"heading", 0, 0}, {"width", 0, 0},
-                {"speed", 0, 0}, {"period", 0, 0}, {"phase", 0, 0},   {"known", 0, 0}};
+    gnc_kv kv[] = {{"x", 0, 0, 0, 0},     {"y", 0, 0, 0, 0},     {"heading", 0, 0, 0, 0},
+                   {"width", 0, 0, 0, 0}, {"speed", 0, 0, 0, 0}, {"period", 0, 0, 0, 0},
+                   {"phase", 0, 0, 0, 0}, {"known", 0, 0, 0, 0}};
     const int nk = 8;
     gnc_current_field *f = &m->field;
     int known;
@@ -343,20 +324,20 @@ static int item_current_jet(gnc_mission *m, const nctx *c, int n, char **keys, c
         return -1;
     if (f->njets == GNC_CURRENT_MAX)
         return nfail(c, "current_jet: at most %d", GNC_CURRENT_MAX);
-    if (!(kv[3].val > 0))
-        return nfail(c, "current_jet: width=%g m must be positive", kv[3].val);
-    if (kv[5].have && !(kv[5].val > 0))
-        return nfail(c, "current_jet: period=%g s must be positive", kv[5].val);
+    if (!(kv[3].num > 0))
+        return nfail(c, "current_jet: width=%g m must be positive", kv[3].num);
+    if (kv[5].have && !(kv[5].num > 0))
+        return nfail(c, "current_jet: period=%g s must be positive", kv[5].num);
     if (kv[6].have && !kv[5].have)
         return nfail(c, "current_jet: phase= needs period=");
     struct gnc_jet *j = &f->jet[f->njets++];
-    j->x = kv[0].val;
-    j->y = kv[1].val;
-    toward(1.0, kv[2].val, j->dir);
-    j->width = kv[3].val;
-    j->speed = kv[4].val;
-    j->period = kv[5].have ? kv[5].val : 0;
-    j->phase = kv[6].val * DYN_DEG;
+    j->x = kv[0].num;
+    j->y = kv[1].num;
+    toward(1.0, kv[2].num, j->dir);
+    j->width = kv[3].num;
+    j->speed = kv[4].num;
+    j->period = kv[5].have ? kv[5].num : 0;
+    j->phase = kv[6].num * DYN_DEG;
     j->known = known;
     f->active = 1;
     return 1;

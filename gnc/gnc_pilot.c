@@ -446,6 +446,23 @@ static void actuate(gnc_pilot *p, dyn_command *cmd)
         cmd->act[k] = tape_angle(cmd->act[k]);
 }
 
+/* The terrain-aided filter's losses and recoveries as events
+ * (docs/autonomy.md, "Divergence"). */
+static void nav_events(gnc_pilot *p, double t)
+{
+    gnc_nav *n = &p->nav;
+    if (n->tan_event == 1)
+        gnc_pilot_event(p, t, "nav_diverged", 0,
+                        "tan: the ranges fit no particle (best %.1f sigma^2 a range): particles "
+                        "spread again %.0f m (1-sigma) about the estimate",
+                        n->tan_event_chi2, n->tan_event_sigma);
+    else if (n->tan_event == 2)
+        gnc_pilot_event(p, t, "nav_recovered", 0,
+                        "tan: the ranges fit again (%.1f sigma^2 a range), sigma %.1f m",
+                        n->tan_event_chi2, n->tan_event_sigma);
+    n->tan_event = 0;
+}
+
 void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command *cmd)
 {
     if (p->updates == 0)
@@ -460,6 +477,7 @@ void gnc_pilot_control(gnc_pilot *p, uint64_t n, const dyn_state *s, dyn_command
     gnc_fx_sense(p, s, t, h); /* faults, the sonar, detours (gnc_factors.c) */
     if (p->nav.mode == GNC_NAV_DVL || p->nav.mode == GNC_NAV_TAN) {
         gnc_nav_filter_update(&p->nav, &p->meas, p->env);
+        nav_events(p, t);
     } else {
         if (p->m->field.active) /* the parts of the field the mission says are known */
             gnc_current_eval(&p->m->field, t, p->nav.pos, 1, p->nav.current);

@@ -380,6 +380,8 @@ typedef struct nav_run {
     double nees_mean, nees_end, err_max, err_end, sigma_end;
     long gps, tan;
     int particles; /* the cloud at the end, its weights summing to 1 */
+    int diverged, recovered; /* nav_diverged and nav_recovered events */
+    double t_diverged, t_recovered; /* the first of each, s */
 } nav_run;
 
 static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seconds, nav_run *out)
@@ -415,8 +417,14 @@ static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seco
         if (dyn_step(vehicle(), &s, &cmd, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) != DYN_OK)
             break;
         gnc_event e;
-        while (gnc_pilot_next_event(&p, &e))
-            ;
+        while (gnc_pilot_next_event(&p, &e)) {
+            if (strcmp(e.kind, "nav_diverged") == 0 && out->diverged++ == 0)
+                out->t_diverged = e.t;
+            if (strcmp(e.kind, "nav_recovered") == 0 && out->recovered++ == 0)
+                out->t_recovered = e.t;
+            if (getenv("NAVDBG") && strncmp(e.kind, "nav_", 4) == 0)
+                fprintf(stderr, "%.1f %s %s\n", e.t, e.kind, e.detail);
+        }
         if (n % 10 == 9) {
             gnc_report r;
             gnc_pilot_report(&p, &s, &r);
@@ -511,6 +519,7 @@ static int test_tan_fixes_over_relief(void)
         ENSURE(fly(dvl, &env, (uint64_t)k + 1, 300, &b) == 0);
         ENSURE(a.tan > 100);
         ENSURE(a.particles == 300);
+        ENSURE(a.diverged == 0); /* no false alarm */
         nees += a.nees_mean;
         e_tan += a.err_end;
         e_dvl += b.err_end;
@@ -522,6 +531,37 @@ static int test_tan_fixes_over_relief(void)
     ENSURE(e_tan / seeds < 3);
     ENSURE(e_dvl / seeds > 5); /* the DVL filter alone keeps its start error */
     ENSURE(nees / seeds > 0.05 && nees / seeds < 4);
+    return 0;
+}
+
+/* Divergence: terrain-aided navigation started 50 m off with a stated
+ * 2 m: the ranges fit no particle, the filter says so (nav_diverged), its
+ * stated sigma widens to cover the error, the particles find the vehicle
+ * again (nav_recovered) and end within their stated sigma; several seeds. */
+static int test_tan_divergence_recovered(void)
+{
+    const dyn_env env = sea_with_floor(hilly_floor, NULL);
+    const char *tan = "start x=0 y=0 z=60 psi=0 u=1.5\n"
+                      "current speed=0.2 toward=90\n"
+                      "sensors noisy\n"
+                      "navigation tan init_sigma=2 init_dx=40 init_dy=-30 particles=300 interval=2\n"
+                      "survey x=0 y=0 length=400 width=100 spacing=100 heading=0 z=60\n";
+    const int seeds = 3;
+    double nees = 0;
+    for (int k = 0; k < seeds; k++) {
+        nav_run a;
+        ENSURE(fly(tan, &env, (uint64_t)k + 1, 400, &a) == 0);
+        fprintf(stderr, "seed %d: diverged %d (first at %.0f s), recovered %d (%.0f s), end error "
+                        "%.2f m, sigma %.2f m, NEES %.2f\n",
+                k + 1, a.diverged, a.t_diverged, a.recovered, a.t_recovered, a.err_end,
+                a.sigma_end, a.nees_end);
+        ENSURE(a.diverged >= 1 && a.t_diverged < 60); /* 5 updates of 2 s at the soonest */
+        ENSURE(a.recovered >= 1 && a.t_recovered > a.t_diverged);
+        ENSURE(a.err_end < 3);
+        ENSURE(a.err_end < 3 * a.sigma_end);
+        nees += a.nees_end;
+    }
+    ENSURE(nees / seeds < 8); /* 3 runs x 2 dof: chi-square(6) / 3 above 8 has p < 1e-4 */
     return 0;
 }
 
@@ -633,6 +673,7 @@ const test_case test_nav_cases[] = {
     {"current_field_in_dynamics", test_current_field_in_dynamics},
     {"dvl_filter_consistent", test_dvl_filter_consistent},
     {"tan_fixes_over_relief", test_tan_fixes_over_relief},
+    {"tan_divergence_recovered", test_tan_divergence_recovered},
     {"gps_fix_at_surface", test_gps_fix_at_surface},
     {"nav_mission_errors", test_nav_mission_errors},
     {NULL, NULL},
