@@ -44,8 +44,35 @@ static const char SURVEY[] =
     "survey x=1000 y=1800 length=1800 width=1600 spacing=400 heading=0 altitude=30\n"
     "surface\n";
 
-#define NAV_SAMPLES 9 /* every 15 min, 0 .. 120 */
+/* The same survey flown as its legs, surfacing for a minute of GPS fixes
+ * after the second and the fourth line (about every 45 min): the DVL
+ * filter's error is bounded by the fixes, a sawtooth between them. */
+static const char SURVEY_GPS[] =
+    "name bench nav: the survey with two GPS fixes\n"
+    "start x=1000 y=1800 z=30 psi=0 u=1.5\n"
+    "current speed=0.15 toward=60\n"
+    "current_tide speed=0.1 toward=150 period=44712\n"
+    "current_jet x=2500 y=3000 heading=255 width=400 speed=0.2 period=44712 phase=90\n"
+    "current_depth z=0 scale=1\n"
+    "current_depth z=300 scale=0.5\n"
+    "sensors noisy\n"
+    "speed 1.5\n"
+    "goto x=2800 y=1800 altitude=30\n"
+    "goto x=2800 y=2200 altitude=30\n"
+    "goto x=1000 y=2200 altitude=30\n"
+    "gps_fix seconds=60\n"
+    "goto x=1000 y=2600 altitude=30\n"
+    "goto x=2800 y=2600 altitude=30\n"
+    "goto x=2800 y=3000 altitude=30\n"
+    "goto x=1000 y=3000 altitude=30\n"
+    "gps_fix seconds=60\n"
+    "goto x=1000 y=3400 altitude=30\n"
+    "goto x=2800 y=3400 altitude=30\n"
+    "surface\n";
+
+#define NAV_SAMPLES 10 /* every 15 min, 0 .. 135 */
 #define NAV_MAX_SEEDS 8
+#define NAV_BURSTS 4
 
 typedef struct nav_result {
     double err[NAV_SAMPLES];   /* horizontal navigation error, m */
@@ -55,7 +82,13 @@ typedef struct nav_result {
     double t_end, wall, cpu;
     double err_final, sigma_final; /* at the end of the run */
     int gps_fixes;
-    long tan_fixes;
+    long tan_fixes, divergences;
+    double distance; /* the distance run over the ground, m */
+    /* Each surfacing's GPS fixes (a burst: fixes less than 10 s apart):
+     * the time of its first fix, the error and sigma at the row before it
+     * and at its last fix. */
+    int bursts;
+    double burst_t[NAV_BURSTS], before[NAV_BURSTS][2], after[NAV_BURSTS][2];
 } nav_result;
 
 /* Fly the survey once; 0, or -1 (message printed). */
@@ -96,6 +129,8 @@ static int fly(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc_nav_mode 
     const double t0 = bench_now(), c0 = cpu_now();
     long n = 0;
     int next = 0;
+    double last[2] = {0, 0}, prev_err = 0, prev_sigma = 0, t_fix = -1e9;
+    long fixes_seen = 0;
     for (; n <= nmax; n++) {
         gnc_report r;
         if (steps_only <= 0 && n % 10 == 0) {
@@ -107,6 +142,28 @@ static int fly(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc_nav_mode 
                                  ey * ey / (r.nav_sigma[1] * r.nav_sigma[1]);
                 out->nees_n++;
             }
+            const double sg =
+                sqrt(0.5 * (r.nav_sigma[0] * r.nav_sigma[0] + r.nav_sigma[1] * r.nav_sigma[1]));
+            if (pilot.nav.gps_fixes > fixes_seen) {
+                if (t - t_fix > 10 && out->bursts < NAV_BURSTS) {
+                    out->burst_t[out->bursts] = t;
+                    out->before[out->bursts][0] = prev_err;
+                    out->before[out->bursts][1] = prev_sigma;
+                    out->bursts++;
+                }
+                if (out->bursts > 0) { /* the burst's latest fix so far */
+                    out->after[out->bursts - 1][0] = hypot(ex, ey);
+                    out->after[out->bursts - 1][1] = sg;
+                }
+                fixes_seen = pilot.nav.gps_fixes;
+                t_fix = t;
+            }
+            prev_err = hypot(ex, ey);
+            prev_sigma = sg;
+            if (n > 0)
+                out->distance += hypot(s[0].pos[0] - last[0], s[0].pos[1] - last[1]);
+            last[0] = s[0].pos[0];
+            last[1] = s[0].pos[1];
             if (next < NAV_SAMPLES && t >= next * 900.0 - 1e-9) {
                 out->err[next] = hypot(ex, ey);
                 out->sigma[next] =
@@ -138,6 +195,7 @@ static int fly(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc_nav_mode 
         out->err[k] = out->sigma[k] = NAN; /* the mission ended before */
     out->gps_fixes = (int)pilot.nav.gps_fixes;
     out->tan_fixes = pilot.nav.tan_fixes;
+    out->divergences = pilot.nav.tan_divergences;
     eng_fleet_destroy(f);
     gnc_pilot_free(&pilot);
     return 0;
@@ -162,93 +220,155 @@ static double max_of(const double *x, int n)
     return m;
 }
 
-static void error_tables(const dyn_vehicle *v, wld_world *w, gnc_mission *m, int quick, FILE *csv)
+/* dvl + gps: the sawtooth's teeth, the error before and after each
+ * surfacing's fixes. */
+static void burst_table(const nav_result *r, int seeds, FILE *csv)
+{
+    printf("\n| dvl + gps: surfacing | first fix, min (median) | error before median | max | "
+           "sigma before | error after the fixes median | max | sigma after |\n"
+           "|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (int b = 0; b < NAV_BURSTS; b++) {
+        double t[NAV_MAX_SEEDS], eb[NAV_MAX_SEEDS], sb[NAV_MAX_SEEDS], ea[NAV_MAX_SEEDS],
+            sa[NAV_MAX_SEEDS];
+        int have = 0;
+        for (int sd = 0; sd < seeds; sd++) {
+            const int ok = b < r[sd].bursts;
+            have |= ok;
+            t[sd] = ok ? r[sd].burst_t[b] / 60 : NAN;
+            eb[sd] = ok ? r[sd].before[b][0] : NAN;
+            sb[sd] = ok ? r[sd].before[b][1] : NAN;
+            ea[sd] = ok ? r[sd].after[b][0] : NAN;
+            sa[sd] = ok ? r[sd].after[b][1] : NAN;
+        }
+        if (!have)
+            break;
+        printf("| %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f |\n", b + 1,
+               median_of(t, seeds), median_of(eb, seeds), max_of(eb, seeds), median_of(sb, seeds),
+               median_of(ea, seeds), max_of(ea, seeds), median_of(sa, seeds));
+        if (csv)
+            fprintf(csv, "gps_burst_%d,%.3f,%.3f,%.3f,%.3f,%.3f\n", b + 1, median_of(t, seeds),
+                    median_of(eb, seeds), max_of(eb, seeds), median_of(ea, seeds),
+                    max_of(ea, seeds));
+    }
+}
+
+#define NAV_RUNS 4 /* dead reckoning, dvl, tan on the survey; dvl on the survey with GPS fixes */
+
+static void error_tables(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc_mission *mg,
+                         int quick, FILE *csv)
 {
     const int seeds = quick ? 1 : 5;
-    const double cap = quick ? 1800.0 : 8400.0;
-    const gnc_nav_mode modes[3] = {GNC_NAV_DEAD_RECKONING, GNC_NAV_DVL, GNC_NAV_TAN};
-    static nav_result res[3][NAV_MAX_SEEDS];
-    for (int k = 0; k < 3; k++)
+    const double cap = quick ? 1800.0 : 9000.0;
+    const gnc_nav_mode modes[NAV_RUNS] = {GNC_NAV_DEAD_RECKONING, GNC_NAV_DVL, GNC_NAV_TAN,
+                                          GNC_NAV_DVL};
+    static const char *const names[NAV_RUNS] = {"dead reckoning", "dvl", "tan", "dvl + gps"};
+    static nav_result res[NAV_RUNS][NAV_MAX_SEEDS];
+    for (int k = 0; k < NAV_RUNS; k++)
         for (int sd = 0; sd < seeds; sd++)
-            if (fly(v, w, m, modes[k], (uint64_t)(sd + 1), cap, 0, &res[k][sd]) != 0)
+            if (fly(v, w, k == 3 ? mg : m, modes[k], (uint64_t)(sd + 1), cap, 0, &res[k][sd]) !=
+                0)
                 return;
     printf("\n## Navigation error against time: the 2-hour bay survey, current unknown\n"
            "(%d seeded runs each, seeds 1..%d; noisy sensors at their default models; median "
            "and largest horizontal error over the seeds, m; sigma: the filter's stated 1-sigma, "
-           "median)\n",
+           "median; dvl + gps: the same survey flown as its legs with a minute at the surface "
+           "for GPS fixes after the second and the fourth line, the second mission above)\n",
            seeds, seeds);
     printf("| t min | dead reckoning median | max | dvl median | max | dvl sigma | tan median | "
-           "max | tan sigma |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+           "max | tan sigma | dvl + gps median | max | sigma |\n"
+           "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     if (csv)
         fprintf(csv, "t_min,dr_median,dr_max,dvl_median,dvl_max,dvl_sigma,tan_median,tan_max,"
-                     "tan_sigma\n");
+                     "tan_sigma,dvlgps_median,dvlgps_max,dvlgps_sigma\n");
     for (int j = 0; j < NAV_SAMPLES; j++) {
-        double col[3][3];
-        for (int k = 0; k < 3; k++) {
-            double e[NAV_MAX_SEEDS], s[NAV_MAX_SEEDS];
+        double col[NAV_RUNS][3];
+        int any = 0;
+        for (int k = 0; k < NAV_RUNS; k++) {
+            double e[NAV_MAX_SEEDS], sg[NAV_MAX_SEEDS];
             for (int sd = 0; sd < seeds; sd++) {
                 e[sd] = res[k][sd].err[j];
-                s[sd] = res[k][sd].sigma[j];
+                sg[sd] = res[k][sd].sigma[j];
             }
             col[k][0] = median_of(e, seeds);
             col[k][1] = max_of(e, seeds);
-            col[k][2] = median_of(s, seeds);
+            col[k][2] = median_of(sg, seeds);
+            any |= !isnan(col[k][0]);
         }
-        if (isnan(col[0][0]) && isnan(col[1][0]) && isnan(col[2][0]))
+        if (!any)
             continue;
-        char cell[3][3][16];
-        for (int k = 0; k < 3; k++)
+        char cell[NAV_RUNS][3][16];
+        for (int k = 0; k < NAV_RUNS; k++)
             for (int q = 0; q < 3; q++) {
                 if (isnan(col[k][q])) /* that run had ended: the end row has it */
                     snprintf(cell[k][q], sizeof cell[k][q], "-");
                 else
                     snprintf(cell[k][q], sizeof cell[k][q], "%.1f", col[k][q]);
             }
-        printf("| %d | %s | %s | %s | %s | %s | %s | %s | %s |\n", j * 15, cell[0][0],
-               cell[0][1], cell[1][0], cell[1][1], cell[1][2], cell[2][0], cell[2][1],
-               cell[2][2]);
+        printf("| %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", j * 15,
+               cell[0][0], cell[0][1], cell[1][0], cell[1][1], cell[1][2], cell[2][0], cell[2][1],
+               cell[2][2], cell[3][0], cell[3][1], cell[3][2]);
         if (csv)
-            fprintf(csv, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", j * 15, col[0][0],
-                    col[0][1], col[1][0], col[1][1], col[1][2], col[2][0], col[2][1], col[2][2]);
+            fprintf(csv, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", j * 15,
+                    col[0][0], col[0][1], col[1][0], col[1][1], col[1][2], col[2][0], col[2][1],
+                    col[2][2], col[3][0], col[3][1], col[3][2]);
     }
-    {
-        double col[3][4];
-        for (int k = 0; k < 3; k++) {
-            double e[NAV_MAX_SEEDS], sg[NAV_MAX_SEEDS], te[NAV_MAX_SEEDS];
-            for (int sd = 0; sd < seeds; sd++) {
-                e[sd] = res[k][sd].err_final;
-                sg[sd] = res[k][sd].sigma_final;
-                te[sd] = res[k][sd].t_end;
-            }
-            col[k][0] = median_of(e, seeds);
-            col[k][1] = max_of(e, seeds);
-            col[k][2] = median_of(sg, seeds);
-            col[k][3] = median_of(te, seeds) / 60.0;
+    double end[NAV_RUNS][6]; /* median, max error; median sigma, minutes, distance km; error / distance */
+    for (int k = 0; k < NAV_RUNS; k++) {
+        double e[NAV_MAX_SEEDS], sg[NAV_MAX_SEEDS], te[NAV_MAX_SEEDS], d[NAV_MAX_SEEDS],
+            q[NAV_MAX_SEEDS];
+        for (int sd = 0; sd < seeds; sd++) {
+            e[sd] = res[k][sd].err_final;
+            sg[sd] = res[k][sd].sigma_final;
+            te[sd] = res[k][sd].t_end;
+            d[sd] = res[k][sd].distance;
+            q[sd] = d[sd] > 0 ? e[sd] / d[sd] : NAN;
         }
-        printf("| end (%.0f / %.0f / %.0f min) | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | "
-               "%.1f |\n",
-               col[0][3], col[1][3], col[2][3], col[0][0], col[0][1], col[1][0], col[1][1],
-               col[1][2], col[2][0], col[2][1], col[2][2]);
-        if (csv)
-            fprintf(csv, "end,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", col[0][0], col[0][1],
-                    col[1][0], col[1][1], col[1][2], col[2][0], col[2][1], col[2][2]);
+        end[k][0] = median_of(e, seeds);
+        end[k][1] = max_of(e, seeds);
+        end[k][2] = median_of(sg, seeds);
+        end[k][3] = median_of(te, seeds) / 60.0;
+        end[k][4] = median_of(d, seeds) / 1000.0;
+        end[k][5] = median_of(q, seeds);
     }
+    printf("| end (%.0f / %.0f / %.0f / %.0f min) | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | "
+           "%.1f | %.1f | %.1f | %.1f |\n",
+           end[0][3], end[1][3], end[2][3], end[3][3], end[0][0], end[0][1], end[1][0],
+           end[1][1], end[1][2], end[2][0], end[2][1], end[2][2], end[3][0], end[3][1],
+           end[3][2]);
+    if (csv)
+        fprintf(csv, "end,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", end[0][0],
+                end[0][1], end[1][0], end[1][1], end[1][2], end[2][0], end[2][1], end[2][2],
+                end[3][0], end[3][1], end[3][2]);
     printf("\n| navigator | mean NEES (2 dof: 2 is consistent) | runs | mission s (median) | "
-           "terrain updates (median) |\n|---|---:|---:|---:|---:|\n");
-    for (int k = 1; k < 3; k++) {
-        double nees = 0, te[NAV_MAX_SEEDS], tf[NAV_MAX_SEEDS];
-        long nn = 0;
+           "distance run km (median) | end error / distance (median) | terrain updates "
+           "(median) | GPS fixes (median) | tan divergences (all runs) |\n"
+           "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (int k = 0; k < NAV_RUNS; k++) {
+        double nees = 0, te[NAV_MAX_SEEDS], tf[NAV_MAX_SEEDS], gf[NAV_MAX_SEEDS];
+        long nn = 0, div = 0;
         for (int sd = 0; sd < seeds; sd++) {
             nees += res[k][sd].nees_sum;
             nn += res[k][sd].nees_n;
             te[sd] = res[k][sd].t_end;
             tf[sd] = (double)res[k][sd].tan_fixes;
+            gf[sd] = (double)res[k][sd].gps_fixes;
+            div += res[k][sd].divergences;
         }
-        printf("| %s | %.2f | %d | %.0f | %.0f |\n", gnc_nav_mode_name(modes[k]),
-               nn ? nees / (double)nn : NAN, seeds, median_of(te, seeds), median_of(tf, seeds));
-        if (csv)
-            fprintf(csv, "nees_%s,%.4f\n", gnc_nav_mode_name(modes[k]), nn ? nees / (double)nn : NAN);
+        char nees_s[16];
+        if (k == 0) /* dead reckoning's stated drift model is no filter's covariance */
+            snprintf(nees_s, sizeof nees_s, "-");
+        else
+            snprintf(nees_s, sizeof nees_s, "%.2f", nn ? nees / (double)nn : NAN);
+        printf("| %s | %s | %d | %.0f | %.1f | %.3f %% | %.0f | %.0f | %ld |\n", names[k], nees_s,
+               seeds, median_of(te, seeds), end[k][4], 100 * end[k][5], median_of(tf, seeds),
+               median_of(gf, seeds), div);
+        if (csv && k > 0)
+            fprintf(csv, "nees_%s,%.4f\n", k == 3 ? "dvl_gps" : gnc_nav_mode_name(modes[k]),
+                    nn ? nees / (double)nn : NAN);
+        if (csv && k == 2)
+            fprintf(csv, "tan_divergences,%ld\n", div);
     }
+    burst_table(res[3], seeds, csv);
 }
 
 static void cost_table(const dyn_vehicle *v, wld_world *w, gnc_mission *m, int quick, FILE *csv)
@@ -319,9 +439,17 @@ int bench_nav(const bench_opts *o)
         wld_close(&w);
         return 1;
     }
+    gnc_mission mg;
+    if (gnc_mission_parse(SURVEY_GPS, strlen(SURVEY_GPS), "bench-nav-gps", &mg, &gerr) != 0) {
+        fprintf(stderr, "%s\n", gerr.msg);
+        gnc_mission_free(&m);
+        wld_close(&w);
+        return 1;
+    }
     FILE *csv = NULL;
     if (o->csv_path && !(csv = fopen(o->csv_path, "w"))) {
         perror(o->csv_path);
+        gnc_mission_free(&mg);
         gnc_mission_free(&m);
         wld_close(&w);
         return 1;
@@ -329,10 +457,11 @@ int bench_nav(const bench_opts *o)
     bench_print_header(o, "auvsim bench nav: navigation error in the bay survey, and the cost "
                           "of the sensors");
     printf("\nthe mission (`auvsim mission run` flies the same with --navigation MODE --seed K):\n"
-           "```\n%s```\n",
-           SURVEY);
-    error_tables(&v, &w, &m, o->quick, csv);
+           "```\n%s```\nand for the dvl + gps column:\n```\n%s```\n",
+           SURVEY, SURVEY_GPS);
+    error_tables(&v, &w, &m, &mg, o->quick, csv);
     cost_table(&v, &w, &m, o->quick, csv);
+    gnc_mission_free(&mg);
     gnc_mission_free(&m);
     wld_close(&w);
     if (csv && fclose(csv) != 0) {

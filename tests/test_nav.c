@@ -378,13 +378,16 @@ static int test_current_field_in_dynamics(void)
  * estimate over the run (x and y, 2 dof) and the largest error. */
 typedef struct nav_run {
     double nees_mean, nees_end, err_max, err_end, sigma_end;
+    double nees_over; /* the share of rows beyond chi-square(2)'s 99 % point, 9.21 */
+    double mark_t, err_mark, nees_mark; /* at the row at mark_t s (fly_mark) */
     long gps, tan;
     int particles; /* the cloud at the end, its weights summing to 1 */
     int diverged, recovered; /* nav_diverged and nav_recovered events */
     double t_diverged, t_recovered; /* the first of each, s */
 } nav_run;
 
-static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seconds, nav_run *out)
+static int fly_mark(const char *text, const dyn_env *env0, uint64_t seed, double seconds,
+                    double mark_t, nav_run *out)
 {
     static gnc_mission m;
     static gnc_pilot p;
@@ -408,8 +411,9 @@ static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seco
     dyn_state s = m.start;
     dyn_command cmd = m.start_cmd;
     double nees = 0;
-    long nn = 0;
+    long nn = 0, over = 0;
     memset(out, 0, sizeof *out);
+    out->mark_t = mark_t;
     const long steps = lround(seconds / 0.01);
     for (long n = 0; n < steps && p.phase != GNC_PHASE_DONE; n++) {
         env.t = (double)n * 0.01;
@@ -433,7 +437,12 @@ static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seco
                              ey * ey / (r.nav_sigma[1] * r.nav_sigma[1]);
             nees += q;
             nn++;
+            over += q > 9.21;
             out->nees_end = q;
+            if (mark_t > 0 && env.t <= mark_t) {
+                out->err_mark = hypot(ex, ey);
+                out->nees_mark = q;
+            }
             out->err_end = hypot(ex, ey);
             out->sigma_end = hypot(r.nav_sigma[0], r.nav_sigma[1]);
             if (out->err_end > out->err_max)
@@ -444,6 +453,7 @@ static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seco
         }
     }
     out->nees_mean = nn ? nees / (double)nn : 0;
+    out->nees_over = nn ? (double)over / (double)nn : 0;
     out->gps = p.nav.gps_fixes;
     out->tan = p.nav.tan_fixes;
     const double *px, *py, *pw;
@@ -456,6 +466,11 @@ static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seco
     gnc_pilot_free(&p);
     gnc_mission_free(&m);
     return 0;
+}
+
+static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seconds, nav_run *out)
+{
+    return fly_mark(text, env0, seed, seconds, 0, out);
 }
 
 /* The DVL filter is consistent: over seeded runs in an unknown current,
@@ -474,24 +489,67 @@ static int test_dvl_filter_consistent(void)
     char text[900];
     snprintf(text, sizeof text, fmt, "dvl");
     const int seeds = 12;
-    double nees = 0;
+    double nees = 0, run_mean = 0, over = 0;
     for (int k = 0; k < seeds; k++) {
         nav_run r;
         ENSURE(fly(text, &env, (uint64_t)k + 1, 700, &r) == 0);
         nees += r.nees_end;
+        run_mean += r.nees_mean;
+        over += r.nees_over;
         if (getenv("NAVDBG"))
-            fprintf(stderr, "seed %d: nees %.2f err %.2f sigma %.2f\n", k + 1, r.nees_end,
-                    r.err_end, r.sigma_end);
+            fprintf(stderr, "seed %d: nees %.2f (run %.2f, %.3f beyond 9.21) err %.2f sigma %.2f\n",
+                    k + 1, r.nees_end, r.nees_mean, r.nees_over, r.err_end, r.sigma_end);
         ENSURE(r.err_max < 15);
+        ENSURE(r.nees_over < 0.05); /* 1 % for a consistent filter; rows are correlated */
     }
-    fprintf(stderr, "dvl: mean NEES at the end %.2f over %d seeds\n", nees / seeds, seeds);
+    fprintf(stderr, "dvl: mean NEES at the end %.2f, over the runs %.2f, %.1f %% of rows beyond "
+                    "chi-square(2)'s 99 %% point, %d seeds\n",
+            nees / seeds, run_mean / seeds, 100 * over / seeds, seeds);
     /* 12 runs x 2 dof: the mean of a chi-square(24) / 12 lies in [0.9, 3.5]
-     * with probability 0.998 */
+     * with probability 0.98 (its 0.998 interval is [0.68, 4.3]) */
     ENSURE(nees / seeds > 0.9 && nees / seeds < 3.5);
     nav_run dr;
     snprintf(text, sizeof text, fmt, "dead-reckoning");
     ENSURE(fly(text, &env, 1, 700, &dr) == 0);
     ENSURE(dr.err_end > 100); /* 0.25 m/s unknown for 700 s */
+    return 0;
+}
+
+/* The DVL filter's stated growth is the true one where the compass's bias
+ * dominates: a 2 deg turn-on bias (four times the default) over 600 m legs
+ * out and back across a 0.2 m/s current, so that the error is the bias
+ * times the distance from the start (about 20 m at the far end) rather than
+ * the 2 m start uncertainty. Over 8 seeds the NEES at the far end and at
+ * the end is in chi-square(16) / 8's 0.998 interval [0.5, 5]. */
+static int test_dvl_heading_error_consistent(void)
+{
+    double depth = 80;
+    const dyn_env env = sea_with_floor(flat_floor, &depth);
+    const char *text = "start x=0 y=0 z=40 psi=0 u=1.5\n"
+                       "current speed=0.2 toward=90\n"
+                       "sensor compass bias=2\n"
+                       "navigation dvl\n"
+                       "goto x=600 y=0 z=40\n"
+                       "goto x=600 y=100 z=40\n"
+                       "goto x=0 y=100 z=40\n";
+    const int seeds = 8;
+    double nees_far = 0, nees_end = 0, err_far = 0;
+    for (int k = 0; k < seeds; k++) {
+        nav_run r; /* the mark: about the far end */
+        ENSURE(fly_mark(text, &env, (uint64_t)k + 11, 900, 400, &r) == 0);
+        if (getenv("NAVDBG"))
+            fprintf(stderr, "seed %d: far err %.1f nees %.2f; end err %.1f sigma %.1f nees %.2f\n",
+                    k + 11, r.err_mark, r.nees_mark, r.err_end, r.sigma_end, r.nees_end);
+        nees_far += r.nees_mark;
+        nees_end += r.nees_end;
+        err_far += r.err_mark;
+    }
+    fprintf(stderr, "dvl, 2 deg compass bias: mean error at the far end %.1f m, mean NEES there "
+                    "%.2f, at the end %.2f (%d seeds)\n",
+            err_far / seeds, nees_far / seeds, nees_end / seeds, seeds);
+    ENSURE(err_far / seeds > 8); /* the bias, not the start, makes the error */
+    ENSURE(nees_far / seeds > 0.5 && nees_far / seeds < 5);
+    ENSURE(nees_end / seeds > 0.5 && nees_end / seeds < 5);
     return 0;
 }
 
@@ -520,6 +578,7 @@ static int test_tan_fixes_over_relief(void)
         ENSURE(a.tan > 100);
         ENSURE(a.particles == 300);
         ENSURE(a.diverged == 0); /* no false alarm */
+        ENSURE(a.nees_over < 0.05);
         nees += a.nees_mean;
         e_tan += a.err_end;
         e_dvl += b.err_end;
@@ -611,6 +670,11 @@ static int test_nav_mission_errors(void)
         {"start\nnavigation tan particles=10.5\n", "m:2: navigation: particles=10.5"},
         {"start\nnavigation tan interval=0\n", "m:2: navigation: interval=0"},
         {"start\nnavigation dvl gain=1\n", "m:2: navigation: unknown key 'gain'"},
+        {"start\nnavigation dead-reckoning init_dx=5\n",
+         "m:2: navigation dead-reckoning: init_dx= is for the dvl and tan filters"},
+        {"start\nnavigation dvl init_dy=north\n",
+         "m:2: navigation: init_dy='north' is not a finite number"},
+        {"start\nnavigation dvl init_dx=1 init_dx=2\n", "m:2: navigation: init_dx given twice"},
         {"start\ncurrent_at speed=1 toward=0\n", "m:2: current_at: t= is required"},
         {"start\ncurrent_at t=10 speed=1 toward=0\ncurrent_at t=5 speed=1 toward=0\n",
          "m:3: current_at: t=5 s must be after"},
@@ -672,6 +736,7 @@ const test_case test_nav_cases[] = {
     {"current_field", test_current_field},
     {"current_field_in_dynamics", test_current_field_in_dynamics},
     {"dvl_filter_consistent", test_dvl_filter_consistent},
+    {"dvl_heading_error_consistent", test_dvl_heading_error_consistent},
     {"tan_fixes_over_relief", test_tan_fixes_over_relief},
     {"tan_divergence_recovered", test_tan_divergence_recovered},
     {"gps_fix_at_surface", test_gps_fix_at_surface},
