@@ -451,13 +451,15 @@ static void actuate(gnc_pilot *p, dyn_command *cmd)
 static void nav_events(gnc_pilot *p, double t)
 {
     gnc_nav *n = &p->nav;
+    const gnc_step *st = cur(p);
+    const int leg = st ? st->line : 0; /* the leg being flown when it happened */
     if (n->tan_event == 1)
-        gnc_pilot_event(p, t, "nav_diverged", 0,
+        gnc_pilot_event(p, t, "nav_diverged", leg,
                         "tan: the ranges fit no particle (best %.1f sigma^2 a range): particles "
                         "spread again %.0f m (1-sigma) about the estimate",
                         n->tan_event_chi2, n->tan_event_sigma);
     else if (n->tan_event == 2)
-        gnc_pilot_event(p, t, "nav_recovered", 0,
+        gnc_pilot_event(p, t, "nav_recovered", leg,
                         "tan: the ranges fit again (%.1f sigma^2 a range), sigma %.1f m",
                         n->tan_event_chi2, n->tan_event_sigma);
     n->tan_event = 0;
