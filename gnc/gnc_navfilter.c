@@ -22,6 +22,8 @@
 #define NX 5
 #define POS_Q_FLOOR 1e-4 /* m^2/s: the 10 Hz sampling of the motion, with exact sensors */
 
+#define TAN_WINDOW 10 /* updates in the sequential test */
+
 typedef struct gnc_tan {
     int n;
     double *x, *y, *b, *w; /* particles: position, compass bias, weight */
@@ -41,6 +43,9 @@ typedef struct gnc_tan {
     int bad_run, hold;
     double spread, next_spread;
     int good_run;
+    double win[TAN_WINDOW]; /* the best particle's normalised residual, the last updates */
+    int win_k[TAN_WINDOW];  /* and their ranges */
+    int win_n;              /* updates in win (its ring position is win_n % TAN_WINDOW) */
 } gnc_tan;
 
 #define TAN_BAD_RUN 5     /* inconsistent updates in a row that make a divergence */
@@ -457,23 +462,49 @@ static void tan_respread(gnc_nav *n, double spread)
  * outlier -6.9 (the 1e-3 floor). A mean per range below TAN_LOST_LL (every
  * range 2.6 sigma off, or most of them outliers) from even the best of the
  * particles is inconsistent: the measurement is gated out (the cloud keeps
- * its prediction and only grows), and TAN_BAD_RUN of them in a row mean the
- * cloud has lost the vehicle: the particles are spread again about the
+ * its prediction and only grows), and TAN_BAD_RUN of them in a row (or the
+ * sequential test below) mean the cloud has lost the vehicle: the particles are spread again about the
  * estimate, TAN_SPREAD_MIN m or four times the cloud's sigma, doubling at
  * each loss until one recovery (to TAN_SPREAD_MAX), and the filter states
  * that spread as its uncertainty; detection waits TAN_HOLD updates while
  * the new cloud narrows (its sparse particles need not fit at first).
  * Returns 1 when the update should go on with these ranges. */
 #define TAN_LOST_LL (-3.5)
+
+/* Chi-square(nu)'s 0.999 point (Wilson and Hilferty's cube, within 1 % for
+ * nu >= 5). */
+static double chi2_999(double nu)
+{
+    const double a = 2.0 / (9.0 * nu), c = 1.0 - a + 3.090 * sqrt(a);
+    return nu * c * c * c;
+}
 static int tan_consistent(gnc_nav *n, double lbest, int ranges)
 {
     gnc_tan *t = n->tan;
     const int ok = lbest >= TAN_LOST_LL * ranges;
     if (t->hold > 0) {
         t->hold--;
+        t->win_n = 0;
         return 1;
     }
-    if (ok) {
+    /* The sequential test: a misfit too small to gate one update (a cloud
+     * lost over gentle relief) still shows over TAN_WINDOW updates. At the
+     * true position the sum of the ranges' normalised residuals is a
+     * chi-square(ranges) under the model (the chart's map_sigma counted as
+     * real error), and the best particle fits no worse, so the window's sum
+     * exceeds chi-square(its ranges)'s 0.999 point only when no particle is
+     * near the vehicle (or the filter has made itself overconfident). */
+    t->win[t->win_n % TAN_WINDOW] = -2 * lbest;
+    t->win_k[t->win_n % TAN_WINDOW] = ranges;
+    t->win_n++;
+    double wsum = 0;
+    int wk = 0;
+    for (int i = 0; i < TAN_WINDOW; i++) {
+        wsum += t->win[i];
+        wk += t->win_k[i];
+    }
+    const int drift = t->win_n >= TAN_WINDOW && wsum > chi2_999(wk);
+    if (ok && !drift) {
         t->bad_run = 0;
         if (t->spread > 0 && ++t->good_run >= TAN_BAD_RUN &&
             sqrt(0.5 * (n->P[0][0] + n->P[1][1])) < 0.1 * t->spread) {
@@ -487,9 +518,14 @@ static int tan_consistent(gnc_nav *n, double lbest, int ranges)
     }
     t->good_run = 0;
     double sx, sy, sb;
-    tan_estimate(n, &sx, &sy, &sb); /* the prediction stands: the cloud has only grown */
-    if (++t->bad_run < TAN_BAD_RUN)
-        return 0;
+    if (ok) { /* drift alone: the update is not an outlier, the cloud is lost */
+        t->bad_run = TAN_BAD_RUN;
+    } else {
+        tan_estimate(n, &sx, &sy, &sb); /* the prediction stands: the cloud has only grown */
+        if (++t->bad_run < TAN_BAD_RUN)
+            return 0;
+    }
+    tan_estimate(n, &sx, &sy, &sb);
     double spread = 4 * (sx > sy ? sx : sy);
     if (spread < TAN_SPREAD_MIN)
         spread = TAN_SPREAD_MIN;
@@ -501,6 +537,7 @@ static int tan_consistent(gnc_nav *n, double lbest, int ranges)
     t->next_spread = 2 * spread;
     t->bad_run = 0;
     t->hold = TAN_HOLD;
+    t->win_n = 0;
     tan_respread(n, spread);
     n->tan_divergences++;
     n->tan_event = 1;
