@@ -165,6 +165,11 @@ add_test(NAME headers_compile_alone
   COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target auvsim_header_alone)
 set_tests_properties(headers_compile_alone PROPERTIES LABELS "unit")
 
+# Who includes whom: no cycle, app/ the only root, data flowing one way
+# (issue 15's layout check; tests/module_graph.py).
+add_test(NAME module_graph COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_module_graph.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(module_graph PROPERTIES LABELS "unit")
+
 # The independent Python model of the same vehicle (written from
 # vehicle-model.md alone) against auvsim run, manoeuvre by manoeuvre.
 add_test(NAME reference COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_reference.sh
