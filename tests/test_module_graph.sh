@@ -13,8 +13,8 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 copy() {
   rm -rf "$tmp/t"; mkdir "$tmp/t"
-  (cd "$src" && find . -path ./build\* -prune -o -path ./.git -prune -o \( -name '*.c' -o -name '*.h' \) -print |
-     while read -r f; do mkdir -p "$tmp/t/$(dirname "$f")"; cp "$f" "$tmp/t/$f"; done)
+  (cd "$src" && find . -path ./build\* -prune -o -path ./.git -prune -o \( -name '*.c' -o -name '*.h' \) -print0 |
+     xargs -0 cp --parents -t "$tmp/t")
 }
 expect_fail() { # what, file, include, expected words
   copy
