@@ -312,7 +312,8 @@ static void error_tables(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc
                     col[0][0], col[0][1], col[1][0], col[1][1], col[1][2], col[2][0], col[2][1],
                     col[2][2], col[3][0], col[3][1], col[3][2]);
     }
-    double end[NAV_RUNS][6]; /* median, max error; median sigma, minutes, distance km; error / distance */
+    /* median and largest error, median sigma, minutes, distance km, error / distance */
+    double end[NAV_RUNS][6];
     for (int k = 0; k < NAV_RUNS; k++) {
         double e[NAV_MAX_SEEDS], sg[NAV_MAX_SEEDS], te[NAV_MAX_SEEDS], d[NAV_MAX_SEEDS],
             q[NAV_MAX_SEEDS];
@@ -330,8 +331,8 @@ static void error_tables(const dyn_vehicle *v, wld_world *w, gnc_mission *m, gnc
         end[k][4] = median_of(d, seeds) / 1000.0;
         end[k][5] = median_of(q, seeds);
     }
-    printf("| end (%.0f / %.0f / %.0f / %.0f min) | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | "
-           "%.1f | %.1f | %.1f | %.1f |\n",
+    printf("| end (%.0f / %.0f / %.0f / %.0f min) | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | "
+           "%.1f | %.1f | %.1f | %.1f | %.1f |\n",
            end[0][3], end[1][3], end[2][3], end[3][3], end[0][0], end[0][1], end[1][0],
            end[1][1], end[1][2], end[2][0], end[2][1], end[2][2], end[3][0], end[3][1],
            end[3][2]);

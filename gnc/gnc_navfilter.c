@@ -11,7 +11,9 @@
  *     (x, y, compass bias) moved by the DVL's displacement and weighted by
  *     the altimeter's and the four DVL beams' ranges against the chart (the
  *     world's floor), every tan_interval seconds; its mean and covariance
- *     replace the Kalman filter's position.
+ *     replace the Kalman filter's position. Ranges that no particle
+ *     explains are gated out, and a cloud that has lost the vehicle is
+ *     detected and spread again (tan_consistent).
  * Deterministic: every draw comes from the navigator's own seeded stream. */
 #include "gnc.h"
 
@@ -456,21 +458,6 @@ static void tan_respread(gnc_nav *n, double spread)
     tan_estimate(n, &sx, &sy, &sb);
 }
 
-/* Divergence. The best particle's log-likelihood lbest over `ranges`
- * ranges says whether any place in the cloud explains them: a consistent
- * range scores about -0.5 (its chi-square(1) mean), a 3-sigma one -4.4, an
- * outlier -6.9 (the 1e-3 floor). A mean per range below TAN_LOST_LL (every
- * range 2.6 sigma off, or most of them outliers) from even the best of the
- * particles is inconsistent: the measurement is gated out (the cloud keeps
- * its prediction and only grows), and TAN_BAD_RUN of them in a row (or the
- * sequential test below) mean the cloud has lost the vehicle: the particles are spread again about the
- * estimate, TAN_SPREAD_MIN m or four times the cloud's sigma, doubling at
- * each loss until one recovery (to TAN_SPREAD_MAX), and the filter states
- * that spread as its uncertainty; detection waits TAN_HOLD updates while
- * the new cloud narrows (its sparse particles need not fit at first).
- * Returns 1 when the update should go on with these ranges. */
-#define TAN_LOST_LL (-3.5)
-
 /* Chi-square(nu)'s 0.999 point (Wilson and Hilferty's cube, within 1 % for
  * nu >= 5). */
 static double chi2_999(double nu)
@@ -478,6 +465,22 @@ static double chi2_999(double nu)
     const double a = 2.0 / (9.0 * nu), c = 1.0 - a + 3.090 * sqrt(a);
     return nu * c * c * c;
 }
+
+/* Divergence. The best particle's log-likelihood lbest over `ranges`
+ * ranges says whether any place in the cloud explains them: a consistent
+ * range scores about -0.5 (its chi-square(1) mean), a 3-sigma one -4.4, an
+ * outlier -6.9 (the 1e-3 floor). A mean per range below TAN_LOST_LL (every
+ * range 2.6 sigma off, or most of them outliers) from even the best of the
+ * particles is inconsistent: the measurement is gated out (the cloud keeps
+ * its prediction and only grows), and TAN_BAD_RUN of them in a row (or the
+ * sequential test below) mean the cloud has lost the vehicle: the particles
+ * are spread again about the estimate, TAN_SPREAD_MIN m or four times the
+ * cloud's sigma, doubling at each loss until one recovery (to
+ * TAN_SPREAD_MAX), and the filter states that spread as its uncertainty;
+ * detection waits TAN_HOLD updates while the new cloud narrows (its sparse
+ * particles need not fit at first).
+ * Returns 1 when the update should go on with these ranges. */
+#define TAN_LOST_LL (-3.5)
 static int tan_consistent(gnc_nav *n, double lbest, int ranges)
 {
     gnc_tan *t = n->tan;
