@@ -14,7 +14,8 @@ add_executable(auvsim
   cmd_stress.c
   stress_report.c
   cmd_mission.c
-  stress_missions.c)
+  stress_missions.c
+  stress_dis.c)
 target_link_libraries(auvsim PRIVATE auvsim_flags auvsim_fileio auvsim_dynamics auvsim_terrain auvsim_world auvsim_gnc auvsim_engine auvsim_bench auvsim_ui auvsim_net)
 set_target_properties(auvsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 # The stress campaign's shard files are JSON, read and written with json-c.

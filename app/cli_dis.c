@@ -24,14 +24,17 @@ void cli_dis_flags(cli_dis_opts *o, cli_flag *f)
         {"--dis-remotes", "F.csv", &o->remotes,
          "write the other entities as dead-reckoned here, every 0.1 s (CSV)"},
         {"--dis-origin", "LAT,LON[,H]", &o->origin,
-         "the world's geodetic origin (WGS84 degrees, ellipsoidal metres), overriding the "
-         "world's own"},
+         "the world's geodetic origin (WGS84 degrees; metres above mean sea level, the EGM96 "
+         "geoid), overriding the world's own"},
         {"--dis-listen", "PORT", &o->listen,
          "listen on this port instead of the exercise's (two processes on one unicast host)"},
         {"--dis-interface", "ADDR", &o->iface,
          "multicast: the interface's address (default 127.0.0.1, the loopback)"},
         {"--dis-marking", "TEXT", &o->marking,
          "the entity marking, up to 11 ASCII characters (default: the vehicle's name)"},
+        {"--dis-rate", "N", &o->rate,
+         "at most N PDUs a second of wall time (default 10000; 0: no cap); what is over it "
+         "waits, and is counted as 'queue full' when the queue is full"},
     };
     memcpy(f, flags, sizeof flags);
 }
@@ -52,20 +55,7 @@ static int int_opt(const char *cmd, const char *flag, const char *text, long lo,
 static int parse_origin(const char *cmd, const char *text, net_origin *o)
 {
     double v[3] = {0, 0, 0};
-    int n = 0;
-    const char *p = text;
-    while (n < 3) {
-        char *end;
-        v[n] = strtod(p, &end);
-        if (end == p || !isfinite(v[n]))
-            break;
-        n++;
-        p = end;
-        if (*p != ',')
-            break;
-        p++;
-    }
-    if (n < 2 || *p || fabs(v[0]) > 90 || fabs(v[1]) > 180) {
+    if (cli_doubles(text, v, 2, 3) < 0 || fabs(v[0]) > 90 || fabs(v[1]) > 180) {
         fprintf(stderr, "%s: --dis-origin '%s': expected LAT,LON[,H] (degrees -90..90, "
                         "-180..180, metres)\n",
                 cmd, text);
@@ -74,7 +64,9 @@ static int parse_origin(const char *cmd, const char *text, net_origin *o)
     o->lat = v[0];
     o->lon = v[1];
     o->h = v[2];
-    snprintf(o->source, sizeof o->source, "--dis-origin %.6f, %.6f, %.1f m", v[0], v[1], v[2]);
+    snprintf(o->source, sizeof o->source, "--dis-origin %.6f, %.6f, %.1f m above sea level", v[0],
+             v[1], v[2]);
+    o->height_ref = NET_HEIGHT_MSL;
     return 0;
 }
 
@@ -87,7 +79,7 @@ int cli_dis_def(const char *cmd, cli_dis_opts *o, const wld_world *w, const dyn_
                              : o->app ? "--dis-app" : o->log ? "--dis-log"
                              : o->remotes ? "--dis-remotes" : o->origin ? "--dis-origin"
                              : o->listen ? "--dis-listen" : o->iface ? "--dis-interface"
-                             : o->marking ? "--dis-marking" : NULL;
+                             : o->marking ? "--dis-marking" : o->rate ? "--dis-rate" : NULL;
         if (lonely) {
             fprintf(stderr, "%s: %s needs --dis HOST:PORT\n", cmd, lonely);
             return CLI_USAGE;
@@ -107,6 +99,15 @@ int cli_dis_def(const char *cmd, cli_dis_opts *o, const wld_world *w, const dyn_
         (o->app && int_opt(cmd, "--dis-app", o->app, 1, 65534, &d->app)) ||
         (o->listen && int_opt(cmd, "--dis-listen", o->listen, 1, 65535, &d->listen_port)))
         return CLI_USAGE;
+    if (o->rate) {
+        double r = 0;
+        if (cli_double("--dis-rate", o->rate, &r) || !(r >= 0) || r > 1e7) {
+            fprintf(stderr, "%s: --dis-rate '%s': PDUs a second, 0 (no cap) to 1e7\n", cmd,
+                    o->rate);
+            return CLI_USAGE;
+        }
+        d->max_rate = r;
+    }
     if (o->marking) {
         for (const char *c = o->marking; *c; c++)
             if (*c < 32 || *c > 126) {
@@ -157,15 +158,31 @@ int cli_dis_open(const char *cmd, cli_dis_opts *o, const wld_world *w, const dyn
     int rc = cli_dis_def(cmd, o, w, v, entities, current, &nd, &on);
     if (rc || !on)
         return rc;
+    return cli_dis_open_def(cmd, &nd, verbose, link);
+}
+
+int cli_dis_open_def(const char *cmd, const net_def *def, int verbose, net_link **link)
+{
+    const net_def nd = *def;
+    const int entities = nd.entities;
     char err[600];
     *link = net_link_create(&nd, err, sizeof err);
     if (!*link) {
         fprintf(stderr, "%s: %s\n", cmd, err);
         return CLI_BAD_INPUT;
     }
-    if (verbose)
-        fprintf(stderr, "%s: dis: %s:%d exercise %d, entities %d:%d:1..%d, origin %s\n", cmd,
-                nd.host, nd.port, nd.exercise, nd.site, nd.app, entities, nd.origin.source);
+    char warn[400];
+    if (net_link_geoid_warning(*link, warn, sizeof warn))
+        fprintf(stderr, "%s: dis: %s\n", cmd, warn);
+    if (verbose) {
+        double n = 0;
+        const net_geoid_state gs = net_link_geoid(*link, &n, NULL, 0);
+        fprintf(stderr, "%s: dis: %s:%d exercise %d, entities %d:%d:1..%d, origin %s; %s %.3f m\n",
+                cmd, nd.host, nd.port, nd.exercise, nd.site, nd.app, entities, nd.origin.source,
+                gs == NET_GEOID_APPLIED ? "sea level is the EGM96 geoid, undulation"
+                                        : "heights above the ellipsoid, undulation taken as",
+                n);
+    }
     return 0;
 }
 

@@ -8,10 +8,11 @@
 #include "net.h"
 #include "wld.h"
 
-#define CLI_DIS_NFLAGS 10
+#define CLI_DIS_NFLAGS 11
 
 typedef struct cli_dis_opts {
-    const char *addr, *exercise, *site, *app, *log, *remotes, *origin, *listen, *iface, *marking;
+    const char *addr, *exercise, *site, *app, *log, *remotes, *origin, *listen, *iface, *marking,
+        *rate;
     char host[256];
 } cli_dis_opts;
 
@@ -37,6 +38,10 @@ void cli_dis_report(const char *cmd, const net_link *l);
  * verbose, the exercise, entity ids and origin on stderr. */
 int cli_dis_open(const char *cmd, cli_dis_opts *o, const wld_world *w, const dyn_vehicle *v,
                  int entities, const double current[3], int verbose, net_link **link);
+/* The same from a net_def the caller made with cli_dis_def and adjusted
+ * (a fleet's numbered markings): the link opened, the geoid warning said,
+ * with verbose the exercise. 0 or the exit code with the message printed. */
+int cli_dis_open_def(const char *cmd, const net_def *def, int verbose, net_link **link);
 /* The dynamics thread, after each step: every vehicle of a fleet (states
  * [0, count), frozen flags or NULL) to the link, entity i + 1 for vehicle
  * i; the link decides what is due and never blocks. link NULL: nothing. */

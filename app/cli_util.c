@@ -87,6 +87,26 @@ int cli_double(const char *flag, const char *text, double *out)
     return 0;
 }
 
+int cli_doubles(const char *text, double *out, int min, int max)
+{
+    int n = 0;
+    const char *p = text;
+    for (;;) {
+        char *end = NULL;
+        errno = 0;
+        const double v = strtod(p, &end);
+        if (end == p || errno == ERANGE || !isfinite(v) || n == max)
+            return -1;
+        out[n++] = v;
+        p = end;
+        if (*p == '\0')
+            return n >= min ? n : -1;
+        if (*p != ',')
+            return -1;
+        p++;
+    }
+}
+
 int cli_int(const char *flag, const char *text, long *out)
 {
     char *end = NULL;

@@ -33,6 +33,11 @@ void cli_print_usage(FILE *f, const char *usage, const cli_flag *flags, int nfla
  * number (or not a positive integer for cli_int). */
 int cli_double(const char *flag, const char *text, double *out);
 int cli_int(const char *flag, const char *text, long *out);
+/* A comma-separated list "A,B[,C...]" of min to max finite numbers into
+ * out[0..max) (nothing else: no blank item, no trailing comma). Returns the
+ * count, or -1 printing nothing: the caller says what the list should be
+ * (--current, --dis-origin). out[] past the count is left alone. */
+int cli_doubles(const char *text, double *out, int min, int max);
 
 /* Load the vehicle file at path (NULL: the built-in vehicles/nps_auv2.h)
  * into *v. On error prints "file:line: message" and returns -1. A file that

@@ -57,20 +57,7 @@ static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont)
 static int parse_current(const char *text, dyn_env *env)
 {
     double v[3] = {0, 0, 0};
-    int n = 0;
-    const char *p = text;
-    while (n < 3) {
-        char *end;
-        v[n] = strtod(p, &end);
-        if (end == p || !isfinite(v[n]))
-            break;
-        n++;
-        p = end;
-        if (*p != ',')
-            break;
-        p++;
-    }
-    if (n < 2 || *p != '\0' || v[0] < 0) {
+    if (cli_doubles(text, v, 2, 3) < 0 || v[0] < 0) {
         fprintf(stderr, "auvsim run: --current '%s': expected SPEED,DIRECTION[,VERTICAL] "
                         "(m/s, degrees, m/s), speed >= 0\n",
                 text);

@@ -9,6 +9,7 @@
  * every vehicle depends only on the seed and its own index, never on the
  * others, so that a shard's vehicles fly exactly as in the whole fleet. */
 #include "cli_util.h"
+#include "stress_dis.h"
 #include "stress_missions.h"
 #include "stress.h"
 #include "wld.h"
@@ -35,6 +36,15 @@ static double now_s(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static void pace_until(double wall)
+{
+    const double wait = wall - now_s();
+    if (wait <= 0)
+        return;
+    struct timespec ts = {(time_t)wait, (long)((wait - (double)(time_t)wait) * 1e9)};
+    nanosleep(&ts, NULL);
 }
 
 /* splitmix64: the stress test's own generator (no rand()). */
@@ -296,7 +306,7 @@ static int start_mission(const wld_world *w, const dyn_vehicle *v, veh_prog *p,
  * step dt. Each vehicle's program and start come from the seed and its
  * campaign index alone. */
 static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, double dt,
-                    long workers, stress_result *r)
+                    long workers, stress_result *r, net_link *dis, double scale)
 {
     const stress_campaign *c = &r->c;
     stress_pass *t = &r->pass[pass_no];
@@ -371,6 +381,8 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, doubl
         for (long i = 0; i < nveh; i++) {
             veh_prog *p = &prog[i];
             viol_rec *vr = &rec[i * STRESS_V_COUNT];
+            stress_dis_vehicle(dis, (int)i, time, &st[i], &fo[i].contacts, p->prev_features,
+                               eng_fleet_frozen_reason(f, (int)i) != NULL);
             if (eng_fleet_frozen_reason(f, (int)i)) {
                 if (vr[STRESS_V_NONFINITE].samples == 0) {
                     add_viol(t, vr, STRESS_V_NONFINITE, 1, time);
@@ -404,6 +416,8 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, doubl
                 t->clipped += dyn_command_clipped_count(v, &cmd[i]);
             }
         }
+        if (scale > 0) /* --time-scale: wait here, between steps, for the wall clock */
+            pace_until(t0 + time / scale);
     }
     t->wall_s += now_s() - t0;
     t->steps += nsteps * nveh;
@@ -497,8 +511,9 @@ int cmd_stress(int argc, char **argv)
         return cmd_stress_merge(argc, argv);
     const char *vehicles = NULL, *seconds = NULL, *seed_s = NULL, *world = NULL, *dt_s = NULL,
                *workers_s = NULL, *vehicle = NULL, *shard_s = NULL, *out = NULL, *only_s = NULL,
-               *tol_s = NULL, *missions_s = NULL;
-    const cli_flag flags[] = {
+               *tol_s = NULL, *missions_s = NULL, *scale_s = NULL, *verbose_s = NULL;
+    cli_dis_opts dis_o;
+    const cli_flag base[] = {
         {"--vehicles", "N", &vehicles, "vehicles in the campaign (1 .. 100000)"},
         {"--seconds", "S", &seconds, "simulated seconds per vehicle and pass"},
         {"--seed", "K", &seed_s, "seed of the random command programs (same seed, same table)"},
@@ -520,10 +535,19 @@ int cmd_stress(int argc, char **argv)
          "new one whenever one ends, instead of random command programs"},
         {"--tolerance", "M", &tol_s,
          "floor and wall tolerance, m (default 0.05; silt 0.5), e.g. to qualify tighter"},
+        {"--time-scale", "X", &scale_s,
+         "0 = as fast as possible (default); X = X times real time (0.01 to 1000), e.g. 1 "
+         "with --dis to fly the fleet in a live exercise"},
+        {"--verbose", NULL, &verbose_s, "with --dis: say the exercise, entity ids and origin"},
     };
-    const int nflags = (int)(sizeof flags / sizeof flags[0]);
+    enum { NBASE = sizeof base / sizeof base[0] };
+    cli_flag flags[NBASE + CLI_DIS_NFLAGS];
+    memcpy(flags, base, sizeof base);
+    cli_dis_flags(&dis_o, flags + NBASE);
+    const int nflags = NBASE + CLI_DIS_NFLAGS;
     const char *usage = "auvsim stress --vehicles N --seconds S --seed K [--world W] [--dt S] "
-                        "[--shard K/N --out F.json] [--only I]\n"
+                        "[--shard K/N --out F.json] [--only I] [--time-scale X] "
+                        "[--dis HOST:PORT ...]\n"
                         "       auvsim stress merge SHARD.json... [--out F.json]";
     const char *pos[1];
     int npos;
@@ -573,6 +597,17 @@ int cmd_stress(int argc, char **argv)
     }
     if (tol_s && (cli_double("--tolerance", tol_s, &tol) || !(tol > 0) || tol > 10)) {
         fprintf(stderr, "auvsim stress: --tolerance %s: metres, in (0, 10]\n", tol_s);
+        return CLI_USAGE;
+    }
+    double scale = 0;
+    if (scale_s && (cli_double("--time-scale", scale_s, &scale) ||
+                    (scale != 0 && !(scale >= 0.01 && scale <= 1000)))) {
+        fprintf(stderr, "auvsim stress: --time-scale %s: use 0.01 to 1000, or 0\n", scale_s);
+        return CLI_USAGE;
+    }
+    if (dis_o.addr && (shard_s || only_s)) {
+        fprintf(stderr, "auvsim stress: --dis publishes a whole campaign: not with %s\n",
+                shard_s ? "--shard" : "--only");
         return CLI_USAGE;
     }
     if (world && strcmp(world, "open") == 0) {
@@ -625,8 +660,22 @@ int cmd_stress(int argc, char **argv)
     } else {
         stress_shard_range(nveh, shard_k, shard_n, &r.first, &r.count);
     }
+    /* --dis: the first pass's fleet is the exercise's (entities 1..N); the
+     * link leaves the exercise when that pass ends. */
+    net_link *dis = NULL;
+    rc = stress_dis_open(&dis_o, &w, &v, nveh, verbose_s != NULL, &dis);
+    if (rc) {
+        wld_close(&w);
+        return rc;
+    }
     for (int k = 0; k < c->passes; k++) {
-        if (run_pass(&w, &v, k, c->dt[k], workers, &r) != 0) {
+        int prc = run_pass(&w, &v, k, c->dt[k], workers, &r, k == 0 ? dis : NULL, scale);
+        if (k == 0 && dis) {
+            prc = cli_dis_close("auvsim stress", dis) != 0 ? -1 : prc;
+            dis = NULL;
+        }
+        if (prc != 0) {
+            cli_dis_close("auvsim stress", dis);
             wld_close(&w);
             stress_result_free(&r);
             return CLI_BAD_INPUT;

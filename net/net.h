@@ -188,12 +188,32 @@ double net_timestamp_seconds(uint32_t ts);
  * Geodesy (PROJ)
  * ---------------------------------------------------------------------- */
 
-/* A world's geodetic origin: WGS84 latitude, longitude (deg) and ellipsoidal
- * height (m) of the world's (0, 0, 0). */
+/* How a net_origin's height is meant. The world's z = 0 is mean sea level:
+ * by default h is the height above it (EGM96, through PROJ's vgridshift on
+ * Debian proj-data's egm96_15.gtx), and the geoid undulation N there is
+ * added to reach the WGS84 ellipsoidal height that DIS carries. */
+typedef enum net_height_ref {
+    NET_HEIGHT_MSL = 0,       /* h above mean sea level (the geoid) */
+    NET_HEIGHT_ELLIPSOID = 1, /* h above the WGS84 ellipsoid, no geoid */
+} net_height_ref;
+
+/* The EGM96 grid the geoid comes from (a file PROJ finds in its data
+ * directories). */
+#define NET_GEOID_GRID "egm96_15.gtx"
+
+/* A world's geodetic origin: WGS84 latitude, longitude (deg) and height
+ * (m, above mean sea level unless `height_ref` says the ellipsoid) of the
+ * world's (0, 0, 0). */
 typedef struct net_origin {
     double lat, lon, h;
     char source[160]; /* where it came from, for messages and docs */
+    net_height_ref height_ref;
 } net_origin;
+
+/* The EGM96 geoid undulation N (m, geoid above the WGS84 ellipsoid) at a
+ * place, from PROJ (vgridshift, NET_GEOID_GRID). -1 with err set when PROJ
+ * cannot find or read the grid. */
+int net_geoid_undulation(double lat, double lon, double *n, char *err, size_t err_size);
 
 /* Stated origins (docs/dis.md): the built-in bay is a Monterey-Bay-like
  * floor whose origin is put on the real bay's inner shelf, west of the
@@ -217,8 +237,22 @@ int net_origin_for_world(const char *name, const ter_grid *grid, net_origin *out
 typedef struct net_geo net_geo;
 
 /* PROJ objects for one origin; one thread at a time (each has its own PROJ
- * context). NULL with err set if PROJ refuses. */
+ * context). NULL with err set if PROJ refuses. For an origin above mean sea
+ * level, the world's z = 0 plane is put on the geoid at the origin: its
+ * ellipsoidal height is h + N there. When the geoid grid is missing, the
+ * geo falls back to the ellipsoid (h taken as ellipsoidal) and says so
+ * through net_geo_geoid. */
 net_geo *net_geo_create(const net_origin *o, char *err, size_t err_size);
+/* What net_geo_create did about the geoid: NET_GEOID_APPLIED with *n the
+ * undulation added, NET_GEOID_NOT_ASKED (an ellipsoidal origin), or
+ * NET_GEOID_MISSING (the grid could not be read: heights are ellipsoidal;
+ * `why`, when not NULL, gets PROJ's reason). */
+typedef enum net_geoid_state {
+    NET_GEOID_APPLIED = 0,
+    NET_GEOID_NOT_ASKED,
+    NET_GEOID_MISSING,
+} net_geoid_state;
+net_geoid_state net_geo_geoid(const net_geo *g, double *n, char *why, size_t why_size);
 void net_geo_destroy(net_geo *g);
 /* World NED metres <-> ECEF metres (an exact affine map: the world is the
  * tangent plane at the origin, PROJ's topocentric conversion). */
@@ -284,7 +318,19 @@ typedef struct net_def {
     const char *log_path;     /* pcap of every PDU sent and received, or NULL */
     const char *remotes_path; /* CSV of the remote entities seen, or NULL */
     bool receive;        /* listen for other entities (default true) */
+    /* A fleet's markings: entity n's is `marking` followed by n, zero-padded
+     * to NET_MARKING_DIGITS digits ("AUV" -> "AUV0001"); the caller keeps
+     * marking short enough for both to fit in 11 characters. */
+    bool number_markings;
+    /* At most this many PDUs a second of wall time leave the link (0: no
+     * cap; default NET_DEFAULT_RATE). What is over it waits in the ring;
+     * when the ring is full the dynamics thread counts `queue full` and
+     * offers the vehicle's state again at its next step (never waits). */
+    double max_rate;
 } net_def;
+
+#define NET_MARKING_DIGITS 4
+#define NET_DEFAULT_RATE 10000.0 /* PDUs/s: 1.4 MB/s of Entity State PDUs */
 
 net_def net_default_def(void);
 
@@ -342,6 +388,12 @@ double net_now(void);
 int net_link_remotes(net_link *l, net_remote *out, int max);
 /* Any thread: the counters. */
 net_stats net_link_stats(const net_link *l);
+/* Any thread: what the link's geodesy did about the geoid (net_geo_geoid). */
+net_geoid_state net_link_geoid(const net_link *l, double *n, char *why, size_t why_size);
+/* The sentence a command prints (once, on stderr) when the link fell back
+ * to the ellipsoid for want of the geoid grid; returns 0 and leaves buf
+ * empty when the geoid was applied or not asked for. */
+int net_link_geoid_warning(const net_link *l, char *buf, size_t size);
 /* A one-line summary of the counters ("sent 12, received 40, bad 3 ..."). */
 void net_stats_format(const net_stats *s, char *buf, size_t size);
 

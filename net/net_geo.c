@@ -22,6 +22,9 @@ struct net_geo {
     PJ_CONTEXT *ctx;
     PJ *topo; /* ECEF (forward) -> ENU metres at the origin */
     double axes[9]; /* R_ecef_world: columns are north, east, down in ECEF */
+    net_geoid_state geoid;
+    double undulation; /* N added to the origin's height, m */
+    char geoid_why[200];
 };
 
 /* The built-in bay's floor is laid out like Monterey Bay with its origin on
@@ -30,9 +33,10 @@ struct net_geo {
  * so the origin is put 9.8 km west of the beach there. */
 net_origin net_origin_bay(void)
 {
-    net_origin o = {36.7900, -121.9000, 0.0, ""};
+    net_origin o = {36.7900, -121.9000, 0.0, "", NET_HEIGHT_MSL};
     snprintf(o.source, sizeof o.source,
-             "stated origin of the bay: 36.7900 N, 121.9000 W (Monterey Bay inner shelf)");
+             "stated origin of the bay: 36.7900 N, 121.9000 W, sea level (Monterey Bay inner "
+             "shelf)");
     return o;
 }
 
@@ -40,9 +44,10 @@ net_origin net_origin_bay(void)
  * thesis's vehicle swam: the campus natatorium, to about 100 m. */
 net_origin net_origin_pool(void)
 {
-    net_origin o = {36.5955, -121.8755, 0.0, ""};
+    net_origin o = {36.5955, -121.8755, 0.0, "", NET_HEIGHT_MSL};
     snprintf(o.source, sizeof o.source,
-             "stated origin of the pool: 36.5955 N, 121.8755 W (the NPS pool, Monterey)");
+             "stated origin of the pool: 36.5955 N, 121.8755 W, sea level (the NPS pool, "
+             "Monterey)");
     return o;
 }
 
@@ -159,6 +164,46 @@ int net_origin_for_world(const char *name, const ter_grid *grid, net_origin *out
     return 0;
 }
 
+int net_geoid_undulation(double lat, double lon, double *n, char *err, size_t err_size)
+{
+    /* vgridshift with multiplier +1 adds the grid's N to a height: from
+     * orthometric (above the geoid) to ellipsoidal. Naming the grid makes a
+     * missing file an error (proj_create_crs_to_crs would quietly fall back
+     * to a "ballpark" no-op instead). */
+    PJ_CONTEXT *ctx = proj_context_create();
+    proj_log_level(ctx, PJ_LOG_NONE);
+    PJ *p = proj_create(ctx, "+proj=vgridshift +grids=" NET_GEOID_GRID " +multiplier=1");
+    int rc = -1;
+    if (!p) {
+        set_err(err, err_size, "PROJ cannot open the geoid grid " NET_GEOID_GRID
+                " (Debian package proj-data)", ctx);
+    } else {
+        PJ_COORD c = proj_coord(proj_torad(lon), proj_torad(lat), 0, 0);
+        PJ_COORD r = proj_trans(p, PJ_FWD, c);
+        if (!isfinite(r.xyz.z) || r.v[0] == HUGE_VAL || fabs(r.xyz.z) > 200) {
+            char msg[200];
+            snprintf(msg, sizeof msg, "the geoid grid " NET_GEOID_GRID " has no value at %g, %g",
+                     lat, lon);
+            set_err(err, err_size, msg, ctx);
+        } else {
+            *n = r.xyz.z;
+            rc = 0;
+        }
+    }
+    proj_destroy(p);
+    proj_context_destroy(ctx);
+    return rc;
+}
+
+net_geoid_state net_geo_geoid(const net_geo *g, double *n, char *why, size_t why_size)
+{
+    if (n)
+        *n = g->undulation;
+    if (why && why_size)
+        snprintf(why, why_size, "%s", g->geoid_why);
+    return g->geoid;
+}
+
 net_geo *net_geo_create(const net_origin *o, char *err, size_t err_size)
 {
     if (!(fabs(o->lat) <= 90) || !isfinite(o->lon) || !isfinite(o->h)) {
@@ -172,11 +217,24 @@ net_geo *net_geo_create(const net_origin *o, char *err, size_t err_size)
         return NULL;
     }
     g->o = *o;
+    g->geoid = NET_GEOID_NOT_ASKED;
+    if (o->height_ref == NET_HEIGHT_MSL) {
+        /* Sea level is the geoid: the world's z = 0 plane touches it at the
+         * origin. One N for the whole world keeps the map affine (dead
+         * reckoning in world and ECEF stays the same); N varies by tens of
+         * centimetres across a bay (docs/dis.md). */
+        g->geoid = net_geoid_undulation(o->lat, o->lon, &g->undulation, g->geoid_why,
+                                        sizeof g->geoid_why) == 0
+                       ? NET_GEOID_APPLIED
+                       : NET_GEOID_MISSING;
+        if (g->geoid != NET_GEOID_APPLIED)
+            g->undulation = 0;
+    }
     g->ctx = proj_context_create();
     proj_log_level(g->ctx, PJ_LOG_NONE);
     char def[256];
     snprintf(def, sizeof def, "+proj=topocentric +ellps=WGS84 +lat_0=%.12f +lon_0=%.12f +h_0=%.6f",
-             o->lat, o->lon, o->h);
+             o->lat, o->lon, o->h + g->undulation);
     g->topo = proj_create(g->ctx, def);
     if (!g->topo) {
         set_err(err, err_size, "PROJ refused the topocentric conversion", g->ctx);

@@ -103,6 +103,8 @@ struct net_link {
     char remotes_tmp[4200];
     bool write_failed;
 
+    double tokens, tokens_t; /* I/O thread: the rate cap's bucket */
+
     pthread_t thread;
     _Atomic int quit;
     bool started, stopped;
@@ -138,6 +140,7 @@ net_def net_default_def(void)
     d.type = net_auv_type();
     d.mass = 0;
     d.receive = true;
+    d.max_rate = NET_DEFAULT_RATE;
     return d;
 }
 
@@ -323,6 +326,11 @@ static void send_state(net_link *l, const out_msg *m)
     e.dr_algorithm = (uint8_t)m->dr.algorithm;
     e.marking_charset = 1;
     memcpy(e.marking, l->marking, sizeof e.marking);
+    if (l->def.number_markings) {
+        const size_t at = strlen(l->marking);
+        snprintf(e.marking + at, sizeof e.marking - at, "%0*d", NET_MARKING_DIGITS,
+                 m->index + 1);
+    }
     uint8_t buf[NET_ESPDU_SIZE];
     size_t n = net_espdu_encode(&e, buf, sizeof buf);
     send_bytes(l, buf, n);
@@ -355,11 +363,31 @@ static void send_collision(net_link *l, const out_msg *m)
     bump(&l->st_col_sent);
 }
 
-static void drain_out(net_link *l)
+/* The rate cap: a token bucket refilled at max_rate, holding at most a
+ * tenth of a second's worth (at least 64), so that a burst (a newcomer
+ * makes every vehicle send at once) goes out together. `final`: the last
+ * drain at the end, uncapped. */
+static bool may_send(net_link *l, bool final)
+{
+    if (final || !(l->def.max_rate > 0))
+        return true;
+    const double now = net_now(), cap = fmax(64.0, 0.1 * l->def.max_rate);
+    if (l->tokens_t == 0)
+        l->tokens = cap;
+    else
+        l->tokens = fmin(cap, l->tokens + (now - l->tokens_t) * l->def.max_rate);
+    l->tokens_t = now;
+    if (l->tokens < 1)
+        return false;
+    l->tokens -= 1;
+    return true;
+}
+
+static void drain_out(net_link *l, bool final)
 {
     uint32_t head = atomic_load_explicit(&l->head, memory_order_relaxed);
     const uint32_t tail = atomic_load_explicit(&l->tail, memory_order_acquire);
-    while (head != tail) {
+    while (head != tail && may_send(l, final)) {
         const out_msg *m = &l->ring[head & (OUT_RING - 1)];
         if (m->kind == OUT_STATE)
             send_state(l, m);
@@ -552,12 +580,12 @@ static void *io_main(void *arg)
         const double now = net_now();
         if (l->def.receive)
             drain_in(l);
-        drain_out(l);
+        drain_out(l, false);
         expire(l, now);
         publish_table(l);
         write_remotes(l, now);
     }
-    drain_out(l);
+    drain_out(l, true);
     return NULL;
 }
 
@@ -674,7 +702,8 @@ net_link *net_link_create(const net_def *def, char *err, size_t err_size)
     snprintf(l->host, sizeof l->host, "%s", def->host ? def->host : "127.0.0.1");
     l->def.host = l->host;
     const char *mk = def->marking ? def->marking : "AUVSIM";
-    for (int i = 0; i < 11 && mk[i]; i++)
+    const int room = 11 - (def->number_markings ? NET_MARKING_DIGITS : 0);
+    for (int i = 0; i < room && mk[i]; i++)
         l->marking[i] = (char)(mk[i] >= 32 && mk[i] < 127 ? mk[i] : '?');
     l->def.marking = l->marking;
     l->ring = calloc(OUT_RING, sizeof *l->ring);
@@ -795,6 +824,26 @@ int net_link_remotes(net_link *l, net_remote *out, int max)
     int n = t->count < max ? t->count : max;
     memcpy(out, t->r, (size_t)n * sizeof *out);
     return n;
+}
+
+net_geoid_state net_link_geoid(const net_link *l, double *n, char *why, size_t why_size)
+{
+    return net_geo_geoid(l->geo, n, why, why_size);
+}
+
+int net_link_geoid_warning(const net_link *l, char *buf, size_t size)
+{
+    char why[200];
+    if (size)
+        buf[0] = 0;
+    if (net_link_geoid(l, NULL, why, sizeof why) != NET_GEOID_MISSING)
+        return 0;
+    snprintf(buf, size,
+             "warning: no geoid (%s): heights are taken above the WGS84 ellipsoid instead of "
+             "mean sea level, so every entity is off by the geoid undulation (-34 m in Monterey "
+             "Bay); install Debian's proj-data",
+             why);
+    return 1;
 }
 
 net_stats net_link_stats(const net_link *l)

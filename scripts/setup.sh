@@ -10,6 +10,7 @@ PACKAGES=(
   libgdal-dev libjson-c-dev libstb-dev libfontconfig-dev fonts-dejavu-core libcairo2-dev
   libegl-dev libegl-mesa0 libgl1-mesa-dri xvfb xauth parallel
   libproj-dev libpcap-dev tshark
+  proj-data proj-bin
 )
 
 missing=()

@@ -130,6 +130,12 @@ add_test(NAME dis COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dis.sh
   $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(dis PROPERTIES LABELS "cli" SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
+# A stress fleet as DIS entities (tshark), the geoid both ways, and the
+# missing-grid fallback.
+add_test(NAME dis_fleet COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dis_fleet.sh
+  $<TARGET_FILE:auvsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(dis_fleet PROPERTIES LABELS "cli" RUN_SERIAL TRUE)
+
 # Two piloting windows (headless) in one DIS exercise see each other.
 add_test(NAME dis_pilot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dis_pilot.sh
   $<TARGET_FILE:auvsim> ${CMAKE_CURRENT_BINARY_DIR})

@@ -10,6 +10,13 @@
 #   (either with a last argument N,E,D: the world's current, m/s, which the
 #   velocity over the ground includes)
 #   dis_check.py remotes SENDER.csv RECEIVER_REMOTES.csv SITE APP
+#   dis_check.py fleet TSHARK.tsv LAT LON SITE APP N BOX COLLISIONS
+#   (a stress campaign's fleet: entities 1..N, markings AUV0001.., every
+#   location inside BOX = XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX world metres, a 5 s
+#   heartbeat, one deactivation each, COLLISIONS Collision PDUs)
+#   --h0=H (anywhere): the world origin's ellipsoidal height, m (default 0):
+#   sea level is the geoid, so H is the EGM96 undulation there, which
+#   test_dis.sh takes from PROJ's cs2cs program
 import csv
 import json
 import math
@@ -18,6 +25,7 @@ import sys
 A = 6378137.0
 F = 1 / 298.257223563
 E2 = F * (2 - F)
+H0 = 0.0
 
 
 def ecef_of(lat, lon, h):
@@ -72,7 +80,7 @@ def read_csv(path):
 def expected(row, lat, lon, current=(0.0, 0.0, 0.0)):
     """The ESPDU fields a CSV row should give: ECEF location, velocity and
     the body's rotation relative to ECEF."""
-    o = ecef_of(lat, lon, 0.0)
+    o = ecef_of(lat, lon, H0)
     # The world is the tangent plane at the origin: ECEF = o + R_en * ned.
     R = ned_axes(lat, lon)
     ned = [row["x"], row["y"], row["z"]]
@@ -192,8 +200,87 @@ def check_remotes(sender_csv, remotes_csv, site, app):
     return 1 if bad else 0
 
 
+def fleet_tsv(path):
+    """tshark's fields for a fleet: type, ts, site, app, entity (the first:
+    the issuing entity of a Collision PDU), loc x y z, marking, appearance."""
+    recs = []
+    with open(path) as f:
+        for line in f:
+            c = line.rstrip("\n").split("\t")
+            if len(c) < 10 or c[0] == "":
+                continue
+            first = lambda s: s.split(",")[0]
+            rec = {"type": int(c[0]), "ts": float(c[1]), "id": tuple(int(first(c[i])) for i in (2, 3, 4))}
+            if rec["type"] == 1:
+                rec.update(loc=[float(c[i]) for i in (5, 6, 7)], marking=c[8],
+                           appearance=int(c[9], 0))
+            recs.append(rec)
+    return recs
+
+
+def check_fleet(path, lat, lon, site, app, n, box, collisions):
+    recs = fleet_tsv(path)
+    o = ecef_of(lat, lon, H0)
+    R = ned_axes(lat, lon)
+    bad = 0
+    by = {}
+    ncol = 0
+    for r in recs:
+        if r["type"] == 4:
+            ncol += 1
+            if r["id"][:2] != (site, app) or not 1 <= r["id"][2] <= n:
+                print(f"fleet: Collision PDU from {r['id']}")
+                bad += 1
+            continue
+        if r["type"] != 1:
+            continue
+        by.setdefault(r["id"], []).append(r)
+        e = r["id"][2]
+        if r["id"][:2] != (site, app) or r["marking"] != f"AUV{e:04d}":
+            print(f"fleet: entity {r['id']} marked '{r['marking']}'")
+            bad += 1
+        # ECEF -> world: R^T (loc - o), R's columns north, east, down
+        d = [r["loc"][i] - o[i] for i in range(3)]
+        w = [sum(R[k][j] * d[k] for k in range(3)) for j in range(3)]
+        if not all(box[2 * j] <= w[j] <= box[2 * j + 1] for j in range(3)):
+            print(f"fleet: entity {e} at t={r['ts']:.2f} s is at world {w}, outside {box}")
+            bad += 1
+    ids = sorted(by)
+    if ids != [(site, app, e) for e in range(1, n + 1)]:
+        print(f"fleet: {len(ids)} distinct entities, expected {n}: {ids[:5]}...")
+        bad += 1
+    worst_gap = 0.0
+    for k, rs in by.items():
+        live = [r for r in rs if not r["appearance"] & (1 << 23)]
+        ts = [r["ts"] for r in live]
+        gaps = [b - a for a, b in zip(ts, ts[1:])]
+        worst_gap = max([worst_gap] + gaps)
+        if not rs[-1]["appearance"] & (1 << 23) or len(rs) - len(live) != 1:
+            print(f"fleet: entity {k}: {len(rs) - len(live)} deactivations, last not one")
+            bad += 1
+    if worst_gap > 5.0 + 0.1 + 1e-6:
+        print(f"fleet: {worst_gap:.2f} s between one entity's updates (heartbeat 5 s)")
+        bad += 1
+    if ncol != collisions:
+        print(f"fleet: {ncol} Collision PDUs for {collisions} contacts")
+        bad += 1
+    print(f"fleet: {len(ids)} entities, {sum(len(v) for v in by.values())} Entity State PDUs, "
+          f"{ncol} Collision PDUs, longest gap {worst_gap:.2f} s" + (f", {bad} faults" if bad else ""))
+    return bad
+
+
 def main():
+    global H0
+    for a in list(sys.argv):
+        if a.startswith("--h0="):
+            H0 = float(a[5:])
+            sys.argv.remove(a)
     mode = sys.argv[1]
+    if mode == "fleet":
+        box = [float(v) for v in sys.argv[8].split(",")]
+        sys.exit(1 if check_fleet(sys.argv[2], float(sys.argv[3]), float(sys.argv[4]),
+                                  int(sys.argv[5]), int(sys.argv[6]), int(sys.argv[7]), box,
+                                  int(sys.argv[9])) else 0)
     if mode in ("fields", "opendis"):
         rows = read_csv(sys.argv[2])
         recs = tshark_records(sys.argv[3]) if mode == "fields" else opendis_records(sys.argv[3])

@@ -29,6 +29,12 @@ LAT=36.7900
 LON=-121.9000
 
 command -v tshark >/dev/null || { echo "FAIL: tshark is not installed (scripts/setup.sh installs it)"; exit 1; }
+command -v cs2cs >/dev/null || { echo "FAIL: cs2cs is not installed (proj-bin; scripts/setup.sh installs it)"; exit 1; }
+# Sea level is the geoid: the bay's origin is at ellipsoidal height N, the
+# EGM96 undulation there, which PROJ's cs2cs program gives independently of
+# auvsim (EGM96 height, EPSG:5773, to WGS 84 3D, EPSG:4979; proj-data's grid).
+H0=$(echo "$LAT $LON 0" | cs2cs -f %.4f EPSG:4326+5773 EPSG:4979 | awk '{print $3}')
+awk -v n="$H0" 'BEGIN { exit !(n > -35 && n < -33) }' || { echo "FAIL: cs2cs's EGM96 undulation at the bay is '$H0' m"; exit 1; }
 command -v node >/dev/null || { echo "FAIL: node is not installed"; exit 1; }
 
 free_port() { python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
@@ -67,13 +73,17 @@ TSHARK_FIELDS=(-e dis.proto_ver -e dis.pdu_type -e dis.timestamp -e dis.entity_i
 echo "[$SECONDS s] 1. tshark"
 P=$(free_port)
 "$AUVSIM" run --tape "$T/turn.tape" --world sea --csv "$T/turn.csv" --csv-every 0.01 \
-  --dis 127.0.0.1:$P --dis-site 3 --dis-app 17 --dis-log "$T/turn.pcap" --quiet 2>"$T/turn.err" \
+  --dis 127.0.0.1:$P --dis-site 3 --dis-app 17 --dis-log "$T/turn.pcap" --quiet --verbose 2>"$T/turn.err" \
   || { echo "FAIL: run --dis exit $?"; cat "$T/turn.err"; fail=1; }
 grep -q "dis: sent [0-9]" "$T/turn.err" || { echo "FAIL: no DIS summary"; cat "$T/turn.err"; fail=1; }
+# auvsim's undulation (PROJ vgridshift) within 0.5 m of cs2cs's
+N=$(sed -n 's/.*undulation \(-*[0-9.]*\) m$/\1/p' "$T/turn.err")
+awk -v a="${N:-x}" -v b="$H0" 'BEGIN { d = a - b; exit !(a != "x" && d < 0.5 && d > -0.5) }' \
+  || { echo "FAIL: auvsim's undulation '${N:-}' m, cs2cs's $H0 m"; cat "$T/turn.err"; fail=1; }
 tshark -r "$T/turn.pcap" -d udp.port==$P,dis -T fields -E separator=/t "${TSHARK_FIELDS[@]}" \
   >"$T/turn.tsv" 2>"$T/tshark.err" || { echo "FAIL: tshark"; cat "$T/tshark.err"; fail=1; }
 grep -q "^7	1	" "$T/turn.tsv" || { echo "FAIL: tshark found no v7 Entity State PDU"; head "$T/turn.tsv"; fail=1; }
-python3 "$HERE/dis_check.py" fields "$T/turn.csv" "$T/turn.tsv" $LAT $LON 3 17 || fail=1
+python3 "$HERE/dis_check.py" fields "$T/turn.csv" "$T/turn.tsv" $LAT $LON 3 17 --h0=$H0 || fail=1
 # mission run --dis: the same entity, fields and heartbeat as run's
 "$AUVSIM" mission run "$T/short.mission" --world sea --csv "$T/mis.csv" --csv-every 0.01 \
   --dis 127.0.0.1:$P --dis-site 3 --dis-app 19 --dis-log "$T/mis.pcap" --quiet 2>"$T/mis.err" \
@@ -82,7 +92,7 @@ grep -q "^auvsim mission run: dis: sent [0-9]" "$T/mis.err" || { echo "FAIL: no 
 tshark -r "$T/mis.pcap" -d udp.port==$P,dis -T fields -E separator=/t "${TSHARK_FIELDS[@]}" \
   >"$T/mis.tsv" 2>"$T/tshark.err" || { echo "FAIL: tshark (mission)"; cat "$T/tshark.err"; fail=1; }
 # (the mission's current, 0.3 m/s toward the east, is in the velocity over the ground)
-python3 "$HERE/dis_check.py" fields "$T/mis.csv" "$T/mis.tsv" $LAT $LON 3 19 0,0.3,0 || { echo "FAIL: mission PDUs"; fail=1; }
+python3 "$HERE/dis_check.py" fields "$T/mis.csv" "$T/mis.tsv" $LAT $LON 3 19 0,0.3,0 --h0=$H0 || { echo "FAIL: mission PDUs"; fail=1; }
 
 echo "[$SECONDS s] 2. open-dis (npm), installed into the build directory once"
 OD=$(cd "$BUILD" && pwd)/npm-open-dis
@@ -99,7 +109,7 @@ fi
 ODM=$OD/node_modules/open-dis
 node "$HERE/dis_opendis.js" "$ODM" "$T/turn.pcap" >"$T/turn.jsonl" 2>"$T/node.err" \
   || { echo "FAIL: open-dis"; cat "$T/node.err"; fail=1; }
-python3 "$HERE/dis_check.py" opendis "$T/turn.csv" "$T/turn.jsonl" $LAT $LON 3 17 || fail=1
+python3 "$HERE/dis_check.py" opendis "$T/turn.csv" "$T/turn.jsonl" $LAT $LON 3 17 --h0=$H0 || fail=1
 grep -q '"marking":"NPS AUV II"' "$T/turn.jsonl" || { echo "FAIL: marking"; head -2 "$T/turn.jsonl"; fail=1; }
 grep -q '"drm":4' "$T/turn.jsonl" || { echo "FAIL: dead-reckoning algorithm 4 (RVW)"; fail=1; }
 tail -1 "$T/turn.jsonl" | grep -q '"deactivated":true' || { echo "FAIL: last PDU is not the deactivation"; tail -1 "$T/turn.jsonl"; fail=1; }

@@ -170,7 +170,7 @@ static int test_bad_datagrams(void)
 static int test_geodesy(void)
 {
     char err[256];
-    net_origin o = {0, 0, 0, ""};
+    net_origin o = {0, 0, 0, "", NET_HEIGHT_ELLIPSOID};
     net_geo *g = net_geo_create(&o, err, sizeof err);
     ENSURE(g);
     double w[3] = {0, 0, 0}, e[3];
@@ -217,6 +217,49 @@ static int test_geodesy(void)
             net_geo_orientation_from_dis(g, ori2, back);
             ENSURE(net_rot_angle_between(rb, back) < 1e-9);
         }
+    net_geo_destroy(g);
+    return 0;
+}
+
+/* Sea level is the geoid: at the bay's origin the world's z = 0 is the
+ * EGM96 geoid, N = -33.97 m there (PROJ's egm96_15.gtx; test_dis.sh checks
+ * it against the cs2cs program), and something 300 m above sea level is
+ * 300 m above the world's z = 0 for a receiver too. */
+static int test_geoid(void)
+{
+    char err[300];
+    double n = 0;
+    ENSURE(net_geoid_undulation(36.79, -121.90, &n, err, sizeof err) == 0);
+    ENSURE(n > -34.5 && n < -33.5);
+    net_origin msl = net_origin_bay();
+    net_geo *g = net_geo_create(&msl, err, sizeof err);
+    ENSURE(g);
+    double got = 0;
+    ENSURE(net_geo_geoid(g, &got, NULL, 0) == NET_GEOID_APPLIED);
+    ENSURE_NEAR(got, n, 1e-9);
+    /* the same place through an ellipsoidal origin at h = N */
+    net_origin ell = msl;
+    ell.height_ref = NET_HEIGHT_ELLIPSOID;
+    ell.h = n;
+    net_geo *ge = net_geo_create(&ell, err, sizeof err);
+    ENSURE(ge);
+    ENSURE(net_geo_geoid(ge, NULL, NULL, 0) == NET_GEOID_NOT_ASKED);
+    const double air[3] = {100, -200, -300}; /* 300 m above sea level */
+    double e1[3], e2[3], back[3];
+    ENSURE(net_geo_world_to_ecef(g, air, e1) == 0);
+    ENSURE(net_geo_world_to_ecef(ge, air, e2) == 0);
+    for (int i = 0; i < 3; i++)
+        ENSURE_NEAR(e1[i], e2[i], 1e-6);
+    ENSURE(net_geo_ecef_to_world(g, e1, back) == 0);
+    ENSURE_NEAR(back[2], -300, 1e-6);
+    /* an ellipsoidal origin at h = 0 sees it N higher */
+    ell.h = 0;
+    net_geo *g0 = net_geo_create(&ell, err, sizeof err);
+    ENSURE(g0);
+    ENSURE(net_geo_ecef_to_world(g0, e1, back) == 0);
+    ENSURE_NEAR(back[2], -300 - n, 1e-6);
+    net_geo_destroy(g0);
+    net_geo_destroy(ge);
     net_geo_destroy(g);
     return 0;
 }
@@ -456,6 +499,7 @@ const test_case test_net_cases[] = {
     {"collision_remove_roundtrip", test_collision_remove_roundtrip},
     {"bad_datagrams", test_bad_datagrams},
     {"geodesy", test_geodesy},
+    {"geoid", test_geoid},
     {"origin_from_grid", test_origin_from_grid},
     {"dead_reckoning", test_dead_reckoning},
     {"publish_decisions", test_publish_decisions},

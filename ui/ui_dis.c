@@ -65,6 +65,9 @@ int ui_dis_open(ui_app *a, char *err, size_t err_size)
     snprintf(u->addr, sizeof u->addr, "%s:%d ex %d id %d:%d:1", d.host, d.port, d.exercise,
              d.site, d.app);
     a->dis = u;
+    char warn[400];
+    if (net_link_geoid_warning(u->link, warn, sizeof warn))
+        fprintf(stderr, "auvsim pilot: dis: %s\n", warn);
     if (a->def.verbose)
         fprintf(stderr, "auvsim pilot: dis: %s, origin %s\n", u->addr, d.origin.source);
     return 0;
