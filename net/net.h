@@ -379,6 +379,7 @@ typedef struct net_stats {
         queue_full, collisions_sent, collisions_received, timed_out, deactivated;
     uint64_t bad[NET_BAD_COUNT]; /* by reason */
     uint64_t bad_total;
+    uint64_t dropped_at_exit; /* queued PDUs the rate cap left unsent at the end */
 } net_stats;
 
 /* The monotonic clock the link stamps remotes with, s (any thread). */

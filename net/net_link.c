@@ -110,7 +110,7 @@ struct net_link {
     bool started, stopped;
 
     _Atomic uint64_t st_sent, st_received, st_own, st_ignored, st_full, st_send_err, st_queue_full,
-        st_col_sent, st_col_recv, st_timed_out, st_deactivated, st_bad_total;
+        st_col_sent, st_col_recv, st_timed_out, st_deactivated, st_bad_total, st_exit_dropped;
     _Atomic uint64_t st_bad[NET_BAD_COUNT];
 };
 
@@ -365,11 +365,10 @@ static void send_collision(net_link *l, const out_msg *m)
 
 /* The rate cap: a token bucket refilled at max_rate, holding at most a
  * tenth of a second's worth (at least 64), so that a burst (a newcomer
- * makes every vehicle send at once) goes out together. `final`: the last
- * drain at the end, uncapped. */
-static bool may_send(net_link *l, bool final)
+ * makes every vehicle send at once) goes out together. */
+static bool may_send(net_link *l)
 {
-    if (final || !(l->def.max_rate > 0))
+    if (!(l->def.max_rate > 0))
         return true;
     const double now = net_now(), cap = fmax(64.0, 0.1 * l->def.max_rate);
     if (l->tokens_t == 0)
@@ -383,11 +382,11 @@ static bool may_send(net_link *l, bool final)
     return true;
 }
 
-static void drain_out(net_link *l, bool final)
+static void drain_out(net_link *l)
 {
     uint32_t head = atomic_load_explicit(&l->head, memory_order_relaxed);
     const uint32_t tail = atomic_load_explicit(&l->tail, memory_order_acquire);
-    while (head != tail && may_send(l, final)) {
+    while (head != tail && may_send(l)) {
         const out_msg *m = &l->ring[head & (OUT_RING - 1)];
         if (m->kind == OUT_STATE)
             send_state(l, m);
@@ -395,6 +394,29 @@ static void drain_out(net_link *l, bool final)
             send_collision(l, m);
         head++;
         atomic_store_explicit(&l->head, head, memory_order_release);
+    }
+}
+
+/* Leaving: what is still queued goes out under the cap for at most 1 s;
+ * the rest (states older than the deactivations that follow them) is
+ * dropped and counted, so that the exit neither bursts past the cap nor
+ * waits long on it. */
+static void drain_final(net_link *l)
+{
+    const double until = net_now() + 1.0;
+    for (;;) {
+        drain_out(l);
+        const uint32_t head = atomic_load_explicit(&l->head, memory_order_relaxed);
+        const uint32_t tail = atomic_load_explicit(&l->tail, memory_order_acquire);
+        if (head == tail)
+            return;
+        if (net_now() >= until) {
+            atomic_fetch_add_explicit(&l->st_exit_dropped, tail - head, memory_order_relaxed);
+            atomic_store_explicit(&l->head, tail, memory_order_release);
+            return;
+        }
+        struct timespec ts = {0, 5000000L};
+        nanosleep(&ts, NULL);
     }
 }
 
@@ -580,12 +602,12 @@ static void *io_main(void *arg)
         const double now = net_now();
         if (l->def.receive)
             drain_in(l);
-        drain_out(l, false);
+        drain_out(l);
         expire(l, now);
         publish_table(l);
         write_remotes(l, now);
     }
-    drain_out(l, true);
+    drain_final(l);
     return NULL;
 }
 
@@ -865,6 +887,7 @@ net_stats net_link_stats(const net_link *l)
     s.timed_out = atomic_load(&m->st_timed_out);
     s.deactivated = atomic_load(&m->st_deactivated);
     s.bad_total = atomic_load(&m->st_bad_total);
+    s.dropped_at_exit = atomic_load(&m->st_exit_dropped);
     for (int i = 0; i < NET_BAD_COUNT; i++)
         s.bad[i] = atomic_load(&m->st_bad[i]);
     return s;
@@ -875,7 +898,8 @@ void net_stats_format(const net_stats *s, char *buf, size_t size)
     snprintf(buf, size,
              "sent %llu (collisions %llu), received %llu (own %llu, ignored %llu), bad %llu "
              "(short %llu, truncated %llu, wrong length %llu, wrong version %llu, bad value "
-             "%llu), timed out %llu, deactivated %llu, send errors %llu, queue full %llu",
+             "%llu), timed out %llu, deactivated %llu, send errors %llu, queue full %llu, "
+             "dropped at exit %llu",
              (unsigned long long)s->sent, (unsigned long long)s->collisions_sent,
              (unsigned long long)s->received, (unsigned long long)s->own,
              (unsigned long long)s->ignored, (unsigned long long)s->bad_total,
@@ -883,5 +907,5 @@ void net_stats_format(const net_stats *s, char *buf, size_t size)
              (unsigned long long)s->bad[NET_BAD_LENGTH], (unsigned long long)s->bad[NET_BAD_VERSION],
              (unsigned long long)s->bad[NET_BAD_VALUE], (unsigned long long)s->timed_out,
              (unsigned long long)s->deactivated, (unsigned long long)s->send_errors,
-             (unsigned long long)s->queue_full);
+             (unsigned long long)s->queue_full, (unsigned long long)s->dropped_at_exit);
 }

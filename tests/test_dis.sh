@@ -220,6 +220,9 @@ echo "[$SECONDS s] errors: usage and bad files"
 "$AUVSIM" run --tape "$T/turn.tape" --dis 127.0.0.1:$P --dis-exercise 300 >/dev/null 2>"$T/e3"; [ $? = 2 ] || { echo "FAIL: exercise 300"; fail=1; }
 "$AUVSIM" run --tape "$T/turn.tape" --dis 127.0.0.1:$P --dis-log /nonexistent/dir/x.pcap >/dev/null 2>"$T/e4"; [ $? = 1 ] || { echo "FAIL: unwritable log"; cat "$T/e4"; fail=1; }
 "$AUVSIM" dis dump "$T/turn.tape" >/dev/null 2>"$T/e5"; [ $? = 1 ] || { echo "FAIL: dump of a non-pcap"; fail=1; }
+# number lists (cli_doubles, shared with --current): no trailing comma, no fourth number
+"$AUVSIM" run --tape "$T/turn.tape" --dis 127.0.0.1:$P --dis-origin 36.8,-121.9, >/dev/null 2>"$T/e9"; [ $? = 2 ] && grep -q "expected LAT,LON\[,H\]" "$T/e9" || { echo "FAIL: --dis-origin with a trailing comma"; cat "$T/e9"; fail=1; }
+"$AUVSIM" run --tape "$T/turn.tape" --current 0.5,90,0,1 >/dev/null 2>"$T/e10"; [ $? = 2 ] && grep -q "expected SPEED,DIRECTION" "$T/e10" || { echo "FAIL: --current with four numbers"; cat "$T/e10"; fail=1; }
 "$AUVSIM" mission run "$T/short.mission" --world sea --dis-app 3 >/dev/null 2>"$T/e6"; [ $? = 2 ] && grep -q "needs --dis" "$T/e6" || { echo "FAIL: mission --dis-app without --dis"; cat "$T/e6"; fail=1; }
 "$AUVSIM" mission check "$T/short.mission" --dis 127.0.0.1:$P >/dev/null 2>"$T/e7"; [ $? = 2 ] || { echo "FAIL: mission check --dis (run only)"; fail=1; }
 "$AUVSIM" mission run "$T/short.mission" --world sea --time-scale 5000 >/dev/null 2>"$T/e8"; [ $? = 2 ] || { echo "FAIL: mission --time-scale 5000"; fail=1; }

@@ -45,8 +45,8 @@ P=$(free_port)
 "$AUVSIM" "${STRESS[@]}" --dis 127.0.0.1:$P --dis-site 5 --dis-app 55 --dis-log "$T/fleet.pcap" \
   >"$T/dis.txt" 2>"$T/dis.err" || { echo "FAIL: stress --dis"; cat "$T/dis.err"; fail=1; }
 P2=$(free_port)
-"$AUVSIM" "${STRESS[@]}" --dis 127.0.0.1:$P2 --dis-app 56 --dis-rate 20 \
-  >"$T/capped.txt" 2>"$T/capped.err" || { echo "FAIL: stress --dis --dis-rate 20"; cat "$T/capped.err"; fail=1; }
+"$AUVSIM" "${STRESS[@]}" --dis 127.0.0.1:$P2 --dis-app 56 --dis-rate 5 \
+  >"$T/capped.txt" 2>"$T/capped.err" || { echo "FAIL: stress --dis --dis-rate 5"; cat "$T/capped.err"; fail=1; }
 d0=$(grep "state digest" "$T/plain.txt"); d1=$(grep "state digest" "$T/dis.txt"); d2=$(grep "state digest" "$T/capped.txt")
 [ -n "$d0" ] && [ "$d0" = "$d1" ] && [ "$d0" = "$d2" ] || { echo "FAIL: digests differ: '$d0' '$d1' '$d2'"; fail=1; }
 grep -q "^auvsim stress: dis: sent [0-9]" "$T/dis.err" || { echo "FAIL: no DIS summary"; cat "$T/dis.err"; fail=1; }
@@ -55,8 +55,15 @@ tshark -r "$T/fleet.pcap" -d udp.port==$P,dis -T fields -E separator=/t "${FIELD
   >"$T/fleet.tsv" 2>"$T/tshark.err" || { echo "FAIL: tshark"; cat "$T/tshark.err"; fail=1; }
 python3 "$HERE/dis_check.py" fleet "$T/fleet.tsv" $PLAT $PLON 5 55 $NV $BOX $contacts --h0=$PN || fail=1
 [ "$contacts" -gt 0 ] || { echo "FAIL: the campaign had no contacts to publish"; fail=1; }
-echo "digest ${d0#state digest: }, $contacts contacts; $(sed -n 's/^auvsim stress: dis: \(sent [0-9]* ([^)]*)\).*queue full \([0-9]*\)/\1, queue full \2/p' "$T/dis.err");" \
-  "capped at 20 PDU/s: $(sed -n 's/^auvsim stress: dis: \(sent [0-9]*\).*queue full \([0-9]*\)/\1, queue full \2/p' "$T/capped.err")"
+# the cap: at 5 PDU/s the queue drains slowly, and what is left 1 s after
+# the campaign ends is dropped and counted (nothing lost unsaid)
+counts() { sed -n 's/^auvsim stress: dis: sent \([0-9]*\) .*queue full \([0-9]*\), dropped at exit \([0-9]*\)$/\1 \2 \3/p' "$1"; }
+read -r s1 q1 x1 <<<"$(counts "$T/dis.err")"
+read -r s2 q2 x2 <<<"$(counts "$T/capped.err")"
+echo "digest ${d0#state digest: }, $contacts contacts; sent ${s1:-?} (queue full ${q1:-?}, dropped at exit ${x1:-?});" \
+  "capped at 5 PDU/s: sent ${s2:-?} (queue full ${q2:-?}, dropped at exit ${x2:-?})"
+[ "${q1:-x}" = 0 ] && [ "${x1:-x}" = 0 ] && [ "${q2:-x}" = 0 ] && [ "${x2:-0}" -gt 0 ] && [ $((s2 + x2)) = "$s1" ] \
+  || { echo "FAIL: the rate cap's counts"; cat "$T/dis.err" "$T/capped.err"; fail=1; }
 "$AUVSIM" "${STRESS[@]}" --dis 127.0.0.1:$P --shard 1/2 >/dev/null 2>"$T/e1"; [ $? = 2 ] || { echo "FAIL: --dis with --shard"; fail=1; }
 "$AUVSIM" "${STRESS[@]}" --dis 127.0.0.1:$P --dis-marking LONGNAME >/dev/null 2>"$T/e2"; [ $? = 2 ] && grep -q "at most 7" "$T/e2" || { echo "FAIL: a fleet marking of 8 characters"; cat "$T/e2"; fail=1; }
 "$AUVSIM" stress --vehicles 5000 --seconds 1 --seed 1 --dis 127.0.0.1:$P >/dev/null 2>"$T/e3"; [ $? = 2 ] || { echo "FAIL: 5000 entities"; fail=1; }
