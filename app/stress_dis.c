@@ -18,7 +18,7 @@ int stress_dis_open(cli_dis_opts *o, const wld_world *w, const dyn_vehicle *v, l
                 vehicles, NET_MAX_LOCAL);
         return CLI_USAGE;
     }
-    if (o->marking && strlen(o->marking) > 11 - NET_MARKING_DIGITS) {
+    if (o->addr && o->marking && strlen(o->marking) > 11 - NET_MARKING_DIGITS) {
         fprintf(stderr,
                 "auvsim stress: --dis-marking '%s': at most %d characters in a fleet (the "
                 "vehicle's %d-digit number follows)\n",
