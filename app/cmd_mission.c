@@ -158,7 +158,7 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
          "0 = as fast as possible (default); X = X times real time (0.01 to 1000), e.g. 1 to "
          "fly in a live DIS exercise"},
         {"--quiet", NULL, &quiet, "no summary on stdout"},
-        {"--verbose", NULL, &verbose, "run: say how the DIS link was set up"},
+        {"--verbose", NULL, &verbose, "run: say how the DIS link was set up and what the terrain pager loaded"},
         {"--obstacles", "F", &o->obstacles_path,
          "add the obstacle lines of file F to the mission's (docs/interfaces.md)"},
     };
@@ -484,6 +484,7 @@ static int mission_run(int argc, char **argv)
     if (csv.f)
         csv_row(csv.f, 0, &s[0], psi_cont, &rep, &in.pilot);
     cli_dis_publish(dis, 0, &s[0], 1, NULL);
+    wld_look_ahead(&in.wld, &s[0], 1, WLD_LOOK_AHEAD_S);
     long n = 0, pace_n = 0;
     double pace_t = t0;
     int blew = 0, capped = 0;
@@ -503,6 +504,8 @@ static int mission_run(int argc, char **argv)
             break;
         }
         n++;
+        if (n % WLD_LOOK_AHEAD_STEPS == 0)
+            wld_look_ahead(&in.wld, &s[0], 1, WLD_LOOK_AHEAD_S);
         cli_dis_publish(dis, (double)n * o.dt, &s[0], 1, NULL);
         if (contacts) {
             dyn_contact_set set;
@@ -548,6 +551,9 @@ static int mission_run(int argc, char **argv)
                 in.pilot.events_dropped);
     const dyn_state fin = s[0];
     eng_fleet_destroy(fleet);
+    char pg[400];
+    if (o.verbose && wld_pager_report(&in.wld, pg, sizeof pg))
+        fprintf(stderr, "auvsim mission: %s\n", pg);
     int failed = blew;
     failed = cli_dis_close("auvsim mission run", dis) != 0 || failed;
     failed = cli_out_close(&ev, !failed) != 0 || failed;

@@ -101,6 +101,7 @@ typedef struct run_out {
     double deepest;
     uint64_t step; /* the last step the hook saw */
     net_link *dis; /* the DIS link, or NULL */
+    const wld_world *wld; /* the batch look-ahead of a paged world (wld_look_ahead) */
 } run_out;
 
 /* The event log's header (docs/constraints.md). */
@@ -141,6 +142,8 @@ static void run_hook(void *user, uint64_t n, const dyn_state *s)
         run_contacts(o, n, s);
     o->last = *s;
     o->step = n;
+    if (o->wld && n % WLD_LOOK_AHEAD_STEPS == 0)
+        wld_look_ahead(o->wld, s, 1, WLD_LOOK_AHEAD_S);
 }
 
 /* On the dynamics thread, after run_hook: every vehicle to the DIS link
@@ -501,6 +504,7 @@ int cmd_run(int argc, char **argv)
     run_out out = {csv.f, in.nevery, (uint64_t)in.nsteps, o.dt, 0, dyn_state_zero(), &in.v,
                    &in.env, events.f, 0, {0}, 0, 0, 0, NULL};
     dyn_state_euler(&in.tape.init, NULL, NULL, &out.psi_cont);
+    out.wld = &in.wld;
     rc = cli_dis_open("auvsim run", &o.dis, &in.wld, &in.v, 1, in.env.current, o.verbose,
                       &out.dis);
     if (rc) {
@@ -523,6 +527,9 @@ int cmd_run(int argc, char **argv)
     if (o.verbose) {
         fprintf(stderr, "auvsim run: execution: %s\n", res.reason);
         fprintf(stderr, "auvsim run: threads: %s\n", res.placement);
+        char pg[400];
+        if (wld_pager_report(&in.wld, pg, sizeof pg))
+            fprintf(stderr, "auvsim run: %s\n", pg);
     }
     if (!o.quiet)
         run_print_summary(o.csv_path && strcmp(o.csv_path, "-") == 0 ? stderr : stdout, &o, &in,

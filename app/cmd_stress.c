@@ -365,6 +365,8 @@ static int run_pass(const wld_world *w, const dyn_vehicle *v, int pass_no, doubl
     const long trace = trace_s ? atol(trace_s) - r->first : -1;
     const double t0 = now_s();
     for (long k = 0; k < nsteps; k++) {
+        if (k % WLD_LOOK_AHEAD_STEPS == 0)
+            wld_look_ahead(w, st, (int)nveh, WLD_LOOK_AHEAD_S);
         eng_fleet_step(f);
         const double time = (double)(k + 1) * dt;
         const dyn_forces *fo = eng_fleet_forces(f);

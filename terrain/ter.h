@@ -472,6 +472,7 @@ typedef struct ter_pager ter_pager;
 typedef struct ter_pager_stats {
     int resident, loading, loads_done, loads_failed, evictions, windows_built;
     long reader_waits;       /* floor reads that found their cell absent and waited for it */
+    long prefetched;         /* cells queued by ter_pager_prefetch (the batch look-ahead) */
     double load_ms_ema;      /* measured per-cell load time */
     double trigger_m;        /* horizon + speed * load time * 2 */
 } ter_pager_stats;
@@ -482,6 +483,15 @@ void ter_pager_destroy(ter_pager *p);
  * loads of cells within the trigger distance and, when the observer has
  * left the centre cell, a new 3x3 window; never blocks. */
 void ter_pager_update(ter_pager *p, double x, double y, double speed);
+/* The look-ahead without a window (batch runs: `run`, `mission run`,
+ * `stress`): queue the loads of the cells within the horizon (horizon_m) of
+ * the observer's track from (x, y) over the next lead_s seconds at (vn, ve)
+ * m/s (north, east), nearest first, at most max_cells / 2 of them, and mark
+ * those resident as wished (the last to be dropped). Never blocks on a
+ * load; any thread. The floor reads' answers do not depend on it: a read
+ * that finds its cell absent still waits for it (reader_waits counts
+ * those), so a late look-ahead costs time, never a different result. */
+void ter_pager_prefetch(ter_pager *p, double x, double y, double vn, double ve, double lead_s);
 /* The current window (3x3 cells, shared edges de-duplicated) as a grid in
  * world coordinates, or NULL before the first one is ready. Valid until the
  * next ter_pager_update or ter_pager_wait that returns a new one. Returns the

@@ -471,6 +471,57 @@ void ter_pager_update(ter_pager *p, double x, double y, double speed)
     pthread_mutex_unlock(&p->mu);
 }
 
+/* The distance from (x, y) to cell (ci, cj)'s footprint (0 inside). */
+static double cell_distance(const ter_pager *p, int ci, int cj, double x, double y)
+{
+    const int n = p->d.cell_posts;
+    const double cw_n = (n - 1) * p->d.dy, cw_e = (n - 1) * p->d.dx;
+    const double s = p->d.x0 + ci * cw_n, w = p->d.y0 + cj * cw_e;
+    const double dn = x < s ? s - x : (x > s + cw_n ? x - s - cw_n : 0);
+    const double de = y < w ? w - y : (y > w + cw_e ? y - w - cw_e : 0);
+    return sqrt(dn * dn + de * de);
+}
+
+void ter_pager_prefetch(ter_pager *p, double x, double y, double vn, double ve, double lead_s)
+{
+    if (!(isfinite(x) && isfinite(y)))
+        return;
+    if (!(isfinite(vn) && isfinite(ve)))
+        vn = ve = 0;
+    if (!(lead_s > 0) || !isfinite(lead_s))
+        lead_s = 0;
+    const int n = p->d.cell_posts;
+    const double cw_n = (n - 1) * p->d.dy, cw_e = (n - 1) * p->d.dx;
+    const double step = 0.5 * fmin(cw_n, cw_e), h = p->d.horizon_m > 0 ? p->d.horizon_m : 0;
+    const double speed = hypot(vn, ve), along = speed * lead_s;
+    /* Points along the track every half cell, from the observer to where it
+     * will be in lead_s; each wishes the cells within the horizon of it,
+     * nearest track point first. At most half the budget is wished, so the
+     * look-ahead never evicts what it has just loaded. */
+    const int pts = (int)fmin(64, ceil(along / step)) + 1, budget = p->d.max_cells / 2;
+    const int reach = (int)ceil(h / fmin(cw_n, cw_e)) + 1;
+    pthread_mutex_lock(&p->mu);
+    p->stamp++;
+    int wished = 0;
+    for (int k = 0; k < pts && wished < budget; k++) {
+        const double t = pts > 1 ? (double)k / (pts - 1) : 0;
+        const double px = x + vn * lead_s * t, py = y + ve * lead_s * t;
+        const int ci = (int)floor((px - p->d.x0) / cw_n), cj = (int)floor((py - p->d.y0) / cw_e);
+        for (int a = -reach; a <= reach && wished < budget; a++)
+            for (int b = -reach; b <= reach && wished < budget; b++) {
+                const int ti = ci + a, tj = cj + b;
+                if (!in_mosaic(p, ti, tj) || cell_distance(p, ti, tj, px, py) > h)
+                    continue;
+                const int before = p->nq;
+                enqueue(p, ti, tj); /* a resident cell: only its stamp renewed */
+                p->st.prefetched += p->nq > before;
+                wished++;
+            }
+    }
+    pthread_cond_broadcast(&p->cv);
+    pthread_mutex_unlock(&p->mu);
+}
+
 const ter_grid *ter_pager_window(ter_pager *p, unsigned *gen)
 {
     pthread_mutex_lock(&p->mu);

@@ -377,6 +377,45 @@ static int test_paging_budget(void)
     return 0;
 }
 
+/* The batch look-ahead (no window, as in `run`): cells queued ahead of a
+ * flight east along its track are there before the floor reads reach them
+ * (no read waits once the look-ahead has been served), within the budget,
+ * and the floor is the same numbers as a pager read with no look-ahead at
+ * all, whose reads each wait for their cell. */
+static int test_paging_look_ahead(void)
+{
+    ter_grid src;
+    ENSURE(pg_source(&src) == 0);
+    pg_src s1 = {&src, -1, -1, -1, -1, 0}, s2 = {&src, -1, -1, -1, -1, 0};
+    ter_pager *a = pg_create(&s1, 18), *b = pg_create(&s2, 18);
+    ENSURE(a && b);
+    const double cw = (PG_N - 1) * PG_SP, ve = 0.05 * cw; /* a 20th of a cell a second */
+    for (int leg = 0; leg < 2; leg++)
+        for (int i = 0; i <= 72; i++) {
+            double x = src.x0 + (0.5 + 2 * leg) * cw, y = src.y0 + (0.2 + 0.05 * i) * cw;
+            ter_pager_prefetch(a, x, y, 0, ve, 4.0);
+            ter_pager_wait(a); /* served: the look-ahead early */
+            float na[3], nb[3];
+            double da = ter_pager_depth_normal(a, x, y, na);
+            double db = ter_pager_depth_normal(b, x, y, nb); /* b: never ahead */
+            ENSURE(da == db && na[0] == nb[0] && na[1] == nb[1] && na[2] == nb[2]);
+            ENSURE(pg_same_floor(a, &src, x + 11, y + 0.3 * cw) == 0);
+            ENSURE(ter_pager_get_stats(a).resident <= 18);
+        }
+    ter_pager_stats sa = ter_pager_get_stats(a), sb = ter_pager_get_stats(b);
+    ENSURE(sa.reader_waits == 0);
+    ENSURE(sa.prefetched >= 8 && sa.loads_done >= 8 && sa.loads_failed == 0);
+    ENSURE(sb.reader_waits >= 8 && sb.prefetched == 0);
+    /* nonsense from a blown-up state queues nothing and does not stall */
+    ter_pager_prefetch(a, NAN, 0, 1, 1, 10);
+    ter_pager_prefetch(a, src.x0, src.y0, INFINITY, NAN, INFINITY);
+    ter_pager_wait(a);
+    ter_pager_destroy(a);
+    ter_pager_destroy(b);
+    ter_grid_free(&src);
+    return 0;
+}
+
 /* The world `bay` is served through the pager: its floor (wld_floor, what
  * the dynamics' contact and altitude call) equals the grid's bit for bit,
  * on the seams of its 513-post cells too (a 1025-post bay: 2 x 2 cells,
@@ -428,5 +467,6 @@ const test_case test_paging_cases[] = {
     {"paging_deterministic", test_paging_deterministic},
     {"paging_failed_cells_are_flat", test_paging_failed_cells_are_flat},
     {"paging_budget", test_paging_budget},
+    {"paging_look_ahead", test_paging_look_ahead},
     {NULL, NULL},
 };

@@ -57,6 +57,20 @@ void wld_close(wld_world *w);
  * the worlds otherwise (the usage error of a mistyped name). */
 int wld_check_name(const char *name, char *msg, size_t size);
 
+/* The batch look-ahead (bay, tiles:DIR; docs/terrain.md, "Paging"): the
+ * pager queues the cells within its horizon of each vehicle's track over the
+ * next lead_s seconds (its ground velocity from the state and the constant
+ * current). Call between steps (any thread; never blocks on a load); a
+ * no-op without a pager. Results never depend on it: a floor read whose
+ * cell is absent waits for the pager to load it. */
+void wld_look_ahead(const wld_world *w, const dyn_state *s, int count, double lead_s);
+/* The pager's counts for --verbose: 1 with buf filled, 0 without a pager. */
+int wld_pager_report(const wld_world *w, char *buf, size_t size);
+/* The look-ahead's cadence and reach in steps and seconds of simulated
+ * time: every WLD_LOOK_AHEAD_STEPS steps, WLD_LOOK_AHEAD_S seconds ahead. */
+#define WLD_LOOK_AHEAD_STEPS 50
+#define WLD_LOOK_AHEAD_S 120.0
+
 /* The material map of a sea floor, a deterministic function of the floor
  * at a point (docs/constraints.md): rock where the slope exceeds 0.25
  * (canyon walls, scarps) or the floor is above the surface (the coast);

@@ -146,6 +146,36 @@ static int open_pager(wld_world *w, char *msg, size_t size)
     return 0;
 }
 
+void wld_look_ahead(const wld_world *w, const dyn_state *s, int count, double lead_s)
+{
+    if (!w->pager)
+        return;
+    for (int i = 0; i < count; i++) {
+        /* the track over the ground: the body's velocity through the water
+         * rotated into NED, plus the constant current */
+        double R[3][3];
+        dyn_state_rotation(&s[i], R);
+        const double *nu = s[i].nu;
+        const double vn = R[0][0] * nu[0] + R[0][1] * nu[1] + R[0][2] * nu[2] + w->env.current[0];
+        const double ve = R[1][0] * nu[0] + R[1][1] * nu[1] + R[1][2] * nu[2] + w->env.current[1];
+        ter_pager_prefetch(w->pager, s[i].pos[0], s[i].pos[1], vn, ve, lead_s);
+    }
+}
+
+int wld_pager_report(const wld_world *w, char *buf, size_t size)
+{
+    if (!w->pager)
+        return 0;
+    const ter_pager_stats st = ter_pager_get_stats(w->pager);
+    snprintf(buf, size,
+             "%s: terrain pager: %d cells loaded (%ld queued ahead of the vehicle, %d failed), "
+             "%d dropped, %d resident of %d; %ld floor reads found their cell absent and "
+             "waited for it (misses)",
+             w->name, st.loads_done, st.prefetched, st.loads_failed, st.evictions, st.resident,
+             WLD_PAGER_CELLS, st.reader_waits);
+    return 1;
+}
+
 static int looks_like_path(const char *name)
 {
     return strchr(name, '/') != NULL || strchr(name, '.') != NULL;
