@@ -245,6 +245,11 @@ for w in sea pool bay; do
   expect 0 "run --world $w" -- "$AUVSIM" run --tape "$T/wall.tape" --world $w --dt 0.05 --csv "$T/w_$w.csv" --events "$T/ev_$w.csv"
 done
 grep_in out "contacts \(" "run summary counts contacts"
+# a paged world's look-ahead and misses (docs/terrain.md, "Look-ahead in batch runs")
+expect 0 "run --world bay --verbose" -- "$AUVSIM" run --tape "$T/wall.tape" --world bay --dt 0.05 --csv "$T/w_bay_v.csv" --verbose
+grep_in err "bay: terrain pager: [0-9]+ cells loaded \([0-9]+ queued ahead of the vehicle, 0 failed\).*[0-9]+ floor reads found their cell absent" "run --verbose: the pager's counts"
+cmp -s "$T/w_bay.csv" "$T/w_bay_v.csv"
+if [ $? = 0 ]; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: run --world bay: --verbose changed the CSV"; fi
 grep_in out "^clipped commands: 0" "run summary counts clipped commands"
 head -1 "$T/ev_pool.csv" >"$T/evh"
 grep_in evh "^t,vehicle,x,y,z,normal_speed,material,feature,depth,force$" "event log header"
