@@ -486,12 +486,14 @@ void ter_pager_update(ter_pager *p, double x, double y, double speed);
 /* The look-ahead without a window (batch runs: `run`, `mission run`,
  * `stress`): queue the loads of the cells within the horizon (horizon_m) of
  * the observer's track from (x, y) over the next lead_s seconds at (vn, ve)
- * m/s (north, east), nearest first, at most max_cells / 2 of them, and mark
- * those resident as wished (the last to be dropped). Never blocks on a
- * load; any thread. The floor reads' answers do not depend on it: a read
- * that finds its cell absent still waits for it (reader_waits counts
- * those), so a late look-ahead costs time, never a different result. */
-void ter_pager_prefetch(ter_pager *p, double x, double y, double vn, double ve, double lead_s);
+ * m/s (north, east), nearest first, and mark those resident as wished (the
+ * last to be dropped): at most max_wish distinct cells and at most
+ * max_cells / 2. Returns how many it wished. Never blocks on a load; any
+ * thread. The floor reads' answers do not depend on it: a read that finds
+ * its cell absent still waits for it (reader_waits counts those), so a
+ * late look-ahead costs time, never a different result. */
+int ter_pager_prefetch(ter_pager *p, double x, double y, double vn, double ve, double lead_s,
+                       int max_wish);
 /* The current window (3x3 cells, shared edges de-duplicated) as a grid in
  * world coordinates, or NULL before the first one is ready. Valid until the
  * next ter_pager_update or ter_pager_wait that returns a new one. Returns the

@@ -482,10 +482,20 @@ static double cell_distance(const ter_pager *p, int ci, int cj, double x, double
     return sqrt(dn * dn + de * de);
 }
 
-void ter_pager_prefetch(ter_pager *p, double x, double y, double vn, double ve, double lead_s)
+/* The cell index along one axis of a position f cells from the origin,
+ * kept within a cell of the mosaic so that a wild position converts. */
+static int cell_of(double f, int cells)
 {
+    f = floor(f);
+    return f < -1 ? -1 : (f > cells ? cells : (int)f);
+}
+
+int ter_pager_prefetch(ter_pager *p, double x, double y, double vn, double ve, double lead_s,
+                       int max_wish)
+{
+    enum { MAXWISH = 128 };
     if (!(isfinite(x) && isfinite(y)))
-        return;
+        return 0;
     if (!(isfinite(vn) && isfinite(ve)))
         vn = ve = 0;
     if (!(lead_s > 0) || !isfinite(lead_s))
@@ -493,33 +503,45 @@ void ter_pager_prefetch(ter_pager *p, double x, double y, double vn, double ve, 
     const int n = p->d.cell_posts;
     const double cw_n = (n - 1) * p->d.dy, cw_e = (n - 1) * p->d.dx;
     const double step = 0.5 * fmin(cw_n, cw_e), h = p->d.horizon_m > 0 ? p->d.horizon_m : 0;
-    const double speed = hypot(vn, ve), along = speed * lead_s;
+    const double along = hypot(vn, ve) * lead_s;
     /* Points along the track every half cell, from the observer to where it
      * will be in lead_s; each wishes the cells within the horizon of it,
-     * nearest track point first. At most half the budget is wished, so the
-     * look-ahead never evicts what it has just loaded. */
-    const int pts = (int)fmin(64, ceil(along / step)) + 1, budget = p->d.max_cells / 2;
-    const int reach = (int)ceil(h / fmin(cw_n, cw_e)) + 1;
+     * nearest track point first, until max_wish distinct cells (at most
+     * half the budget, so that the look-ahead never evicts what it has just
+     * loaded). */
+    int budget = p->d.max_cells / 2;
+    budget = max_wish < budget ? max_wish : budget;
+    budget = budget < MAXWISH ? budget : MAXWISH;
+    const int pts = along > 0 ? (int)fmin(64, ceil(along / step)) + 1 : 1;
+    const int reach = (int)fmin(8, ceil(h / fmin(cw_n, cw_e))) + 1;
+    int wi[MAXWISH], wj[MAXWISH], wished = 0;
     pthread_mutex_lock(&p->mu);
     p->stamp++;
-    int wished = 0;
     for (int k = 0; k < pts && wished < budget; k++) {
         const double t = pts > 1 ? (double)k / (pts - 1) : 0;
         const double px = x + vn * lead_s * t, py = y + ve * lead_s * t;
-        const int ci = (int)floor((px - p->d.x0) / cw_n), cj = (int)floor((py - p->d.y0) / cw_e);
+        const int ci = cell_of((px - p->d.x0) / cw_n, p->d.cells_north);
+        const int cj = cell_of((py - p->d.y0) / cw_e, p->d.cells_east);
         for (int a = -reach; a <= reach && wished < budget; a++)
             for (int b = -reach; b <= reach && wished < budget; b++) {
                 const int ti = ci + a, tj = cj + b;
                 if (!in_mosaic(p, ti, tj) || cell_distance(p, ti, tj, px, py) > h)
                     continue;
+                int seen = 0;
+                for (int q = 0; q < wished && !seen; q++)
+                    seen = wi[q] == ti && wj[q] == tj;
+                if (seen)
+                    continue;
+                wi[wished] = ti;
+                wj[wished++] = tj;
                 const int before = p->nq;
                 enqueue(p, ti, tj); /* a resident cell: only its stamp renewed */
                 p->st.prefetched += p->nq > before;
-                wished++;
             }
     }
     pthread_cond_broadcast(&p->cv);
     pthread_mutex_unlock(&p->mu);
+    return wished;
 }
 
 const ter_grid *ter_pager_window(ter_pager *p, unsigned *gen)

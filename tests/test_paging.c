@@ -393,7 +393,7 @@ static int test_paging_look_ahead(void)
     for (int leg = 0; leg < 2; leg++)
         for (int i = 0; i <= 72; i++) {
             double x = src.x0 + (0.5 + 2 * leg) * cw, y = src.y0 + (0.2 + 0.05 * i) * cw;
-            ter_pager_prefetch(a, x, y, 0, ve, 4.0);
+            ENSURE(ter_pager_prefetch(a, x, y, 0, ve, 4.0, 100) >= 1);
             ter_pager_wait(a); /* served: the look-ahead early */
             float na[3], nb[3];
             double da = ter_pager_depth_normal(a, x, y, na);
@@ -407,8 +407,12 @@ static int test_paging_look_ahead(void)
     ENSURE(sa.prefetched >= 8 && sa.loads_done >= 8 && sa.loads_failed == 0);
     ENSURE(sb.reader_waits >= 8 && sb.prefetched == 0);
     /* nonsense from a blown-up state queues nothing and does not stall */
-    ter_pager_prefetch(a, NAN, 0, 1, 1, 10);
-    ter_pager_prefetch(a, src.x0, src.y0, INFINITY, NAN, INFINITY);
+    ENSURE(ter_pager_prefetch(a, NAN, 0, 1, 1, 10, 100) == 0);
+    ENSURE(ter_pager_prefetch(a, src.x0, src.y0, INFINITY, NAN, INFINITY, 100) >= 1);
+    ENSURE(ter_pager_prefetch(a, 1e300, -1e300, 1e300, 1e300, 1e6, 100) == 0);
+    /* the cap: at most max_wish cells, and at most half the budget */
+    ENSURE(ter_pager_prefetch(a, src.x0 + 2 * cw, src.y0 + 2 * cw, 0, 0, 0, 2) == 2);
+    ENSURE(ter_pager_prefetch(a, src.x0 + 2 * cw, src.y0 + 2 * cw, 0, 0, 0, 100) <= 9);
     ter_pager_wait(a);
     ter_pager_destroy(a);
     ter_pager_destroy(b);

@@ -150,7 +150,11 @@ void wld_look_ahead(const wld_world *w, const dyn_state *s, int count, double le
 {
     if (!w->pager)
         return;
-    for (int i = 0; i < count; i++) {
+    /* Half the budget for the whole fleet, the first vehicles first: a
+     * fleet spread over more cells than that pages on its misses, rather
+     * than the look-ahead dropping one vehicle's cells for another's. */
+    int left = WLD_PAGER_CELLS / 2;
+    for (int i = 0; i < count && left > 0; i++) {
         /* the track over the ground: the body's velocity through the water
          * rotated into NED, plus the constant current */
         double R[3][3];
@@ -158,7 +162,7 @@ void wld_look_ahead(const wld_world *w, const dyn_state *s, int count, double le
         const double *nu = s[i].nu;
         const double vn = R[0][0] * nu[0] + R[0][1] * nu[1] + R[0][2] * nu[2] + w->env.current[0];
         const double ve = R[1][0] * nu[0] + R[1][1] * nu[1] + R[1][2] * nu[2] + w->env.current[1];
-        ter_pager_prefetch(w->pager, s[i].pos[0], s[i].pos[1], vn, ve, lead_s);
+        left -= ter_pager_prefetch(w->pager, s[i].pos[0], s[i].pos[1], vn, ve, lead_s, left);
     }
 }
 
