@@ -57,20 +57,7 @@ static void csv_row(FILE *f, double t, const dyn_state *s, double psi_cont)
 static int parse_current(const char *text, dyn_env *env)
 {
     double v[3] = {0, 0, 0};
-    int n = 0;
-    const char *p = text;
-    while (n < 3) {
-        char *end;
-        v[n] = strtod(p, &end);
-        if (end == p || !isfinite(v[n]))
-            break;
-        n++;
-        p = end;
-        if (*p != ',')
-            break;
-        p++;
-    }
-    if (n < 2 || *p != '\0' || v[0] < 0) {
+    if (cli_doubles(text, v, 2, 3) < 0 || v[0] < 0) {
         fprintf(stderr, "auvsim run: --current '%s': expected SPEED,DIRECTION[,VERTICAL] "
                         "(m/s, degrees, m/s), speed >= 0\n",
                 text);
@@ -101,6 +88,7 @@ typedef struct run_out {
     double deepest;
     uint64_t step; /* the last step the hook saw */
     net_link *dis; /* the DIS link, or NULL */
+    const wld_world *wld; /* the batch look-ahead of a paged world (wld_look_ahead) */
 } run_out;
 
 /* The event log's header (docs/constraints.md). */
@@ -141,6 +129,8 @@ static void run_hook(void *user, uint64_t n, const dyn_state *s)
         run_contacts(o, n, s);
     o->last = *s;
     o->step = n;
+    if (o->wld && n % WLD_LOOK_AHEAD_STEPS == 0)
+        wld_look_ahead(o->wld, s, 1, WLD_LOOK_AHEAD_S);
 }
 
 /* On the dynamics thread, after run_hook: every vehicle to the DIS link
@@ -501,6 +491,7 @@ int cmd_run(int argc, char **argv)
     run_out out = {csv.f, in.nevery, (uint64_t)in.nsteps, o.dt, 0, dyn_state_zero(), &in.v,
                    &in.env, events.f, 0, {0}, 0, 0, 0, NULL};
     dyn_state_euler(&in.tape.init, NULL, NULL, &out.psi_cont);
+    out.wld = &in.wld;
     rc = cli_dis_open("auvsim run", &o.dis, &in.wld, &in.v, 1, in.env.current, o.verbose,
                       &out.dis);
     if (rc) {
@@ -523,6 +514,9 @@ int cmd_run(int argc, char **argv)
     if (o.verbose) {
         fprintf(stderr, "auvsim run: execution: %s\n", res.reason);
         fprintf(stderr, "auvsim run: threads: %s\n", res.placement);
+        char pg[400];
+        if (wld_pager_report(&in.wld, pg, sizeof pg))
+            fprintf(stderr, "auvsim run: %s\n", pg);
     }
     if (!o.quiet)
         run_print_summary(o.csv_path && strcmp(o.csv_path, "-") == 0 ? stderr : stdout, &o, &in,
