@@ -6,6 +6,8 @@
 #ifndef AUVSIM_BENCH_H
 #define AUVSIM_BENCH_H
 
+#include <stdio.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -75,23 +77,98 @@ bench_spread bench_spread_of(const double *v, int n);
  * within the round cancels to first order. */
 double bench_bracket(double before, double after);
 
-/* What else the machine ran during a sample: the CPU time all processes
- * used (/proc/stat: user, nice, system, irq, softirq, steal over every CPU)
- * minus this process's own, as a share of one core (the kernel counts it in
- * 10 ms ticks, so a 0.25 s sample reads it within about 0.1 core). A sample
- * during which others took more than BENCH_BUSY_LIMIT of a core was
- * disturbed (it shared
- * a core with them, or the host took it): benchmarks measure it again, up
- * to BENCH_RETRIES times, keep the least disturbed, and print the share. */
-#define BENCH_BUSY_LIMIT 0.25
+/* What else the machine ran during a sample. The direct measure is the run
+ * delay: the time this process's threads were runnable but waiting for a
+ * CPU (the kernel's /proc/self/task/TID/schedstat, in ns), summed over the
+ * threads, as a share of the sample's wall time ("wait", in cores). A
+ * sample of a configuration with no more threads than CPUs whose wait is
+ * above BENCH_WAIT_LIMIT was disturbed (someone else held a core it needed)
+ * and is measured again, up to BENCH_RETRIES times, the least disturbed
+ * kept. Where a configuration has more threads than CPUs its own threads
+ * wait for each other and the wait cannot tell interference apart: it is
+ * printed, not used. The host's stalls are not seen by the guest (this
+ * kind of VM reports no steal time) and stay in the spread.
+ * `others` (/proc/stat busy ticks of all CPUs less this process's CPU
+ * time, a share of one core) is kept for the table's footer over the whole
+ * run: its 10 ms ticks make it meaningless over one short sample. */
+#define BENCH_WAIT_LIMIT 0.02
 #define BENCH_RETRIES 2
 typedef struct bench_probe {
-    double wall, own_cpu, busy; /* s at the start */
+    double wall, own_cpu, busy, wait; /* s at the start */
 } bench_probe;
 void bench_probe_start(bench_probe *p);
 /* Others' share of one core since bench_probe_start (0 where /proc/stat
  * cannot be read; resolution one clock tick, 10 ms, over the sample). */
 double bench_probe_others(const bench_probe *p);
+/* This process's threads' run delay since bench_probe_start as a share of
+ * the wall time (0 where schedstat cannot be read; threads that ended
+ * meanwhile are not counted). */
+double bench_probe_wait(const bench_probe *p);
+/* Whether a sample with run-delay share `wait`, taken with `threads`
+ * threads on `cpus` CPUs, was disturbed (see above). */
+int bench_disturbed(double wait, int threads, int cpus);
+
+/* A sample timed in chunks of `chunk` units (steps): the run delay of this
+ * process's threads is read around every chunk (outside its timing), and a
+ * chunk during which they waited more than `tol` of its wall time was
+ * disturbed. Chunks are run until `units` units were undisturbed, or
+ * BENCH_EXTEND x units in all. per_unit is the wall time per unit over the
+ * undisturbed chunks, or over all of them where none was (clean 0); wait
+ * the run delay over the whole sample as a share of it, in cores. Pass
+ * tol = INFINITY where the configuration has more threads than CPUs (its
+ * own threads wait for each other: every chunk counts). */
+#define BENCH_EXTEND 6
+typedef struct bench_chunked {
+    double per_unit, wait;
+    int chunks, clean;
+    long units, clean_units; /* run, and undisturbed */
+} bench_chunked;
+bench_chunked bench_time_chunks(void (*run)(void *ctx, long n), void *ctx, long units, long chunk,
+                                double tol);
+/* The share of a sample's units that must be undisturbed for the sample to
+ * be so (bench_sample.disturbed: clean_units / units), and a chunk's
+ * tolerance (run delay over its wall time). */
+#define BENCH_CLEAN_SHARE 0.5
+#define BENCH_CHUNK_TOL 0.01
+
+/* One timed sample: `value` (a time, or any cost), how disturbed it was
+ * (`wait`: its run-delay share, or the share of its chunks that were
+ * disturbed; lower is better), whether it was disturbed; ok 0 where it
+ * could not be measured. */
+typedef struct bench_sample {
+    double value, wait;
+    int disturbed, ok;
+} bench_sample;
+/* Counts over a table's samples, for its footnote. */
+typedef struct bench_tally {
+    int samples;  /* measured, the re-measurements included */
+    int retried;  /* re-measurements */
+    int disturbed; /* kept although still disturbed (all retries were) */
+} bench_tally;
+/* `once` measures one sample (it calls bench_probe_start and
+ * bench_probe_wait around its timed part, and fills `disturbed` with
+ * bench_disturbed); a disturbed sample is measured again up to
+ * BENCH_RETRIES times and the least disturbed kept. */
+bench_sample bench_measure(bench_sample (*once)(void *ctx), void *ctx, bench_tally *t);
+
+/* A ratio figure from interleaved rounds: ratio[i] is round i's ratio of
+ * its adjacent samples (A_i / B_i, or a bracketed one), bad[i] nonzero
+ * where a side of round i was disturbed (bad may be NULL). The figure is
+ * the median of the undisturbed rounds' ratios with their spread, or of
+ * all rounds where fewer than BENCH_MIN_CLEAN are undisturbed
+ * (all_used 1 then: the figure is a loaded one). */
+#define BENCH_MIN_CLEAN 3
+typedef struct bench_ratio {
+    bench_spread s; /* over the rounds used */
+    int rounds;     /* rounds given */
+    int clean;      /* rounds with neither side disturbed */
+    int all_used;   /* 1: too few clean rounds, every round used */
+} bench_ratio;
+bench_ratio bench_ratio_of(const double *ratio, const unsigned char *bad, int n);
+/* The machine-readable line every ratio figure is also printed as, for
+ * bench/repeat.sh: "# ratio KEY MEDIAN SPREAD% MIN MAX CLEAN/ROUNDS"
+ * (KEY has no spaces: they are written as '_'). */
+void bench_ratio_line(FILE *out, const char *key, const bench_ratio *r);
 
 /* A table's last line: the load average at its end and the share of a
  * core other processes used over the whole run (from `run`, started with

@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 #include "bench.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -123,9 +124,39 @@ static double own_cpu_seconds(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
+/* The run delay (s) of every thread of this process so far, or -1 where
+ * the kernel has no schedstat (CONFIG_SCHED_INFO). */
+static double wait_seconds(void)
+{
+    DIR *d = opendir("/proc/self/task");
+    if (!d)
+        return -1;
+    double sum = 0;
+    int read_any = 0;
+    const struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (e->d_name[0] == '.')
+            continue;
+        char path[300];
+        snprintf(path, sizeof path, "/proc/self/task/%s/schedstat", e->d_name);
+        FILE *f = fopen(path, "r");
+        if (!f)
+            continue; /* the thread ended meanwhile */
+        unsigned long long run = 0, delay = 0;
+        if (fscanf(f, "%llu %llu", &run, &delay) == 2) {
+            sum += (double)delay * 1e-9;
+            read_any = 1;
+        }
+        fclose(f);
+    }
+    closedir(d);
+    return read_any ? sum : -1;
+}
+
 void bench_probe_start(bench_probe *p)
 {
     p->busy = busy_seconds();
+    p->wait = wait_seconds();
     p->own_cpu = own_cpu_seconds();
     p->wall = bench_now();
 }
@@ -137,6 +168,102 @@ double bench_probe_others(const bench_probe *p)
         return 0;
     const double others = (busy - p->busy) - (own_cpu_seconds() - p->own_cpu);
     return others > 0 ? others / wall : 0;
+}
+
+double bench_probe_wait(const bench_probe *p)
+{
+    const double wait = wait_seconds(), wall = bench_now() - p->wall;
+    if (p->wait < 0 || wait < 0 || !(wall > 0))
+        return 0;
+    return wait > p->wait ? (wait - p->wait) / wall : 0;
+}
+
+bench_chunked bench_time_chunks(void (*run)(void *ctx, long n), void *ctx, long units, long chunk,
+                                double tol)
+{
+    bench_chunked r = {0, 0, 0, 0, 0, 0};
+    if (chunk < 1)
+        chunk = 1;
+    double all_t = 0, clean_t = 0;
+    long all_u = 0, clean_u = 0;
+    const double w_start = wait_seconds(), t_start = bench_now();
+    double w0 = w_start;
+    /* Until `units` undisturbed units, or BENCH_EXTEND x units in all. */
+    const long most = units * BENCH_EXTEND;
+    for (long done = 0; clean_u < units && done < most;) {
+        const long n = most - done < chunk ? most - done : chunk;
+        const double t0 = bench_now();
+        run(ctx, n);
+        const double dt = bench_now() - t0;
+        const double w1 = wait_seconds();
+        const int ok = w0 >= 0 && w1 >= 0 && w1 - w0 <= tol * dt;
+        all_t += dt;
+        all_u += n;
+        if (ok) {
+            clean_t += dt;
+            clean_u += n;
+            r.clean++;
+        }
+        r.chunks++;
+        done += n;
+        w0 = w1;
+    }
+    const double wall = bench_now() - t_start;
+    r.per_unit = clean_u > 0 ? clean_t / (double)clean_u : all_u > 0 ? all_t / (double)all_u : 0;
+    r.units = all_u;
+    r.clean_units = clean_u;
+    r.wait = w_start >= 0 && w0 >= 0 && wall > 0 && w0 > w_start ? (w0 - w_start) / wall : 0;
+    return r;
+}
+
+int bench_disturbed(double wait, int threads, int cpus)
+{
+    return threads <= cpus && wait > BENCH_WAIT_LIMIT;
+}
+
+bench_sample bench_measure(bench_sample (*once)(void *ctx), void *ctx, bench_tally *t)
+{
+    bench_sample best = once(ctx);
+    t->samples++;
+    for (int k = 0; k < BENCH_RETRIES && best.ok && best.disturbed; k++) {
+        const bench_sample again = once(ctx);
+        t->samples++;
+        t->retried++;
+        if (again.ok && again.wait < best.wait)
+            best = again;
+    }
+    if (best.ok && best.disturbed)
+        t->disturbed++;
+    return best;
+}
+
+bench_ratio bench_ratio_of(const double *ratio, const unsigned char *bad, int n)
+{
+    bench_ratio r = {{0, 0, 0, 0, 0}, n, 0, 0};
+    if (n > BENCH_MAX_ROUNDS)
+        n = r.rounds = BENCH_MAX_ROUNDS;
+    double clean[BENCH_MAX_ROUNDS];
+    for (int i = 0; i < n; i++)
+        if (!bad || !bad[i])
+            clean[r.clean++] = ratio[i];
+    if (r.clean >= BENCH_MIN_CLEAN || r.clean == n) {
+        r.s = bench_spread_of(clean, r.clean);
+    } else {
+        r.all_used = 1;
+        r.s = bench_spread_of(ratio, n);
+    }
+    return r;
+}
+
+void bench_ratio_line(FILE *out, const char *key, const bench_ratio *r)
+{
+    char k[200];
+    snprintf(k, sizeof k, "%s", key);
+    for (char *c = k; *c; c++)
+        if (*c == ' ' || *c == '\t')
+            *c = '_';
+    fprintf(out, "# ratio %s %.4f %.1f%% %.4f %.4f %d/%d%s\n", k, r->s.median, r->s.pct, r->s.min,
+            r->s.max, r->clean, r->rounds, r->all_used ? " loaded" : "");
 }
 
 void bench_print_footer(const bench_probe *run)

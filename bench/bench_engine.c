@@ -45,8 +45,10 @@ static void fleet_init(eng_fleet *f)
 typedef struct sample {
     double us_per_step; /* one step of the whole fleet */
     double bar_us;      /* mean barrier round seen by the coordinator */
-    double others;      /* other processes' share of a core during the timed steps */
+    double wait;        /* our threads' run delay during the timed steps, cores */
+    double clean;       /* share of its chunks with no run delay */
     int threads;
+    int disturbed;      /* bench_disturbed: someone else held a core it needed */
     int ok;
 } sample;
 
@@ -57,6 +59,7 @@ typedef struct config {
 } config;
 
 #define WARM_S 0.03     /* s of warm-up steps before timing */
+#define QUICK_SAMPLE_S 0.05 /* --quick: shorter samples, fewer rounds */
 #define SAMPLE_S 0.25   /* s a sample is timed for (at least MIN_STEPS steps) */
 #define MIN_STEPS 3
 
@@ -82,49 +85,82 @@ static eng_fleet *fleet_make(const dyn_vehicle *v, int count, const config *c)
     return f;
 }
 
-static sample measure_once(const dyn_vehicle *v, int count, const config *c, long steps)
+#define CHUNK_S 0.002 /* s a chunk of steps lasts (bench_time_chunks) */
+
+static void fleet_run(void *f, long n)
 {
-    sample r = {0, 0, 0, 0, 0};
+    for (long i = 0; i < n; i++)
+        eng_fleet_step(f);
+}
+
+/* The timed steps in chunks of about CHUNK_S: us/step over the chunks in
+ * which our threads never waited for a CPU (with no more threads than
+ * CPUs), so that a sample shared with other processes still measures the
+ * fleet while it held its cores (run on until `steps` such steps, or
+ * BENCH_EXTEND times as many in all); disturbed when fewer than
+ * BENCH_CLEAN_SHARE of the steps run were undisturbed. */
+static sample measure_once(const dyn_vehicle *v, int count, const config *c, long steps, int cpus,
+                           double sample_s)
+{
+    sample r = {0, 0, 0, 0, 0, 0, 0};
     eng_fleet *f = fleet_make(v, count, c);
     if (!f)
         return r;
     const eng_barrier_stats b0 = eng_fleet_barrier_stats(f);
-    bench_probe probe;
-    bench_probe_start(&probe);
-    double t0 = bench_now();
-    for (long i = 0; i < steps; i++)
-        eng_fleet_step(f);
-    r.us_per_step = (bench_now() - t0) / (double)steps * 1e6;
-    r.others = bench_probe_others(&probe);
+    r.threads = eng_fleet_threads(f);
+    const int own_cpus = r.threads <= cpus;
+    long chunk = (long)((double)steps * CHUNK_S / sample_s);
+    const bench_chunked t = bench_time_chunks(fleet_run, f, steps, chunk < 1 ? 1 : chunk,
+                                              own_cpus ? BENCH_CHUNK_TOL : INFINITY);
+    r.us_per_step = t.per_unit * 1e6;
+    r.wait = t.wait;
+    r.clean = t.units > 0 ? (double)t.clean_units / (double)t.units : 0;
     const eng_barrier_stats b1 = eng_fleet_barrier_stats(f);
     const double rounds = (double)(b1.rounds - b0.rounds);
     r.bar_us = rounds > 0 ? (b1.mean_wait_s * (double)b1.rounds -
                              b0.mean_wait_s * (double)b0.rounds) / rounds * 1e6
                           : 0;
-    r.threads = eng_fleet_threads(f);
+    r.disturbed = own_cpus && r.clean < BENCH_CLEAN_SHARE;
     r.ok = 1;
     eng_fleet_destroy(f);
     return r;
 }
 
-/* A sample measured again (up to BENCH_RETRIES times) while other
- * processes took more than BENCH_BUSY_LIMIT of a core during it; the least
- * disturbed is kept. *retried counts the extra samples. */
-static sample measure(const dyn_vehicle *v, int count, const config *c, long steps,
-                      int *retried)
+/* One sample through bench_measure: a disturbed one is measured again
+ * (up to BENCH_RETRIES times) and the least disturbed kept. */
+typedef struct measure_ctx {
+    const dyn_vehicle *v;
+    const config *c;
+    int count, cpus;
+    long steps;
+    double sample_s;
+    sample last; /* the sample bench_measure kept (its value is us/step) */
+    sample tried[BENCH_RETRIES + 1];
+    int ntried;
+} measure_ctx;
+
+static bench_sample measure_cb(void *p)
 {
-    sample best = measure_once(v, count, c, steps);
-    /* A machine busy all along (more retries than samples so far in the
-     * row) gains nothing from more: the spread and `others` say so. */
-    if (*retried > 8 * BENCH_RETRIES)
-        return best;
-    for (int k = 0; k < BENCH_RETRIES && best.ok && best.others > BENCH_BUSY_LIMIT; k++) {
-        const sample again = measure_once(v, count, c, steps);
-        (*retried)++;
-        if (again.ok && again.others < best.others)
-            best = again;
-    }
-    return best;
+    measure_ctx *m = p;
+    const sample r = measure_once(m->v, m->count, m->c, m->steps, m->cpus, m->sample_s);
+    if (m->ntried < BENCH_RETRIES + 1)
+        m->tried[m->ntried++] = r;
+    /* Of retries the one with the most undisturbed chunks is kept. */
+    return (bench_sample){r.us_per_step, 1 - r.clean, r.disturbed, r.ok};
+}
+
+static sample measure(const dyn_vehicle *v, int count, const config *c, long steps, int cpus,
+                      double sample_s, bench_tally *t)
+{
+    if (steps <= 0)
+        return (sample){0};
+    measure_ctx m = {v, c, count, cpus, steps, sample_s, {0}, {{0}}, 0};
+    const bench_sample kept = bench_measure(measure_cb, &m, t);
+    /* The kept one's full record (barrier figures, threads). */
+    for (int k = 0; k < m.ntried; k++)
+        if (m.tried[k].ok && m.tried[k].us_per_step == kept.value)
+            return m.tried[k];
+    return (sample){0};
 }
 
 /* Steps per sample so that one sample takes about `seconds` (at least
@@ -154,7 +190,7 @@ static long steps_for(const dyn_vehicle *v, int count, const config *c, double s
  * geometric mean of the two serial samples around it over its own time, so
  * that the machine's drift within a round cancels; the figure is the median
  * of the rounds' speed-ups with its spread. */
-static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int rounds,
+static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int cpus, int rounds,
                        double sample_s, FILE *csv)
 {
     const config cfg[CONFIGS] = {{ENG_MODE_SERIAL, false, 0},
@@ -169,32 +205,29 @@ static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int r
      * before mode c); ser[rounds][0] closes the last round. */
     static sample ser[BENCH_MAX_ROUNDS + 1][CONFIGS - 1];
     static sample smp[CONFIGS][BENCH_MAX_ROUNDS];
-    int retried = 0, samples = 0;
+    bench_tally tally = {0, 0, 0};
     for (int r = 0; r < rounds; r++)
         for (int c = 1; c < CONFIGS; c++) {
-            ser[r][c - 1] = steps[0] > 0 ? measure(v, count, &cfg[0], steps[0], &retried)
-                                         : (sample){0};
-            smp[c][r] = steps[c] > 0 ? measure(v, count, &cfg[c], steps[c], &retried)
-                                     : (sample){0};
-            samples += 2;
+            ser[r][c - 1] = measure(v, count, &cfg[0], steps[0], cpus, sample_s, &tally);
+            smp[c][r] = measure(v, count, &cfg[c], steps[c], cpus, sample_s, &tally);
         }
-    ser[rounds][0] = steps[0] > 0 ? measure(v, count, &cfg[0], steps[0], &retried)
-                                  : (sample){0};
-    samples++;
+    ser[rounds][0] = measure(v, count, &cfg[0], steps[0], cpus, sample_s, &tally);
     for (int c = 0; c < CONFIGS; c++) {
         double us[BENCH_MAX_ROUNDS * CONFIGS], bar[BENCH_MAX_ROUNDS * CONFIGS];
-        double ratio[BENCH_MAX_ROUNDS], oth[BENCH_MAX_ROUNDS * CONFIGS];
+        double ratio[BENCH_MAX_ROUNDS], wait[BENCH_MAX_ROUNDS * CONFIGS];
+        unsigned char bad[BENCH_MAX_ROUNDS];
         int n = 0, nr = 0;
         for (int r = 0; r < rounds; r++) {
             if (c == 0) {
                 /* Every serial sample of the round (the ratio is 1). */
                 for (int k = 0; k < CONFIGS - 1; k++)
-                    if (ser[r][k].ok) {
+                    if (ser[r][k].ok && n < BENCH_MAX_ROUNDS) {
                         us[n] = ser[r][k].us_per_step;
                         bar[n] = 0;
-                        oth[n] = ser[r][k].others;
+                        wait[n] = ser[r][k].wait;
                         n++;
                     }
+                bad[nr] = 0;
                 ratio[nr++] = 1;
                 continue;
             }
@@ -204,30 +237,38 @@ static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int r
                 continue;
             us[n] = smp[c][r].us_per_step;
             bar[n] = smp[c][r].bar_us;
-            oth[n] = smp[c][r].others;
+            wait[n] = smp[c][r].wait;
             n++;
+            /* The round's ratio from its own adjacent samples (S M S). */
+            bad[nr] = (unsigned char)(smp[c][r].disturbed || before->disturbed || after->disturbed);
             ratio[nr++] =
                 bench_bracket(before->us_per_step, after->us_per_step) / smp[c][r].us_per_step;
         }
         if (n == 0 || nr == 0)
             continue;
-        const bench_spread t = bench_spread_of(us, n < BENCH_MAX_ROUNDS ? n : BENCH_MAX_ROUNDS);
-        const bench_spread b = bench_spread_of(bar, n < BENCH_MAX_ROUNDS ? n : BENCH_MAX_ROUNDS);
-        const bench_spread o = bench_spread_of(oth, n < BENCH_MAX_ROUNDS ? n : BENCH_MAX_ROUNDS);
-        const bench_spread sp = bench_spread_of(ratio, nr);
+        const bench_spread t = bench_spread_of(us, n);
+        const bench_spread b = bench_spread_of(bar, n);
+        const bench_spread w = bench_spread_of(wait, n);
+        const bench_ratio sp = bench_ratio_of(ratio, bad, nr);
         const int threads = c == 0 ? ser[0][0].threads : smp[c][0].threads;
-        printf("%8d %-10s %4s %7d %12.2f %16.0f %12.2f %8.2fx %6.1f%% %5.2f..%-5.2f %6.2f\n",
+        printf("%8d %-10s %4s %7d %12.2f %16.0f %12.2f %8.2fx %6.1f%% %5.2f..%-5.2f %5d/%-3d%s %5.3f\n",
                count, eng_mode_name(cfg[c].mode), cfg[c].pin ? "yes" : "no", threads, t.median,
-               count / (t.median * 1e-6), b.median, sp.median, sp.pct, sp.min, sp.max,
-               o.median);
+               count / (t.median * 1e-6), b.median, sp.s.median, sp.s.pct, sp.s.min, sp.s.max,
+               sp.clean, sp.rounds, sp.all_used ? "!" : " ", w.median);
         if (csv)
-            fprintf(csv, "fleet,%s,%d,%d,%d,%d,%.4f,%.0f,%.4f,%.4f,%.4f,%.4f,%d,%.3f\n",
+            fprintf(csv, "fleet,%s,%d,%d,%d,%d,%.4f,%.0f,%.4f,%.4f,%.4f,%.4f,%d,%.3f,%d\n",
                     eng_mode_name(cfg[c].mode), count, cfg[c].workers, cfg[c].pin, threads,
-                    t.median, count / (t.median * 1e-6), b.median, sp.median, sp.min, sp.max,
-                    nr, o.median);
+                    t.median, count / (t.median * 1e-6), b.median, sp.s.median, sp.s.min,
+                    sp.s.max, sp.rounds, w.median, sp.clean);
+        if (c > 0) {
+            char key[96];
+            snprintf(key, sizeof key, "engine/%d/%s%s", count, eng_mode_name(cfg[c].mode),
+                     cfg[c].pin ? "/pinned" : "");
+            bench_ratio_line(stdout, key, &sp);
+        }
     }
-    printf("%8s %d samples, %d measured again (others above %.2f core)\n", "", samples, retried,
-           BENCH_BUSY_LIMIT);
+    printf("%8s %d samples, %d measured again (run delay above %.2f core), %d kept disturbed\n",
+           "", tally.samples, tally.retried, BENCH_WAIT_LIMIT, tally.disturbed);
 }
 
 /* One vehicle at 1 kHz, real time, for `seconds`: CPU time used (all
@@ -286,7 +327,7 @@ int bench_engine(const bench_opts *o)
         }
         fprintf(csv, "table,mode,vehicles,workers,pinned,threads,us_per_step,"
                      "vehicle_steps_per_s,barrier_us,speedup,speedup_min,speedup_max,rounds,"
-                     "others_cores\n");
+                     "wait_cores,clean_rounds\n");
     }
     eng_topo *topo = eng_topo_create();
     eng_topology info = eng_topo_info(topo);
@@ -299,24 +340,29 @@ int bench_engine(const bench_opts *o)
     static const int quick_counts[] = {1, 16, 256};
     const int *counts = o->quick ? quick_counts : full_counts;
     const int ncounts = o->quick ? 3 : 5;
-    const double sample_s = o->quick ? 0.005 : SAMPLE_S;
-    const int rounds = o->quick ? 3 : 7;
+    const double sample_s = o->quick ? QUICK_SAMPLE_S : SAMPLE_S;
+    const int rounds = o->quick ? 5 : 9;
     printf("# %d rounds per fleet size, serial around every mode (S E S Ep S F S Fp, S): each "
            "sample a fresh fleet, %.0f ms of warm-up steps, then >= %d steps timed for about "
-           "%.2f s; us/step and barrier us medians over the samples, speed-up the median over "
-           "the rounds of (geometric mean of the serial samples before and after) / mode, "
-           "spread half the rounds' range (least..most); others: the median share of a core "
-           "other processes used during the samples (a sample above %.2f is measured again, "
-           "up to %d times)\n",
-           rounds, WARM_S * 1e3, MIN_STEPS, sample_s, BENCH_BUSY_LIMIT, BENCH_RETRIES);
+           "%.2f s; us/step and barrier us medians over the samples; speed-up: each round's "
+           "(geometric mean of the serial samples just before and after) / mode, the median "
+           "over the rounds whose three samples were undisturbed, spread half their range "
+           "(least..most); clean: those rounds / all (! : fewer than %d clean, every round "
+           "used: a loaded figure); wait: the median run delay of our threads (time runnable "
+           "but waiting for a CPU) as a share of the sample, in cores; a sample with no more "
+           "threads than CPUs and wait above %.2f was disturbed and is measured again, up to "
+           "%d times\n",
+           rounds, WARM_S * 1e3, MIN_STEPS, sample_s, BENCH_MIN_CLEAN, BENCH_WAIT_LIMIT,
+           BENCH_RETRIES);
     printf("# placement: with --pin the caller is core 0 and fleet worker k core k mod %d (one "
            "PU each, hwloc); an unpinned fleet's threads are the kernel's to place\n\n",
            info.cores);
-    printf("%8s %-10s %4s %7s %12s %16s %12s %9s %7s %12s %6s\n", "vehicles", "mode", "pin",
+    printf("%8s %-10s %4s %7s %12s %16s %12s %9s %7s %12s %9s %5s\n", "vehicles", "mode", "pin",
            "threads", "us/step", "vehicle-steps/s", "barrier us", "speed-up", "spread",
-           "least..most", "others");
+           "least..most", "clean", "wait");
     for (int c = 0; c < ncounts; c++)
-        fleet_rows(&v, counts[c], fleet_workers, rounds, sample_s, csv);
+        fleet_rows(&v, counts[c], fleet_workers, (int)sysconf(_SC_NPROCESSORS_ONLN), rounds,
+                   sample_s, csv);
     printf("\nbarrier us: mean time the stepping thread waits per round (serial mode has none).\n"
            "Rounds per rk4 step: equation mode with one block of vehicles (up to 64) 4 (stage\n"
            "events), with more blocks 10 (barriers); fleet mode 2.\n");
