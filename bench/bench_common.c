@@ -191,7 +191,9 @@ bench_chunked bench_time_chunks(void (*run)(void *ctx, long n), void *ctx, long 
     /* Until `units` undisturbed units, or BENCH_EXTEND x units in all. */
     const long most = units * BENCH_EXTEND;
     for (long done = 0; clean_u < units && done < most;) {
-        const long n = most - done < chunk ? most - done : chunk;
+        long n = units - clean_u < chunk ? units - clean_u : chunk;
+        if (n > most - done)
+            n = most - done;
         const double t0 = bench_now();
         run(ctx, n);
         const double dt = bench_now() - t0;

@@ -17,7 +17,8 @@ add_executable(auvsim_tests
   test_gnc.c
   test_factors.c
   test_net.c
-  test_nav.c)
+  test_nav.c
+  test_bench.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The mosaic tests write their cells with GDAL.
 if(AUVSIM_HAVE_GDAL)
@@ -87,6 +88,9 @@ add_test(NAME gnc COMMAND auvsim_tests gnc)
 set_tests_properties(gnc PROPERTIES LABELS "unit")
 add_test(NAME nav COMMAND auvsim_tests nav)
 set_tests_properties(nav PROPERTIES LABELS "unit")
+# The benchmarks' ratio statistics and disturbed-sample rule (issue 15).
+add_test(NAME bench_stats COMMAND auvsim_tests bench)
+set_tests_properties(bench_stats PROPERTIES LABELS "unit")
 # Issue 12's obstacles, sonar, faults and replanner (docs/autonomy.md).
 add_test(NAME factors COMMAND auvsim_tests factors)
 set_tests_properties(factors PROPERTIES LABELS "unit")

@@ -51,6 +51,7 @@ extern const test_case test_constraints_cases[]; /* surface, pool, sea floor */
 extern const test_case test_gnc_cases[];         /* autopilot, navigator, missions */
 extern const test_case test_factors_cases[];     /* obstacles, sonar, faults, replanner */
 extern const test_case test_net_cases[];         /* DIS: codec, geodesy, link (threads) */
+extern const test_case test_bench_cases[];       /* bench/bench_common.c: ratios, disturbed samples */
 extern const test_case test_nav_cases[];         /* sensors, navigation filters, currents */
 
 /* Directory holding the source tree (for vehicles/ and ../shared/data). */

@@ -56,6 +56,7 @@ static const struct {
     {"factors", test_factors_cases},
     {"net", test_net_cases},
     {"nav", test_nav_cases},
+    {"bench", test_bench_cases},
 };
 
 int main(int argc, char **argv)
