@@ -125,6 +125,13 @@ typedef struct bench_chunked {
 } bench_chunked;
 bench_chunked bench_time_chunks(void (*run)(void *ctx, long n), void *ctx, long units, long chunk,
                                 double tol);
+/* bench_time_chunks' `run` for an engine fleet (an eng_fleet *): n steps. */
+void bench_fleet_steps(void *fleet, long n);
+#define BENCH_FLEET_CHUNK 500 /* steps of one vehicle: about 1-3 ms */
+/* Whether a chunked sample was disturbed (fewer than BENCH_CLEAN_SHARE of
+ * its units undisturbed). */
+int bench_chunked_disturbed(const bench_chunked *c);
+
 /* The share of a sample's units that must be undisturbed for the sample to
  * be so (bench_sample.disturbed: clean_units / units), and a chunk's
  * tolerance (run delay over its wall time). */

@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 #include "bench.h"
 
+#include "eng.h"
+
 #include <dirent.h>
 #include <math.h>
 #include <stdio.h>
@@ -216,6 +218,17 @@ bench_chunked bench_time_chunks(void (*run)(void *ctx, long n), void *ctx, long 
     r.clean_units = clean_u;
     r.wait = w_start >= 0 && w0 >= 0 && wall > 0 && w0 > w_start ? (w0 - w_start) / wall : 0;
     return r;
+}
+
+void bench_fleet_steps(void *fleet, long n)
+{
+    for (long i = 0; i < n; i++)
+        eng_fleet_step(fleet);
+}
+
+int bench_chunked_disturbed(const bench_chunked *c)
+{
+    return c->units <= 0 || (double)c->clean_units < BENCH_CLEAN_SHARE * (double)c->units;
 }
 
 int bench_disturbed(double wait, int threads, int cpus)

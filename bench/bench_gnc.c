@@ -57,7 +57,7 @@ static void response_table(const dyn_vehicle *v, FILE *csv)
 /* Steps per second of one vehicle stepped by the fleet (serial), with the
  * pilot flying m inside the step or with its commands held. */
 static double fleet_rate(const dyn_vehicle *v, const gnc_mission *m, const dyn_env *env,
-                         int with_pilot, long steps, uint64_t *hash)
+                         int with_pilot, long steps, uint64_t *hash, int *disturbed)
 {
     static gnc_pilot pilot;
     gnc_error gerr;
@@ -82,13 +82,14 @@ static double fleet_rate(const dyn_vehicle *v, const gnc_mission *m, const dyn_e
     c.act[DYN_ACT_RPM] = gnc_trim_rpm(1.5);
     c.act[DYN_ACT_RUDDER] = 2 * DYN_DEG; /* a gentle turn, so that B is not trivial */
     eng_fleet_commands(f)[0] = c;
-    const double t0 = bench_now();
-    for (long n = 0; n < steps; n++)
-        eng_fleet_step(f);
-    const double wall = bench_now() - t0;
+    /* Timed in chunks, those during which this thread waited for a CPU
+     * left out (bench_time_chunks); *disturbed where most were. */
+    const bench_chunked t =
+        bench_time_chunks(bench_fleet_steps, f, steps, BENCH_FLEET_CHUNK, BENCH_CHUNK_TOL);
+    *disturbed = bench_chunked_disturbed(&t);
     *hash ^= eng_fleet_hash(f);
     eng_fleet_destroy(f);
-    return wall > 0 ? (double)steps / wall : 0;
+    return t.per_unit > 0 ? 1 / t.per_unit : 0;
 }
 
 static void cost_table(const dyn_vehicle *v, int quick, FILE *csv)
@@ -109,7 +110,7 @@ static void cost_table(const dyn_vehicle *v, int quick, FILE *csv)
            "commands held; %d interleaved rounds of %ld steps)\n",
            rounds, steps);
     printf("| world | B steps/s (median) | A steps/s (median) | A/B cost ratio median | min | "
-           "max |\n|---|---:|---:|---:|---:|---:|\n");
+           "max | clean rounds |\n|---|---:|---:|---:|---:|---:|---:|\n");
     if (csv)
         fprintf(csv, "world,b_steps_per_s,a_steps_per_s,ratio_median,ratio_min,ratio_max\n");
     dyn_env envs[2];
@@ -119,18 +120,25 @@ static void cost_table(const dyn_vehicle *v, int quick, FILE *csv)
     const char *names[2] = {"open", "sea"};
     for (int w = 0; w < 2; w++) {
         double ra[16], rb[16], ratio[16];
+        unsigned char bad[16];
         uint64_t h = 0;
         for (int k = 0; k < rounds; k++) {
-            rb[k] = fleet_rate(v, &m, &envs[w], 0, steps, &h);
-            ra[k] = fleet_rate(v, &m, &envs[w], 1, steps, &h);
+            int da = 0, db = 0;
+            rb[k] = fleet_rate(v, &m, &envs[w], 0, steps, &h, &db);
+            ra[k] = fleet_rate(v, &m, &envs[w], 1, steps, &h, &da);
             ratio[k] = ra[k] > 0 ? rb[k] / ra[k] : 0; /* time A / time B */
+            bad[k] = (unsigned char)(da || db);
         }
         const double mb = bench_median(rb, rounds), ma = bench_median(ra, rounds);
-        const double mr = bench_median(ratio, rounds);
-        const double lo = ratio[0], hi = ratio[rounds - 1]; /* sorted by bench_median */
-        printf("| %s | %.0f | %.0f | %.3f | %.3f | %.3f |\n", names[w], mb, ma, mr, lo, hi);
+        const bench_ratio x = bench_ratio_of(ratio, bad, rounds);
+        printf("| %s | %.0f | %.0f | %.3f | %.3f | %.3f | %d/%d%s |\n", names[w], mb, ma,
+               x.s.median, x.s.min, x.s.max, x.clean, x.rounds, x.all_used ? " (loaded)" : "");
         if (csv)
-            fprintf(csv, "%s,%.0f,%.0f,%.4f,%.4f,%.4f\n", names[w], mb, ma, mr, lo, hi);
+            fprintf(csv, "%s,%.0f,%.0f,%.4f,%.4f,%.4f\n", names[w], mb, ma, x.s.median, x.s.min,
+                    x.s.max);
+        char key[64];
+        snprintf(key, sizeof key, "gnc/%s", names[w]);
+        bench_ratio_line(stdout, key, &x);
         if (h == 1)
             printf("(hash %llu)\n", (unsigned long long)h); /* keep the runs observable */
     }

@@ -17,7 +17,7 @@
 #include <string.h>
 
 static double rate_of(const dyn_vehicle *v, const gnc_mission *m, const dyn_env *env_in,
-                      long steps, uint64_t *hash)
+                      long steps, uint64_t *hash, int *disturbed)
 {
     static gnc_pilot pilot;
     static dyn_env env;
@@ -43,13 +43,14 @@ static double rate_of(const dyn_vehicle *v, const gnc_mission *m, const dyn_env 
         return 0;
     eng_fleet_states(f)[0] = m->start;
     eng_fleet_commands(f)[0] = m->start_cmd;
-    const double t0 = bench_now();
-    for (long n = 0; n < steps; n++)
-        eng_fleet_step(f);
-    const double wall = bench_now() - t0;
+    /* Timed in chunks, those during which this thread waited for a CPU
+     * left out (bench_time_chunks); *disturbed where most were. */
+    const bench_chunked t =
+        bench_time_chunks(bench_fleet_steps, f, steps, BENCH_FLEET_CHUNK, BENCH_CHUNK_TOL);
+    *disturbed = bench_chunked_disturbed(&t);
     *hash ^= eng_fleet_hash(f) ^ (uint64_t)pilot.fx.sonar.scans;
     eng_fleet_destroy(f);
-    return wall > 0 ? (double)steps / wall : 0;
+    return t.per_unit > 0 ? 1 / t.per_unit : 0;
 }
 
 /* One mission text with the sonar's line substituted. */
@@ -127,7 +128,7 @@ int bench_sonar(const bench_opts *o)
            "of %ld steps)\n",
            rounds, steps);
     printf("| world | sonar | B steps/s (median) | A steps/s (median) | A/B cost ratio median "
-           "| min | max |\n|---|---|---:|---:|---:|---:|---:|\n");
+           "| min | max | clean rounds |\n|---|---|---:|---:|---:|---:|---:|---:|\n");
     if (csv)
         fprintf(csv, "world,sonar,b_steps_per_s,a_steps_per_s,ratio_median,ratio_min,ratio_max\n");
     for (size_t r = 0; r < sizeof rows / sizeof rows[0]; r++) {
@@ -136,19 +137,26 @@ int bench_sonar(const bench_opts *o)
             mission_with("sonar off", rows[r].body, &mb) != 0)
             break;
         double ra[16], rb[16], ratio[16];
+        unsigned char bad[16];
         uint64_t h = 0;
         for (int k = 0; k < rounds; k++) {
-            ra[k] = rate_of(&v, &ma, rows[r].env, steps, &h);
-            rb[k] = rate_of(&v, &mb, rows[r].env, steps, &h);
+            int da = 0, db = 0;
+            ra[k] = rate_of(&v, &ma, rows[r].env, steps, &h, &da);
+            rb[k] = rate_of(&v, &mb, rows[r].env, steps, &h, &db);
             ratio[k] = ra[k] > 0 ? rb[k] / ra[k] : 0; /* time A / time B */
+            bad[k] = (unsigned char)(da || db);
         }
         const double a = bench_median(ra, rounds), b = bench_median(rb, rounds);
-        const double mr = bench_median(ratio, rounds);
-        printf("| %s | %s | %.0f | %.0f | %.3f | %.3f | %.3f |\n", rows[r].name, rows[r].sonar,
-               b, a, mr, ratio[0], ratio[rounds - 1]);
+        const bench_ratio x = bench_ratio_of(ratio, bad, rounds);
+        printf("| %s | %s | %.0f | %.0f | %.3f | %.3f | %.3f | %d/%d%s |\n", rows[r].name,
+               rows[r].sonar, b, a, x.s.median, x.s.min, x.s.max, x.clean, x.rounds,
+               x.all_used ? " (loaded)" : "");
         if (csv)
             fprintf(csv, "%s,%s,%.0f,%.0f,%.4f,%.4f,%.4f\n", rows[r].name, rows[r].sonar, b, a,
-                    mr, ratio[0], ratio[rounds - 1]);
+                    x.s.median, x.s.min, x.s.max);
+        char key[96];
+        snprintf(key, sizeof key, "sonar/%s/%s", rows[r].name, rows[r].sonar);
+        bench_ratio_line(stdout, key, &x);
         if (h == 1)
             printf("(hash %llu)\n", (unsigned long long)h);
         gnc_mission_free(&ma);
