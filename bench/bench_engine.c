@@ -46,7 +46,7 @@ typedef struct sample {
     double us_per_step; /* one step of the whole fleet */
     double bar_us;      /* mean barrier round seen by the coordinator */
     double wait;        /* our threads' run delay during the timed steps, cores */
-    double clean;       /* share of its chunks with no run delay */
+    double clean;       /* share of its steps timed in undisturbed chunks */
     int threads;
     int disturbed;      /* bench_disturbed: someone else held a core it needed */
     int ok;
@@ -87,12 +87,6 @@ static eng_fleet *fleet_make(const dyn_vehicle *v, int count, const config *c)
 
 #define CHUNK_S 0.002 /* s a chunk of steps lasts (bench_time_chunks) */
 
-static void fleet_run(void *f, long n)
-{
-    for (long i = 0; i < n; i++)
-        eng_fleet_step(f);
-}
-
 /* The timed steps in chunks of about CHUNK_S: us/step over the chunks in
  * which our threads never waited for a CPU (with no more threads than
  * CPUs), so that a sample shared with other processes still measures the
@@ -110,7 +104,7 @@ static sample measure_once(const dyn_vehicle *v, int count, const config *c, lon
     r.threads = eng_fleet_threads(f);
     const int own_cpus = r.threads <= cpus;
     long chunk = (long)((double)steps * CHUNK_S / sample_s);
-    const bench_chunked t = bench_time_chunks(fleet_run, f, steps, chunk < 1 ? 1 : chunk,
+    const bench_chunked t = bench_time_chunks(bench_fleet_steps, f, steps, chunk < 1 ? 1 : chunk,
                                               own_cpus ? BENCH_CHUNK_TOL : INFINITY);
     r.us_per_step = t.per_unit * 1e6;
     r.wait = t.wait;
@@ -134,7 +128,6 @@ typedef struct measure_ctx {
     int count, cpus;
     long steps;
     double sample_s;
-    sample last; /* the sample bench_measure kept (its value is us/step) */
     sample tried[BENCH_RETRIES + 1];
     int ntried;
 } measure_ctx;
@@ -154,7 +147,7 @@ static sample measure(const dyn_vehicle *v, int count, const config *c, long ste
 {
     if (steps <= 0)
         return (sample){0};
-    measure_ctx m = {v, c, count, cpus, steps, sample_s, {0}, {{0}}, 0};
+    measure_ctx m = {v, c, count, cpus, steps, sample_s, {{0}}, 0};
     const bench_sample kept = bench_measure(measure_cb, &m, t);
     /* The kept one's full record (barrier figures, threads). */
     for (int k = 0; k < m.ntried; k++)
