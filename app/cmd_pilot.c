@@ -39,6 +39,28 @@ static int parse_panels(const char *panels, unsigned *out)
     return 0;
 }
 
+/* --rate HZ: the mission's update rate, bounded as `mission run`'s --rate
+ * is (1 to 1000 Hz, at most one update per step of the window's sim). */
+static int parse_rate(const char *text, int have_mission, double *out)
+{
+    double hz;
+    if (cli_double("--rate", text, &hz) != 0)
+        return -1;
+    if (!have_mission) {
+        fprintf(stderr, "auvsim pilot: --rate %s: needs --mission (the autopilot's update "
+                        "rate)\n", text);
+        return -1;
+    }
+    const double dt = eng_sim_default_def().fleet.dt;
+    if (!(hz >= 1 && hz <= 1000) || hz * dt > 1.0 + 1e-9) {
+        fprintf(stderr, "auvsim pilot: --rate %g Hz: use 1 to %g Hz (at most one update per "
+                        "%g s step)\n", hz, fmin(1000, 1 / dt), dt);
+        return -1;
+    }
+    *out = hz;
+    return 0;
+}
+
 int cmd_pilot(int argc, char **argv)
 {
     const char *vehicle = NULL, *world = NULL, *tape = NULL, *record = NULL, *frames = NULL,
@@ -46,7 +68,7 @@ int cmd_pilot(int argc, char **argv)
                *full = NULL, *bay_posts = NULL, *help = NULL, *grid = NULL, *pin = NULL,
                *verbose = NULL, *effects = NULL, *start = NULL, *heading = NULL, *mode = NULL,
                *workers = NULL, *no_auto = NULL, *ui_scale = NULL, *loop = NULL,
-               *no_rt = NULL, *mission = NULL, *time_scale = NULL;
+               *no_rt = NULL, *mission = NULL, *time_scale = NULL, *rate = NULL;
     cli_dis_opts dis;
     const cli_flag base[] = {
         {"--vehicle", "F", &vehicle, "vehicle file (default vehicles/nps_auv2.h)"},
@@ -54,6 +76,8 @@ int cmd_pilot(int argc, char **argv)
         {"--tape", "F", &tape, "replay this tape"},
         {"--mission", "F", &mission,
          "the autopilot flies this mission (C takes over, A hands back)"},
+        {"--rate", "HZ", &rate,
+         "with --mission: the autopilot and navigator update rate, as mission run's (default 10)"},
         {"--time-scale", "X", &time_scale, "sim seconds per wall second, 0.01..1000 (default 1)"},
         {"--record", "F", &record, "record the run to this tape"},
         {"--frames", "N", &frames, "render N frames, print the median frame time, exit"},
@@ -166,6 +190,8 @@ int cmd_pilot(int argc, char **argv)
                         "where the vehicle starts\n");
         return CLI_USAGE;
     }
+    if (rate && parse_rate(rate, mission != NULL, &d.mission_rate_hz) != 0)
+        return CLI_USAGE;
     if (mission && tape) {
         fprintf(stderr, "auvsim pilot: --mission and --tape: the tape's commands would fight "
                         "the autopilot (a mission's tape replays with --tape alone)\n");

@@ -8,7 +8,8 @@ add_library(auvsim_dynamics STATIC
   dyn_obstacles.c
   dyn_integrate.c
   dyn_vehfile.c
-  dyn_tape.c)
+  dyn_tape.c
+  dyn_faults.c)
 add_library(auvsim::dynamics ALIAS auvsim_dynamics)
 target_include_directories(auvsim_dynamics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auvsim_dynamics PRIVATE auvsim_flags PUBLIC m auvsim_fileio)

@@ -807,6 +807,56 @@ typedef struct dyn_tape_event {
 #define DYN_TAPE_MAX_RATE 3600.0
 #define DYN_TAPE_MAX_ANGLE 360.0
 
+/* ------------------------------------------------------------------------
+ * Actuator faults (dyn_faults.c, docs/tapes.md "Faults"): a fin jammed or
+ * lost, the propeller lost or limited. Struck by a tape's fault line or a
+ * key in the window; they hold the commands, after whatever issued them.
+ * The kinds and names are the mission's fin and propeller fault kinds
+ * (gnc_fault_kind's first eight, in the same order).
+ * ---------------------------------------------------------------------- */
+
+typedef enum dyn_fault_kind {
+    DYN_FAULT_RUDDER_JAM, /* the rudder held at an angle */
+    DYN_FAULT_STERN_JAM,  /* the stern planes held at an angle */
+    DYN_FAULT_BOW_JAM,    /* both bow planes held at an angle */
+    DYN_FAULT_RUDDER_LOST, /* no force: as a fin held at 0 */
+    DYN_FAULT_STERN_LOST,
+    DYN_FAULT_BOW_LOST,
+    DYN_FAULT_PROP_LOST,  /* the propeller stops */
+    DYN_FAULT_PROP_LIMIT, /* at most a fraction of RPM_MAX */
+    DYN_FAULT_KIND_COUNT
+} dyn_fault_kind;
+const char *dyn_fault_kind_name(int kind);   /* "stern_jam", ...; "?" when none */
+int dyn_fault_kind_find(const char *name);   /* DYN_FAULT_KIND_COUNT when none */
+enum { DYN_FAULT_TAKES_NOTHING, DYN_FAULT_TAKES_ANGLE, DYN_FAULT_TAKES_FRACTION };
+int dyn_fault_kind_takes(int kind); /* which value a kind takes (angle=, fraction=) */
+
+/* The faults in force. */
+typedef struct dyn_faults {
+    unsigned struck;            /* bit per dyn_fault_kind struck */
+    int count;                  /* faults struck (one kind may strike twice) */
+    unsigned held;              /* bit per fin actuator held */
+    double hold[DYN_ACT_COUNT]; /* rad, where each held fin is held */
+    double rpm_fraction;        /* of RPM_MAX, at most (1: no limit) */
+} dyn_faults;
+void dyn_faults_init(dyn_faults *f);
+/* Strike a fault: value is the jam angle (rad) or the fraction of RPM_MAX
+ * (0 <= f < 1); others ignore it. 0, or -1 for an unknown kind. */
+int dyn_faults_strike(dyn_faults *f, int kind, double value);
+/* The held fins at their angle (within the vehicle's limits) and the
+ * propeller within its limit, whatever cmd commanded. */
+void dyn_faults_apply(const dyn_faults *f, const dyn_vehicle *v, dyn_command *cmd);
+/* "stern_jam 10 deg, prop_limit 50%" (empty when none); its length. */
+size_t dyn_faults_describe(const dyn_faults *f, char *buf, size_t size);
+
+/* A tape's fault line: kind strikes at the step starting at t. */
+typedef struct dyn_tape_fault {
+    double t;
+    int kind;     /* dyn_fault_kind */
+    double value; /* jam angle (rad) or fraction of RPM_MAX */
+    int line;
+} dyn_tape_fault;
+
 typedef struct dyn_tape {
     dyn_state init;      /* initial state (actuator states included) */
     int init_line;       /* the line of `init` (for messages) */
@@ -816,6 +866,9 @@ typedef struct dyn_tape {
     int event_capacity;
     int has_end;
     double end; /* the `end T` line, when has_end */
+    dyn_tape_fault *faults; /* the fault lines, in file order (times never decrease) */
+    int fault_count;
+    int fault_capacity;
 } dyn_tape;
 
 /* Parse a tape; 0, or -1 with err "path:line: message". Degrees and deg/s in
@@ -843,6 +896,8 @@ int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehic
                          const dyn_state *init, dyn_error *err);
 /* Write the commands of cmd that differ from the last written ones, at t. */
 int dyn_tape_writer_command(dyn_tape_writer *w, double t, const dyn_command *cmd);
+/* A fault line at t (`T fault kind=K [angle=|fraction=]`). */
+int dyn_tape_writer_fault(dyn_tape_writer *w, double t, int kind, double value);
 int dyn_tape_writer_close(dyn_tape_writer *w, double end_t);
 
 /* Plays a tape into commands: call with the start time of each integration
@@ -851,10 +906,15 @@ int dyn_tape_writer_close(dyn_tape_writer *w, double end_t);
 typedef struct dyn_tape_player {
     const dyn_tape *tape;
     int next;
+    int next_fault;
 } dyn_tape_player;
 void dyn_tape_player_init(dyn_tape_player *p, const dyn_tape *tape);
 /* Returns the number of events applied to cmd. */
 int dyn_tape_player_advance(dyn_tape_player *p, double t, double dt, dyn_command *cmd);
+/* Strikes into f the tape's faults stamped at or before t (as the events);
+ * returns how many. The caller applies f to the commands (dyn_faults_apply)
+ * after the events and any controller. */
+int dyn_tape_player_faults(dyn_tape_player *p, double t, double dt, dyn_faults *f);
 
 /* ------------------------------------------------------------------------
  * Obstacles (dyn_obstacles.c, docs/constraints.md "Obstacles"): a moored

@@ -163,6 +163,9 @@ void dyn_tape_free(dyn_tape *tape)
     free(tape->events);
     tape->events = NULL;
     tape->event_count = tape->event_capacity = 0;
+    free(tape->faults);
+    tape->faults = NULL;
+    tape->fault_count = tape->fault_capacity = 0;
 }
 
 double dyn_tape_duration(const dyn_tape *tape)
@@ -170,6 +173,8 @@ double dyn_tape_duration(const dyn_tape *tape)
     if (tape->has_end)
         return tape->end;
     double last = tape->event_count > 0 ? tape->events[tape->event_count - 1].t : 0.0;
+    if (tape->fault_count > 0 && tape->faults[tape->fault_count - 1].t > last)
+        last = tape->faults[tape->fault_count - 1].t;
     /* At most the longest tape, so that the tape recorded from this run
      * (its `end` this duration) reads back. */
     return fmin(last + 10.0, DYN_TAPE_MAX_TIME);
@@ -311,6 +316,124 @@ static int parse_init(tape_ctx *c, int line, char *rest)
     return 0;
 }
 
+static int push_fault(dyn_tape *tape, const dyn_tape_fault *f)
+{
+    if (tape->fault_count == tape->fault_capacity) {
+        const int cap = tape->fault_capacity ? tape->fault_capacity * 2 : 8;
+        dyn_tape_fault *nf = realloc(tape->faults, (size_t)cap * sizeof *nf);
+        if (!nf)
+            return -1;
+        tape->faults = nf;
+        tape->fault_capacity = cap;
+    }
+    tape->faults[tape->fault_count++] = *f;
+    return 0;
+}
+
+/* `T fault kind=K [angle=DEG | fraction=F]` (docs/tapes.md, "Faults"):
+ * the mission's fault item, struck at the line's time. */
+static int parse_fault(tape_ctx *c, int line, double t, char *p)
+{
+    const char *kind = NULL, *angle = NULL, *fraction = NULL;
+    for (;;) {
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '\0')
+            break;
+        char *tok = p;
+        while (*p && *p != ' ' && *p != '\t')
+            p++;
+        if (*p)
+            *p++ = '\0';
+        char *eq = strchr(tok, '=');
+        if (!eq) {
+            verr(c->err, c->path, line, "fault: expected key=value, found '%.40s'", tok);
+            return -1;
+        }
+        *eq = '\0';
+        const char **slot = strcmp(tok, "kind") == 0       ? &kind
+                            : strcmp(tok, "angle") == 0    ? &angle
+                            : strcmp(tok, "fraction") == 0 ? &fraction
+                                                           : NULL;
+        if (!slot && (strcmp(tok, "at") == 0 || strcmp(tok, "when") == 0)) {
+            verr(c->err, c->path, line,
+                 "fault: %s= is a mission's: a tape's fault strikes at its line's time", tok);
+            return -1;
+        }
+        if (!slot) {
+            verr(c->err, c->path, line, "fault: unknown key '%.40s' (keys: kind angle fraction)",
+                 tok);
+            return -1;
+        }
+        if (*slot) {
+            verr(c->err, c->path, line, "fault: %s given twice", tok);
+            return -1;
+        }
+        *slot = eq + 1;
+    }
+    if (!kind) {
+        verr(c->err, c->path, line, "fault: kind= is required (rudder_jam stern_jam bow_jam "
+                                    "rudder_lost stern_lost bow_lost prop_lost prop_limit)");
+        return -1;
+    }
+    dyn_tape_fault f = {t, dyn_fault_kind_find(kind), 0, line};
+    if (f.kind == DYN_FAULT_KIND_COUNT) {
+        const size_t n = strlen(kind);
+        const int sensor = (n > 8 && strcmp(kind + n - 8, "_dropout") == 0) ||
+                           (n > 6 && strcmp(kind + n - 6, "_drift") == 0);
+        if (sensor)
+            verr(c->err, c->path, line,
+                 "fault: kind='%.40s' is a sensor fault: a tape drives the actuators (give it "
+                 "as a mission's fault item)",
+                 kind);
+        else
+            verr(c->err, c->path, line,
+                 "fault: kind='%.40s': unknown (rudder_jam stern_jam bow_jam rudder_lost "
+                 "stern_lost bow_lost prop_lost prop_limit)",
+                 kind);
+        return -1;
+    }
+    const int takes = dyn_fault_kind_takes(f.kind);
+    if ((angle != NULL) != (takes == DYN_FAULT_TAKES_ANGLE)) {
+        verr(c->err, c->path, line, angle ? "fault: %s takes no angle=" : "fault: %s needs angle= (degrees)", kind);
+        return -1;
+    }
+    if ((fraction != NULL) != (takes == DYN_FAULT_TAKES_FRACTION)) {
+        verr(c->err, c->path, line,
+             fraction ? "fault: %s takes no fraction=" : "fault: %s needs fraction= (of RPM_MAX)",
+             kind);
+        return -1;
+    }
+    if (angle) {
+        double a = 0;
+        const int rc = parse_number(angle, &a);
+        if (rc != 0)
+            return number_error(c->err, c->path, line, "fault: angle", angle, rc);
+        if (!(fabs(a) <= 90)) {
+            verr(c->err, c->path, line, "fault: angle=%.40s: -90 to 90 degrees (the fin's limit "
+                 "clips it)", angle);
+            return -1;
+        }
+        f.value = a * DEG;
+    }
+    if (fraction) {
+        double fr = 0;
+        const int rc = parse_number(fraction, &fr);
+        if (rc != 0)
+            return number_error(c->err, c->path, line, "fault: fraction", fraction, rc);
+        if (!(fr >= 0 && fr < 1)) {
+            verr(c->err, c->path, line, "fault: fraction=%.40s: 0 to below 1", fraction);
+            return -1;
+        }
+        f.value = fr;
+    }
+    if (push_fault(c->tape, &f) != 0) {
+        verr(c->err, c->path, line, "out of memory");
+        return -1;
+    }
+    return 0;
+}
+
 static int parse_change(tape_ctx *c, int line, const char *ttok, char *rest)
 {
     double t = 0;
@@ -327,6 +450,15 @@ static int parse_change(tape_ctx *c, int line, const char *ttok, char *rest)
         verr(c->err, c->path, line, "time %.40s is before %.17g on line %d (times must not "
              "decrease)", ttok, c->last_t, c->last_line);
         return -1;
+    }
+    while (*rest == ' ' || *rest == '\t')
+        rest++;
+    if (strncmp(rest, "fault", 5) == 0 && (rest[5] == '\0' || rest[5] == ' ' || rest[5] == '\t')) {
+        if (parse_fault(c, line, t, rest + 5) != 0)
+            return -1;
+        c->last_t = t;
+        c->last_line = line;
+        return 0;
     }
     double vals[K_COUNT] = {0};
     int set[K_COUNT] = {0}, count = 0;
@@ -536,6 +668,20 @@ void dyn_tape_player_init(dyn_tape_player *p, const dyn_tape *tape)
 {
     p->tape = tape;
     p->next = 0;
+    p->next_fault = 0;
+}
+
+int dyn_tape_player_faults(dyn_tape_player *p, double t, double dt, dyn_faults *f)
+{
+    const dyn_tape *tape = p->tape;
+    const double limit = t + 1e-6 * fabs(dt);
+    int n = 0;
+    while (p->next_fault < tape->fault_count && tape->faults[p->next_fault].t <= limit) {
+        const dyn_tape_fault *tf = &tape->faults[p->next_fault++];
+        dyn_faults_strike(f, tf->kind, tf->value);
+        n++;
+    }
+    return n;
 }
 
 int dyn_tape_player_advance(dyn_tape_player *p, double t, double dt, dyn_command *cmd)
@@ -693,6 +839,27 @@ int dyn_tape_writer_command(dyn_tape_writer *w, double t, const dyn_command *cmd
         bad |= put_pair(f, key_names[a], cmd->act[a], key_is_angle(a));
         w->last_cmd[a] = cmd->act[a];
     }
+    bad |= fputs("\n", f) < 0;
+    bad |= fflush(f) != 0;
+    w->last_t = t;
+    return bad ? -1 : 0;
+}
+
+int dyn_tape_writer_fault(dyn_tape_writer *w, double t, int kind, double value)
+{
+    FILE *f = w->out.f;
+    if (!f || !isfinite(t) || kind < 0 || kind >= DYN_FAULT_KIND_COUNT)
+        return -1;
+    if (t < w->last_t)
+        t = w->last_t;
+    char num[40];
+    format_time(t, num, sizeof num);
+    int bad = fprintf(f, "%s fault kind=%s", num, dyn_fault_kind_name(kind)) < 0;
+    const int takes = dyn_fault_kind_takes(kind);
+    if (takes == DYN_FAULT_TAKES_ANGLE)
+        bad |= put_pair(f, "angle", value, 1);
+    else if (takes == DYN_FAULT_TAKES_FRACTION)
+        bad |= put_pair(f, "fraction", value, 0);
     bad |= fputs("\n", f) < 0;
     bad |= fflush(f) != 0;
     w->last_t = t;

@@ -184,6 +184,9 @@ typedef enum eng_cmd_kind {
     ENG_CMD_CONTROL,    /* for the controller: key and value handed to
                            eng_sim_def.control_command at the step boundary
                            (the autopilot's take-over and hand-back) */
+    ENG_CMD_FAULT,      /* strike fault `key` (dyn_fault_kind) with value (the jam
+                           angle, rad, or the fraction of RPM_MAX); recorded as a
+                           tape fault line */
 } eng_cmd_kind;
 
 typedef struct eng_cmd {
@@ -240,7 +243,8 @@ typedef struct eng_snapshot {
     double phi, theta, psi; /* Euler angles, rad */
     double heading;         /* [0, 2 pi) */
     dyn_forces forces;      /* at the start of the step: parts, tau, nu_dot */
-    dyn_command cmd;        /* commands in force */
+    dyn_command cmd;        /* commands in force (the faults' holds included) */
+    dyn_faults faults;      /* the actuator faults in force (tape lines, keys) */
     bool paused;
     bool frozen;            /* the vehicle blew up and is held */
     double time_scale;      /* 0: as fast as possible */
@@ -287,6 +291,9 @@ typedef struct eng_sim_def {
     int max_catch_up;      /* steps taken at once after a stall before time slips (default 10) */
     bool start_paused;
     const dyn_tape *tape;  /* replayed into the command stream, or NULL */
+    /* The actuator faults in force at the start (a sim restarted mid-flight
+     * keeps them; the recorder writes them at t = 0). Zero: none. */
+    dyn_faults init_faults;
     const char *record_path; /* record every applied command to this tape, or NULL */
     const char *vehicle_name; /* for the recorder's header comment */
     double stop_at;        /* stop stepping at this sim time (<= 0: never) */

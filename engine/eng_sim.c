@@ -53,6 +53,7 @@ struct eng_sim {
     char failure[MSG_LEN];   /* under lock */
 
     dyn_tape_player player;
+    dyn_faults faults; /* the actuator faults in force (dynamics thread) */
     dyn_tape_writer writer;
     bool recording;
     dyn_command recorded;
@@ -179,6 +180,7 @@ static void publish(eng_sim *s, uint64_t n, bool paused, const pacing *pc)
     o->heading = dyn_heading(st);
     o->forces = eng_fleet_forces(s->fleet)[0];
     o->cmd = eng_fleet_commands(s->fleet)[0];
+    o->faults = s->faults;
     o->paused = paused;
     o->frozen = eng_fleet_frozen_reason(s->fleet, 0) != NULL;
     o->time_scale = pc->scale;
@@ -219,6 +221,66 @@ static void record_if_changed(eng_sim *s, double t)
     s->recorded = *c;
 }
 
+/* A fault struck from the window (a key): in force from this step, and on
+ * the tape as its fault line, so that a replay strikes it at the same step. */
+static void strike_live_fault(eng_sim *s, double t, int kind, double value)
+{
+    if (kind < 0 || kind >= DYN_FAULT_KIND_COUNT || !isfinite(value)) {
+        post(s, "ignored a fault with kind %d, value %g", kind, value);
+        return;
+    }
+    dyn_faults_strike(&s->faults, kind, value);
+    if (s->recording && dyn_tape_writer_fault(&s->writer, t, kind, value) != 0) {
+        fail(s, "recorder: cannot write to %s: recording stopped", s->def.record_path);
+        s->recording = false;
+    }
+}
+
+/* The faults in force at the step starting at t: the tape's due now, then
+ * their holds on whatever the tape, the keys and the controller commanded. */
+static void apply_faults(eng_sim *s, double t, dyn_command *cmds)
+{
+    if (s->def.tape) {
+        const int first = s->player.next_fault;
+        const int n = dyn_tape_player_faults(&s->player, t, s->def.fleet.dt, &s->faults);
+        /* A replay being recorded keeps the tape's faults on the new tape. */
+        for (int i = first; i < first + n && s->recording; i++) {
+            const dyn_tape_fault *f = &s->def.tape->faults[i];
+            if (dyn_tape_writer_fault(&s->writer, t, f->kind, f->value) != 0) {
+                fail(s, "recorder: cannot write to %s: recording stopped", s->def.record_path);
+                s->recording = false;
+            }
+        }
+    }
+    if (!s->faults.struck)
+        return;
+    dyn_faults_apply(&s->faults, &s->vehicle, &cmds[0]);
+    broadcast_cmd(s);
+}
+
+/* The faults a restarted sim starts with, as fault lines at t = 0. */
+static int record_init_faults(dyn_tape_writer *w, const dyn_faults *f)
+{
+    static const int fins[3][3] = {{DYN_ACT_RUDDER, DYN_FAULT_RUDDER_JAM, DYN_FAULT_RUDDER_LOST},
+                                   {DYN_ACT_STERN, DYN_FAULT_STERN_JAM, DYN_FAULT_STERN_LOST},
+                                   {DYN_ACT_BOW_PORT, DYN_FAULT_BOW_JAM, DYN_FAULT_BOW_LOST}};
+    int bad = 0;
+    for (int i = 0; i < 3; i++) {
+        const int a = fins[i][0];
+        if (!(f->held & (1u << a)))
+            continue;
+        if (f->hold[a] == 0 && (f->struck & (1u << fins[i][2])))
+            bad |= dyn_tape_writer_fault(w, 0, fins[i][2], 0);
+        else
+            bad |= dyn_tape_writer_fault(w, 0, fins[i][1], f->hold[a]);
+    }
+    if (f->rpm_fraction == 0 && (f->struck & (1u << DYN_FAULT_PROP_LOST)))
+        bad |= dyn_tape_writer_fault(w, 0, DYN_FAULT_PROP_LOST, 0);
+    else if (f->rpm_fraction < 1)
+        bad |= dyn_tape_writer_fault(w, 0, DYN_FAULT_PROP_LIMIT, f->rpm_fraction);
+    return bad ? -1 : 0;
+}
+
 /* Apply queued commands due at step time t. Returns true when a single step
  * was asked for. */
 static bool drain_commands(eng_sim *s, double t, bool *paused, pacing *pc, uint64_t n)
@@ -237,6 +299,9 @@ static bool drain_commands(eng_sim *s, double t, bool *paused, pacing *pc, uint6
             } else {
                 post(s, "ignored an actuator command with key %d, value %g", c.key, c.value);
             }
+            break;
+        case ENG_CMD_FAULT:
+            strike_live_fault(s, t, c.key, c.value);
             break;
         case ENG_CMD_PAUSE:
             *paused = c.value != 0;
@@ -380,6 +445,7 @@ static void *dynamics_main(void *arg)
         if (s->def.tape && dyn_tape_player_advance(&s->player, t, dt, &cmds[0]) > 0)
             broadcast_cmd(s);
         run_control(s, n);
+        apply_faults(s, t, cmds);
         record_if_changed(s, t);
         if (pc.scale > 0 && !single) {
             const double due = pc.wall_ref + (double)(n - pc.n_ref) * dt / pc.scale;
@@ -460,6 +526,9 @@ eng_sim *eng_sim_create(const eng_sim_def *def, eng_error *err)
     pthread_cond_init(&s->ready_cv, NULL);
     if (def->tape)
         dyn_tape_player_init(&s->player, def->tape);
+    s->faults = def->init_faults;
+    if (!s->faults.struck)
+        dyn_faults_init(&s->faults);
     if (def->record_path) {
         dyn_error derr;
         if (dyn_tape_writer_open(&s->writer, def->record_path,
@@ -472,6 +541,15 @@ eng_sim *eng_sim_create(const eng_sim_def *def, eng_error *err)
             return NULL;
         }
         s->recording = true;
+        if (record_init_faults(&s->writer, &s->faults) != 0) {
+            snprintf(err->msg, sizeof err->msg, "%s: cannot write its fault lines",
+                     def->record_path);
+            fio_abort(&s->writer.out); /* no half-written tape */
+            pthread_cond_destroy(&s->ready_cv);
+            pthread_mutex_destroy(&s->lock);
+            free(s);
+            return NULL;
+        }
     }
     if (pthread_create(&s->thread, NULL, dynamics_main, s) != 0) {
         snprintf(err->msg, sizeof err->msg, "cannot start the dynamics thread");

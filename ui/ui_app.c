@@ -138,6 +138,10 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     d.rt_priority = a->def.rt_priority;
     d.tape = tape;
     d.record_path = record;
+    /* The faults struck go on in a sim restarted from the state drawn (and
+     * onto its tape); a tape's replay starts with the tape's own. */
+    if (!tape)
+        d.init_faults = a->snap.faults;
     /* A replay ends with its tape: the sim stops there and the UI says so
      * (ui_pump), instead of flying on under PLAY for ever. */
     if (tape) {
@@ -172,6 +176,7 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     a->tape_end_t = tape ? d.stop_at : 0;
     a->def_dt = d.fleet.dt;
     snapshot_from_state(a, init, cmd);
+    a->snap.faults = d.init_faults;
     pthread_mutex_unlock(&a->lock);
     eng_sim_destroy(old);
     ui_dis_sim_started(a, &d);
@@ -985,6 +990,8 @@ static void key(ui_app *a, int k, int mods)
             a->edit_buf[len - 1] = '\0';
         return; /* printable characters come as UI_EV_TEXT */
     }
+    if (ui_faults_key(a, k)) /* F, then a digit: a fault (ui_faults.c) */
+        return;
     if (a->focus >= 0 && focused_key(a, k))
         return;
     switch (k) {

@@ -110,6 +110,7 @@ struct ui_app {
     double time_scale;
     bool paused;
     bool recording, playing;
+    bool fault_armed;       /* F was pressed: a digit strikes a fault (ui_faults.c) */
     char record_path[512];
     char tape_path[512];
     unsigned long commands_sent;
@@ -208,6 +209,14 @@ void ui_mission_panel_draw(ui_app *a, float x, float y, float w);
 /* The path, the waypoints and the navigator's estimate over the scene or
  * the map, in the 2-D batch (render thread, lock held). */
 void ui_mission_draw_path(ui_app *a, const ren_scene *sc);
+
+/* ui_faults.c: faults from the keyboard. ui_faults_key takes F and the
+ * digit after it (true when it used the key; main thread, lock held);
+ * ui_faults_draw shows the faults in force and, when armed, the keys
+ * (render thread, lock held, in the 2-D batch). */
+bool ui_faults_key(ui_app *a, int k);
+void ui_faults_strike(ui_app *a, int kind);
+void ui_faults_draw(ui_app *a);
 
 /* ui_panels.c */
 int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows);

@@ -564,6 +564,9 @@ static const char *help_lines[] = {
     "  Return on a coefficient: type a value, Return sends it (Escape cancels)",
     "Missions (pilot --mission F)",
     "  C  take over: fly by hand     A  hand back to the autopilot     M  mission panel",
+    "Faults",
+    "  F then 1..8  strike one: 1-3 rudder / stern / bow planes jammed where they are,",
+    "  4-6 the same fins lost, 7 propeller lost, 8 propeller limited to 50% (on the tape)",
     "Recorder and more",
     "  R record   P play   X stop   G grid   T trail   V vsync   F11 full screen",
     "  Gamepad: left stick rudder / stern planes, right stick bow planes, triggers rpm",
@@ -585,6 +588,7 @@ void ui_panels_draw(ui_app *a)
              a->snap.t, a->paused ? "PAUSED | " : "",
              a->recording ? "REC | " : a->playing ? "PLAY | " : "", a->status[0] ? a->status : "ready");
     ren_2d_text(r, 6, by + 3, buf, FG);
+    ui_faults_draw(a); /* the faults in force, the fault keys when armed */
     if (a->help) {
         const int n = (int)(sizeof help_lines / sizeof help_lines[0]);
         float w = (float)ui_px(a, 640), h = (float)(n * lh + 16);

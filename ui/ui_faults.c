@@ -1,0 +1,115 @@
+/* SPDX-License-Identifier: MIT
+ * Faults from the keyboard (issue 12): F arms the fault keys, a digit
+ * strikes one (docs/pilot.md, "Faults"). A fault goes to the sim as an
+ * ENG_CMD_FAULT, which holds the actuator from the next step and writes
+ * the tape's fault line when recording, so that a replay of the tape
+ * strikes it at the same step. The faults in force come back with every
+ * snapshot and are shown above the status bar.
+ *
+ * Main thread for the keys, render thread for the drawing; both with the
+ * app's lock held (ui_handle_event, ui_panels_draw). */
+#include "ui_internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* The digit keys, in dyn_fault_kind order (1: rudder_jam ... 8: prop_limit). */
+static const char *const labels[DYN_FAULT_KIND_COUNT] = {
+    "rudder jammed where it is", "stern planes jammed where they are",
+    "bow planes jammed where they are", "rudder lost", "stern planes lost", "bow planes lost",
+    "propeller lost", "propeller limited to 50%",
+};
+
+#define KEY_PROP_LIMIT 0.5 /* fraction of RPM_MAX the 8 key leaves */
+
+/* The fin a jam holds where it is: its position now, to 0.1 deg (a value
+ * that the tape's decimal degrees carry exactly). */
+static double jam_angle(const ui_app *a, int kind)
+{
+    const int act = kind == DYN_FAULT_RUDDER_JAM  ? DYN_ACT_RUDDER
+                    : kind == DYN_FAULT_STERN_JAM ? DYN_ACT_STERN
+                                                  : DYN_ACT_BOW_PORT;
+    const double deg = round(a->snap.state.act[act] / DYN_DEG * 10) / 10;
+    return deg * DYN_DEG;
+}
+
+void ui_faults_strike(ui_app *a, int kind)
+{
+    if (kind < 0 || kind >= DYN_FAULT_KIND_COUNT)
+        return;
+    const int takes = dyn_fault_kind_takes(kind);
+    const double value = takes == DYN_FAULT_TAKES_ANGLE      ? jam_angle(a, kind)
+                         : takes == DYN_FAULT_TAKES_FRACTION ? KEY_PROP_LIMIT
+                                                             : 0;
+    const eng_cmd c = {ENG_CMD_FAULT, kind, value, -1.0};
+    if (!a->sim || !eng_sim_command(a->sim, &c)) {
+        snprintf(a->status, sizeof a->status, "command queue full: fault %s not struck",
+                 dyn_fault_kind_name(kind));
+        return;
+    }
+    a->commands_sent++;
+    char what[64] = "";
+    if (takes == DYN_FAULT_TAKES_ANGLE)
+        snprintf(what, sizeof what, " at %.1f deg", value / DYN_DEG);
+    snprintf(a->status, sizeof a->status, "fault %s%s%s%s", dyn_fault_kind_name(kind), what,
+             a->recording ? " (on the tape)" : "",
+             a->mission ? ": the autopilot is not told (a mission's fault items are)" : "");
+}
+
+bool ui_faults_key(ui_app *a, int k)
+{
+    if (!a->fault_armed) {
+        if (k != 'f')
+            return false;
+        a->fault_armed = true;
+        snprintf(a->status, sizeof a->status,
+                 "fault keys: 1..8 strike one (see the list), Esc cancels");
+        return true;
+    }
+    a->fault_armed = false;
+    if (k >= '1' && k < '1' + DYN_FAULT_KIND_COUNT) {
+        ui_faults_strike(a, k - '1');
+        return true;
+    }
+    snprintf(a->status, sizeof a->status, "no fault struck");
+    /* Esc and F only cancel; any other key does what it does. */
+    return k == UI_KEY_ESCAPE || k == 'f';
+}
+
+void ui_faults_draw(ui_app *a)
+{
+    ren_ctx *r = a->ren;
+    const ren_rgba bg = {0.25f, 0.03f, 0.03f, 0.85f}, fg = {1.0f, 0.78f, 0.74f, 1},
+                   head = {1.0f, 0.45f, 0.38f, 1};
+    const float lh = (float)a->line_h;
+    float y = (float)(a->height - ui_status_h(a)) - lh - 4;
+    char buf[300];
+    if (a->snap.faults.struck && dyn_faults_describe(&a->snap.faults, buf, sizeof buf) > 0) {
+        char line[340];
+        snprintf(line, sizeof line, "FAULTS  %s", buf);
+        const float w = ren_text_width(r, line) + 12;
+        ren_2d_rect(r, 0, y, w, lh + 4, bg);
+        ren_2d_text(r, 6, y + 2, line, fg);
+        y -= lh + 4;
+    }
+    if (!a->fault_armed)
+        return;
+    /* The fault keys, above the faults in force. */
+    const float h = (float)(DYN_FAULT_KIND_COUNT + 1) * lh + 10;
+    float w = 0;
+    for (int k = 0; k < DYN_FAULT_KIND_COUNT; k++) {
+        snprintf(buf, sizeof buf, "%d  %-11s %s", k + 1, dyn_fault_kind_name(k), labels[k]);
+        const float tw = ren_text_width(r, buf);
+        w = tw > w ? tw : w;
+    }
+    w += 16;
+    y -= h;
+    ren_2d_rect(r, 0, y, w, h, bg);
+    ren_2d_frame(r, 0, y, w, h, 1, head);
+    ren_2d_text(r, 8, y + 4, "Fault keys (Esc cancels)", head);
+    for (int k = 0; k < DYN_FAULT_KIND_COUNT; k++) {
+        snprintf(buf, sizeof buf, "%d  %-11s %s", k + 1, dyn_fault_kind_name(k), labels[k]);
+        ren_2d_text(r, 8, y + 4 + (float)(k + 1) * lh, buf, fg);
+    }
+}
