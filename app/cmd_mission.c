@@ -350,34 +350,17 @@ typedef struct run_stats {
     long waypoints;
     double max_abs_xte, max_nav_err, min_alt;
     int have_alt;
-    unsigned long long obstacles_touched; /* bit per obstacle (the first 64) in contact */
-    double deepest_obstacle;              /* m, the deepest obstacle penetration seen */
-    double last_touch[64];                /* s, when each was last touched */
+    double deepest_obstacle; /* m, the deepest obstacle penetration seen */
+    gnc_contact_watch contacts;
 } run_stats;
 
 /* Contacts with the mission's obstacles after a step: each one begun is a
  * `collision` event (the pilot's queue, so it keeps the log's order). */
 static void note_obstacle_contacts(mission_inputs *in, const dyn_state *s, double t, run_stats *st)
 {
-    dyn_contact_set set;
-    dyn_contacts_find(&in->v, s, &in->wld.env, &set);
-    unsigned long long now = 0;
-    for (int k = 0; k < set.kept; k++) {
-        const dyn_contact *c = &set.c[k];
-        if (c->feature != DYN_FEAT_OBSTACLE || c->obstacle < 0)
-            continue;
-        if (c->depth > st->deepest_obstacle)
-            st->deepest_obstacle = c->depth;
-        const unsigned long long bit = 1ull << (c->obstacle & 63);
-        /* One collision until it has been clear of it for a second (a
-         * hull bouncing along a wreck touches it again and again). */
-        if (!(st->obstacles_touched & bit) && !(now & bit) &&
-            t - st->last_touch[c->obstacle & 63] > 1.0)
-            gnc_pilot_contact(&in->pilot, t, c->obstacle, c->speed, c->depth);
-        now |= bit;
-        st->last_touch[c->obstacle & 63] = t;
-    }
-    st->obstacles_touched = now;
+    const double d = gnc_contact_watch_step(&st->contacts, &in->pilot, &in->v, s, &in->wld.env, t);
+    if (d > st->deepest_obstacle)
+        st->deepest_obstacle = d;
 }
 
 static void note_stats(run_stats *st, const dyn_state *s, const gnc_report *r)
@@ -477,8 +460,7 @@ static int mission_run(int argc, char **argv)
     dyn_state_euler(&s[0], NULL, NULL, &psi_cont);
     run_stats st;
     memset(&st, 0, sizeof st);
-    for (int i = 0; i < 64; i++)
-        st.last_touch[i] = -INFINITY;
+    gnc_contact_watch_init(&st.contacts);
     gnc_report rep;
     gnc_pilot_report(&in.pilot, &s[0], &rep);
     if (csv.f)

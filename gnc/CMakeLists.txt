@@ -13,7 +13,8 @@ add_library(auvsim_gnc STATIC
   gnc_sensors.c
   gnc_navfilter.c
   gnc_current.c
-  gnc_navmission.c)
+  gnc_navmission.c
+  gnc_contacts.c)
 add_library(auvsim::gnc ALIAS auvsim_gnc)
 target_include_directories(auvsim_gnc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auvsim_gnc PRIVATE auvsim_flags auvsim_fileio PUBLIC auvsim_dynamics m)

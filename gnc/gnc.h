@@ -695,6 +695,19 @@ void gnc_pilot_set_seed(gnc_pilot *p, uint64_t seed);
  * event. */
 void gnc_pilot_contact(gnc_pilot *p, double t, int obstacle, double speed, double depth);
 
+/* The contact check that calls it (gnc_contacts.c): the state's contacts
+ * with env's obstacles; each one begun (after a second clear of it) is
+ * told to the pilot. `mission run` makes it after every step, the window
+ * at the start of every step (the same state). Returns the deepest
+ * obstacle penetration now (m, 0 when none). */
+typedef struct gnc_contact_watch {
+    unsigned long long touched; /* bit per obstacle (the first 64) in contact */
+    double last_touch[64];      /* s, when each was last touched */
+} gnc_contact_watch;
+void gnc_contact_watch_init(gnc_contact_watch *w);
+double gnc_contact_watch_step(gnc_contact_watch *w, gnc_pilot *p, const dyn_vehicle *v,
+                              const dyn_state *s, const dyn_env *env, double t);
+
 /* One sonar scan from the true state s (what gnc_pilot_control runs at
  * the sonar's rate; exposed for tests and the bench). */
 void gnc_sonar_scan(gnc_sonar *so, const dyn_vehicle *v, const dyn_state *s,

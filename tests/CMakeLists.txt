@@ -10,6 +10,7 @@ add_executable(auvsim_tests
   test_ui.c
   test_ui_pilot.c
   test_ui_mission.c
+  test_ui_faults.c
   test_ui_x11.c
   test_constraints.c
   test_mosaic.c
@@ -52,6 +53,15 @@ set_tests_properties(ui_engine PROPERTIES LABELS "gl;threads" ENVIRONMENT
 add_test(NAME ui_mission COMMAND auvsim_tests ui_mission)
 set_tests_properties(ui_mission PROPERTIES LABELS "gl;threads" ENVIRONMENT
   "MESA_SHADER_CACHE_DISABLE=true;SDL_VIDEODRIVER=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
+# Issue 12's faults by a tape line and a key in the window, and the
+# window's obstacle collisions (the sim's threads: under TSan too); the
+# tape's fault lines through `auvsim run`.
+add_test(NAME ui_faults COMMAND auvsim_tests ui_faults)
+set_tests_properties(ui_faults PROPERTIES LABELS "gl;threads" ENVIRONMENT
+  "MESA_SHADER_CACHE_DISABLE=true;SDL_VIDEODRIVER=offscreen;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")
+add_test(NAME tape_faults_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_tape_faults.sh
+  $<TARGET_FILE:auvsim>)
+set_tests_properties(tape_faults_cli PROPERTIES LABELS "cli")
 add_test(NAME pilot_mission_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_pilot_mission.sh $<TARGET_FILE:auvsim>)
 set_tests_properties(pilot_mission_cli PROPERTIES LABELS "cli;gl" ENVIRONMENT
   "MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp")

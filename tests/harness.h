@@ -46,6 +46,7 @@ extern const test_case test_render_cases[]; /* GL: headless EGL on llvmpipe */
 extern const test_case test_ui_cases[];     /* GL + synthetic SDL events */
 extern const test_case test_ui_pilot_cases[]; /* the window as a user tries it */
 extern const test_case test_ui_mission_cases[]; /* pilot --mission (threads) */
+extern const test_case test_ui_faults_cases[]; /* faults by tape and key, window collisions */
 extern const test_case test_ui_x11_cases[]; /* an X11 window: run under xvfb-run */
 extern const test_case test_constraints_cases[]; /* surface, pool, sea floor */
 extern const test_case test_gnc_cases[];         /* autopilot, navigator, missions */

@@ -50,6 +50,7 @@ static const struct {
     {"ui", test_ui_cases},
     {"ui", test_ui_pilot_cases},
     {"ui_mission", test_ui_mission_cases},
+    {"ui_faults", test_ui_faults_cases},
     {"ui_x11", test_ui_x11_cases},
     {"constraints", test_constraints_cases},
     {"gnc", test_gnc_cases},

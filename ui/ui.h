@@ -234,6 +234,7 @@ typedef struct ui_mission_report {
     bool done;             /* the pilot reached GNC_PHASE_DONE ... */
     uint64_t done_step;    /* ... at this mission step (what `mission run` stops at) */
     dyn_state done_state;  /* the state there: `mission run`'s final state */
+    gnc_contact_watch contacts; /* obstacle contacts: `collision` events, as mission run's */
 } ui_mission_report;
 bool ui_mission_get(const ui_app *a, ui_mission_report *out);
 /* The Mission panel's lines ("key\tvalue\n"), from the last report drawn. */

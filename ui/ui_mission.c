@@ -47,6 +47,10 @@ static void mission_control(void *ctx, int vehicle, uint64_t n, const dyn_state 
 {
     ui_mission_report *L = ctx;
     (void)vehicle; /* the window flies one vehicle */
+    /* The state at the start of step n is the one `mission run` checks
+     * after step n - 1, at the same time: the same collision events. */
+    gnc_contact_watch_step(&L->contacts, &L->pilot, L->pilot.v, s, L->pilot.env,
+                           (double)(L->base + n) * L->pilot.dt);
     gnc_pilot_control(&L->pilot, L->base + n, s, cmd);
 }
 
@@ -127,6 +131,7 @@ int ui_mission_create(ui_app *a, dyn_state *init, dyn_command *cmd, char *err, s
     /* The seed of the mission's random factors (the sonar's noise): 0, as
      * `mission run` has it by default. */
     gnc_pilot_set_seed(&mi->live[0].pilot, 0);
+    gnc_contact_watch_init(&mi->live[0].contacts);
     for (int i = 0; i < m->step_count; i++)
         if (m->steps[i].min_altitude > 0 && !mi->env.floor && !mi->env.pool) {
             fprintf(stderr, "%s:%d: warning: min_altitude: the %s world has no floor to "

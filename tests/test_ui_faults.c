@@ -1,0 +1,377 @@
+/* SPDX-License-Identifier: MIT
+ * Issue 12's faults from a tape line and from a key in the window, and the
+ * window's obstacle contacts as `collision` events: the tape's fault lines
+ * (parse, errors, the mission's names), a fault struck by a key recorded
+ * on the tape and replayed bit for bit in every mode, a contact in the
+ * window the same event as `mission run`'s. Headless (EGL), with the
+ * sim's threads: labelled threads too. */
+#include "harness.h"
+#include "ui.h"
+#include "wld.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static void sleep_ms(int ms)
+{
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+static double wall_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+#define FRAMES_UNTIL(a, pred)                                      \
+    do {                                                           \
+        const double t_end_ = wall_s() + 60;                       \
+        while (!(pred) && wall_s() < t_end_) {                     \
+            ui_pump(a);                                            \
+            ui_frame(a);                                           \
+            sleep_ms(5);                                           \
+        }                                                          \
+    } while (0)
+
+static void press(ui_app *a, int k)
+{
+    ui_event e;
+    memset(&e, 0, sizeof e);
+    e.kind = UI_EV_KEY;
+    e.key = k;
+    ui_handle_event(a, &e);
+}
+
+static int default_vehicle(dyn_vehicle *v)
+{
+    dyn_error de;
+    size_t len;
+    const char *text = dyn_default_vehicle_text(&len);
+    ENSURE(dyn_vehicle_parse(text, len, DYN_DEFAULT_VEHICLE_NAME, v, NULL, &de) == 0);
+    return 0;
+}
+
+/* The fault lines: the mission's names and values, their times, and every
+ * mistake a file:line error. */
+static int test_tape_fault_lines(void)
+{
+    for (int k = 0; k < DYN_FAULT_KIND_COUNT; k++) /* the mission's vocabulary */
+        ENSURE(strcmp(dyn_fault_kind_name(k), gnc_fault_kind_name((gnc_fault_kind)k)) == 0);
+    static const char ok[] = "# auvsim tape 1\ninit u=1\n2 stern=3\n2.5 fault kind=stern_jam "
+                             "angle=-7.5\n3 fault kind=prop_limit fraction=0.25\n4 fault "
+                             "kind=bow_lost\n";
+    dyn_tape t;
+    dyn_error de;
+    ENSURE(dyn_tape_parse(ok, strlen(ok), "f.tape", &t, &de) == 0);
+    ENSURE(t.event_count == 1 && t.fault_count == 3);
+    ENSURE(t.faults[0].kind == DYN_FAULT_STERN_JAM && t.faults[0].line == 4);
+    ENSURE(t.faults[0].value == -7.5 * DYN_DEG && t.faults[0].t == 2.5);
+    ENSURE(t.faults[1].kind == DYN_FAULT_PROP_LIMIT && t.faults[1].value == 0.25);
+    ENSURE(dyn_tape_duration(&t) == 14); /* the last line + 10 s: a fault line counts */
+    /* Played: struck at their steps, holding whatever is commanded. */
+    dyn_vehicle v;
+    ENSURE(default_vehicle(&v) == 0);
+    dyn_tape_player p;
+    dyn_tape_player_init(&p, &t);
+    dyn_faults f;
+    dyn_faults_init(&f);
+    ENSURE(dyn_tape_player_faults(&p, 2.49, 0.01, &f) == 0);
+    ENSURE(dyn_tape_player_faults(&p, 2.5, 0.01, &f) == 1);
+    ENSURE(dyn_tape_player_faults(&p, 4.0, 0.01, &f) == 2);
+    dyn_command c;
+    memset(&c, 0, sizeof c);
+    c.act[DYN_ACT_STERN] = 10 * DYN_DEG;
+    c.act[DYN_ACT_BOW_PORT] = c.act[DYN_ACT_BOW_STBD] = 5 * DYN_DEG;
+    c.act[DYN_ACT_RUDDER] = 4 * DYN_DEG;
+    c.act[DYN_ACT_RPM] = v.act_max[DYN_ACT_RPM];
+    dyn_faults_apply(&f, &v, &c);
+    ENSURE(c.act[DYN_ACT_STERN] == -7.5 * DYN_DEG);
+    ENSURE(c.act[DYN_ACT_BOW_PORT] == 0 && c.act[DYN_ACT_BOW_STBD] == 0);
+    ENSURE(c.act[DYN_ACT_RUDDER] == 4 * DYN_DEG);
+    ENSURE(c.act[DYN_ACT_RPM] == 0.25 * v.act_max[DYN_ACT_RPM]);
+    char buf[200];
+    dyn_faults_describe(&f, buf, sizeof buf);
+    ENSURE(strcmp(buf, "stern_jam -8 deg, bow_lost, prop_limit 25%") == 0 ||
+           strcmp(buf, "stern_jam -7 deg, bow_lost, prop_limit 25%") == 0);
+    dyn_tape_free(&t);
+    static const struct {
+        const char *line, *msg;
+    } bad[] = {
+        {"5 fault", "f.tape:3: fault: kind= is required"},
+        {"5 fault kind=stern_jm angle=2", "f.tape:3: fault: kind='stern_jm': unknown"},
+        {"5 fault kind=depth_dropout", "f.tape:3: fault: kind='depth_dropout' is a sensor fault"},
+        {"5 fault kind=stern_jam", "f.tape:3: fault: stern_jam needs angle= (degrees)"},
+        {"5 fault kind=prop_lost angle=3", "f.tape:3: fault: prop_lost takes no angle="},
+        {"5 fault kind=prop_limit", "f.tape:3: fault: prop_limit needs fraction="},
+        {"5 fault kind=prop_limit fraction=1", "f.tape:3: fault: fraction=1: 0 to below 1"},
+        {"5 fault kind=rudder_jam angle=91", "f.tape:3: fault: angle=91: -90 to 90 degrees"},
+        {"5 fault kind=rudder_jam angle=inf", "f.tape:3: fault: angle: 'inf' is not a finite"},
+        {"5 fault kind=prop_lost at=5", "f.tape:3: fault: at= is a mission's"},
+        {"5 fault kind=prop_lost when=depth>3", "f.tape:3: fault: when= is a mission's"},
+        {"5 fault kind=prop_lost kind=prop_lost", "f.tape:3: fault: kind given twice"},
+        {"5 fault kind=prop_lost rpm=3", "f.tape:3: fault: unknown key 'rpm'"},
+        {"1 fault kind=prop_lost", "f.tape:3: time 1 is before 2 on line 2"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char text[200];
+        snprintf(text, sizeof text, "init u=1\n2 rudder=1\n%s\n", bad[i].line);
+        if (dyn_tape_parse(text, strlen(text), "f.tape", &t, &de) == 0 ||
+            strncmp(de.msg, bad[i].msg, strlen(bad[i].msg)) != 0) {
+            fprintf(stderr, "'%s': got '%s', want '%s...'\n", bad[i].line, de.msg, bad[i].msg);
+            return 1;
+        }
+    }
+    /* A fault line followed by a change at an earlier time is refused too. */
+    static const char order[] = "init u=1\n5 fault kind=prop_lost\n4 rudder=1\n";
+    ENSURE(dyn_tape_parse(order, strlen(order), "f.tape", &t, &de) != 0);
+    ENSURE(strncmp(de.msg, "f.tape:3: time 4 is before 5 on line 2", 38) == 0);
+    return 0;
+}
+
+/* The tape replayed by the engine (as `auvsim run` plays it) in the pool:
+ * the state at its end. */
+static int replay(const char *path, eng_mode mode, int workers, dyn_state *out)
+{
+    dyn_vehicle v;
+    ENSURE(default_vehicle(&v) == 0);
+    wld_world w;
+    char msg[512];
+    ENSURE(wld_open(&w, "pool", &v, NULL, msg, sizeof msg) == 0);
+    dyn_tape t;
+    dyn_error de;
+    if (dyn_tape_load(path, &t, &de) != 0) {
+        fprintf(stderr, "%s\n", de.msg);
+        return 1;
+    }
+    eng_sim_def d = eng_sim_default_def();
+    d.fleet.vehicle = &v;
+    d.fleet.count = 1;
+    d.fleet.mode = mode;
+    d.fleet.workers = workers;
+    d.fleet.env = w.env;
+    d.init = t.init;
+    d.init_cmd = t.init_cmd;
+    d.tape = &t;
+    d.time_scale = 0;
+    d.stop_at = dyn_tape_duration(&t);
+    eng_error ee;
+    eng_sim *s = eng_sim_create(&d, &ee);
+    ENSURE(s);
+    eng_sim_wait(s);
+    bool fresh;
+    const eng_snapshot *snap = eng_sim_snapshot(s, &fresh);
+    ENSURE(snap && !eng_sim_failure(s)[0]);
+    *out = snap->state;
+    ENSURE(snap->faults.struck == 1u << DYN_FAULT_STERN_JAM);
+    eng_sim_destroy(s);
+    dyn_tape_free(&t);
+    wld_close(&w);
+    return 0;
+}
+
+static int contains(const char *path, const char *what)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    static char buf[1 << 16];
+    const size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    return strstr(buf, what) != NULL;
+}
+
+/* F then 2 in the window jams the stern planes where they are: the hold
+ * is in force (and shown), it is on the tape the recorder writes as the
+ * tape's fault line, and that tape replays the flight bit for bit in
+ * every mode. */
+static int test_fault_key_recorded(void)
+{
+    char tape[512];
+    snprintf(tape, sizeof tape, "%s/fault-key.tape", test_tmp_dir());
+    ui_def d = ui_default_def();
+    d.world = "pool";
+    d.window = false;
+    d.threaded = false;
+    d.width = 800;
+    d.height = 480;
+    d.record_path = tape;
+    d.time_scale = 4;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    ENSURE(ui_frame(a) == 0);
+    ui_pump(a);
+    for (int i = 0; i < 3; i++)
+        press(a, '='); /* some way on */
+    for (int i = 0; i < 4; i++)
+        press(a, UI_KEY_UP); /* stern planes up 8 deg */
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > 1.0);
+    press(a, 'f');
+    ENSURE(strstr(ui_status(a), "fault keys") != NULL);
+    press(a, '2');
+    ENSURE(strstr(ui_status(a), "fault stern_jam at ") != NULL);
+    FRAMES_UNTIL(a, ui_snapshot(a)->faults.struck != 0);
+    const eng_snapshot *s = ui_snapshot(a);
+    ENSURE(s->faults.struck == 1u << DYN_FAULT_STERN_JAM);
+    const double held = s->faults.hold[DYN_ACT_STERN];
+    ENSURE(held > 0 && held <= 8 * DYN_DEG);
+    ENSURE(s->cmd.act[DYN_ACT_STERN] == held);
+    for (int i = 0; i < 8; i++)
+        press(a, UI_KEY_DOWN); /* the planes do not answer */
+    press(a, UI_KEY_LEFT);     /* the rudder does */
+    FRAMES_UNTIL(a, ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER] > 0);
+    s = ui_snapshot(a);
+    ENSURE(s->cmd.act[DYN_ACT_STERN] == held && s->cmd.act[DYN_ACT_RUDDER] > 0);
+    /* Any other key after F cancels and does its own work. */
+    press(a, 'f');
+    press(a, 'g');
+    ENSURE(strstr(ui_status(a), "no fault struck") != NULL);
+    press(a, ' ');
+    FRAMES_UNTIL(a, ui_snapshot(a)->paused);
+    ENSURE(ui_snapshot(a)->paused);
+    const dyn_state flown = ui_snapshot(a)->state;
+    ui_destroy(a); /* closes the tape at the paused step */
+    ENSURE(contains(tape, " fault kind=stern_jam angle="));
+    const struct {
+        eng_mode m;
+        int w;
+    } modes[] = {{ENG_MODE_SERIAL, 0}, {ENG_MODE_EQUATIONS, 6}, {ENG_MODE_FLEET, 2}};
+    for (size_t i = 0; i < sizeof modes / sizeof modes[0]; i++) {
+        dyn_state got;
+        ENSURE(replay(tape, modes[i].m, modes[i].w, &got) == 0);
+        if (memcmp(&got, &flown, sizeof got) != 0) {
+            fprintf(stderr, "%s, %d workers: replay at x %.17g z %.17g, flown %.17g %.17g\n",
+                    eng_mode_name(modes[i].m), modes[i].w, got.pos[0], got.pos[2], flown.pos[0],
+                    flown.pos[2]);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* An obstacle in the way with the sonar and the replanner off: the
+ * window's contact is a `collision` event, the one `mission run` logs
+ * (its loop: the check after every step). */
+static const char COLLIDE[] = "# auvsim mission 1\n"
+                              "start x=0 y=0 z=10 psi=0 u=1.5\n"
+                              "sonar off\n"
+                              "avoid off\n"
+                              "obstacle shape=sphere x=14 y=0 z=10 radius=2 name=mine\n"
+                              "speed 1.5\n"
+                              "goto x=40 y=0 z=10\n";
+
+static int headless_collision(const gnc_mission *m, gnc_event *out)
+{
+    dyn_vehicle v;
+    ENSURE(default_vehicle(&v) == 0);
+    wld_world w;
+    char msg[512];
+    ENSURE(wld_open(&w, "sea", &v, NULL, msg, sizeof msg) == 0);
+    w.env.obstacles = m->fx.obstacles;
+    w.env.obstacle_count = m->fx.obstacle_count;
+    static gnc_pilot p;
+    gnc_error ge;
+    ENSURE(gnc_pilot_init(&p, m, &v, &w.env, 0.01, 10, -1, &ge) == 0);
+    gnc_pilot_set_seed(&p, 0);
+    eng_fleet_def d = eng_fleet_default_def();
+    d.vehicle = &v;
+    d.count = 1;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.dt = 0.01;
+    d.env = w.env;
+    d.control = gnc_fleet_control;
+    d.control_ctx = &p;
+    eng_error ee;
+    eng_fleet *f = eng_fleet_create(&d, &ee);
+    ENSURE(f);
+    eng_fleet_states(f)[0] = m->start;
+    eng_fleet_commands(f)[0] = m->start_cmd;
+    gnc_contact_watch cw;
+    gnc_contact_watch_init(&cw);
+    int found = 0;
+    for (uint64_t n = 0; n < 3000 && !found;) {
+        ENSURE(eng_fleet_step(f) == 0);
+        n++;
+        gnc_contact_watch_step(&cw, &p, &v, &eng_fleet_states(f)[0], &w.env, (double)n * 0.01);
+        gnc_event e;
+        while (gnc_pilot_next_event(&p, &e))
+            if (!found && strcmp(e.kind, "collision") == 0) {
+                *out = e;
+                found = 1;
+            }
+    }
+    eng_fleet_destroy(f);
+    gnc_pilot_free(&p);
+    wld_close(&w);
+    ENSURE(found);
+    return 0;
+}
+
+static int test_window_collision(void)
+{
+    static gnc_mission m;
+    gnc_error ge;
+    ENSURE(gnc_mission_parse(COLLIDE, strlen(COLLIDE), "collide.mission", &m, &ge) == 0);
+    gnc_event ref;
+    ENSURE(headless_collision(&m, &ref) == 0);
+    ui_def d = ui_default_def();
+    d.world = "sea";
+    d.width = 640;
+    d.height = 480;
+    d.window = false;
+    d.threaded = false;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.time_scale = 20; /* the frames see every event (the report keeps the last 8) */
+    d.mission = &m;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    static ui_mission_report r;
+    gnc_event first;
+    int found = 0;
+    const double t_end = wall_s() + 60;
+    while (!found && wall_s() < t_end) {
+        ui_pump(a);
+        ui_frame(a);
+        ui_mission_get(a, &r);
+        for (int i = 0; i < r.recent_count && !found; i++)
+            if (strcmp(r.recent[i].kind, "collision") == 0) {
+                first = r.recent[i];
+                found = 1;
+            }
+        if (r.done)
+            break;
+        sleep_ms(5);
+    }
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    ENSURE(found);
+    const gnc_event *e = &first;
+    if (e->t != ref.t || strcmp(e->detail, ref.detail) != 0) {
+        fprintf(stderr, "window: t %.17g '%s'; mission run: t %.17g '%s'\n", e->t, e->detail,
+                ref.t, ref.detail);
+        return 1;
+    }
+    ENSURE(strstr(e->detail, "mine (line 5)") != NULL);
+    return 0;
+}
+
+const test_case test_ui_faults_cases[] = {
+    {"tape_fault_lines", test_tape_fault_lines},
+    {"fault_key_recorded", test_fault_key_recorded},
+    {"window_collision", test_window_collision},
+    {NULL, NULL},
+};
