@@ -232,6 +232,13 @@ static int test_fault_key_recorded(void)
     ENSURE(s->cmd.act[DYN_ACT_STERN] == held && s->cmd.act[DYN_ACT_RUDDER] > 0);
     /* Any other key after F cancels and does its own work. */
     press(a, 'f');
+    /* AUVSIM_FAULTS_PNG=F.png: the window now (the fault keys over the
+     * faults in force), to look at. */
+    const char *png = getenv("AUVSIM_FAULTS_PNG");
+    if (png) {
+        ENSURE(ui_frame(a) == 0);
+        ENSURE(ui_screenshot(a, png, err, sizeof err) == 0);
+    }
     press(a, 'g');
     ENSURE(strstr(ui_status(a), "no fault struck") != NULL);
     press(a, ' ');

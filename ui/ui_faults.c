@@ -80,7 +80,7 @@ bool ui_faults_key(ui_app *a, int k)
 void ui_faults_draw(ui_app *a)
 {
     ren_ctx *r = a->ren;
-    const ren_rgba bg = {0.25f, 0.03f, 0.03f, 0.85f}, fg = {1.0f, 0.78f, 0.74f, 1},
+    const ren_rgba bg = {0.25f, 0.03f, 0.03f, 1.0f}, fg = {1.0f, 0.78f, 0.74f, 1},
                    head = {1.0f, 0.45f, 0.38f, 1};
     const float lh = (float)a->line_h;
     float y = (float)(a->height - ui_status_h(a)) - lh - 4;

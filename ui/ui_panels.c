@@ -92,8 +92,13 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
             r = add(rows, &n, UI_ROW_SLIDER, c[i].act, c[i].name, c[i].label);
             int act = c[i].act == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : c[i].act;
-            /* Playing a tape, the tape commands: show what is in force. */
-            double v = a->playing || ui_mission_flying(a) ? a->snap.cmd.act[act] : a->cmd.act[act];
+            /* Playing a tape, the tape commands: show what is in force
+             * (and what a fault holds). */
+            const dyn_faults *f = &a->snap.faults;
+            const bool held = f->struck && (act == DYN_ACT_RPM ? f->rpm_fraction < 1
+                                                               : (f->held & (1u << act)) != 0);
+            double v = a->playing || ui_mission_flying(a) || held ? a->snap.cmd.act[act]
+                                                                  : a->cmd.act[act];
             r->frac = ui_slider_frac_of(a, c[i].act, v);
             if (act == DYN_ACT_RPM)
                 snprintf(r->value, sizeof r->value, "%.0f rpm", v);
