@@ -367,6 +367,7 @@ void gnc_current_fn(void *ctx, double t, const double pos[3], double out[3]);
 #define GNC_MAX_OBSTACLES 64
 #define GNC_SONAR_MAX_BEAMS 128
 #define GNC_MAX_FAULTS 16
+#define GNC_MAX_LIVE_FAULTS 16 /* struck during the flight (the window's fault keys) */
 #define GNC_MAX_DETOUR 3
 #define GNC_SEEN_MAX 96
 
@@ -567,8 +568,12 @@ typedef struct gnc_event {
 typedef struct gnc_pilot_factors {
     gnc_sonar sonar;
     uint64_t seed;
-    unsigned char fault_on[GNC_MAX_FAULTS];
-    double fault_t[GNC_MAX_FAULTS];
+    /* The mission's faults, then those struck live (a key in the window,
+     * gnc_pilot_strike_fault): index fault_count + i is live[i]. */
+    unsigned char fault_on[GNC_MAX_FAULTS + GNC_MAX_LIVE_FAULTS];
+    double fault_t[GNC_MAX_FAULTS + GNC_MAX_LIVE_FAULTS];
+    gnc_fault live[GNC_MAX_LIVE_FAULTS];
+    int live_count;
     gnc_sensor_faults sensor;
     unsigned jammed;            /* bit per dyn_actuator held by a fault */
     double jam[DYN_ACT_COUNT];  /* the value it is held at (rad, rpm) */
@@ -694,6 +699,13 @@ void gnc_pilot_set_seed(gnc_pilot *p, uint64_t seed);
  * (the program's contact check after a step): it becomes a `collision`
  * event. */
 void gnc_pilot_contact(gnc_pilot *p, double t, int obstacle, double speed, double depth);
+
+/* A fault struck during the flight (the window's fault keys): as a
+ * mission `fault` item with at=t (kind a gnc_fault_kind, value as
+ * gnc_fault.value), struck at the pilot's next update, with its event and
+ * the pilot's reaction. 0, or -1 (a bad kind or value, or more than
+ * GNC_MAX_LIVE_FAULTS). */
+int gnc_pilot_strike_fault(gnc_pilot *p, double t, int kind, double value);
 
 /* The contact check that calls it (gnc_contacts.c): the state's contacts
  * with env's obstacles; each one begun (after a second clear of it) is

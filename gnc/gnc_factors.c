@@ -506,6 +506,32 @@ void gnc_pilot_contact(gnc_pilot *p, double t, int obstacle, double speed, doubl
                     speed, depth);
 }
 
+/* Fault i of the pilot: the mission's, then those struck live. */
+static const gnc_fault *fault_of(const gnc_pilot *p, int i)
+{
+    const gnc_mission_factors *f = &p->m->fx;
+    return i < f->fault_count ? &f->faults[i] : &p->fx.live[i - f->fault_count];
+}
+
+static int fault_total(const gnc_pilot *p) { return p->m->fx.fault_count + p->fx.live_count; }
+
+int gnc_pilot_strike_fault(gnc_pilot *p, double t, int kind, double value)
+{
+    gnc_pilot_factors *x = &p->fx;
+    if (kind < 0 || kind >= GNC_FAULT_KIND_COUNT || !isfinite(value) || !isfinite(t) ||
+        x->live_count == GNC_MAX_LIVE_FAULTS)
+        return -1;
+    gnc_fault *ft = &x->live[x->live_count++];
+    memset(ft, 0, sizeof *ft);
+    ft->kind = kind;
+    ft->line = 0; /* no mission line: the events say "struck from the window" */
+    ft->cond_var = GNC_COND_TIME;
+    ft->cond_above = 1;
+    ft->cond_value = t;
+    ft->value = value;
+    return 0;
+}
+
 static double cond_value(const gnc_pilot *p, const dyn_state *s, int var, double t)
 {
     switch (var) {
@@ -529,7 +555,7 @@ static double cond_value(const gnc_pilot *p, const dyn_state *s, int var, double
 static void strike(gnc_pilot *p, int i, double t)
 {
     gnc_pilot_factors *x = &p->fx;
-    const gnc_fault *ft = &p->m->fx.faults[i];
+    const gnc_fault *ft = fault_of(p, i);
     x->fault_on[i] = 1;
     x->fault_t[i] = t;
     const dyn_vehicle *v = p->v;
@@ -636,10 +662,13 @@ static void strike(gnc_pilot *p, int i, double t)
     default:
         break;
     }
-    gnc_pilot_event(p, t, "fault", ft->line, "%s: %s", name, what);
+    gnc_pilot_event(p, t, "fault", ft->line, "%s%s: %s", name,
+                    ft->line > 0 ? "" : " (struck from the window)", what);
     if (fatal && !x->emergency && p->phase == GNC_PHASE_RUNNING) {
-        char why[220];
-        snprintf(why, sizeof why, "fault %s (line %d): %s", name, ft->line, what);
+        char why[220], src[40] = "struck from the window";
+        if (ft->line > 0)
+            snprintf(src, sizeof src, "line %d", ft->line);
+        snprintf(why, sizeof why, "fault %s (%s): %s", name, src, what);
         x->emergency = 1;
         x->diverge_s = 0;
         gnc_replan_emergency(p, t, why);
@@ -653,16 +682,16 @@ static void apply_sensor_faults(gnc_pilot *p, double t, double h)
 {
     gnc_pilot_factors *x = &p->fx;
     gnc_meas *m = &p->meas;
-    const gnc_mission_factors *f = &p->m->fx;
     x->sensor.depth_bias = x->sensor.heading_bias = 0;
-    for (int i = 0; i < f->fault_count; i++) {
+    for (int i = 0; i < fault_total(p); i++) {
         if (!x->fault_on[i])
             continue;
         const double dt_on = t - x->fault_t[i];
-        if (f->faults[i].kind == GNC_FAULT_DEPTH_DRIFT)
-            x->sensor.depth_bias += f->faults[i].value * dt_on;
-        if (f->faults[i].kind == GNC_FAULT_COMPASS_DRIFT)
-            x->sensor.heading_bias += f->faults[i].value * dt_on;
+        const gnc_fault *ft = fault_of(p, i);
+        if (ft->kind == GNC_FAULT_DEPTH_DRIFT)
+            x->sensor.depth_bias += ft->value * dt_on;
+        if (ft->kind == GNC_FAULT_COMPASS_DRIFT)
+            x->sensor.heading_bias += ft->value * dt_on;
     }
     m->depth += x->sensor.depth_bias;
     m->psi = atan2(sin(m->psi + x->sensor.heading_bias), cos(m->psi + x->sensor.heading_bias));
@@ -692,11 +721,10 @@ static void apply_sensor_faults(gnc_pilot *p, double t, double h)
 void gnc_fx_sense(gnc_pilot *p, const dyn_state *s, double t, double h)
 {
     gnc_pilot_factors *x = &p->fx;
-    const gnc_mission_factors *f = &p->m->fx;
-    for (int i = 0; i < f->fault_count; i++) {
+    for (int i = 0; i < fault_total(p); i++) {
         if (x->fault_on[i])
             continue;
-        const gnc_fault *ft = &f->faults[i];
+        const gnc_fault *ft = fault_of(p, i);
         const double val = cond_value(p, s, ft->cond_var, t);
         const int due = ft->cond_var == GNC_COND_TIME ? t >= ft->cond_value - 1e-9
                         : ft->cond_above              ? val > ft->cond_value

@@ -376,7 +376,64 @@ static int test_window_collision(void)
     return 0;
 }
 
+/* With a mission the autopilot is told of a fault key, as of a mission's
+ * fault item: a `fault` event, and the reaction (the stern planes held:
+ * the bow planes take depth; the depth gauge lost: the emergency plan). */
+static const char DIVE[] = "# auvsim mission 1\n"
+                           "start x=0 y=0 z=5 psi=0 u=1.5\n"
+                           "speed 1.5\n"
+                           "goto x=400 y=0 z=15\n";
+
+static int event_with(const ui_mission_report *r, const char *kind, const char *text)
+{
+    for (int i = 0; i < r->recent_count; i++)
+        if (strcmp(r->recent[i].kind, kind) == 0 && strstr(r->recent[i].detail, text))
+            return 1;
+    return 0;
+}
+
+static int test_fault_key_mission(void)
+{
+    static gnc_mission m;
+    gnc_error ge;
+    ENSURE(gnc_mission_parse(DIVE, strlen(DIVE), "dive.mission", &m, &ge) == 0);
+    ui_def d = ui_default_def();
+    d.world = "sea";
+    d.width = 640;
+    d.height = 480;
+    d.window = false;
+    d.threaded = false;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.time_scale = 20;
+    d.mission = &m;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    static ui_mission_report r;
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > 2);
+    press(a, 'f');
+    press(a, '2');
+    ENSURE(strstr(ui_status(a), "told to the autopilot") != NULL);
+    FRAMES_UNTIL(a, (ui_mission_get(a, &r), event_with(&r, "fault", "stern_jam (struck from the window)")));
+    ENSURE(event_with(&r, "fault", "stern_jam (struck from the window)"));
+    ENSURE(ui_snapshot(a)->faults.struck == 1u << DYN_FAULT_STERN_JAM);
+    press(a, 'f');
+    press(a, 'd');
+    FRAMES_UNTIL(a, (ui_mission_get(a, &r), event_with(&r, "replan", "")));
+    ENSURE(event_with(&r, "fault", "depth_dropout (struck from the window)"));
+    ENSURE(event_with(&r, "abort", "fault depth_dropout (struck from the window)"));
+    ENSURE(event_with(&r, "replan", "emergency plan"));
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    return 0;
+}
+
 const test_case test_ui_faults_cases[] = {
+    {"fault_key_mission", test_fault_key_mission},
     {"tape_fault_lines", test_tape_fault_lines},
     {"fault_key_recorded", test_fault_key_recorded},
     {"window_collision", test_window_collision},

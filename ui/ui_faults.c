@@ -34,6 +34,35 @@ static double jam_angle(const ui_app *a, int kind)
     return deg * DYN_DEG;
 }
 
+/* With a mission: the sensor faults, by letter (the autopilot's sensors;
+ * the tape carries what the autopilot then commanded, not the fault). */
+static const struct {
+    int key, kind;
+    const char *label;
+} sensor_keys[] = {
+    {'d', GNC_FAULT_DEPTH_DROPOUT, "no pressure depth"},
+    {'c', GNC_FAULT_COMPASS_DROPOUT, "no compass"},
+    {'a', GNC_FAULT_ALTIMETER_DROPOUT, "no altimeter"},
+    {'s', GNC_FAULT_SONAR_DROPOUT, "no sonar returns"},
+};
+enum { SENSOR_KEYS = sizeof sensor_keys / sizeof sensor_keys[0] };
+
+static void strike_sensor(ui_app *a, int kind)
+{
+    const char *name = gnc_fault_kind_name((gnc_fault_kind)kind);
+    if (!a->mission) {
+        snprintf(a->status, sizeof a->status,
+                 "fault %s: the sensors are a mission's (pilot --mission F)", name);
+        return;
+    }
+    if (!ui_mission_strike_fault(a, kind, 0)) {
+        snprintf(a->status, sizeof a->status, "command queue full: fault %s not struck", name);
+        return;
+    }
+    snprintf(a->status, sizeof a->status, "fault %s: told to the autopilot%s", name,
+             a->recording ? " (the tape carries its commands, not the fault)" : "");
+}
+
 void ui_faults_strike(ui_app *a, int kind)
 {
     if (kind < 0 || kind >= DYN_FAULT_KIND_COUNT)
@@ -49,12 +78,15 @@ void ui_faults_strike(ui_app *a, int kind)
         return;
     }
     a->commands_sent++;
+    /* The fin and propeller kinds are the mission's first eight: the
+     * autopilot is told too, and reacts as to a mission's fault item. */
+    const bool told = a->mission && ui_mission_strike_fault(a, kind, value);
     char what[64] = "";
     if (takes == DYN_FAULT_TAKES_ANGLE)
         snprintf(what, sizeof what, " at %.1f deg", value / DYN_DEG);
     snprintf(a->status, sizeof a->status, "fault %s%s%s%s", dyn_fault_kind_name(kind), what,
              a->recording ? " (on the tape)" : "",
-             a->mission ? ": the autopilot is not told (a mission's fault items are)" : "");
+             told ? ", told to the autopilot" : a->mission ? ", the autopilot not told (queue full)" : "");
 }
 
 bool ui_faults_key(ui_app *a, int k)
@@ -63,8 +95,8 @@ bool ui_faults_key(ui_app *a, int k)
         if (k != 'f')
             return false;
         a->fault_armed = true;
-        snprintf(a->status, sizeof a->status,
-                 "fault keys: 1..8 strike one (see the list), Esc cancels");
+        snprintf(a->status, sizeof a->status, "fault keys: 1..8%s strike one (see the list), Esc "
+                 "cancels", a->mission ? ", D C A S" : "");
         return true;
     }
     a->fault_armed = false;
@@ -72,6 +104,11 @@ bool ui_faults_key(ui_app *a, int k)
         ui_faults_strike(a, k - '1');
         return true;
     }
+    for (int i = 0; i < SENSOR_KEYS; i++)
+        if (k == sensor_keys[i].key) {
+            strike_sensor(a, sensor_keys[i].kind);
+            return true;
+        }
     snprintf(a->status, sizeof a->status, "no fault struck");
     /* Esc and F only cancel; any other key does what it does. */
     return k == UI_KEY_ESCAPE || k == 'f';
@@ -96,7 +133,8 @@ void ui_faults_draw(ui_app *a)
     if (!a->fault_armed)
         return;
     /* The fault keys, above the faults in force. */
-    const float h = (float)(DYN_FAULT_KIND_COUNT + 1) * lh + 10;
+    const int rows = DYN_FAULT_KIND_COUNT + (a->mission ? SENSOR_KEYS : 0);
+    const float h = (float)(rows + 1) * lh + 10;
     float w = 0;
     for (int k = 0; k < DYN_FAULT_KIND_COUNT; k++) {
         snprintf(buf, sizeof buf, "%d  %-11s %s", k + 1, dyn_fault_kind_name(k), labels[k]);
@@ -111,5 +149,10 @@ void ui_faults_draw(ui_app *a)
     for (int k = 0; k < DYN_FAULT_KIND_COUNT; k++) {
         snprintf(buf, sizeof buf, "%d  %-11s %s", k + 1, dyn_fault_kind_name(k), labels[k]);
         ren_2d_text(r, 8, y + 4 + (float)(k + 1) * lh, buf, fg);
+    }
+    for (int i = 0; a->mission && i < SENSOR_KEYS; i++) {
+        snprintf(buf, sizeof buf, "%c  %s: %s", sensor_keys[i].key - 32,
+                 gnc_fault_kind_name((gnc_fault_kind)sensor_keys[i].kind), sensor_keys[i].label);
+        ren_2d_text(r, 8, y + 4 + (float)(DYN_FAULT_KIND_COUNT + 1 + i) * lh, buf, fg);
     }
 }

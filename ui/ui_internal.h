@@ -204,6 +204,9 @@ void ui_mission_take(ui_app *a, const eng_snapshot *s);
 bool ui_mission_flying(const ui_app *a);
 /* Take over (manual) or hand back: an ENG_CMD_CONTROL to the sim. Main thread. */
 void ui_mission_set_manual(ui_app *a, bool manual);
+/* Tell the autopilot of a fault struck by a key (gnc_fault_kind, value as
+ * gnc_fault.value): false without a mission or when the queue is full. */
+bool ui_mission_strike_fault(ui_app *a, int kind, double value);
 int ui_mission_panel_content_h(const ui_app *a);
 void ui_mission_panel_draw(ui_app *a, float x, float y, float w);
 /* The path, the waypoints and the navigator's estimate over the scene or

@@ -54,11 +54,26 @@ static void mission_control(void *ctx, int vehicle, uint64_t n, const dyn_state 
     gnc_pilot_control(&L->pilot, L->base + n, s, cmd);
 }
 
+/* Key 0: manual on / off; key 1 + k: fault kind k (gnc_fault_kind) struck
+ * from the window with `value` (ui_mission_strike_fault). */
 static void mission_command(void *ctx, uint64_t n, int key, double value)
 {
     ui_mission_report *L = ctx;
-    (void)key; /* one command: manual on / off */
-    gnc_pilot_set_manual(&L->pilot, L->base + n, value != 0);
+    if (key == 0)
+        gnc_pilot_set_manual(&L->pilot, L->base + n, value != 0);
+    else
+        gnc_pilot_strike_fault(&L->pilot, (double)(L->base + n) * L->pilot.dt, key - 1, value);
+}
+
+bool ui_mission_strike_fault(ui_app *a, int kind, double value)
+{
+    if (!a->mission || !a->sim)
+        return false;
+    const eng_cmd c = {ENG_CMD_CONTROL, 1 + kind, value, -1.0};
+    if (!eng_sim_command(a->sim, &c))
+        return false;
+    a->commands_sent++;
+    return true;
 }
 
 static size_t mission_report(void *ctx, uint64_t n, const dyn_state *s, void *out, size_t size)
