@@ -92,8 +92,13 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
         for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
             r = add(rows, &n, UI_ROW_SLIDER, c[i].act, c[i].name, c[i].label);
             int act = c[i].act == DYN_ACT_COUNT ? DYN_ACT_BOW_PORT : c[i].act;
-            /* Playing a tape, the tape commands: show what is in force. */
-            double v = a->playing || ui_mission_flying(a) ? a->snap.cmd.act[act] : a->cmd.act[act];
+            /* Playing a tape, the tape commands: show what is in force
+             * (and what a fault holds). */
+            const dyn_faults *f = &a->snap.faults;
+            const bool held = f->struck && (act == DYN_ACT_RPM ? f->rpm_fraction < 1
+                                                               : (f->held & (1u << act)) != 0);
+            double v = a->playing || ui_mission_flying(a) || held ? a->snap.cmd.act[act]
+                                                                  : a->cmd.act[act];
             r->frac = ui_slider_frac_of(a, c[i].act, v);
             if (act == DYN_ACT_RPM)
                 snprintf(r->value, sizeof r->value, "%.0f rpm", v);
@@ -564,6 +569,10 @@ static const char *help_lines[] = {
     "  Return on a coefficient: type a value, Return sends it (Escape cancels)",
     "Missions (pilot --mission F)",
     "  C  take over: fly by hand     A  hand back to the autopilot     M  mission panel",
+    "Faults",
+    "  F then 1..8  strike one: 1-3 rudder / stern / bow planes jammed where they are,",
+    "  4-6 those fins lost, 7 propeller lost, 8 propeller at 50% (written on the tape)",
+    "  mission: the autopilot is told; D C A S  no depth, compass, altimeter, sonar",
     "Recorder and more",
     "  R record   P play   X stop   G grid   T trail   V vsync   F11 full screen",
     "  Gamepad: left stick rudder / stern planes, right stick bow planes, triggers rpm",
@@ -585,6 +594,7 @@ void ui_panels_draw(ui_app *a)
              a->snap.t, a->paused ? "PAUSED | " : "",
              a->recording ? "REC | " : a->playing ? "PLAY | " : "", a->status[0] ? a->status : "ready");
     ren_2d_text(r, 6, by + 3, buf, FG);
+    ui_faults_draw(a); /* the faults in force, the fault keys when armed */
     if (a->help) {
         const int n = (int)(sizeof help_lines / sizeof help_lines[0]);
         float w = (float)ui_px(a, 640), h = (float)(n * lh + 16);
