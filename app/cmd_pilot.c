@@ -31,7 +31,7 @@ static int parse_panels(const char *panels, unsigned *out)
         if (p == UI_PANEL_COUNT) {
             fprintf(stderr, "auvsim pilot: --panels: unknown panel '%s' (master, controls, "
                             "performance, frames, recorder, velocities, contour, terrain, "
-                            "coefficients, forces, dis, engine, mission, all, none)\n", t);
+                            "coefficients, forces, dis, engine, mission, sensors, all, none)\n", t);
             return -1;
         }
         *out |= 1u << p;

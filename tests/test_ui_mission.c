@@ -8,6 +8,7 @@
 #include "ui.h"
 #include "wld.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -269,7 +270,7 @@ static int test_take_over_hand_back(void)
     ui_mission_panel_text(a, text, sizeof text);
     ENSURE(strstr(text, "Mission\twindow test\n") != NULL);
     ENSURE(strstr(text, "Phase\trunning\n") != NULL);
-    ENSURE(strstr(text, "Leg\tline 7: goto 30 0") != NULL);
+    ENSURE(strstr(text, "Leg\tline 7: goto 30 0 (1/3)") != NULL);
     ENSURE(strstr(text, "Cross-track\t") != NULL && strstr(text, "To go\t") != NULL);
     ENSURE(strstr(text, "Navigator\tdead reckoning N ") != NULL);
     ENSURE(strstr(text, "leg_begun L7") != NULL);
@@ -385,9 +386,282 @@ static int test_record_mid_mission(void)
     return 0;
 }
 
+/* Issue 12 in the window: a mission with noisy sensors, the DVL filter, a
+ * sonar, an altimeter that fails at 2 s and a compass that drifts from
+ * 1 s. */
+static const char SENSED[] = "# auvsim mission 1\n"
+                             "name sensed\n"
+                             "start x=0 y=0 z=10 psi=0 u=1.5\n"
+                             "sensors noisy\n"
+                             "navigation dvl\n"
+                             "sonar beams=9 rows=1 width=40 height=10 range=60 rate=2\n"
+                             "fault kind=altimeter_dropout at=2\n"
+                             "fault kind=compass_drift at=1 rate=0.5\n"
+                             "goto x=300 y=0 z=10\n";
+
+static int value_of(const char *text, const char *key, char *out, size_t size)
+{
+    char k[80];
+    snprintf(k, sizeof k, "%s\t", key);
+    for (const char *l = text; l && *l; l = strchr(l, '\n') ? strchr(l, '\n') + 1 : NULL)
+        if (strncmp(l, k, strlen(k)) == 0) {
+            const char *v = l + strlen(k), *e = strchr(v, '\n');
+            snprintf(out, size, "%.*s", (int)(e ? e - v : (long)strlen(v)), v);
+            return 1;
+        }
+    fprintf(stderr, "no row %s in:\n%s", key, text);
+    return 0;
+}
+
+/* The Sensors panel shows the report's measurements, the faults and the
+ * lock states; every row of it and the Mission panel's numeric rows fit
+ * the panels' widths (the renderer's font measures them); the Nav error
+ * row states the 95 % ellipse of the filter's covariance. */
+static int test_sensors_panel(void)
+{
+    static gnc_mission m;
+    gnc_error ge;
+    ENSURE(gnc_mission_parse(SENSED, strlen(SENSED), "sensed.mission", &m, &ge) == 0);
+    ui_app *a = mission_app(&m, ENG_MODE_SERIAL, 0, NULL, 4);
+    ENSURE(a);
+    char text[4096], v[400], want[400];
+    ui_sensors_panel_text(a, text, sizeof text);
+    ENSURE(value_of(text, "Models", v, sizeof v) && strncmp(v, "noisy (seeded)", 14) == 0);
+    FRAMES_UNTIL(a, rep_of(a).step > 400);
+    ui_event e;
+    memset(&e, 0, sizeof e);
+    e.kind = UI_EV_KEY;
+    e.key = ' '; /* pause: the report stands still while it is read */
+    ui_handle_event(a, &e);
+    const uint64_t paused_at = rep_of(a).step;
+    FRAMES_UNTIL(a, ui_snapshot(a)->paused);
+    for (int i = 0; i < 3; i++)
+        ui_frame(a);
+    const ui_mission_report r = rep_of(a);
+    ENSURE(r.step >= paused_at && r.step > 400);
+    const gnc_meas *me = &r.pilot.meas;
+    ui_sensors_panel_text(a, text, sizeof text);
+    /* The depth gauge: metres and feet, about the true depth. */
+    snprintf(want, sizeof want, "%.2f m (%.1f ft)", me->depth, me->depth / 0.3048);
+    ENSURE(value_of(text, "Depth", v, sizeof v) && strcmp(v, want) == 0);
+    ENSURE(fabs(me->depth - ui_snapshot(a)->state.pos[2]) < 0.5);
+    /* The altimeter failed at 2 s: said so. */
+    ENSURE(value_of(text, "Altitude", v, sizeof v) && strcmp(v, "DROPPED (fault): no altitude") == 0);
+    ENSURE(r.pilot.fx.sensor.dropout == GNC_DROP_ALTIMETER);
+    /* The compass drifts at 0.5 deg/s from 1 s. */
+    ENSURE(value_of(text, "Heading", v, sizeof v));
+    snprintf(want, sizeof want, "%.1f deg, FAULT drift %+.1f deg", ui_heading_deg(me->psi),
+             r.pilot.fx.sensor.heading_bias / DYN_DEG);
+    ENSURE(strcmp(v, want) == 0 && r.pilot.fx.sensor.heading_bias > 1.0 * DYN_DEG);
+    snprintf(want, sizeof want, "%+.2f %+.2f %+.2f deg/s", me->nu[3] / DYN_DEG,
+             me->nu[4] / DYN_DEG, me->nu[5] / DYN_DEG);
+    ENSURE(value_of(text, "Rates p q r", v, sizeof v) && strcmp(v, want) == 0);
+    /* The DVL: its lock as the measurement has it, the velocity it gives. */
+    ENSURE(value_of(text, "DVL lock", v, sizeof v));
+    ENSURE(me->dvl_bottom ? strncmp(v, "bottom (", 8) == 0
+                          : strncmp(v, "water (", 7) == 0 || strncmp(v, "none: ", 6) == 0);
+    const double *dv = me->dvl_bottom ? me->dvl_ground : me->dvl_water;
+    snprintf(want, sizeof want, "%.2f kn, u v w %+.2f %+.2f %+.2f",
+             hypot(dv[0], dv[1]) * 3600 / 1852, dv[0], dv[1], dv[2]);
+    ENSURE(value_of(text, me->dvl_bottom ? "DVL ground" : "DVL water", v, sizeof v) &&
+           strcmp(v, want) == 0);
+    ENSURE(fabs(dv[0] - ui_snapshot(a)->state.nu[0]) < 0.2); /* about the speed flown */
+    /* Submerged: no GPS; the sonar scans. */
+    snprintf(want, sizeof want, "no fix (submerged, %.1f m)", me->depth);
+    ENSURE(value_of(text, "GPS", v, sizeof v) && strcmp(v, want) == 0);
+    ENSURE(value_of(text, "Sonar", v, sizeof v) && strstr(v, ", 9 beams") != NULL);
+    ENSURE(r.pilot.fx.sonar.scans > 0);
+    ENSURE(value_of(text, "Dropped", v, sizeof v) && strncmp(v, "dvl ", 4) == 0);
+    ENSURE(r.pilot.phase == GNC_PHASE_RUNNING);
+    /* Everything fits the panel's width. */
+    char cut[400];
+    if (ui_panel_cut_rows(a, UI_PANEL_SENSORS, cut, sizeof cut) != 0) {
+        fprintf(stderr, "Sensors rows cut: %s\n%s", cut, text);
+        return 1;
+    }
+    ui_mission_panel_text(a, text, sizeof text);
+    ENSURE(ui_panel_cut_rows(a, UI_PANEL_MISSION, cut, sizeof cut) >= 0);
+    const char *numeric[] = {"Phase", "Heading", "Depth", "Speed", "Cross-track", "To go",
+                             "Navigator", "Nav error"};
+    for (size_t i = 0; i < sizeof numeric / sizeof numeric[0]; i++) {
+        char k[40];
+        snprintf(k, sizeof k, ",%s,", numeric[i]);
+        char list[420];
+        snprintf(list, sizeof list, ",%s,", cut);
+        if (strstr(list, k)) {
+            fprintf(stderr, "Mission row %s cut (cut: %s)\n", numeric[i], cut);
+            return 1;
+        }
+    }
+    /* The Nav error row: the 95 % ellipse of the filter's P. */
+    double maj, mnr, ang;
+    const gnc_nav *n = &r.pilot.nav;
+    ENSURE(n->mode == GNC_NAV_DVL);
+    ENSURE(ui_nav_ellipse(n->P[0][0], n->P[0][1], n->P[1][1], UI_NAV_CONFIDENCE, &maj, &mnr, &ang));
+    ENSURE(maj > 0 && maj >= mnr);
+    snprintf(want, sizeof want, "95%% %.1f x %.1f m", maj, mnr);
+    ENSURE(value_of(text, "Nav error", v, sizeof v) && strstr(v, want) != NULL);
+    ENSURE(value_of(text, "Navigator", v, sizeof v) && strncmp(v, "dvl N ", 6) == 0);
+    /* No particle filter: no cloud. */
+    ENSURE(r.particle_count == 0 && r.particle_total == 0);
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    return 0;
+}
+
+/* The window's mission heads north: its heading reference reads 0.0 (not
+ * 360.0); the heading and rudder rules every panel uses. */
+static int test_heading_zero(void)
+{
+    ENSURE(ui_heading_deg(0) == 0);
+    char b[64];
+    snprintf(b, sizeof b, "%.1f", ui_heading_deg(2 * DYN_PI - 1e-5));
+    ENSURE(strcmp(b, "0.0") == 0);
+    snprintf(b, sizeof b, "%.1f", ui_heading_deg(-1e-12));
+    ENSURE(strcmp(b, "0.0") == 0);
+    snprintf(b, sizeof b, "%.1f", ui_heading_deg(-10 * DYN_DEG));
+    ENSURE(strcmp(b, "350.0") == 0);
+    snprintf(b, sizeof b, "%.1f", ui_heading_deg(4 * DYN_PI + 90 * DYN_DEG));
+    ENSURE(strcmp(b, "90.0") == 0);
+    ui_rudder_text(0.04 * DYN_DEG, b, sizeof b);
+    ENSURE(strcmp(b, "0.0 deg") == 0);
+    ui_rudder_text(-0.04 * DYN_DEG, b, sizeof b);
+    ENSURE(strcmp(b, "0.0 deg") == 0);
+    ui_rudder_text(-0.0, b, sizeof b);
+    ENSURE(strcmp(b, "0.0 deg") == 0);
+    ui_rudder_text(3 * DYN_DEG, b, sizeof b);
+    ENSURE(strcmp(b, "3.0 deg port") == 0);
+    ui_rudder_text(-1.5 * DYN_DEG, b, sizeof b);
+    ENSURE(strcmp(b, "1.5 deg stbd") == 0);
+    static gnc_mission m;
+    ENSURE(load_mission(&m) == 0);
+    ui_app *a = mission_app(&m, ENG_MODE_SERIAL, 0, NULL, 1);
+    ENSURE(a);
+    FRAMES_UNTIL(a, rep_of(a).step > 30);
+    const ui_mission_report r = rep_of(a);
+    char text[4096], v[400];
+    ui_mission_panel_text(a, text, sizeof text);
+    ENSURE(value_of(text, "Heading", v, sizeof v));
+    if (fabs(remainder(r.pilot.ref.psi, 2 * DYN_PI)) < 0.04 * DYN_DEG &&
+        strncmp(v, "ref 0.0 deg, now ", 17) != 0) {
+        fprintf(stderr, "heading row '%s' (ref %.17g rad)\n", v, r.pilot.ref.psi);
+        return 1;
+    }
+    ENSURE(strncmp(v, "ref 0.0 deg", 11) == 0); /* the first leg runs due north */
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    return 0;
+}
+
+/* The uncertainty ellipse is P's eigen-decomposition, at the 95 % radius
+ * of a 2-D Gaussian. */
+static int test_nav_ellipse(void)
+{
+    const double k = sqrt(-2 * log(0.05)); /* 2.4477 */
+    ENSURE(fabs(1 - exp(-k * k / 2) - 0.95) < 1e-12);
+    const double cases[][3] = {{4, 1.5, 1}, {1, -0.7, 3}, {2, 0, 2}, {9, 0, 1}, {1, 0, 9},
+                               {1e-6, 2e-7, 5e-6}, {2.5e5, -1.2e5, 1e5}};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        const double xx = cases[i][0], xy = cases[i][1], yy = cases[i][2];
+        double maj, mnr, ang;
+        ENSURE(ui_nav_ellipse(xx, xy, yy, 0.95, &maj, &mnr, &ang));
+        ENSURE(maj >= mnr && mnr >= 0 && ang >= -DYN_PI / 2 - 1e-12 && ang <= DYN_PI / 2 + 1e-12);
+        /* (cos, sin) of the angle is the eigenvector of the larger
+         * eigenvalue (maj / k)^2, its normal that of (mnr / k)^2. */
+        const double l1 = (maj / k) * (maj / k), l2 = (mnr / k) * (mnr / k);
+        const double c = cos(ang), s = sin(ang), sc = xx + yy;
+        ENSURE(fabs(xx * c + xy * s - l1 * c) <= 1e-9 * sc);
+        ENSURE(fabs(xy * c + yy * s - l1 * s) <= 1e-9 * sc);
+        ENSURE(fabs(-xx * s + xy * c + l2 * s) <= 1e-9 * sc);
+        ENSURE(fabs(-xy * s + yy * c - l2 * c) <= 1e-9 * sc);
+        /* Trace and determinant kept. */
+        ENSURE(fabs(l1 + l2 - sc) <= 1e-9 * sc);
+        ENSURE(fabs(l1 * l2 - (xx * yy - xy * xy)) <= 1e-9 * sc * sc);
+    }
+    double maj, mnr, ang;
+    ENSURE(ui_nav_ellipse(9, 0, 1, 0.95, &maj, &mnr, &ang) && ang == 0 && fabs(maj - 3 * k) < 1e-12);
+    ENSURE(ui_nav_ellipse(1, 0, 9, 0.95, &maj, &mnr, &ang) && fabs(ang - DYN_PI / 2) < 1e-12);
+    /* Not covariances: refused, never drawn. */
+    ENSURE(!ui_nav_ellipse(-1, 0, 1, 0.95, &maj, &mnr, &ang));
+    ENSURE(!ui_nav_ellipse(1, 2, 1, 0.95, &maj, &mnr, &ang));
+    ENSURE(!ui_nav_ellipse(NAN, 0, 1, 0.95, &maj, &mnr, &ang));
+    ENSURE(!ui_nav_ellipse(1, 0, INFINITY, 0.95, &maj, &mnr, &ang));
+    ENSURE(!ui_nav_ellipse(1, 0, 1, 1.0, &maj, &mnr, &ang));
+    return 0;
+}
+
+/* A TAN mission: the particles reach the window (every one of them, as
+ * offsets from their mean), their spread the size of the filter's P. */
+static const char TAN[] = "# auvsim mission 1\n"
+                          "name tan window\n"
+                          "start x=1800 y=2400 z=40 psi=45 u=1.5\n"
+                          "sensors noisy\n"
+                          "navigation tan particles=150 interval=1\n"
+                          "goto x=2100 y=2700 altitude=30\n";
+
+static int test_tan_cloud(void)
+{
+    static gnc_mission m;
+    gnc_error ge;
+    ENSURE(gnc_mission_parse(TAN, strlen(TAN), "tan.mission", &m, &ge) == 0);
+    ui_def d = ui_default_def();
+    d.world = "bay"; /* a chart to match the ranges against: the full bay (a coarser
+                        one has other depths at the canyon head) */
+    d.width = 480;
+    d.height = 600;
+    d.window = false;
+    d.threaded = false;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.time_scale = 4;
+    d.mission = &m;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    FRAMES_UNTIL(a, rep_of(a).pilot.nav.tan_fixes > 2 || ui_snapshot(a)->t > 30);
+    const ui_mission_report r = rep_of(a);
+    if (r.pilot.nav.tan_fixes <= 2)
+        fprintf(stderr, "tan: %ld fixes by step %llu, alt range %g, beams %g %g, depth %g, t %g\n",
+                r.pilot.nav.tan_fixes, (unsigned long long)r.step, r.pilot.meas.alt_range,
+                r.pilot.meas.dvl_beam[0], r.pilot.meas.dvl_beam[1], r.pilot.meas.depth,
+                r.pilot.meas.t);
+    if (!(r.particle_total == 150 && r.particle_count == 150 && r.pilot.nav.tan_fixes > 2)) {
+        fprintf(stderr, "particles %d of %d, %ld fixes, step %llu, status %s\n", r.particle_count,
+                r.particle_total, r.pilot.nav.tan_fixes, (unsigned long long)r.step, ui_status(a));
+        return 1;
+    }
+    double mx = 0, my = 0;
+    for (int i = 0; i < r.particle_count; i++) {
+        ENSURE(isfinite(r.particle_dxy[i][0]) && isfinite(r.particle_dxy[i][1]));
+        mx += r.particle_dxy[i][0] / r.particle_count;
+        my += r.particle_dxy[i][1] / r.particle_count;
+    }
+    double sxx = 0;
+    for (int i = 0; i < r.particle_count; i++)
+        sxx += (r.particle_dxy[i][0] - mx) * (r.particle_dxy[i][0] - mx) / r.particle_count;
+    const double pxx = r.pilot.nav.P[0][0];
+    ENSURE(pxx > 0 && sxx > 0);
+    /* The cloud and P agree in size (P is the cloud's at each terrain
+     * update, then grows by the process noise until the next). */
+    ENSURE(sxx < 10 * pxx && sxx > pxx / 10);
+    char text[4096], v[400];
+    ui_mission_panel_text(a, text, sizeof text);
+    ENSURE(value_of(text, "Navigator", v, sizeof v) && strncmp(v, "tan N ", 6) == 0);
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    return 0;
+}
+
 const test_case test_ui_mission_cases[] = {
     {"same_as_headless", test_same_as_headless},
     {"take_over_hand_back", test_take_over_hand_back},
     {"record_mid_mission", test_record_mid_mission},
+    {"sensors_panel", test_sensors_panel},
+    {"heading_zero", test_heading_zero},
+    {"nav_ellipse", test_nav_ellipse},
+    {"tan_cloud", test_tan_cloud},
     {NULL, NULL},
 };

@@ -585,11 +585,111 @@ static int test_tape_times_short(void)
     return 0;
 }
 
+/* Shown panels that lie over one another (pairs), with their names. */
+static int overlapping(const ui_app *a, int w, int h)
+{
+    int bad = 0;
+    for (int i = 0; i < UI_PANEL_COUNT; i++)
+        for (int j = i + 1; j < UI_PANEL_COUNT; j++) {
+            int r1[4], r2[4];
+            if (!ui_panel_rect(a, (ui_panel_id)i, r1) || !ui_panel_rect(a, (ui_panel_id)j, r2))
+                continue;
+            if (r1[0] + r1[2] <= r2[0] || r2[0] + r2[2] <= r1[0] || r1[1] + r1[3] <= r2[1] ||
+                r2[1] + r2[3] <= r1[1])
+                continue;
+            fprintf(stderr, "%dx%d: %s (%d,%d %dx%d) over %s (%d,%d %dx%d)\n", w, h,
+                    ui_panel_name((ui_panel_id)i), r1[0], r1[1], r1[2], r1[3],
+                    ui_panel_name((ui_panel_id)j), r2[0], r2[1], r2[2], r2[3]);
+            bad++;
+        }
+    return bad;
+}
+
+static ui_app *app_panels(int w, int h, unsigned panels)
+{
+    ui_def d = ui_default_def();
+    d.world = "bay";
+    d.bay_posts = 257;
+    d.width = w;
+    d.height = h;
+    d.window = false;
+    d.threaded = false;
+    d.panels = panels;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    return a;
+}
+
+static void resize(ui_app *a, int w, int h)
+{
+    ui_event e;
+    memset(&e, 0, sizeof e);
+    e.kind = UI_EV_RESIZE;
+    e.x = w;
+    e.y = h;
+    ui_handle_event(a, &e);
+}
+
+/* Issue 12 item 4: panels that fit the window are laid out with none over
+ * another: the Engine panel opened (F12) beside the default panels and
+ * the mission's at 1280 x 720 (it used to open over Performance), every
+ * panel at once at 1920 x 1080. Every panel at once does not fit 1280 x 720
+ * (their areas add up to more than the window's): each is still inside,
+ * and the status line says how many lie over others. */
+static int test_all_panels_layout(void)
+{
+    const unsigned pilot = 1u << UI_PANEL_MASTER | 1u << UI_PANEL_CONTROLS |
+                           1u << UI_PANEL_PERFORMANCE | 1u << UI_PANEL_FRAMES |
+                           1u << UI_PANEL_MISSION | 1u << UI_PANEL_SENSORS;
+    ui_app *a = app_panels(1280, 720, pilot);
+    ENSURE(a);
+    ENSURE(ui_frame(a) == 0);
+    ENSURE(overlapping(a, 1280, 720) == 0);
+    key(SDLK_F12);
+    ui_pump(a);
+    int rc[4];
+    ENSURE(ui_panel_rect(a, UI_PANEL_ENGINE, rc));
+    ENSURE(overlapping(a, 1280, 720) == 0);
+    for (int p = 0; p < UI_PANEL_COUNT; p++)
+        ENSURE(inside(a, (ui_panel_id)p, 1280, 720));
+    ui_destroy(a);
+
+    const unsigned all = (1u << UI_PANEL_COUNT) - 1;
+    a = app_panels(1920, 1080, all);
+    ENSURE(a);
+    ENSURE(ui_frame(a) == 0);
+    ENSURE(overlapping(a, 1920, 1080) == 0);
+    long area = 0;
+    for (int p = 0; p < UI_PANEL_COUNT; p++) {
+        ENSURE(ui_panel_rect(a, (ui_panel_id)p, rc));
+        area += (long)rc[2] * rc[3];
+    }
+    const int sizes[][2] = {{1280, 720}, {1024, 600}};
+    for (int k = 0; k < 2; k++) {
+        const int w = sizes[k][0], h = sizes[k][1];
+        resize(a, w, h);
+        ENSURE(area > (long)w * h); /* they cannot all fit */
+        for (int p = 0; p < UI_PANEL_COUNT; p++)
+            ENSURE(inside(a, (ui_panel_id)p, w, h));
+        char want[96];
+        snprintf(want, sizeof want, "over others: the %d x %d window has no free place", w, h);
+        ENSURE(overlapping(a, w, h) > 0 && strstr(ui_status(a), want) != NULL);
+    }
+    /* Back at 1920 x 1080: none over another again. */
+    resize(a, 1920, 1080);
+    ENSURE(overlapping(a, 1920, 1080) == 0);
+    ui_destroy(a);
+    return 0;
+}
+
 const test_case test_ui_pilot_cases[] = {
     {"tape_times_short", test_tape_times_short},
     {"playback_ends", test_playback_ends},
     {"save_to_keeps_path", test_save_to_keeps_path},
     {"resize_layout", test_resize_layout},
+    {"all_panels_layout", test_all_panels_layout},
     {"opened_panel_in_front", test_opened_panel_in_front},
     {"pool_camera", test_pool_camera},
     {"rudder_starboard", test_rudder_starboard},

@@ -10,6 +10,9 @@ add_library(auvsim_ui STATIC
   ui_layout.c
   ui_engine.c
   ui_mission.c
+  ui_sensors.c
+  ui_navdraw.c
+  ui_text.c
   ui_platform_sdl.c)
 add_library(auvsim::ui ALIAS auvsim_ui)
 target_include_directories(auvsim_ui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

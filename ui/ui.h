@@ -55,6 +55,7 @@ typedef enum ui_panel_id {
     UI_PANEL_DIS, /* the DIS exercise: the link and the other entities */
     UI_PANEL_ENGINE,   /* the threads as they run (issue 22) */
     UI_PANEL_MISSION,  /* the mission the autopilot flies (issue 11) */
+    UI_PANEL_SENSORS,  /* the mission's sensors as the pilot reads them (issue 12) */
     UI_PANEL_COUNT
 } ui_panel_id;
 
@@ -234,10 +235,45 @@ typedef struct ui_mission_report {
     bool done;             /* the pilot reached GNC_PHASE_DONE ... */
     uint64_t done_step;    /* ... at this mission step (what `mission run` stops at) */
     dyn_state done_state;  /* the state there: `mission run`'s final state */
+    /* Issue 12: each sensor's good samples (taken, not dropped) and the
+     * mission time the count last grew (-1: none yet), so that the Sensors
+     * panel can say how old a value is; and the TAN particle cloud, copied
+     * on the dynamics thread (the filter's arrays are its own): offsets
+     * from the cloud's weighted mean (drawn about the estimate
+     * pilot.nav.pos, which the mean becomes at each terrain update), every
+     * k-th particle when the filter has more than UI_MISSION_PARTICLES. */
+    long sensor_good[GNC_SENSOR_COUNT];
+    double sensor_good_t[GNC_SENSOR_COUNT];
+#define UI_MISSION_PARTICLES 1024
+    int particle_count;    /* copied (0: no particle filter) */
+    int particle_total;    /* the filter's particles */
+    float particle_dxy[UI_MISSION_PARTICLES][2];
 } ui_mission_report;
 bool ui_mission_get(const ui_app *a, ui_mission_report *out);
 /* The Mission panel's lines ("key\tvalue\n"), from the last report drawn. */
 void ui_mission_panel_text(const ui_app *a, char *buf, size_t size);
+/* The Sensors panel's lines ("key\tvalue\n"): each sensor's value as the
+ * pilot last read it (from the last report drawn), dropouts and faults. */
+void ui_sensors_panel_text(const ui_app *a, char *buf, size_t size);
+/* The keys of the rows of a text panel (mission, sensors) whose value the
+ * panel's width cuts, measured with the renderer's font, joined by ','
+ * ("" when all fit); -1 without a renderer or for another panel. */
+int ui_panel_cut_rows(const ui_app *a, ui_panel_id p, char *keys, size_t size);
+/* The navigator's uncertainty ellipse from the 2x2 horizontal position
+ * covariance [[pxx pxy] [pxy pyy]] (m^2, x north, y east) at the confidence `conf` (0..1) of a
+ * 2-D Gaussian: semi-axes major >= minor (m) and the major axis's angle
+ * from north towards east (rad, -pi/2..pi/2), from P's eigen-decomposition.
+ * Returns false when it is not a finite covariance (a negative variance,
+ * or |pxy| beyond sqrt(pxx pyy) by more than rounding). */
+#define UI_NAV_CONFIDENCE 0.95
+bool ui_nav_ellipse(double pxx, double pxy, double pyy, double conf, double *major, double *minor,
+                    double *angle);
+/* Headings as the panels show them: degrees in [0, 360) that "%.1f"
+ * never prints as 360.0. */
+double ui_heading_deg(double rad);
+/* The rudder as the panels show it: "3.0 deg port", "1.5 deg stbd", or
+ * "0.0 deg" with no side when it rounds to zero. */
+void ui_rudder_text(double rad, char *buf, size_t size);
 /* One line for stdout on exit: the mission's outcome, or "" without one;
  * *aborted set when it was aborted. */
 void ui_mission_summary(const ui_app *a, char *buf, size_t size, bool *aborted);

@@ -1049,6 +1049,7 @@ static void key(ui_app *a, int k, int mods)
     case 'c': ui_mission_set_manual(a, true); break;
     case 'a': ui_mission_set_manual(a, false); break;
     case 'm': ui_show_panel(a, UI_PANEL_MISSION, !a->panel[UI_PANEL_MISSION].visible); break;
+    case 's': ui_show_panel(a, UI_PANEL_SENSORS, !a->panel[UI_PANEL_SENSORS].visible); break;
     case UI_KEY_F1 + 10: toggle_fullscreen(a); break;
     case UI_KEY_F12: ui_show_panel(a, UI_PANEL_ENGINE, !a->panel[UI_PANEL_ENGINE].visible); break;
     default:

@@ -173,6 +173,7 @@ struct ui_app {
     double frame_age_ms, frame_ms_ema;
     char place_fleet[640], place_terrain[160], place_render[160];
     double auto_target_ms;
+    int layout_overlaps; /* shown panels the layout found no free place for */
 };
 
 /* ui_dis.c: the DIS exercise in the window. open before the sim starts (the
@@ -208,6 +209,29 @@ void ui_mission_panel_draw(ui_app *a, float x, float y, float w);
 /* The path, the waypoints and the navigator's estimate over the scene or
  * the map, in the 2-D batch (render thread, lock held). */
 void ui_mission_draw_path(ui_app *a, const ren_scene *sc);
+/* The report of the snapshot drawn (lock held, or the app's only thread),
+ * NULL without a mission. */
+const ui_mission_report *ui_mission_view(const ui_app *a);
+
+/* ui_sensors.c: the Sensors panel (issue 12), from the mission's report. */
+int ui_sensors_panel_content_h(const ui_app *a);
+void ui_sensors_panel_draw(ui_app *a, float x, float y, float w);
+
+/* ui_navdraw.c: the navigator's estimate and its uncertainty (the 95 %
+ * ellipse of its position covariance, the TAN particle cloud) over the
+ * scene or the map, in the 2-D batch (render thread, lock held). */
+void ui_nav_draw(ui_app *a, const ren_camera *c, const ui_mission_report *r);
+/* The ellipse (UI_NAV_CONFIDENCE) of the covariance navigator n states;
+ * false when it states none (truth) or it is not a covariance. */
+bool ui_nav_cov_ellipse(const gnc_nav *n, double *major, double *minor, double *angle);
+
+/* ui_text.c: "key\tvalue\n" panel lines: append one, draw them (values cut
+ * with "..." at the panel's edge), list the keys of the rows cut. */
+void ui_kv_put(char *buf, size_t size, size_t *len, const char *key, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
+float ui_kv_key_w(const ui_app *a);
+void ui_kv_draw(ui_app *a, char *text, float x, float y, float w);
+int ui_kv_cut(const ui_app *a, const char *text, float w, char *keys, size_t size);
 
 /* ui_panels.c */
 int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows);
@@ -227,6 +251,8 @@ int ui_panel_width(const ui_app *a, ui_panel_id p);
 int ui_status_h(const ui_app *a);
 void ui_layout(ui_app *a);
 void ui_layout_clamp(ui_app *a, int p);
+/* Shown panels left over another by the last ui_layout (no free place). */
+int ui_layout_overlaps(const ui_app *a);
 void ui_raise(ui_app *a, int p);
 void ui_show_panel(ui_app *a, int p, bool on);
 void ui_slider_span(const ui_app *a, int panel, float *sx, float *sw);

@@ -11,10 +11,23 @@
  * velocities + forces + DIS exercise, with coefficients over the velocities' column. A
  * panel that does not fit under the ones above it in its column starts a
  * new column further in. Hidden panels are placed too, so that showing one
- * puts it where the layout says. */
+ * puts it where the layout says.
+ *
+ * The columns meet in the middle when many panels are shown (--panels all
+ * at 1280 x 720: the left columns run into the right ones), so a second
+ * pass takes the shown panels back to front (the one opened last is in
+ * front) and moves each that would lie over one before it to the free
+ * place nearest its column's, if the window has one; a panel for which it
+ * has none goes where it covers the least of the others, and the status
+ * line says how many lie over others (ui_layout_overlaps). Every panel at
+ * once does not fit 1280 x 720: their areas add up to more than the
+ * window's. Panels the user dragged are
+ * left where they were put and are not avoided: the user chose that. */
 #include "ui_internal.h"
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 int ui_px(const ui_app *a, double v) { return (int)lround(v * (a->scale > 0 ? a->scale : 1.0)); }
@@ -29,6 +42,7 @@ int ui_panel_width(const ui_app *a, ui_panel_id p)
     case UI_PANEL_ENGINE: return ui_px(a, 440);
     case UI_PANEL_DIS: return ui_px(a, 420);
     case UI_PANEL_MISSION: return ui_px(a, 340);
+    case UI_PANEL_SENSORS: return ui_px(a, 360);
     default: return ui_px(a, 300);
     }
 }
@@ -55,7 +69,7 @@ static const column_group groups[] = {
     {false, false, 2, {UI_PANEL_MASTER, UI_PANEL_RECORDER}},
     {false, false, 4, {UI_PANEL_CONTROLS, UI_PANEL_MISSION, UI_PANEL_TERRAIN, UI_PANEL_ENGINE}},
     {true, false, 3, {UI_PANEL_PERFORMANCE, UI_PANEL_FRAMES, UI_PANEL_CONTOUR}},
-    {true, false, 3, {UI_PANEL_VELOCITIES, UI_PANEL_FORCES, UI_PANEL_DIS}},
+    {true, false, 4, {UI_PANEL_VELOCITIES, UI_PANEL_FORCES, UI_PANEL_DIS, UI_PANEL_SENSORS}},
     {true, true, 1, {UI_PANEL_COEFFICIENTS}},
 };
 
@@ -73,6 +87,103 @@ void ui_layout_clamp(ui_app *a, int p)
     if (pn->y < 0)
         pn->y = 0;
 }
+
+typedef struct rect {
+    int x, y, w, h;
+} rect;
+
+static bool rects_meet(const rect *p, const rect *q, int gap)
+{
+    return p->x < q->x + q->w + gap && q->x < p->x + p->w + gap && p->y < q->y + q->h + gap &&
+           q->y < p->y + p->h + gap;
+}
+
+static bool free_at(const rect *r, const rect *placed, int n, int gap)
+{
+    for (int i = 0; i < n; i++)
+        if (rects_meet(r, &placed[i], gap))
+            return false;
+    return true;
+}
+
+static long overlap_area(const rect *r, const rect *placed, int n)
+{
+    long sum = 0;
+    for (int i = 0; i < n; i++) {
+        const int w = (r->x + r->w < placed[i].x + placed[i].w ? r->x + r->w
+                                                              : placed[i].x + placed[i].w) -
+                      (r->x > placed[i].x ? r->x : placed[i].x);
+        const int h = (r->y + r->h < placed[i].y + placed[i].h ? r->y + r->h
+                                                              : placed[i].y + placed[i].h) -
+                      (r->y > placed[i].y ? r->y : placed[i].y);
+        if (w > 0 && h > 0)
+            sum += (long)w * h;
+    }
+    return sum;
+}
+
+/* The free place for r nearest where it is, among the corners the panels
+ * already placed and the window's edges give; false when there is none,
+ * and r is then where it covers the least of the others. */
+static bool free_place(const ui_app *a, rect *r, const rect *placed, int n, int gap)
+{
+    const int bot = bottom(a);
+    int xs[2 * UI_PANEL_COUNT + 2], ys[UI_PANEL_COUNT + 1], nx = 0, ny = 0;
+    xs[nx++] = gap;
+    xs[nx++] = a->width - gap - r->w;
+    ys[ny++] = gap;
+    for (int i = 0; i < n; i++) {
+        xs[nx++] = placed[i].x + placed[i].w + gap;
+        xs[nx++] = placed[i].x - gap - r->w;
+        ys[ny++] = placed[i].y + placed[i].h + gap;
+    }
+    long best = -1, least = -1;
+    rect got = *r, covered = *r;
+    for (int i = 0; i < nx; i++)
+        for (int j = 0; j < ny; j++) {
+            const rect c = {xs[i], ys[j], r->w, r->h};
+            if (c.x < 0 || c.x + c.w > a->width || c.y < 0 || c.y + c.h > bot)
+                continue;
+            const long d = labs((long)(c.x - r->x)) + labs((long)(c.y - r->y));
+            if (free_at(&c, placed, n, gap)) {
+                if (best < 0 || d < best) {
+                    best = d;
+                    got = c;
+                }
+            } else if (best < 0) {
+                const long o = overlap_area(&c, placed, n);
+                if (least < 0 || o < least) {
+                    least = o;
+                    covered = c;
+                }
+            }
+        }
+    *r = best >= 0 ? got : least >= 0 ? covered : *r;
+    return best >= 0;
+}
+
+static void resolve_overlaps(ui_app *a)
+{
+    const int gap = ui_px(a, 6); /* the columns' gap, kept by the panels moved */
+    rect placed[UI_PANEL_COUNT];
+    int n = 0, left = 0;
+    for (int k = 0; k < UI_PANEL_COUNT; k++) {
+        const int p = a->zorder[k];
+        ui_panel *pn = &a->panel[p];
+        if (!pn->visible || pn->moved)
+            continue;
+        rect r = {pn->x, pn->y, pn->w, height_of(a, (ui_panel_id)p)};
+        if (!free_at(&r, placed, n, 0)) {
+            left += !free_place(a, &r, placed, n, gap);
+            pn->x = r.x;
+            pn->y = r.y;
+        }
+        placed[n++] = r;
+    }
+    a->layout_overlaps = left;
+}
+
+int ui_layout_overlaps(const ui_app *a) { return a->layout_overlaps; }
 
 void ui_layout(ui_app *a)
 {
@@ -126,6 +237,14 @@ void ui_layout(ui_app *a)
     }
     for (int p = 0; p < UI_PANEL_COUNT; p++)
         ui_layout_clamp(a, p);
+    const int before = a->layout_overlaps;
+    resolve_overlaps(a);
+    if (a->layout_overlaps > 0 && a->layout_overlaps != before)
+        snprintf(a->status, sizeof a->status,
+                 "%d panel%s over others: the %d x %d window has no free place (hide some, or "
+                 "drag them)",
+                 a->layout_overlaps, a->layout_overlaps == 1 ? " lies" : "s lie", a->width,
+                 a->height);
 }
 
 void ui_raise(ui_app *a, int p)
@@ -145,6 +264,9 @@ void ui_show_panel(ui_app *a, int p, bool on)
     if (on) {
         ui_layout_clamp(a, p);
         ui_raise(a, p);
+        /* In front: it is the one that moves to a free place, if any. */
+        if (!a->panel[p].moved)
+            ui_layout(a);
     }
 }
 

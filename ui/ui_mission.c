@@ -57,6 +57,52 @@ static void mission_command(void *ctx, uint64_t n, int key, double value)
     gnc_pilot_set_manual(&L->pilot, L->base + n, value != 0);
 }
 
+/* Each sensor's good samples, and when their count last grew (the
+ * Sensors panel's age of a value). */
+static void take_sensors(ui_mission_report *L)
+{
+    const gnc_sensors *z = &L->pilot.sensors;
+    for (int i = 0; i < GNC_SENSOR_COUNT; i++) {
+        const long good = z->s[i].samples - z->s[i].dropped;
+        if (good != L->sensor_good[i] || (good > 0 && L->sensor_good_t[i] < 0)) {
+            L->sensor_good[i] = good;
+            L->sensor_good_t[i] = good > 0 ? L->pilot.meas.t : -1;
+        }
+    }
+}
+
+/* The TAN cloud out of the filter (this thread's) into the report, as
+ * offsets from its weighted mean (floats hold them to well under a
+ * millimetre). The filter moves its particles only at a terrain update,
+ * where their mean becomes the estimate; between updates the estimate
+ * dead-reckons on, so the window draws the cloud about the estimate: where
+ * the next update will have moved it before it weighs them. */
+static void take_particles(ui_mission_report *L)
+{
+    const double *x, *y, *w;
+    const int n = gnc_nav_particles(&L->pilot.nav, &x, &y, &w);
+    L->particle_total = n;
+    L->particle_count = 0;
+    if (n <= 0)
+        return;
+    double mx = 0, my = 0, sw = 0;
+    for (int i = 0; i < n; i++) {
+        mx += w[i] * x[i];
+        my += w[i] * y[i];
+        sw += w[i];
+    }
+    if (!(sw > 0))
+        return;
+    mx /= sw;
+    my /= sw;
+    const int every = (n + UI_MISSION_PARTICLES - 1) / UI_MISSION_PARTICLES;
+    for (int i = 0; i < n && L->particle_count < UI_MISSION_PARTICLES; i += every) {
+        L->particle_dxy[L->particle_count][0] = (float)(x[i] - mx);
+        L->particle_dxy[L->particle_count][1] = (float)(y[i] - my);
+        L->particle_count++;
+    }
+}
+
 static size_t mission_report(void *ctx, uint64_t n, const dyn_state *s, void *out, size_t size)
 {
     ui_mission_report *L = ctx;
@@ -70,6 +116,8 @@ static size_t mission_report(void *ctx, uint64_t n, const dyn_state *s, void *ou
         L->events_total++;
     }
     L->step = L->base + n;
+    take_sensors(L);
+    take_particles(L);
     if (!L->done && L->pilot.phase == GNC_PHASE_DONE) {
         /* `mission run` stops after the step in which the pilot finished:
          * this one. */
@@ -134,6 +182,8 @@ int ui_mission_create(ui_app *a, dyn_state *init, dyn_command *cmd, char *err, s
                     m->path, m->steps[i].line, a->world.name);
             break;
         }
+    for (int i = 0; i < GNC_SENSOR_COUNT; i++)
+        mi->live[0].sensor_good_t[i] = -1;
     mi->slot = -1;
     mi->view = mi->live[0];
     *init = m->start;
@@ -258,7 +308,10 @@ static const char *phase_name(const gnc_pilot *p)
 
 static const char *kind_name(gnc_step_kind k)
 {
-    return k == GNC_STEP_GOTO ? "goto" : k == GNC_STEP_LOITER ? "loiter" : "surface";
+    return k == GNC_STEP_GOTO     ? "goto"
+           : k == GNC_STEP_LOITER ? "loiter"
+           : k == GNC_STEP_FIX    ? "gps_fix"
+                                  : "surface";
 }
 
 void ui_mission_summary(const ui_app *a, char *buf, size_t size, bool *aborted)
@@ -284,24 +337,6 @@ void ui_mission_summary(const ui_app *a, char *buf, size_t size, bool *aborted)
                  r.events_total);
 }
 
-/* "key\tvalue\n" lines: the panel and the tests read the same text. */
-static void put(char *buf, size_t size, size_t *len, const char *key, const char *fmt, ...)
-    __attribute__((format(printf, 5, 6)));
-
-static void put(char *buf, size_t size, size_t *len, const char *key, const char *fmt, ...)
-{
-    if (*len + 2 >= size)
-        return;
-    char val[320];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(val, sizeof val, fmt, ap);
-    va_end(ap);
-    int k = snprintf(buf + *len, size - *len, "%s\t%s\n", key, val);
-    if (k > 0)
-        *len += (size_t)k < size - *len ? (size_t)k : size - *len - 1;
-}
-
 #define PANEL_EVENTS 5
 
 void ui_mission_panel_text(const ui_app *a, char *buf, size_t size)
@@ -310,7 +345,7 @@ void ui_mission_panel_text(const ui_app *a, char *buf, size_t size)
     buf[0] = '\0';
     const ui_mission *mi = a->mission;
     if (!mi) {
-        put(buf, size, &len, "Mission", "none (auvsim pilot --mission F)");
+        ui_kv_put(buf, size, &len, "Mission", "none (auvsim pilot --mission F)");
         return;
     }
     const ui_mission_report *r = &mi->view;
@@ -318,121 +353,86 @@ void ui_mission_panel_text(const ui_app *a, char *buf, size_t size)
     const gnc_mission *m = mi->m;
     const dyn_state *s = &a->snap.state;
     const double dt = a->def_dt > 0 ? a->def_dt : 0.01;
-    put(buf, size, &len, "Mission", "%s", m->name[0] ? m->name : m->path);
-    put(buf, size, &len, "Phase", "%s%s", phase_name(p),
+    ui_kv_put(buf, size, &len, "Mission", "%s", m->name[0] ? m->name : m->path);
+    ui_kv_put(buf, size, &len, "Phase", "%s%s", phase_name(p),
         mi->manual_asked != (p->manual != 0) ? " (asked: changing)" : "");
     const gnc_step *st = p->step >= 0 && p->step < m->step_count ? &m->steps[p->step] : NULL;
     if (!st)
-        put(buf, size, &len, "Leg", "not begun (t %.1f s)", (double)r->step * dt);
+        ui_kv_put(buf, size, &len, "Leg", "not begun (t %.1f s)", (double)r->step * dt);
     else if (st->kind == GNC_STEP_GOTO)
-        put(buf, size, &len, "Leg", "line %d: goto %g %g (step %d of %d)", st->line, st->x1,
-            st->y1, p->step + 1, m->step_count);
+        ui_kv_put(buf, size, &len, "Leg", "line %d: goto %g %g (%d/%d)", st->line, st->x1,
+                  st->y1, p->step + 1, m->step_count);
     else if (st->kind == GNC_STEP_LOITER)
-        put(buf, size, &len, "Leg", "line %d: loiter %.0f of %g s (step %d of %d)", st->line,
+        ui_kv_put(buf, size, &len, "Leg", "line %d: loiter %.0f of %g s (%d/%d)", st->line,
             (double)r->step * dt - p->t_step, st->seconds, p->step + 1, m->step_count);
     else
-        put(buf, size, &len, "Leg", "line %d: %s (step %d of %d)", st->line, kind_name(st->kind),
+        ui_kv_put(buf, size, &len, "Leg", "line %d: %s (%d/%d)", st->line, kind_name(st->kind),
             p->step + 1, m->step_count);
-    double hd = p->ref.psi / DYN_DEG;
-    if (hd < 0)
-        hd += 360;
-    put(buf, size, &len, "Heading", "ref %05.1f deg, now %05.1f", hd, a->snap.heading / DYN_DEG);
+    ui_kv_put(buf, size, &len, "Heading", "ref %.1f deg, now %.1f", ui_heading_deg(p->ref.psi),
+              ui_heading_deg(a->snap.heading));
     if (st && st->altitude_mode) {
         const double fl = ui_floor_depth(a, s->pos[0], s->pos[1]);
         if (isfinite(fl))
-            put(buf, size, &len, "Altitude", "%g m: now %.1f m (depth ref %.1f)", st->alt,
-                fl - s->pos[2], p->ref.z);
+            ui_kv_put(buf, size, &len, "Altitude", "ref %g m, now %.1f, z ref %.1f", st->alt,
+                      fl - s->pos[2], p->ref.z);
         else
-            put(buf, size, &len, "Altitude", "hold %g m: depth ref %.1f m", st->alt, p->ref.z);
+            ui_kv_put(buf, size, &len, "Altitude", "hold %g m: depth ref %.1f m", st->alt, p->ref.z);
     } else {
-        put(buf, size, &len, "Depth", "ref %.1f m, now %.1f m", p->ref.z, s->pos[2]);
+        ui_kv_put(buf, size, &len, "Depth", "ref %.1f m, now %.1f m", p->ref.z, s->pos[2]);
     }
-    put(buf, size, &len, "Speed", "ref %.2f m/s, now %.2f", p->ref.stop ? 0.0 : p->ref.u,
+    ui_kv_put(buf, size, &len, "Speed", "ref %.2f m/s, now %.2f", p->ref.stop ? 0.0 : p->ref.u,
         s->nu[0]);
     if (p->have_line && st && st->kind == GNC_STEP_GOTO) {
         const double xt = gnc_cross_track(p->line[0], p->line[1], p->line[2], p->line[3],
                                           s->pos[0], s->pos[1], NULL);
-        put(buf, size, &len, "Cross-track", "%+.2f m (estimate), true %+.2f m", p->xte_est, xt);
+        ui_kv_put(buf, size, &len, "Cross-track", "est %+.2f m, true %+.2f m", p->xte_est, xt);
         const double u = s->nu[0] > 0.1 ? s->nu[0] : 0;
         if (u > 0)
-            put(buf, size, &len, "To go", "%.1f m, about %.0f s", p->along_left,
+            ui_kv_put(buf, size, &len, "To go", "%.1f m, about %.0f s", p->along_left,
                 p->along_left / u);
         else
-            put(buf, size, &len, "To go", "%.1f m", p->along_left);
+            ui_kv_put(buf, size, &len, "To go", "%.1f m", p->along_left);
     } else if (st && st->kind == GNC_STEP_LOITER) {
-        put(buf, size, &len, "Cross-track", "%+.2f m off the circle (estimate)", p->xte_est);
-        put(buf, size, &len, "To go", "%.0f s of loiter", st->seconds - ((double)r->step * dt - p->t_step));
+        ui_kv_put(buf, size, &len, "Cross-track", "%+.2f m off the circle (estimate)", p->xte_est);
+        ui_kv_put(buf, size, &len, "To go", "%.0f s of loiter", st->seconds - ((double)r->step * dt - p->t_step));
     } else {
-        put(buf, size, &len, "Cross-track", "no leg");
-        put(buf, size, &len, "To go", "-");
+        ui_kv_put(buf, size, &len, "Cross-track", "no leg");
+        ui_kv_put(buf, size, &len, "To go", "-");
     }
     const double en = hypot(p->nav.pos[0] - s->pos[0], p->nav.pos[1] - s->pos[1]);
-    put(buf, size, &len, "Navigator", "%s N %.1f E %.1f",
-        p->nav.mode == GNC_NAV_TRUTH ? "truth" : "dead reckoning", p->nav.pos[0], p->nav.pos[1]);
-    put(buf, size, &len, "Nav error", "%.2f m off the truth, sigma %.2f m", en,
-        sqrt(p->nav.var_xy > 0 ? p->nav.var_xy : 0));
-    put(buf, size, &len, "Abort", "%s", p->abort_reason[0] ? p->abort_reason : "none");
-    put(buf, size, &len, "Events", "%ld (the last below)", r->events_total);
+    ui_kv_put(buf, size, &len, "Navigator", "%s N %.1f E %.1f",
+              p->nav.mode == GNC_NAV_DEAD_RECKONING ? "dead reckoning"
+                                                    : gnc_nav_mode_name(p->nav.mode),
+              p->nav.pos[0], p->nav.pos[1]);
+    /* The error against the truth, and the 95 % ellipse's semi-axes drawn
+     * around the estimate (ui_navdraw.c). */
+    double maj = 0, mnr = 0, ang = 0;
+    if (ui_nav_cov_ellipse(&p->nav, &maj, &mnr, &ang))
+        ui_kv_put(buf, size, &len, "Nav error", "%.2f m, 95%% %.1f x %.1f m", en, maj, mnr);
+    else
+        ui_kv_put(buf, size, &len, "Nav error", "%.2f m", en);
+    ui_kv_put(buf, size, &len, "Abort", "%s", p->abort_reason[0] ? p->abort_reason : "none");
+    ui_kv_put(buf, size, &len, "Events", "%ld (the last below)", r->events_total);
     const int first = r->recent_count > PANEL_EVENTS ? r->recent_count - PANEL_EVENTS : 0;
     for (int i = first; i < r->recent_count; i++) {
         const gnc_event *e = &r->recent[i];
         char t[32];
         snprintf(t, sizeof t, "%.1f", e->t);
-        put(buf, size, &len, t, "%s L%d %s", e->kind, e->leg, e->detail);
+        ui_kv_put(buf, size, &len, t, "%s L%d %s", e->kind, e->leg, e->detail);
     }
 }
 
 int ui_mission_panel_content_h(const ui_app *a)
 {
-    return (12 + PANEL_EVENTS) * a->line_h + 6;
-}
-
-/* The text's head that fits `room` pixels, with "..." when cut. */
-static void fit_head(const ren_ctx *r, char *s, float room)
-{
-    size_t n = strlen(s);
-    if (ren_text_width(r, s) <= room)
-        return;
-    while (n > 3) {
-        n--;
-        s[n] = '\0';
-        char tmp[400];
-        snprintf(tmp, sizeof tmp, "%s...", s);
-        if (ren_text_width(r, tmp) <= room) {
-            snprintf(s + n, 4, "...");
-            return;
-        }
-    }
+    /* Without a mission the panel has one line to say so. */
+    return (a->mission ? 12 + PANEL_EVENTS : 1) * a->line_h + 6;
 }
 
 void ui_mission_panel_draw(ui_app *a, float x, float y, float w)
 {
-    ren_ctx *r = a->ren;
-    const int lh = a->line_h;
-    const ren_rgba fg = {0.92f, 0.95f, 0.97f, 1}, dim = {0.60f, 0.68f, 0.74f, 1},
-                   warn = {1.0f, 0.55f, 0.35f, 1};
     static char text[4096]; /* render thread, lock held */
     ui_mission_panel_text(a, text, sizeof text);
-    const float kw = 5.6f * (float)lh;
-    int i = 0;
-    for (char *line = text; *line; i++) {
-        char *nl = strchr(line, '\n'), *tab = strchr(line, '\t');
-        if (nl)
-            *nl = '\0';
-        if (tab) {
-            *tab = '\0';
-            const bool alarm = (strcmp(line, "Abort") == 0 && strcmp(tab + 1, "none") != 0) ||
-                               (strcmp(line, "Phase") == 0 && strncmp(tab + 1, "running", 7) != 0);
-            ren_2d_text(r, x + 6, y + (float)(i * lh), line, dim);
-            char v[400];
-            snprintf(v, sizeof v, "%s", tab + 1);
-            fit_head(r, v, w - kw - 12);
-            ren_2d_text(r, x + 6 + kw, y + (float)(i * lh), v, alarm ? warn : fg);
-        }
-        if (!nl)
-            break;
-        line = nl + 1;
-    }
+    ui_kv_draw(a, text, x, y, w);
 }
 
 /* The depth a leg's end is drawn at: its depth, or its altitude above the
@@ -467,7 +467,7 @@ void ui_mission_draw_path(ui_app *a, const ren_scene *sc)
     const gnc_mission *m = mi->m;
     const gnc_pilot *p = &mi->view.pilot;
     const ren_rgba done = {0.45f, 0.60f, 0.55f, 0.8f}, ahead = {0.30f, 0.95f, 0.55f, 0.95f},
-                   now = {1.0f, 0.90f, 0.20f, 1.0f}, est = {0.30f, 0.85f, 1.0f, 1.0f};
+                   now = {1.0f, 0.90f, 0.20f, 1.0f};
     const int cur = p->step;
     for (int i = 0; i < m->step_count; i++) {
         const gnc_step *st = &m->steps[i];
@@ -508,13 +508,12 @@ void ui_mission_draw_path(ui_app *a, const ren_scene *sc)
         if (so->r[i].hit)
             ren_2d_marker_world(r, c, (ren_pos){so->r[i].point[0], so->r[i].point[1], so->r[i].point[2]},
                                 REN_MARK_DOT, i == so->nearest ? 7.0f : 4.0f, 0, echo);
-    /* The navigator's estimate against the truth: a line between them,
-     * and the one-sigma circle of its horizontal uncertainty. */
-    const ren_pos tru = {a->snap.state.pos[0], a->snap.state.pos[1], a->snap.state.pos[2]};
-    const ren_pos e = {p->nav.pos[0], p->nav.pos[1], p->nav.pos[2]};
-    const ren_pos link[2] = {e, tru};
-    ren_2d_polyline_world(r, c, link, 2, 1.5f, est);
-    ren_2d_marker_world(r, c, e, REN_MARK_CROSS, 14.0f, 0, est);
-    if (p->nav.var_xy > 0)
-        circle(r, c, e.x, e.y, e.z, sqrt(p->nav.var_xy), 1.5f, est);
+    /* The navigator's estimate against the truth, its 95 % ellipse and
+     * the TAN particles. */
+    ui_nav_draw(a, c, &mi->view);
+}
+
+const ui_mission_report *ui_mission_view(const ui_app *a)
+{
+    return a->mission ? &a->mission->view : NULL;
 }

@@ -12,11 +12,11 @@
 
 static const char *panel_names[UI_PANEL_COUNT] = {
     "master", "controls", "performance", "frames", "recorder", "velocities",
-    "contour", "terrain", "coefficients", "forces", "dis", "engine", "mission"};
+    "contour", "terrain", "coefficients", "forces", "dis", "engine", "mission", "sensors"};
 static const char *panel_titles[UI_PANEL_COUNT] = {
     "Master selection", "Controls", "Performance", "Frames", "Recorder",
     "Velocities and accelerations", "Bottom contour", "Terrain", "Coefficients",
-    "Force breakdown", "DIS exercise", "Engine threads", "Mission"};
+    "Force breakdown", "DIS exercise", "Engine threads", "Mission", "Sensors"};
 
 const char *ui_panel_name(ui_panel_id p)
 {
@@ -57,9 +57,9 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
     switch (p) {
     case UI_PANEL_MASTER:
         for (int i = 1; i < UI_PANEL_COUNT; i++) {
-            if (i == UI_PANEL_MISSION)
-                continue; /* its key is M: one row more and the master's column
-                             no longer fits a 1024 x 600 window */
+            if (i == UI_PANEL_MISSION || i == UI_PANEL_SENSORS)
+                continue; /* their keys are M and S: a row more and the master's
+                             column no longer fits a 1024 x 600 window */
             r = add(rows, &n, UI_ROW_TOGGLE, UI_ACT_SHOW_PANEL + i, panel_names[i], panel_titles[i]);
             r->on = a->panel[i].visible;
             /* F2..F10 in this order; F11 is full screen, so the engine is
@@ -100,8 +100,7 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
             else if (act == DYN_ACT_RUDDER)
                 /* A positive rudder turns the vehicle to port (heading
                  * falls): the slider has starboard on the right. */
-                snprintf(r->value, sizeof r->value, "%.1f deg %s", fabs(v) / DYN_DEG,
-                         v > 0 ? "port" : v < 0 ? "stbd" : "");
+                ui_rudder_text(v, r->value, sizeof r->value);
             else
                 snprintf(r->value, sizeof r->value, "%+.1f deg", v / DYN_DEG);
         }
@@ -226,6 +225,7 @@ static int content_h(const ui_app *a, ui_panel_id p)
     case UI_PANEL_RECORDER: return lh + 4;
     case UI_PANEL_DIS: return ui_dis_panel_content_h(a);
     case UI_PANEL_MISSION: return ui_mission_panel_content_h(a);
+    case UI_PANEL_SENSORS: return ui_sensors_panel_content_h(a);
     default: return 0;
     }
 }
@@ -341,11 +341,7 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
             LINE("Floor clearance", "%.1f m (floor %.1f m)", floor - s->state.pos[2], floor);
         else
             LINE("Floor clearance", "off the grid");
-        /* [0, 360): 359.96 rounds to "360.0", which is 0.0. */
-        double hdg = s->heading / DYN_DEG;
-        if (hdg >= 359.95 || hdg < 0)
-            hdg = 0;
-        LINE("Heading", "%.1f deg", hdg);
+        LINE("Heading", "%.1f deg", ui_heading_deg(s->heading));
         LINE("Pitch", "%+.1f deg", s->theta / DYN_DEG);
         LINE("Roll", "%+.1f deg", s->phi / DYN_DEG);
         LINE("Position", "N %.1f  E %.1f m", s->state.pos[0], s->state.pos[1]);
@@ -435,6 +431,9 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
         break;
     case UI_PANEL_MISSION:
         ui_mission_panel_draw(a, x, y, w);
+        break;
+    case UI_PANEL_SENSORS:
+        ui_sensors_panel_draw(a, x, y, w);
         break;
     case UI_PANEL_RECORDER:
         ren_2d_text(r, x + 6, y, a->recording ? "recording" : a->playing ? "playing" : "idle",
@@ -563,7 +562,8 @@ static const char *help_lines[] = {
     "  drag a title bar to move a panel, its x hides it; click rows to act",
     "  Return on a coefficient: type a value, Return sends it (Escape cancels)",
     "Missions (pilot --mission F)",
-    "  C  take over: fly by hand     A  hand back to the autopilot     M  mission panel",
+    "  C  take over: fly by hand     A  hand back to the autopilot",
+    "  M  mission panel              S  sensors panel",
     "Recorder and more",
     "  R record   P play   X stop   G grid   T trail   V vsync   F11 full screen",
     "  Gamepad: left stick rudder / stern planes, right stick bow planes, triggers rpm",
