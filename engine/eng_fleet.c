@@ -63,6 +63,9 @@ struct eng_fleet {
     eng_mode mode;
     int threads; /* caller included */
     int block, nblocks;
+    /* FLEET with workers: the next block to claim this step (reset by the
+     * caller before the start barrier, which publishes it). */
+    _Atomic int next_block;
     fleet_thread *pool;
     failure_list *fail; /* one per thread */
     eng_barrier bar;
@@ -177,22 +180,42 @@ static void control(eng_fleet *f, int i)
         f->def.control(f->def.control_ctx, i, f->steps, &f->states[i], &f->cmds[i]);
 }
 
-/* FLEET and SERIAL: whole steps of the blocks this thread owns. */
-static void step_blocks(eng_fleet *f, int thread)
+static void step_block(eng_fleet *f, int thread, int b)
 {
     const dyn_vehicle *v = &f->vehicle;
-    for (int b = thread; b < f->nblocks; b += f->threads) {
-        int lo, hi;
-        block_range(f, b, &lo, &hi);
-        for (int i = lo; i < hi; i++) {
-            if (f->frozen[i])
-                continue;
-            control(f, i);
-            dyn_error err;
-            if (dyn_step(v, &f->states[i], &f->cmds[i], &f->def.env, f->def.dt,
-                         f->def.integrator, &f->forces[i], NULL, NULL, &err) != DYN_OK)
-                record_failure(f, thread, i, err.msg);
-        }
+    int lo, hi;
+    block_range(f, b, &lo, &hi);
+    for (int i = lo; i < hi; i++) {
+        if (f->frozen[i])
+            continue;
+        control(f, i);
+        dyn_error err;
+        if (dyn_step(v, &f->states[i], &f->cmds[i], &f->def.env, f->def.dt, f->def.integrator,
+                     &f->forces[i], NULL, NULL, &err) != DYN_OK)
+            record_failure(f, thread, i, err.msg);
+    }
+}
+
+/* FLEET and SERIAL: whole steps of vehicle blocks. With workers each thread
+ * claims the next unstepped block until none is left, rather than owning
+ * every T-th: the two vCPUs of these machines do not run at one speed (one
+ * was measured 30 % slower for minutes at a time, its half of a 256-vehicle
+ * fleet arriving 11 us late at every barrier), and a static split runs at
+ * the slower one's pace. Which thread steps a vehicle cannot change its
+ * step: each vehicle's step reads and writes that vehicle alone, so the
+ * results stay bit-identical. */
+static void step_blocks(eng_fleet *f, int thread)
+{
+    if (f->threads == 1) {
+        for (int b = 0; b < f->nblocks; b++)
+            step_block(f, thread, b);
+        return;
+    }
+    for (;;) {
+        const int b = atomic_fetch_add_explicit(&f->next_block, 1, memory_order_relaxed);
+        if (b >= f->nblocks)
+            return;
+        step_block(f, thread, b);
     }
 }
 
@@ -485,13 +508,25 @@ eng_fleet *eng_fleet_create(const eng_fleet_def *def, eng_error *err)
     if (block <= 0) {
         if (f->mode == ENG_MODE_EQUATIONS)
             block = f->count < 64 ? f->count : 64;
-        else
-            block = (f->count + f->threads - 1) / f->threads;
+        else { /* eight blocks a thread, fine enough to even out unequal
+                * cores, of at least 8 vehicles, so that claiming a block
+                * (an atomic add another core contends for) stays well
+                * below stepping it (0.5 us a vehicle) */
+            block = (f->count + 8 * f->threads - 1) / (8 * f->threads);
+            if (block < 8)
+                block = 8;
+        }
     }
     f->block = block;
     f->nblocks = (f->count + block - 1) / block;
-    /* Spin (up to 20 us) only when every thread can have a core of its own. */
-    const int spin = f->threads <= topo.cores ? 20000 : 0;
+    /* Spin only when every thread can have a core of its own, and for up to
+     * 200 us: a waiter that gives up and sleeps costs a futex wake and, on
+     * these VMs, the host's wake-up of an idle vCPU (10-17 us a barrier
+     * measured). With 20 us of spin a 256-vehicle fleet (35 us a thread a
+     * step) fell into sleeping whenever one half ran late, and `bench engine`
+     * flipped between 1.9x and 1.45x from one run to the next; with 200 us it
+     * stays at 1.8-2.0x (bench/README.md, issue 15 item 3). */
+    const int spin = f->threads <= topo.cores ? 200000 : 0;
     eng_barrier_init(&f->bar, (uint32_t)f->threads, spin);
     f->event_path = f->mode == ENG_MODE_EQUATIONS && f->nblocks == 1 && f->threads > 1;
     eng_event_init(&f->kin_ready, spin);
@@ -606,8 +641,9 @@ int eng_fleet_step(eng_fleet *f)
     if (f->event_path) {
         step_one_block(f);
     } else {
+        atomic_store_explicit(&f->next_block, 0, memory_order_relaxed);
         if (f->threads > 1)
-            wait_bar(f, 0); /* release the workers */
+            wait_bar(f, 0); /* release the workers (and publish next_block) */
         step_part(f, 0);
         if (f->threads > 1)
             wait_bar(f, 0); /* all done */
