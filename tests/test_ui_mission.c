@@ -639,14 +639,17 @@ static int test_tan_cloud(void)
         mx += r.particle_dxy[i][0] / r.particle_count;
         my += r.particle_dxy[i][1] / r.particle_count;
     }
-    double sxx = 0;
-    for (int i = 0; i < r.particle_count; i++)
+    double sxx = 0, syy = 0;
+    for (int i = 0; i < r.particle_count; i++) {
         sxx += (r.particle_dxy[i][0] - mx) * (r.particle_dxy[i][0] - mx) / r.particle_count;
-    const double pxx = r.pilot.nav.P[0][0];
-    ENSURE(pxx > 0 && sxx > 0);
-    /* The cloud and P agree in size (P is the cloud's at each terrain
-     * update, then grows by the process noise until the next). */
+        syy += (r.particle_dxy[i][1] - my) * (r.particle_dxy[i][1] - my) / r.particle_count;
+    }
+    const double pxx = r.pilot.nav.P[0][0], pyy = r.pilot.nav.P[1][1];
+    ENSURE(pxx > 0 && sxx > 0 && pyy > 0 && syy > 0);
+    /* The cloud and P agree in size on both axes (P is the cloud's at each
+     * terrain update, then grows by the process noise until the next). */
     ENSURE(sxx < 10 * pxx && sxx > pxx / 10);
+    ENSURE(syy < 10 * pyy && syy > pyy / 10);
     char text[4096], v[400];
     ui_mission_panel_text(a, text, sizeof text);
     ENSURE(value_of(text, "Navigator", v, sizeof v) && strncmp(v, "tan N ", 6) == 0);
