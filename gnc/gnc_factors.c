@@ -8,6 +8,7 @@
  * is given, so a mission with faults is as deterministic as one without. */
 #include "gnc_factors.h"
 #include "gnc_kv.h"
+#include "fio.h"
 
 #include <errno.h>
 #include <math.h>
@@ -76,7 +77,9 @@ static int fail(const fx_ctx *c, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    snprintf(c->err->msg, sizeof c->err->msg, "%s:%d: %s", c->path, c->line, buf);
+    char raw[sizeof c->err->msg];
+    snprintf(raw, sizeof raw, "%s:%d: %s", c->path, c->line, buf);
+    fio_escape(c->err->msg, sizeof c->err->msg, raw); /* words quoted from the file: one line */
     return -1;
 }
 

@@ -6,6 +6,7 @@
  * here; each error is "file:line: message". */
 #include "gnc.h"
 #include "gnc_kv.h"
+#include "fio.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -26,7 +27,9 @@ static int nfail(const nctx *c, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    snprintf(c->err->msg, sizeof c->err->msg, "%s:%d: %s", c->path, c->line, buf);
+    char raw[sizeof c->err->msg];
+    snprintf(raw, sizeof raw, "%s:%d: %s", c->path, c->line, buf);
+    fio_escape(c->err->msg, sizeof c->err->msg, raw); /* words quoted from the file: one line */
     return -1;
 }
 

@@ -60,6 +60,8 @@ run_case 1 '^esri_builtin_cellsize_1e308\.asc:5: georeference: ' "$C" -- "$AUVSI
 run_case 1 '^fuzz_text_grid_depth_1e35\.grid: the post at row 0 from the south, column 1 from the west is 141000 m: beyond the 100000 m' "$C" -- "$AUVSIM" terrain info fuzz_text_grid_depth_1e35.grid
 run_case 1 '^fuzz_esri_depth_inf\.asc: the post at row 0 from the south, column 1 from the west is 5\.88889e\+37 m: beyond' "$C" -- "$AUVSIM" terrain info fuzz_esri_depth_inf.asc
 run_case 1 '^fuzz_mission_ctl\.mission:1: \\x03: the mission must begin with a start line' "$C" -- "$AUVSIM" mission check fuzz_mission_ctl.mission
+run_case 1 "^fuzz_mission_nav_ctl\\.mission:2: navigation: 'tr\\\\x08u': use dead-reckoning" "$C" -- "$AUVSIM" mission check fuzz_mission_nav_ctl.mission
+run_case 1 "^fuzz_mission_fault_ctl\\.mission:2: fault: kind='stern\\\\x08jam': unknown" "$C" -- "$AUVSIM" mission check fuzz_mission_fault_ctl.mission
 # Each case with run --world terrain:F refused the same way (it used to fly
 # as if there were no floor).
 printf 'init z=5 u=1\nend 1\n' >"$T/short.tape"
