@@ -31,16 +31,22 @@ static double cpu_now(void)
     return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
 
+/* The water both surveys fly in: the start, the current the navigator is
+ * not told of, the sensors and the speed. */
+#define SURVEY_START "start x=1000 y=1800 z=30 psi=0 u=1.5\n"
+#define SURVEY_WATER \
+    "current speed=0.15 toward=60\n" \
+    "current_tide speed=0.1 toward=150 period=44712\n" \
+    "current_jet x=2500 y=3000 heading=255 width=400 speed=0.2 period=44712 phase=90\n" \
+    "current_depth z=0 scale=1\n" \
+    "current_depth z=300 scale=0.5\n" \
+    "sensors noisy\n" \
+    "speed 1.5\n"
+
 static const char SURVEY[] =
     "name bench nav: 2 h survey over the canyon head, current unknown\n"
-    "start x=1000 y=1800 z=30 psi=0 u=1.5\n"
-    "current speed=0.15 toward=60\n"
-    "current_tide speed=0.1 toward=150 period=44712\n"
-    "current_jet x=2500 y=3000 heading=255 width=400 speed=0.2 period=44712 phase=90\n"
-    "current_depth z=0 scale=1\n"
-    "current_depth z=300 scale=0.5\n"
-    "sensors noisy\n"
-    "speed 1.5\n"
+    SURVEY_START
+    SURVEY_WATER
     "survey x=1000 y=1800 length=1800 width=1600 spacing=400 heading=0 altitude=30\n"
     "surface\n";
 
@@ -49,14 +55,8 @@ static const char SURVEY[] =
  * filter's error is bounded by the fixes, a sawtooth between them. */
 static const char SURVEY_GPS[] =
     "name bench nav: the survey with two GPS fixes\n"
-    "start x=1000 y=1800 z=30 psi=0 u=1.5\n"
-    "current speed=0.15 toward=60\n"
-    "current_tide speed=0.1 toward=150 period=44712\n"
-    "current_jet x=2500 y=3000 heading=255 width=400 speed=0.2 period=44712 phase=90\n"
-    "current_depth z=0 scale=1\n"
-    "current_depth z=300 scale=0.5\n"
-    "sensors noisy\n"
-    "speed 1.5\n"
+    SURVEY_START
+    SURVEY_WATER
     "goto x=2800 y=1800 altitude=30\n"
     "goto x=2800 y=2200 altitude=30\n"
     "goto x=1000 y=2200 altitude=30\n"
