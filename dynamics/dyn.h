@@ -812,7 +812,8 @@ typedef struct dyn_tape_event {
  * lost, the propeller lost or limited. Struck by a tape's fault line or a
  * key in the window; they hold the commands, after whatever issued them.
  * The kinds and names are the mission's fin and propeller fault kinds
- * (gnc_fault_kind's first eight, in the same order).
+ * (gnc_fault_kind's first eight, in the same order; gnc takes their names
+ * from here).
  * ---------------------------------------------------------------------- */
 
 typedef enum dyn_fault_kind {
@@ -828,6 +829,8 @@ typedef enum dyn_fault_kind {
 } dyn_fault_kind;
 const char *dyn_fault_kind_name(int kind);   /* "stern_jam", ...; "?" when none */
 int dyn_fault_kind_find(const char *name);   /* DYN_FAULT_KIND_COUNT when none */
+/* Every kind's name, joined by spaces ("rudder_jam stern_jam ..."); its length. */
+size_t dyn_fault_kind_list(char *buf, size_t size);
 enum { DYN_FAULT_TAKES_NOTHING, DYN_FAULT_TAKES_ANGLE, DYN_FAULT_TAKES_FRACTION };
 int dyn_fault_kind_takes(int kind); /* which value a kind takes (angle=, fraction=) */
 

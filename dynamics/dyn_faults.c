@@ -5,9 +5,11 @@
  * whatever issued them, so a fault struck at the same step of the same
  * commands gives the same run bit for bit.
  *
- * The names are the mission's fault kinds (gnc_fault_kind's first eight,
- * docs/interfaces.md): a mission's faults also tell its autopilot, which
- * reacts; these are the actuators alone, for tapes and manual piloting. */
+ * The names are the mission's fin and propeller fault kinds too
+ * (gnc_fault_kind's first eight, docs/interfaces.md): this table is their
+ * one source, which gnc reads (gnc may use dynamics, never the reverse).
+ * A mission's faults also tell its autopilot, which reacts; these are the
+ * actuators alone, for tapes, the library and manual piloting. */
 #include "dyn.h"
 
 #include <stdio.h>
@@ -98,6 +100,20 @@ void dyn_faults_apply(const dyn_faults *f, const dyn_vehicle *v, dyn_command *cm
         cmd->act[DYN_ACT_RPM] = rpm;
     if (cmd->act[DYN_ACT_RPM] < -rpm)
         cmd->act[DYN_ACT_RPM] = -rpm;
+}
+
+size_t dyn_fault_kind_list(char *buf, size_t size)
+{
+    size_t len = 0;
+    if (size)
+        buf[0] = '\0';
+    for (int k = 0; k < DYN_FAULT_KIND_COUNT && size; k++) {
+        const int n = snprintf(buf + len, size - len, "%s%s", k ? " " : "", kind_names[k]);
+        if (n < 0 || (size_t)n >= size - len)
+            break;
+        len += (size_t)n;
+    }
+    return len;
 }
 
 size_t dyn_faults_describe(const dyn_faults *f, char *buf, size_t size)

@@ -371,9 +371,10 @@ static int parse_fault(tape_ctx *c, int line, double t, char *p)
         }
         *slot = eq + 1;
     }
+    char kinds[200];
+    dyn_fault_kind_list(kinds, sizeof kinds);
     if (!kind) {
-        verr(c->err, c->path, line, "fault: kind= is required (rudder_jam stern_jam bow_jam "
-                                    "rudder_lost stern_lost bow_lost prop_lost prop_limit)");
+        verr(c->err, c->path, line, "fault: kind= is required (%s)", kinds);
         return -1;
     }
     dyn_tape_fault f = {t, dyn_fault_kind_find(kind), 0, line};
@@ -387,10 +388,7 @@ static int parse_fault(tape_ctx *c, int line, double t, char *p)
                  "as a mission's fault item)",
                  kind);
         else
-            verr(c->err, c->path, line,
-                 "fault: kind='%.40s': unknown (rudder_jam stern_jam bow_jam rudder_lost "
-                 "stern_lost bow_lost prop_lost prop_limit)",
-                 kind);
+            verr(c->err, c->path, line, "fault: kind='%.40s': unknown (%s)", kind, kinds);
         return -1;
     }
     const int takes = dyn_fault_kind_takes(f.kind);

@@ -19,22 +19,37 @@
 
 /* ---- names ------------------------------------------------------------- */
 
-static const char *const fault_names[GNC_FAULT_KIND_COUNT] = {
-    "rudder_jam",    "stern_jam",     "bow_jam",           "rudder_lost",
-    "stern_lost",    "bow_lost",      "prop_lost",         "prop_limit",
-    "depth_dropout", "depth_drift",   "compass_dropout",   "compass_drift",
+/* The fin and propeller kinds are dynamics' (dyn_faults.c holds their
+ * names: one table, read from here, since gnc may use dynamics and never
+ * the reverse); the sensor kinds, which only a mission's sensors have,
+ * follow them. */
+_Static_assert(GNC_FAULT_RUDDER_JAM == (int)DYN_FAULT_RUDDER_JAM &&
+                   GNC_FAULT_STERN_JAM == (int)DYN_FAULT_STERN_JAM &&
+                   GNC_FAULT_BOW_JAM == (int)DYN_FAULT_BOW_JAM &&
+                   GNC_FAULT_RUDDER_LOST == (int)DYN_FAULT_RUDDER_LOST &&
+                   GNC_FAULT_STERN_LOST == (int)DYN_FAULT_STERN_LOST &&
+                   GNC_FAULT_BOW_LOST == (int)DYN_FAULT_BOW_LOST &&
+                   GNC_FAULT_PROP_LOST == (int)DYN_FAULT_PROP_LOST &&
+                   GNC_FAULT_PROP_LIMIT == (int)DYN_FAULT_PROP_LIMIT &&
+                   GNC_FAULT_DEPTH_DROPOUT == (int)DYN_FAULT_KIND_COUNT,
+               "gnc_fault_kind starts with dyn_fault_kind, in its order");
+
+static const char *const sensor_fault_names[GNC_FAULT_KIND_COUNT - DYN_FAULT_KIND_COUNT] = {
+    "depth_dropout", "depth_drift", "compass_dropout", "compass_drift",
     "altimeter_dropout", "sonar_dropout",
 };
 
 const char *gnc_fault_kind_name(gnc_fault_kind k)
 {
-    return k >= 0 && k < GNC_FAULT_KIND_COUNT ? fault_names[k] : "?";
+    if ((int)k >= 0 && (int)k < DYN_FAULT_KIND_COUNT)
+        return dyn_fault_kind_name((int)k);
+    return k >= 0 && k < GNC_FAULT_KIND_COUNT ? sensor_fault_names[k - DYN_FAULT_KIND_COUNT] : "?";
 }
 
 gnc_fault_kind gnc_fault_kind_find(const char *name)
 {
     for (int i = 0; i < GNC_FAULT_KIND_COUNT; i++)
-        if (strcmp(name, fault_names[i]) == 0)
+        if (strcmp(name, gnc_fault_kind_name((gnc_fault_kind)i)) == 0)
             return (gnc_fault_kind)i;
     return GNC_FAULT_KIND_COUNT;
 }
@@ -307,7 +322,8 @@ static int item_fault(gnc_mission_factors *f, const fx_ctx *c, int n, char *cons
         char known[400] = "";
         for (int j = 0; j < GNC_FAULT_KIND_COUNT; j++) {
             const size_t len = strlen(known);
-            snprintf(known + len, sizeof known - len, "%s%s", j ? " " : "", fault_names[j]);
+            snprintf(known + len, sizeof known - len, "%s%s", j ? " " : "",
+                     gnc_fault_kind_name((gnc_fault_kind)j));
         }
         return fail(c, "fault: kind='%s': unknown (%s)", kv[0].str, known);
     }

@@ -27,5 +27,9 @@ double ter__m_per_deg_lon(double lat);
 /* ter_load.c: a grid from an open GDALDatasetH (GDAL builds only); the
  * caller has pushed an error handler and closes the dataset. */
 ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter_error *err);
+/* ter_load.c: GDALOpenEx read-only (a GDALDatasetH, NULL on failure), an
+ * ESRI ASCII grid as Float64 (GDAL would wrap an all-integer one's big
+ * posts as Int32). GDAL builds only. */
+void *ter__gdal_open(const char *path);
 
 #endif

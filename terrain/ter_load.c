@@ -1080,6 +1080,21 @@ out:
         ter_grid_free(g);
     return s;
 }
+
+/* AAIGrid reads an all-integer grid as Int32 and wraps a post beyond it
+ * without a word (4294967396 reads as 100): opened as Float64, every post
+ * is the number the file has, and the posts' check (check_valid_posts)
+ * refuses one beyond any elevation. Other drivers open as they are (an open
+ * option they do not know would be a warning). */
+void *ter__gdal_open(const char *path)
+{
+    const char *const float64[] = {"DATATYPE=Float64", NULL};
+    GDALDriverH drv = GDALIdentifyDriverEx(path, GDAL_OF_RASTER, NULL, NULL);
+    const char *name = drv ? GDALGetDriverShortName(drv) : NULL;
+    const int aaigrid = name && strcmp(name, "AAIGrid") == 0;
+    return GDALOpenEx(path, GDAL_OF_RASTER | GDAL_OF_READONLY, NULL, aaigrid ? float64 : NULL,
+                      NULL);
+}
 #endif
 
 ter_status ter_load_gdal(ter_grid *g, const char *path, ter_error *err)
@@ -1093,7 +1108,7 @@ ter_status ter_load_gdal(ter_grid *g, const char *path, ter_error *err)
     gdal_msgs msgs = {""};
     CPLPushErrorHandlerEx(gdal_collect, &msgs);
     CPLErrorReset();
-    GDALDatasetH ds = GDALOpen(path, GA_ReadOnly);
+    GDALDatasetH ds = ter__gdal_open(path);
     if (!ds) {
         ter_status s = ter__err(err, TER_ERR_FORMAT, "%s: cannot read: %s", path,
                                 gdal_reason(&msgs, "not a recognised raster"));

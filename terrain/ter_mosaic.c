@@ -177,7 +177,7 @@ static int open_cell(const char *dir, ter_mosaic_cell *c, src *sc)
     char path[4096];
     snprintf(path, sizeof path, "%s/%s", dir, c->file);
     CPLErrorReset();
-    sc->ds = GDALOpen(path, GA_ReadOnly);
+    sc->ds = ter__gdal_open(path); /* an ESRI ASCII cell as Float64 */
     if (!sc->ds) {
         fail_cell(c, CPLGetLastErrorMsg());
         return -1;

@@ -672,6 +672,34 @@ static int test_raw_and_ascii(void)
     return 0;
 }
 
+/* An all-integer ESRI ASCII grid with a post beyond an Int32
+ * (tests/grids/int_wrap.asc: 4294967396 in the middle). GDAL's AAIGrid
+ * driver reads such a grid as Int32 and wrapped that post to 100 m: a
+ * reef in the canyon, silently. It must be the number the file has, refused
+ * by the posts' check, through GDAL (ter_load) and the built-in reader alike;
+ * the same grid with the post at -44 m loads with every depth as written. */
+static int test_esri_ascii_integers(void)
+{
+    char path[600];
+    snprintf(path, sizeof path, "%s/tests/grids/int_wrap.asc", test_source_dir());
+    ter_grid g;
+    ter_error e;
+    ENSURE(ter_load(&g, path, &e) == TER_ERR_FORMAT);
+    printf("  %s\n", e.msg);
+    ENSURE(strstr(e.msg, "row 1 from the south, column 1 from the west is 4.29497e+09 m"));
+    ENSURE(ter_load_esri_ascii(&g, path, &e) == TER_ERR_FORMAT);
+    ENSURE(strstr(e.msg, "is 4.29497e+09 m"));
+    snprintf(path, sizeof path, "%s/int_ok.asc", test_tmp_dir());
+    ENSURE(write_file(path, "ncols 3\nnrows 3\nxllcorner 500000\nyllcorner 4000000\ncellsize "
+                            "10\n-40 -41 -42\n-43 -44 -45\n-46 -47 -48\n") == 0);
+    ENSURE(ter_load(&g, path, &e) == TER_OK);
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            ENSURE_NEAR(ter_post_depth(&g, r, c), 46 - 3 * r + c, 0); /* row 0 the south */
+    ter_grid_free(&g);
+    return 0;
+}
+
 static int test_spikes_and_land(void)
 {
     ter_grid g;
@@ -1169,6 +1197,7 @@ const test_case test_terrain_cases[] = {
     {"queries", test_queries},
     {"text_grid", test_text_grid},
     {"raw_and_ascii", test_raw_and_ascii},
+    {"esri_ascii_integers", test_esri_ascii_integers},
     {"spikes_and_land", test_spikes_and_land},
     {"void_fill_matches_diffusion", test_void_fill_matches_diffusion},
     {"shared_data", test_shared_data},

@@ -453,8 +453,9 @@ static int test_sensors_panel(void)
     snprintf(want, sizeof want, "%.1f deg, FAULT drift %+.1f deg", ui_heading_deg(me->psi),
              r.pilot.fx.sensor.heading_bias / DYN_DEG);
     ENSURE(strcmp(v, want) == 0 && r.pilot.fx.sensor.heading_bias > 1.0 * DYN_DEG);
-    snprintf(want, sizeof want, "%+.2f %+.2f %+.2f deg/s", me->nu[3] / DYN_DEG,
-             me->nu[4] / DYN_DEG, me->nu[5] / DYN_DEG);
+    char r0[32], r1[32], r2[32];
+    snprintf(want, sizeof want, "%s %s %s deg/s", ui_signed_deg(me->nu[3], 2, r0, sizeof r0),
+             ui_signed_deg(me->nu[4], 2, r1, sizeof r1), ui_signed_deg(me->nu[5], 2, r2, sizeof r2));
     ENSURE(value_of(text, "Rates p q r", v, sizeof v) && strcmp(v, want) == 0);
     /* The DVL: its lock as the measurement has it, the velocity it gives. */
     ENSURE(value_of(text, "DVL lock", v, sizeof v));

@@ -275,6 +275,10 @@ double ui_heading_deg(double rad);
 /* The rudder as the panels show it: "3.0 deg port", "1.5 deg stbd", or
  * "0.0 deg" with no side when it rounds to zero. */
 void ui_rudder_text(double rad, char *buf, size_t size);
+/* A signed angle (or rate) as the panels show it: rad in degrees with
+ * `decimals` places and its sign ("+3.2", "-0.5"), and "0.0" when it
+ * rounds to zero (never "-0.0"). Returns buf. */
+const char *ui_signed_deg(double rad, int decimals, char *buf, size_t size);
 /* One line for stdout on exit: the mission's outcome, or "" without one;
  * *aborted set when it was aborted. */
 void ui_mission_summary(const ui_app *a, char *buf, size_t size, bool *aborted);

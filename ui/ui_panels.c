@@ -106,8 +106,11 @@ int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows)
                 /* A positive rudder turns the vehicle to port (heading
                  * falls): the slider has starboard on the right. */
                 ui_rudder_text(v, r->value, sizeof r->value);
-            else
-                snprintf(r->value, sizeof r->value, "%+.1f deg", v / DYN_DEG);
+            else {
+                char deg[32];
+                snprintf(r->value, sizeof r->value, "%s deg",
+                         ui_signed_deg(v, 1, deg, sizeof deg));
+            }
         }
         add(rows, &n, UI_ROW_BUTTON, UI_ACT_CENTRE, "centre", "Centre the fins (0)");
         add(rows, &n, UI_ROW_BUTTON, UI_ACT_ALL_STOP, "allstop", "All stop (Backspace)");
@@ -347,8 +350,9 @@ static void draw_custom(ui_app *a, ui_panel_id p, float x, float y, float w)
         else
             LINE("Floor clearance", "off the grid");
         LINE("Heading", "%.1f deg", ui_heading_deg(s->heading));
-        LINE("Pitch", "%+.1f deg", s->theta / DYN_DEG);
-        LINE("Roll", "%+.1f deg", s->phi / DYN_DEG);
+        char deg[32];
+        LINE("Pitch", "%s deg", ui_signed_deg(s->theta, 1, deg, sizeof deg));
+        LINE("Roll", "%s deg", ui_signed_deg(s->phi, 1, deg, sizeof deg));
         LINE("Position", "N %.1f  E %.1f m", s->state.pos[0], s->state.pos[1]);
         LINE("Sim time", "%.2f s%s", s->t, s->paused ? " (paused)" : "");
         LINE("Real-time factor", "%.2f (scale %g)", s->real_time_factor, a->time_scale);

@@ -60,15 +60,15 @@ static void heading_row(char *buf, size_t size, size_t *len, const ui_mission_re
 {
     const gnc_pilot *p = &r->pilot;
     const double h = ui_heading_deg(p->meas.psi);
-    char st[64];
+    char st[64], drift[32];
     staleness(r, GNC_SENSOR_COMPASS, st, sizeof st);
     if (p->fx.sensor.dropout & GNC_DROP_COMPASS)
         ui_kv_put(buf, size, len, "Heading", "DROPPED: %.1f deg from the gyros", h);
     else if (st[0])
         ui_kv_put(buf, size, len, "Heading", "%s (%.1f deg held)", st, h);
     else if (p->fx.sensor.heading_bias != 0)
-        ui_kv_put(buf, size, len, "Heading", "%.1f deg, FAULT drift %+.1f deg", h,
-                  p->fx.sensor.heading_bias / DYN_DEG);
+        ui_kv_put(buf, size, len, "Heading", "%.1f deg, FAULT drift %s deg", h,
+                  ui_signed_deg(p->fx.sensor.heading_bias, 1, drift, sizeof drift));
     else
         ui_kv_put(buf, size, len, "Heading", "%.1f deg", h);
 }
@@ -152,8 +152,10 @@ static void sonar_rows(char *buf, size_t size, size_t *len, const ui_mission_rep
     if (so->nearest >= 0 && so->nearest < so->count && so->nearest < GNC_SONAR_MAX_BEAMS) {
         const gnc_sonar_return *n = &so->r[so->nearest];
         const double b = n->bearing / DYN_DEG;
-        ui_kv_put(buf, size, len, "Nearest", "%.1f m, %.0f deg %s, elev %+.0f", n->range, fabs(b),
-                  b > 0.5 ? "stbd" : b < -0.5 ? "port" : "ahead", n->elevation / DYN_DEG);
+        char elev[32];
+        ui_kv_put(buf, size, len, "Nearest", "%.1f m, %.0f deg %s, elev %s", n->range, fabs(b),
+                  b > 0.5 ? "stbd" : b < -0.5 ? "port" : "ahead",
+                  ui_signed_deg(n->elevation, 0, elev, sizeof elev));
     } else {
         ui_kv_put(buf, size, len, "Nearest", "none within %.0f m", so->cfg.range);
     }
@@ -196,10 +198,12 @@ void ui_sensors_panel_text(const ui_app *a, char *buf, size_t size)
         ui_kv_put(buf, size, &len, "Models", "noisy (seeded), t %.1f s", m->t);
     depth_row(buf, size, &len, r);
     heading_row(buf, size, &len, r);
-    ui_kv_put(buf, size, &len, "Roll, pitch", "%+.1f, %+.1f deg", m->phi / DYN_DEG,
-              m->theta / DYN_DEG);
-    ui_kv_put(buf, size, &len, "Rates p q r", "%+.2f %+.2f %+.2f deg/s", m->nu[3] / DYN_DEG,
-              m->nu[4] / DYN_DEG, m->nu[5] / DYN_DEG);
+    char a0[32], a1[32], a2[32];
+    ui_kv_put(buf, size, &len, "Roll, pitch", "%s, %s deg", ui_signed_deg(m->phi, 1, a0, sizeof a0),
+              ui_signed_deg(m->theta, 1, a1, sizeof a1));
+    ui_kv_put(buf, size, &len, "Rates p q r", "%s %s %s deg/s",
+              ui_signed_deg(m->nu[3], 2, a0, sizeof a0), ui_signed_deg(m->nu[4], 2, a1, sizeof a1),
+              ui_signed_deg(m->nu[5], 2, a2, sizeof a2));
     dvl_rows(buf, size, &len, r);
     altitude_row(buf, size, &len, r);
     gps_row(buf, size, &len, r);

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT
- * The text panels' shared parts (issue 12): the heading and rudder rules
- * every panel uses (so that 359.96 deg reads 0.0 and a centred rudder has
- * no side everywhere), and the "key\tvalue\n" lines the Mission and
+ * The text panels' shared parts (issue 12): the heading, angle and rudder
+ * rules every panel uses (so that 359.96 deg reads 0.0, a level vehicle's
+ * roll 0.0 and not -0.0, and a centred rudder has no side everywhere), and the "key\tvalue\n" lines the Mission and
  * Sensors panels are made of: built once, drawn by the render thread,
  * read by the tests, and measured against the panel's width with the
  * renderer's own font. */
@@ -17,8 +17,19 @@ double ui_heading_deg(double rad)
     double d = fmod(rad / DYN_DEG, 360.0);
     if (d < 0)
         d += 360.0;
-    /* [0, 360): 359.96 rounds to "360.0", which is 0.0. */
-    return d >= 359.95 ? 0.0 : d;
+    /* [0, 360): 359.96 rounds to "360.0", which is 0.0; + 0.0 makes a
+     * heading of -0 (north from the west) 0, not "-0.0". */
+    return d >= 359.95 ? 0.0 : d + 0.0;
+}
+
+const char *ui_signed_deg(double rad, int decimals, char *buf, size_t size)
+{
+    /* printf keeps the sign of what rounds to zero ("-0.0" for -0.01 deg):
+     * a level vehicle reads 0.0, neither +0.0 nor -0.0. */
+    snprintf(buf, size, "%+.*f", decimals, rad / DYN_DEG);
+    if ((buf[0] == '+' || buf[0] == '-') && strspn(buf + 1, "0.") == strlen(buf + 1))
+        memmove(buf, buf + 1, strlen(buf));
+    return buf;
 }
 
 void ui_rudder_text(double rad, char *buf, size_t size)
