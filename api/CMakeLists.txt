@@ -11,7 +11,7 @@ set(AUV_ABI 0) # AUV_ABI_VERSION in auvsim.h
 set_target_properties(auvsim_fileio auvsim_dynamics auvsim_terrain auvsim_world auvsim_engine
   PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(auvsim_shared SHARED auv_sim.c auv_snapshot.c auv_tape.c)
+add_library(auvsim_shared SHARED auv_sim.c auv_snapshot.c auv_tape.c auv_faults.c)
 add_library(auvsim::auvsim ALIAS auvsim_shared)
 set_target_properties(auvsim_shared PROPERTIES
   OUTPUT_NAME auvsim

@@ -24,6 +24,7 @@ struct auv_sim {
     double dt;
     dyn_integrator integ;
     uint64_t n;           /* steps taken: t = n dt, as `auvsim run` counts */
+    dyn_faults *faults;   /* per vehicle, NULL until the first fault (auv_faults.c) */
 
     /* A blow-up stops the sim: steps are refused until a snapshot loads. */
     bool blown;
@@ -59,5 +60,11 @@ auv_status auv_fleet_make(auv_sim *sim, const dyn_state *states, const dyn_comma
 void auv_pacing_reset(auv_sim *sim);
 
 double auv_now_s(void);
+
+/* auv_faults.c: the holds of the faults in force on the commands, before a
+ * step (as eng_sim applies them after the tape and the controller); true
+ * when any vehicle has a fault (a snapshot then carries them). */
+void auv_faults_apply(auv_sim *sim);
+bool auv_faults_any(const auv_sim *sim);
 
 #endif

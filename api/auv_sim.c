@@ -270,6 +270,7 @@ void auv_sim_destroy(auv_sim *sim)
         return;
     eng_fleet_destroy(sim->fleet);
     wld_close(&sim->world);
+    free(sim->faults);
     free(sim);
 }
 
@@ -487,6 +488,7 @@ static auv_status step_once(auv_sim *sim)
     if (sim->scale > 0)
         pace(sim);
     const double t = (double)sim->n * sim->dt;
+    auv_faults_apply(sim); /* after the caller's commands, as `auvsim run` after the tape's */
     const int newly = eng_fleet_step(sim->fleet);
     sim->n++;
     if (newly == 0)

@@ -16,6 +16,10 @@
  *   56  u64      hash of the vehicle's parameters and stations
  *   64  u64      hash of the world (its name, current, surface, pool)
  *   72  count x (18 f64 state: pos, quat, nu, act; 5 f64 command)
+ *   format 2 only (written when any vehicle has an actuator fault, so that
+ *   a sim without faults writes the format-1 bytes it always did):
+ *       count x (u32 kinds struck, u32 fins held, i32 faults struck,
+ *                u32 0, 5 f64 hold, f64 rpm fraction)
  *   end u64      FNV-1a of every byte before it
  *
  * What the sim is made of (vehicle, world, dt, integrator, count) is not
@@ -36,6 +40,8 @@
 #define ENDIAN_MARK 0x01020304u
 #define HEADER_BYTES 72
 #define VEHICLE_DOUBLES 23 /* 18 state + 5 command */
+#define FAULT_BYTES (16 + 6 * sizeof(double)) /* format 2: per vehicle */
+#define FORMAT_FAULTS 2
 #define MAX_FILE_BYTES ((size_t)64 << 20)
 
 _Static_assert(sizeof(dyn_state) == 18 * sizeof(double), "dyn_state layout changed: bump the "
@@ -83,7 +89,37 @@ size_t auv_sim_snapshot_size(const auv_sim *sim)
     if (!sim)
         return 0;
     return HEADER_BYTES + (size_t)sim->count * VEHICLE_DOUBLES * sizeof(double) +
-           sizeof(uint64_t);
+           (auv_faults_any(sim) ? (size_t)sim->count * FAULT_BYTES : 0) + sizeof(uint64_t);
+}
+
+/* Format 2's faults of one vehicle. */
+static unsigned char *put_faults(unsigned char *p, const dyn_faults *f)
+{
+    const uint32_t struck = f->struck, held = f->held, zero = 0;
+    const int32_t count = f->count;
+    memcpy(p, &struck, 4);
+    memcpy(p + 4, &held, 4);
+    memcpy(p + 8, &count, 4);
+    memcpy(p + 12, &zero, 4);
+    memcpy(p + 16, f->hold, 5 * sizeof(double));
+    memcpy(p + 16 + 5 * sizeof(double), &f->rpm_fraction, sizeof(double));
+    return p + FAULT_BYTES;
+}
+
+static const unsigned char *get_faults(const unsigned char *p, dyn_faults *f)
+{
+    uint32_t struck, held;
+    int32_t count;
+    dyn_faults_init(f);
+    memcpy(&struck, p, 4);
+    memcpy(&held, p + 4, 4);
+    memcpy(&count, p + 8, 4);
+    f->struck = struck;
+    f->held = held;
+    f->count = count;
+    memcpy(f->hold, p + 16, 5 * sizeof(double));
+    memcpy(&f->rpm_fraction, p + 16 + 5 * sizeof(double), sizeof(double));
+    return p + FAULT_BYTES;
 }
 
 static unsigned char *put(unsigned char *p, const void *v, size_t n)
@@ -113,7 +149,8 @@ auv_status auv_sim_snapshot_save(const auv_sim *sim, void *buf, size_t size, siz
     char magic[8] = MAGIC;
     char version[16] = {0};
     snprintf(version, sizeof version, "%s", AUVSIM_VERSION);
-    const uint32_t format = AUV_SNAPSHOT_FORMAT, endian = ENDIAN_MARK;
+    const bool faults = auv_faults_any(sim);
+    const uint32_t format = faults ? FORMAT_FAULTS : AUV_SNAPSHOT_FORMAT, endian = ENDIAN_MARK;
     const int32_t integ = (int32_t)sim->integ, count = sim->count;
     const uint64_t vh = vehicle_hash(&sim->vehicle), wh = world_hash(sim);
     p = put(p, magic, sizeof magic);
@@ -132,6 +169,8 @@ auv_status auv_sim_snapshot_save(const auv_sim *sim, void *buf, size_t size, siz
         p = put(p, &st[i], sizeof st[i]);
         p = put(p, cm[i].act, sizeof cm[i].act);
     }
+    for (int i = 0; faults && i < sim->count; i++)
+        p = put_faults(p, &sim->faults[i]);
     const uint64_t sum = fnv(buf, (size_t)(p - (unsigned char *)buf), 0);
     p = put(p, &sum, 8);
     if (written)
@@ -159,11 +198,11 @@ static auv_status check_header(const auv_sim *sim, const unsigned char *b, size_
     if (endian != ENDIAN_MARK)
         return auv_fail(sim, AUV_ERR_SNAPSHOT_VERSION,
                         "auv_sim_snapshot_load: written on a machine of the other byte order");
-    if (format != AUV_SNAPSHOT_FORMAT)
+    if (format != AUV_SNAPSHOT_FORMAT && format != FORMAT_FAULTS)
         return auv_fail(sim, AUV_ERR_SNAPSHOT_VERSION,
                         "auv_sim_snapshot_load: snapshot format %u, this library (auvsim %s) "
-                        "reads format %d",
-                        format, AUVSIM_VERSION, AUV_SNAPSHOT_FORMAT);
+                        "reads formats %d and %d (with faults)",
+                        format, AUVSIM_VERSION, AUV_SNAPSHOT_FORMAT, FORMAT_FAULTS);
     if (size < HEADER_BYTES)
         return auv_fail(sim, AUV_ERR_SNAPSHOT, "auv_sim_snapshot_load: truncated header "
                                                "(%zu bytes)", size);
@@ -201,7 +240,11 @@ auv_status auv_sim_snapshot_load(auv_sim *sim, const void *buf, size_t size)
         return auv_fail(sim, AUV_ERR_SNAPSHOT,
                         "auv_sim_snapshot_load: a snapshot of %d vehicles, this sim has %d",
                         (int)count, sim->count);
-    const size_t need = auv_sim_snapshot_size(sim);
+    uint32_t format;
+    memcpy(&format, b + 8, 4);
+    const bool faults = format == FORMAT_FAULTS;
+    const size_t need = HEADER_BYTES + (size_t)sim->count * VEHICLE_DOUBLES * sizeof(double) +
+                        (faults ? (size_t)sim->count * FAULT_BYTES : 0) + sizeof(uint64_t);
     if (size != need)
         return auv_fail(sim, AUV_ERR_SNAPSHOT,
                         "auv_sim_snapshot_load: %zu bytes, a snapshot of %d vehicles has %zu "
@@ -241,6 +284,22 @@ auv_status auv_sim_snapshot_load(auv_sim *sim, const void *buf, size_t size)
         p = get(p, &states[i], sizeof states[i]);
         p = get(p, cmds[i].act, sizeof cmds[i].act);
     }
+    /* Format 1 has no faults: a sim that had some is repaired. */
+    dyn_faults *fl = NULL;
+    if (faults || sim->faults) {
+        fl = malloc((size_t)count * sizeof *fl);
+        if (!fl) {
+            free(states);
+            free(cmds);
+            return auv_fail(sim, AUV_ERR_MEMORY, "auv_sim_snapshot_load: out of memory");
+        }
+        for (int i = 0; i < count; i++) {
+            if (faults)
+                p = get_faults(p, &fl[i]);
+            else
+                dyn_faults_init(&fl[i]);
+        }
+    }
     if (sim->blown) {
         /* The fleet keeps its blown-up vehicles frozen for good: a new one. */
         auv_error err;
@@ -248,6 +307,7 @@ auv_status auv_sim_snapshot_load(auv_sim *sim, const void *buf, size_t size)
         if (st != AUV_OK) {
             free(states);
             free(cmds);
+            free(fl);
             return auv_fail(sim, st, "auv_sim_snapshot_load: %s", err.msg);
         }
     } else {
@@ -256,6 +316,10 @@ auv_status auv_sim_snapshot_load(auv_sim *sim, const void *buf, size_t size)
     }
     free(states);
     free(cmds);
+    if (fl) {
+        free(sim->faults);
+        sim->faults = fl;
+    }
     sim->n = n;
     sim->blown = false;
     sim->blown_msg[0] = '\0';

@@ -79,3 +79,18 @@ auv_status auv_tape_event(const auv_tape *tape, int i, double *t, int *actuator,
 }
 
 double auv_tape_duration(const auv_tape *tape) { return tape ? dyn_tape_duration(&tape->tape) : 0; }
+
+int auv_tape_fault_count(const auv_tape *tape) { return tape ? tape->tape.fault_count : 0; }
+
+auv_status auv_tape_fault(const auv_tape *tape, int i, double *t, int *kind, double *value)
+{
+    if (!tape || !t || !kind || !value)
+        return AUV_ERR_NULL;
+    if (i < 0 || i >= tape->tape.fault_count)
+        return AUV_ERR_ARGUMENT;
+    const dyn_tape_fault *f = &tape->tape.faults[i];
+    *t = f->t;
+    *kind = f->kind;
+    *value = f->value;
+    return AUV_OK;
+}

@@ -269,9 +269,11 @@ AUV_API const char *auv_feature_name(int feature);
 AUV_API double auv_angle_unwrap(double prev, double psi);
 
 /* ------------------------------------------------------------------------
- * Snapshots: the whole state (time, every vehicle's state and command) for
- * exact restarts. Loading one into a sim of the same vehicle, world, dt,
- * integrator and count continues bit for bit as the saved run did.
+ * Snapshots: the whole state (time, every vehicle's state, command and
+ * actuator faults) for exact restarts. Loading one into a sim of the same
+ * vehicle, world, dt, integrator and count continues bit for bit as the
+ * saved run did. Format 1 without faults; format 2 (the same, then the
+ * faults) once any vehicle has one.
  * ---------------------------------------------------------------------- */
 
 /* Bytes a snapshot of sim takes. */
@@ -308,6 +310,61 @@ AUV_API auv_status auv_tape_event(const auv_tape *tape, int i, double *t, int *a
                                   double *value);
 /* The run length: the end line, else the last event + 10 s. */
 AUV_API double auv_tape_duration(const auv_tape *tape);
+
+/* ------------------------------------------------------------------------
+ * Actuator faults (docs/tapes.md, "Faults"): a fin jammed or lost, the
+ * propeller lost or limited. A fault is the plant's, not the caller's: once
+ * struck the library holds the actuator at every later step whatever
+ * commands are set, as `auvsim run` does for a tape's fault lines, so that
+ * the controller under test cannot command its way out of it. Replaying a
+ * tape: strike each of its faults (auv_tape_fault) before the first step
+ * starting at or after its time, after that step's events, and the states
+ * are `auvsim run`'s bit for bit.
+ * ---------------------------------------------------------------------- */
+
+/* The kinds, the names of a tape's `fault kind=` (and of a mission's fin
+ * and propeller faults). */
+enum {
+    AUV_FAULT_RUDDER_JAM,  /* the rudder held at value (rad) */
+    AUV_FAULT_STERN_JAM,   /* the stern planes held at value (rad) */
+    AUV_FAULT_BOW_JAM,     /* both bow planes held at value (rad) */
+    AUV_FAULT_RUDDER_LOST, /* no force: as a fin held at 0 */
+    AUV_FAULT_STERN_LOST,
+    AUV_FAULT_BOW_LOST,
+    AUV_FAULT_PROP_LOST,   /* the propeller stops */
+    AUV_FAULT_PROP_LIMIT,  /* at most value (0 <= value < 1) of the rpm limit */
+    AUV_FAULT_KINDS
+};
+/* "rudder_jam" .. "prop_limit"; NULL when out of range. */
+AUV_API const char *auv_fault_kind_name(int kind);
+
+/* Strike a fault on one vehicle from its next step on. value: the jam angle
+ * (rad, |value| <= pi/2; the fin's limit clips it) or the propeller's
+ * fraction (0 <= value < 1); ignored by the other kinds. A later fault on
+ * the same fin replaces the earlier one's angle; propeller limits keep the
+ * lowest. auv_sim_command reads the commands with the holds in force. */
+AUV_API auv_status auv_sim_fault(auv_sim *sim, int vehicle, int kind, double value);
+
+/* The faults in force on one vehicle. */
+typedef struct auv_faults {
+    unsigned struck;              /* bit (1 << kind) per kind struck */
+    int count;                    /* faults struck (one kind may strike twice) */
+    unsigned held;                /* bit (1 << actuator) per fin held */
+    double hold[AUV_COMMAND_LEN]; /* where each held fin is held, rad (0 otherwise) */
+    double rpm_fraction;          /* the propeller's limit, of the rpm limit (1: none) */
+} auv_faults;
+AUV_API auv_status auv_sim_faults(const auv_sim *sim, int vehicle, auv_faults *out,
+                                  size_t size);
+/* Repair: no faults on the vehicle from its next step (its commands stay as
+ * the holds left them until set again). */
+AUV_API auv_status auv_sim_clear_faults(auv_sim *sim, int vehicle);
+
+/* A tape's fault lines in file order (times never decrease): fault i
+ * strikes kind (AUV_FAULT_*) with value (rad or fraction, as auv_sim_fault)
+ * at the first step starting at or after t (within a millionth of a step). */
+AUV_API int auv_tape_fault_count(const auv_tape *tape);
+AUV_API auv_status auv_tape_fault(const auv_tape *tape, int i, double *t, int *kind,
+                                  double *value);
 
 #ifdef __cplusplus
 }

@@ -396,6 +396,104 @@ static void test_pacing_and_tape(void)
     remove(path);
 }
 
+/* Actuator faults: the tape's fault lines, the library's holds over the
+ * commands, bad use refused, snapshots carrying them (format 2) and
+ * restarting exactly; a sim without faults still writes format 1. */
+static void test_faults(void)
+{
+    char path[] = "/tmp/auvsim_api_faultsXXXXXX";
+    FILE *f = fdopen(mkstemp(path), "w");
+    fputs("init u=1.5 rpm=1000\n2 fault kind=stern_jam angle=8\n3 rudder=5\n"
+          "3 fault kind=prop_limit fraction=0.25\nend 6\n", f);
+    fclose(f);
+    auv_tape *tape = NULL;
+    auv_error err;
+    CHECK(auv_tape_load(path, &tape, &err) == AUV_OK, "a fault tape: %s", err.msg);
+    remove(path);
+    double t, v;
+    int kind;
+    CHECK(auv_tape_fault_count(tape) == 2 && auv_tape_fault_count(NULL) == 0, "two fault lines");
+    CHECK(auv_tape_fault(tape, 0, &t, &kind, &v) == AUV_OK && t == 2 &&
+              kind == AUV_FAULT_STERN_JAM && v == 8 * (3.14159265358979323846 / 180),
+          "fault 0: %g %d %g", t, kind, v);
+    CHECK(auv_tape_fault(tape, 1, &t, &kind, &v) == AUV_OK && t == 3 &&
+              kind == AUV_FAULT_PROP_LIMIT && v == 0.25,
+          "fault 1");
+    CHECK(auv_tape_fault(tape, 2, &t, &kind, &v) == AUV_ERR_ARGUMENT, "fault 2 of 2");
+    CHECK(auv_tape_fault(tape, 0, NULL, &kind, &v) == AUV_ERR_NULL, "NULL t");
+    auv_tape_free(tape);
+    CHECK(strcmp(auv_fault_kind_name(AUV_FAULT_BOW_LOST), "bow_lost") == 0 &&
+              auv_fault_kind_name(AUV_FAULT_KINDS) == NULL && auv_fault_kind_name(-1) == NULL,
+          "fault kind names");
+
+    auv_sim *sim = make("open", 2, 0.01);
+    auv_faults fs;
+    EXPECT(NULL, AUV_ERR_NULL, auv_sim_fault(NULL, 0, AUV_FAULT_PROP_LOST, 0));
+    EXPECT(sim, AUV_ERR_ARGUMENT, auv_sim_fault(sim, 2, AUV_FAULT_PROP_LOST, 0));
+    EXPECT(sim, AUV_ERR_ARGUMENT, auv_sim_fault(sim, 0, AUV_FAULT_KINDS, 0));
+    EXPECT(sim, AUV_ERR_NONFINITE, auv_sim_fault(sim, 0, AUV_FAULT_RUDDER_JAM, NAN));
+    EXPECT(sim, AUV_ERR_ARGUMENT, auv_sim_fault(sim, 0, AUV_FAULT_RUDDER_JAM, 1.6));
+    EXPECT(sim, AUV_ERR_ARGUMENT, auv_sim_fault(sim, 0, AUV_FAULT_PROP_LIMIT, 1));
+    EXPECT(sim, AUV_ERR_SIZE, auv_sim_faults(sim, 0, &fs, sizeof fs - 8));
+    EXPECT(sim, AUV_ERR_NULL, auv_sim_faults(sim, 0, NULL, sizeof fs));
+    CHECK(auv_sim_faults(sim, 1, &fs, sizeof fs) == AUV_OK && fs.struck == 0 &&
+              fs.rpm_fraction == 1,
+          "no faults yet");
+    const size_t plain = auv_sim_snapshot_size(sim);
+    double cmd[AUV_COMMAND_LEN] = {0.1, -0.2, 0.05, 0.05, 1000};
+    CHECK(auv_sim_set_commands(sim, (double[]){0.1, -0.2, 0.05, 0.05, 1000, 0.1, -0.2, 0.05,
+                                               0.05, 1000},
+                               2 * AUV_COMMAND_LEN) == AUV_OK,
+          "commands");
+    CHECK(auv_sim_fault(sim, 1, AUV_FAULT_STERN_JAM, 0.1) == AUV_OK &&
+              auv_sim_fault(sim, 1, AUV_FAULT_PROP_LIMIT, 0.25) == AUV_OK,
+          "two faults on vehicle 1: %s", auv_sim_error(sim));
+    double limits[AUV_COMMAND_LEN];
+    auv_sim_limits(sim, limits, AUV_COMMAND_LEN);
+    auv_sim_step(sim, 50);
+    CHECK(auv_sim_set_command(sim, 1, cmd, AUV_COMMAND_LEN) == AUV_OK, "a new command");
+    auv_sim_step(sim, 1);
+    double c0[AUV_COMMAND_LEN], c1[AUV_COMMAND_LEN];
+    auv_sim_command(sim, 0, c0, AUV_COMMAND_LEN);
+    auv_sim_command(sim, 1, c1, AUV_COMMAND_LEN);
+    CHECK(c0[1] == -0.2 && c0[4] == 1000, "vehicle 0 has no fault");
+    CHECK(c1[1] == 0.1 && c1[0] == 0.1 && c1[4] == 0.25 * limits[4],
+          "vehicle 1: the stern held at 0.1 rad (%g), rpm at a quarter of %g (%g)", c1[1],
+          limits[4], c1[4]);
+    CHECK(auv_sim_faults(sim, 1, &fs, sizeof fs) == AUV_OK &&
+              fs.struck == (1u << AUV_FAULT_STERN_JAM | 1u << AUV_FAULT_PROP_LIMIT) &&
+              fs.count == 2 && fs.held == 1u << 1 && fs.hold[1] == 0.1 && fs.rpm_fraction == 0.25,
+          "auv_sim_faults");
+    const size_t with = auv_sim_snapshot_size(sim);
+    CHECK(with > plain, "a snapshot with faults is bigger (%zu, %zu)", with, plain);
+    unsigned char *snap = malloc(with), *end1 = malloc(with), *end2 = malloc(with);
+    size_t w = 0;
+    CHECK(auv_sim_snapshot_save(sim, snap, with, &w) == AUV_OK && w == with, "save");
+    uint32_t format;
+    memcpy(&format, snap + 8, 4);
+    CHECK(format == 2, "format 2 with faults (%u)", format);
+    auv_sim_step(sim, 100);
+    auv_sim_snapshot_save(sim, end1, with, &w);
+    CHECK(auv_sim_clear_faults(sim, 1) == AUV_OK && auv_sim_faults(sim, 1, &fs, sizeof fs) ==
+              AUV_OK && fs.struck == 0,
+          "repaired");
+    CHECK(auv_sim_snapshot_load(sim, snap, with) == AUV_OK, "load: %s", auv_sim_error(sim));
+    CHECK(auv_sim_faults(sim, 1, &fs, sizeof fs) == AUV_OK && fs.count == 2, "faults restored");
+    auv_sim_step(sim, 100);
+    auv_sim_snapshot_save(sim, end2, with, &w);
+    CHECK(memcmp(end1, end2, with) == 0, "the restart with faults is byte-identical");
+    free(snap);
+    free(end1);
+    free(end2);
+    auv_sim_destroy(sim);
+    sim = make("open", 2, 0.01);
+    unsigned char buf[4096];
+    CHECK(auv_sim_snapshot_save(sim, buf, sizeof buf, &w) == AUV_OK && w == plain, "plain size");
+    memcpy(&format, buf + 8, 4);
+    CHECK(format == AUV_SNAPSHOT_FORMAT, "format 1 without faults");
+    auv_sim_destroy(sim);
+}
+
 int main(void)
 {
     printf("auvsim library %s (header %d.%d.%d)\n", auv_version(), AUV_VERSION_MAJOR,
@@ -406,6 +504,7 @@ int main(void)
     test_snapshots();
     test_forces_contacts();
     test_pacing_and_tape();
+    test_faults();
     printf("%d checks, %d failed\n", checks, failures);
     return failures ? 1 : 0;
 }

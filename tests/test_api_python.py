@@ -46,6 +46,7 @@ def python_csv(tape_path, dt, every, world, integrator, current):
     nsteps = round(tape.duration / dt)
     nevery = round(every / dt)
     due = tape.player(dt)
+    faults_due = tape.player(dt, faults=True)
     cmd = list(tape.init_command)
     psi = tape.init_state.psi
     out = [HEADER]
@@ -56,7 +57,11 @@ def python_csv(tape_path, dt, every, world, integrator, current):
         events = due(n)
         for _, key, value in events:
             cmd[key] = value
-        s = sim.step(cmd if events else None)
+        if events:
+            sim.set_command(cmd)
+        for _, kind, value in faults_due(n):  # after the step's events, as run strikes them
+            sim.fault(kind, value)
+        s = sim.step()
         psi = auvsim.unwrap(psi, s.psi)
         k = n + 1
         if k % nevery == 0 or k == nsteps:
@@ -108,6 +113,61 @@ b = cli_csv(tape, 0.01, 0.1, "sea", "rk4", current)
 check(a == b, "rudder_step.tape in the sea world with a current: Python's CSV equals "
       "auvsim run's")
 
+# A tape with fault lines (docs/tapes.md, "Faults"): the library holds the
+# actuators from the fault's step whatever is commanded later, as run does;
+# a fault and a command at the same time, a jam replaced, limits lowered.
+FAULT_TAPE = """# auvsim tape 1
+init u=1.5 z=10 rpm=1200
+5 stern=-10
+10 fault kind=stern_jam angle=8
+12 stern=5 rudder=10
+20 fault kind=prop_limit fraction=0.5
+20 rpm=1500
+23.455 fault kind=bow_jam angle=-3.5
+25 bow=6
+30 fault kind=rudder_lost
+31 rudder=-10
+33 fault kind=stern_jam angle=2
+35 fault kind=prop_limit fraction=0.25
+end 40
+"""
+fault_tape = os.path.join(WORK, "faults.tape")
+with open(fault_tape, "w") as f:
+    f.write(FAULT_TAPE)
+t = auvsim.Tape(fault_tape)
+check([(x, auvsim.FAULT_KINDS[k]) for x, k, _ in t.faults]
+      == [(10, "stern_jam"), (20, "prop_limit"), (23.455, "bow_jam"), (30, "rudder_lost"),
+          (33, "stern_jam"), (35, "prop_limit")], "the tape's fault lines: %r" % (t.faults,))
+for world, integ in (("open", "rk4"), ("sea", "euler")):
+    a = python_csv(fault_tape, 0.01, 0.01, world, integ, (0, 0, 0))
+    b = cli_csv(fault_tape, 0.01, 0.01, world, integ, (0, 0, 0))
+    check(a == b, "faults.tape (%s, %s): Python's CSV equals auvsim run's, every step" % (world, integ))
+sim = auvsim.Sim()
+sim.fault("stern_jam", math.radians(8))
+sim.fault("prop_limit", 0.5)
+f = sim.faults()
+check(f.struck == ("stern_jam", "prop_limit") and f.held == ("stern",) and f.count == 2
+      and f.hold[1] == math.radians(8) and f.rpm_fraction == 0.5, "Sim.faults(): %r" % (f,))
+s = sim.step((0.1, -0.2, 0, 0, 1e6), steps=10)
+check(sim.command()[1] == math.radians(8) and sim.command()[0] == 0.1
+      and sim.command()[4] == 0.5 * sim.limits[4],
+      "the stern held and the rpm limited whatever is commanded: %r" % (sim.command(),))
+snap = sim.snapshot()
+s1 = sim.step(steps=20)
+sim.clear_faults()
+check(sim.faults().struck == (), "cleared")
+sim.restore(snap)
+check(sim.faults().struck == ("stern_jam", "prop_limit"), "a snapshot restores the faults")
+check(sim.step(steps=20) == s1, "and restarts bit for bit with them")
+for bad, what in ((lambda: sim.fault("prop_limit", 1.0), "a fraction of 1"),
+                  (lambda: sim.fault(8), "kind 8"),
+                  (lambda: sim.fault("rudder_jam", 2.0), "a jam beyond pi/2")):
+    try:
+        bad()
+        check(False, "%s raised nothing" % what)
+    except auvsim.Error as e:
+        check(e.status == "AUV_ERR_ARGUMENT" and str(e), "%s -> %s: %s" % (what, e.status, e))
+sim.close()
 
 # --- snapshots ----------------------------------------------------------
 def fly(sim, steps, k0=0):

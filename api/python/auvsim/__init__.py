@@ -33,8 +33,9 @@ try:  # optional
 except ImportError:  # pragma: no cover - depends on the machine
     _np = None
 
-__all__ = ["Sim", "Tape", "State", "Forces", "Contact", "Error", "STATE_FIELDS",
-           "COMMAND_FIELDS", "version", "unwrap", "quat_from_euler", "have_numpy"]
+__all__ = ["Sim", "Tape", "State", "Forces", "Contact", "Faults", "Error", "STATE_FIELDS",
+           "COMMAND_FIELDS", "FAULT_KINDS", "version", "unwrap", "quat_from_euler",
+           "have_numpy"]
 
 COMMAND_LEN = 5
 STATE_LEN = 21
@@ -49,6 +50,10 @@ State = collections.namedtuple("State", STATE_FIELDS)
 State.__doc__ = ("One vehicle's state: position (m, NED), attitude quaternion (body to world), "
                  "body velocities (m/s, rad/s), actuator states (rad, rpm), Euler angles (rad).")
 Forces = collections.namedtuple("Forces", ("tau", "nu_dot", "parts"))
+Faults = collections.namedtuple("Faults", ("struck", "count", "held", "hold", "rpm_fraction"))
+Faults.__doc__ = ("The actuator faults in force on a vehicle: the kinds struck (names), how "
+                  "many faults, the fins held (names) and where (rad, by actuator), the "
+                  "propeller's limit (fraction of the rpm limit, 1 none).")
 Contact = collections.namedtuple("Contact", ("point", "normal", "depth", "speed", "force",
                                              "material", "feature"))
 
@@ -108,6 +113,11 @@ class _Contact(ctypes.Structure):
 class _Timing(ctypes.Structure):
     _fields_ = [("time_scale", _d), ("late_steps", ctypes.c_uint64), ("slipped_s", _d),
                 ("step_wall_s", _d)]
+
+
+class _Faults(ctypes.Structure):
+    _fields_ = [("struck", ctypes.c_uint), ("count", ctypes.c_int), ("held", ctypes.c_uint),
+                ("hold", _d * COMMAND_LEN), ("rpm_fraction", _d)]
 
 
 def _find_library():
@@ -185,6 +195,12 @@ def _load():
         "auv_tape_event_count": (ctypes.c_int, [P]),
         "auv_tape_event": (st, [P, ctypes.c_int, dp, ctypes.POINTER(ctypes.c_int), dp]),
         "auv_tape_duration": (_d, [P]),
+        "auv_fault_kind_name": (ctypes.c_char_p, [ctypes.c_int]),
+        "auv_sim_fault": (st, [P, ctypes.c_int, ctypes.c_int, _d]),
+        "auv_sim_faults": (st, [P, ctypes.c_int, ctypes.POINTER(_Faults), sz]),
+        "auv_sim_clear_faults": (st, [P, ctypes.c_int]),
+        "auv_tape_fault_count": (ctypes.c_int, [P]),
+        "auv_tape_fault": (st, [P, ctypes.c_int, dp, ctypes.POINTER(ctypes.c_int), dp]),
     }
     for name, (res, args) in sigs.items():
         fn = getattr(lib, name)
@@ -354,6 +370,25 @@ class Sim:
         self._check(_lib.auv_sim_command(self._handle(), vehicle, out, COMMAND_LEN))
         return tuple(out)
 
+    # -- actuator faults -----------------------------------------------------
+    def fault(self, kind, value=0.0, vehicle=0):
+        """Strike an actuator fault (a name of FAULT_KINDS or its index) from
+        the next step on: value the jam angle (rad) or the propeller's
+        fraction; the library holds it whatever is commanded later."""
+        k = FAULT_KINDS.index(kind) if isinstance(kind, str) else int(kind)
+        self._check(_lib.auv_sim_fault(self._handle(), vehicle, k, float(value)))
+
+    def faults(self, vehicle=0):
+        f = _Faults()
+        self._check(_lib.auv_sim_faults(self._handle(), vehicle, ctypes.byref(f),
+                                        ctypes.sizeof(f)))
+        return Faults(tuple(n for i, n in enumerate(FAULT_KINDS) if f.struck >> i & 1), f.count,
+                      tuple(n for i, n in enumerate(COMMAND_FIELDS) if f.held >> i & 1),
+                      tuple(f.hold), f.rpm_fraction)
+
+    def clear_faults(self, vehicle=0):
+        self._check(_lib.auv_sim_clear_faults(self._handle(), vehicle))
+
     def step(self, command=None, steps=1, vehicle=0):
         """Set vehicle's command (when given), take `steps` steps of dt and
         return its state, as HoloOcean's env.step(action) does."""
@@ -476,7 +511,8 @@ class Sim:
 
 class Tape:
     """A tape (docs/tapes.md) read by the library's own parser: .init_state,
-    .init_command, .events [(t, actuator index, value)], .duration."""
+    .init_command, .events [(t, actuator index, value)], .faults [(t, fault
+    kind index, value)], .duration."""
 
     def __init__(self, path):
         h = ctypes.c_void_p()
@@ -496,15 +532,21 @@ class Tape:
                 _lib.auv_tape_event(h, i, ctypes.byref(t), ctypes.byref(key), ctypes.byref(value))
                 events.append((t.value, key.value, value.value))
             self.events = events
+            faults = []
+            for i in range(_lib.auv_tape_fault_count(h)):
+                _lib.auv_tape_fault(h, i, ctypes.byref(t), ctypes.byref(key), ctypes.byref(value))
+                faults.append((t.value, key.value, value.value))
+            self.faults = faults
             self.duration = _lib.auv_tape_duration(h)
         finally:
             _lib.auv_tape_free(h)
 
-    def player(self, dt):
+    def player(self, dt, faults=False):
         """A function of the step index n that returns the events due at the
         step starting at t = n dt (within a millionth of a step), in order,
-        as `auvsim run` applies them."""
-        pending = list(self.events)
+        as `auvsim run` applies them; with faults=True the fault lines due
+        instead (strike them with Sim.fault after that step's events)."""
+        pending = list(self.faults if faults else self.events)
         pos = [0]
 
         def due(n):
@@ -515,6 +557,16 @@ class Tape:
                 pos[0] += 1
             return out
         return due
+
+
+def _fault_kinds():
+    names = []
+    while _lib.auv_fault_kind_name(len(names)):
+        names.append(_lib.auv_fault_kind_name(len(names)).decode())
+    return tuple(names)
+
+
+FAULT_KINDS = _fault_kinds()  # "rudder_jam", ..., "prop_limit" (AUV_FAULT_*)
 
 
 def axis_names():
