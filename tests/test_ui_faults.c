@@ -432,10 +432,120 @@ static int test_fault_key_mission(void)
     return 0;
 }
 
+/* The tape at path replayed by the engine (as `auvsim run` plays it) in
+ * `world`: the state at its end and the faults in force there. */
+static int replay_in(const char *path, const char *world, eng_mode mode, int workers,
+                     dyn_state *out, dyn_faults *faults)
+{
+    dyn_vehicle v;
+    ENSURE(default_vehicle(&v) == 0);
+    wld_world w;
+    char msg[512];
+    ENSURE(wld_open(&w, world, &v, NULL, msg, sizeof msg) == 0);
+    dyn_tape t;
+    dyn_error de;
+    if (dyn_tape_load(path, &t, &de) != 0) {
+        fprintf(stderr, "%s\n", de.msg);
+        return 1;
+    }
+    eng_sim_def d = eng_sim_default_def();
+    d.fleet.vehicle = &v;
+    d.fleet.count = 1;
+    d.fleet.mode = mode;
+    d.fleet.workers = workers;
+    d.fleet.env = w.env;
+    d.init = t.init;
+    d.init_cmd = t.init_cmd;
+    d.tape = &t;
+    d.time_scale = 0;
+    d.stop_at = dyn_tape_duration(&t);
+    eng_error ee;
+    eng_sim *s = eng_sim_create(&d, &ee);
+    ENSURE(s);
+    eng_sim_wait(s);
+    bool fresh;
+    const eng_snapshot *snap = eng_sim_snapshot(s, &fresh);
+    ENSURE(snap && !eng_sim_failure(s)[0]);
+    *out = snap->state;
+    *faults = snap->faults;
+    eng_sim_destroy(s);
+    dyn_tape_free(&t);
+    wld_close(&w);
+    return 0;
+}
+
+/* A mission flown in the window and recorded: F then 2 jams the stern
+ * planes where they are while the autopilot flies (it is told, and the
+ * bow planes take depth). The tape holds the autopilot's commands and the
+ * fault line; replayed without the mission it gives the flight bit for
+ * bit in every mode, with the same hold in force. */
+static int test_fault_key_mission_recorded(void)
+{
+    static gnc_mission m;
+    gnc_error ge;
+    ENSURE(gnc_mission_parse(DIVE, strlen(DIVE), "dive.mission", &m, &ge) == 0);
+    char tape[512];
+    snprintf(tape, sizeof tape, "%s/fault-key-mission.tape", test_tmp_dir());
+    ui_def d = ui_default_def();
+    d.world = "sea";
+    d.width = 640;
+    d.height = 480;
+    d.window = false;
+    d.threaded = false;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.time_scale = 20;
+    d.mission = &m;
+    d.record_path = tape;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    static ui_mission_report r;
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > 3);
+    press(a, 'f');
+    press(a, '2');
+    ENSURE(strstr(ui_status(a), "(on the tape)") && strstr(ui_status(a), "told to the autopilot"));
+    FRAMES_UNTIL(a, ui_snapshot(a)->faults.struck != 0);
+    const double held = ui_snapshot(a)->faults.hold[DYN_ACT_STERN];
+    FRAMES_UNTIL(a, (ui_mission_get(a, &r), event_with(&r, "fault", "stern_jam (struck from the window)")));
+    ENSURE(event_with(&r, "fault", "stern_jam (struck from the window)"));
+    const double t_struck = ui_snapshot(a)->t;
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > t_struck + 4); /* the autopilot flies on the bow planes */
+    press(a, ' ');
+    FRAMES_UNTIL(a, ui_snapshot(a)->paused);
+    ENSURE(ui_snapshot(a)->paused);
+    const dyn_state flown = ui_snapshot(a)->state;
+    ENSURE(ui_snapshot(a)->cmd.act[DYN_ACT_STERN] == held);
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    ENSURE(contains(tape, " fault kind=stern_jam angle="));
+    const struct {
+        eng_mode m;
+        int w;
+    } modes[] = {{ENG_MODE_SERIAL, 0}, {ENG_MODE_EQUATIONS, 6}, {ENG_MODE_FLEET, 2}};
+    for (size_t i = 0; i < sizeof modes / sizeof modes[0]; i++) {
+        dyn_state got;
+        dyn_faults f;
+        ENSURE(replay_in(tape, "sea", modes[i].m, modes[i].w, &got, &f) == 0);
+        ENSURE(f.struck == 1u << DYN_FAULT_STERN_JAM && f.hold[DYN_ACT_STERN] == held);
+        if (memcmp(&got, &flown, sizeof got) != 0) {
+            fprintf(stderr, "%s, %d workers: replay at x %.17g z %.17g, flown %.17g %.17g\n",
+                    eng_mode_name(modes[i].m), modes[i].w, got.pos[0], got.pos[2], flown.pos[0],
+                    flown.pos[2]);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 const test_case test_ui_faults_cases[] = {
     {"fault_key_mission", test_fault_key_mission},
     {"tape_fault_lines", test_tape_fault_lines},
     {"fault_key_recorded", test_fault_key_recorded},
     {"window_collision", test_window_collision},
+    {"fault_key_mission_recorded", test_fault_key_mission_recorded},
     {NULL, NULL},
 };
