@@ -144,6 +144,19 @@ static void run_dis_hook(void *user, uint64_t n, double t, const dyn_state *stat
     cli_dis_publish(o->dis, t, states, count, frozen);
 }
 
+/* A recorded flight's sensor faults (sensor_fault lines) are reported, not
+ * applied: the tape drives the actuators, and the autopilot's answer to the
+ * fault is in the commands that follow, so the replay is the flight. */
+static void note_sensor_faults(const char *tape_path, const dyn_tape *tape)
+{
+    for (int i = 0; i < tape->sensor_fault_count; i++) {
+        const dyn_tape_sensor_fault *f = &tape->sensor_faults[i];
+        fprintf(stderr, "%s:%d: note: sensor fault %s at %g s in the recorded flight (the "
+                        "autopilot's answer is in the commands that follow; nothing to apply)\n",
+                tape_path, f->line, dyn_sensor_fault_name(f->kind), f->t);
+    }
+}
+
 /* A command beyond the vehicle's limits is not an error (the actuator
  * saturates, as on the real vehicle) but the user is told once per key. */
 static long warn_clipped(const char *tape_path, const dyn_vehicle *v, const dyn_tape *tape)
@@ -476,6 +489,7 @@ int cmd_run(int argc, char **argv)
         return rc;
     }
     const long clipped = warn_clipped(o.tape_path, &in.v, &in.tape);
+    note_sensor_faults(o.tape_path, &in.tape);
     cli_out events, csv;
     if (cli_out_open(&events, o.events_path, RUN_EVENTS_HEADER) != 0) {
         run_inputs_free(&in);

@@ -831,6 +831,14 @@ const char *dyn_fault_kind_name(int kind);   /* "stern_jam", ...; "?" when none 
 int dyn_fault_kind_find(const char *name);   /* DYN_FAULT_KIND_COUNT when none */
 /* Every kind's name, joined by spaces ("rudder_jam stern_jam ..."); its length. */
 size_t dyn_fault_kind_list(char *buf, size_t size);
+/* The sensor faults' names (a mission's, gnc_fault_kind's after the
+ * actuators' eight, in its order; one table, which gnc reads): dynamics only
+ * carries them on a tape, as a record of what struck the autopilot's
+ * sensors in a recorded flight (`T sensor_fault kind=K [rate=R]`). */
+#define DYN_SENSOR_FAULT_COUNT 6
+const char *dyn_sensor_fault_name(int i); /* "depth_dropout", ...; "?" when none */
+int dyn_sensor_fault_find(const char *name); /* DYN_SENSOR_FAULT_COUNT when none */
+int dyn_sensor_fault_takes_rate(int i);      /* 1 for the drifts */
 enum { DYN_FAULT_TAKES_NOTHING, DYN_FAULT_TAKES_ANGLE, DYN_FAULT_TAKES_FRACTION };
 int dyn_fault_kind_takes(int kind); /* which value a kind takes (angle=, fraction=) */
 
@@ -860,6 +868,16 @@ typedef struct dyn_tape_fault {
     int line;
 } dyn_tape_fault;
 
+/* A tape's sensor_fault line: what struck the recorded flight's sensors.
+ * Nothing is applied (a tape drives the actuators; the autopilot's answer
+ * is in the commands that follow): the replay reports it. */
+typedef struct dyn_tape_sensor_fault {
+    double t;
+    int kind;     /* 0 .. DYN_SENSOR_FAULT_COUNT - 1 (dyn_sensor_fault_name) */
+    double value; /* the drift's rate (m/s, or rad/s for the compass), else 0 */
+    int line;
+} dyn_tape_sensor_fault;
+
 typedef struct dyn_tape {
     dyn_state init;      /* initial state (actuator states included) */
     int init_line;       /* the line of `init` (for messages) */
@@ -872,6 +890,9 @@ typedef struct dyn_tape {
     dyn_tape_fault *faults; /* the fault lines, in file order (times never decrease) */
     int fault_count;
     int fault_capacity;
+    dyn_tape_sensor_fault *sensor_faults; /* the sensor_fault lines, in file order */
+    int sensor_fault_count;
+    int sensor_fault_capacity;
 } dyn_tape;
 
 /* Parse a tape; 0, or -1 with err "path:line: message". Degrees and deg/s in
@@ -901,6 +922,9 @@ int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehic
 int dyn_tape_writer_command(dyn_tape_writer *w, double t, const dyn_command *cmd);
 /* A fault line at t (`T fault kind=K [angle=|fraction=]`). */
 int dyn_tape_writer_fault(dyn_tape_writer *w, double t, int kind, double value);
+/* A sensor_fault line at t (kind as dyn_sensor_fault_name, value the
+ * drift's rate in SI: m/s, rad/s). */
+int dyn_tape_writer_sensor_fault(dyn_tape_writer *w, double t, int kind, double value);
 int dyn_tape_writer_close(dyn_tape_writer *w, double end_t);
 
 /* Plays a tape into commands: call with the start time of each integration
@@ -910,6 +934,7 @@ typedef struct dyn_tape_player {
     const dyn_tape *tape;
     int next;
     int next_fault;
+    int next_sensor_fault;
 } dyn_tape_player;
 void dyn_tape_player_init(dyn_tape_player *p, const dyn_tape *tape);
 /* Returns the number of events applied to cmd. */
@@ -918,6 +943,10 @@ int dyn_tape_player_advance(dyn_tape_player *p, double t, double dt, dyn_command
  * returns how many. The caller applies f to the commands (dyn_faults_apply)
  * after the events and any controller. */
 int dyn_tape_player_faults(dyn_tape_player *p, double t, double dt, dyn_faults *f);
+/* The tape's sensor_fault lines stamped at or before t not yet passed: the
+ * first one's index in *first; returns how many (nothing to apply: a replay
+ * being recorded copies them). */
+int dyn_tape_player_sensor_faults(dyn_tape_player *p, double t, double dt, int *first);
 
 /* ------------------------------------------------------------------------
  * Obstacles (dyn_obstacles.c, docs/constraints.md "Obstacles"): a moored

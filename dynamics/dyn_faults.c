@@ -20,6 +20,26 @@ static const char *const kind_names[DYN_FAULT_KIND_COUNT] = {
     "stern_lost", "bow_lost",  "prop_lost", "prop_limit",
 };
 
+static const char *const sensor_names[DYN_SENSOR_FAULT_COUNT] = {
+    "depth_dropout", "depth_drift",       "compass_dropout",
+    "compass_drift", "altimeter_dropout", "sonar_dropout",
+};
+
+const char *dyn_sensor_fault_name(int i)
+{
+    return i >= 0 && i < DYN_SENSOR_FAULT_COUNT ? sensor_names[i] : "?";
+}
+
+int dyn_sensor_fault_find(const char *name)
+{
+    for (int i = 0; i < DYN_SENSOR_FAULT_COUNT; i++)
+        if (strcmp(name, sensor_names[i]) == 0)
+            return i;
+    return DYN_SENSOR_FAULT_COUNT;
+}
+
+int dyn_sensor_fault_takes_rate(int i) { return i == 1 || i == 3; }
+
 const char *dyn_fault_kind_name(int kind)
 {
     return kind >= 0 && kind < DYN_FAULT_KIND_COUNT ? kind_names[kind] : "?";

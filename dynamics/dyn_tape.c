@@ -166,6 +166,9 @@ void dyn_tape_free(dyn_tape *tape)
     free(tape->faults);
     tape->faults = NULL;
     tape->fault_count = tape->fault_capacity = 0;
+    free(tape->sensor_faults);
+    tape->sensor_faults = NULL;
+    tape->sensor_fault_count = tape->sensor_fault_capacity = 0;
 }
 
 double dyn_tape_duration(const dyn_tape *tape)
@@ -175,6 +178,8 @@ double dyn_tape_duration(const dyn_tape *tape)
     double last = tape->event_count > 0 ? tape->events[tape->event_count - 1].t : 0.0;
     if (tape->fault_count > 0 && tape->faults[tape->fault_count - 1].t > last)
         last = tape->faults[tape->fault_count - 1].t;
+    if (tape->sensor_fault_count > 0 && tape->sensor_faults[tape->sensor_fault_count - 1].t > last)
+        last = tape->sensor_faults[tape->sensor_fault_count - 1].t;
     /* At most the longest tape, so that the tape recorded from this run
      * (its `end` this duration) reads back. */
     return fmin(last + 10.0, DYN_TAPE_MAX_TIME);
@@ -432,6 +437,83 @@ static int parse_fault(tape_ctx *c, int line, double t, char *p)
     return 0;
 }
 
+/* `T sensor_fault kind=K [rate=R]` (docs/tapes.md, "Faults"): what struck
+ * the autopilot's sensors in the recorded flight; carried, never applied. */
+static int parse_sensor_fault(tape_ctx *c, int line, double t, char *p)
+{
+    const char *kind = NULL, *rate = NULL;
+    for (;;) {
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '\0')
+            break;
+        char *tok = p;
+        while (*p && *p != ' ' && *p != '\t')
+            p++;
+        if (*p)
+            *p++ = '\0';
+        char *eq = strchr(tok, '=');
+        if (!eq) {
+            verr(c->err, c->path, line, "sensor_fault: expected key=value, found '%.40s'", tok);
+            return -1;
+        }
+        *eq = '\0';
+        const char **slot = strcmp(tok, "kind") == 0 ? &kind : strcmp(tok, "rate") == 0 ? &rate
+                                                                                       : NULL;
+        if (!slot) {
+            verr(c->err, c->path, line, "sensor_fault: unknown key '%.40s' (keys: kind rate)", tok);
+            return -1;
+        }
+        if (*slot) {
+            verr(c->err, c->path, line, "sensor_fault: %s given twice", tok);
+            return -1;
+        }
+        *slot = eq + 1;
+    }
+    char kinds[200] = "";
+    for (int i = 0; i < DYN_SENSOR_FAULT_COUNT; i++) {
+        const size_t n = strlen(kinds);
+        snprintf(kinds + n, sizeof kinds - n, "%s%s", i ? " " : "", dyn_sensor_fault_name(i));
+    }
+    if (!kind) {
+        verr(c->err, c->path, line, "sensor_fault: kind= is required (%s)", kinds);
+        return -1;
+    }
+    dyn_tape_sensor_fault f = {t, dyn_sensor_fault_find(kind), 0, line};
+    if (f.kind == DYN_SENSOR_FAULT_COUNT) {
+        verr(c->err, c->path, line, "sensor_fault: kind='%.40s': unknown (%s)", kind, kinds);
+        return -1;
+    }
+    const int takes = dyn_sensor_fault_takes_rate(f.kind);
+    if ((rate != NULL) != takes) {
+        verr(c->err, c->path, line,
+             rate ? "sensor_fault: %s takes no rate=" : "sensor_fault: %s needs rate= (m/s, or "
+                                                        "deg/s for the compass)",
+             kind);
+        return -1;
+    }
+    if (rate) {
+        const int rc = parse_number(rate, &f.value);
+        if (rc != 0)
+            return number_error(c->err, c->path, line, "sensor_fault: rate", rate, rc);
+        if (strcmp(kind, "compass_drift") == 0)
+            f.value *= DEG;
+    }
+    dyn_tape *tape = c->tape;
+    if (tape->sensor_fault_count == tape->sensor_fault_capacity) {
+        const int cap = tape->sensor_fault_capacity ? tape->sensor_fault_capacity * 2 : 8;
+        dyn_tape_sensor_fault *nf = realloc(tape->sensor_faults, (size_t)cap * sizeof *nf);
+        if (!nf) {
+            verr(c->err, c->path, line, "out of memory");
+            return -1;
+        }
+        tape->sensor_faults = nf;
+        tape->sensor_fault_capacity = cap;
+    }
+    tape->sensor_faults[tape->sensor_fault_count++] = f;
+    return 0;
+}
+
 static int parse_change(tape_ctx *c, int line, const char *ttok, char *rest)
 {
     double t = 0;
@@ -453,6 +535,14 @@ static int parse_change(tape_ctx *c, int line, const char *ttok, char *rest)
         rest++;
     if (strncmp(rest, "fault", 5) == 0 && (rest[5] == '\0' || rest[5] == ' ' || rest[5] == '\t')) {
         if (parse_fault(c, line, t, rest + 5) != 0)
+            return -1;
+        c->last_t = t;
+        c->last_line = line;
+        return 0;
+    }
+    if (strncmp(rest, "sensor_fault", 12) == 0 &&
+        (rest[12] == '\0' || rest[12] == ' ' || rest[12] == '\t')) {
+        if (parse_sensor_fault(c, line, t, rest + 12) != 0)
             return -1;
         c->last_t = t;
         c->last_line = line;
@@ -667,6 +757,18 @@ void dyn_tape_player_init(dyn_tape_player *p, const dyn_tape *tape)
     p->tape = tape;
     p->next = 0;
     p->next_fault = 0;
+    p->next_sensor_fault = 0;
+}
+
+int dyn_tape_player_sensor_faults(dyn_tape_player *p, double t, double dt, int *first)
+{
+    const dyn_tape *tape = p->tape;
+    const double limit = t + 1e-6 * fabs(dt);
+    *first = p->next_sensor_fault;
+    while (p->next_sensor_fault < tape->sensor_fault_count &&
+           tape->sensor_faults[p->next_sensor_fault].t <= limit)
+        p->next_sensor_fault++;
+    return p->next_sensor_fault - *first;
 }
 
 int dyn_tape_player_faults(dyn_tape_player *p, double t, double dt, dyn_faults *f)
@@ -858,6 +960,24 @@ int dyn_tape_writer_fault(dyn_tape_writer *w, double t, int kind, double value)
         bad |= put_pair(f, "angle", value, 1);
     else if (takes == DYN_FAULT_TAKES_FRACTION)
         bad |= put_pair(f, "fraction", value, 0);
+    bad |= fputs("\n", f) < 0;
+    bad |= fflush(f) != 0;
+    w->last_t = t;
+    return bad ? -1 : 0;
+}
+
+int dyn_tape_writer_sensor_fault(dyn_tape_writer *w, double t, int kind, double value)
+{
+    FILE *f = w->out.f;
+    if (!f || !isfinite(t) || kind < 0 || kind >= DYN_SENSOR_FAULT_COUNT || !isfinite(value))
+        return -1;
+    if (t < w->last_t)
+        t = w->last_t;
+    char num[40];
+    format_time(t, num, sizeof num);
+    int bad = fprintf(f, "%s sensor_fault kind=%s", num, dyn_sensor_fault_name(kind)) < 0;
+    if (dyn_sensor_fault_takes_rate(kind))
+        bad |= put_pair(f, "rate", value, strcmp(dyn_sensor_fault_name(kind), "compass_drift") == 0);
     bad |= fputs("\n", f) < 0;
     bad |= fflush(f) != 0;
     w->last_t = t;

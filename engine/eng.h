@@ -187,6 +187,10 @@ typedef enum eng_cmd_kind {
     ENG_CMD_FAULT,      /* strike fault `key` (dyn_fault_kind) with value (the jam
                            angle, rad, or the fraction of RPM_MAX); recorded as a
                            tape fault line */
+    ENG_CMD_SENSOR_FAULT, /* a sensor fault `key` (dyn_sensor_fault_name) struck
+                             on the controller's sensors, value its drift rate:
+                             nothing applied here, recorded as a tape
+                             sensor_fault line */
 } eng_cmd_kind;
 
 typedef struct eng_cmd {

@@ -236,6 +236,16 @@ static void strike_live_fault(eng_sim *s, double t, int kind, double value)
     }
 }
 
+/* A sensor fault struck on the controller's sensors (a key in the window):
+ * the dynamics has nothing to hold, but the tape says what happened. */
+static void record_sensor_fault(eng_sim *s, double t, int kind, double value)
+{
+    if (s->recording && dyn_tape_writer_sensor_fault(&s->writer, t, kind, value) != 0) {
+        fail(s, "recorder: cannot write to %s: recording stopped", s->def.record_path);
+        s->recording = false;
+    }
+}
+
 /* The faults in force at the step starting at t: the tape's due now, then
  * their holds on whatever the tape, the keys and the controller commanded. */
 static void apply_faults(eng_sim *s, double t, dyn_command *cmds)
@@ -251,6 +261,14 @@ static void apply_faults(eng_sim *s, double t, dyn_command *cmds)
                 s->recording = false;
             }
         }
+    }
+    if (s->def.tape) {
+        /* A replay being recorded keeps the tape's sensor_fault lines too. */
+        int first = 0;
+        const int n = dyn_tape_player_sensor_faults(&s->player, t, s->def.fleet.dt, &first);
+        for (int i = first; i < first + n && s->recording; i++)
+            record_sensor_fault(s, t, s->def.tape->sensor_faults[i].kind,
+                                s->def.tape->sensor_faults[i].value);
     }
     if (!s->faults.struck)
         return;
@@ -302,6 +320,9 @@ static bool drain_commands(eng_sim *s, double t, bool *paused, pacing *pc, uint6
             break;
         case ENG_CMD_FAULT:
             strike_live_fault(s, t, c.key, c.value);
+            break;
+        case ENG_CMD_SENSOR_FAULT:
+            record_sensor_fault(s, t, c.key, c.value);
             break;
         case ENG_CMD_PAUSE:
             *paused = c.value != 0;

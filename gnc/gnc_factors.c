@@ -19,10 +19,9 @@
 
 /* ---- names ------------------------------------------------------------- */
 
-/* The fin and propeller kinds are dynamics' (dyn_faults.c holds their
- * names: one table, read from here, since gnc may use dynamics and never
- * the reverse); the sensor kinds, which only a mission's sensors have,
- * follow them. */
+/* The names are dynamics' (dyn_faults.c holds the one table: gnc may use
+ * dynamics, never the reverse): the fin and propeller kinds it applies,
+ * then the sensor kinds it carries on a tape's sensor_fault lines. */
 _Static_assert(GNC_FAULT_RUDDER_JAM == (int)DYN_FAULT_RUDDER_JAM &&
                    GNC_FAULT_STERN_JAM == (int)DYN_FAULT_STERN_JAM &&
                    GNC_FAULT_BOW_JAM == (int)DYN_FAULT_BOW_JAM &&
@@ -31,19 +30,15 @@ _Static_assert(GNC_FAULT_RUDDER_JAM == (int)DYN_FAULT_RUDDER_JAM &&
                    GNC_FAULT_BOW_LOST == (int)DYN_FAULT_BOW_LOST &&
                    GNC_FAULT_PROP_LOST == (int)DYN_FAULT_PROP_LOST &&
                    GNC_FAULT_PROP_LIMIT == (int)DYN_FAULT_PROP_LIMIT &&
-                   GNC_FAULT_DEPTH_DROPOUT == (int)DYN_FAULT_KIND_COUNT,
-               "gnc_fault_kind starts with dyn_fault_kind, in its order");
-
-static const char *const sensor_fault_names[GNC_FAULT_KIND_COUNT - DYN_FAULT_KIND_COUNT] = {
-    "depth_dropout", "depth_drift", "compass_dropout", "compass_drift",
-    "altimeter_dropout", "sonar_dropout",
-};
+                   GNC_FAULT_DEPTH_DROPOUT == (int)DYN_FAULT_KIND_COUNT &&
+                   GNC_FAULT_KIND_COUNT == DYN_FAULT_KIND_COUNT + DYN_SENSOR_FAULT_COUNT,
+               "gnc_fault_kind is dyn_fault_kind, then the sensor faults");
 
 const char *gnc_fault_kind_name(gnc_fault_kind k)
 {
     if ((int)k >= 0 && (int)k < DYN_FAULT_KIND_COUNT)
         return dyn_fault_kind_name((int)k);
-    return k >= 0 && k < GNC_FAULT_KIND_COUNT ? sensor_fault_names[k - DYN_FAULT_KIND_COUNT] : "?";
+    return dyn_sensor_fault_name((int)k - DYN_FAULT_KIND_COUNT);
 }
 
 gnc_fault_kind gnc_fault_kind_find(const char *name)

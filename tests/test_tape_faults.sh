@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Issue 12's faults on a tape through `auvsim run`: the fault lines hold the
 # actuators from their step (the CSV shows it), the same CSV bit for bit at
-# every worker count, bad fault lines are file:line errors (exit 1, no CSV
-# written).
+# every worker count, a sensor_fault line reported and not applied, bad
+# fault lines are file:line errors (exit 1, no CSV written).
 set -u
 BIN=$1
 T=$(mktemp -d)
@@ -36,6 +36,18 @@ row() { awk -F, -v t="$1" '$1 == t { printf "%.4f %.4f %.1f\n", $14 * 57.2957795
 [ "$(row 29.9)" = "10.0000 8.0000 750.0" ] || bad "t 29.9: $(row 29.9)"
 [ "$(row 40)" = "0.0000 8.0000 750.0" ] || bad "t 40: $(row 40)"
 
+# A recorded flight's sensor_fault line (a sensor key in the window): run
+# reports it with its line and applies nothing, so the CSV is the same tape's
+# without it, byte for byte.
+sed 's/^12 stern=5 rudder=10$/12 stern=5 rudder=10\n12 sensor_fault kind=compass_drift rate=0.5/' \
+  "$T/f.tape" >"$T/s.tape"
+grep -q '^12 sensor_fault kind=compass_drift rate=0.5$' "$T/s.tape" || bad "sed did not add the line"
+"$BIN" run --tape "$T/s.tape" --workers 0 --csv "$T/s.csv" >"$T/s.out" 2>&1 ||
+  bad "sensor_fault: exit $?: $(cat "$T/s.out")"
+grep -qF "s.tape:6: note: sensor fault compass_drift at 12 s in the recorded flight" "$T/s.out" ||
+  bad "sensor_fault not reported: $(cat "$T/s.out")"
+cmp -s "$T/w0.csv" "$T/s.csv" || bad "a sensor_fault line changed the CSV"
+
 # Bad fault lines: file:line, exit 1, nothing written.
 check() {
   printf 'init u=1\n2 rudder=1\n%s\n' "$1" >"$T/bad.tape"
@@ -52,4 +64,6 @@ check "5 fault kind=compass_drift" "fault: kind='compass_drift' is a sensor faul
 check "5 fault kind=prop_limit fraction=2" "fault: fraction=2: 0 to below 1"
 check "5 fault kind=prop_lost at=5" "fault: at= is a mission's"
 check "1 fault kind=prop_lost" "time 1 is before 2 on line 2"
+check "5 sensor_fault kind=prop_lost" "sensor_fault: kind='prop_lost': unknown"
+check "5 sensor_fault kind=depth_drift" "sensor_fault: depth_drift needs rate="
 exit $fail

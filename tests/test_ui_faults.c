@@ -432,6 +432,66 @@ static int test_fault_key_mission(void)
     return 0;
 }
 
+/* The sensor_fault lines: the mission's sensor names (one table, in
+ * dynamics), their rates, the writer's line read back exactly, every
+ * mistake a file:line error; nothing applied by the player. */
+static int test_tape_sensor_fault_lines(void)
+{
+    for (int k = DYN_FAULT_KIND_COUNT; k < GNC_FAULT_KIND_COUNT; k++)
+        ENSURE(strcmp(dyn_sensor_fault_name(k - DYN_FAULT_KIND_COUNT),
+                      gnc_fault_kind_name((gnc_fault_kind)k)) == 0);
+    ENSURE(strcmp(gnc_fault_kind_name(GNC_FAULT_KIND_COUNT), "?") == 0);
+    static const char ok[] = "init u=1\n2 sensor_fault kind=depth_dropout\n3 sensor_fault "
+                             "kind=compass_drift rate=0.5\n3 rudder=2\n";
+    dyn_tape t;
+    dyn_error de;
+    ENSURE(dyn_tape_parse(ok, strlen(ok), "s.tape", &t, &de) == 0);
+    ENSURE(t.sensor_fault_count == 2 && t.fault_count == 0 && t.event_count == 1);
+    ENSURE(t.sensor_faults[0].kind == 0 && t.sensor_faults[0].line == 2 && t.sensor_faults[0].t == 2);
+    ENSURE(t.sensor_faults[1].kind == 3 && t.sensor_faults[1].value == 0.5 * DYN_DEG);
+    dyn_tape_player p;
+    dyn_tape_player_init(&p, &t);
+    int first = -1;
+    ENSURE(dyn_tape_player_sensor_faults(&p, 1.99, 0.01, &first) == 0);
+    ENSURE(dyn_tape_player_sensor_faults(&p, 3.0, 0.01, &first) == 2 && first == 0);
+    dyn_tape_free(&t);
+    char path[512];
+    snprintf(path, sizeof path, "%s/sensor.tape", test_tmp_dir());
+    dyn_tape_writer w;
+    const dyn_state init = dyn_state_zero();
+    ENSURE(dyn_tape_writer_open(&w, path, "v", &init, &de) == 0);
+    ENSURE(dyn_tape_writer_sensor_fault(&w, 1.5, 4, 0) == 0);
+    ENSURE(dyn_tape_writer_sensor_fault(&w, 2.5, 3, -0.25 * DYN_DEG) == 0);
+    ENSURE(dyn_tape_writer_sensor_fault(&w, 2.5, 6, 0) == -1);
+    ENSURE(dyn_tape_writer_close(&w, 4) == 0);
+    ENSURE(contains(path, "\n1.5 sensor_fault kind=altimeter_dropout\n2.5 sensor_fault "
+                          "kind=compass_drift rate=-0.25\nend 4\n"));
+    ENSURE(dyn_tape_load(path, &t, &de) == 0);
+    ENSURE(t.sensor_fault_count == 2 && t.sensor_faults[1].value == -0.25 * DYN_DEG);
+    dyn_tape_free(&t);
+    static const struct {
+        const char *line, *msg;
+    } bad[] = {
+        {"5 sensor_fault", "s.tape:3: sensor_fault: kind= is required (depth_dropout"},
+        {"5 sensor_fault kind=stern_jam", "s.tape:3: sensor_fault: kind='stern_jam': unknown"},
+        {"5 sensor_fault kind=depth_drift", "s.tape:3: sensor_fault: depth_drift needs rate="},
+        {"5 sensor_fault kind=sonar_dropout rate=1", "s.tape:3: sensor_fault: sonar_dropout takes no rate="},
+        {"5 sensor_fault kind=depth_drift rate=nan", "s.tape:3: sensor_fault: rate: 'nan' is not a finite"},
+        {"5 sensor_fault kind=depth_dropout at=3", "s.tape:3: sensor_fault: unknown key 'at'"},
+        {"1 sensor_fault kind=depth_dropout", "s.tape:3: time 1 is before 2 on line 2"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char text[200];
+        snprintf(text, sizeof text, "init u=1\n2 rudder=1\n%s\n", bad[i].line);
+        if (dyn_tape_parse(text, strlen(text), "s.tape", &t, &de) == 0 ||
+            strncmp(de.msg, bad[i].msg, strlen(bad[i].msg)) != 0) {
+            fprintf(stderr, "'%s': got '%s', want '%s...'\n", bad[i].line, de.msg, bad[i].msg);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* The tape at path replayed by the engine (as `auvsim run` plays it) in
  * `world`: the state at its end and the faults in force there. */
 static int replay_in(const char *path, const char *world, eng_mode mode, int workers,
@@ -476,9 +536,10 @@ static int replay_in(const char *path, const char *world, eng_mode mode, int wor
 
 /* A mission flown in the window and recorded: F then 2 jams the stern
  * planes where they are while the autopilot flies (it is told, and the
- * bow planes take depth). The tape holds the autopilot's commands and the
- * fault line; replayed without the mission it gives the flight bit for
- * bit in every mode, with the same hold in force. */
+ * bow planes take depth), then F D drops the depth gauge (the emergency
+ * plan). The tape holds the autopilot's commands, the fault line and a
+ * sensor_fault line; replayed without the mission it gives the flight bit
+ * for bit in every mode, with the same hold in force. */
 static int test_fault_key_mission_recorded(void)
 {
     static gnc_mission m;
@@ -514,6 +575,15 @@ static int test_fault_key_mission_recorded(void)
     ENSURE(event_with(&r, "fault", "stern_jam (struck from the window)"));
     const double t_struck = ui_snapshot(a)->t;
     FRAMES_UNTIL(a, ui_snapshot(a)->t > t_struck + 4); /* the autopilot flies on the bow planes */
+    /* Then the depth gauge (F D): the autopilot's sensors, a sensor_fault
+     * line on the tape; the emergency plan's commands are on it too. */
+    press(a, 'f');
+    press(a, 'd');
+    ENSURE(strstr(ui_status(a), "on the tape as a sensor_fault line") != NULL);
+    FRAMES_UNTIL(a, (ui_mission_get(a, &r), event_with(&r, "replan", "emergency plan")));
+    ENSURE(event_with(&r, "fault", "depth_dropout (struck from the window)"));
+    const double t_sensor = ui_snapshot(a)->t;
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > t_sensor + 2);
     press(a, ' ');
     FRAMES_UNTIL(a, ui_snapshot(a)->paused);
     ENSURE(ui_snapshot(a)->paused);
@@ -522,6 +592,13 @@ static int test_fault_key_mission_recorded(void)
     ui_destroy(a);
     gnc_mission_free(&m);
     ENSURE(contains(tape, " fault kind=stern_jam angle="));
+    ENSURE(contains(tape, " sensor_fault kind=depth_dropout\n"));
+    dyn_tape tp;
+    dyn_error de;
+    ENSURE(dyn_tape_load(tape, &tp, &de) == 0);
+    ENSURE(tp.sensor_fault_count == 1 && tp.sensor_faults[0].kind == 0);
+    ENSURE(tp.sensor_faults[0].t > t_struck && tp.sensor_faults[0].t <= t_sensor);
+    dyn_tape_free(&tp);
     const struct {
         eng_mode m;
         int w;
@@ -547,5 +624,6 @@ const test_case test_ui_faults_cases[] = {
     {"fault_key_recorded", test_fault_key_recorded},
     {"window_collision", test_window_collision},
     {"fault_key_mission_recorded", test_fault_key_mission_recorded},
+    {"tape_sensor_fault_lines", test_tape_sensor_fault_lines},
     {NULL, NULL},
 };

@@ -35,7 +35,8 @@ static double jam_angle(const ui_app *a, int kind)
 }
 
 /* With a mission: the sensor faults, by letter (the autopilot's sensors;
- * the tape carries what the autopilot then commanded, not the fault). */
+ * the tape carries what the autopilot then commanded, and a sensor_fault
+ * line saying what struck). */
 static const struct {
     int key, kind;
     const char *label;
@@ -59,8 +60,13 @@ static void strike_sensor(ui_app *a, int kind)
         snprintf(a->status, sizeof a->status, "command queue full: fault %s not struck", name);
         return;
     }
+    /* The tape's record of it: a sensor_fault line, which a replay reports
+     * (the autopilot's answer is in the commands that follow). */
+    const eng_cmd c = {ENG_CMD_SENSOR_FAULT, kind - DYN_FAULT_KIND_COUNT, 0, -1.0};
+    const bool noted = a->recording && a->sim && eng_sim_command(a->sim, &c);
     snprintf(a->status, sizeof a->status, "fault %s: told to the autopilot%s", name,
-             a->recording ? " (the tape carries its commands, not the fault)" : "");
+             noted ? " (on the tape as a sensor_fault line)"
+             : a->recording ? " (the tape's queue was full: no sensor_fault line)" : "");
 }
 
 void ui_faults_strike(ui_app *a, int kind)
