@@ -236,7 +236,8 @@ typedef struct eng_run_stats {
                                workers, 0 when they run at normal priority */
 } eng_run_stats;
 
-#define ENG_CONTROL_REPORT_MAX 32768 /* bytes of a controller's report */
+#define ENG_CONTROL_REPORT_MAX 49152 /* bytes of a controller's report (the window's
+                                        mission report, with its last 64 events) */
 
 /* Everything the render thread and the panels read of one step. */
 typedef struct eng_snapshot {

@@ -492,6 +492,69 @@ static int test_tape_sensor_fault_lines(void)
     return 0;
 }
 
+/* A survey of short lines at a time scale of 1000, the window drawing a
+ * frame only every 2 s: dozens of events come between two frames. The
+ * report keeps UI_MISSION_RECENT (64) of them, so every event reaches the
+ * window (it kept 8 and dropped the rest before any panel drew them), and
+ * the Mission panel says how many there were with none lost. */
+static const char SURVEY[] = "# auvsim mission 1\n"
+                             "start x=0 y=0 z=10 psi=0 u=1.5\n"
+                             "speed 1.5\n"
+                             "radius 4\n"
+                             "limits max_time=900\n"
+                             "survey x=20 y=0 length=15 width=90 spacing=10 heading=0 z=10\n"
+                             "surface\n";
+
+static int test_mission_events_kept(void)
+{
+    static gnc_mission m;
+    gnc_error ge;
+    ENSURE(gnc_mission_parse(SURVEY, strlen(SURVEY), "survey.mission", &m, &ge) == 0);
+    ui_def d = ui_default_def();
+    d.world = "sea";
+    d.width = 640;
+    d.height = 480;
+    d.window = false;
+    d.threaded = false;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.time_scale = 1000;
+    d.mission = &m;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    static ui_mission_report r;
+    long seen = 0, most = 0;
+    static char text[8192];
+    const double t_end = wall_s() + 120;
+    for (;;) {
+        ui_pump(a);
+        ENSURE(ui_frame(a) == 0);
+        ENSURE(ui_mission_get(a, &r));
+        const long fresh = r.events_total - seen;
+        most = fresh > most ? fresh : most;
+        /* Every event since the last frame is among those kept. */
+        ENSURE(fresh <= r.recent_count);
+        seen = r.events_total;
+        if (r.done || wall_s() > t_end)
+            break;
+        sleep_ms(2000);
+    }
+    ui_mission_panel_text(a, text, sizeof text);
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    printf("  %ld events, at most %ld between two frames\n", r.events_total, most);
+    ENSURE(r.done);
+    ENSURE(most > 8); /* more than the 8 the report kept before */
+    char want[64];
+    snprintf(want, sizeof want, "Events\t%ld (the last below)\n", r.events_total);
+    ENSURE(strstr(text, want) != NULL);
+    return 0;
+}
+
 /* The tape at path replayed by the engine (as `auvsim run` plays it) in
  * `world`: the state at its end and the faults in force there. */
 static int replay_in(const char *path, const char *world, eng_mode mode, int workers,
@@ -625,5 +688,6 @@ const test_case test_ui_faults_cases[] = {
     {"window_collision", test_window_collision},
     {"fault_key_mission_recorded", test_fault_key_mission_recorded},
     {"tape_sensor_fault_lines", test_tape_sensor_fault_lines},
+    {"mission_events_kept", test_mission_events_kept},
     {NULL, NULL},
 };

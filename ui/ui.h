@@ -223,7 +223,10 @@ void ui_engine_report(const ui_app *a, char *buf, size_t size);
 /* The mission in the window (docs/pilot.md): the pilot's state published
  * with the snapshot the last frame drew, the last events, and where it
  * ended. ui_mission_get is false without a mission. */
-#define UI_MISSION_RECENT 8
+/* The events kept between two frames: at a time scale of 1000 a frame may
+ * come after dozens (a survey's legs); a report that kept 8 lost the rest
+ * before any panel drew them. */
+#define UI_MISSION_RECENT 64
 typedef struct ui_mission_report {
     gnc_pilot pilot;       /* phase, step, references, navigator, manual */
     uint64_t base;         /* mission step of the sim's step 0 (the sim restarts

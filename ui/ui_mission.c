@@ -37,6 +37,8 @@ typedef struct ui_mission {
     ui_mission_report view;    /* from the snapshot drawn (under a->lock) */
     ui_mission_report start;   /* main thread: the slot being made, as it starts */
     long seen_events;          /* render thread: events already on the status line */
+    long missed_events;        /* render thread: events that came and went between two
+                                  frames (more than UI_MISSION_RECENT): never drawn */
     bool manual_asked;         /* main thread (under a->lock) */
 } ui_mission;
 
@@ -302,6 +304,8 @@ void ui_mission_take(ui_app *a, const eng_snapshot *s)
         snprintf(a->status, sizeof a->status, "mission t %.1f s: %s (line %d) %s", e->t, e->kind,
                  e->leg, e->detail);
     }
+    if (v->events_total - mi->seen_events > v->recent_count)
+        mi->missed_events += v->events_total - mi->seen_events - v->recent_count;
     mi->seen_events = v->events_total;
 }
 
@@ -432,7 +436,12 @@ void ui_mission_panel_text(const ui_app *a, char *buf, size_t size)
     else
         ui_kv_put(buf, size, &len, "Nav error", "%.2f m", en);
     ui_kv_put(buf, size, &len, "Abort", "%s", p->abort_reason[0] ? p->abort_reason : "none");
-    ui_kv_put(buf, size, &len, "Events", "%ld (the last below)", r->events_total);
+    const long missed = a->mission ? a->mission->missed_events : 0;
+    if (missed > 0)
+        ui_kv_put(buf, size, &len, "Events", "%ld (the last below; %ld came faster than the "
+                  "frames and were never shown)", r->events_total, missed);
+    else
+        ui_kv_put(buf, size, &len, "Events", "%ld (the last below)", r->events_total);
     const int first = r->recent_count > PANEL_EVENTS ? r->recent_count - PANEL_EVENTS : 0;
     for (int i = first; i < r->recent_count; i++) {
         const gnc_event *e = &r->recent[i];
