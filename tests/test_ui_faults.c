@@ -555,6 +555,35 @@ static int test_mission_events_kept(void)
     return 0;
 }
 
+/* Signed angles as the panels print them (roll, pitch, the fins, rates):
+ * what rounds to zero reads 0.0, never -0.0 or +0.0; a heading of -0 reads
+ * 0.0 too. */
+static int test_signed_angles(void)
+{
+    static const struct {
+        double deg;
+        int decimals;
+        const char *want;
+    } cases[] = {
+        {-0.01, 1, "0.0"}, {-0.0, 1, "0.0"},  {0.0, 1, "0.0"},   {0.04, 1, "0.0"},
+        {-0.06, 1, "-0.1"}, {3.5, 1, "+3.5"}, {-12.25, 2, "-12.25"}, {-0.004, 2, "0.00"},
+        {-0.4, 0, "0"},     {-0.6, 0, "-1"},  {90, 0, "+90"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char b[32];
+        ui_signed_deg(cases[i].deg * DYN_DEG, cases[i].decimals, b, sizeof b);
+        if (strcmp(b, cases[i].want) != 0) {
+            fprintf(stderr, "%g deg, %d decimals: '%s', want '%s'\n", cases[i].deg,
+                    cases[i].decimals, b, cases[i].want);
+            return 1;
+        }
+    }
+    char b[32];
+    snprintf(b, sizeof b, "%.1f", ui_heading_deg(-0.0));
+    ENSURE(strcmp(b, "0.0") == 0);
+    return 0;
+}
+
 /* The tape at path replayed by the engine (as `auvsim run` plays it) in
  * `world`: the state at its end and the faults in force there. */
 static int replay_in(const char *path, const char *world, eng_mode mode, int workers,
@@ -689,5 +718,6 @@ const test_case test_ui_faults_cases[] = {
     {"fault_key_mission_recorded", test_fault_key_mission_recorded},
     {"tape_sensor_fault_lines", test_tape_sensor_fault_lines},
     {"mission_events_kept", test_mission_events_kept},
+    {"signed_angles", test_signed_angles},
     {NULL, NULL},
 };
