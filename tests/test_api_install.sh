@@ -37,7 +37,11 @@ others=$(grep -v -e '^auv_' -e '^AUVSIM_0$' <<<"$exported" || true)
 [ -z "$others" ] || fail "exported beyond the API: $(echo $others | head -c 400)"
 count=$(grep -c '^auv_' <<<"$exported")
 [ "$count" -ge 40 ] || fail "only $count auv_ symbols exported"
-ok "nm -D: $count symbols, every one auv_"
+for sym in auv_sim_fault auv_sim_faults auv_sim_clear_faults auv_fault_kind_name \
+           auv_tape_fault_count auv_tape_fault; do
+  grep -qx "$sym" <<<"$exported" || fail "not exported: $sym (api/auvsim.map)"
+done
+ok "nm -D: $count symbols, every one auv_ (the fault functions among them)"
 
 # The installed header on its own, strict.
 printf '#include <auvsim.h>\nint main(void) { return auv_version() == 0; }\n' >"$tmp/alone.c"
