@@ -8,7 +8,13 @@
  * window incrementally, what the engine does) and "full" (a full build on
  * the new window, the engine before). `auvsim bench paging` prints the
  * summary and the frame-time trace around every swap; --csv writes every
- * frame. `auvsim bench terrain` prints the same summary (one round each). */
+ * frame. `auvsim bench terrain` prints the same summary (one round each).
+ * The figures follow bench/README.md's method: the two ways interleaved
+ * round by round (5 rounds), each round's ratio from its own flight, the
+ * median of the rounds; frames during which the frame thread waited for a
+ * CPU (its run delay) are left out, and a round with too few undisturbed
+ * frames is left out of the median (the `# ratio` lines, for
+ * bench/repeat.sh). */
 #define _GNU_SOURCE
 #include "bench.h"
 #include "fio.h"
@@ -25,6 +31,27 @@ static double cpu_now(void)
     struct timespec t;
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
+/* The run delay (s) of the calling thread so far: the time it was runnable
+ * but waited for a CPU (the kernel's schedstat), or -1 where it cannot be
+ * read. Read around every frame, outside its timing: a frame during which
+ * the frame thread waited more than G9_WAIT_TOL of its wall time was
+ * disturbed by another process (its CPU time then carries the other's
+ * cache misses too) and is left out. The tolerance is wider than the
+ * chunked benches' BENCH_CHUNK_TOL (1 %): a frame of 0.1-0.3 ms often
+ * waits 4-20 us at the pager's lock and its loader's wake-up, which is part
+ * of its cost; another process's slice is 0.1-5 ms. */
+#define G9_WAIT_TOL 0.1
+static double own_delay_s(void)
+{
+    FILE *f = fopen("/proc/thread-self/schedstat", "r");
+    if (!f)
+        return -1;
+    unsigned long long run = 0, delay = 0;
+    int ok = fscanf(f, "%llu %llu", &run, &delay) == 2;
+    fclose(f);
+    return ok ? (double)delay * 1e-9 : -1;
 }
 
 static int cmp_d(const void *a, const void *b)
@@ -81,11 +108,15 @@ typedef struct g9_conf {
 
 typedef struct g9_frame {
     double wall_us, cpu_us;
-    int swap;
+    int swap, disturbed;
 } g9_frame;
 
+/* The figures are over the undisturbed frames (see own_delay_s); where
+ * fewer than half the frames, or none of the swap frames, are undisturbed,
+ * over all of them, and the flight is `loaded`. */
 typedef struct g9_result {
     int frames, swaps, late, loads;
+    int disturbed, swaps_disturbed, loaded;
     double med, p99, worst, swap_worst;         /* wall, us */
     double cmed, cworst, cswap_worst;           /* thread CPU, us */
     double cp95;                                /* thread CPU, us: the frames without a swap */
@@ -133,6 +164,7 @@ static int g9_fly(const ter_grid *bay, const g9_conf *cf, int rebase, g9_frame *
     for (int f = 0; f < frames && !rc; f++) {
         x += step;
         y += step;
+        const double d0 = own_delay_s();
         double a = bench_now(), ac = cpu_now();
         ter_pager_update(pg, x, y, step * 500);
         unsigned g2;
@@ -149,6 +181,8 @@ static int g9_fly(const ter_grid *bay, const g9_conf *cf, int rebase, g9_frame *
         fr[f].wall_us = (bench_now() - a) * 1e6;
         fr[f].cpu_us = (cpu_now() - ac) * 1e6;
         fr[f].swap = swapped;
+        const double d1 = own_delay_s();
+        fr[f].disturbed = d0 >= 0 && d1 >= 0 && (d1 - d0) * 1e6 > G9_WAIT_TOL * fr[f].wall_us;
         res->swaps += swapped;
         w = w2;
         gen = g2;
@@ -177,27 +211,35 @@ static int g9_fly(const ter_grid *bay, const g9_conf *cf, int rebase, g9_frame *
         free(c);
         return 1;
     }
-    res->swap_worst = res->cswap_worst = 0;
+    res->disturbed = res->swaps_disturbed = 0;
     for (int f = 0; f < frames; f++) {
-        v[f] = fr[f].wall_us;
-        c[f] = fr[f].cpu_us;
+        res->disturbed += fr[f].disturbed;
+        res->swaps_disturbed += fr[f].disturbed && fr[f].swap;
+    }
+    /* undisturbed frames only, unless too few are */
+    const int all = 2 * (frames - res->disturbed) < frames || res->swaps_disturbed == res->swaps;
+    res->loaded = all;
+    res->swap_worst = res->cswap_worst = 0;
+    int nu = 0, ns = 0;
+    for (int f = 0; f < frames; f++) {
+        if (fr[f].disturbed && !all)
+            continue;
+        v[nu] = fr[f].wall_us;
+        c[nu++] = fr[f].cpu_us;
         if (fr[f].swap) {
             res->swap_worst = fmax(res->swap_worst, fr[f].wall_us);
             res->cswap_worst = fmax(res->cswap_worst, fr[f].cpu_us);
         }
     }
-    int ns = 0;
+    res->med = quant(v, nu, 0.5);
+    res->p99 = quant(v, nu, 0.99);
+    res->worst = quant(v, nu, 1.0);
+    res->cmed = quant(c, nu, 0.5);
+    res->cworst = quant(c, nu, 1.0);
     for (int f = 0; f < frames; f++)
-        if (!fr[f].swap)
+        if (!fr[f].swap && (all || !fr[f].disturbed))
             v[ns++] = fr[f].cpu_us;
     res->cp95 = quant(v, ns, 0.95);
-    for (int f = 0; f < frames; f++)
-        v[f] = fr[f].wall_us;
-    res->med = quant(v, frames, 0.5);
-    res->p99 = quant(v, frames, 0.99);
-    res->worst = quant(v, frames, 1.0);
-    res->cmed = quant(c, frames, 0.5);
-    res->cworst = quant(c, frames, 1.0);
     free(v);
     free(c);
     return 0;
@@ -205,10 +247,11 @@ static int g9_fly(const ter_grid *bay, const g9_conf *cf, int rebase, g9_frame *
 
 static void g9_print(const char *way, const g9_result *r)
 {
-    printf("%-7s %6d %5d %4d %5d %9.1f %9.1f %9.1f %9.1f %6.2f %9.1f %9.1f %6.2f %9.1f %6.2f\n",
-           way, r->frames, r->swaps, r->late, r->loads, r->med, r->p99, r->worst, r->swap_worst,
-           r->swap_worst / r->med, r->cmed, r->cswap_worst, r->cswap_worst / r->cmed, r->cp95,
-           r->cp95 / r->cmed);
+    printf("%-7s %6d %5d %5d %5d %4d %5d %9.1f %9.1f %9.1f %9.1f %6.2f %9.1f %9.1f %6.2f %9.1f "
+           "%6.2f%s\n",
+           way, r->frames, r->disturbed, r->swaps, r->swaps_disturbed, r->late, r->loads, r->med,
+           r->p99, r->worst, r->swap_worst, r->swap_worst / r->med, r->cmed, r->cswap_worst,
+           r->cswap_worst / r->cmed, r->cp95, r->cp95 / r->cmed, r->loaded ? " !" : "");
 }
 
 static void g9_head(const g9_conf *cf)
@@ -222,9 +265,13 @@ static void g9_head(const g9_conf *cf)
            "CPU); late: frames with the observer outside the window's centre cell\n");
     printf("# cpu_p95: the 95th percentile of the frames without a swap (CPU), to show the "
            "spread a swap frame is measured against\n");
-    printf("%-7s %6s %5s %4s %5s %9s %9s %9s %9s %6s %9s %9s %6s %9s %6s\n", "way", "frames",
-           "swaps", "late", "loads", "med_us", "p99_us", "worst_us", "swap_us", "swap/m",
-           "cpu_med", "cpu_swap", "swap/m", "cpu_p95", "p95/m");
+    printf("# dist, sw_d: frames and swap frames during which the frame thread waited for a CPU "
+           "(its run delay over %.0f %% of the frame: another process took the core), left out "
+           "of the figures; ! where too few were undisturbed (every frame used)\n",
+           100 * G9_WAIT_TOL);
+    printf("%-7s %6s %5s %5s %5s %4s %5s %9s %9s %9s %9s %6s %9s %9s %6s %9s %6s\n", "way",
+           "frames", "dist", "swaps", "sw_d", "late", "loads", "med_us", "p99_us", "worst_us",
+           "swap_us", "swap/m", "cpu_med", "cpu_swap", "swap/m", "cpu_p95", "p95/m");
 }
 
 /* Used by bench_terrain: one round of each way, the summary only. Returns
@@ -262,7 +309,7 @@ int bench_paging(const bench_opts *o)
         fprintf(stderr, "bench paging: cannot generate the bay (out of memory?)\n");
         return 1;
     }
-    const int rounds = o->quick ? 1 : 3;
+    const int rounds = o->quick ? 1 : 5;
     /* the worlds' cells (WLD_CELL_POSTS = 513: the mesh never reaches a
      * window's edge, the rebase only shifts indices), then the tightest
      * window for H 256 (257-post cells: the vertices at the edges are made
@@ -281,7 +328,7 @@ int bench_paging(const bench_opts *o)
             fprintf(stderr, "%s: cannot write\n", o->csv_path);
             rc = 1;
         } else {
-            fprintf(csv, "cell_posts,round,way,frame,wall_us,cpu_us,swap\n");
+            fprintf(csv, "cell_posts,round,way,frame,wall_us,cpu_us,swap,disturbed\n");
         }
     }
     for (int ci = 0; ci < 2 && !rc; ci++) {
@@ -289,6 +336,7 @@ int bench_paging(const bench_opts *o)
         const int frames = cf->frames;
         g9_head(cf);
         double ratio[2][8], cratio[2][8];
+        unsigned char bad[2][8];
         for (int r = 0; r < rounds && !rc; r++)
             for (int way = 1; way >= 0 && !rc; way--) { /* alternate: rebase, full, rebase ... */
                 g9_result res = {.frames = frames};
@@ -300,20 +348,28 @@ int bench_paging(const bench_opts *o)
                 g9_print(way ? "rebase" : "full", &res);
                 ratio[way][r] = res.swap_worst / res.med;
                 cratio[way][r] = res.cswap_worst / res.cmed;
+                bad[way][r] = (unsigned char)res.loaded;
                 for (int f = 0; csv && f < frames; f++)
-                    fprintf(csv, "%d,%d,%s,%d,%.1f,%.1f,%d\n", cf->n, r, way ? "rebase" : "full",
-                            f, fr[way][f].wall_us, fr[way][f].cpu_us, fr[way][f].swap);
+                    fprintf(csv, "%d,%d,%s,%d,%.1f,%.1f,%d,%d\n", cf->n, r,
+                            way ? "rebase" : "full", f, fr[way][f].wall_us, fr[way][f].cpu_us,
+                            fr[way][f].swap, fr[way][f].disturbed);
             }
         if (rc)
             break;
         for (int way = 1; way >= 0; way--) {
-            bench_spread sw = bench_spread_of(ratio[way], rounds);
-            bench_spread sc = bench_spread_of(cratio[way], rounds);
+            const bench_ratio sw = bench_ratio_of(ratio[way], bad[way], rounds);
+            const bench_ratio sc = bench_ratio_of(cratio[way], bad[way], rounds);
             printf("# G9 %d-post cells, %s: worst swap frame %.2fx the median in wall time "
-                   "(median of %d rounds; least %.2fx, most %.2fx), %.2fx in CPU time (least "
-                   "%.2fx, most %.2fx); target <= 1.5x\n",
-                   cf->n, way ? "rebase" : "full", sw.median, rounds, sw.min, sw.max, sc.median,
-                   sc.min, sc.max);
+                   "(median of %d/%d rounds; least %.2fx, most %.2fx), %.2fx in CPU time (least "
+                   "%.2fx, most %.2fx); target <= 1.5x%s\n",
+                   cf->n, way ? "rebase" : "full", sw.s.median, sw.s.n, rounds, sw.s.min,
+                   sw.s.max, sc.s.median, sc.s.min, sc.s.max,
+                   sw.all_used ? " (loaded: every round used)" : "");
+            char key[64];
+            snprintf(key, sizeof key, "G9_%d_%s_swap/median_wall", cf->n, way ? "rebase" : "full");
+            bench_ratio_line(stdout, key, &sw);
+            snprintf(key, sizeof key, "G9_%d_%s_swap/median_cpu", cf->n, way ? "rebase" : "full");
+            bench_ratio_line(stdout, key, &sc);
         }
         /* the trace: the last round's frames around each swap */
         printf("# trace (%d-post cells, last round): frame, wall us and CPU us of the frames "

@@ -342,7 +342,17 @@ static void fill_level_verts(ter_mesh *m, int k)
  * check is cheap) or the row is too long for the buffer, the level is
  * filled whole. Returns the number of vertices made. */
 #define ROWBUF 1024
-static long shift_level(ter_mesh *m, int k, const int obr[], const int obc[])
+/* (sdr, sdc): a rebase's shift of the post indices still owed by this
+ * level's vertices (0, 0 within a window), paid as the rows are copied. */
+static void shift_posts(ter_vertex *v, int count, long sdr, long sdc)
+{
+    for (int q = 0; q < count; q++) {
+        v[q].row -= (int32_t)sdr;
+        v[q].col -= (int32_t)sdc;
+    }
+}
+
+static long shift_level(ter_mesh *m, int k, const int obr[], const int obc[], long sdr, long sdc)
 {
     lev nl = make_lev(m, k), ol = make_lev_at(m, k, obr, obc);
     const int n = nl.n, r0 = nl.r0;
@@ -375,8 +385,11 @@ static long shift_level(ter_mesh *m, int k, const int obr[], const int obc[])
     }
     for (int q = 0; q < n; q++) {
         int i = asc ? q : n - 1 - q, o = i + di;
-        if (i < rlo || i > rhi)
+        if (i < rlo || i > rhi) { /* clear of both holes: the same slots */
+            if (sdr || sdc)
+                shift_posts(m->verts + row_base(&nl, i), n, sdr, sdc);
             continue;
+        }
         int have = o >= 0 && o < n;
         if (have) { /* the old row into buf, by old column */
             const ter_vertex *src = m->verts + row_base(&ol, o);
@@ -396,7 +409,10 @@ static long shift_level(ter_mesh *m, int k, const int obr[], const int obc[])
             }
             int oj = j + dj;
             if (have && oj >= 0 && oj < n && !in_hole(&ol, o, oj)) {
-                *dst++ = buf[oj];
+                *dst = buf[oj];
+                dst->row -= (int32_t)sdr;
+                dst->col -= (int32_t)sdc;
+                dst++;
             } else {
                 make_vertex(m, &nl, i, j, dst++);
                 made++;
@@ -795,7 +811,11 @@ static void reblend_level(ter_mesh *m, int k, double opr, double opc)
     }
 }
 
-ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
+/* The update; (sdr, sdc) nonzero: the vertices still hold the post indices
+ * of the grid before a rebase (everything else is already on the new grid),
+ * and are shifted by them as the update passes over each level. */
+static ter_status update_shifted(ter_mesh *m, double x, double y, int *levels_rebuilt, long sdr,
+                                 long sdc)
 {
     const ter_grid *g = m->grid;
     const int L = m->p.levels;
@@ -845,8 +865,10 @@ ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
     int n = 0;
     for (int k = 0; k < L; k++)
         if (vch[k]) {
-            shift_level(m, k, obr, obc);
+            shift_level(m, k, obr, obc, sdr, sdc);
             n++;
+        } else if (sdr || sdc) {
+            shift_posts(m->verts + m->vbase[k], (int)(m->vbase[k + 1] - m->vbase[k]), sdr, sdc);
         }
     /* morph: the observer moved, so every band is re-blended (the shifted
      * vertices carry their old factor) */
@@ -875,6 +897,11 @@ ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
     if (levels_rebuilt)
         *levels_rebuilt = n;
     return TER_OK;
+}
+
+ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
+{
+    return update_shifted(m, x, y, levels_rebuilt, 0, 0);
 }
 
 /* Rebase: the mesh moves onto grid g2, whose post (r, c) holds the data of
@@ -916,8 +943,20 @@ ter_status ter_vtra_rebase(ter_mesh *m, const ter_grid *g2, long dr, long dc, do
     const long rlo = -dr > 0 ? -dr : 0, clo = -dc > 0 ? -dc : 0;
     const long rhi = (g1->rows - 1 - dr) < (g2->rows - 1) ? g1->rows - 1 - dr : g2->rows - 1;
     const long chi = (g1->cols - 1 - dc) < (g2->cols - 1) ? g1->cols - 1 - dc : g2->cols - 1;
-    int remade[TER_MAX_LEVELS] = {0};
+    /* G9: where every level's block, with its stencils' reach, lies inside
+     * both grids (the mesh far from the windows' edges, as with the worlds'
+     * 513-post cells), no vertex is made again and the shift of the post
+     * indices is left to the update, which pays it as it copies the levels
+     * that move (one pass over the vertices fewer on the swap frame). */
+    int edge = 0;
     for (int k = 0; k < L; k++) {
+        const long s = (long)m->p.max_res << k, reach = 3L * s, span = (2L * m->r0 - 1) * s;
+        const long r = (long)m->br[k] * s, c = (long)m->bc[k] * s;
+        edge |= !(stencil_inside(r, reach, rlo, rhi) && stencil_inside(r + span, reach, rlo, rhi) &&
+                  stencil_inside(c, reach, clo, chi) && stencil_inside(c + span, reach, clo, chi));
+    }
+    int remade[TER_MAX_LEVELS] = {0};
+    for (int k = 0; k < L && edge; k++) {
         lev l = make_lev(m, k);
         const long reach = 3L * l.s;
         ter_vertex *v = m->verts + m->vbase[k], *end = m->verts + m->vbase[k + 1];
@@ -960,7 +999,8 @@ ter_status ter_vtra_rebase(ter_mesh *m, const ter_grid *g2, long dr, long dc, do
                     bound_post(bl, m->verts + m->index[3 * (size_t)t + c]);
         }
     }
-    return ter_vtra_update(m, x, y, levels_rebuilt);
+    return edge ? ter_vtra_update(m, x, y, levels_rebuilt)
+                : update_shifted(m, x, y, levels_rebuilt, dr, dc);
 }
 
 /* ---------------------------------------------------------------- culling */

@@ -159,8 +159,10 @@ static int pg_same_mesh(const ter_mesh *a, const ter_mesh *b)
     return 0;
 }
 
-/* One flight from (fx0, fy0) to (fx1, fy1) in cell units of the mosaic. */
-static int pg_fly(const ter_grid *src, double fx0, double fy0, double fx1, double fy1)
+/* One flight from (fx0, fy0) to (fx1, fy1) in cell units of the mosaic,
+ * with the mesh vp0. */
+static int pg_fly(const ter_grid *src, const ter_vtra_params *vp0, double fx0, double fy0,
+                  double fx1, double fy1)
 {
     pg_src s = {src, -1, -1, -1, -1, 0};
     ter_pager *p = pg_create(&s, 18);
@@ -171,7 +173,7 @@ static int pg_fly(const ter_grid *src, double fx0, double fy0, double fx1, doubl
     atomic_store(&rd.y, src->y0 + fy0 * cw);
     pthread_t th;
     ENSURE(pthread_create(&th, NULL, pg_read_main, &rd) == 0);
-    ter_vtra_params vp = {64, 3, 1, true, 0.3f}; /* reaches the window edge */
+    const ter_vtra_params vp = *vp0;
     ter_mesh m, full;
     ENSURE(pg_mesh_alloc(&m, &vp) == 0 && pg_mesh_alloc(&full, &vp) == 0);
     const ter_grid *w = NULL;
@@ -256,8 +258,13 @@ static int test_paging_flights_across_4x4(void)
     static const double f[6][4] = {{1.5, 0.3, 1.5, 3.7}, {2.5, 3.7, 2.5, 0.3},
                                    {0.3, 1.4, 3.7, 1.4}, {3.7, 2.6, 0.3, 2.6},
                                    {0.3, 0.3, 3.7, 3.7}, {3.7, 0.4, 0.4, 3.6}};
-    for (int k = 0; k < 6; k++)
-        ENSURE(pg_fly(&src, f[k][0], f[k][1], f[k][2], f[k][3]) == 0);
+    /* a mesh that reaches the window's edge (its edge vertices made again at
+     * a swap), and one that stays clear of it (the rebase only shifts the
+     * post indices, inside the update: the worlds' 513-post cells) */
+    static const ter_vtra_params vp[2] = {{64, 3, 1, true, 0.3f}, {16, 2, 1, true, 0.3f}};
+    for (int q = 0; q < 2; q++)
+        for (int k = 0; k < 6; k++)
+            ENSURE(pg_fly(&src, &vp[q], f[k][0], f[k][1], f[k][2], f[k][3]) == 0);
     /* outside the mosaic the floor is clamped at its edge, as for a grid */
     pg_src s = {&src, -1, -1, -1, -1, 0};
     ter_pager *p = pg_create(&s, 18);
