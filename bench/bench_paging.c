@@ -10,7 +10,7 @@
  * summary and the frame-time trace around every swap; --csv writes every
  * frame. `auvsim bench terrain` prints the same summary (one round each).
  * The figures follow bench/README.md's method: the two ways interleaved
- * round by round (5 rounds), each round's ratio from its own flight, the
+ * round by round (7 rounds), each round's ratio from its own flight, the
  * median of the rounds; frames during which the frame thread waited for a
  * CPU (its run delay) are left out, and a round with too few undisturbed
  * frames is left out of the median (the `# ratio` lines, for
@@ -309,7 +309,7 @@ int bench_paging(const bench_opts *o)
         fprintf(stderr, "bench paging: cannot generate the bay (out of memory?)\n");
         return 1;
     }
-    const int rounds = o->quick ? 1 : 5;
+    const int rounds = o->quick ? 1 : 7;
     /* the worlds' cells (WLD_CELL_POSTS = 513: the mesh never reaches a
      * window's edge, the rebase only shifts indices), then the tightest
      * window for H 256 (257-post cells: the vertices at the edges are made
@@ -365,15 +365,18 @@ int bench_paging(const bench_opts *o)
                    cf->n, way ? "rebase" : "full", sw.s.median, sw.s.n, rounds, sw.s.min,
                    sw.s.max, sc.s.median, sc.s.min, sc.s.max,
                    sw.all_used ? " (loaded: every round used)" : "");
+            if (!way) /* the engine before: the comparison, not the figure */
+                continue;
             char key[64];
-            snprintf(key, sizeof key, "G9_%d_%s_swap/median_wall", cf->n, way ? "rebase" : "full");
+            snprintf(key, sizeof key, "G9_%d_rebase_swap/median_wall", cf->n);
             bench_ratio_line(stdout, key, &sw);
-            snprintf(key, sizeof key, "G9_%d_%s_swap/median_cpu", cf->n, way ? "rebase" : "full");
+            snprintf(key, sizeof key, "G9_%d_rebase_swap/median_cpu", cf->n);
             bench_ratio_line(stdout, key, &sc);
         }
         /* the trace: the last round's frames around each swap */
         printf("# trace (%d-post cells, last round): frame, wall us and CPU us of the frames "
-               "around each swap (* the swap frame), rebase | full\n", cf->n);
+               "around each swap (* the swap frame, d a disturbed frame), rebase | full\n",
+               cf->n);
         printf("%6s %10s %10s | %10s %10s\n", "frame", "rb_wall", "rb_cpu", "full_wall",
                "full_cpu");
         for (int f = 0; f < frames; f++) {
@@ -382,9 +385,10 @@ int bench_paging(const bench_opts *o)
                 if (f + k >= 0 && f + k < frames && (fr[1][f + k].swap || fr[0][f + k].swap))
                     near = 1;
             if (near)
-                printf("%5d%c %10.1f %10.1f | %9.1f%c %10.1f\n", f, fr[1][f].swap ? '*' : ' ',
-                       fr[1][f].wall_us, fr[1][f].cpu_us, fr[0][f].wall_us,
-                       fr[0][f].swap ? '*' : ' ', fr[0][f].cpu_us);
+                printf("%5d%c %10.1f %10.1f%c| %9.1f%c %10.1f%c\n", f, fr[1][f].swap ? '*' : ' ',
+                       fr[1][f].wall_us, fr[1][f].cpu_us, fr[1][f].disturbed ? 'd' : ' ',
+                       fr[0][f].wall_us, fr[0][f].swap ? '*' : ' ', fr[0][f].cpu_us,
+                       fr[0][f].disturbed ? 'd' : ' ');
         }
     }
     if (csv && rc)
