@@ -134,7 +134,7 @@ static int g9_fly(const ter_grid *bay, const g9_conf *cf, int rebase, g9_frame *
     const double x0 = bay->x0 + s.r0 * bay->dy, y0 = bay->y0 + s.c0 * bay->dx;
     ter_vtra_params p = {256, 4, 1, true, 0.3f};
     ter_pager_desc d = {G9_N, G9_CELLS, G9_CELLS, bay->dx, bay->dy, x0, y0, g9_load, &s, 18,
-                        4000, p.horizon * bay->dx};
+                        4000, p.horizon * bay->dx, 0, 0};
     ter_error e;
     ter_pager *pg = ter_pager_create(&d, &e);
     size_t nv, nt, nb;

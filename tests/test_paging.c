@@ -71,7 +71,7 @@ static int pg_load(void *user, int ci, int cj, ter_grid *out, ter_error *err)
 static ter_pager *pg_create(pg_src *s, int max_cells)
 {
     ter_pager_desc d = {PG_N,     PG_CELLS, PG_CELLS, PG_SP, PG_SP,    s->g->x0, s->g->y0,
-                        pg_load,  s,        max_cells, 250.0, 32 * PG_SP};
+                        pg_load,  s,        max_cells, 250.0, 32 * PG_SP, 0, 0};
     ter_error e;
     return ter_pager_create(&d, &e);
 }
