@@ -176,6 +176,11 @@ bench_ratio bench_ratio_of(const double *ratio, const unsigned char *bad, int n)
  * bench/repeat.sh: "# ratio KEY MEDIAN SPREAD% MIN MAX CLEAN/ROUNDS"
  * (KEY has no spaces: they are written as '_'). */
 void bench_ratio_line(FILE *out, const char *key, const bench_ratio *r);
+/* The same line for a figure that is not a ratio but is compared between
+ * runs all the same (a CPU time per step, a build time against its target):
+ * "# figure KEY MEDIAN SPREAD% MIN MAX CLEAN/ROUNDS [loaded]", r over the
+ * rounds' values. bench/repeat.sh compares both kinds. */
+void bench_figure_line(FILE *out, const char *key, const bench_ratio *r);
 
 /* A table's last line: the load average at its end and the share of a
  * core other processes used over the whole run (from `run`, started with

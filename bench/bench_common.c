@@ -270,15 +270,25 @@ bench_ratio bench_ratio_of(const double *ratio, const unsigned char *bad, int n)
     return r;
 }
 
-void bench_ratio_line(FILE *out, const char *key, const bench_ratio *r)
+static void figure_line(FILE *out, const char *kind, const char *key, const bench_ratio *r)
 {
     char k[200];
     snprintf(k, sizeof k, "%s", key);
     for (char *c = k; *c; c++)
         if (*c == ' ' || *c == '\t')
             *c = '_';
-    fprintf(out, "# ratio %s %.4f %.1f%% %.4f %.4f %d/%d%s\n", k, r->s.median, r->s.pct, r->s.min,
-            r->s.max, r->clean, r->rounds, r->all_used ? " loaded" : "");
+    fprintf(out, "# %s %s %.4f %.1f%% %.4f %.4f %d/%d%s\n", kind, k, r->s.median, r->s.pct,
+            r->s.min, r->s.max, r->clean, r->rounds, r->all_used ? " loaded" : "");
+}
+
+void bench_ratio_line(FILE *out, const char *key, const bench_ratio *r)
+{
+    figure_line(out, "ratio", key, r);
+}
+
+void bench_figure_line(FILE *out, const char *key, const bench_ratio *r)
+{
+    figure_line(out, "figure", key, r);
 }
 
 void bench_print_footer(const bench_probe *run)

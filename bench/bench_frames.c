@@ -177,6 +177,36 @@ static bench_spread brute_speedup(const rounds_rec *rr, int hi)
     return bench_spread_of(f, n);
 }
 
+/* For bench/repeat.sh: every cell's fraction of the ceiling (a ratio of
+ * frames interleaved one by one), the diagonal's speed-up over brute force
+ * (a ratio of series seconds apart in one round) and the diagonal's fps
+ * over the rounds (a figure the machine's load moves: compared all the
+ * same). No sample is judged disturbed here: every round counts. */
+static void print_ratio_lines(const table *vt, const table *st, const rounds_rec *rr)
+{
+    char key[80];
+    for (int hi = 0; hi < NH; hi++)
+        for (int L = 1; L <= NL; L++) {
+            const int n = rr->n[hi][L - 1];
+            if (!vt->c[hi][L - 1].done || n <= 0)
+                continue;
+            const bench_ratio f = {ceiling_fraction(rr, hi, L - 1), n, n, 0};
+            snprintf(key, sizeof key, "frames/%d/%d/ceiling_fraction", horizon_of(hi), L);
+            bench_ratio_line(stdout, key, &f);
+            if (L != hi + 1)
+                continue;
+            const bench_ratio fps = {bench_spread_of(rr->vt[hi][L - 1], n), n, n, 0};
+            snprintf(key, sizeof key, "frames/%d/%d/fps", horizon_of(hi), L);
+            bench_figure_line(stdout, key, &fps);
+            if (st->c[hi][0].done) {
+                const bench_spread b = brute_speedup(rr, hi);
+                const bench_ratio br = {b, b.n, b.n, 0};
+                snprintf(key, sizeof key, "frames/%d/brute_speedup", horizon_of(hi));
+                bench_ratio_line(stdout, key, &br);
+            }
+        }
+}
+
 /* One measured series: the VTRA frames with culling off or on, or the
  * static-mesh ceiling; its context, its mesh and its samples. */
 typedef struct series {
@@ -1146,6 +1176,7 @@ int bench_frames(const bench_opts *o)
         }
         printf("\n");
     }
+    print_ratio_lines(vt, st, rr);
 
     bool any_auto = false;
     for (int hi = 0; hi < NH; hi++)

@@ -413,6 +413,14 @@ static void cost_table(const dyn_vehicle *v, wld_world *w, gnc_mission *m, int q
            qa[rounds - 1], raw);
     printf("| C noisy + tan | %.3f | %.3f | %.3f | %.3f | %.3f |\n", mc * 1e6, rc, qc[0],
            qc[rounds - 1], rcw);
+    /* For bench/repeat.sh (the arrays' order no longer matters). */
+    const bench_ratio xa = bench_ratio_of(qa, NULL, rounds), xc = bench_ratio_of(qc, NULL, rounds);
+    const bench_ratio xaw = bench_ratio_of(qaw, NULL, rounds);
+    const bench_ratio xcw = bench_ratio_of(qcw, NULL, rounds);
+    bench_ratio_line(stdout, "nav/noisy_over_exact/cpu", &xa);
+    bench_ratio_line(stdout, "nav/tan_over_exact/cpu", &xc);
+    bench_ratio_line(stdout, "nav/noisy_over_exact/wall", &xaw);
+    bench_ratio_line(stdout, "nav/tan_over_exact/wall", &xcw);
     if (csv)
         fprintf(csv, "cost_b_cpu_us,%.4f\ncost_a_ratio_cpu,%.4f\ncost_c_ratio_cpu,%.4f\n"
                      "cost_a_ratio_wall,%.4f\ncost_c_ratio_wall,%.4f\n",

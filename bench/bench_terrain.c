@@ -9,6 +9,7 @@
 #include "ter.h"
 
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,6 +31,51 @@ static double quantile(double *v, size_t n, double q)
     qsort(v, n, sizeof *v, cmp_dbl);
     size_t i = (size_t)(q * (double)(n - 1) + 0.5);
     return v[i < n ? i : n - 1];
+}
+
+/* Median of the clean values (bad[i] 0) of v[0..n-1], or of all where
+ * use_all; v is not reordered. */
+static double clean_median(const double *v, const unsigned char *bad, int n, bool use_all)
+{
+    double tmp[MAXREP];
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (use_all || !bad[i])
+            tmp[k++] = v[i];
+    return bench_median(tmp, k);
+}
+
+/* A cell's figures for bench/repeat.sh (G5's cell, H 512 L 5, and H 256
+ * L 4, which --quick has too): the repeats cut into G5_ROUNDS
+ * consecutive rounds, each round's median of its clean repeats (a round
+ * with none clean: of all, and the round marked disturbed); the figure is
+ * the median of the rounds with its spread. */
+#define G5_ROUNDS 5
+static void cell_lines(int H, int L, const double *tf, const double *ti, const double *tc,
+                       const unsigned char *bad, int reps)
+{
+    const int nr = reps < G5_ROUNDS ? reps : G5_ROUNDS;
+    double rf[G5_ROUNDS], ri[G5_ROUNDS], rcr[G5_ROUNDS];
+    unsigned char rb[G5_ROUNDS];
+    for (int k = 0; k < nr; k++) {
+        const int lo = k * reps / nr, hi = (k + 1) * reps / nr;
+        int clean = 0;
+        for (int r = lo; r < hi; r++)
+            clean += !bad[r];
+        rb[k] = (unsigned char)(clean == 0);
+        rf[k] = clean_median(tf + lo, bad + lo, hi - lo, clean == 0);
+        ri[k] = clean_median(ti + lo, bad + lo, hi - lo, clean == 0);
+        rcr[k] = clean_median(tc + lo, bad + lo, hi - lo, clean == 0);
+    }
+    const bench_ratio f = bench_ratio_of(rf, rb, nr), i = bench_ratio_of(ri, rb, nr);
+    const bench_ratio c = bench_ratio_of(rcr, rb, nr);
+    char key[80];
+    snprintf(key, sizeof key, "terrain/%d/%d/full_us", H, L);
+    bench_figure_line(stdout, key, &f);
+    snprintf(key, sizeof key, "terrain/%d/%d/incr_us", H, L);
+    bench_figure_line(stdout, key, &i);
+    snprintf(key, sizeof key, "terrain/%d/%d/cruise_us", H, L);
+    bench_figure_line(stdout, key, &c);
 }
 
 static int alloc_mesh(ter_mesh *m, const ter_vtra_params *p)
@@ -157,13 +203,16 @@ int bench_terrain(const bench_opts *o)
                      "removed_sector,removed_frustum,full_us,incr_us,cruise_us\n");
     }
     printf("# cruise: observer moves 2 m/s at 60 Hz (0.033 m per frame)\n");
-    printf("# timings: medians of interleaved rounds (full build, fast-flight update from it, "
-           "cruise update from that; again)\n");
+    printf("# timings: medians of interleaved repeats (full build, fast-flight update from it, "
+           "cruise update from that; again), repeats in which this process waited for a core "
+           "(run delay above 1 %% of the repeat) left out\n");
     printf("%5s %2s %4s %9s %9s %5s %9s %9s %7s %9s %9s %9s\n", "H", "L", "r0", "vertices",
            "formula", "seam", "triangles", "culled", "culled%", "full_us", "incr_us", "cruise_us");
     double *tf = malloc(sizeof *tf * MAXREP), *ti = malloc(sizeof *ti * MAXREP);
     double *tc = malloc(sizeof *tc * MAXREP);
-    int rc = !tf || !ti || !tc;
+    unsigned char *bad = malloc(MAXREP);
+    long repeats = 0, left_out = 0;
+    int rc = !tf || !ti || !tc || !bad;
     if (rc)
         fprintf(stderr, "bench terrain: out of memory\n");
     const int hmax = o->quick ? 256 : 1024;
@@ -194,13 +243,27 @@ int bench_terrain(const bench_opts *o)
              * interleaved rounds (a full build, an incremental update at
              * fast flight from it, one at cruise from that; again a little
              * further on), so that the three columns see the same machine. */
+            /* The count comes from the cell's size (a full build costs
+             * about 15 ns a vertex here), not from a timing, so that two
+             * runs time the same repeats at the same positions: an
+             * update's cost depends on where the observer is. The cells
+             * whose figures bench/repeat.sh compares get the full count
+             * in --quick too. */
             double x = 1000, y = -2000;
-            double a = bench_now();
-            ter_vtra_build(&g, &p, x, y, &m);
-            double one = bench_now() - a;
-            int reps = (int)(0.1 / (one > 1e-7 ? one : 1e-7));
-            reps = reps < 3 ? 3 : (reps > (o->quick ? 10 : MAXREP) ? (o->quick ? 10 : MAXREP) : reps);
+            double a;
+            ter_vtra_build(&g, &p, x, y, &m); /* warm-up */
+            const bool lines = (H == 512 && L == 5) || (H == 256 && L == 4);
+            const long fv = ter_vtra_formula(H, L, 1);
+            const int cap = o->quick && !lines ? 10 : MAXREP;
+            int reps = (int)(6.7e6 / (double)(fv > 1 ? fv : 1));
+            reps = reps < 3 ? 3 : (reps > cap ? cap : reps);
+            int clean = 0;
             for (int r = 0; r < reps; r++) {
+                /* The run delay of this process's threads over the
+                 * repeat, read outside its three timings: a repeat in
+                 * which the thread waited for a core is left out. */
+                bench_probe pr;
+                bench_probe_start(&pr);
                 a = bench_now();
                 ter_vtra_build(&g, &p, x, y, &m);
                 tf[r] = (bench_now() - a) * 1e6;
@@ -213,9 +276,15 @@ int bench_terrain(const bench_opts *o)
                 a = bench_now();
                 ter_vtra_update(&m, x, y, NULL);
                 tc[r] = (bench_now() - a) * 1e6;
+                bad[r] = (unsigned char)(bench_probe_wait(&pr) > BENCH_CHUNK_TOL);
+                clean += !bad[r];
             }
-            double full = bench_median(tf, reps), incr = bench_median(ti, reps);
-            double cruise = bench_median(tc, reps);
+            repeats += reps;
+            left_out += reps - clean;
+            const bool use_all = clean < (reps + 1) / 2;
+            double full = clean_median(tf, bad, reps, use_all);
+            double incr = clean_median(ti, bad, reps, use_all);
+            double cruise = clean_median(tc, bad, reps, use_all);
             long f = ter_vtra_formula(H, L, 1);
             double fz = ter_depth(&g, x, y) - 50;
             ter_frustum fr = {x, y, fz, 30 * TER_DEG, -10 * TER_DEG, 90 * TER_DEG, 60 * TER_DEG, 1e12};
@@ -231,6 +300,8 @@ int bench_terrain(const bench_opts *o)
             if (H == 512 && L == 5)
                 printf("# G5: H 512 L 5 full %.1f us (target < 500), incremental %.1f us at "
                        "fast flight, %.1f us cruising (target < 100)\n", full, incr, cruise);
+            if (lines)
+                cell_lines(H, L, tf, ti, tc, bad, reps);
             free(m.verts);
             free(m.index);
             free(m.blocks);
@@ -262,8 +333,12 @@ int bench_terrain(const bench_opts *o)
             printf("# G9: worst swap frame %.2fx the median (wall, one flight; target <= 1.5x; "
                    "`auvsim bench paging` for rounds and the frame-time trace)\n", g9);
     }
+    printf("# %ld repeats, %ld left out (this process's threads waited for a core during them; "
+           "a cell with fewer than half its repeats clean uses all)\n",
+           repeats, left_out);
     if (o->quick)
         printf("# quick: H <= 256 only, at most 10 repeats\n");
+    free(bad);
     free(tf);
     free(ti);
     free(tc);

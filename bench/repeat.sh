@@ -6,9 +6,12 @@
 # difference in per cent of the smaller, and PASS where it is at most LIMIT
 # (10, issue 15 item 3) for every ratio, FAIL otherwise (exit 1). A ratio
 # marked "loaded" in either run (fewer than 3 undisturbed rounds: the machine
-# was busy) is compared all the same and flagged. Environment: AUVSIM (the
+# was busy) is compared all the same and flagged. "# figure KEY ..." lines
+# (a CPU time, a build time: figures compared between runs that are not
+# ratios) are compared the same way. Environment: AUVSIM (the
 # binary, default build/auvsim), LIMIT (per cent), KEEP (a directory to keep
-# both runs' output in).
+# both runs' output in), CMD (a command line run twice instead of `auvsim
+# bench BENCH ARGS`, e.g. bench/api_bench.py; BENCH then only names it).
 set -u
 if [ $# -lt 1 ]; then
     echo "usage: bench/repeat.sh BENCH [ARGS...]   (e.g. bench/repeat.sh engine --quick)" >&2
@@ -24,7 +27,12 @@ dir=${KEEP:-$(mktemp -d /tmp/auvsim-repeat-XXXXXX)}
 mkdir -p "$dir"
 for run in 1 2; do
     echo "run $run: $AUVSIM bench $* (load average $(cut -d' ' -f1-3 /proc/loadavg))" >&2
-    if ! "$AUVSIM" bench "$@" > "$dir/run$run.txt" 2> "$dir/run$run.err"; then
+    if [ -n "${CMD:-}" ]; then
+        bash -c "$CMD" > "$dir/run$run.txt" 2> "$dir/run$run.err"
+    else
+        "$AUVSIM" bench "$@" > "$dir/run$run.txt" 2> "$dir/run$run.err"
+    fi
+    if [ $? -ne 0 ]; then
         echo "bench/repeat.sh: run $run failed:" >&2
         cat "$dir/run$run.err" >&2
         exit 2
@@ -38,7 +46,7 @@ for run in 1 2; do
 done
 awk -v limit="$LIMIT" '
     FNR == 1 { run++ }
-    /^# ratio / {
+    /^# (ratio|figure) / {
         key = $3
         if (!(key in seen)) { seen[key] = 1; order[++n] = key }
         val[run, key] = $4; spread[run, key] = $5; clean[run, key] = $8
