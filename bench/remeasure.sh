@@ -55,7 +55,7 @@ part() {
     if [ -n "${ONLY:-}" ] && ! [[ " $ONLY " == *" $name "* ]]; then
         return
     fi
-    echo "[$(date -u +%H:%M:%S)] $name: $* (about $est idle for both runs)" >&2
+    echo "[$(date -u +%H:%M:%S)] $name: $* (both runs, estimated for an idle machine: $est)" >&2
     local t0=$SECONDS
     KEEP="$OUT/$name" LIMIT=$limit bench/repeat.sh "$@" > "$OUT/$name.txt" 2> "$OUT/$name.err"
     local rc=$? took=$((SECONDS - t0))
@@ -83,6 +83,7 @@ part() {
     [ "$verdict" = PASS ] || fails=$((fails + 1))
     local shown="bench/repeat.sh $*"
     [ -n "${CMD:-}" ] && shown="$CMD"
+    [ -n "${AUVSIM_FRAMES_CELLS:-}" ] && shown="AUVSIM_FRAMES_CELLS=$AUVSIM_FRAMES_CELLS $shown"
     printf '| %s | `%s` | %s | %s | %dm%02ds |\n' "$name" "$shown" "$verdict" "$detail" \
         $((took / 60)) $((took % 60))
 }
@@ -104,7 +105,7 @@ if [ "$quick" = 1 ]; then
     part nav 10 "30 s" nav --quick
     part terrain 10 "20 s" terrain --quick
     part paging 10 "30 s" paging --quick
-    AUVSIM_FRAMES_CELLS=$diag part frames 10 "2.5 min" frames
+    AUVSIM_FRAMES_CELLS=$diag part frames 10 "2.5 min" frames --plot "$OUT/frames.png"
 else
     part dynamics 10 "25 s" dynamics
     part engine 10 "5 min" engine
@@ -114,7 +115,7 @@ else
     part nav 10 "3 min" nav
     part terrain 10 "1.5 min" terrain
     part paging 10 "1 min" paging
-    part frames 10 "15 min" frames
+    part frames 10 "15 min" frames --plot "$OUT/frames.png"
 fi
 if [ -x "$build/auvsim-api-bench" ] && [ -d "$build/python" ]; then
     steps=100000
