@@ -9,7 +9,8 @@ add_library(auvsim_terrain STATIC
   ter_auto.c
   ter_page.c
   ter_shallow.c
-  ter_mosaic.c)
+  ter_mosaic.c
+  ter_tiles.c)
 add_library(auvsim::terrain ALIAS auvsim_terrain)
 target_include_directories(auvsim_terrain PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auvsim_terrain PRIVATE auvsim_flags auvsim_fileio PUBLIC m Threads::Threads)

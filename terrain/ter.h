@@ -202,6 +202,45 @@ typedef struct ter_mosaic_report {
 ter_status ter_mosaic_load(ter_grid *g, const char *dir, ter_mosaic_report *rep, ter_error *err);
 void ter_mosaic_report_free(ter_mosaic_report *rep);
 
+/* The paged mosaic (world "tiles:DIR" as the program flies it,
+ * docs/terrain.md "Paging"): the same placement as ter_mosaic_load, but
+ * only an index is kept (each file's size, georeference, CRS and footprint,
+ * a coarse summary and the broad phase's pyramid), and the pager's loader
+ * makes each cell of cell_posts posts from the files that cover it
+ * (ter_tiles_load_cell is its ter_cell_load_fn, user = the ter_tiles).
+ * Memory does not grow with the mosaic but for the index (about 1/64 of a
+ * float per post). The open reads every file once, a cell's window at a
+ * time (the report's figures, the pyramid, the coarse summary).
+ *
+ * A cell's posts are a function of the files alone. Hygiene reaches a
+ * bounded neighbourhood: the cell is made from its posts and
+ * TER_TILES_MARGIN posts around them; the void fill runs
+ * TER_TILES_FILL_REACH passes of the single grid's diffusion (so a void
+ * within that many posts of data gets the single grid's value exactly) and
+ * voids farther from data take the coarse summary (every TER_TILES_COARSE-th
+ * post of the raw mosaic, its voids diffused), bilinear; spikes and normals
+ * as for one grid (their reach, 12 and 1 posts, is within the margin). */
+#define TER_TILES_MARGIN 32
+#define TER_TILES_FILL_REACH 16
+#define TER_TILES_COARSE 16
+#define TER_TILES_BLOCK 16 /* the pyramid's finest blocks, in post steps */
+typedef struct ter_tiles ter_tiles;
+/* header gets the mosaic's size, spacing, placement, georeference, range
+ * and hygiene counts, with no posts (elev, nrm, flags NULL; do not query
+ * it, do not free it). rep (optional) gets ter_mosaic_load's report. */
+ter_status ter_tiles_open(ter_tiles **t, const char *dir, int cell_posts, ter_grid *header,
+                          ter_mosaic_report *rep, ter_error *err);
+void ter_tiles_close(ter_tiles *t);
+int ter_tiles_load_cell(void *tiles, int ci, int cj, ter_grid *out, ter_error *err);
+/* The mosaic in cells: returns cell_posts, the counts in *north, *east. */
+int ter_tiles_cells(const ter_tiles *t, int *north, int *east);
+/* ter_shallow_box for the mosaic: no deeper than the least post depth of
+ * the blocks of TER_TILES_BLOCK cells the box touches (so conservative). */
+double ter_tiles_shallow_box(const ter_tiles *t, double xmin, double ymin, double xmax,
+                             double ymax);
+/* The index's bytes (the files' entries, the coarse summary, the pyramid). */
+size_t ter_tiles_index_bytes(const ter_tiles *t);
+
 /* Worlds by name: "bay" (built in), "flat" (a 1025x1025 flat floor at 100 m),
  * "tiles:DIR" (ter_mosaic_load), "terrain:FILE" or a bare file path. */
 ter_status ter_world(ter_grid *g, const char *name, ter_error *err);
@@ -474,6 +513,10 @@ typedef struct ter_pager_stats {
     long reader_waits;       /* floor reads that found their cell absent and waited for it */
     long prefetched;         /* cells queued by ter_pager_prefetch (the batch look-ahead) */
     double load_ms_ema;      /* measured per-cell load time */
+    size_t resident_bytes;   /* the cells held (loaded, or dropped and not yet freed) and the
+                                two windows, in bytes */
+    size_t budget_bytes;     /* the most that can be: max_cells (plus the retired ones
+                                readers may still hold) and the two windows */
     double trigger_m;        /* horizon + speed * load time * 2 */
 } ter_pager_stats;
 

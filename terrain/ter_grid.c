@@ -6,6 +6,7 @@
 #include "ter.h"
 #include "ter_internal.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -135,7 +136,9 @@ static long queue_void_neighbours(ter_grid *g, long i, long *queue, long tail)
     return tail;
 }
 
-static void fill_voids(ter_grid *g)
+/* At most max_passes passes (ter_grid_finish: all of them); posts beyond
+ * stay NaN, still flagged TER_POST_FILLED and counted. */
+void ter__fill_voids(ter_grid *g, int max_passes)
 {
     const long N = (long)g->rows * g->cols;
     long nvoid = 0;
@@ -149,6 +152,8 @@ static void fill_voids(ter_grid *g)
     if (nvoid == 0)
         return;
     if (nvoid == N) {
+        if (max_passes != INT_MAX)
+            return; /* bounded: no data within reach, the caller fills */
         for (long i = 0; i < N; i++)
             g->elev[i] = 0.0f;
         g->report.void_passes = 1;
@@ -170,7 +175,7 @@ static void fill_voids(ter_grid *g)
         if (isfinite(g->elev[i]))
             tail = queue_void_neighbours(g, i, queue, tail);
     long head = 0;
-    while (head < tail) {
+    while (head < tail && g->report.void_passes < max_passes) {
         const long end = tail;
         for (long k = head; k < end; k++)
             val[k - head] = void_mean(g, queue[k]);
@@ -267,7 +272,7 @@ static long fix_spikes_pass(ter_grid *g)
 
 /* Passes until nothing changes (at most 4): a post inside a cluster passes
  * the 3x3 pre-test until its neighbours are fixed. */
-static void fix_spikes(ter_grid *g)
+void ter__fix_spikes(ter_grid *g)
 {
     long total = 0, n;
     for (int pass = 0; pass < 4 && (n = fix_spikes_pass(g)) > 0; pass++)
@@ -369,9 +374,9 @@ void ter__finish_range(ter_grid *g)
 
 void ter_grid_finish(ter_grid *g, bool spikes)
 {
-    fill_voids(g);
+    ter__fill_voids(g, INT_MAX);
     if (spikes)
-        fix_spikes(g);
+        ter__fix_spikes(g);
     ter__finish_range(g);
     ter__compute_normals(g, 0, g->rows);
 }

@@ -10,6 +10,13 @@
 
 void ter__compute_normals(ter_grid *g, int r_lo, int r_hi);
 void ter__finish_range(ter_grid *g);
+/* The hygiene steps of ter_grid_finish, for the mosaic's cell loader
+ * (ter_tiles.c): the void fill's breadth-first diffusion stopped after
+ * max_passes passes (INT_MAX: all; posts beyond stay NaN, flagged and
+ * counted; a grid with no data at all is left NaN when bounded), and the
+ * spike passes. */
+void ter__fill_voids(ter_grid *g, int max_passes);
+void ter__fix_spikes(ter_grid *g);
 /* The bilinear depth (and normal, when n) in the quad whose south-west post
  * is (r, c), at fractions (tr, tc) of it: the one formula of ter_depth and
  * ter_depth_normal, so that the pager's cell reads give the same bits. */
@@ -27,5 +34,9 @@ double ter__m_per_deg_lon(double lat);
 /* ter_load.c: a grid from an open GDALDatasetH (GDAL builds only); the
  * caller has pushed an error handler and closes the dataset. */
 ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter_error *err);
+/* Its georeference step alone (spacing in metres, geo, x0/y0) for a C x R
+ * raster with geotransform gt in dataset's CRS; reads no data. */
+ter_status ter__georef_from_gdal(void *dataset, const double gt[6], int C, int R,
+                                 const char *path, ter_grid *g, ter_error *err);
 
 #endif

@@ -940,6 +940,66 @@ static ter_status gdal_check_size(GDALDatasetH ds, const char *path, int C, int 
                         path, C, R, need / 1e9, have, TER_MAX_RATIO);
     return TER_OK;
 }
+/* The georeference of a C x R raster with geotransform gt (the CRS of ds):
+ * post spacing in metres, the posts' CRS coordinates (row 0 south) and the
+ * world placement (centred). Nothing is read: the mosaic's index
+ * (ter_tiles.c) uses it for a mosaic it never assembles. */
+ter_status ter__georef_from_gdal(void *dataset, const double gt[6], int C, int R,
+                                 const char *path, ter_grid *g, ter_error *err)
+{
+    GDALDatasetH ds = dataset;
+    const double step_e = fabs(gt[1]), step_n = fabs(gt[5]);
+    const double west_edge = gt[1] > 0 ? gt[0] : gt[0] + C * gt[1];
+    const double south_edge = gt[5] < 0 ? gt[3] + R * gt[5] : gt[3];
+    g->geo.step_e = step_e;
+    g->geo.step_n = step_n;
+    g->geo.east0 = west_edge + 0.5 * step_e; /* pixel-is-area: post at the cell centre */
+    g->geo.north0 = south_edge + 0.5 * step_n;
+    g->geo.crs = TER_CRS_PROJECTED;
+    snprintf(g->geo.name, sizeof g->geo.name, "unknown");
+    double lin = 1.0;
+    int mercator = 0;
+    OGRSpatialReferenceH srs = GDALGetSpatialRef(ds);
+    if (srs) {
+        const char *nm = OSRGetName(srs);
+        const char *auth = OSRGetAuthorityName(srs, NULL);
+        const char *code = OSRGetAuthorityCode(srs, NULL);
+        if (auth && code)
+            snprintf(g->geo.name, sizeof g->geo.name, "%s:%s %s", auth, code, nm ? nm : "");
+        else
+            snprintf(g->geo.name, sizeof g->geo.name, "%s", nm ? nm : "unnamed");
+        if (OSRIsGeographic(srs))
+            g->geo.crs = TER_CRS_GEOGRAPHIC;
+        else
+            lin = OSRGetLinearUnits(srs, NULL);
+        const char *proj = OSRGetAttrValue(srs, "PROJECTION", 0);
+        mercator = (proj && strstr(proj, "Mercator")) || (code && !strcmp(code, "3857"));
+    } else if (fabs(gt[0]) <= 360 && fabs(gt[3]) <= 90 && step_e < 1) {
+        g->geo.crs = TER_CRS_GEOGRAPHIC;
+        snprintf(g->geo.name, sizeof g->geo.name, "assumed geographic");
+    }
+    const char *why = georef_problem(&g->geo, C, R);
+    if (why)
+        return ter__err(err, TER_ERR_FORMAT, "%s: georeference: %s", path, why);
+    if (g->geo.crs == TER_CRS_GEOGRAPHIC) {
+        spacing_from_geo(g);
+    } else {
+        g->dx = step_e * lin;
+        g->dy = step_n * lin;
+        if (mercator) { /* true ground distance: scale by cos(latitude) */
+            double ny = (g->geo.north0 + 0.5 * (R - 1) * step_n) * lin;
+            double lat = 2 * atan(exp(ny / 6378137.0)) - TER_PI / 2;
+            g->dx *= cos(lat);
+            g->dy *= cos(lat);
+        }
+    }
+    if ((why = spacing_problem(g->dx, g->dy)) != NULL)
+        return ter__err(err, TER_ERR_FORMAT, "%s: dx %g m, dy %g m: %s", path, g->dx, g->dy, why);
+    g->x0 = -0.5 * (R - 1) * g->dy;
+    g->y0 = -0.5 * (C - 1) * g->dx;
+    return TER_OK;
+}
+
 /* A grid from an open GDAL dataset (a file, or the mosaic's in-memory one):
  * the georeference, the spacing in metres, hygiene and normals. `path`
  * names it in messages. Leaves ds open; the caller has pushed an error
@@ -1001,8 +1061,6 @@ ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter
     g->report.nodata = nd;
     /* GDAL row 0 is at gt[3]; with gt[5] < 0 that is the north row: flip to
      * make row 0 south. gt[5] > 0 is a south-up raster: already south first. */
-    double step_e = fabs(gt[1]), step_n = fabs(gt[5]);
-    double west_edge = gt[1] > 0 ? gt[0] : gt[0] + C * gt[1];
     if (gt[1] < 0) { /* east-to-west columns: mirror them */
         for (int r = 0; r < R; r++) {
             float *row = g->elev + (long)r * C;
@@ -1013,65 +1071,11 @@ ter_status ter__grid_from_gdal(void *dataset, const char *path, ter_grid *g, ter
             }
         }
     }
-    double south_edge;
-    if (gt[5] < 0) {
+    g->report.flipped = gt[5] < 0;
+    if (gt[5] < 0)
         flip_rows(g);
-        g->report.flipped = true;
-        south_edge = gt[3] + R * gt[5];
-    } else {
-        south_edge = gt[3];
-        g->report.flipped = false;
-    }
-    g->geo.step_e = step_e;
-    g->geo.step_n = step_n;
-    g->geo.east0 = west_edge + 0.5 * step_e; /* pixel-is-area: post at the cell centre */
-    g->geo.north0 = south_edge + 0.5 * step_n;
-    g->geo.crs = TER_CRS_PROJECTED;
-    snprintf(g->geo.name, sizeof g->geo.name, "unknown");
-    double lin = 1.0;
-    int mercator = 0;
-    OGRSpatialReferenceH srs = GDALGetSpatialRef(ds);
-    if (srs) {
-        const char *nm = OSRGetName(srs);
-        const char *auth = OSRGetAuthorityName(srs, NULL);
-        const char *code = OSRGetAuthorityCode(srs, NULL);
-        if (auth && code)
-            snprintf(g->geo.name, sizeof g->geo.name, "%s:%s %s", auth, code, nm ? nm : "");
-        else
-            snprintf(g->geo.name, sizeof g->geo.name, "%s", nm ? nm : "unnamed");
-        if (OSRIsGeographic(srs))
-            g->geo.crs = TER_CRS_GEOGRAPHIC;
-        else
-            lin = OSRGetLinearUnits(srs, NULL);
-        const char *proj = OSRGetAttrValue(srs, "PROJECTION", 0);
-        mercator = (proj && strstr(proj, "Mercator")) || (code && !strcmp(code, "3857"));
-    } else if (fabs(gt[0]) <= 360 && fabs(gt[3]) <= 90 && step_e < 1) {
-        g->geo.crs = TER_CRS_GEOGRAPHIC;
-        snprintf(g->geo.name, sizeof g->geo.name, "assumed geographic");
-    }
-    const char *why = georef_problem(&g->geo, C, R);
-    if (why) {
-        s = ter__err(err, TER_ERR_FORMAT, "%s: georeference: %s", path, why);
+    if ((s = ter__georef_from_gdal(ds, gt, C, R, path, g, err)) != TER_OK)
         goto out;
-    }
-    if (g->geo.crs == TER_CRS_GEOGRAPHIC) {
-        spacing_from_geo(g);
-    } else {
-        g->dx = step_e * lin;
-        g->dy = step_n * lin;
-        if (mercator) { /* true ground distance: scale by cos(latitude) */
-            double ny = (g->geo.north0 + 0.5 * (R - 1) * step_n) * lin;
-            double lat = 2 * atan(exp(ny / 6378137.0)) - TER_PI / 2;
-            g->dx *= cos(lat);
-            g->dy *= cos(lat);
-        }
-    }
-    if ((why = spacing_problem(g->dx, g->dy)) != NULL) {
-        s = ter__err(err, TER_ERR_FORMAT, "%s: dx %g m, dy %g m: %s", path, g->dx, g->dy, why);
-        goto out;
-    }
-    g->x0 = -0.5 * (R - 1) * g->dy;
-    g->y0 = -0.5 * (C - 1) * g->dx;
     if ((s = check_valid_posts(g, path, err)) != TER_OK)
         goto out;
     ter_grid_finish(g, true);

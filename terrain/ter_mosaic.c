@@ -31,6 +31,7 @@
 #include <gdalwarper.h>
 #include <ogr_srs_api.h>
 #pragma GCC diagnostic pop
+#include "ter_mosaic_internal.h"
 #endif
 
 void ter_mosaic_report_free(ter_mosaic_report *rep)
@@ -78,7 +79,7 @@ static int by_name(const void *a, const void *b)
 }
 
 /* The regular files of dir that may be cells, sorted by name. */
-static int list_cells(const char *dir, char ***names, int *count, int *skipped, ter_error *err)
+int ter__mosaic_list(const char *dir, char ***names, int *count, int *skipped, ter_error *err)
 {
     DIR *d = opendir(dir);
     if (!d)
@@ -133,15 +134,7 @@ static int list_cells(const char *dir, char ***names, int *count, int *skipped, 
     return TER_OK;
 }
 
-/* One opened cell. */
-typedef struct src {
-    GDALDatasetH ds;
-    OGRSpatialReferenceH srs; /* owned by ds, may be NULL */
-    double gt[6];
-    double w, s, e, n; /* extent in the mosaic CRS */
-    int direct;        /* on the mosaic's lattice in its CRS: copied post for post */
-    int col0, row0;    /* direct: its top-left pixel in the mosaic (row 0 north) */
-} src;
+typedef ter__mosaic_src src;
 
 static void one_line(char *s)
 {
@@ -265,44 +258,69 @@ static int whole(double v, long *out)
     return 1;
 }
 
-/* A cell's posts as NaN-for-void floats (nodata, DTED voids, non-finite). */
-static int read_direct(src *sc, const ter_mosaic_cell *c, float *buf)
+/* Posts (x, y) .. (x + ww - 1, y + hh - 1) of a direct cell's footprint in
+ * the mosaic (north row first, west column first, whatever the file's
+ * order) as NaN-for-void floats (nodata, DTED voids, non-finite). */
+int ter__mosaic_read_direct(const src *sc, const ter_mosaic_cell *c, int x, int y, int ww, int hh,
+                            float *buf)
 {
     GDALRasterBandH b = GDALGetRasterBand(sc->ds, 1);
-    if (GDALRasterIO(b, GF_Read, 0, 0, c->cols, c->rows, buf, c->cols, c->rows, GDT_Float32, 0,
-                     0) != CE_None)
+    const int fx = sc->gt[1] > 0 ? x : c->cols - x - ww, fy = sc->gt[5] < 0 ? y : c->rows - y - hh;
+    if (GDALRasterIO(b, GF_Read, fx, fy, ww, hh, buf, ww, hh, GDT_Float32, 0, 0) != CE_None)
         return -1;
     int has_nd = 0;
     const double nd = GDALGetRasterNoDataValue(b, &has_nd);
     const int dted = strcmp(c->format, "DTED") == 0;
-    for (long i = 0; i < (long)c->cols * c->rows; i++) {
+    for (long i = 0; i < (long)ww * hh; i++) {
         const float v = buf[i];
         if (!isfinite(v) || (has_nd && (double)v == (double)(float)nd) || (dted && v <= -32767.0f))
             buf[i] = NAN;
     }
+    /* The mosaic is stored north row first, west column first; mirror a
+     * cell stored south-up or east-to-west. */
+    if (sc->gt[5] > 0)
+        for (int a = 0, z = hh - 1; a < z; a++, z--)
+            for (int q = 0; q < ww; q++) {
+                const float t = buf[(long)a * ww + q];
+                buf[(long)a * ww + q] = buf[(long)z * ww + q];
+                buf[(long)z * ww + q] = t;
+            }
+    if (sc->gt[1] < 0)
+        for (int a = 0; a < hh; a++)
+            for (int l = 0, q = ww - 1; l < q; l++, q--) {
+                const float t = buf[(long)a * ww + l];
+                buf[(long)a * ww + l] = buf[(long)a * ww + q];
+                buf[(long)a * ww + q] = t;
+            }
     return 0;
 }
 
-/* A cell warped onto the mosaic's lattice over the window (col0, row0,
- * w x h) of the mosaic, bilinear, NaN where it does not reach. */
-static int read_warped(src *sc, GDALDatasetH mos, int col0, int row0, int w, int h, float *buf)
+/* A reprojected cell through a warped VRT onto its footprint (col0, row0,
+ * w x h) of the mosaic's lattice (geotransform mgt, CRS msrs), bilinear,
+ * the source's NoData honoured; posts (x, y) .. (x + ww - 1, y + hh - 1)
+ * of that footprint are read (RasterIO: only the VRT blocks they touch are
+ * warped), NaN where the cell does not reach. The footprint, not the
+ * window read, fixes every post's value, so a post reads the same whether
+ * the whole mosaic or one cell of the pager asks for it. */
+int ter__mosaic_read_warped(const src *sc, const double mgt[6], OGRSpatialReferenceH msrs,
+                            int col0, int row0, int w, int h, int x, int y, int ww, int hh,
+                            float *buf)
 {
-    GDALDriverH mem = GDALGetDriverByName("MEM");
-    GDALDatasetH dst = GDALCreate(mem, "", w, h, 1, GDT_Float32, NULL);
-    if (!dst)
-        return -1;
-    double mgt[6];
-    GDALGetGeoTransform(mos, mgt);
     double gt[6] = {mgt[0] + col0 * mgt[1], mgt[1], 0, mgt[3] + row0 * mgt[5], 0, mgt[5]};
-    GDALSetGeoTransform(dst, gt);
-    GDALSetSpatialRef(dst, GDALGetSpatialRef(mos));
-    GDALRasterBandH db = GDALGetRasterBand(dst, 1);
-    GDALSetRasterNoDataValue(db, NAN);
-    GDALFillRaster(db, NAN, 0);
-
+    char *wkt = NULL;
+    if (msrs && OSRExportToWkt(msrs, &wkt) != OGRERR_NONE) {
+        CPLFree(wkt);
+        return -1;
+    }
+    char **topt = wkt ? CSLSetNameValue(NULL, "DST_SRS", wkt) : NULL;
+    void *tr = GDALCreateGenImgProjTransformer2(sc->ds, NULL, topt);
+    CSLDestroy(topt);
+    CPLFree(wkt);
+    if (!tr)
+        return -1;
+    GDALSetGenImgProjTransformerDstGeoTransform(tr, gt);
     GDALWarpOptions *wo = GDALCreateWarpOptions();
     wo->hSrcDS = sc->ds;
-    wo->hDstDS = dst;
     wo->nBandCount = 1;
     wo->panSrcBands = CPLMalloc(sizeof(int));
     wo->panDstBands = CPLMalloc(sizeof(int));
@@ -318,24 +336,55 @@ static int read_warped(src *sc, GDALDatasetH mos, int col0, int row0, int w, int
     wo->padfDstNoDataReal = CPLMalloc(sizeof(double));
     wo->padfDstNoDataReal[0] = NAN;
     wo->papszWarpOptions = CSLSetNameValue(wo->papszWarpOptions, "INIT_DEST", "NO_DATA");
-    wo->pTransformerArg = GDALCreateGenImgProjTransformer2(sc->ds, dst, NULL);
+    wo->pTransformerArg = tr;
     wo->pfnTransformer = GDALGenImgProjTransform;
-    int rc = -1;
-    if (wo->pTransformerArg) {
-        GDALWarpOperationH op = GDALCreateWarpOperation(wo);
-        if (op && GDALChunkAndWarpImage(op, 0, 0, w, h) == CE_None &&
-            GDALRasterIO(db, GF_Read, 0, 0, w, h, buf, w, h, GDT_Float32, 0, 0) == CE_None)
-            rc = 0;
-        if (op)
-            GDALDestroyWarpOperation(op);
-        GDALDestroyGenImgProjTransformer(wo->pTransformerArg);
-    }
+    /* The VRT takes the transformer (destroyed when it is closed). */
+    GDALDatasetH vrt = GDALCreateWarpedVRT(sc->ds, w, h, gt, wo);
     GDALDestroyWarpOptions(wo);
-    GDALClose(dst);
-    for (long i = 0; rc == 0 && i < (long)w * h; i++)
+    if (!vrt) {
+        GDALDestroyGenImgProjTransformer(tr);
+        return -1;
+    }
+    GDALRasterBandH vb = GDALGetRasterBand(vrt, 1);
+    GDALSetRasterNoDataValue(vb, NAN);
+    const int rc = GDALRasterIO(vb, GF_Read, x, y, ww, hh, buf, ww, hh, GDT_Float32, 0, 0) ==
+                           CE_None
+                       ? 0
+                       : -1;
+    GDALClose(vrt);
+    for (long i = 0; rc == 0 && i < (long)ww * hh; i++)
         if (!isfinite(buf[i]))
             buf[i] = NAN;
     return rc;
+}
+
+/* Where cell sc lies on the mosaic's lattice (C x R posts, geotransform
+ * mgt, north row first): its footprint's first post and size, clipped to
+ * the mosaic for a reprojected cell (whose footprint is its extent and a
+ * post beyond, for the bilinear reach). */
+void ter__mosaic_footprint(const src *sc, const ter_mosaic_cell *c, const double mgt[6], int C,
+                           int R, int *col0, int *row0, int *w, int *h)
+{
+    if (sc->direct) {
+        long dc = 0, dr = 0;
+        whole((sc->w - mgt[0]) / mgt[1], &dc);
+        whole((mgt[3] - sc->n) / -mgt[5], &dr);
+        *col0 = (int)dc, *row0 = (int)dr, *w = c->cols, *h = c->rows;
+        return;
+    }
+    int x = (int)floor((sc->w - mgt[0]) / mgt[1]) - 1;
+    int y = (int)floor((mgt[3] - sc->n) / -mgt[5]) - 1;
+    int ww = (int)ceil((sc->e - sc->w) / mgt[1]) + 3;
+    int hh = (int)ceil((sc->n - sc->s) / -mgt[5]) + 3;
+    if (x < 0)
+        ww += x, x = 0;
+    if (y < 0)
+        hh += y, y = 0;
+    if (x + ww > C)
+        ww = C - x;
+    if (y + hh > R)
+        hh = R - y;
+    *col0 = x, *row0 = y, *w = ww, *h = hh;
 }
 
 /* Everything the merge keeps while it places the cells. */
@@ -377,18 +426,11 @@ static void place(placing *p, int idx, const float *buf, int col0, int row0, int
     }
 }
 
-typedef struct mosaic_job {
-    const char *dir;
-    char **names;
-    int n;
-    src *srcs;
-    ter_mosaic_report *rep;
-    ter_error *err;
-} mosaic_job;
+typedef ter__mosaic_job mosaic_job;
 
 /* Opens every cell, picks the reference (the first readable by name) and
  * each cell's extent in its CRS. */
-static ter_status open_all(mosaic_job *j, int *ref)
+ter_status ter__mosaic_open_all(mosaic_job *j, int *ref)
 {
     *ref = -1;
     for (int i = 0; i < j->n; i++) {
@@ -443,7 +485,7 @@ static ter_status open_all(mosaic_job *j, int *ref)
 
 /* The mosaic's lattice: the reference's pixel size and origin, grown to the
  * union of the cells' extents. */
-static ter_status lattice(mosaic_job *j, int ref, double gt[6], int *C, int *R)
+ter_status ter__mosaic_lattice(mosaic_job *j, int ref, double gt[6], int *C, int *R)
 {
     const src *r = &j->srcs[ref];
     double w = r->w, s = r->s, e = r->e, n = r->n;
@@ -481,47 +523,14 @@ static ter_status place_all(mosaic_job *j, GDALDatasetH mos, placing *p)
         if (!sc->ds || c->failed)
             continue;
         int col0, row0, w, h;
-        float *buf;
-        int rc;
-        if (sc->direct) { /* on the mosaic's lattice: post for post */
-            long dc = 0, dr = 0;
-            whole((sc->w - mgt[0]) / mgt[1], &dc);
-            whole((mgt[3] - sc->n) / -mgt[5], &dr);
-            col0 = (int)dc, row0 = (int)dr, w = c->cols, h = c->rows;
-            buf = malloc((size_t)w * (size_t)h * sizeof *buf);
-            rc = buf ? read_direct(sc, c, buf) : -1;
-            /* The mosaic is stored north row first, west column first;
-             * mirror a cell stored south-up or east-to-west. */
-            if (rc == 0 && sc->gt[5] > 0)
-                for (int a = 0, b = h - 1; a < b; a++, b--)
-                    for (int q = 0; q < w; q++) {
-                        const float t = buf[(long)a * w + q];
-                        buf[(long)a * w + q] = buf[(long)b * w + q];
-                        buf[(long)b * w + q] = t;
-                    }
-            if (rc == 0 && sc->gt[1] < 0)
-                for (int a = 0; a < h; a++)
-                    for (int l = 0, q = w - 1; l < q; l++, q--) {
-                        const float t = buf[(long)a * w + l];
-                        buf[(long)a * w + l] = buf[(long)a * w + q];
-                        buf[(long)a * w + q] = t;
-                    }
-        } else {
-            col0 = (int)floor((sc->w - mgt[0]) / mgt[1]) - 1;
-            row0 = (int)floor((mgt[3] - sc->n) / -mgt[5]) - 1;
-            w = (int)ceil((sc->e - sc->w) / mgt[1]) + 3;
-            h = (int)ceil((sc->n - sc->s) / -mgt[5]) + 3;
-            if (col0 < 0)
-                w += col0, col0 = 0;
-            if (row0 < 0)
-                h += row0, row0 = 0;
-            if (col0 + w > p->C)
-                w = p->C - col0;
-            if (row0 + h > p->R)
-                h = p->R - row0;
-            buf = w > 0 && h > 0 ? malloc((size_t)w * (size_t)h * sizeof *buf) : NULL;
-            rc = buf ? read_warped(sc, mos, col0, row0, w, h, buf) : -1;
-        }
+        ter__mosaic_footprint(sc, c, mgt, p->C, p->R, &col0, &row0, &w, &h);
+        float *buf = w > 0 && h > 0 ? malloc((size_t)w * (size_t)h * sizeof *buf) : NULL;
+        int rc = -1;
+        if (buf && sc->direct) /* on the mosaic's lattice: post for post */
+            rc = ter__mosaic_read_direct(sc, c, 0, 0, w, h, buf);
+        else if (buf)
+            rc = ter__mosaic_read_warped(sc, mgt, GDALGetSpatialRef(mos), col0, row0, w, h, 0, 0,
+                                         w, h, buf);
         if (rc != 0) {
             fail_cell(c, buf ? CPLGetLastErrorMsg() : "out of memory");
             j->rep->failed_count++;
@@ -548,12 +557,12 @@ static void count_pairs_and_gaps(placing *p)
 static ter_status build(mosaic_job *j, ter_grid *g)
 {
     int ref;
-    ter_status s = open_all(j, &ref);
+    ter_status s = ter__mosaic_open_all(j, &ref);
     if (s != TER_OK)
         return s;
     double gt[6];
     int C = 0, R = 0;
-    if ((s = lattice(j, ref, gt, &C, &R)) != TER_OK)
+    if ((s = ter__mosaic_lattice(j, ref, gt, &C, &R)) != TER_OK)
         return s;
     GDALDatasetH mos = GDALCreate(GDALGetDriverByName("MEM"), "", C, R, 1, GDT_Float32, NULL);
     if (!mos)
@@ -602,7 +611,7 @@ ter_status ter_mosaic_load(ter_grid *g, const char *dir, ter_mosaic_report *rep_
     memset(rep, 0, sizeof *rep);
     char **names = NULL;
     int n = 0;
-    ter_status s = list_cells(dir, &names, &n, &rep->skipped_files, err);
+    ter_status s = ter__mosaic_list(dir, &names, &n, &rep->skipped_files, err);
     if (s != TER_OK)
         return s;
     rep->cells = calloc((size_t)n, sizeof *rep->cells);

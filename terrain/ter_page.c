@@ -577,10 +577,24 @@ void ter_pager_wait(ter_pager *p)
     pthread_mutex_unlock(&p->mu);
 }
 
+/* The memory the pager holds (ter_pager_stats.resident_bytes): its cells'
+ * posts, normals and flags (9 bytes a post), loaded or retired, the two
+ * windows and the flat cell. Lock held. */
+static size_t cell_bytes(const ter_pager *p, long cells)
+{
+    const size_t n = (size_t)p->d.cell_posts, W = 3 * (n - 1) + 1;
+    return ((size_t)cells * n * n + 2 * W * W + n * n) * 9;
+}
+
 ter_pager_stats ter_pager_get_stats(ter_pager *p)
 {
     pthread_mutex_lock(&p->mu);
     ter_pager_stats s = p->st;
+    long held = p->nretired;
+    for (int i = 0; i < p->d.max_cells; i++)
+        held += p->cells[i].g != NULL;
+    s.resident_bytes = cell_bytes(p, held);
+    s.budget_bytes = cell_bytes(p, (long)p->d.max_cells + MAXRETIRED);
     pthread_mutex_unlock(&p->mu);
     return s;
 }

@@ -7,10 +7,12 @@
 #include "harness.h"
 
 #include "ter.h"
+#include "wld.h"
 
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #ifdef AUVSIM_HAVE_GDAL
 #pragma GCC diagnostic push
@@ -258,6 +260,243 @@ static int test_mosaic_refuses_empty_and_unreadable_directories(void)
     ter_grid_free(&g);
     return 0;
 }
+
+/* The paged mosaic (ter_tiles_*): every cell read lazily from the files
+ * equals the assembled mosaic post for post (depth, normal, flags), and the
+ * index's report and header are the assembled one's. Cells of 33 posts, so
+ * that the 4 x 4 files make 6 x 5 cells with partial last ones. */
+static int same_cells(ter_tiles *t, const ter_grid *mos, int skip_filled)
+{
+    int north, east;
+    const int n = ter_tiles_cells(t, &north, &east);
+    ENSURE(n == 33 && north == (mos->rows - 2) / 32 + 1 && east == (mos->cols - 2) / 32 + 1);
+    long compared = 0;
+    for (int ci = 0; ci < north; ci++)
+        for (int cj = 0; cj < east; cj++) {
+            ter_grid cell;
+            ter_error e;
+            ENSURE(ter_tiles_load_cell(t, ci, cj, &cell, &e) == 0);
+            ENSURE(cell.cols == n && cell.rows == n);
+            for (int r = 0; r < n; r++)
+                for (int c = 0; c < n; c++) {
+                    const int mr = ci * 32 + r, mc = cj * 32 + c;
+                    if (mr >= mos->rows || mc >= mos->cols)
+                        continue;
+                    const long k = ter_post_index(mos, mr, mc), o = (long)r * n + c;
+                    if (skip_filled) { /* only posts with no fill in their 3 x 3 */
+                        int near = 0;
+                        for (int a = -1; a <= 1; a++)
+                            for (int b = -1; b <= 1; b++) {
+                                const int rr = mr + a, cc = mc + b;
+                                if (rr >= 0 && cc >= 0 && rr < mos->rows && cc < mos->cols)
+                                    near |= mos->flags[ter_post_index(mos, rr, cc)] &
+                                            TER_POST_FILLED;
+                            }
+                        ENSURE(isfinite(cell.elev[o]));
+                        if (near)
+                            continue;
+                    }
+                    ENSURE(cell.elev[o] == mos->elev[k]);
+                    ENSURE(cell.nrm[2 * o] == mos->nrm[2 * k] &&
+                           cell.nrm[2 * o + 1] == mos->nrm[2 * k + 1]);
+                    ENSURE(cell.flags[o] == mos->flags[k]);
+                    compared++;
+                }
+            ter_grid_free(&cell);
+        }
+    ENSURE(compared > (long)mos->cols * mos->rows / 2);
+    return 0;
+}
+
+static int same_header(const ter_grid *h, const ter_mosaic_report *hr, const ter_grid *mos,
+                       const ter_mosaic_report *mr)
+{
+    ENSURE(h->cols == mos->cols && h->rows == mos->rows && h->dx == mos->dx && h->dy == mos->dy);
+    ENSURE(h->x0 == mos->x0 && h->y0 == mos->y0 && !h->elev);
+    ENSURE(h->geo.east0 == mos->geo.east0 && h->geo.north0 == mos->geo.north0);
+    ENSURE(strcmp(h->geo.name, mos->geo.name) == 0);
+    ENSURE(hr->cell_count == mr->cell_count && hr->failed_count == mr->failed_count);
+    ENSURE(hr->reprojected_count == mr->reprojected_count);
+    ENSURE(hr->overlap_posts == mr->overlap_posts && hr->overlap_pairs == mr->overlap_pairs);
+    ENSURE(hr->overlap_max_diff == mr->overlap_max_diff && hr->gap_posts == mr->gap_posts);
+    ENSURE(h->report.voids_filled == mos->report.voids_filled);
+    for (int i = 0; i < hr->cell_count; i++)
+        ENSURE(hr->cells[i].col0 == mr->cells[i].col0 && hr->cells[i].row0 == mr->cells[i].row0);
+    return 0;
+}
+
+static int test_mosaic_lazy_cells_equal_the_assembled(void)
+{
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s/lazy", test_tmp_dir());
+    ENSURE(cut(dir, -1) == 0);
+    ter_grid mos, hdr;
+    ter_mosaic_report mr, hr;
+    ter_error e;
+    ENSURE(ter_mosaic_load(&mos, dir, &mr, &e) == TER_OK);
+    ter_tiles *t = NULL;
+    ENSURE(ter_tiles_open(&t, dir, 33, &hdr, &hr, &e) == TER_OK);
+    ENSURE(same_header(&hdr, &hr, &mos, &mr) == 0);
+    ENSURE(hdr.emin == mos.emin && hdr.emax == mos.emax);
+    ENSURE(same_cells(t, &mos, 0) == 0);
+    ENSURE(ter_tiles_index_bytes(t) > 0 && ter_tiles_index_bytes(t) < 64 * 1024);
+    /* The broad phase: conservative against every post of the boxes. */
+    for (int k = 0; k < 200; k++) {
+        const double x = mos.x0 + (k % 20) / 19.0 * (mos.rows - 1) * mos.dy;
+        const double y = mos.y0 + (k / 20) / 9.0 * (mos.cols - 1) * mos.dx;
+        const double half = (k % 7) * 40.0;
+        const double b = ter_tiles_shallow_box(t, x - half, y - half, x + half, y + half);
+        for (int q = 0; q < 25; q++) {
+            const double px = x - half + (q % 5) * half / 2, py = y - half + (q / 5) * half / 2;
+            ENSURE(ter_depth_normal(&mos, px, py, NULL) >= b);
+        }
+    }
+    ter_tiles_close(t);
+    ter_mosaic_report_free(&hr);
+    /* A reprojected file (cell 2,1 in EPSG:4326): read through its warped
+     * VRT, lazily, it gives the assembled mosaic's posts too. */
+    char path[600];
+    snprintf(dir, sizeof dir, "%s/mixed", test_tmp_dir()); /* made by the test above */
+    snprintf(path, sizeof path, "%s/cell_2_1_geographic.tif", dir);
+    ter_grid mix;
+    ter_mosaic_report mxr;
+    ENSURE(access(path, R_OK) == 0);
+    ENSURE(ter_mosaic_load(&mix, dir, &mxr, &e) == TER_OK);
+    ENSURE(ter_tiles_open(&t, dir, 33, &hdr, &hr, &e) == TER_OK);
+    ENSURE(hr.reprojected_count == 1 && same_header(&hdr, &hr, &mix, &mxr) == 0);
+    ENSURE(same_cells(t, &mix, 1) == 0);
+    ter_tiles_close(t);
+    ter_mosaic_report_free(&hr);
+    ter_mosaic_report_free(&mxr);
+    ter_grid_free(&mix);
+    ter_mosaic_report_free(&mr);
+    ter_grid_free(&mos);
+    return 0;
+}
+
+/* A missing file's gap (47 x 39 posts, up to 20 posts from data, beyond
+ * the fill's reach of 16): filled, finite, the rest exactly the assembled
+ * mosaic's; the gap count is the assembled one's. */
+static int test_mosaic_lazy_gap_beyond_the_fill_reach(void)
+{
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s/lazy_gap", test_tmp_dir());
+    ENSURE(cut(dir, 1 * 4 + 1) == 0);
+    ter_grid mos, hdr;
+    ter_mosaic_report mr, hr;
+    ter_error e;
+    ENSURE(ter_mosaic_load(&mos, dir, &mr, &e) == TER_OK);
+    ter_tiles *t = NULL;
+    ENSURE(ter_tiles_open(&t, dir, 33, &hdr, &hr, &e) == TER_OK);
+    ENSURE(same_header(&hdr, &hr, &mos, &mr) == 0 && hr.gap_posts == 47L * 39);
+    ENSURE(hdr.report.void_passes == TER_TILES_FILL_REACH + 1); /* the coarse summary was used */
+    ENSURE(same_cells(t, &mos, 1) == 0);
+    ter_tiles_close(t);
+    ter_mosaic_report_free(&hr);
+    ter_mosaic_report_free(&mr);
+    ter_grid_free(&mos);
+    return 0;
+}
+
+/* The paged mosaic as the dynamics reads it: a lawnmower flight across the
+ * 6 x 5 cells with at most 18 resident, every floor read equal to the
+ * assembled mosaic's bit for bit (seams included), the pager's bytes within
+ * its stated budget throughout and independent of the mosaic's size. */
+static int test_mosaic_paging_flight_within_budget(void)
+{
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s/lazy", test_tmp_dir());
+    ENSURE(cut(dir, -1) == 0);
+    ter_grid mos, hdr;
+    ter_error e;
+    ENSURE(ter_mosaic_load(&mos, dir, NULL, &e) == TER_OK);
+    ter_tiles *t = NULL;
+    ENSURE(ter_tiles_open(&t, dir, 33, &hdr, NULL, &e) == TER_OK);
+    int north, east;
+    ter_tiles_cells(t, &north, &east);
+    ter_pager_desc d = {33, north, east, hdr.dx, hdr.dy, hdr.x0, hdr.y0, ter_tiles_load_cell, t,
+                        18, 250.0, 8 * hdr.dx, hdr.rows, hdr.cols};
+    ter_pager *p = ter_pager_create(&d, &e);
+    ENSURE(p);
+    const size_t budget = ter_pager_get_stats(p).budget_bytes;
+    ENSURE(budget == ((size_t)(18 + 64) * 33 * 33 + 2 * 97 * 97 + 33 * 33) * 9);
+    size_t worst = 0;
+    for (int leg = 0; leg < 10; leg++)
+        for (int s = 0; s <= 60; s++) {
+            const double x = mos.x0 + (leg + 0.5) / 10.0 * (mos.rows - 1) * mos.dy;
+            const double f = (leg & 1 ? 60 - s : s) / 60.0;
+            const double y = mos.y0 + f * (mos.cols - 1) * mos.dx;
+            ter_pager_update(p, x, y, 2.0);
+            for (int q = 0; q < 9; q++) {
+                const double px = x + (q % 3 - 1) * 0.5 * mos.dy, py = y + (q / 3 - 1) * mos.dx;
+                float a[3], b[3];
+                ENSURE(ter_pager_depth_normal(p, px, py, a) == ter_depth_normal(&mos, px, py, b));
+                ENSURE(a[0] == b[0] && a[1] == b[1] && a[2] == b[2]);
+            }
+            const ter_pager_stats st = ter_pager_get_stats(p);
+            ENSURE(st.resident <= 18 && st.resident_bytes <= budget);
+            worst = st.resident_bytes > worst ? st.resident_bytes : worst;
+        }
+    ter_pager_wait(p);
+    const ter_pager_stats st = ter_pager_get_stats(p);
+    ENSURE(st.evictions > 0 && st.loads_failed == 0 && st.loads_done > north * east);
+    /* with no reader inside, dropped cells are freed at once: at most the
+     * resident cells, the windows and the flat one */
+    ENSURE(worst <= ((size_t)18 * 33 * 33 + 2 * 97 * 97 + 33 * 33) * 9);
+    ter_pager_destroy(p);
+    ter_tiles_close(t);
+    ter_grid_free(&mos);
+    return 0;
+}
+
+/* A file removed after the world was opened: its cell reads as a flat floor
+ * at once (no stall), with the pager's message naming the file; the other
+ * cells are still the files'. Through the world, as `run` flies it. */
+static int test_mosaic_paging_file_removed_after_open(void)
+{
+    char dir[512], name[600], path[700];
+    snprintf(dir, sizeof dir, "%s/removed", test_tmp_dir());
+    ENSURE(cut(dir, -1) == 0);
+    static dyn_vehicle v;
+    dyn_error de;
+    ENSURE(dyn_vehicle_load_or_default(NULL, &v, &de) == 0);
+    wld_world *w = malloc(sizeof *w);
+    ENSURE(w);
+    snprintf(name, sizeof name, "tiles:%s", dir);
+    char msg[512];
+    ENSURE(wld_open(w, name, &v, NULL, msg, sizeof msg) == 0);
+    ENSURE(w->tiles && w->pager && !w->grid.elev && w->warning[0] == '\0');
+    ter_grid mos;
+    ter_error e;
+    ENSURE(ter_mosaic_load(&mos, dir, NULL, &e) == TER_OK);
+    snprintf(path, sizeof path, "%s/cell_0_0.tif", dir);
+    ENSURE(unlink(path) == 0);
+    /* the whole test mosaic is one 513-post cell: it fails */
+    double dd, n[3];
+    int mat;
+    ENSURE(wld_floor(w, 0, 0, &dd, n, &mat) == 1);
+    ENSURE(dd == -(double)w->grid.emax && n[2] == -1);
+    char err[256];
+    ter_pager_error(w->pager, err, sizeof err);
+    ENSURE(strstr(err, "cell 0,0: cell_0_0.tif: ") == err && strstr(err, "flat floor") != NULL);
+    ENSURE(ter_pager_get_stats(w->pager).loads_failed == 1);
+    char rep[1024];
+    ENSURE(wld_pager_report(w, rep, sizeof rep) == 1 && strstr(rep, "budget") && strstr(rep, "cell_0_0.tif"));
+    ENSURE(wld_depth(w, 0, 0) == dd && isnan(wld_depth(w, 1e7, 0)));
+    wld_close(w);
+    /* opened again without it: a gap, reported; the floor elsewhere is the
+     * files' (the assembled mosaic without that file) */
+    ENSURE(wld_open(w, name, &v, NULL, msg, sizeof msg) == 0);
+    ter_grid_free(&mos);
+    ENSURE(ter_mosaic_load(&mos, dir, NULL, &e) == TER_OK);
+    float fn[3];
+    ENSURE(wld_floor(w, 0, 0, &dd, n, &mat) == 1 && dd == ter_depth_normal(&mos, 0, 0, fn));
+    ENSURE(ter_pager_get_stats(w->pager).loads_failed == 0);
+    wld_close(w);
+    free(w);
+    ter_grid_free(&mos);
+    return 0;
+}
 #endif
 
 const test_case test_mosaic_cases[] = {
@@ -267,6 +506,10 @@ const test_case test_mosaic_cases[] = {
     {"mosaic_corrupt_and_missing_cells_are_gaps", test_mosaic_corrupt_and_missing_cells_are_gaps},
     {"mosaic_refuses_empty_and_unreadable_directories",
      test_mosaic_refuses_empty_and_unreadable_directories},
+    {"mosaic_lazy_cells_equal_the_assembled", test_mosaic_lazy_cells_equal_the_assembled},
+    {"mosaic_lazy_gap_beyond_the_fill_reach", test_mosaic_lazy_gap_beyond_the_fill_reach},
+    {"mosaic_paging_flight_within_budget", test_mosaic_paging_flight_within_budget},
+    {"mosaic_paging_file_removed_after_open", test_mosaic_paging_file_removed_after_open},
 #endif
     {NULL, NULL},
 };

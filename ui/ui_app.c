@@ -82,7 +82,7 @@ static int start_at(ui_app *a, const ui_def *def, dyn_state *init, char *err, si
             return -1;
         }
     }
-    const double fl = ter_depth(&a->world.grid, x, y);
+    const double fl = wld_depth(&a->world, x, y);
     if (!(isfinite(fl) && fl > 4)) {
         snprintf(err, err_size, "--start: %.1f, %.1f is outside the grid or on land (floor %.1f m)",
                  x, y, fl);
@@ -102,7 +102,7 @@ double ui_floor_depth(const ui_app *a, double x, double y)
     if (a->pool)
         return fabs(x) <= REN_POOL_LENGTH_M / 2 && fabs(y) <= REN_POOL_WIDTH_M / 2 ? REN_POOL_DEPTH_M
                                                                                    : NAN;
-    return a->have_grid ? ter_depth(&a->world.grid, x, y) : NAN;
+    return a->have_grid ? wld_depth(&a->world, x, y) : NAN;
 }
 
 /* ------------------------------------------------------------ the sim */
@@ -729,7 +729,7 @@ ui_app *ui_create(const ui_def *def, char *err, size_t err_size)
         a->orbit.lat = 5 * DYN_DEG; /* under the surface: the pool is 2.4 m deep */
     } else if (a->world.has_grid) {
         a->have_grid = true;
-        double fl = ter_depth(&a->world.grid, 0, 0);
+        double fl = wld_depth(&a->world, 0, 0);
         init.pos[2] = isfinite(fl) && fl > 4 ? (fl - 20 > fl * 0.5 ? fl - 20 : fl * 0.5) : 2;
         init.nu[0] = 1.5;
         cmd.act[DYN_ACT_RPM] = init.act[DYN_ACT_RPM] = 1200;

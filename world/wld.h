@@ -27,6 +27,11 @@ typedef struct wld_world {
      * through the terrain pager (docs/terrain.md, "Paging"); the floor
      * (wld_floor) reads the cells, the window's terrain thread drives it. */
     ter_pager *pager;
+    /* tiles:DIR (and a directory): the files' index, the pager's source.
+     * grid is then only the mosaic's header (size, spacing, placement,
+     * georeference, range; no posts): query the floor with wld_depth or
+     * wld_floor, never ter_depth(&grid). */
+    ter_tiles *tiles;
 } wld_world;
 
 /* The cells a world's pager serves: 513 posts (512 steps) a side, so that
@@ -64,6 +69,11 @@ int wld_check_name(const char *name, char *msg, size_t size);
  * no-op without a pager. Results never depend on it: a floor read whose
  * cell is absent waits for the pager to load it. */
 void wld_look_ahead(const wld_world *w, const dyn_state *s, int count, double lead_s);
+/* The floor's depth at (x, y) as the dynamics sees it (the pager's cells
+ * for bay and tiles:DIR, the grid otherwise), NAN outside the grid or for a
+ * world without a floor. Any thread; may wait for the pager to load a
+ * cell. */
+double wld_depth(const wld_world *w, double x, double y);
 /* The pager's counts for --verbose: 1 with buf filled, 0 without a pager. */
 int wld_pager_report(const wld_world *w, char *buf, size_t size);
 /* The look-ahead's cadence and reach in steps and seconds of simulated

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 dyn_material wld_material(double depth, const double n[3])
 {
@@ -62,6 +63,8 @@ int wld_floor_cached(void *ctx, dyn_floor_cache *cache, double x, double y, doub
     /* The world's grid, also when a pager serves it: the pager's cells are
      * copies of it (load_world_cell), so both give the same bits. */
     const wld_world *w = ctx;
+    if (w->tiles) /* no grid in memory: the pager's cells */
+        return wld_floor(ctx, x, y, depth, normal, material);
     double fr, fc;
     int row, col;
     ter_cell cell;
@@ -81,6 +84,8 @@ int wld_floor_cached(void *ctx, dyn_floor_cache *cache, double x, double y, doub
 double wld_floor_shallowest(void *ctx, double xmin, double ymin, double xmax, double ymax)
 {
     const wld_world *w = ctx;
+    if (w->tiles)
+        return ter_tiles_shallow_box(w->tiles, xmin, ymin, xmax, ymax);
     return ter_shallow_box(&w->shallow, xmin, ymin, xmax, ymax);
 }
 
@@ -117,6 +122,19 @@ static int load_world_cell(void *user, int ci, int cj, ter_grid *out, ter_error 
     return 0;
 }
 
+double wld_depth(const wld_world *w, double x, double y)
+{
+    if (!w->has_grid)
+        return NAN;
+    const ter_grid *g = &w->grid;
+    const double fr = (x - g->x0) / g->dy, fc = (y - g->y0) / g->dx;
+    if (!(fr >= 0 && fc >= 0 && fr <= g->rows - 1 && fc <= g->cols - 1))
+        return NAN; /* as ter_depth: outside the grid */
+    double d, n[3];
+    int mat;
+    return wld_floor((void *)w, x, y, &d, n, &mat) ? d : NAN;
+}
+
 static int open_pager(wld_world *w, char *msg, size_t size)
 {
     const ter_grid *g = &w->grid;
@@ -130,8 +148,8 @@ static int open_pager(wld_world *w, char *msg, size_t size)
     d.dy = g->dy;
     d.x0 = g->x0;
     d.y0 = g->y0;
-    d.load = load_world_cell;
-    d.user = &w->grid;
+    d.load = w->tiles ? ter_tiles_load_cell : load_world_cell;
+    d.user = w->tiles ? (void *)w->tiles : (void *)&w->grid;
     d.max_cells = WLD_PAGER_CELLS;
     d.absent_depth = -(double)g->emax; /* outside the grid: its shallowest */
     d.horizon_m = 256 * g->dx;
@@ -171,12 +189,24 @@ int wld_pager_report(const wld_world *w, char *buf, size_t size)
     if (!w->pager)
         return 0;
     const ter_pager_stats st = ter_pager_get_stats(w->pager);
-    snprintf(buf, size,
-             "%s: terrain pager: %d cells loaded (%ld queued ahead of the vehicle, %d failed), "
-             "%d dropped, %d resident of %d; %ld floor reads found their cell absent and "
-             "waited for it (misses)",
-             w->name, st.loads_done, st.prefetched, st.loads_failed, st.evictions, st.resident,
-             WLD_PAGER_CELLS, st.reader_waits);
+    int n = snprintf(buf, size,
+                     "%s: terrain pager: %d cells loaded (%ld queued ahead of the vehicle, %d "
+                     "failed), %d dropped, %d resident of %d; %ld floor reads found their cell "
+                     "absent and waited for it (misses)",
+                     w->name, st.loads_done, st.prefetched, st.loads_failed, st.evictions,
+                     st.resident, WLD_PAGER_CELLS, st.reader_waits);
+    if (w->tiles && n > 0 && (size_t)n < size)
+        n += snprintf(buf + n, size - (size_t)n,
+                      "; memory: %.1f MB of cells and windows now, budget %.1f MB, plus the "
+                      "index %.1f KB (cells read from the files one by one)",
+                      st.resident_bytes / 1e6, st.budget_bytes / 1e6,
+                      ter_tiles_index_bytes(w->tiles) / 1e3);
+    if (n > 0 && (size_t)n < size) {
+        char e[256];
+        ter_pager_error(w->pager, e, sizeof e);
+        if (e[0])
+            snprintf(buf + n, size - (size_t)n, "; last failed %s", e);
+    }
     return 1;
 }
 
@@ -185,14 +215,36 @@ static int looks_like_path(const char *name)
     return strchr(name, '/') != NULL || strchr(name, '.') != NULL;
 }
 
+static int is_dir(const char *name)
+{
+    struct stat st;
+    return stat(name, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+static void close_floor(wld_world *w)
+{
+    ter_pager_destroy(w->pager); /* its readers (the dynamics) have stopped */
+    w->pager = NULL;
+    if (w->tiles) { /* the grid is its header: no posts */
+        ter_tiles_close(w->tiles);
+        w->tiles = NULL;
+        memset(&w->grid, 0, sizeof w->grid);
+    } else if (w->has_grid) {
+        ter_shallow_free(&w->shallow);
+        ter_grid_free(&w->grid);
+    }
+    w->has_grid = 0;
+}
+
 static int open_floor(wld_world *w, const char *name, const wld_options *opt, char *msg,
                       size_t size)
 {
     ter_error err;
     ter_status ts;
-    if (strncmp(name, "tiles:", 6) == 0) {
+    const char *dir = strncmp(name, "tiles:", 6) == 0 ? name + 6 : (is_dir(name) ? name : NULL);
+    if (dir) {
         ter_mosaic_report rep;
-        ts = ter_mosaic_load(&w->grid, name + 6, &rep, &err);
+        ts = ter_tiles_open(&w->tiles, dir, WLD_CELL_POSTS, &w->grid, &rep, &err);
         if (ts == TER_OK && rep.failed_count > 0) {
             int n = snprintf(w->warning, sizeof w->warning,
                              "%s: warning: %d of %d cells could not be read and are gaps "
@@ -203,7 +255,8 @@ static int open_floor(wld_world *w, const char *name, const wld_options *opt, ch
                     n += snprintf(w->warning + n, sizeof w->warning - (size_t)n, " %s (%s)",
                                   rep.cells[i].file, rep.cells[i].error);
         }
-        ter_mosaic_report_free(&rep);
+        if (ts == TER_OK)
+            ter_mosaic_report_free(&rep);
     } else if (strcmp(name, "bay") == 0 && opt && opt->bay_posts > 0) {
         ter_bay_desc bd = ter_bay_default();
         bd.posts = opt->bay_posts;
@@ -219,6 +272,8 @@ static int open_floor(wld_world *w, const char *name, const wld_options *opt, ch
     }
     w->has_grid = 1;
     w->kind = WLD_FLOOR;
+    if (w->tiles) /* its summaries come with the index */
+        return open_pager(w, msg, size) != 0 ? (close_floor(w), 1) : 0;
     /* The broad phase's summary of the grid, built once here. */
     if (ter_shallow_build(&w->shallow, &w->grid) != TER_OK) {
         snprintf(msg, size, "%s: out of memory for the floor's pyramid", name);
@@ -297,13 +352,4 @@ int wld_open(wld_world *w, const char *name, const dyn_vehicle *v, const wld_opt
     return 2;
 }
 
-void wld_close(wld_world *w)
-{
-    ter_pager_destroy(w->pager); /* its readers (the dynamics) have stopped */
-    w->pager = NULL;
-    if (w->has_grid) {
-        ter_shallow_free(&w->shallow);
-        ter_grid_free(&w->grid);
-    }
-    w->has_grid = 0;
-}
+void wld_close(wld_world *w) { close_floor(w); }

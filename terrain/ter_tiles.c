@@ -1,0 +1,735 @@
+/* SPDX-License-Identifier: MIT
+ * ter_tiles.c: the paged mosaic (world "tiles:DIR", ter.h ter_tiles_*,
+ * docs/terrain.md "Mosaics" and "Paging"). At open only an index is kept:
+ * each file's size, georeference, CRS and footprint on the mosaic's lattice
+ * (ter_mosaic.c places them, post for post or through GDAL's warper, as the
+ * assembled mosaic does), a coarse summary for the void fill beyond its
+ * reach, and the broad phase's pyramid of shallowest depths. The pager's
+ * loader thread then makes each cell from the files that cover it: the
+ * cell's posts plus TER_TILES_MARGIN around them, read with RasterIO (a
+ * reprojected file through a warped VRT on its footprint), first file by
+ * name kept, hygiene and normals, then cropped. A cell's posts are a
+ * function of the files alone: every step reads a bounded neighbourhood
+ * whose reach the margin covers (see ter_tiles_load_cell).
+ *
+ * The index is built in one streaming pass over the cells at open (one
+ * cell's window in memory at a time): the report's figures (overlaps, gaps,
+ * voids, spikes, land, range) come from it, exactly those of the assembled
+ * mosaic except the voids beyond the fill's reach (see ter.h). */
+#include "ter.h"
+#include "ter_internal.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifndef AUVSIM_HAVE_GDAL
+
+ter_status ter_tiles_open(ter_tiles **out, const char *dir, int cell_posts, ter_grid *header,
+                          ter_mosaic_report *rep, ter_error *err)
+{
+    (void)cell_posts;
+    *out = NULL;
+    memset(header, 0, sizeof *header);
+    if (rep)
+        memset(rep, 0, sizeof *rep);
+    return ter__err(err, TER_ERR_UNSUPPORTED,
+                    "tiles:%s: a mosaic of cells needs GDAL, and auvsim was built without it",
+                    dir);
+}
+void ter_tiles_close(ter_tiles *t) { (void)t; }
+int ter_tiles_load_cell(void *user, int ci, int cj, ter_grid *out, ter_error *err)
+{
+    (void)user, (void)ci, (void)cj, (void)out;
+    snprintf(err->msg, sizeof err->msg, "built without GDAL");
+    return 1;
+}
+double ter_tiles_shallow_box(const ter_tiles *t, double xmin, double ymin, double xmax,
+                             double ymax)
+{
+    (void)t, (void)xmin, (void)ymin, (void)xmax, (void)ymax;
+    return -INFINITY;
+}
+size_t ter_tiles_index_bytes(const ter_tiles *t)
+{
+    (void)t;
+    return 0;
+}
+int ter_tiles_cells(const ter_tiles *t, int *north, int *east)
+{
+    (void)t;
+    *north = *east = 0;
+    return 0;
+}
+
+#else
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <gdal.h>
+#include <ogr_srs_api.h>
+#pragma GCC diagnostic pop
+#include "ter_mosaic_internal.h"
+
+/* One file of the index: where it lies, how it is read. */
+typedef struct tile {
+    ter_mosaic_cell *c; /* in the report: file, format, size, failed */
+    double gt[6];
+    int direct;
+    int fc0, fr0, fw, fh; /* footprint on the lattice, north row first */
+} tile;
+
+struct ter_tiles {
+    char dir[4096];
+    int n;                 /* files by name */
+    tile *t;
+    ter_mosaic_report rep; /* its cells: the files */
+    double mgt[6];         /* the lattice, north row first */
+    OGRSpatialReferenceH msrs;
+    int C, R;              /* posts east, north */
+    int cell_posts, cells_north, cells_east;
+    ter_grid hdr;          /* georeference, spacing, placement; no posts */
+    /* the coarse summary: post (a, b) at mosaic post (min(a S, R-1), min(b S, C-1)) */
+    int cr, cc;
+    float *coarse;
+    /* the broad phase: least depth of the posts of blocks of 2^k B cells */
+    int levels;
+    int brows[TER_SHALLOW_LEVELS], bcols[TER_SHALLOW_LEVELS];
+    float *bmin[TER_SHALLOW_LEVELS];
+};
+
+/* The streaming pass's counts, over the posts each cell owns (its own
+ * rows and columns, not the next cell's first; the last cells own the
+ * mosaic's last row and column), so that every post is counted once. */
+typedef struct tally {
+    ter_mosaic_report *rep;
+    unsigned char *pair; /* n x n */
+    long valid;
+    int need_coarse;
+} tally;
+
+static int imin(int a, int b) { return a < b ? a : b; }
+static int imax(int a, int b) { return a > b ? a : b; }
+
+/* Cell (ci, cj)'s posts in the mosaic (row 0 south): rows r0 .. r0 + n - 1,
+ * of which it owns r0 .. own_r1 (clipped to the mosaic). */
+static void cell_rows(const ter_tiles *t, int ci, int *r0, int *own_r1)
+{
+    const int n = t->cell_posts;
+    *r0 = ci * (n - 1);
+    *own_r1 = ci == t->cells_north - 1 ? t->R - 1 : imin(*r0 + n - 2, t->R - 1);
+}
+static void cell_cols(const ter_tiles *t, int cj, int *c0, int *own_c1)
+{
+    const int n = t->cell_posts;
+    *c0 = cj * (n - 1);
+    *own_c1 = cj == t->cells_east - 1 ? t->C - 1 : imin(*c0 + n - 2, t->C - 1);
+}
+
+/* Reopen a file of the index for a read (the loader keeps nothing open, so
+ * GDAL's block cache holds no file between cells). */
+static int reopen(const ter_tiles *t, const tile *f, ter__mosaic_src *sc, ter_error *err)
+{
+    char path[4352];
+    snprintf(path, sizeof path, "%s/%s", t->dir, f->c->file);
+    memset(sc, 0, sizeof *sc);
+    CPLErrorReset();
+    sc->ds = GDALOpen(path, GA_ReadOnly);
+    if (!sc->ds) {
+        const char *m = CPLGetLastErrorMsg();
+        snprintf(err->msg, sizeof err->msg, "%s: %s", f->c->file,
+                 m && *m ? m : "cannot be opened");
+        return -1;
+    }
+    if (GDALGetRasterXSize(sc->ds) != f->c->cols || GDALGetRasterYSize(sc->ds) != f->c->rows ||
+        GDALGetRasterCount(sc->ds) < 1) {
+        snprintf(err->msg, sizeof err->msg, "%s: changed since the mosaic was opened",
+                 f->c->file);
+        GDALClose(sc->ds);
+        sc->ds = NULL;
+        return -1;
+    }
+    sc->srs = GDALGetSpatialRef(sc->ds);
+    memcpy(sc->gt, f->gt, sizeof sc->gt);
+    sc->direct = f->direct;
+    return 0;
+}
+
+/* The raw posts (NaN for voids) of the mosaic's rows wr0 .. wr0 + H - 1 and
+ * columns wc0 .. wc0 + W - 1 (row 0 south) into z, the first file by name
+ * keeping a post, as the assembled mosaic places them. With ty, the posts
+ * of the cell (ci, cj) owns are tallied as ter_mosaic_load reports them. */
+static int read_window(const ter_tiles *t, int wr0, int wc0, int W, int H, float *z,
+                       int16_t *owner, tally *ty, int ci, int cj, ter_error *err)
+{
+    for (long k = 0; k < (long)W * H; k++)
+        z[k] = NAN, owner[k] = 0;
+    int or0 = 0, or1 = -1, oc0 = 0, oc1 = -1;
+    if (ty) {
+        cell_rows(t, ci, &or0, &or1);
+        cell_cols(t, cj, &oc0, &oc1);
+    }
+    /* north-up rows of the window */
+    const int gy0 = t->R - 1 - (wr0 + H - 1), gy1 = t->R - 1 - wr0;
+    for (int i = 0; i < t->n; i++) {
+        const tile *f = &t->t[i];
+        if (f->c->failed)
+            continue;
+        const int x0 = imax(wc0, f->fc0), x1 = imin(wc0 + W - 1, f->fc0 + f->fw - 1);
+        const int y0 = imax(gy0, f->fr0), y1 = imin(gy1, f->fr0 + f->fh - 1);
+        if (x0 > x1 || y0 > y1)
+            continue;
+        const int ww = x1 - x0 + 1, hh = y1 - y0 + 1;
+        float *buf = malloc((size_t)ww * (size_t)hh * sizeof *buf);
+        ter__mosaic_src sc;
+        if (!buf) {
+            snprintf(err->msg, sizeof err->msg, "out of memory");
+            return -1;
+        }
+        if (reopen(t, f, &sc, err) != 0) {
+            free(buf);
+            return -1;
+        }
+        const int rc = f->direct ? ter__mosaic_read_direct(&sc, f->c, x0 - f->fc0, y0 - f->fr0,
+                                                            ww, hh, buf)
+                                 : ter__mosaic_read_warped(&sc, t->mgt, t->msrs, f->fc0, f->fr0,
+                                                           f->fw, f->fh, x0 - f->fc0,
+                                                           y0 - f->fr0, ww, hh, buf);
+        if (rc != 0) {
+            const char *m = CPLGetLastErrorMsg();
+            snprintf(err->msg, sizeof err->msg, "%s: %s", f->c->file,
+                     m && *m ? m : "read failed");
+        }
+        GDALClose(sc.ds);
+        if (rc != 0) {
+            free(buf);
+            return -1;
+        }
+        for (int y = 0; y < hh; y++) {
+            const int r = t->R - 1 - (y0 + y); /* row 0 south */
+            const int owned_r = r >= or0 && r <= or1;
+            for (int x = 0; x < ww; x++) {
+                const float v = buf[(long)y * ww + x];
+                if (!isfinite(v))
+                    continue;
+                const int c = x0 + x;
+                const long k = (long)(r - wr0) * W + (c - wc0);
+                if (owner[k]) {
+                    if (owned_r && c >= oc0 && c <= oc1) {
+                        ter_mosaic_report *rep = ty->rep;
+                        rep->overlap_posts++;
+                        const double d = fabs((double)z[k] - (double)v);
+                        if (d > rep->overlap_max_diff)
+                            rep->overlap_max_diff = d;
+                        ty->pair[(long)(owner[k] - 1) * t->n + i] = 1;
+                    }
+                    continue;
+                }
+                z[k] = v;
+                owner[k] = (int16_t)(i + 1);
+            }
+        }
+        free(buf);
+    }
+    if (ty)
+        for (int r = or0; r <= or1; r++)
+            for (int c = oc0; c <= oc1; c++) {
+                const long k = (long)(r - wr0) * W + (c - wc0);
+                if (!owner[k])
+                    ty->rep->gap_posts++;
+                else
+                    ty->valid++;
+            }
+    return 0;
+}
+
+/* The coarse summary at mosaic post (r, c), bilinear. */
+static float coarse_at(const ter_tiles *t, int r, int c)
+{
+    const int S = TER_TILES_COARSE;
+    int a = r / S, b = c / S;
+    a = a > t->cr - 2 ? t->cr - 2 : a;
+    b = b > t->cc - 2 ? t->cc - 2 : b;
+    const int ra = a * S, rb = imin((a + 1) * S, t->R - 1);
+    const int ca = b * S, cb = imin((b + 1) * S, t->C - 1);
+    const double u = rb > ra ? (double)(r - ra) / (rb - ra) : 0;
+    const double v = cb > ca ? (double)(c - ca) / (cb - ca) : 0;
+    const float *q = t->coarse + (long)a * t->cc + b;
+    const double z = (1 - u) * ((1 - v) * q[0] + v * q[1]) +
+                     u * ((1 - v) * q[t->cc] + v * q[t->cc + 1]);
+    return (float)z;
+}
+
+/* The window around cell (ci, cj): rows and columns within the mosaic. */
+static void window_of(const ter_tiles *t, int ci, int cj, int *wr0, int *wc0, int *W, int *H)
+{
+    const int n = t->cell_posts, M = TER_TILES_MARGIN;
+    const int r0 = imax(ci * (n - 1) - M, 0), r1 = imin(ci * (n - 1) + n - 1 + M, t->R - 1);
+    const int c0 = imax(cj * (n - 1) - M, 0), c1 = imin(cj * (n - 1) + n - 1 + M, t->C - 1);
+    *wr0 = r0, *wc0 = c0, *W = c1 - c0 + 1, *H = r1 - r0 + 1;
+}
+
+/* Hygiene on a window: the fill to TER_TILES_FILL_REACH passes, the coarse
+ * summary beyond (when it is built; otherwise returns 1: come back once it
+ * is), spikes, land, normals. */
+static int finish_window(const ter_tiles *t, ter_grid *w, int wr0, int wc0)
+{
+    ter__fill_voids(w, TER_TILES_FILL_REACH);
+    int beyond = 0;
+    for (long k = 0; k < (long)w->cols * w->rows && !beyond; k++)
+        beyond = !isfinite(w->elev[k]);
+    if (beyond) {
+        if (!t->coarse)
+            return 1;
+        for (int r = 0; r < w->rows; r++)
+            for (int c = 0; c < w->cols; c++) {
+                float *z = &w->elev[(long)r * w->cols + c];
+                if (!isfinite(*z))
+                    *z = coarse_at(t, wr0 + r, wc0 + c);
+            }
+    }
+    ter__fix_spikes(w);
+    ter__finish_range(w);
+    ter__compute_normals(w, 0, w->rows);
+    return 0;
+}
+
+/* Cell (ci, cj): its window read, finished and cropped into out (n x n,
+ * posts beyond the mosaic repeating its edge, as the worlds' cells do).
+ * Returns 0, 1 when it needs the coarse summary not yet built, -1 on an
+ * error (err). */
+static int make_cell(const ter_tiles *t, int ci, int cj, ter_grid *out, tally *ty,
+                     ter_error *err)
+{
+    int wr0, wc0, W, H;
+    window_of(t, ci, cj, &wr0, &wc0, &W, &H);
+    ter_grid w;
+    int16_t *owner = malloc((size_t)W * (size_t)H * sizeof *owner);
+    if (!owner || ter_grid_create(&w, W, H, t->hdr.dx, t->hdr.dy) != TER_OK) {
+        free(owner);
+        snprintf(err->msg, sizeof err->msg, "out of memory for a %d x %d window", W, H);
+        return -1;
+    }
+    int rc = read_window(t, wr0, wc0, W, H, w.elev, owner, ty, ci, cj, err);
+    free(owner);
+    if (rc == 0)
+        rc = finish_window(t, &w, wr0, wc0);
+    if (rc == 0) {
+        const int n = t->cell_posts;
+        if (ter_grid_create(out, n, n, t->hdr.dx, t->hdr.dy) != TER_OK) {
+            snprintf(err->msg, sizeof err->msg, "out of memory for a %d x %d cell", n, n);
+            rc = -1;
+        } else {
+            for (int r = 0; r < n; r++) {
+                const int sr = imin(ci * (n - 1) + r, t->R - 1) - wr0;
+                for (int c = 0; c < n; c++) {
+                    const int sc = imin(cj * (n - 1) + c, t->C - 1) - wc0;
+                    const long i = (long)sr * W + sc, o = (long)r * n + c;
+                    out->elev[o] = w.elev[i];
+                    out->nrm[2 * o] = w.nrm[2 * i];
+                    out->nrm[2 * o + 1] = w.nrm[2 * i + 1];
+                    out->flags[o] = w.flags[i];
+                }
+            }
+            out->x0 = t->hdr.x0 + (double)ci * (n - 1) * t->hdr.dy;
+            out->y0 = t->hdr.y0 + (double)cj * (n - 1) * t->hdr.dx;
+            out->emin = t->hdr.emin;
+            out->emax = t->hdr.emax;
+            out->geo = t->hdr.geo;
+            snprintf(out->report.format, sizeof out->report.format, "mosaic cell");
+        }
+    }
+    ter_grid_free(&w);
+    return rc;
+}
+
+int ter_tiles_load_cell(void *user, int ci, int cj, ter_grid *out, ter_error *err)
+{
+    const ter_tiles *t = user;
+    memset(out, 0, sizeof *out);
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    const int rc = make_cell(t, ci, cj, out, NULL, err);
+    CPLPopErrorHandler();
+    if (rc != 0) {
+        ter_grid_free(out);
+        if (rc > 0)
+            snprintf(err->msg, sizeof err->msg, "no coarse summary");
+        return 1;
+    }
+    return 0;
+}
+
+/* The cell's contribution to the summaries: its blocks' least depths, the
+ * counts and range over the posts it owns. */
+static void summarise(ter_tiles *t, int ci, int cj, const ter_grid *g)
+{
+    const int n = t->cell_posts, B = TER_TILES_BLOCK;
+    int r0, r1, c0, c1;
+    cell_rows(t, ci, &r0, &r1);
+    cell_cols(t, cj, &c0, &c1);
+    ter_report *rp = &t->hdr.report;
+    for (int r = r0; r <= r1; r++)
+        for (int c = c0; c <= c1; c++) {
+            const long k = (long)(r - r0) * n + (c - c0);
+            const float z = g->elev[k];
+            t->hdr.emin = z < t->hdr.emin ? z : t->hdr.emin;
+            t->hdr.emax = z > t->hdr.emax ? z : t->hdr.emax;
+            rp->voids_filled += (g->flags[k] & TER_POST_FILLED) != 0;
+            rp->spikes_fixed += (g->flags[k] & TER_POST_SPIKE) != 0;
+            rp->land_posts += z > 0.0f;
+        }
+    /* blocks of B cells whose posts all lie in this cell (n - 1 is a
+     * multiple of B) */
+    for (int bi = r0 / B; bi < t->brows[0] && bi * B < r0 + n - 1; bi++)
+        for (int bj = c0 / B; bj < t->bcols[0] && bj * B < c0 + n - 1; bj++) {
+            const int pr1 = imin((bi + 1) * B, t->R - 1), pc1 = imin((bj + 1) * B, t->C - 1);
+            float emax = -INFINITY;
+            for (int r = bi * B; r <= pr1; r++)
+                for (int c = bj * B; c <= pc1; c++) {
+                    const float z = g->elev[(long)(r - r0) * n + (c - c0)];
+                    emax = z > emax ? z : emax;
+                }
+            t->bmin[0][(long)bi * t->bcols[0] + bj] = -emax;
+        }
+}
+
+static ter_status build_pyramid_levels(ter_tiles *t)
+{
+    for (int k = 1; k < TER_SHALLOW_LEVELS; k++) {
+        const int fr = t->brows[k - 1], fc = t->bcols[k - 1];
+        if (fr == 1 && fc == 1)
+            break;
+        const int nr = (fr + 1) / 2, nc = (fc + 1) / 2;
+        float *m = malloc((size_t)nr * (size_t)nc * sizeof *m);
+        if (!m)
+            return TER_ERR_NOMEM;
+        for (int i = 0; i < nr; i++)
+            for (int j = 0; j < nc; j++) {
+                float d = INFINITY;
+                for (int a = 2 * i; a <= 2 * i + 1 && a < fr; a++)
+                    for (int b = 2 * j; b <= 2 * j + 1 && b < fc; b++)
+                        d = fminf(d, t->bmin[k - 1][(long)a * fc + b]);
+                m[(long)i * nc + j] = d;
+            }
+        t->bmin[k] = m;
+        t->brows[k] = nr;
+        t->bcols[k] = nc;
+        t->levels = k + 1;
+    }
+    return TER_OK;
+}
+
+/* The cell index ter_depth_normal() uses for fractional post coordinate f. */
+static int quad_of(double f, int posts)
+{
+    if (!(f >= 0))
+        f = 0;
+    if (f > posts - 1)
+        f = posts - 1;
+    int c = (int)floor(f);
+    return c > posts - 2 ? posts - 2 : c;
+}
+
+double ter_tiles_shallow_box(const ter_tiles *t, double xmin, double ymin, double xmax,
+                             double ymax)
+{
+    if (!t || !(isfinite(xmin) && isfinite(ymin) && isfinite(xmax) && isfinite(ymax)))
+        return -INFINITY;
+    const ter_grid *g = &t->hdr;
+    int r0 = quad_of((xmin - g->x0) / g->dy, g->rows), r1 = quad_of((xmax - g->x0) / g->dy, g->rows);
+    int c0 = quad_of((ymin - g->y0) / g->dx, g->cols), c1 = quad_of((ymax - g->y0) / g->dx, g->cols);
+    if (r1 < r0) {
+        const int s = r0;
+        r0 = r1, r1 = s;
+    }
+    if (c1 < c0) {
+        const int s = c0;
+        c0 = c1, c1 = s;
+    }
+    /* blocks of B << k cells: the finest level that covers the box two by two */
+    const int B = TER_TILES_BLOCK;
+    r0 /= B, r1 /= B, c0 /= B, c1 /= B;
+    int k = 0;
+    while (k + 1 < t->levels && ((r1 >> k) - (r0 >> k) > 1 || (c1 >> k) - (c0 >> k) > 1))
+        k++;
+    float d = INFINITY;
+    for (int a = r0 >> k; a <= r1 >> k; a++)
+        for (int b = c0 >> k; b <= c1 >> k; b++)
+            d = fminf(d, t->bmin[k][(long)a * t->bcols[k] + b]);
+    return d;
+}
+
+size_t ter_tiles_index_bytes(const ter_tiles *t)
+{
+    if (!t)
+        return 0;
+    size_t b = sizeof *t + (size_t)t->n * (sizeof(tile) + sizeof(ter_mosaic_cell));
+    b += (size_t)t->cr * (size_t)t->cc * sizeof(float);
+    for (int k = 0; k < t->levels; k++)
+        b += (size_t)t->brows[k] * (size_t)t->bcols[k] * sizeof(float);
+    return b;
+}
+
+void ter_tiles_close(ter_tiles *t)
+{
+    if (!t)
+        return;
+    free(t->t);
+    ter_mosaic_report_free(&t->rep);
+    if (t->msrs)
+        OSRDestroySpatialReference(t->msrs);
+    free(t->coarse);
+    for (int k = 0; k < TER_SHALLOW_LEVELS; k++)
+        free(t->bmin[k]);
+    free(t);
+}
+
+/* The index: every file opened for its size, georeference and CRS (no
+ * data read), placed on the lattice; then closed. */
+static ter_status index_files(ter_tiles *t, const char *dir, ter_error *err)
+{
+    char **names = NULL;
+    int n = 0;
+    ter_status s = ter__mosaic_list(dir, &names, &n, &t->rep.skipped_files, err);
+    if (s != TER_OK)
+        return s;
+    t->rep.cells = calloc((size_t)n, sizeof *t->rep.cells);
+    ter__mosaic_src *srcs = calloc((size_t)n, sizeof *srcs);
+    t->t = calloc((size_t)n, sizeof *t->t);
+    if (!t->rep.cells || !srcs || !t->t) {
+        s = ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
+        goto out;
+    }
+    t->rep.cell_count = t->n = n;
+    ter__mosaic_job j = {dir, names, n, srcs, &t->rep, err};
+    int ref;
+    if ((s = ter__mosaic_open_all(&j, &ref)) != TER_OK)
+        goto out;
+    if ((s = ter__mosaic_lattice(&j, ref, t->mgt, &t->C, &t->R)) != TER_OK)
+        goto out;
+    if (srcs[ref].srs)
+        t->msrs = OSRClone(srcs[ref].srs);
+    for (int i = 0; i < n; i++) {
+        tile *f = &t->t[i];
+        f->c = &t->rep.cells[i];
+        if (f->c->failed || !srcs[i].ds)
+            continue;
+        memcpy(f->gt, srcs[i].gt, sizeof f->gt);
+        f->direct = srcs[i].direct;
+        ter__mosaic_footprint(&srcs[i], f->c, t->mgt, t->C, t->R, &f->fc0, &f->fr0, &f->fw,
+                              &f->fh);
+        f->c->col0 = f->fc0;
+        f->c->row0 = t->R - (f->fr0 + f->fh); /* reported with row 0 south */
+    }
+    /* the header: what the assembled grid's georeference step gives */
+    char label[4200];
+    snprintf(label, sizeof label, "tiles:%s", dir);
+    t->hdr.cols = t->C;
+    t->hdr.rows = t->R;
+    s = ter__georef_from_gdal(srcs[ref].ds, t->mgt, t->C, t->R, label, &t->hdr, err);
+out:
+    for (int i = 0; i < n; i++) {
+        if (srcs && srcs[i].ds)
+            GDALClose(srcs[i].ds);
+        free(names[i]);
+    }
+    free(names);
+    free(srcs);
+    return s;
+}
+
+static ter_status alloc_summaries(ter_tiles *t, const char *dir, ter_error *err)
+{
+    const int S = TER_TILES_COARSE, B = TER_TILES_BLOCK;
+    t->cr = (t->R - 2) / S + 2;
+    t->cc = (t->C - 2) / S + 2;
+    t->brows[0] = (t->R - 2) / B + 1;
+    t->bcols[0] = (t->C - 2) / B + 1;
+    t->levels = 1;
+    t->bmin[0] = malloc((size_t)t->brows[0] * (size_t)t->bcols[0] * sizeof(float));
+    if (!t->bmin[0])
+        return ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
+    return TER_OK;
+}
+
+/* The coarse summary from the raw posts on its lattice, its voids filled
+ * by the full diffusion (a small grid). */
+static ter_status build_coarse(ter_tiles *t, const float *samples, const char *dir,
+                               ter_error *err)
+{
+    ter_grid g;
+    if (ter_grid_create(&g, t->cc, t->cr, 1, 1) != TER_OK)
+        return ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
+    memcpy(g.elev, samples, (size_t)t->cr * (size_t)t->cc * sizeof(float));
+    ter__fill_voids(&g, INT_MAX);
+    t->coarse = g.elev;
+    g.elev = NULL;
+    ter_grid_free(&g);
+    return TER_OK;
+}
+
+/* The streaming pass: every cell read once (its window only), tallied and
+ * summarised; cells whose voids reach beyond the fill wait for the coarse
+ * summary, built from this pass's samples, and are made again then. */
+static ter_status stream_cells(ter_tiles *t, const char *dir, ter_error *err)
+{
+    const int S = TER_TILES_COARSE;
+    tally ty = {&t->rep, calloc((size_t)t->n * (size_t)t->n, 1), 0, 0};
+    float *samples = malloc((size_t)t->cr * (size_t)t->cc * sizeof *samples);
+    unsigned char *deferred = calloc((size_t)t->cells_north * (size_t)t->cells_east, 1);
+    ter_status s = TER_OK;
+    if (!ty.pair || !samples || !deferred) {
+        s = ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
+        goto out;
+    }
+    for (long k = 0; k < (long)t->cr * t->cc; k++)
+        samples[k] = NAN;
+    t->hdr.emin = INFINITY;
+    t->hdr.emax = -INFINITY;
+    int ndefer = 0;
+    for (int ci = 0; ci < t->cells_north; ci++)
+        for (int cj = 0; cj < t->cells_east; cj++) {
+            int wr0, wc0, W, H;
+            window_of(t, ci, cj, &wr0, &wc0, &W, &H);
+            ter_grid w;
+            int16_t *owner = malloc((size_t)W * (size_t)H * sizeof *owner);
+            if (!owner || ter_grid_create(&w, W, H, t->hdr.dx, t->hdr.dy) != TER_OK) {
+                free(owner);
+                s = ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
+                goto out;
+            }
+            ter_error e;
+            int rc = read_window(t, wr0, wc0, W, H, w.elev, owner, &ty, ci, cj, &e);
+            free(owner);
+            if (rc != 0) {
+                ter_grid_free(&w);
+                s = ter__err(err, TER_ERR_FORMAT, "tiles:%s: %s", dir, e.msg);
+                goto out;
+            }
+            int r0, r1, c0, c1;
+            cell_rows(t, ci, &r0, &r1);
+            cell_cols(t, cj, &c0, &c1);
+            for (int a = (r0 + S - 1) / S; a < t->cr; a++) {
+                const int r = imin(a * S, t->R - 1);
+                if (r > r1)
+                    break;
+                for (int b = (c0 + S - 1) / S; b < t->cc; b++) {
+                    const int c = imin(b * S, t->C - 1);
+                    if (c > c1)
+                        break;
+                    samples[(long)a * t->cc + b] = w.elev[(long)(r - wr0) * W + (c - wc0)];
+                }
+            }
+            /* the final cell now, unless its voids reach beyond the fill */
+            rc = finish_window(t, &w, wr0, wc0);
+            if (rc == 0) {
+                ter_grid cell;
+                const int n = t->cell_posts;
+                if (ter_grid_create(&cell, n, n, 1, 1) != TER_OK) {
+                    ter_grid_free(&w);
+                    s = ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
+                    goto out;
+                }
+                for (int r = 0; r < n; r++)
+                    for (int c = 0; c < n; c++) {
+                        const int sr = imin(r0 + r, t->R - 1) - wr0, sc = imin(c0 + c, t->C - 1) - wc0;
+                        cell.elev[(long)r * n + c] = w.elev[(long)sr * W + sc];
+                        cell.flags[(long)r * n + c] = w.flags[(long)sr * W + sc];
+                    }
+                summarise(t, ci, cj, &cell);
+                ter_grid_free(&cell);
+            } else {
+                deferred[(long)ci * t->cells_east + cj] = 1;
+                ndefer++;
+            }
+            ter_grid_free(&w);
+        }
+    if (ty.valid * TER_MIN_VALID_DIVISOR < (long)t->C * t->R) {
+        s = ter__err(err, TER_ERR_FORMAT, "tiles:%s: only %ld of %ld posts hold data", dir,
+                     ty.valid, (long)t->C * t->R);
+        goto out;
+    }
+    if ((s = build_coarse(t, samples, dir, err)) != TER_OK)
+        goto out;
+    for (int ci = 0; ci < t->cells_north && ndefer; ci++)
+        for (int cj = 0; cj < t->cells_east; cj++) {
+            if (!deferred[(long)ci * t->cells_east + cj])
+                continue;
+            ter_grid cell;
+            ter_error e;
+            if (make_cell(t, ci, cj, &cell, NULL, &e) != 0) {
+                s = ter__err(err, TER_ERR_FORMAT, "tiles:%s: %s", dir, e.msg);
+                goto out;
+            }
+            summarise(t, ci, cj, &cell);
+            ter_grid_free(&cell);
+        }
+    for (long k = 0; k < (long)t->n * t->n; k++)
+        t->rep.overlap_pairs += ty.pair[k];
+    t->hdr.report.void_passes = ndefer ? TER_TILES_FILL_REACH + 1 : 0;
+    s = build_pyramid_levels(t);
+    if (s != TER_OK)
+        ter__err(err, s, "tiles:%s: out of memory", dir);
+out:
+    free(ty.pair);
+    free(samples);
+    free(deferred);
+    return s;
+}
+
+ter_status ter_tiles_open(ter_tiles **out, const char *dir, int cell_posts, ter_grid *header,
+                          ter_mosaic_report *rep, ter_error *err)
+{
+    *out = NULL;
+    memset(header, 0, sizeof *header);
+    if (rep)
+        memset(rep, 0, sizeof *rep);
+    if (cell_posts < 3 || (cell_posts - 1) % TER_TILES_BLOCK != 0)
+        return ter__err(err, TER_ERR_ARG, "tiles:%s: cells of %d posts (1 + a multiple of %d)",
+                        dir, cell_posts, TER_TILES_BLOCK);
+    ter_tiles *t = calloc(1, sizeof *t);
+    if (!t)
+        return ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
+    snprintf(t->dir, sizeof t->dir, "%s", dir);
+    t->cell_posts = cell_posts;
+    GDALAllRegister();
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    ter_status s = index_files(t, dir, err);
+    if (s == TER_OK) {
+        t->cells_north = (t->R - 2) / (cell_posts - 1) + 1;
+        t->cells_east = (t->C - 2) / (cell_posts - 1) + 1;
+        s = alloc_summaries(t, dir, err);
+    }
+    if (s == TER_OK)
+        s = stream_cells(t, dir, err);
+    CPLPopErrorHandler();
+    if (s != TER_OK) {
+        ter_tiles_close(t);
+        return s;
+    }
+    snprintf(t->hdr.report.format, sizeof t->hdr.report.format, "mosaic");
+    t->hdr.report.flipped = true; /* the lattice is stored north row first */
+    *header = t->hdr;
+    if (rep) {
+        *rep = t->rep;
+        rep->cells = malloc((size_t)t->n * sizeof *rep->cells);
+        if (rep->cells)
+            memcpy(rep->cells, t->rep.cells, (size_t)t->n * sizeof *rep->cells);
+        else
+            rep->cell_count = 0;
+    }
+    *out = t;
+    return TER_OK;
+}
+
+int ter_tiles_cells(const ter_tiles *t, int *north, int *east)
+{
+    *north = t->cells_north;
+    *east = t->cells_east;
+    return t->cell_posts;
+}
+
+#endif
