@@ -3,6 +3,7 @@
 #include "cli_util.h"
 #include "ter.h"
 #include "fio.h"
+#include "wld.h"
 
 #include <errno.h>
 
@@ -68,6 +69,23 @@ static void print_mosaic(const ter_mosaic_report *m)
     printf("gaps: %ld posts covered by no cell (filled as voids)\n", m->gap_posts);
 }
 
+/* The memory budget the worlds page this mosaic within (docs/terrain.md,
+ * "Paging"): the resident cells, the two windows, the flat cell and the
+ * dropped cells a floor read may still hold, plus the index. */
+static void print_paging(const ter_tiles *t)
+{
+    int north, east;
+    const int n = ter_tiles_cells(t, &north, &east);
+    const double cell = (double)n * n * 9, win = 2.0 * (3 * (n - 1) + 1) * (3 * (n - 1) + 1) * 9;
+    printf("paging: %d x %d cells of %d posts, read from the files one by one by the pager's "
+           "loader thread\n",
+           north, east, n);
+    printf("memory budget: %.1f MB (%d resident cells + %d dropped ones still being read + the "
+           "flat cell, %.1f MB each; two windows, %.1f MB) + the index %.1f KB\n",
+           ((WLD_PAGER_CELLS + TER_PAGER_RETIRED + 1) * cell + win) / 1e6, WLD_PAGER_CELLS,
+           TER_PAGER_RETIRED, cell / 1e6, win / 1e6, ter_tiles_index_bytes(t) / 1e3);
+}
+
 static int cmd_info(int argc, char **argv)
 {
     static const char *usage = "auvsim terrain info FILE|DIR|tiles:DIR|bay|flat";
@@ -87,12 +105,15 @@ static int cmd_info(int argc, char **argv)
     double secs = 0;
     ter_mosaic_report mr;
     memset(&mr, 0, sizeof mr);
+    ter_tiles *tiles = NULL;
     const char *dir = mosaic_dir(pos[0]);
     if (dir) {
         struct timespec t0, t1;
         clock_gettime(CLOCK_MONOTONIC, &t0);
         ter_error e;
-        if (ter_mosaic_load(&g, dir, &mr, &e) != TER_OK) {
+        /* the index the worlds page from (the files read a cell at a time;
+         * the mosaic is never assembled) */
+        if (ter_tiles_open(&tiles, dir, WLD_CELL_POSTS, &g, &mr, &e) != TER_OK) {
             fprintf(stderr, "%s\n", e.msg);
             return CLI_BAD_INPUT;
         }
@@ -119,18 +140,30 @@ static int cmd_info(int argc, char **argv)
            -g.emin);
     if (r->has_nodata)
         printf("nodata value: %.9g\n", r->nodata);
-    printf("voids: %ld found, filled by neighbour diffusion in %d passes\n", r->voids_filled,
-           r->void_passes);
+    if (tiles)
+        printf("voids: %ld found, filled by neighbour diffusion (as for one grid within %d posts "
+               "of data%s)\n",
+               r->voids_filled, TER_TILES_FILL_REACH,
+               r->void_passes > TER_TILES_FILL_REACH ? "; farther ones from the coarse summary"
+                                                     : "; none farther");
+    else
+        printf("voids: %ld found, filled by neighbour diffusion in %d passes\n", r->voids_filled,
+               r->void_passes);
     printf("spikes: %ld replaced by their 7x7 median\n", r->spikes_fixed);
     printf("land: %ld posts above 0 m (%.1f%%)\n", r->land_posts,
            100.0 * r->land_posts / ((double)g.rows * g.cols));
     printf("rows: %s\n", r->flipped ? "stored north first, flipped to south first"
                                     : "stored south first (south-up), kept");
-    if (dir)
+    if (dir) {
         print_mosaic(&mr);
+        print_paging(tiles);
+    }
     printf("load time: %.3f s\n", secs);
     ter_mosaic_report_free(&mr);
-    ter_grid_free(&g);
+    if (tiles)
+        ter_tiles_close(tiles); /* g is its header: no posts */
+    else
+        ter_grid_free(&g);
     return CLI_OK;
 }
 

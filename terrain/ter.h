@@ -492,6 +492,12 @@ ter_auto_state ter_auto_step(const ter_auto_params *p, ter_auto_state s, double 
  * runs on the pager's thread and fills `out` (any ter_load*), or returns
  * non-zero when the cell is absent (filled with `absent_depth`). */
 typedef int ter_cell_load_fn(void *user, int ci, int cj, ter_grid *out, ter_error *err);
+/* The memory a pager holds is bounded (ter_pager_stats.budget_bytes):
+ * max_cells resident cells, at most TER_PAGER_RETIRED dropped cells that a
+ * floor read may still be reading (freed as soon as none is inside; the
+ * loader waits for that before it drops another), the flat cell of failed
+ * loads and two windows, at 9 bytes a post. */
+#define TER_PAGER_RETIRED 4
 
 typedef struct ter_pager_desc {
     int cell_posts;          /* e.g. 1201 */

@@ -485,7 +485,8 @@ ter_status ter__mosaic_open_all(mosaic_job *j, int *ref)
 
 /* The mosaic's lattice: the reference's pixel size and origin, grown to the
  * union of the cells' extents. */
-ter_status ter__mosaic_lattice(mosaic_job *j, int ref, double gt[6], int *C, int *R)
+ter_status ter__mosaic_lattice(mosaic_job *j, int ref, double gt[6], int *C, int *R,
+                               long max_posts)
 {
     const src *r = &j->srcs[ref];
     double w = r->w, s = r->s, e = r->e, n = r->n;
@@ -502,11 +503,12 @@ ter_status ter__mosaic_lattice(mosaic_job *j, int ref, double gt[6], int *C, int
     const double c0 = floor((w - rw) / px + 1e-6), c1 = ceil((e - rw) / px - 1e-6);
     const double r0 = floor((rn - n) / py + 1e-6), r1 = ceil((rn - s) / py - 1e-6);
     const double cols = c1 - c0, rows = r1 - r0;
-    if (!(cols >= 2 && rows >= 2) || cols * rows > (double)TER_MOSAIC_MAX_POSTS)
+    if (!(cols >= 2 && rows >= 2) || cols * rows > (double)max_posts || cols > TER_MAX_SIDE ||
+        rows > TER_MAX_SIDE)
         return ter__err(j->err, TER_ERR_CAPACITY,
                         "tiles:%s: the mosaic would be %.0f x %.0f posts, beyond the limit of "
-                        "%ld posts (or under 2 x 2)",
-                        j->dir, cols, rows, TER_MOSAIC_MAX_POSTS);
+                        "%ld posts and %d a side (or under 2 x 2)",
+                        j->dir, cols, rows, max_posts, TER_MAX_SIDE);
     gt[0] = rw + c0 * px, gt[1] = px, gt[2] = 0;
     gt[3] = rn - r0 * py, gt[4] = 0, gt[5] = -py;
     *C = (int)cols, *R = (int)rows;
@@ -562,7 +564,7 @@ static ter_status build(mosaic_job *j, ter_grid *g)
         return s;
     double gt[6];
     int C = 0, R = 0;
-    if ((s = ter__mosaic_lattice(j, ref, gt, &C, &R)) != TER_OK)
+    if ((s = ter__mosaic_lattice(j, ref, gt, &C, &R, TER_MOSAIC_MAX_POSTS)) != TER_OK)
         return s;
     GDALDatasetH mos = GDALCreate(GDALGetDriverByName("MEM"), "", C, R, 1, GDT_Float32, NULL);
     if (!mos)

@@ -34,8 +34,11 @@ int ter__mosaic_list(const char *dir, char ***names, int *count, int *skipped, t
 /* Opens every cell (rep->cells[i].file set from names), picks the reference
  * (the first readable by name), each cell's extent and direct/reprojected. */
 ter_status ter__mosaic_open_all(ter__mosaic_job *j, int *ref);
-/* The mosaic's lattice (geotransform, north row first) and size in posts. */
-ter_status ter__mosaic_lattice(ter__mosaic_job *j, int ref, double gt[6], int *C, int *R);
+/* The mosaic's lattice (geotransform, north row first) and size in posts,
+ * at most max_posts (the assembled mosaic's TER_MOSAIC_MAX_POSTS, the paged
+ * one's TER_MAX_POSTS) and TER_MAX_SIDE a side. */
+ter_status ter__mosaic_lattice(ter__mosaic_job *j, int ref, double gt[6], int *C, int *R,
+                               long max_posts);
 /* A cell's footprint on the lattice (north row first), clipped to it. */
 void ter__mosaic_footprint(const ter__mosaic_src *sc, const ter_mosaic_cell *c,
                            const double mgt[6], int C, int R, int *col0, int *row0, int *w,

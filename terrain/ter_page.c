@@ -46,7 +46,7 @@ typedef struct cell {
     ter_grid *g; /* C_READY: the loaded cell, published in pub[] */
 } cell;
 
-#define MAXRETIRED 64
+#define MAXRETIRED TER_PAGER_RETIRED /* dropped cells a floor read may still hold */
 
 struct ter_pager {
     ter_pager_desc d;

@@ -508,7 +508,7 @@ static ter_status index_files(ter_tiles *t, const char *dir, ter_error *err)
     int ref;
     if ((s = ter__mosaic_open_all(&j, &ref)) != TER_OK)
         goto out;
-    if ((s = ter__mosaic_lattice(&j, ref, t->mgt, &t->C, &t->R)) != TER_OK)
+    if ((s = ter__mosaic_lattice(&j, ref, t->mgt, &t->C, &t->R, TER_MAX_POSTS)) != TER_OK)
         goto out;
     if (srcs[ref].srs)
         t->msrs = OSRClone(srcs[ref].srs);

@@ -419,7 +419,7 @@ static int test_mosaic_paging_flight_within_budget(void)
     ter_pager *p = ter_pager_create(&d, &e);
     ENSURE(p);
     const size_t budget = ter_pager_get_stats(p).budget_bytes;
-    ENSURE(budget == ((size_t)(18 + 64) * 33 * 33 + 2 * 97 * 97 + 33 * 33) * 9);
+    ENSURE(budget == ((size_t)(18 + 4) * 33 * 33 + 2 * 97 * 97 + 33 * 33) * 9);
     size_t worst = 0;
     for (int leg = 0; leg < 10; leg++)
         for (int s = 0; s <= 60; s++) {
