@@ -208,8 +208,8 @@ void ter_mosaic_report_free(ter_mosaic_report *rep);
  * a coarse summary and the broad phase's pyramid), and the pager's loader
  * makes each cell of cell_posts posts from the files that cover it
  * (ter_tiles_load_cell is its ter_cell_load_fn, user = the ter_tiles).
- * Memory does not grow with the mosaic but for the index (about 1/64 of a
- * float per post). The open reads every file once, a cell's window at a
+ * Memory does not grow with the mosaic but for the index (about 0.04 bytes
+ * a post: 666 KB for 8 x 8 files of 512^2 posts). The open reads every file once, a cell's window at a
  * time (the report's figures, the pyramid, the coarse summary).
  *
  * A cell's posts are a function of the files alone. Hygiene reaches a

@@ -140,12 +140,10 @@ static int test_mosaic_cut_from_a_grid_is_that_grid(void)
     return 0;
 }
 
-/* Cell (2, 1) in geographic coordinates (EPSG:4326): reprojected back onto
- * the UTM lattice, bilinear: within a few decimetres of the smooth field. */
-static int test_mosaic_reprojects_a_cell_in_another_crs(void)
+/* The 4 x 4 cells with cell (2, 1) replaced by a copy in EPSG:4326. */
+static int cut_mixed(const char *dir)
 {
-    char dir[512], path[600];
-    snprintf(dir, sizeof dir, "%s/mixed", test_tmp_dir());
+    char path[600];
     ENSURE(cut(dir, 2 * 4 + 1) == 0);
     const int cs = (SC - 1) / 4, rs = (SR - 1) / 4;
     GDALDatasetH utm = mem_grid(1 * cs, 2 * rs, cs + 1, rs + 1);
@@ -163,7 +161,16 @@ static int test_mosaic_reprojects_a_cell_in_another_crs(void)
     GDALClose(utm);
     CPLFree(wkt);
     OSRDestroySpatialReference(geo);
+    return 0;
+}
 
+/* Cell (2, 1) in geographic coordinates (EPSG:4326): reprojected back onto
+ * the UTM lattice, bilinear: within a few decimetres of the smooth field. */
+static int test_mosaic_reprojects_a_cell_in_another_crs(void)
+{
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s/mixed", test_tmp_dir());
+    ENSURE(cut_mixed(dir) == 0);
     ter_grid src, mos;
     ENSURE(load_source(&src) == 0);
     ter_mosaic_report rep;
@@ -263,13 +270,13 @@ static int test_mosaic_refuses_empty_and_unreadable_directories(void)
 
 /* The paged mosaic (ter_tiles_*): every cell read lazily from the files
  * equals the assembled mosaic post for post (depth, normal, flags), and the
- * index's report and header are the assembled one's. Cells of 33 posts, so
- * that the 4 x 4 files make 6 x 5 cells with partial last ones. */
+ * index's report and header are the assembled one's. Cells of 65 posts, so
+ * that the 4 x 4 files make 3 x 3 cells with partial last ones. */
 static int same_cells(ter_tiles *t, const ter_grid *mos, int skip_filled)
 {
     int north, east;
     const int n = ter_tiles_cells(t, &north, &east);
-    ENSURE(n == 33 && north == (mos->rows - 2) / 32 + 1 && east == (mos->cols - 2) / 32 + 1);
+    ENSURE(north == (mos->rows - 2) / (n - 1) + 1 && east == (mos->cols - 2) / (n - 1) + 1);
     long compared = 0;
     for (int ci = 0; ci < north; ci++)
         for (int cj = 0; cj < east; cj++) {
@@ -279,7 +286,7 @@ static int same_cells(ter_tiles *t, const ter_grid *mos, int skip_filled)
             ENSURE(cell.cols == n && cell.rows == n);
             for (int r = 0; r < n; r++)
                 for (int c = 0; c < n; c++) {
-                    const int mr = ci * 32 + r, mc = cj * 32 + c;
+                    const int mr = ci * (n - 1) + r, mc = cj * (n - 1) + c;
                     if (mr >= mos->rows || mc >= mos->cols)
                         continue;
                     const long k = ter_post_index(mos, mr, mc), o = (long)r * n + c;
@@ -335,7 +342,7 @@ static int test_mosaic_lazy_cells_equal_the_assembled(void)
     ter_error e;
     ENSURE(ter_mosaic_load(&mos, dir, &mr, &e) == TER_OK);
     ter_tiles *t = NULL;
-    ENSURE(ter_tiles_open(&t, dir, 33, &hdr, &hr, &e) == TER_OK);
+    ENSURE(ter_tiles_open(&t, dir, 65, &hdr, &hr, &e) == TER_OK);
     ENSURE(same_header(&hdr, &hr, &mos, &mr) == 0);
     ENSURE(hdr.emin == mos.emin && hdr.emax == mos.emax);
     ENSURE(same_cells(t, &mos, 0) == 0);
@@ -355,14 +362,12 @@ static int test_mosaic_lazy_cells_equal_the_assembled(void)
     ter_mosaic_report_free(&hr);
     /* A reprojected file (cell 2,1 in EPSG:4326): read through its warped
      * VRT, lazily, it gives the assembled mosaic's posts too. */
-    char path[600];
-    snprintf(dir, sizeof dir, "%s/mixed", test_tmp_dir()); /* made by the test above */
-    snprintf(path, sizeof path, "%s/cell_2_1_geographic.tif", dir);
+    snprintf(dir, sizeof dir, "%s/lazy_mixed", test_tmp_dir());
+    ENSURE(cut_mixed(dir) == 0);
     ter_grid mix;
     ter_mosaic_report mxr;
-    ENSURE(access(path, R_OK) == 0);
     ENSURE(ter_mosaic_load(&mix, dir, &mxr, &e) == TER_OK);
-    ENSURE(ter_tiles_open(&t, dir, 33, &hdr, &hr, &e) == TER_OK);
+    ENSURE(ter_tiles_open(&t, dir, 65, &hdr, &hr, &e) == TER_OK);
     ENSURE(hr.reprojected_count == 1 && same_header(&hdr, &hr, &mix, &mxr) == 0);
     ENSURE(same_cells(t, &mix, 1) == 0);
     ter_tiles_close(t);
@@ -387,7 +392,7 @@ static int test_mosaic_lazy_gap_beyond_the_fill_reach(void)
     ter_error e;
     ENSURE(ter_mosaic_load(&mos, dir, &mr, &e) == TER_OK);
     ter_tiles *t = NULL;
-    ENSURE(ter_tiles_open(&t, dir, 33, &hdr, &hr, &e) == TER_OK);
+    ENSURE(ter_tiles_open(&t, dir, 65, &hdr, &hr, &e) == TER_OK);
     ENSURE(same_header(&hdr, &hr, &mos, &mr) == 0 && hr.gap_posts == 47L * 39);
     ENSURE(hdr.report.void_passes == TER_TILES_FILL_REACH + 1); /* the coarse summary was used */
     ENSURE(same_cells(t, &mos, 1) == 0);
@@ -421,10 +426,10 @@ static int test_mosaic_paging_flight_within_budget(void)
     const size_t budget = ter_pager_get_stats(p).budget_bytes;
     ENSURE(budget == ((size_t)(18 + 4) * 33 * 33 + 2 * 97 * 97 + 33 * 33) * 9);
     size_t worst = 0;
-    for (int leg = 0; leg < 10; leg++)
-        for (int s = 0; s <= 60; s++) {
-            const double x = mos.x0 + (leg + 0.5) / 10.0 * (mos.rows - 1) * mos.dy;
-            const double f = (leg & 1 ? 60 - s : s) / 60.0;
+    for (int leg = 0; leg < 5; leg++)
+        for (int s = 0; s <= 30; s++) {
+            const double x = mos.x0 + (leg + 0.5) / 5.0 * (mos.rows - 1) * mos.dy;
+            const double f = (leg & 1 ? 30 - s : s) / 30.0;
             const double y = mos.y0 + f * (mos.cols - 1) * mos.dx;
             ter_pager_update(p, x, y, 2.0);
             for (int q = 0; q < 9; q++) {

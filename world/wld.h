@@ -36,8 +36,10 @@ typedef struct wld_world {
 
 /* The cells a world's pager serves: 513 posts (512 steps) a side, so that
  * a 3 x 3 window (1537 posts) holds a VTRA horizon of up to 512 posts; at
- * most WLD_PAGER_CELLS resident (24 x 513^2 x 9 bytes = 57 MB) plus two
- * windows (2 x 1537^2 x 9 bytes = 43 MB). */
+ * most WLD_PAGER_CELLS resident (24 x 513^2 x 9 bytes = 57 MB), plus
+ * TER_PAGER_RETIRED dropped ones and the flat one (12 MB) and two windows
+ * (2 x 1537^2 x 9 bytes = 43 MB): 111.2 MB whatever the world's size (a
+ * tiles:DIR world adds its index, ter_tiles_index_bytes). */
 #define WLD_CELL_POSTS 513
 #define WLD_PAGER_CELLS 24
 
