@@ -227,7 +227,11 @@ void ter_mosaic_report_free(ter_mosaic_report *rep);
 typedef struct ter_tiles ter_tiles;
 /* header gets the mosaic's size, spacing, placement, georeference, range
  * and hygiene counts, with no posts (elev, nrm, flags NULL; do not query
- * it, do not free it). rep (optional) gets ter_mosaic_load's report. */
+ * it, do not free it); its report.void_passes is 0, or
+ * TER_TILES_FILL_REACH + 1 when some voids lay farther from data (filled
+ * from the coarse summary). rep (optional) gets ter_mosaic_load's report;
+ * a file that opens but cannot be read in the streaming pass is left out
+ * and reported as failed, as at the index. */
 ter_status ter_tiles_open(ter_tiles **t, const char *dir, int cell_posts, ter_grid *header,
                           ter_mosaic_report *rep, ter_error *err);
 void ter_tiles_close(ter_tiles *t);

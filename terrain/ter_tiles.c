@@ -108,7 +108,7 @@ typedef struct tally {
     ter_mosaic_report *rep;
     unsigned char *pair; /* n x n */
     long valid;
-    int need_coarse;
+    int bad; /* the file whose read failed, or -1 */
 } tally;
 
 static int imin(int a, int b) { return a < b ? a : b; }
@@ -165,6 +165,8 @@ static int reopen(const ter_tiles *t, const tile *f, ter__mosaic_src *sc, ter_er
 static int read_window(const ter_tiles *t, int wr0, int wc0, int W, int H, float *z,
                        int16_t *owner, tally *ty, int ci, int cj, ter_error *err)
 {
+    if (ty)
+        ty->bad = -1;
     for (long k = 0; k < (long)W * H; k++)
         z[k] = NAN, owner[k] = 0;
     int or0 = 0, or1 = -1, oc0 = 0, oc1 = -1;
@@ -191,6 +193,8 @@ static int read_window(const ter_tiles *t, int wr0, int wc0, int W, int H, float
         }
         if (reopen(t, f, &sc, err) != 0) {
             free(buf);
+            if (ty)
+                ty->bad = i;
             return -1;
         }
         const int rc = f->direct ? ter__mosaic_read_direct(&sc, f->c, x0 - f->fc0, y0 - f->fr0,
@@ -206,6 +210,8 @@ static int read_window(const ter_tiles *t, int wr0, int wc0, int W, int H, float
         GDALClose(sc.ds);
         if (rc != 0) {
             free(buf);
+            if (ty)
+                ty->bad = i;
             return -1;
         }
         for (int y = 0; y < hh; y++) {
@@ -555,6 +561,28 @@ static ter_status alloc_summaries(ter_tiles *t, const char *dir, ter_error *err)
     return TER_OK;
 }
 
+/* Back to the state after the index, keeping the files marked failed. */
+static ter_status reset_summaries(ter_tiles *t, const char *dir, ter_error *err)
+{
+    ter_mosaic_report *r = &t->rep;
+    r->overlap_posts = r->gap_posts = 0;
+    r->overlap_pairs = 0;
+    r->overlap_max_diff = 0;
+    memset(&t->hdr.report, 0, sizeof t->hdr.report);
+    free(t->coarse);
+    t->coarse = NULL;
+    for (int k = 0; k < TER_SHALLOW_LEVELS; k++) {
+        free(t->bmin[k]);
+        t->bmin[k] = NULL;
+    }
+    int live = 0;
+    for (int i = 0; i < t->n; i++)
+        live += !t->t[i].c->failed;
+    if (!live)
+        return ter__err(err, TER_ERR_FORMAT, "tiles:%s: no cell could be read", dir);
+    return alloc_summaries(t, dir, err);
+}
+
 /* The coarse summary from the raw posts on its lattice, its voids filled
  * by the full diffusion (a small grid). */
 static ter_status build_coarse(ter_tiles *t, const float *samples, const char *dir,
@@ -577,7 +605,7 @@ static ter_status build_coarse(ter_tiles *t, const float *samples, const char *d
 static ter_status stream_cells(ter_tiles *t, const char *dir, ter_error *err)
 {
     const int S = TER_TILES_COARSE;
-    tally ty = {&t->rep, calloc((size_t)t->n * (size_t)t->n, 1), 0, 0};
+    tally ty = {&t->rep, calloc((size_t)t->n * (size_t)t->n, 1), 0, -1};
     float *samples = malloc((size_t)t->cr * (size_t)t->cc * sizeof *samples);
     unsigned char *deferred = calloc((size_t)t->cells_north * (size_t)t->cells_east, 1);
     ter_status s = TER_OK;
@@ -607,6 +635,14 @@ static ter_status stream_cells(ter_tiles *t, const char *dir, ter_error *err)
             if (rc != 0) {
                 ter_grid_free(&w);
                 s = ter__err(err, TER_ERR_FORMAT, "tiles:%s: %s", dir, e.msg);
+                if (ty.bad >= 0) { /* that file is left out, as at the index: start again */
+                    ter_mosaic_cell *c = t->t[ty.bad].c;
+                    c->failed = true;
+                    const char *why = strchr(e.msg, ':');
+                    snprintf(c->error, sizeof c->error, "%.250s", why && why[1] ? why + 2 : e.msg);
+                    t->rep.failed_count++;
+                    s = TER_ERR_IO;
+                }
                 goto out;
             }
             int r0, r1, c0, c1;
@@ -703,8 +739,15 @@ ter_status ter_tiles_open(ter_tiles **out, const char *dir, int cell_posts, ter_
         t->cells_east = (t->C - 2) / (cell_posts - 1) + 1;
         s = alloc_summaries(t, dir, err);
     }
-    if (s == TER_OK)
-        s = stream_cells(t, dir, err);
+    /* a file that opened but cannot be read is left out and the pass made
+     * again without it (at most once a file) */
+    for (int tries = 0; s == TER_OK && tries <= t->n; tries++) {
+        if ((s = stream_cells(t, dir, err)) != TER_ERR_IO)
+            break;
+        s = reset_summaries(t, dir, err);
+    }
+    if (s == TER_ERR_IO)
+        s = TER_ERR_FORMAT;
     CPLPopErrorHandler();
     if (s != TER_OK) {
         ter_tiles_close(t);

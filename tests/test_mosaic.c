@@ -403,6 +403,32 @@ static int test_mosaic_lazy_gap_beyond_the_fill_reach(void)
     return 0;
 }
 
+/* A file that opens but whose data are cut short: the streaming pass
+ * leaves it out and reports it (its area a gap), as the index does for a
+ * file that does not open. */
+static int test_mosaic_lazy_truncated_file_is_a_gap(void)
+{
+    char dir[512], path[700];
+    snprintf(dir, sizeof dir, "%s/lazy_truncated", test_tmp_dir());
+    ENSURE(cut(dir, -1) == 0);
+    snprintf(path, sizeof path, "%s/cell_2_2.tif", dir);
+    ENSURE(truncate(path, 1200) == 0);
+    ter_grid hdr;
+    ter_mosaic_report hr;
+    ter_error e;
+    ter_tiles *t = NULL;
+    ENSURE(ter_tiles_open(&t, dir, 65, &hdr, &hr, &e) == TER_OK);
+    int named = 0;
+    for (int i = 0; i < hr.cell_count; i++)
+        if (hr.cells[i].failed)
+            named = strcmp(hr.cells[i].file, "cell_2_2.tif") == 0 && hr.cells[i].error[0];
+    ENSURE(hr.failed_count == 1 && named);
+    ENSURE(hr.gap_posts == 47L * 39 && hdr.report.voids_filled == hr.gap_posts);
+    ter_tiles_close(t);
+    ter_mosaic_report_free(&hr);
+    return 0;
+}
+
 /* The paged mosaic as the dynamics reads it: a lawnmower flight across the
  * 6 x 5 cells with at most 18 resident, every floor read equal to the
  * assembled mosaic's bit for bit (seams included), the pager's bytes within
@@ -513,6 +539,7 @@ const test_case test_mosaic_cases[] = {
      test_mosaic_refuses_empty_and_unreadable_directories},
     {"mosaic_lazy_cells_equal_the_assembled", test_mosaic_lazy_cells_equal_the_assembled},
     {"mosaic_lazy_gap_beyond_the_fill_reach", test_mosaic_lazy_gap_beyond_the_fill_reach},
+    {"mosaic_lazy_truncated_file_is_a_gap", test_mosaic_lazy_truncated_file_is_a_gap},
     {"mosaic_paging_flight_within_budget", test_mosaic_paging_flight_within_budget},
     {"mosaic_paging_file_removed_after_open", test_mosaic_paging_file_removed_after_open},
 #endif
