@@ -370,7 +370,7 @@ int ter_tiles_load_cell(void *user, int ci, int cj, ter_grid *out, ter_error *er
 
 /* The cell's contribution to the summaries: its blocks' least depths, the
  * counts and range over the posts it owns. */
-static void summarise(ter_tiles *t, int ci, int cj, const ter_grid *g)
+static void summarise(ter_tiles *t, int ci, int cj, const ter_grid *g, int off_r, int off_c)
 {
     const int n = t->cell_posts, B = TER_TILES_BLOCK;
     int r0, r1, c0, c1;
@@ -379,7 +379,7 @@ static void summarise(ter_tiles *t, int ci, int cj, const ter_grid *g)
     ter_report *rp = &t->hdr.report;
     for (int r = r0; r <= r1; r++)
         for (int c = c0; c <= c1; c++) {
-            const long k = (long)(r - r0) * n + (c - c0);
+            const long k = (long)(r - off_r) * g->cols + (c - off_c);
             const float z = g->elev[k];
             t->hdr.emin = z < t->hdr.emin ? z : t->hdr.emin;
             t->hdr.emax = z > t->hdr.emax ? z : t->hdr.emax;
@@ -395,7 +395,7 @@ static void summarise(ter_tiles *t, int ci, int cj, const ter_grid *g)
             float emax = -INFINITY;
             for (int r = bi * B; r <= pr1; r++)
                 for (int c = bj * B; c <= pc1; c++) {
-                    const float z = g->elev[(long)(r - r0) * n + (c - c0)];
+                    const float z = g->elev[(long)(r - off_r) * g->cols + (c - off_c)];
                     emax = z > emax ? z : emax;
                 }
             t->bmin[0][(long)bi * t->bcols[0] + bj] = -emax;
@@ -618,22 +618,24 @@ static ter_status stream_cells(ter_tiles *t, const char *dir, ter_error *err)
     t->hdr.emin = INFINITY;
     t->hdr.emax = -INFINITY;
     int ndefer = 0;
-    for (int ci = 0; ci < t->cells_north; ci++)
-        for (int cj = 0; cj < t->cells_east; cj++) {
+    /* one window's buffers, reused from cell to cell */
+    const int maxw = t->cell_posts + 2 * TER_TILES_MARGIN;
+    ter_grid w;
+    int16_t *owner = malloc((size_t)maxw * (size_t)maxw * sizeof *owner);
+    if (!owner || ter_grid_create(&w, maxw, maxw, t->hdr.dx, t->hdr.dy) != TER_OK) {
+        free(owner);
+        s = ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
+        goto out;
+    }
+    for (int ci = 0; ci < t->cells_north && s == TER_OK; ci++)
+        for (int cj = 0; cj < t->cells_east && s == TER_OK; cj++) {
             int wr0, wc0, W, H;
             window_of(t, ci, cj, &wr0, &wc0, &W, &H);
-            ter_grid w;
-            int16_t *owner = malloc((size_t)W * (size_t)H * sizeof *owner);
-            if (!owner || ter_grid_create(&w, W, H, t->hdr.dx, t->hdr.dy) != TER_OK) {
-                free(owner);
-                s = ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
-                goto out;
-            }
+            w.cols = W, w.rows = H;
+            memset(w.flags, 0, (size_t)W * (size_t)H);
             ter_error e;
             int rc = read_window(t, wr0, wc0, W, H, w.elev, owner, &ty, ci, cj, &e);
-            free(owner);
             if (rc != 0) {
-                ter_grid_free(&w);
                 s = ter__err(err, TER_ERR_FORMAT, "tiles:%s: %s", dir, e.msg);
                 if (ty.bad >= 0) { /* that file is left out, as at the index: start again */
                     ter_mosaic_cell *c = t->t[ty.bad].c;
@@ -643,7 +645,7 @@ static ter_status stream_cells(ter_tiles *t, const char *dir, ter_error *err)
                     t->rep.failed_count++;
                     s = TER_ERR_IO;
                 }
-                goto out;
+                break;
             }
             int r0, r1, c0, c1;
             cell_rows(t, ci, &r0, &r1);
@@ -660,29 +662,18 @@ static ter_status stream_cells(ter_tiles *t, const char *dir, ter_error *err)
                 }
             }
             /* the final cell now, unless its voids reach beyond the fill */
-            rc = finish_window(t, &w, wr0, wc0);
-            if (rc == 0) {
-                ter_grid cell;
-                const int n = t->cell_posts;
-                if (ter_grid_create(&cell, n, n, 1, 1) != TER_OK) {
-                    ter_grid_free(&w);
-                    s = ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory", dir);
-                    goto out;
-                }
-                for (int r = 0; r < n; r++)
-                    for (int c = 0; c < n; c++) {
-                        const int sr = imin(r0 + r, t->R - 1) - wr0, sc = imin(c0 + c, t->C - 1) - wc0;
-                        cell.elev[(long)r * n + c] = w.elev[(long)sr * W + sc];
-                        cell.flags[(long)r * n + c] = w.flags[(long)sr * W + sc];
-                    }
-                summarise(t, ci, cj, &cell);
-                ter_grid_free(&cell);
+            if (finish_window(t, &w, wr0, wc0) == 0) {
+                summarise(t, ci, cj, &w, wr0, wc0);
             } else {
                 deferred[(long)ci * t->cells_east + cj] = 1;
                 ndefer++;
             }
-            ter_grid_free(&w);
         }
+    w.cols = w.rows = maxw;
+    ter_grid_free(&w);
+    free(owner);
+    if (s != TER_OK)
+        goto out;
     if (ty.valid * TER_MIN_VALID_DIVISOR < (long)t->C * t->R) {
         s = ter__err(err, TER_ERR_FORMAT, "tiles:%s: only %ld of %ld posts hold data", dir,
                      ty.valid, (long)t->C * t->R);
@@ -700,7 +691,10 @@ static ter_status stream_cells(ter_tiles *t, const char *dir, ter_error *err)
                 s = ter__err(err, TER_ERR_FORMAT, "tiles:%s: %s", dir, e.msg);
                 goto out;
             }
-            summarise(t, ci, cj, &cell);
+            int r0, c0, o;
+            cell_rows(t, ci, &r0, &o);
+            cell_cols(t, cj, &c0, &o);
+            summarise(t, ci, cj, &cell, r0, c0);
             ter_grid_free(&cell);
         }
     for (long k = 0; k < (long)t->n * t->n; k++)
