@@ -137,7 +137,12 @@ static int reopen(const ter_tiles *t, const tile *f, ter__mosaic_src *sc, ter_er
     snprintf(path, sizeof path, "%s/%s", t->dir, f->c->file);
     memset(sc, 0, sizeof *sc);
     CPLErrorReset();
-    sc->ds = GDALOpen(path, GA_ReadOnly);
+    /* the driver the index found, and no directory listing: a reopen costs
+     * no probing of every driver and sidecar */
+    const char *const drivers[] = {f->c->format, NULL};
+    CPLSetThreadLocalConfigOption("GDAL_DISABLE_READDIR_ON_OPEN", "TRUE");
+    sc->ds = GDALOpenEx(path, GDAL_OF_RASTER | GDAL_OF_READONLY, drivers, NULL, NULL);
+    CPLSetThreadLocalConfigOption("GDAL_DISABLE_READDIR_ON_OPEN", NULL);
     if (!sc->ds) {
         const char *m = CPLGetLastErrorMsg();
         snprintf(err->msg, sizeof err->msg, "%s: %s", f->c->file,

@@ -80,9 +80,12 @@ add_test(NAME pilot_frames COMMAND env -u DISPLAY -u WAYLAND_DISPLAY $<TARGET_FI
 set_tests_properties(pilot_frames PROPERTIES LABELS "gl" ENVIRONMENT
   "MESA_SHADER_CACHE_DISABLE=true;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan-gl.supp"
   PASS_REGULAR_EXPRESSION "median frame time [0-9.]+ ms.*OpenGL.*\nscreenshot ")
-# The terrain pager owns a loader thread: its test runs under TSan too.
+# The terrain pager owns a loader thread: its test runs under TSan too. The
+# paged mosaic's loader runs GDAL on that thread; tsan-gdal.supp names the
+# GDAL-internal mutex reports (no lock of auvsim's in them).
 add_test(NAME terrain_paging COMMAND auvsim_tests terrain paging)
-set_tests_properties(terrain_paging PROPERTIES LABELS "threads")
+set_tests_properties(terrain_paging PROPERTIES LABELS "threads" ENVIRONMENT
+  "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan-gdal.supp")
 
 # The command line as a user meets it: exit codes, messages, files.
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh

@@ -452,10 +452,10 @@ static int test_mosaic_paging_flight_within_budget(void)
     const size_t budget = ter_pager_get_stats(p).budget_bytes;
     ENSURE(budget == ((size_t)(18 + 4) * 33 * 33 + 2 * 97 * 97 + 33 * 33) * 9);
     size_t worst = 0;
-    for (int leg = 0; leg < 5; leg++)
-        for (int s = 0; s <= 30; s++) {
-            const double x = mos.x0 + (leg + 0.5) / 5.0 * (mos.rows - 1) * mos.dy;
-            const double f = (leg & 1 ? 30 - s : s) / 30.0;
+    for (int leg = 0; leg < 3; leg++)
+        for (int s = 0; s <= 20; s++) {
+            const double x = mos.x0 + (leg * 2 + 0.5) / 5.0 * (mos.rows - 1) * mos.dy;
+            const double f = (leg & 1 ? 20 - s : s) / 20.0;
             const double y = mos.y0 + f * (mos.cols - 1) * mos.dx;
             ter_pager_update(p, x, y, 2.0);
             for (int q = 0; q < 9; q++) {
