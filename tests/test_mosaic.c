@@ -69,22 +69,22 @@ static int write_as(GDALDatasetH ds, const char *driver, const char *path)
     return 0;
 }
 
-/* The 4 x 4 cells of the known grid, sharing their edge posts, in dir;
- * cells (1, 2) and (3, 0) as ESRI ASCII, the rest GeoTIFF. `skip` (i * 4 +
- * j, or -1) is left out. */
-static int cut(const char *dir, int skip)
+/* The k x k cells of the known grid (k = 4 or 2), sharing their edge
+ * posts, in dir; cells (1, 2) and (3, 0) (k = 2: (1, 0)) as ESRI ASCII, the
+ * rest GeoTIFF. `skip` (i * k + j, or -1) is left out. */
+static int cut_k(const char *dir, int skip, int k)
 {
     mkdir(dir, 0755);
-    const int cs = (SC - 1) / 4, rs = (SR - 1) / 4; /* 48 x 40 steps a cell */
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++) {
-            if (i * 4 + j == skip)
+    const int cs = (SC - 1) / k, rs = (SR - 1) / k; /* k = 4: 48 x 40 steps a cell */
+    for (int i = 0; i < k; i++)
+        for (int j = 0; j < k; j++) {
+            if (i * k + j == skip)
                 continue;
             GDALDatasetH ds = mem_grid(j * cs, i * rs, cs + 1, rs + 1);
             if (!ds)
                 return -1;
             char path[512];
-            const int asc = (i == 1 && j == 2) || (i == 3 && j == 0);
+            const int asc = k == 4 ? (i == 1 && j == 2) || (i == 3 && j == 0) : i == 1 && j == 0;
             snprintf(path, sizeof path, "%s/cell_%d_%d.%s", dir, i, j, asc ? "asc" : "tif");
             int rc = write_as(ds, asc ? "AAIGrid" : "GTiff", path);
             GDALClose(ds);
@@ -93,6 +93,8 @@ static int cut(const char *dir, int skip)
         }
     return 0;
 }
+
+static int cut(const char *dir, int skip) { return cut_k(dir, skip, 4); }
 
 static int load_source(ter_grid *g)
 {
@@ -430,14 +432,14 @@ static int test_mosaic_lazy_truncated_file_is_a_gap(void)
 }
 
 /* The paged mosaic as the dynamics reads it: a lawnmower flight across the
- * 6 x 5 cells with at most 18 resident, every floor read equal to the
+ * 6 x 5 cells (2 x 2 files) with at most 18 resident, every floor read equal to the
  * assembled mosaic's bit for bit (seams included), the pager's bytes within
  * its stated budget throughout and independent of the mosaic's size. */
 static int test_mosaic_paging_flight_within_budget(void)
 {
     char dir[512];
-    snprintf(dir, sizeof dir, "%s/lazy", test_tmp_dir());
-    ENSURE(cut(dir, -1) == 0);
+    snprintf(dir, sizeof dir, "%s/paged2x2", test_tmp_dir());
+    ENSURE(cut_k(dir, -1, 2) == 0);
     ter_grid mos, hdr;
     ter_error e;
     ENSURE(ter_mosaic_load(&mos, dir, NULL, &e) == TER_OK);
@@ -487,7 +489,7 @@ static int test_mosaic_paging_file_removed_after_open(void)
 {
     char dir[512], name[600], path[700];
     snprintf(dir, sizeof dir, "%s/removed", test_tmp_dir());
-    ENSURE(cut(dir, -1) == 0);
+    ENSURE(cut_k(dir, -1, 2) == 0);
     static dyn_vehicle v;
     dyn_error de;
     ENSURE(dyn_vehicle_load_or_default(NULL, &v, &de) == 0);
