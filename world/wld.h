@@ -71,10 +71,11 @@ int wld_check_name(const char *name, char *msg, size_t size);
  * no-op without a pager. Results never depend on it: a floor read whose
  * cell is absent waits for the pager to load it. */
 void wld_look_ahead(const wld_world *w, const dyn_state *s, int count, double lead_s);
-/* The floor's depth at (x, y) as the dynamics sees it (the pager's cells
- * for bay and tiles:DIR, the grid otherwise), NAN outside the grid or for a
- * world without a floor. Any thread; may wait for the pager to load a
- * cell. */
+/* The floor's depth at (x, y) as the dynamics sees it, NAN outside the grid
+ * or for a world without a floor: ter_depth on the grid where it is whole
+ * in memory (bay, terrain:FILE: the same bits as its cells), the pager's
+ * cells for tiles:DIR. Any thread; for tiles:DIR it may wait for the pager
+ * to load a cell that is not resident (a point far from the vehicle). */
 double wld_depth(const wld_world *w, double x, double y);
 /* The pager's counts for --verbose: 1 with buf filled, 0 without a pager. */
 int wld_pager_report(const wld_world *w, char *buf, size_t size);

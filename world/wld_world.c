@@ -126,6 +126,8 @@ double wld_depth(const wld_world *w, double x, double y)
 {
     if (!w->has_grid)
         return NAN;
+    if (!w->tiles) /* the whole grid is in memory: the pager's cells are copies of it */
+        return ter_depth(&w->grid, x, y);
     const ter_grid *g = &w->grid;
     const double fr = (x - g->x0) / g->dy, fc = (y - g->y0) / g->dx;
     if (!(fr >= 0 && fc >= 0 && fr <= g->rows - 1 && fc <= g->cols - 1))
