@@ -27,12 +27,19 @@ typedef struct wld_world {
      * through the terrain pager (docs/terrain.md, "Paging"); the floor
      * (wld_floor) reads the cells, the window's terrain thread drives it. */
     ter_pager *pager;
+    /* tiles:DIR (and a directory): the files' index, the pager's source.
+     * grid is then only the mosaic's header (size, spacing, placement,
+     * georeference, range; no posts): query the floor with wld_depth or
+     * wld_floor, never ter_depth(&grid). */
+    ter_tiles *tiles;
 } wld_world;
 
 /* The cells a world's pager serves: 513 posts (512 steps) a side, so that
  * a 3 x 3 window (1537 posts) holds a VTRA horizon of up to 512 posts; at
- * most WLD_PAGER_CELLS resident (24 x 513^2 x 9 bytes = 57 MB) plus two
- * windows (2 x 1537^2 x 9 bytes = 43 MB). */
+ * most WLD_PAGER_CELLS resident (24 x 513^2 x 9 bytes = 57 MB), plus
+ * TER_PAGER_RETIRED dropped ones and the flat one (12 MB) and two windows
+ * (2 x 1537^2 x 9 bytes = 43 MB): 111.2 MB whatever the world's size (a
+ * tiles:DIR world adds its index, ter_tiles_index_bytes). */
 #define WLD_CELL_POSTS 513
 #define WLD_PAGER_CELLS 24
 
@@ -64,6 +71,12 @@ int wld_check_name(const char *name, char *msg, size_t size);
  * no-op without a pager. Results never depend on it: a floor read whose
  * cell is absent waits for the pager to load it. */
 void wld_look_ahead(const wld_world *w, const dyn_state *s, int count, double lead_s);
+/* The floor's depth at (x, y) as the dynamics sees it, NAN outside the grid
+ * or for a world without a floor: ter_depth on the grid where it is whole
+ * in memory (bay, terrain:FILE: the same bits as its cells), the pager's
+ * cells for tiles:DIR. Any thread; for tiles:DIR it may wait for the pager
+ * to load a cell that is not resident (a point far from the vehicle). */
+double wld_depth(const wld_world *w, double x, double y);
 /* The pager's counts for --verbose: 1 with buf filled, 0 without a pager. */
 int wld_pager_report(const wld_world *w, char *buf, size_t size);
 /* The look-ahead's cadence and reach in steps and seconds of simulated
