@@ -564,6 +564,12 @@ ter_pager_stats ter_pager_get_stats(ter_pager *p);
  * thread loads it first, so the answer never depends on timing. A cell
  * that failed to load reads as a flat floor at absent_depth. */
 double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3]);
+/* The same read where the cell is resident (or failed, a flat floor), and
+ * NAN where it is not: never waits, never asks the loader. For the render
+ * thread, which must not stall on a load (the terrain thread keeps the
+ * observer's window resident; a far point, a DIS entity's, reads NAN until
+ * its cell is loaded for another reason). */
+double ter_pager_depth_peek(ter_pager *p, double x, double y, float n[3]);
 /* "" or the last cell that failed to load and why ("cell 2,3: file: ..."). */
 void ter_pager_error(ter_pager *p, char *buf, size_t size);
 

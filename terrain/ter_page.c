@@ -665,6 +665,19 @@ double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3])
     return d;
 }
 
+double ter_pager_depth_peek(ter_pager *p, double x, double y, float n[3])
+{
+    int ci, cj, r, c;
+    double tr, tc;
+    locate(p, x, y, &ci, &cj, &r, &c, &tr, &tc);
+    _Atomic(const ter_grid *) *slot = &p->pub[cell_index(p, ci, cj)];
+    atomic_fetch_add(&p->readers, 1);
+    const ter_grid *g = atomic_load(slot);
+    const double d = g ? ter__bilinear_at(g, r, c, tr, tc, n) : NAN;
+    atomic_fetch_sub(&p->readers, 1);
+    return d;
+}
+
 void ter_pager_error(ter_pager *p, char *buf, size_t size)
 {
     pthread_mutex_lock(&p->mu);

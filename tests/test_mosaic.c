@@ -523,8 +523,14 @@ static int test_mosaic_paging_file_removed_after_open(void)
     ter_grid_free(&mos);
     ENSURE(ter_mosaic_load(&mos, dir, NULL, &e) == TER_OK);
     float fn[3];
+    /* the render thread's read never waits: NAN while the cell is absent */
+    const ter_pager_stats st0 = ter_pager_get_stats(w->pager);
+    ENSURE(st0.resident == 0 && st0.loads_done == 0 && isnan(wld_depth_now(w, 0, 0)));
     ENSURE(wld_floor(w, 0, 0, &dd, n, &mat) == 1 && dd == ter_depth_normal(&mos, 0, 0, fn));
     ENSURE(ter_pager_get_stats(w->pager).loads_failed == 0);
+    /* once resident, the same number as the waiting read */
+    ENSURE(wld_depth_now(w, 0, 0) == dd && wld_depth_now(w, 0, 0) == wld_depth(w, 0, 0));
+    ENSURE(isnan(wld_depth_now(w, 1e7, 0)));
     wld_close(w);
     free(w);
     ter_grid_free(&mos);

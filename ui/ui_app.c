@@ -102,7 +102,8 @@ double ui_floor_depth(const ui_app *a, double x, double y)
     if (a->pool)
         return fabs(x) <= REN_POOL_LENGTH_M / 2 && fabs(y) <= REN_POOL_WIDTH_M / 2 ? REN_POOL_DEPTH_M
                                                                                    : NAN;
-    return a->have_grid ? wld_depth(&a->world, x, y) : NAN;
+    /* the render thread's read: never waits for a tiles cell's load */
+    return a->have_grid ? wld_depth_now(&a->world, x, y) : NAN;
 }
 
 /* ------------------------------------------------------------ the sim */

@@ -276,6 +276,8 @@ int ui_engine_lines(const ui_app *a);
 
 /* ui_app.c */
 void ui_act(ui_app *a, ui_panel_id p, const ui_row *row, int dir, double frac);
+/* The floor under x, y for drawing: NAN off the grid, and in a tiles:DIR
+ * world where the cell is not resident (the render thread never waits). */
 double ui_floor_depth(const ui_app *a, double x, double y);
 void ui_camera_keep(const ui_app *a, ren_pos *eye, const double vehicle[3]);
 

@@ -77,6 +77,11 @@ void wld_look_ahead(const wld_world *w, const dyn_state *s, int count, double le
  * cells for tiles:DIR. Any thread; for tiles:DIR it may wait for the pager
  * to load a cell that is not resident (a point far from the vehicle). */
 double wld_depth(const wld_world *w, double x, double y);
+/* wld_depth for the render thread: never waits for a cell's load. The
+ * same number where the world's floor is in memory (every world but
+ * tiles:DIR, and a tiles cell that is resident), NAN where a tiles cell is
+ * not resident (ter_pager_depth_peek). */
+double wld_depth_now(const wld_world *w, double x, double y);
 /* The pager's counts for --verbose: 1 with buf filled, 0 without a pager. */
 int wld_pager_report(const wld_world *w, char *buf, size_t size);
 /* The look-ahead's cadence and reach in steps and seconds of simulated

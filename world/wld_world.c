@@ -137,6 +137,20 @@ double wld_depth(const wld_world *w, double x, double y)
     return wld_floor((void *)w, x, y, &d, n, &mat) ? d : NAN;
 }
 
+double wld_depth_now(const wld_world *w, double x, double y)
+{
+    if (!w->has_grid)
+        return NAN;
+    if (!w->tiles)
+        return ter_depth(&w->grid, x, y);
+    const ter_grid *g = &w->grid;
+    const double fr = (x - g->x0) / g->dy, fc = (y - g->y0) / g->dx;
+    if (!(fr >= 0 && fc >= 0 && fr <= g->rows - 1 && fc <= g->cols - 1))
+        return NAN;
+    float n[3];
+    return ter_pager_depth_peek(w->pager, x, y, n);
+}
+
 static int open_pager(wld_world *w, char *msg, size_t size)
 {
     const ter_grid *g = &w->grid;
