@@ -19,7 +19,8 @@ add_executable(auvsim_tests
   test_factors.c
   test_net.c
   test_nav.c
-  test_bench.c)
+  test_bench.c
+  harness_sim.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The mosaic tests write their cells with GDAL.
 if(AUVSIM_HAVE_GDAL)

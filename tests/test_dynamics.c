@@ -104,7 +104,7 @@ static dyn_state trim_state(double u, double rpm)
 static void run(const dyn_vehicle *v, dyn_state *s, const dyn_command *c, double dt, double t_end,
                 dyn_integrator integ)
 {
-    dyn_env env = {{0, 0, 0}};
+    dyn_env env = {.current = {0, 0, 0}};
     long n = lround(t_end / dt);
     for (long i = 0; i < n; i++)
         dyn_step(v, s, c, &env, dt, integ, NULL, NULL, NULL, NULL);
@@ -204,7 +204,7 @@ static int test_torque_free_body_conserves_energy_and_momentum(void)
                 }
             }
         }
-        dyn_env env = {{0, 0, 0}};
+        dyn_env env = {.current = {0, 0, 0}};
         ENSURE(dyn_step(&v, &s, &c, &env, 0.001, DYN_RK4, NULL, NULL, NULL, &err) == DYN_OK);
     }
     return 0;
@@ -401,7 +401,7 @@ static int test_equation_order_does_not_change_bits(void)
 {
     dyn_state a = trim_state(1.5, 1193.66), b = a;
     dyn_command c = {{10 * DYN_DEG, -5 * DYN_DEG, 2 * DYN_DEG, 2 * DYN_DEG, 1300}};
-    dyn_env env = {{0.1, -0.2, 0.01}};
+    dyn_env env = {.current = {0.1, -0.2, 0.01}};
     for (int i = 0; i < 2000; i++) {
         dyn_step(nps(), &a, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
         dyn_step(nps(), &b, &c, &env, 0.01, DYN_RK4, NULL, eval_reversed, NULL, NULL);
@@ -418,7 +418,7 @@ static int test_current_drifts_vehicle(void)
     dyn_state s = dyn_state_zero();
     s.pos[2] = 20;
     dyn_command c = {{0, 0, 0, 0, 0}};
-    dyn_env env = {{0.5, 0.25, 0}};
+    dyn_env env = {.current = {0.5, 0.25, 0}};
     for (int i = 0; i < 1000; i++)
         ENSURE(dyn_step(nps(), &s, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) == DYN_OK);
     ENSURE_NEAR(s.pos[0], 5.0, 1e-9);
@@ -436,7 +436,7 @@ static int test_nonfinite_state_is_reported(void)
 {
     dyn_state s = trim_state(1.5, 1193.66);
     dyn_command c = {{0, 0, 0, 0, 1193.66}};
-    dyn_env env = {{0, 0, 0}};
+    dyn_env env = {.current = {0, 0, 0}};
     dyn_error err;
     s.nu[1] = NAN;
     dyn_state before = s;

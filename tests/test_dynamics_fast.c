@@ -112,7 +112,7 @@ static int test_edits_rederive_what_the_evaluation_precomputes(void)
     s.quat[2] = -0.15;
     s.quat[3] = 0.05;
     const dyn_command cmd = {{0.2, -0.1, 0.05, 0.05, 1000}};
-    const dyn_env env = {{0, 0, 0}};
+    const dyn_env env = {.current = {0, 0, 0}};
     dyn_deriv d0;
     dyn_derivative(&base, &s, &cmd, &env, &d0, NULL, NULL, NULL);
     for (size_t e = 0; e < sizeof edits / sizeof edits[0]; e++) {

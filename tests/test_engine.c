@@ -348,7 +348,7 @@ static int test_sim_tape_runs_are_bit_identical(void)
     dyn_command cmd = tape.init_cmd;
     dyn_tape_player pl;
     dyn_tape_player_init(&pl, &tape);
-    dyn_env env = {{0, 0, 0}};
+    dyn_env env = {.current = {0, 0, 0}};
     uint64_t ref = dyn_state_hash(&st, 0);
     for (int n = 0; n < 1200; n++) {
         dyn_tape_player_advance(&pl, n * 0.01, 0.01, &cmd);

@@ -299,7 +299,7 @@ static int test_gps_only_at_surface(void)
     /* white 2.5 m and a turn-on bias of 0 by default */
     ENSURE_NEAR(sqrt(s2 / fixes), c.m[GNC_SENSOR_GPS].white, 0.15);
     /* the open world has no surface: no GPS */
-    const dyn_env open = {{0}};
+    const dyn_env open = {0}; /* all zero: no surface, no floor */
     const dyn_state up = state_at(0, 0, 0.1, 0, 0, 1.0);
     gnc_sensors_init(&z, &c, 3, 0);
     gnc_sensors_sample(&z, 0, 0, &up, &open, &m);

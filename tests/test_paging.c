@@ -8,6 +8,7 @@
  * with an error; the resident cells within the budget. Under TSan
  * (ctest label "threads") the second reader checks the RCU-style reads. */
 #include "harness.h"
+#include "harness_sim.h"
 #include "ter.h"
 #include "wld.h"
 
@@ -71,7 +72,7 @@ static int pg_load(void *user, int ci, int cj, ter_grid *out, ter_error *err)
 static ter_pager *pg_create(pg_src *s, int max_cells)
 {
     ter_pager_desc d = {PG_N,     PG_CELLS, PG_CELLS, PG_SP, PG_SP,    s->g->x0, s->g->y0,
-                        pg_load,  s,        max_cells, 250.0, 32 * PG_SP};
+                        pg_load,  s,        max_cells, 250.0, 32 * PG_SP, 0, 0}; /* whole cells */
     ter_error e;
     return ter_pager_create(&d, &e);
 }
@@ -112,53 +113,6 @@ static void *pg_read_main(void *arg)
     return NULL;
 }
 
-static int pg_mesh_alloc(ter_mesh *m, const ter_vtra_params *p)
-{
-    memset(m, 0, sizeof *m);
-    size_t nv, nt, nb;
-    ENSURE(ter_vtra_capacity(p, &nv, &nt, &nb) == TER_OK);
-    m->verts = malloc(nv * sizeof *m->verts);
-    m->index = malloc(nt * 3 * sizeof *m->index);
-    m->blocks = malloc(nb * sizeof *m->blocks);
-    m->vert_cap = nv;
-    m->tri_cap = nt;
-    m->block_cap = nb;
-    ENSURE(m->verts && m->index && m->blocks);
-    return 0;
-}
-
-static void pg_mesh_free(ter_mesh *m)
-{
-    free(m->verts);
-    free(m->index);
-    free(m->blocks);
-}
-
-/* Two meshes are the same: every vertex, triangle and block bit for bit
- * (vertex x, y relative to each one's origin, to 2 cm). */
-static int pg_same_mesh(const ter_mesh *a, const ter_mesh *b)
-{
-    ENSURE(a->vert_count == b->vert_count && a->tri_count == b->tri_count &&
-           a->block_count == b->block_count);
-    ENSURE(memcmp(a->index, b->index, 12 * a->tri_count) == 0);
-    for (size_t i = 0; i < a->vert_count; i++) {
-        const ter_vertex *u = a->verts + i, *v = b->verts + i;
-        ENSURE(u->row == v->row && u->col == v->col && u->level == v->level);
-        ENSURE(u->z0 == v->z0 && u->z1 == v->z1 && u->nx == v->nx && u->ny == v->ny);
-        ENSURE(u->z == v->z && u->morph == v->morph);
-        ENSURE_NEAR(a->origin_x + u->x, b->origin_x + v->x, 0.02);
-        ENSURE_NEAR(a->origin_y + u->y, b->origin_y + v->y, 0.02);
-    }
-    for (size_t i = 0; i < a->block_count; i++) {
-        const ter_block *p = a->blocks + i, *q = b->blocks + i;
-        ENSURE(p->first_tri == q->first_tri && p->tri_count == q->tri_count);
-        if (p->tri_count)
-            ENSURE(p->rmin == q->rmin && p->rmax == q->rmax && p->cmin == q->cmin &&
-                   p->cmax == q->cmax && p->zmin == q->zmin && p->zmax == q->zmax);
-    }
-    return 0;
-}
-
 /* One flight from (fx0, fy0) to (fx1, fy1) in cell units of the mosaic. */
 static int pg_fly(const ter_grid *src, double fx0, double fy0, double fx1, double fy1)
 {
@@ -173,7 +127,7 @@ static int pg_fly(const ter_grid *src, double fx0, double fy0, double fx1, doubl
     ENSURE(pthread_create(&th, NULL, pg_read_main, &rd) == 0);
     ter_vtra_params vp = {64, 3, 1, true, 0.3f}; /* reaches the window edge */
     ter_mesh m, full;
-    ENSURE(pg_mesh_alloc(&m, &vp) == 0 && pg_mesh_alloc(&full, &vp) == 0);
+    ENSURE(test_mesh_alloc(&m, &vp) == 0 && test_mesh_alloc(&full, &vp) == 0);
     const ter_grid *w = NULL;
     double wx0 = 0, wy0 = 0;
     unsigned gen = 0;
@@ -227,7 +181,7 @@ static int pg_fly(const ter_grid *src, double fx0, double fy0, double fx1, doubl
                 ENSURE(w->nrm[2 * wi] == src->nrm[2 * si] && w->nrm[2 * wi + 1] == src->nrm[2 * si + 1]);
             }
         ENSURE(ter_vtra_build(w, &vp, x, y, &full) == TER_OK);
-        ENSURE(pg_same_mesh(&m, &full) == 0);
+        ENSURE(test_same_mesh(&m, &full) == 0);
         ter_pager_stats st = ter_pager_get_stats(p);
         ENSURE(st.resident <= 18);
     }
@@ -242,8 +196,8 @@ static int pg_fly(const ter_grid *src, double fx0, double fy0, double fx1, doubl
     char msg[256];
     ter_pager_error(p, msg, sizeof msg);
     ENSURE(msg[0] == '\0');
-    pg_mesh_free(&m);
-    pg_mesh_free(&full);
+    test_mesh_free(&m);
+    test_mesh_free(&full);
     ter_pager_destroy(p);
     return 0;
 }

@@ -4,6 +4,7 @@
  * full build, culling, queries, loaders and hygiene (on shared/data when
  * present), the bay world, auto-resolution and paging. */
 #include "harness.h"
+#include "harness_sim.h"
 #include "ter.h"
 
 #include <math.h>
@@ -27,30 +28,19 @@ static int synth(ter_grid *g, int n, double sp)
     return 0;
 }
 
+/* A mesh with its buffers (harness_sim.c allocates them). */
 typedef struct mesh_buf {
     ter_mesh m;
 } mesh_buf;
 
 static int mesh_alloc(mesh_buf *b, const ter_vtra_params *p)
 {
-    memset(b, 0, sizeof *b);
-    size_t nv, nt, nb;
-    if (ter_vtra_capacity(p, &nv, &nt, &nb) != TER_OK)
-        return 1;
-    b->m.verts = malloc(nv * sizeof *b->m.verts);
-    b->m.index = malloc(3 * nt * sizeof *b->m.index);
-    b->m.blocks = malloc(nb * sizeof *b->m.blocks);
-    b->m.vert_cap = nv;
-    b->m.tri_cap = nt;
-    b->m.block_cap = nb;
-    return !b->m.verts || !b->m.index || !b->m.blocks;
+    return test_mesh_alloc(&b->m, p);
 }
 
 static void mesh_free(mesh_buf *b)
 {
-    free(b->m.verts);
-    free(b->m.index);
-    free(b->m.blocks);
+    test_mesh_free(&b->m);
 }
 
 static int cmp_u64(const void *a, const void *b)
@@ -315,31 +305,6 @@ static int test_topology_random(void)
     return 0;
 }
 
-/* a == b: same vertices (positions to 2 cm: the update keeps its origin),
- * the same index buffer and the same blocks, bounds included. */
-static int same_mesh(const ter_mesh *a, const ter_mesh *b)
-{
-    ENSURE(a->vert_count == b->vert_count && a->tri_count == b->tri_count &&
-           a->block_count == b->block_count);
-    ENSURE(memcmp(a->index, b->index, 12 * a->tri_count) == 0);
-    for (size_t i = 0; i < a->vert_count; i++) {
-        const ter_vertex *u = a->verts + i, *v = b->verts + i;
-        ENSURE(u->row == v->row && u->col == v->col && u->level == v->level);
-        ENSURE(u->z0 == v->z0 && u->z1 == v->z1 && u->nx == v->nx && u->ny == v->ny);
-        ENSURE(u->z == v->z && u->morph == v->morph);
-        ENSURE_NEAR(a->origin_x + u->x, b->origin_x + v->x, 0.02);
-        ENSURE_NEAR(a->origin_y + u->y, b->origin_y + v->y, 0.02);
-    }
-    for (size_t i = 0; i < a->block_count; i++) {
-        const ter_block *p = a->blocks + i, *q = b->blocks + i;
-        ENSURE(p->first_tri == q->first_tri && p->tri_count == q->tri_count);
-        if (p->tri_count)
-            ENSURE(p->rmin == q->rmin && p->rmax == q->rmax && p->cmin == q->cmin &&
-                   p->cmax == q->cmax && p->zmin == q->zmin && p->zmax == q->zmax);
-    }
-    return 0;
-}
-
 static int test_incremental_equals_full(void)
 {
     /* Several flights (steps in metres per frame on a 50 m grid: fast,
@@ -369,7 +334,7 @@ static int test_incremental_equals_full(void)
                     total_rebuilt += nr;
                     frames++;
                     ENSURE(ter_vtra_build(&g, &p, x, y, &b.m) == TER_OK);
-                    if (same_mesh(&a.m, &b.m)) {
+                    if (test_same_mesh(&a.m, &b.m)) {
                         fprintf(stderr, "cfg %zu morph %d flight %zu frame %d\n", c, morph, st, f);
                         return 1;
                     }
@@ -1028,7 +993,7 @@ static int test_paging(void)
             ENSURE(ter_save_text(&c, path, &e) == TER_OK);
             ter_grid_free(&c);
         }
-    ter_pager_desc d = {n, cells, cells, 50, 50, src.x0, src.y0, load_cell, &mo, 18, 4000, 1000};
+    ter_pager_desc d = {n, cells, cells, 50, 50, src.x0, src.y0, load_cell, &mo, 18, 4000, 1000, 0, 0};
     ter_error e;
     ter_pager *pg = ter_pager_create(&d, &e);
     ENSURE(pg);

@@ -6,6 +6,7 @@
  * window the same event as `mission run`'s. Headless (EGL), with the
  * sim's threads: labelled threads too. */
 #include "harness.h"
+#include "harness_sim.h"
 #include "ui.h"
 #include "wld.h"
 
@@ -285,23 +286,9 @@ static int headless_collision(const gnc_mission *m, gnc_event *out)
     w.env.obstacles = m->fx.obstacles;
     w.env.obstacle_count = m->fx.obstacle_count;
     static gnc_pilot p;
-    gnc_error ge;
-    ENSURE(gnc_pilot_init(&p, m, &v, &w.env, 0.01, 10, -1, &ge) == 0);
-    gnc_pilot_set_seed(&p, 0);
-    eng_fleet_def d = eng_fleet_default_def();
-    d.vehicle = &v;
-    d.count = 1;
-    d.mode = ENG_MODE_SERIAL;
-    d.workers = 0;
-    d.dt = 0.01;
-    d.env = w.env;
-    d.control = gnc_fleet_control;
-    d.control_ctx = &p;
-    eng_error ee;
-    eng_fleet *f = eng_fleet_create(&d, &ee);
+    eng_fleet *f = test_mission_fleet(&p, m, &v, &w.env);
     ENSURE(f);
-    eng_fleet_states(f)[0] = m->start;
-    eng_fleet_commands(f)[0] = m->start_cmd;
+    gnc_pilot_set_seed(&p, 0); /* the fleet steps nothing before this */
     gnc_contact_watch cw;
     gnc_contact_watch_init(&cw);
     int found = 0;

@@ -5,6 +5,7 @@
  * recorded in the window that replays the flight, take-over and hand-back,
  * the Mission panel's content. Runs under TSan (label threads). */
 #include "harness.h"
+#include "harness_sim.h"
 #include "ui.h"
 #include "wld.h"
 
@@ -60,22 +61,8 @@ static int headless(const gnc_mission *m, dyn_state *fin, uint64_t *n_done)
     ENSURE(wld_open(&w, "sea", &v, NULL, msg, sizeof msg) == 0);
     memcpy(w.env.current, m->current, sizeof m->current);
     static gnc_pilot p;
-    gnc_error ge;
-    ENSURE(gnc_pilot_init(&p, m, &v, &w.env, 0.01, 10, -1, &ge) == 0);
-    eng_fleet_def d = eng_fleet_default_def();
-    d.vehicle = &v;
-    d.count = 1;
-    d.mode = ENG_MODE_SERIAL;
-    d.workers = 0;
-    d.dt = 0.01;
-    d.env = w.env;
-    d.control = gnc_fleet_control;
-    d.control_ctx = &p;
-    eng_error ee;
-    eng_fleet *f = eng_fleet_create(&d, &ee);
+    eng_fleet *f = test_mission_fleet(&p, m, &v, &w.env);
     ENSURE(f);
-    eng_fleet_states(f)[0] = m->start;
-    eng_fleet_commands(f)[0] = m->start_cmd;
     uint64_t n = 0;
     gnc_event e;
     while (p.phase != GNC_PHASE_DONE && n < 100000) {
