@@ -473,6 +473,42 @@ static int fly(const char *text, const dyn_env *env0, uint64_t seed, double seco
     return fly_mark(text, env0, seed, seconds, 0, out);
 }
 
+/* The consistency tests' runs: the mission flown with seeds seed0,
+ * seed0 + 1, ... (n of them), run k's figures in runs[k]. */
+static int fly_seeds(const char *text, const dyn_env *env, uint64_t seed0, int n, double seconds,
+                     double mark_t, nav_run *runs)
+{
+    for (int k = 0; k < n; k++)
+        ENSURE(fly_mark(text, env, seed0 + (uint64_t)k, seconds, mark_t, &runs[k]) == 0);
+    return 0;
+}
+
+/* The mean over n runs of each error, sigma and NEES figure (the counts
+ * and event times are each run's own: check them run by run). */
+static nav_run nav_mean(const nav_run *runs, int n)
+{
+    nav_run m = {0};
+    for (int k = 0; k < n; k++) {
+        m.nees_mean += runs[k].nees_mean;
+        m.nees_end += runs[k].nees_end;
+        m.err_max += runs[k].err_max;
+        m.err_end += runs[k].err_end;
+        m.sigma_end += runs[k].sigma_end;
+        m.nees_over += runs[k].nees_over;
+        m.err_mark += runs[k].err_mark;
+        m.nees_mark += runs[k].nees_mark;
+    }
+    m.nees_mean /= n;
+    m.nees_end /= n;
+    m.err_max /= n;
+    m.err_end /= n;
+    m.sigma_end /= n;
+    m.nees_over /= n;
+    m.err_mark /= n;
+    m.nees_mark /= n;
+    return m;
+}
+
 /* The DVL filter is consistent: over seeded runs in an unknown current,
  * the estimation error squared normalised by the stated covariance averages
  * about 2 (x and y); dead reckoning in the same current is far off. */
@@ -488,26 +524,24 @@ static int test_dvl_filter_consistent(void)
                       "survey x=0 y=0 length=300 width=100 spacing=100 heading=0 z=40\n";
     char text[900];
     snprintf(text, sizeof text, fmt, "dvl");
-    const int seeds = 12;
-    double nees = 0, run_mean = 0, over = 0;
+    enum { seeds = 12 };
+    nav_run r[seeds];
+    ENSURE(fly_seeds(text, &env, 1, seeds, 700, 0, r) == 0);
     for (int k = 0; k < seeds; k++) {
-        nav_run r;
-        ENSURE(fly(text, &env, (uint64_t)k + 1, 700, &r) == 0);
-        nees += r.nees_end;
-        run_mean += r.nees_mean;
-        over += r.nees_over;
         if (getenv("NAVDBG"))
             fprintf(stderr, "seed %d: nees %.2f (run %.2f, %.3f beyond 9.21) err %.2f sigma %.2f\n",
-                    k + 1, r.nees_end, r.nees_mean, r.nees_over, r.err_end, r.sigma_end);
-        ENSURE(r.err_max < 15);
-        ENSURE(r.nees_over < 0.05); /* 1 % for a consistent filter; rows are correlated */
+                    k + 1, r[k].nees_end, r[k].nees_mean, r[k].nees_over, r[k].err_end,
+                    r[k].sigma_end);
+        ENSURE(r[k].err_max < 15);
+        ENSURE(r[k].nees_over < 0.05); /* 1 % for a consistent filter; rows are correlated */
     }
+    const nav_run mean = nav_mean(r, seeds);
     fprintf(stderr, "dvl: mean NEES at the end %.2f, over the runs %.2f, %.1f %% of rows beyond "
                     "chi-square(2)'s 99 %% point, %d seeds\n",
-            nees / seeds, run_mean / seeds, 100 * over / seeds, seeds);
+            mean.nees_end, mean.nees_mean, 100 * mean.nees_over, seeds);
     /* 12 runs x 2 dof: the mean of a chi-square(24) / 12 lies in [0.9, 3.5]
      * with probability 0.98 (its 0.998 interval is [0.68, 4.3]) */
-    ENSURE(nees / seeds > 0.9 && nees / seeds < 3.5);
+    ENSURE(mean.nees_end > 0.9 && mean.nees_end < 3.5);
     nav_run dr;
     snprintf(text, sizeof text, fmt, "dead-reckoning");
     ENSURE(fly(text, &env, 1, 700, &dr) == 0);
@@ -532,24 +566,19 @@ static int test_dvl_heading_error_consistent(void)
                        "goto x=600 y=0 z=40\n"
                        "goto x=600 y=100 z=40\n"
                        "goto x=0 y=100 z=40\n";
-    const int seeds = 8;
-    double nees_far = 0, nees_end = 0, err_far = 0;
-    for (int k = 0; k < seeds; k++) {
-        nav_run r; /* the mark: about the far end */
-        ENSURE(fly_mark(text, &env, (uint64_t)k + 11, 900, 400, &r) == 0);
-        if (getenv("NAVDBG"))
-            fprintf(stderr, "seed %d: far err %.1f nees %.2f; end err %.1f sigma %.1f nees %.2f\n",
-                    k + 11, r.err_mark, r.nees_mark, r.err_end, r.sigma_end, r.nees_end);
-        nees_far += r.nees_mark;
-        nees_end += r.nees_end;
-        err_far += r.err_mark;
-    }
+    enum { seeds = 8 };
+    nav_run r[seeds]; /* the mark, 400 s: about the far end */
+    ENSURE(fly_seeds(text, &env, 11, seeds, 900, 400, r) == 0);
+    for (int k = 0; k < seeds && getenv("NAVDBG"); k++)
+        fprintf(stderr, "seed %d: far err %.1f nees %.2f; end err %.1f sigma %.1f nees %.2f\n",
+                k + 11, r[k].err_mark, r[k].nees_mark, r[k].err_end, r[k].sigma_end, r[k].nees_end);
+    const nav_run mean = nav_mean(r, seeds);
     fprintf(stderr, "dvl, 2 deg compass bias: mean error at the far end %.1f m, mean NEES there "
                     "%.2f, at the end %.2f (%d seeds)\n",
-            err_far / seeds, nees_far / seeds, nees_end / seeds, seeds);
-    ENSURE(err_far / seeds > 8); /* the bias, not the start, makes the error */
-    ENSURE(nees_far / seeds > 0.5 && nees_far / seeds < 5);
-    ENSURE(nees_end / seeds > 0.5 && nees_end / seeds < 5);
+            mean.err_mark, mean.nees_mark, mean.nees_end, seeds);
+    ENSURE(mean.err_mark > 8); /* the bias, not the start, makes the error */
+    ENSURE(mean.nees_mark > 0.5 && mean.nees_mark < 5);
+    ENSURE(mean.nees_end > 0.5 && mean.nees_end < 5);
     return 0;
 }
 
@@ -569,27 +598,23 @@ static int test_tan_fixes_over_relief(void)
                       "sensors noisy\n"
                       "navigation dvl init_sigma=10\n"
                       "survey x=0 y=0 length=400 width=100 spacing=100 heading=0 z=60\n";
-    const int seeds = 3;
-    double nees = 0, e_tan = 0, e_dvl = 0, s_tan = 0;
+    enum { seeds = 3 };
+    nav_run a[seeds], b[seeds];
+    ENSURE(fly_seeds(tan, &env, 1, seeds, 300, 0, a) == 0);
+    ENSURE(fly_seeds(dvl, &env, 1, seeds, 300, 0, b) == 0);
     for (int k = 0; k < seeds; k++) {
-        nav_run a, b;
-        ENSURE(fly(tan, &env, (uint64_t)k + 1, 300, &a) == 0);
-        ENSURE(fly(dvl, &env, (uint64_t)k + 1, 300, &b) == 0);
-        ENSURE(a.tan > 100);
-        ENSURE(a.particles == 300);
-        ENSURE(a.diverged == 0); /* no false alarm */
-        ENSURE(a.nees_over < 0.05);
-        nees += a.nees_mean;
-        e_tan += a.err_end;
-        e_dvl += b.err_end;
-        s_tan += a.sigma_end;
+        ENSURE(a[k].tan > 100);
+        ENSURE(a[k].particles == 300);
+        ENSURE(a[k].diverged == 0); /* no false alarm */
+        ENSURE(a[k].nees_over < 0.05);
     }
+    const nav_run ma = nav_mean(a, seeds), mb = nav_mean(b, seeds);
     fprintf(stderr, "tan: mean error %.2f m (sigma %.2f), dvl %.2f m, mean NEES %.2f\n",
-            e_tan / seeds, s_tan / seeds, e_dvl / seeds, nees / seeds);
-    ENSURE(s_tan / seeds < 3); /* from 14 m (10 m each axis) */
-    ENSURE(e_tan / seeds < 3);
-    ENSURE(e_dvl / seeds > 5); /* the DVL filter alone keeps its start error */
-    ENSURE(nees / seeds > 0.05 && nees / seeds < 4);
+            ma.err_end, ma.sigma_end, mb.err_end, ma.nees_mean);
+    ENSURE(ma.sigma_end < 3); /* from 14 m (10 m each axis) */
+    ENSURE(ma.err_end < 3);
+    ENSURE(mb.err_end > 5); /* the DVL filter alone keeps its start error */
+    ENSURE(ma.nees_mean > 0.05 && ma.nees_mean < 4);
     return 0;
 }
 
@@ -605,22 +630,22 @@ static int test_tan_divergence_recovered(void)
                       "sensors noisy\n"
                       "navigation tan init_sigma=2 init_dx=40 init_dy=-30 particles=300 interval=2\n"
                       "survey x=0 y=0 length=400 width=100 spacing=100 heading=0 z=60\n";
-    const int seeds = 3;
-    double nees = 0;
+    enum { seeds = 3 };
+    nav_run r[seeds];
+    ENSURE(fly_seeds(tan, &env, 1, seeds, 400, 0, r) == 0);
     for (int k = 0; k < seeds; k++) {
-        nav_run a;
-        ENSURE(fly(tan, &env, (uint64_t)k + 1, 400, &a) == 0);
+        const nav_run *a = &r[k];
         fprintf(stderr, "seed %d: diverged %d (first at %.0f s), recovered %d (%.0f s), end error "
                         "%.2f m, sigma %.2f m, NEES %.2f\n",
-                k + 1, a.diverged, a.t_diverged, a.recovered, a.t_recovered, a.err_end,
-                a.sigma_end, a.nees_end);
-        ENSURE(a.diverged >= 1 && a.t_diverged < 60); /* 5 updates of 2 s at the soonest */
-        ENSURE(a.recovered >= 1 && a.t_recovered > a.t_diverged);
-        ENSURE(a.err_end < 3);
-        ENSURE(a.err_end < 3 * a.sigma_end);
-        nees += a.nees_end;
+                k + 1, a->diverged, a->t_diverged, a->recovered, a->t_recovered, a->err_end,
+                a->sigma_end, a->nees_end);
+        ENSURE(a->diverged >= 1 && a->t_diverged < 60); /* 5 updates of 2 s at the soonest */
+        ENSURE(a->recovered >= 1 && a->t_recovered > a->t_diverged);
+        ENSURE(a->err_end < 3);
+        ENSURE(a->err_end < 3 * a->sigma_end);
     }
-    ENSURE(nees / seeds < 8); /* 3 runs x 2 dof: chi-square(6) / 3 above 8 has p < 1e-4 */
+    /* 3 runs x 2 dof: chi-square(6) / 3 above 8 has p < 1e-4 */
+    ENSURE(nav_mean(r, seeds).nees_end < 8);
     return 0;
 }
 
