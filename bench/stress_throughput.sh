@@ -16,43 +16,36 @@ B=${2:-}
 ROUNDS=${ROUNDS:-3}
 WORLDS=${WORLDS:-"sea bay pool"}
 ARGS=${STRESS_ARGS:-"--vehicles 200 --seconds 600 --seed 3"}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+. "$(dirname "${BASH_SOURCE[0]}")/interleave.sh"
 echo "# stress throughput: auvsim stress $ARGS --world W, $ROUNDS rounds interleaved"
 echo "# test: $A${B:+; baseline: $B}"
-echo "# load before: $(uptime)"
-for r in $(seq "$ROUNDS"); do
-  for w in $WORLDS; do
-    for side in test base; do
-      bin=$A; [ "$side" = base ] && bin=$B
-      [ -z "$bin" ] && continue
-      "$bin" stress $ARGS --world "$w" >"$T/out" 2>/dev/null
-      rc=$?
-      rate=$(awk '$1 == "1" && NF >= 6 {print $6; exit}' "$T/out")
-      digest=$(awk '/^state digest:/ {print $3}' "$T/out")
-      echo "$w $side $r ${rate:-0} ${digest:-none} $rc" >>"$T/samples"
-    done
-  done
-done
-echo "# load after: $(uptime)"
+load before
+# one run of BIN in world W: its throughput, digest and exit status
+stress_world() {
+  local bin=$1 side=$2 r=$3 w=$4 rc rate digest
+  "$bin" stress $ARGS --world "$w" >"$T/out" 2>/dev/null
+  rc=$?
+  rate=$(awk '$1 == "1" && NF >= 6 {print $6; exit}' "$T/out")
+  digest=$(awk '/^state digest:/ {print $3}' "$T/out")
+  echo "$w $side $r ${rate:-0} ${digest:-none} $rc" >>"$T/samples"
+}
+# shellcheck disable=SC2086 # WORLDS is a list of names
+interleave "$ROUNDS" "$A" "$B" stress_world $WORLDS
+load after
 printf "%-8s %-9s %16s %22s %18s %s\n" world binary "vehicle-steps/s" "spread (min..max)" "digest" "exit"
 for w in $WORLDS; do
   for side in test base; do
     grep -q "^$w $side " "$T/samples" || continue
-    awk -v w="$w" -v s="$side" '$1 == w && $2 == s {print $4}' "$T/samples" | sort -n >"$T/v"
-    n=$(wc -l <"$T/v")
-    med=$(awk -v n="$n" '{a[NR]=$1} END {print (n % 2) ? a[(n+1)/2] : (a[n/2] + a[n/2+1]) / 2}' "$T/v")
+    samples "$w" "$side" | sort -g >"$T/v"
+    med=$(median <"$T/v")
     lo=$(head -1 "$T/v"); hi=$(tail -1 "$T/v")
-    dig=$(awk -v w="$w" -v s="$side" '$1 == w && $2 == s {print $5}' "$T/samples" | sort -u | tr '\n' ' ')
-    ex=$(awk -v w="$w" -v s="$side" '$1 == w && $2 == s {print $6}' "$T/samples" | sort -u | tr '\n' ' ')
+    dig=$(samples "$w" "$side" 5 | sort -u | tr '\n' ' ')
+    ex=$(samples "$w" "$side" 6 | sort -u | tr '\n' ' ')
     printf "%-8s %-9s %16.0f %10.0f..%-10.0f %18s %s\n" "$w" "$side" "$med" "$lo" "$hi" "$dig" "$ex"
   done
   if [ -n "$B" ]; then
-    paste <(awk -v w="$w" '$1 == w && $2 == "test" {print $4}' "$T/samples") \
-          <(awk -v w="$w" '$1 == w && $2 == "base" {print $4}' "$T/samples") |
-      awk '$2 > 0 {print $1 / $2}' | sort -n >"$T/r"
-    n=$(wc -l <"$T/r")
-    med=$(awk -v n="$n" '{a[NR]=$1} END {print (n % 2) ? a[(n+1)/2] : (a[n/2] + a[n/2+1]) / 2}' "$T/r")
+    round_ratios "$w" test base >"$T/r"
+    med=$(median <"$T/r")
     printf "%-8s %-9s %15.2fx %10.2f..%-10.2f (per-round ratio test/baseline)\n" "$w" ratio \
       "$med" "$(head -1 "$T/r")" "$(tail -1 "$T/r")"
   fi

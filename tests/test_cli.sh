@@ -4,32 +4,7 @@
 set -u
 AUVSIM=$1
 SRC=$2
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-
-# expect RC DESCRIPTION -- command...: runs it, checks the exit code, keeps
-# stdout in $T/out and stderr in $T/err.
-expect() {
-  local want=$1 desc=$2
-  shift 3
-  "$@" >"$T/out" 2>"$T/err"
-  local rc=$?
-  if [ "$rc" = "$want" ]; then
-    pass=$((pass + 1))
-  else
-    fail=$((fail + 1))
-    echo "FAIL: $desc: exit $rc, wanted $want"
-    sed 's/^/  stderr: /' "$T/err" | head -5
-  fi
-}
-# grep_in FILE PATTERN DESCRIPTION
-grep_in() {
-  if grep -qE -- "$2" "$T/$1"; then pass=$((pass + 1)); else
-    fail=$((fail + 1)); echo "FAIL: $3: /$2/ not in $1"; sed 's/^/  /' "$T/$1" | head -5
-  fi
-}
+. "$(dirname "${BASH_SOURCE[0]}")/prologue.sh"
 
 expect 0 "auvsim --help" -- "$AUVSIM" --help
 grep_in out "run " "help lists run"
@@ -278,5 +253,4 @@ if [ -s "$T/bf.png" ] && [ "$(head -c 8 "$T/bf.png" | od -An -tx1 | tr -d ' \n')
   pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: bench frames plot $T/bf.png is not a PNG"; fi
 expect 2 "bench frames --size bad" -- "$AUVSIM" bench frames --quick --size 12by7
 
-echo "cli: $pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish cli

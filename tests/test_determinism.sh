@@ -3,8 +3,7 @@
 # and time scale (issue 4). Usage: test_determinism.sh AUVSIM_BINARY
 set -u
 AUVSIM=$1
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
+. "$(dirname "${BASH_SOURCE[0]}")/prologue.sh"
 cat >"$T/m.tape" <<'TAPE'
 # auvsim tape 1
 init u=1.5 z=20 rpm=1193.662
@@ -14,8 +13,6 @@ init u=1.5 z=20 rpm=1193.662
 9.0 stern=-5
 end 12.0
 TAPE
-pass=0
-fail=0
 "$AUVSIM" run --tape "$T/m.tape" --csv "$T/ref.csv" --workers 0 --quiet || { echo "FAIL: reference run"; exit 1; }
 check() {
   local name=$1
@@ -50,5 +47,4 @@ for w in 1 2 6 auto; do
     fail=$((fail + 1)); echo "FAIL: mission --workers $w differs from --workers 0"
   fi
 done
-echo "determinism: $pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish determinism

@@ -6,25 +6,7 @@
 # Usage: test_mission.sh AUVSIM_BINARY
 set -u
 AUVSIM=$1
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-expect() {
-  local want=$1 desc=$2
-  shift 3
-  "$@" >"$T/out" 2>"$T/err"
-  local rc=$?
-  if [ "$rc" = "$want" ]; then pass=$((pass + 1)); else
-    fail=$((fail + 1)); echo "FAIL: $desc: exit $rc, wanted $want"; sed 's/^/  stderr: /' "$T/err" | head -5
-  fi
-}
-grep_in() {
-  if grep -qE -- "$2" "$T/$1"; then pass=$((pass + 1)); else
-    fail=$((fail + 1)); echo "FAIL: $3: /$2/ not in $1"; sed 's/^/  /' "$T/$1" | head -5
-  fi
-}
-ok() { if eval "$1"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $2"; fi; }
+. "$(dirname "${BASH_SOURCE[0]}")/prologue.sh"
 
 cat >"$T/ex.mission" <<'M'
 # auvsim mission 1
@@ -116,5 +98,4 @@ expect 0 "altitude legs in the bay" -- "$AUVSIM" mission run "$T/alt.mission" --
 ok 'awk -F, "NR>1 && (\$27 == \"\" || \$27 < 5) {bad=1} END {exit bad}" "$T/a.csv"' "never below min_altitude"
 ok 'awk -F, "NR>1 && \$1 > 400 {s += \$27; n++} END {m = s / n; exit !(n > 0 && m > 8 && m < 14)}" "$T/a.csv"' "held near 10 m above the floor"
 
-echo "mission: $pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish mission

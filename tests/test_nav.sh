@@ -7,25 +7,7 @@
 # Usage: test_nav.sh AUVSIM_BINARY
 set -u
 AUVSIM=$1
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
-expect() {
-  local want=$1 desc=$2
-  shift 3
-  "$@" >"$T/out" 2>"$T/err"
-  local rc=$?
-  if [ "$rc" = "$want" ]; then pass=$((pass + 1)); else
-    fail=$((fail + 1)); echo "FAIL: $desc: exit $rc, wanted $want"; sed 's/^/  stderr: /' "$T/err" | head -5
-  fi
-}
-grep_in() {
-  if grep -qE -- "$2" "$T/$1"; then pass=$((pass + 1)); else
-    fail=$((fail + 1)); echo "FAIL: $3: /$2/ not in $1"; sed 's/^/  /' "$T/$1" | head -5
-  fi
-}
-ok() { if eval "$1"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAIL: $2"; fi; }
+. "$(dirname "${BASH_SOURCE[0]}")/prologue.sh"
 # the index of column named $2 in CSV $1; column $2 (by name) of row $3 (1-based, header included)
 ci() { head -1 "$1" | tr , '\n' | grep -nx -- "$2" | cut -d: -f1; }
 col() { sed -n "${3}p" "$1" | cut -d, -f"$(ci "$1" "$2")"; }
@@ -121,5 +103,4 @@ grep_in err "bad3.mission:2: navigation dvl: particles= is for tan" "file:line: 
 expect 2 "a bad --navigation" -- "$AUVSIM" mission run "$T/plain.mission" --navigation kalman
 expect 0 "--navigation dvl" -- "$AUVSIM" mission check "$T/plain.mission" --navigation dvl
 
-echo "test_nav: $pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish test_nav

@@ -8,10 +8,7 @@ SRC=$2
 if ! command -v python3 >/dev/null; then
   echo "reference: python3 not found: skipped"; exit 0
 fi
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0
-fail=0
+. "$(dirname "${BASH_SOURCE[0]}")/prologue.sh"
 for tape in "$SRC"/tests/reference/tapes/*.tape; do
   name=$(basename "$tape" .tape)
   python3 "$SRC/tests/reference/npsauv_ref.py" --tape "$tape" --csv "$T/$name.ref.csv" >/dev/null &&
@@ -22,5 +19,4 @@ for tape in "$SRC"/tests/reference/tapes/*.tape; do
     fail=$((fail + 1)); echo "FAIL: $name"; cat "$T/$name.cmp" 2>/dev/null | head -20
   fi
 done
-echo "reference: $pass passed, $fail failed"
-[ "$fail" = 0 ] && [ "$pass" -gt 0 ]
+finish reference && [ "$pass" -gt 0 ]
