@@ -8,6 +8,7 @@
 #include "dyn.h"
 #include "eng.h"
 
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <sched.h>
@@ -396,14 +397,32 @@ static int test_sim_start_stop_many_times(void)
     return 0;
 }
 
+static double monotonic_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+/* Sleep ms milliseconds, the whole of them (nanosleep again after a signal). */
+static void sleep_ms(long ms)
+{
+    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
+        ;
+}
+
+/* Wait until the simulator has published step `step`: a condition, not a
+ * time; the 60 s deadline only stops a broken run (the caller's ENSURE on
+ * the step then fails), however loaded the host. */
 static void wait_for_step(eng_sim *s, uint64_t step)
 {
-    for (int i = 0; i < 5000; i++) {
+    const double deadline = monotonic_s() + 60;
+    while (monotonic_s() < deadline) {
         const eng_snapshot *sn = eng_sim_snapshot(s, NULL);
         if (sn && sn->step >= step)
             return;
-        struct timespec ts = {0, 1000000};
-        nanosleep(&ts, NULL);
+        sleep_ms(1);
     }
 }
 
@@ -422,8 +441,7 @@ static int test_sim_pause_and_single_step(void)
     for (int i = 0; i < 5; i++)
         ENSURE(eng_sim_command(s, &step));
     wait_for_step(s, 5);
-    struct timespec ts = {0, 30000000};
-    nanosleep(&ts, NULL);
+    sleep_ms(30); /* a window for a wrongly taken sixth step to show */
     const eng_snapshot *sn = eng_sim_snapshot(s, NULL);
     ENSURE(sn && sn->step == 5 && sn->paused);
     ENSURE_NEAR(sn->t, 0.05, 1e-12);
@@ -437,14 +455,16 @@ static int test_sim_pause_and_single_step(void)
     wait_for_step(s, 1000);
     char msg[256];
     int edits_ok = 0, edits_refused = 0;
-    for (int i = 0; i < 200 && edits_ok + edits_refused < 2; i++) {
+    /* both edits' answers, however long a loaded host takes to give them */
+    for (const double deadline = monotonic_s() + 60;
+         edits_ok + edits_refused < 2 && monotonic_s() < deadline;) {
         while (eng_sim_message(s, msg, sizeof msg)) {
             if (strstr(msg, "re-inverted"))
                 edits_ok++;
             if (strstr(msg, "refused"))
                 edits_refused++;
         }
-        nanosleep(&ts, NULL);
+        sleep_ms(30);
     }
     ENSURE(edits_ok == 1 && edits_refused == 1);
     eng_sim_destroy(s);
@@ -541,15 +561,19 @@ static void hook_stall(void *user, uint64_t n, const dyn_state *s)
 {
     (void)s;
     stall_hook *h = user;
-    if (n == h->at) {
-        struct timespec ts = {h->ms / 1000, (h->ms % 1000) * 1000000L};
-        nanosleep(&ts, NULL);
-    }
+    if (n == h->at)
+        sleep_ms(h->ms);
 }
 
 /* After a stall longer than max_catch_up steps the simulator gives the time
  * up (reported) instead of spiralling; after a shorter one it catches up
- * with nothing slipped. Sim time is exact either way. */
+ * with nothing slipped. Sim time is exact either way. The hook's stall is
+ * the only one the test makes, but a loaded host adds its own: the first
+ * case's stall (25 steps) only grows with them, and the second's limit,
+ * 1000 steps (10 s) against a 10-step stall, leaves any hiccup short of
+ * 9.9 s to be caught up as well, as it should be (with a 60-step limit a
+ * 0.7 s pause of the process, SIGSTOP then SIGCONT, slipped 0.7 s and
+ * failed the check). */
 static int test_sim_stall_catches_up_or_slips(void)
 {
     for (int k = 0; k < 2; k++) {
@@ -559,7 +583,7 @@ static int test_sim_stall_catches_up_or_slips(void)
         d.init.nu[0] = 1.5;
         d.time_scale = 1;
         d.stop_at = 0.5;
-        d.max_catch_up = k == 0 ? 10 : 60;
+        d.max_catch_up = k == 0 ? 10 : 1000;
         stall_hook h = {10, k == 0 ? 250 : 100};
         d.hook = hook_stall;
         d.hook_user = &h;
@@ -576,7 +600,7 @@ static int test_sim_stall_catches_up_or_slips(void)
         if (k == 0)
             ENSURE(sn->slipped_s > 0.1); /* 25 steps behind > 10: given up */
         else
-            ENSURE(sn->slipped_s == 0); /* 10 steps behind < 60: caught up */
+            ENSURE(sn->slipped_s == 0); /* 10 steps behind < 1000: caught up */
         eng_sim_destroy(s);
     }
     return 0;
