@@ -160,11 +160,40 @@ def opendis_records(path):
     return recs
 
 
-def check_remotes(sender_csv, remotes_csv, site, app):
+def pdu_times(tsv, site, app):
+    """The sender time stamps of (site, app)'s Entity State PDUs in a
+    --dis-log's tshark fields: in the sender's own log, those it sent; in
+    another's, those that one received (a log holds what its process sends
+    and the others' PDUs it receives), in order."""
+    return sorted(r["ts"] for r in tshark_records(tsv)
+                  if r["type"] == 1 and (r["site"], r["app"]) == (site, app))
+
+
+def _newer_sent(sent, t0, t):
+    """Whether the sender sent a PDU after the one stamped t0 and by t."""
+    import bisect
+    j = bisect.bisect_right(sent, t0 + 1e-9)
+    return j < len(sent) and sent[j] <= t + 1e-9
+
+
+def check_remotes(sender_csv, remotes_csv, site, app, sender_tsv=None, receiver_tsv=None):
+    """The receiver's dead reckoning of (site, app) against the sender's
+    truth at the sender time each row stands for. The protocol's promise,
+    1 m and 3 deg, holds while the receiver has the newest PDU the sender
+    had sent by then. The sender decides from sim time alone, so which rows
+    those are follows from the two logs: row with `updates` u reckons from
+    the u-th PDU the receiver heard (receiver_tsv), and is current unless
+    the sender (sender_tsv) sent another after that one and by the row's
+    time. A stale row (the sender's host paused it, a slow hop) is off by
+    wall-clock latency, not by the protocol: counted and shown, not held to
+    the threshold. Without the logs every row is."""
     truth = read_csv(sender_csv)
     ts = [r["t"] for r in truth]
-    n = bad = 0
-    worst_p = worst_a = 0.0
+    sent = pdu_times(sender_tsv, site, app) if sender_tsv else None
+    heard = pdu_times(receiver_tsv, site, app) if receiver_tsv else None
+    n = bad = stale = 0
+    worst_p = worst_a = worst_stale_p = worst_stale_a = 0.0
+    import bisect
     with open(remotes_csv) as f:
         for r in csv.DictReader(f):
             if (int(r["site"]), int(r["app"])) != (site, app):
@@ -173,7 +202,6 @@ def check_remotes(sender_csv, remotes_csv, site, app):
             if t < ts[0] or t > ts[-1]:
                 continue
             # the truth at t, linear between the sender's steps
-            import bisect
             k = min(max(bisect.bisect_right(ts, t) - 1, 0), len(ts) - 2)
             a, b = truth[k], truth[k + 1]
             s = (t - a["t"]) / (b["t"] - a["t"])
@@ -184,16 +212,24 @@ def check_remotes(sender_csv, remotes_csv, site, app):
                          a["psi"] + s * (b["psi"] - a["psi"]))
             Rr = rot_zyx(float(r["phi"]), float(r["theta"]), float(r["psi"]))
             da = math.degrees(angle_between(Rt, Rr))
+            u = int(r["updates"])
+            if sent is not None and (u > len(heard) or _newer_sent(sent, heard[u - 1], t)):
+                stale += 1
+                worst_stale_p, worst_stale_a = max(worst_stale_p, dp), max(worst_stale_a, da)
+                continue
             worst_p, worst_a = max(worst_p, dp), max(worst_a, da)
             n += 1
             # the thresholds, and what moves while a PDU is on its way: two
-            # I/O threads polling every 5 ms and a loaded host, allowed 50 ms
-            # at the rates flown here (under 2 m/s, 10 deg/s)
+            # I/O threads polling every 5 ms, allowed 50 ms at the rates
+            # flown here (under 2 m/s, 10 deg/s); without the logs a row
+            # the host delayed longer than that fails here
             if dp > 1.0 + 0.1 or da > 3.0 + 0.5:
                 bad += 1
                 if bad < 5:
                     print(f"remote {site}:{app} at sender t={t:.3f}: {dp:.3f} m, {da:.3f} deg off")
-    print(f"remotes {site}:{app}: {n} samples, worst {worst_p:.3f} m, {worst_a:.3f} deg")
+    print(f"remotes {site}:{app}: {n} samples, worst {worst_p:.3f} m, {worst_a:.3f} deg"
+          + (f"; {stale} stale (the sender's newer PDU not yet heard), worst {worst_stale_p:.3f} m, "
+             f"{worst_stale_a:.3f} deg" if sent is not None else ""))
     if n < 20:
         print("too few samples of the other entity")
         return 1
@@ -289,7 +325,8 @@ def main():
         current = [float(c) for c in sys.argv[8].split(",")] if len(sys.argv) > 8 else [0.0] * 3
         sys.exit(1 if check_records(rows, recs, lat, lon, site, app, mode, current) else 0)
     if mode == "remotes":
-        sys.exit(check_remotes(sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5])))
+        logs = sys.argv[6:8] if len(sys.argv) > 7 else [None, None]
+        sys.exit(check_remotes(sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5]), *logs))
     sys.exit(2)
 
 

@@ -131,15 +131,25 @@ echo "[$SECONDS s] 3. two processes, one exercise, multicast on the loopback"
 P=$(free_port)
 G=239.255.77.$((RANDOM % 200 + 20))
 "$AUVSIM" run --tape "$T/turn.tape" --world sea --time-scale 1 --duration 8 --csv "$T/a.csv" \
-  --csv-every 0.01 --dis $G:$P --dis-app 101 --dis-remotes "$T/a.remotes" --quiet 2>"$T/a.err" &
+  --csv-every 0.01 --dis $G:$P --dis-app 101 --dis-remotes "$T/a.remotes" --dis-log "$T/a.pcap" \
+  --quiet 2>"$T/a.err" &
 pa=$!
 "$AUVSIM" run --tape "$T/straight.tape" --world sea --time-scale 1 --duration 8 --csv "$T/b.csv" \
-  --csv-every 0.01 --dis $G:$P --dis-app 202 --dis-remotes "$T/b.remotes" --quiet 2>"$T/b.err" &
+  --csv-every 0.01 --dis $G:$P --dis-app 202 --dis-remotes "$T/b.remotes" --dis-log "$T/b.pcap" \
+  --quiet 2>"$T/b.err" &
 pb=$!
 wait $pa || { echo "FAIL: process A"; cat "$T/a.err"; fail=1; }
 wait $pb || { echo "FAIL: process B"; cat "$T/b.err"; fail=1; }
-python3 "$HERE/dis_check.py" remotes "$T/b.csv" "$T/a.remotes" 1 202 || { echo "FAIL: A's view of B"; fail=1; }
-python3 "$HERE/dis_check.py" remotes "$T/a.csv" "$T/b.remotes" 1 101 || { echo "FAIL: B's view of A"; fail=1; }
+# Each log: what that process sent and what it heard, so that the check
+# holds each dead-reckoned row to 1 m and 3 deg exactly when the receiver
+# had the sender's newest PDU (a host that pauses a process delays a PDU;
+# it does not make the dead reckoning wrong).
+for k in a b; do
+  tshark -r "$T/$k.pcap" -d udp.port==$P,dis -T fields -E separator=/t "${TSHARK_FIELDS[@]}" \
+    >"$T/$k.tsv" 2>"$T/tshark.err" || { echo "FAIL: tshark ($k.pcap)"; cat "$T/tshark.err"; fail=1; }
+done
+python3 "$HERE/dis_check.py" remotes "$T/b.csv" "$T/a.remotes" 1 202 "$T/b.tsv" "$T/a.tsv" || { echo "FAIL: A's view of B"; fail=1; }
+python3 "$HERE/dis_check.py" remotes "$T/a.csv" "$T/b.remotes" 1 101 "$T/a.tsv" "$T/b.tsv" || { echo "FAIL: B's view of A"; fail=1; }
 
 echo "[$SECONDS s] 4. a flood of malformed datagrams during a run"
 P=$(free_port)
