@@ -156,7 +156,7 @@ P=$(free_port)
 G=239.255.78.$((RANDOM % 200 + 20))
 cat >"$T/flood.py" <<'EOF'
 import os, random, socket, struct, sys, time
-g, port, seconds = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+g, port, stop, started = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
 s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
 s.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_IF, socket.inet_aton("127.0.0.1"))
 rnd = random.Random(7)
@@ -174,20 +174,25 @@ kinds = [lambda: os.urandom(rnd.randrange(0, 11)),                    # short
          lambda: espdu(loc=(1e300, 0, 0)),                             # absurd
          lambda: os.urandom(rnd.randrange(12, 1500)),                  # garbage
          lambda: os.urandom(9000)]                                     # oversized
-end = time.time() + seconds
 n = 0
-while time.time() < end:
+while not os.path.exists(stop):
     for k in kinds:
         try:
             s.sendto(k(), (g, port)); n += 1
         except OSError:
             pass
+    if n <= len(kinds):
+        open(started, "w").close()
     time.sleep(0.0005)
 print(n)
 EOF
-python3 "$T/flood.py" $G $P 3.5 >"$T/flood.n" &
+# The flood runs from before the run and the mission start until both have
+# finished (the test stops it), however long a loaded host takes to start
+# them: a flood of a fixed 3.5 s could end before they had joined.
+python3 "$T/flood.py" $G $P "$T/flood.stop" "$T/flood.started" >"$T/flood.n" &
 pf=$!
-sleep 0.2
+for _ in $(seq 600); do [ -e "$T/flood.started" ] && break; sleep 0.1; done
+[ -e "$T/flood.started" ] || { echo "FAIL: the flood did not start in 60 s"; fail=1; }
 # a run and a mission in the flooded exercise (each also hears the other):
 # the run's 12 s at 3x, the mission's 257 s at 100x, both inside the flood
 "$AUVSIM" run --tape "$T/turn.tape" --world sea --time-scale 3 --csv "$T/flood.csv" \
@@ -198,6 +203,7 @@ pr=$!
 pm=$!
 wait $pr || { echo "FAIL: run under the flood"; cat "$T/flood.err"; fail=1; }
 wait $pm || { echo "FAIL: mission under the flood"; cat "$T/mflood.err"; fail=1; }
+touch "$T/flood.stop"
 wait $pf
 "$AUVSIM" run --tape "$T/turn.tape" --world sea --csv "$T/quiet.csv" --quiet 2>/dev/null
 "$AUVSIM" mission run "$T/short.mission" --world sea --csv "$T/mquiet.csv" --events "$T/mquiet.ev" --quiet 2>/dev/null
