@@ -6,6 +6,21 @@
 #include <stdlib.h>
 #include <string.h>
 
+const dyn_vehicle *test_vehicle(void)
+{
+    static dyn_vehicle v;
+    static int loaded;
+    if (!loaded) {
+        dyn_error err;
+        if (dyn_vehicle_load_or_default(NULL, &v, &err) != 0) {
+            fprintf(stderr, "cannot load the default vehicle: %s\n", err.msg);
+            exit(1);
+        }
+        loaded = 1;
+    }
+    return &v;
+}
+
 int test_mesh_alloc(ter_mesh *m, const ter_vtra_params *p)
 {
     memset(m, 0, sizeof *m);

@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: MIT
- * Set-ups that several test sources share, written once: a VTRA mesh's
+ * Set-ups that several test sources share, written once: the default
+ * vehicle, a VTRA mesh's
  * buffers and the bit-for-bit comparison of two meshes (terrain, paging),
  * and the headless mission fleet that `mission run` flies (the window's
  * mission and fault tests compare the window against it). */
@@ -9,6 +10,11 @@
 #include "eng.h"
 #include "gnc.h"
 #include "ter.h"
+
+/* The default vehicle (dyn_vehicle_load_or_default with no file), loaded
+ * on the first call, which the main thread makes; exits when it cannot be
+ * loaded. Read-only: every test source shares it. */
+const dyn_vehicle *test_vehicle(void);
 
 /* Buffers of the capacity ter_vtra_capacity gives for p; 0 on success, 1
  * (all freed, *m zeroed) when the capacity or an allocation fails. */

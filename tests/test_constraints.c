@@ -5,6 +5,7 @@
  * and determinism of constrained worlds across the engine's modes. Each
  * test states the physics it expects. */
 #include "harness.h"
+#include "harness_sim.h"
 
 #include "wld.h"
 #include "dyn.h"
@@ -15,26 +16,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-static dyn_vehicle g_v;
-
-static const dyn_vehicle *nps(void)
-{
-    static int loaded;
-    if (!loaded) {
-        dyn_error err;
-        if (dyn_vehicle_load_or_default(NULL, &g_v, &err) != 0) {
-            fprintf(stderr, "%s\n", err.msg);
-            exit(1);
-        }
-        loaded = 1;
-    }
-    return &g_v;
-}
-
 static dyn_env world(int surface, int pool)
 {
     dyn_env e;
-    dyn_env_world(&e, nps(), surface, pool, NULL, NULL);
+    dyn_env_world(&e, test_vehicle(), surface, pool, NULL, NULL);
     return e;
 }
 
@@ -77,7 +62,7 @@ static int step_n(const dyn_vehicle *v, dyn_state *s, const dyn_command *c, cons
  * buoyancy sum equals -B along the down axis at the centre of buoyancy. */
 static int test_submerged_hydrostatics_unchanged(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     const dyn_env sea = world(1, 0), open = world(0, 0);
     const double att[][3] = {{0, 0, 0}, {10, -20, 35}, {-40, 60, -120}, {170, 5, 90}};
     for (size_t k = 0; k < sizeof att / sizeof att[0]; k++) {
@@ -119,7 +104,7 @@ static int test_submerged_hydrostatics_unchanged(void)
  * weight; the switch to the station sum at the surface is seamless. */
 static int test_buoyancy_continuous_across_surface(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     const dyn_env sea = world(1, 0);
     const double W = v->p[DYN_P_W];
     for (int pitch = -30; pitch <= 90; pitch += 30) {
@@ -173,7 +158,7 @@ static int test_buoyancy_continuous_across_surface(void)
 static int test_released_at_surface_floats(void)
 {
     for (int light = 0; light < 2; light++) {
-        dyn_vehicle v = *nps();
+        dyn_vehicle v = *test_vehicle();
         dyn_error err;
         if (light)
             ENSURE(dyn_vehicle_set(&v, "B", v.p[DYN_P_W] * 1.02, &err) == 0);
@@ -226,7 +211,7 @@ static int test_released_at_surface_floats(void)
  * (no part above the freeboard plus 5 cm). */
 static int test_broach_pitches_down_and_levels(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     const dyn_env e = world(1, 0);
     dyn_state s = at(0, 0, 6, 20, 0, 1.8);
     dyn_command c = {{0}};
@@ -256,7 +241,7 @@ static int test_broach_pitches_down_and_levels(void)
  * each contact is on the right wall with concrete. */
 static int test_pool_walls_hold(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     const dyn_env e = world(1, 1);
     const double heading[4] = {180, 0, 270, 90};
     const int feature[4] = {DYN_FEAT_WALL_SOUTH, DYN_FEAT_WALL_NORTH, DYN_FEAT_WALL_WEST,
@@ -298,7 +283,7 @@ static int test_pool_walls_hold(void)
  * and holds it (it has not left the floor 10 s later). */
 static int test_floor_materials(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     double rebound[3], pen[3];
     int held[3];
     const int mats[3] = {DYN_MAT_ROCK, DYN_MAT_SAND, DYN_MAT_SILT};
@@ -352,7 +337,7 @@ static int test_floor_materials(void)
  * term reversed the thrust at u < 0, see "Astern" in docs/constraints.md). */
 static int test_lying_on_bottom(void)
 {
-    dyn_vehicle v = *nps();
+    dyn_vehicle v = *test_vehicle();
     dyn_error err;
     ENSURE(dyn_vehicle_set(&v, "W", v.p[DYN_P_B] * 1.002, &err) == 0);
     double rest[2], slid[2];
@@ -396,7 +381,7 @@ static int test_lying_on_bottom(void)
  * program refuses steps beyond that in constrained worlds. */
 static int test_no_tunnelling(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     const dyn_env e = world(1, 1);
     ENSURE(dyn_env_max_dt(&e, DYN_RK4) == 0.1);
     ENSURE(dyn_env_max_dt(&e, DYN_EULER) == 0.02);
@@ -434,7 +419,7 @@ static int load_bay(void)
 {
     if (!g_bay_loaded) {
         char msg[600];
-        if (wld_open(&g_bay, "bay", nps(), NULL, msg, sizeof msg) != 0) {
+        if (wld_open(&g_bay, "bay", test_vehicle(), NULL, msg, sizeof msg) != 0) {
             fprintf(stderr, "%s\n", msg);
             return 1;
         }
@@ -469,7 +454,7 @@ static int test_bay_has_three_materials(void)
 static int test_grounding_on_bay(void)
 {
     ENSURE(load_bay() == 0);
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     double depth, n[3];
     int mat;
     ENSURE(wld_floor(&g_bay, 0, 0, &depth, n, &mat));
@@ -500,7 +485,7 @@ static uint64_t fleet_hash(const dyn_env *env, eng_mode mode, int workers, int s
                            int count, int steps, double x0)
 {
     eng_fleet_def d = eng_fleet_default_def();
-    d.vehicle = nps();
+    d.vehicle = test_vehicle();
     d.count = count;
     d.mode = mode;
     d.workers = workers;
@@ -522,7 +507,7 @@ static uint64_t fleet_hash(const dyn_env *env, eng_mode mode, int workers, int s
     for (int k = 0; k < steps; k++) {
         if (serial_ref) {
             for (int i = 0; i < count; i++)
-                dyn_step(nps(), &s[i], &c[i], env, 0.05, DYN_RK4, NULL, NULL, NULL, NULL);
+                dyn_step(test_vehicle(), &s[i], &c[i], env, 0.05, DYN_RK4, NULL, NULL, NULL, NULL);
         } else {
             eng_fleet_step(f);
         }
@@ -647,7 +632,7 @@ static int counting_floor(void *ctx, dyn_floor_cache *c, double x, double y, dou
 static int test_floor_broad_phase_bit_identical(void)
 {
     ENSURE(load_bay() == 0);
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     dyn_env culled = g_bay.env, full = g_bay.env;
     ENSURE(culled.floor_shallowest != NULL && culled.floor_cached != NULL);
     culled.floor_cached = counting_floor;
@@ -725,7 +710,7 @@ static int test_floor_broad_phase_bit_identical(void)
 /* The UI's "command clipped" message, and the count. */
 static int test_command_clip_messages(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     char buf[128] = "";
     ENSURE(dyn_command_clip_message(v, DYN_ACT_RUDDER, 25 * DYN_DEG, buf, sizeof buf) == 1);
     ENSURE(strcmp(buf, "rudder 25.0 deg clipped to the limit 20.0 deg") == 0);
@@ -745,7 +730,7 @@ static int test_command_clip_messages(void)
  * walls ends with less energy than it started with. */
 static int test_energy_does_not_grow_coasting(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     const dyn_env pool = world(1, 1);
     dyn_state s = at(0, 0, 1.2, 0, 30, 1.9);
     s.act[DYN_ACT_RPM] = 0;
@@ -767,7 +752,7 @@ static int test_energy_does_not_grow_coasting(void)
  * forward; nothing blows up, at 0.1 s and at 0.01 s. */
 static int test_astern_then_full_ahead_does_not_run_away(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     const dyn_env sea = world(1, 0);
     for (int d = 0; d < 2; d++) {
         const double dt = d ? 0.01 : 0.1;
@@ -810,7 +795,7 @@ static int test_astern_then_full_ahead_does_not_run_away(void)
  * with no velocity into the obstacle, and the kinetic energy did not grow. */
 static int test_projection_backstop(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     const dyn_env e = world(1, 1);
     for (int k = 0; k < 3; k++) {
         dyn_state s = at(0, 0, 1.2, 0, 0, 0);
@@ -850,7 +835,7 @@ static int test_projection_backstop(void)
  * the contact is over is never above what it was before it began. */
 static int test_hard_contacts_at_top_speed(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     const dyn_env pool = world(1, 1);
     const double dts[3] = {0.1, 0.05, 0.01};
     const double headings[4] = {0, 180, 90, 270};

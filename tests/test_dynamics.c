@@ -2,28 +2,13 @@
  * Tests of the equations of motion, the mass matrix and the integrators.
  * Each states the physical expectation it checks. */
 #include "harness.h"
+#include "harness_sim.h"
 
 #include "dyn.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-static dyn_vehicle g_vehicle; /* the default vehicle, loaded once */
-
-static const dyn_vehicle *nps(void)
-{
-    static int loaded;
-    if (!loaded) {
-        dyn_error err;
-        if (dyn_vehicle_load_or_default(NULL, &g_vehicle, &err) != 0) {
-            fprintf(stderr, "cannot load the default vehicle: %s\n", err.msg);
-            exit(1);
-        }
-        loaded = 1;
-    }
-    return &g_vehicle;
-}
 
 /* vehicle-model.md prints the mass matrix to three decimals. */
 static int test_mass_matrix_matches_reference(void)
@@ -35,7 +20,7 @@ static int test_mass_matrix_matches_reference(void)
         {0, -380.575, 0, 4181.252, 13.58, 86.451},
         {332.049, 0, 2749.833, 13.58, 50022.282, 13.58},
         {0, -485.265, 0, 86.451, 13.58, 20874.057}};
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     for (int i = 0; i < 6; i++) {
         for (int j = 0; j < 6; j++) {
             ENSURE_NEAR(v->mass_matrix[i][j], ref[i][j], 6e-4);
@@ -48,7 +33,7 @@ static int test_mass_matrix_matches_reference(void)
 
 static int test_mass_inverse_times_matrix_is_identity(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     for (int i = 0; i < 6; i++) {
         for (int j = 0; j < 6; j++) {
             double s = 0;
@@ -75,13 +60,13 @@ static int test_invert_refuses_singular(void)
 
 static int test_singular_mass_matrix_is_an_error(void)
 {
-    dyn_vehicle v = *nps();
+    dyn_vehicle v = *test_vehicle();
     dyn_error err;
     /* -r3 Xudot = -m makes M[0][0] = 0 and row 1 degenerate. */
     double bad = v.mass / v.r3;
     ENSURE(dyn_vehicle_set(&v, "Xudot", bad, &err) == -1);
     ENSURE(strstr(err.msg, "mass matrix") != NULL);
-    ENSURE(v.p[DYN_P_Xudot] == nps()->p[DYN_P_Xudot]); /* unchanged */
+    ENSURE(v.p[DYN_P_Xudot] == test_vehicle()->p[DYN_P_Xudot]); /* unchanged */
     ENSURE(dyn_vehicle_set(&v, "Xpq", 1.0, &err) == -1);
     ENSURE(strstr(err.msg, "did you mean") != NULL);
     /* A legal edit re-inverts the mass matrix. */
@@ -113,7 +98,7 @@ static void run(const dyn_vehicle *v, dyn_state *s, const dyn_command *c, double
 /* At trim (eta = 1) every term but r2 u^2 Xprop vanishes and Xprop = 0. */
 static int test_straight_run_at_trim_holds_speed(void)
 {
-    dyn_vehicle v = *nps();
+    dyn_vehicle v = *test_vehicle();
     dyn_error err;
     ENSURE(dyn_vehicle_set(&v, "RPM_MAX", 2500, &err) == 0);
     const double rpm = 60.0 / (2 * DYN_PI) * 2.5 / 0.012; /* 1989.4368 */
@@ -130,7 +115,7 @@ static int test_straight_run_at_trim_holds_speed(void)
     /* With the published 1500 rpm limit the same command saturates and the
      * vehicle slows towards 1500 / 795.7747 = 1.885 m/s. */
     dyn_state s2 = trim_state(2.5, rpm);
-    run(nps(), &s2, &c, 0.01, 600, DYN_RK4);
+    run(test_vehicle(), &s2, &c, 0.01, 600, DYN_RK4);
     ENSURE_NEAR(s2.nu[0], 1500 / (60.0 / (2 * DYN_PI) / 0.012), 2e-3);
     return 0;
 }
@@ -141,7 +126,7 @@ static int test_straight_run_at_trim_holds_speed(void)
  * Newton-Euler term including the CG offset and products of inertia. */
 static int test_torque_free_body_conserves_energy_and_momentum(void)
 {
-    dyn_vehicle v = *nps();
+    dyn_vehicle v = *test_vehicle();
     for (int i = 0; i < DYN_PARAM_COUNT; i++)
         if (dyn_param_kind_of((dyn_param_id)i) == DYN_PK_COEF)
             v.p[i] = 0;
@@ -215,7 +200,7 @@ static dyn_state manoeuvre(dyn_integrator integ, double dt)
 {
     dyn_state s = trim_state(1.5, 1193.66);
     dyn_command c = {{15 * DYN_DEG, 10 * DYN_DEG, -5 * DYN_DEG, 3 * DYN_DEG, 1400}};
-    run(nps(), &s, &c, dt, 12.0, integ);
+    run(test_vehicle(), &s, &c, dt, 12.0, integ);
     return s;
 }
 
@@ -302,7 +287,7 @@ static int test_attitude_extraction_round_trips(void)
 
 static int test_force_signs(void)
 {
-    const dyn_vehicle *v = nps();
+    const dyn_vehicle *v = test_vehicle();
     dyn_forces f;
     dyn_state s = dyn_state_zero();
     /* Cross-flow drag opposes sway, heave, pitch and yaw motion. */
@@ -350,7 +335,7 @@ static int test_control_signs(void)
     dyn_state s = trim_state(1.5, 1193.66);
     dyn_command c = {{15 * DYN_DEG, 0, 0, 0, 1193.66}};
     s.act[0] = c.act[0];
-    run(nps(), &s, &c, 0.01, 10, DYN_RK4);
+    run(test_vehicle(), &s, &c, 0.01, 10, DYN_RK4);
     double phi, th, psi;
     dyn_state_euler(&s, &phi, &th, &psi);
     ENSURE(psi < -5 * DYN_DEG);
@@ -358,14 +343,14 @@ static int test_control_signs(void)
 
     s = trim_state(1.5, 1193.66);
     dyn_command c2 = {{0, 10 * DYN_DEG, 0, 0, 1193.66}};
-    run(nps(), &s, &c2, 0.01, 10, DYN_RK4);
+    run(test_vehicle(), &s, &c2, 0.01, 10, DYN_RK4);
     dyn_state_euler(&s, &phi, &th, &psi);
     ENSURE(th < -2 * DYN_DEG);
     ENSURE(s.pos[2] > 10.5);
 
     s = trim_state(1.5, 1193.66);
     dyn_command c3 = {{0, 0, 10 * DYN_DEG, 10 * DYN_DEG, 1193.66}};
-    run(nps(), &s, &c3, 0.01, 5, DYN_RK4);
+    run(test_vehicle(), &s, &c3, 0.01, 5, DYN_RK4);
     dyn_state_euler(&s, &phi, &th, &psi);
     ENSURE(th > 0.2 * DYN_DEG); /* weak: 0.49 deg after 5 s at 1.5 m/s */
     ENSURE(s.pos[2] < 9.95);    /* and the vehicle rises */
@@ -378,11 +363,11 @@ static int test_actuator_lag_and_limit(void)
 {
     dyn_state s = trim_state(1.5, 1193.66);
     dyn_command c = {{40 * DYN_DEG, 0, 0, 0, 1193.66}};
-    run(nps(), &s, &c, 0.001, 0.1, DYN_RK4);
+    run(test_vehicle(), &s, &c, 0.001, 0.1, DYN_RK4);
     ENSURE_NEAR(s.act[0], 40 * DYN_DEG * (1 - exp(-1)), 1e-9);
     dyn_kin k;
-    run(nps(), &s, &c, 0.001, 1.0, DYN_RK4);
-    dyn_kin_prepare(nps(), &s, NULL, &k);
+    run(test_vehicle(), &s, &c, 0.001, 1.0, DYN_RK4);
+    dyn_kin_prepare(test_vehicle(), &s, NULL, &k);
     ENSURE_NEAR(k.act[0], 20 * DYN_DEG, 1e-15);
     ENSURE(s.act[0] > 39 * DYN_DEG);
     return 0;
@@ -403,8 +388,8 @@ static int test_equation_order_does_not_change_bits(void)
     dyn_command c = {{10 * DYN_DEG, -5 * DYN_DEG, 2 * DYN_DEG, 2 * DYN_DEG, 1300}};
     dyn_env env = {.current = {0.1, -0.2, 0.01}};
     for (int i = 0; i < 2000; i++) {
-        dyn_step(nps(), &a, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
-        dyn_step(nps(), &b, &c, &env, 0.01, DYN_RK4, NULL, eval_reversed, NULL, NULL);
+        dyn_step(test_vehicle(), &a, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
+        dyn_step(test_vehicle(), &b, &c, &env, 0.01, DYN_RK4, NULL, eval_reversed, NULL, NULL);
     }
     ENSURE(dyn_state_hash(&a, 0) == dyn_state_hash(&b, 0));
     ENSURE(memcmp(&a, &b, sizeof a) == 0);
@@ -420,7 +405,7 @@ static int test_current_drifts_vehicle(void)
     dyn_command c = {{0, 0, 0, 0, 0}};
     dyn_env env = {.current = {0.5, 0.25, 0}};
     for (int i = 0; i < 1000; i++)
-        ENSURE(dyn_step(nps(), &s, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) == DYN_OK);
+        ENSURE(dyn_step(test_vehicle(), &s, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) == DYN_OK);
     ENSURE_NEAR(s.pos[0], 5.0, 1e-9);
     ENSURE_NEAR(s.pos[1], 2.5, 1e-9);
     ENSURE_NEAR(s.pos[2], 20, 1e-9);
@@ -440,12 +425,12 @@ static int test_nonfinite_state_is_reported(void)
     dyn_error err;
     s.nu[1] = NAN;
     dyn_state before = s;
-    ENSURE(dyn_step(nps(), &s, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, &err) == DYN_NONFINITE);
+    ENSURE(dyn_step(test_vehicle(), &s, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, &err) == DYN_NONFINITE);
     ENSURE(strstr(err.msg, "v (NaN)") != NULL);
     ENSURE(memcmp(&s, &before, sizeof s) == 0);
     /* An overflow inside the forces names its equation and part. */
     s = trim_state(1e160, 0);
-    ENSURE(dyn_step(nps(), &s, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, &err) == DYN_NONFINITE);
+    ENSURE(dyn_step(test_vehicle(), &s, &c, &env, 0.01, DYN_RK4, NULL, NULL, NULL, &err) == DYN_NONFINITE);
     ENSURE(strstr(err.msg, "surge equation") != NULL);
     return 0;
 }

@@ -4,6 +4,7 @@
  * the threaded tests: CI runs them under ThreadSanitizer. */
 #define _GNU_SOURCE /* pthread_getaffinity_np, CPU_SET */
 #include "harness.h"
+#include "harness_sim.h"
 
 #include "dyn.h"
 #include "eng.h"
@@ -17,22 +18,6 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
-
-static dyn_vehicle g_vehicle;
-
-static const dyn_vehicle *nps(void)
-{
-    static int loaded;
-    if (!loaded) {
-        dyn_error err;
-        if (dyn_vehicle_load_or_default(NULL, &g_vehicle, &err) != 0) {
-            fprintf(stderr, "%s\n", err.msg);
-            exit(1);
-        }
-        loaded = 1;
-    }
-    return &g_vehicle;
-}
 
 /* ---- queue and triple buffer ------------------------------------------- */
 
@@ -177,7 +162,7 @@ static void fleet_init(eng_fleet *f, int bad_vehicle)
 static uint64_t reference_hash(int count, int steps, double dt)
 {
     eng_fleet_def d = eng_fleet_default_def();
-    d.vehicle = nps();
+    d.vehicle = test_vehicle();
     d.count = count;
     d.mode = ENG_MODE_SERIAL;
     d.dt = dt;
@@ -188,7 +173,7 @@ static uint64_t reference_hash(int count, int steps, double dt)
     dyn_command *c = eng_fleet_commands(f);
     for (int k = 0; k < steps; k++)
         for (int i = 0; i < count; i++)
-            dyn_step(nps(), &s[i], &c[i], &d.env, dt, DYN_RK4, NULL, NULL, NULL, NULL);
+            dyn_step(test_vehicle(), &s[i], &c[i], &d.env, dt, DYN_RK4, NULL, NULL, NULL, NULL);
     uint64_t h = eng_fleet_hash(f);
     eng_fleet_destroy(f);
     return h;
@@ -203,7 +188,7 @@ static int test_fleet_modes_are_bit_identical(void)
         for (size_t w = 0; w < sizeof workers / sizeof workers[0]; w++) {
             for (int pin = 0; pin < 2; pin++) {
                 eng_fleet_def d = eng_fleet_default_def();
-                d.vehicle = nps();
+                d.vehicle = test_vehicle();
                 d.count = count;
                 d.mode = (eng_mode)mode;
                 d.workers = workers[w];
@@ -235,7 +220,7 @@ static int test_fleet_freezes_only_the_vehicle_that_blew_up(void)
     const int count = 12;
     for (int mode = ENG_MODE_SERIAL; mode < ENG_MODE_COUNT; mode++) {
         eng_fleet_def d = eng_fleet_default_def();
-        d.vehicle = nps();
+        d.vehicle = test_vehicle();
         d.count = count;
         d.mode = (eng_mode)mode;
         d.workers = 3;
@@ -263,7 +248,7 @@ static int test_auto_mode_explains_itself(void)
     int counts[] = {1, 4096};
     for (int k = 0; k < 2; k++) {
         eng_fleet_def d = eng_fleet_default_def();
-        d.vehicle = nps();
+        d.vehicle = test_vehicle();
         d.count = counts[k];
         eng_error err;
         eng_fleet *f = eng_fleet_create(&d, &err);
@@ -275,7 +260,7 @@ static int test_auto_mode_explains_itself(void)
         eng_fleet_destroy(f);
     }
     eng_fleet_def bad = eng_fleet_default_def();
-    bad.vehicle = nps();
+    bad.vehicle = test_vehicle();
     bad.count = 0;
     eng_error err;
     ENSURE(eng_fleet_create(&bad, &err) == NULL);
@@ -315,7 +300,7 @@ static int run_tape_sim(const dyn_tape *tape, eng_mode mode, int workers, bool p
                         double scale, uint64_t *hash_out)
 {
     eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = nps();
+    d.fleet.vehicle = test_vehicle();
     d.fleet.mode = mode;
     d.fleet.workers = workers;
     d.fleet.pin = pin;
@@ -353,7 +338,7 @@ static int test_sim_tape_runs_are_bit_identical(void)
     uint64_t ref = dyn_state_hash(&st, 0);
     for (int n = 0; n < 1200; n++) {
         dyn_tape_player_advance(&pl, n * 0.01, 0.01, &cmd);
-        dyn_step(nps(), &st, &cmd, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
+        dyn_step(test_vehicle(), &st, &cmd, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
         ref = dyn_state_hash(&st, ref);
     }
     printf("    reference per-step hash %016llx\n", (unsigned long long)ref);
@@ -384,7 +369,7 @@ static int test_sim_start_stop_many_times(void)
 {
     for (int i = 0; i < 1000; i++) {
         eng_sim_def d = eng_sim_default_def();
-        d.fleet.vehicle = nps();
+        d.fleet.vehicle = test_vehicle();
         d.fleet.mode = i % 3 == 0 ? ENG_MODE_EQUATIONS : ENG_MODE_SERIAL;
         d.fleet.workers = i % 3 == 0 ? 2 : 0;
         d.time_scale = i % 2 ? 0 : 1; /* as fast as possible, or real time */
@@ -430,7 +415,7 @@ static void wait_for_step(eng_sim *s, uint64_t step)
 static int test_sim_pause_and_single_step(void)
 {
     eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = nps();
+    d.fleet.vehicle = test_vehicle();
     d.fleet.mode = ENG_MODE_SERIAL;
     d.start_paused = true;
     d.init.nu[0] = 1.5;
@@ -477,7 +462,7 @@ static int test_sim_record_and_replay_exactly(void)
     char path[512];
     snprintf(path, sizeof path, "%s/rec.tape", test_tmp_dir());
     eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = nps();
+    d.fleet.vehicle = test_vehicle();
     d.fleet.mode = ENG_MODE_SERIAL;
     d.init = dyn_state_zero();
     d.init.pos[2] = 15;
@@ -512,7 +497,7 @@ static int test_sim_record_and_replay_exactly(void)
     ENSURE(tape.event_count == 4);
     ENSURE_NEAR(tape.events[2].t, 3.34, 1e-9); /* 3.333 acts at the step starting at 3.34 */
     eng_sim_def r = eng_sim_default_def();
-    r.fleet.vehicle = nps();
+    r.fleet.vehicle = test_vehicle();
     r.fleet.mode = ENG_MODE_EQUATIONS;
     r.fleet.workers = 3;
     r.init = tape.init;
@@ -536,7 +521,7 @@ static int test_sim_record_and_replay_exactly(void)
 static int test_sim_reports_a_blow_up(void)
 {
     eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = nps();
+    d.fleet.vehicle = test_vehicle();
     d.fleet.mode = ENG_MODE_SERIAL;
     d.init.nu[0] = 1e160;
     d.time_scale = 0;
@@ -578,7 +563,7 @@ static int test_sim_stall_catches_up_or_slips(void)
 {
     for (int k = 0; k < 2; k++) {
         eng_sim_def d = eng_sim_default_def();
-        d.fleet.vehicle = nps();
+        d.fleet.vehicle = test_vehicle();
         d.fleet.mode = ENG_MODE_SERIAL;
         d.init.nu[0] = 1.5;
         d.time_scale = 1;
@@ -638,7 +623,7 @@ static void *pin_restore_main(void *arg)
     cpu_set_t before;
     pthread_getaffinity_np(pthread_self(), sizeof before, &before);
     eng_fleet_def d = eng_fleet_default_def();
-    d.vehicle = nps();
+    d.vehicle = test_vehicle();
     d.count = 4;
     d.mode = ENG_MODE_FLEET;
     d.workers = 1;

@@ -4,6 +4,7 @@
  * plans, and the mission items' errors (docs/autonomy.md, "Obstacles,
  * sonar, faults, replanner"; docs/constraints.md, "Obstacles"). */
 #include "harness.h"
+#include "harness_sim.h"
 
 #include "dyn.h"
 #include "gnc.h"
@@ -11,21 +12,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-static dyn_vehicle *vehicle(void)
-{
-    static dyn_vehicle v;
-    static int loaded;
-    if (!loaded) {
-        dyn_error err;
-        if (dyn_vehicle_load_or_default(NULL, &v, &err) != 0) {
-            fprintf(stderr, "%s\n", err.msg);
-            exit(2);
-        }
-        loaded = 1;
-    }
-    return &v;
-}
 
 static dyn_obstacle make(int shape, double x, double y, double z, double r, double hx,
                          double hy, double hz, double yaw_deg)
@@ -102,7 +88,7 @@ static int test_obstacle_geometry(void)
 static double obstacle_depth(const dyn_env *env, const dyn_state *s)
 {
     dyn_contact_set set;
-    dyn_contacts_find(vehicle(), s, env, &set);
+    dyn_contacts_find(test_vehicle(), s, env, &set);
     double d = 0;
     for (int k = 0; k < set.kept; k++)
         if (set.c[k].feature == DYN_FEAT_OBSTACLE && set.c[k].depth > d)
@@ -120,7 +106,7 @@ static int head_on(const dyn_obstacle *ob, double face_x, double dt, double *dee
     memset(&env, 0, sizeof env);
     env.obstacles = ob;
     env.obstacle_count = 1;
-    const dyn_vehicle *v = vehicle();
+    const dyn_vehicle *v = test_vehicle();
     const double nose = v->station_x[v->station_count - 1];
     dyn_state s = dyn_state_zero();
     s.pos[0] = face_x - 1.0 - nose;
@@ -228,13 +214,13 @@ static int scan_one(const dyn_obstacle *ob, int count, const dyn_env *base, gnc_
     gnc_sense(s, &env, &m);
     gnc_nav nav;
     gnc_nav_init(&nav, GNC_NAV_TRUTH, s->pos, NULL);
-    gnc_sonar_scan(so, vehicle(), s, &env, &nav, &m, 1, 0);
+    gnc_sonar_scan(so, test_vehicle(), s, &env, &nav, &m, 1, 0);
     return so->nearest;
 }
 
 static int test_sonar_geometry(void)
 {
-    const dyn_vehicle *v = vehicle();
+    const dyn_vehicle *v = test_vehicle();
     const double bow = v->station_x[v->station_count - 1];
     dyn_env open;
     memset(&open, 0, sizeof open);
@@ -345,11 +331,11 @@ static int fly_start(flight *f, const char *text, double dt)
         fprintf(stderr, "%s\n", err.msg);
         return -1;
     }
-    dyn_env_world(&f->env, vehicle(), 1, 0, NULL, NULL); /* sea */
+    dyn_env_world(&f->env, test_vehicle(), 1, 0, NULL, NULL); /* sea */
     f->env.obstacles = f->m.fx.obstacles;
     f->env.obstacle_count = f->m.fx.obstacle_count;
     f->dt = dt;
-    if (gnc_pilot_init(&f->p, &f->m, vehicle(), &f->env, dt, 10, -1, &err) != 0) {
+    if (gnc_pilot_init(&f->p, &f->m, test_vehicle(), &f->env, dt, 10, -1, &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
         return -1;
     }
@@ -366,7 +352,7 @@ static int fly(flight *f, double seconds)
     while (f->n < until && f->p.phase != GNC_PHASE_DONE) {
         gnc_pilot_control(&f->p, (uint64_t)f->n, &f->s, &f->cmd);
         dyn_error derr;
-        if (dyn_step(vehicle(), &f->s, &f->cmd, &f->env, f->dt, DYN_RK4, NULL, NULL, NULL,
+        if (dyn_step(test_vehicle(), &f->s, &f->cmd, &f->env, f->dt, DYN_RK4, NULL, NULL, NULL,
                      &derr) != DYN_OK) {
             fprintf(stderr, "%s\n", derr.msg);
             return -1;
@@ -410,7 +396,7 @@ static const char *detail_of(const flight *f, const char *kind)
 static int test_fault_effects(void)
 {
     static flight f;
-    const dyn_vehicle *v = vehicle();
+    const dyn_vehicle *v = test_vehicle();
     /* A jammed rudder: held; the vehicle cannot steer: abort, surfacing. */
     ENSURE(fly_start(&f, BASE "fault kind=rudder_jam at=5 angle=8\ngoto x=2000 y=0 z=20\n", 0.05) == 0);
     ENSURE(fly(&f, 4.9) == 0);

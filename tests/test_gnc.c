@@ -4,27 +4,13 @@
  * rising floor), the navigator, the mission parser's errors, and a fleet
  * flying missions bit-identically in every engine mode. */
 #include "harness.h"
+#include "harness_sim.h"
 
 #include "eng.h"
 #include "gnc.h"
 
 #include <stdlib.h>
 #include <string.h>
-
-static dyn_vehicle *vehicle(void)
-{
-    static dyn_vehicle v;
-    static int loaded;
-    if (!loaded) {
-        dyn_error err;
-        if (dyn_vehicle_load_or_default(NULL, &v, &err) != 0) {
-            fprintf(stderr, "%s\n", err.msg);
-            abort();
-        }
-        loaded = 1;
-    }
-    return &v;
-}
 
 /* det(A - b k' - lambda I) for a 3x3 loop. */
 static double char_poly(const gnc_smc_loop *l, double lam)
@@ -58,7 +44,7 @@ static int test_design_poles_and_surfaces(void)
 {
     gnc_design d;
     gnc_error err;
-    ENSURE(gnc_design_make(vehicle(), 1.5, &d, &err) == 0);
+    ENSURE(gnc_design_make(test_vehicle(), 1.5, &d, &err) == 0);
     ENSURE(loop_ok(&d.steer) == 0);
     ENSURE(loop_ok(&d.dive) == 0);
     /* +rudder turns to port: the steady turn rate per rudder is negative. */
@@ -67,9 +53,9 @@ static int test_design_poles_and_surfaces(void)
     /* The design follows the speed and the vehicle: twice the rudder
      * coefficient, a different gain. */
     gnc_design d2, d3;
-    ENSURE(gnc_design_make(vehicle(), 1.8, &d2, &err) == 0);
+    ENSURE(gnc_design_make(test_vehicle(), 1.8, &d2, &err) == 0);
     ENSURE(fabs(d2.steer.k[1] - d.steer.k[1]) > 1e-3);
-    dyn_vehicle v2 = *vehicle();
+    dyn_vehicle v2 = *test_vehicle();
     dyn_error derr;
     ENSURE(dyn_vehicle_set(&v2, "Ndr", 2 * v2.p[DYN_P_Ndr], &derr) == 0);
     ENSURE(gnc_design_make(&v2, 1.5, &d3, &err) == 0);
@@ -87,14 +73,14 @@ static int test_heading_step_smc(void)
 {
     gnc_response r;
     gnc_error err;
-    ENSURE(gnc_step_response(vehicle(), GNC_LAW_SMC, GNC_RESPONSE_HEADING, 1.5, 90 * DYN_DEG,
+    ENSURE(gnc_step_response(test_vehicle(), GNC_LAW_SMC, GNC_RESPONSE_HEADING, 1.5, 90 * DYN_DEG,
                              120, &r, &err) == 0);
     ENSURE(r.overshoot < 5.0);      /* small overshoot */
     ENSURE(r.reversals <= 3);       /* no chatter: the rudder turns back at most a few times */
     ENSURE(r.settle_s > 10 && r.settle_s < 60);
     ENSURE(fabs(r.final_err) < 0.2 * DYN_DEG);
-    ENSURE(r.fin_max <= vehicle()->act_max[DYN_ACT_RUDDER] + 1e-12);
-    ENSURE(r.fin_travel < 4 * vehicle()->act_max[DYN_ACT_RUDDER]);
+    ENSURE(r.fin_max <= test_vehicle()->act_max[DYN_ACT_RUDDER] + 1e-12);
+    ENSURE(r.fin_travel < 4 * test_vehicle()->act_max[DYN_ACT_RUDDER]);
     return 0;
 }
 
@@ -102,16 +88,16 @@ static int test_depth_step_smc(void)
 {
     gnc_response r;
     gnc_error err;
-    ENSURE(gnc_step_response(vehicle(), GNC_LAW_SMC, GNC_RESPONSE_DEPTH, 1.5, 10, 120, &r,
+    ENSURE(gnc_step_response(test_vehicle(), GNC_LAW_SMC, GNC_RESPONSE_DEPTH, 1.5, 10, 120, &r,
                              &err) == 0);
     ENSURE(r.overshoot < 5.0);
     ENSURE(r.reversals <= 3);
     ENSURE(r.bow_reversals <= 5);
     ENSURE(r.settle_s > 10 && r.settle_s < 70);
     ENSURE(fabs(r.final_err) < 0.05);
-    ENSURE(r.fin_travel < 4 * vehicle()->act_max[DYN_ACT_STERN]);
+    ENSURE(r.fin_travel < 4 * test_vehicle()->act_max[DYN_ACT_STERN]);
     /* And upward. */
-    ENSURE(gnc_step_response(vehicle(), GNC_LAW_SMC, GNC_RESPONSE_DEPTH, 1.5, -10, 120, &r,
+    ENSURE(gnc_step_response(test_vehicle(), GNC_LAW_SMC, GNC_RESPONSE_DEPTH, 1.5, -10, 120, &r,
                              &err) == 0);
     ENSURE(r.overshoot < 5.0 && r.reversals <= 3 && fabs(r.final_err) < 0.05);
     return 0;
@@ -121,10 +107,10 @@ static int test_steps_pid(void)
 {
     gnc_response h, z;
     gnc_error err;
-    ENSURE(gnc_step_response(vehicle(), GNC_LAW_PID, GNC_RESPONSE_HEADING, 1.5, 90 * DYN_DEG,
+    ENSURE(gnc_step_response(test_vehicle(), GNC_LAW_PID, GNC_RESPONSE_HEADING, 1.5, 90 * DYN_DEG,
                              150, &h, &err) == 0);
     ENSURE(h.overshoot < 15.0 && fabs(h.final_err) < 1.0 * DYN_DEG && h.reversals <= 6);
-    ENSURE(gnc_step_response(vehicle(), GNC_LAW_PID, GNC_RESPONSE_DEPTH, 1.5, 10, 150, &z,
+    ENSURE(gnc_step_response(test_vehicle(), GNC_LAW_PID, GNC_RESPONSE_DEPTH, 1.5, 10, 150, &z,
                              &err) == 0);
     ENSURE(z.overshoot < 15.0 && fabs(z.final_err) < 0.2 && z.reversals <= 6);
     return 0;
@@ -159,7 +145,7 @@ static int flight_start(flight *f, const char *text, const dyn_env *env)
     if (env)
         f->env = *env;
     memcpy(f->env.current, f->m.current, sizeof f->env.current);
-    if (gnc_pilot_init(&f->p, &f->m, vehicle(), &f->env, 0.01, 10, -1, &err) != 0) {
+    if (gnc_pilot_init(&f->p, &f->m, test_vehicle(), &f->env, 0.01, 10, -1, &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
         return -1;
     }
@@ -177,7 +163,7 @@ static int flight_run(flight *f, double seconds)
     while (f->n < until && f->p.phase != GNC_PHASE_DONE) {
         gnc_pilot_control(&f->p, (uint64_t)f->n, &f->s, &f->cmd);
         dyn_error derr;
-        if (dyn_step(vehicle(), &f->s, &f->cmd, &f->env, 0.01, DYN_RK4, NULL, NULL, NULL,
+        if (dyn_step(test_vehicle(), &f->s, &f->cmd, &f->env, 0.01, DYN_RK4, NULL, NULL, NULL,
                      &derr) != DYN_OK) {
             fprintf(stderr, "%s\n", derr.msg);
             return -1;
@@ -368,7 +354,7 @@ static int test_altitude_and_limits(void)
     dyn_env env;
     memset(&env, 0, sizeof env);
     env.surface = 1;
-    env.freeboard = dyn_vehicle_freeboard(vehicle());
+    env.freeboard = dyn_vehicle_freeboard(test_vehicle());
     env.floor = sloping_floor;
     /* An altitude leg up the slope: never below min_altitude, about the
      * asked altitude once there. */
@@ -425,12 +411,12 @@ static int test_zero_order_hold(void)
         if (n % 10 != 0)
             ENSURE(memcmp(&prev, &f.cmd, sizeof prev) == 0);
         prev = f.cmd;
-        dyn_step(vehicle(), &f.s, &f.cmd, &f.env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
+        dyn_step(test_vehicle(), &f.s, &f.cmd, &f.env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
     }
     ENSURE(f.p.updates == 20);
     /* the fins and propeller within their limits */
     for (int a = 0; a < DYN_ACT_COUNT; a++)
-        ENSURE(fabs(f.cmd.act[a]) <= vehicle()->act_max[a] + 1e-12);
+        ENSURE(fabs(f.cmd.act[a]) <= test_vehicle()->act_max[a] + 1e-12);
     return 0;
 }
 
@@ -571,13 +557,13 @@ static int test_mission_errors(void)
     gnc_pilot p;
     dyn_env env;
     memset(&env, 0, sizeof env);
-    ENSURE(gnc_pilot_init(&p, &m2, vehicle(), &env, 0.01, 10, -1, &err) != 0);
+    ENSURE(gnc_pilot_init(&p, &m2, test_vehicle(), &env, 0.01, 10, -1, &err) != 0);
     ENSURE(strncmp(err.msg, "f:2: speed 2.5 m/s is beyond", 28) == 0);
     gnc_mission_free(&m2);
     /* an altitude leg where there is no floor */
     const char *alt = "start\ngoto x=100 y=0 altitude=5\n";
     ENSURE(gnc_mission_parse(alt, strlen(alt), "a", &m2, &err) == 0);
-    ENSURE(gnc_pilot_init(&p, &m2, vehicle(), &env, 0.01, 10, -1, &err) != 0);
+    ENSURE(gnc_pilot_init(&p, &m2, test_vehicle(), &env, 0.01, 10, -1, &err) != 0);
     ENSURE(strncmp(err.msg, "a:2: an altitude leg needs a world with a floor", 46) == 0);
     gnc_mission_free(&m2);
     gnc_mission_free(&m);
@@ -594,7 +580,7 @@ static uint64_t fly_fleet(eng_mode mode, int workers, gnc_mission *ms)
 {
     static gnc_pilot pilots[FLEET_N];
     eng_fleet_def d = eng_fleet_default_def();
-    d.vehicle = vehicle();
+    d.vehicle = test_vehicle();
     d.count = FLEET_N;
     d.mode = mode;
     d.workers = workers;
@@ -603,7 +589,7 @@ static uint64_t fly_fleet(eng_mode mode, int workers, gnc_mission *ms)
     eng_error err;
     gnc_error gerr;
     for (int i = 0; i < FLEET_N; i++)
-        if (gnc_pilot_init(&pilots[i], &ms[i], vehicle(), &d.env, d.dt, 10, -1, &gerr) != 0)
+        if (gnc_pilot_init(&pilots[i], &ms[i], test_vehicle(), &d.env, d.dt, 10, -1, &gerr) != 0)
             return 0;
     eng_fleet *f = eng_fleet_create(&d, &err);
     if (!f)

@@ -7,26 +7,12 @@
  * aided fixes, the current field (and constant currents bit-identical
  * through it), and the bad mission items' file:line errors. */
 #include "harness.h"
+#include "harness_sim.h"
 
 #include "gnc.h"
 
 #include <stdlib.h>
 #include <string.h>
-
-static dyn_vehicle *vehicle(void)
-{
-    static dyn_vehicle v;
-    static int loaded;
-    if (!loaded) {
-        dyn_error err;
-        if (dyn_vehicle_load_or_default(NULL, &v, &err) != 0) {
-            fprintf(stderr, "%s\n", err.msg);
-            abort();
-        }
-        loaded = 1;
-    }
-    return &v;
-}
 
 static int flat_floor(void *ctx, double x, double y, double *depth, double n[3], int *mat)
 {
@@ -54,7 +40,7 @@ static int hilly_floor(void *ctx, double x, double y, double *depth, double n[3]
 static dyn_env sea_with_floor(dyn_floor_fn *fn, void *ctx)
 {
     dyn_env e;
-    dyn_env_world(&e, vehicle(), 1, 0, fn, ctx);
+    dyn_env_world(&e, test_vehicle(), 1, 0, fn, ctx);
     return e;
 }
 
@@ -364,10 +350,10 @@ static int test_current_field_in_dynamics(void)
     dyn_state sa = state_at(0, 0, 20, 0, 30, 1.5), sb = sa;
     dyn_command cmd = {{0.1, 0.05, 0, 0, 1000}};
     for (int i = 0; i < 500; i++) {
-        ENSURE(dyn_step(vehicle(), &sa, &cmd, &a, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) ==
+        ENSURE(dyn_step(test_vehicle(), &sa, &cmd, &a, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) ==
                DYN_OK);
         b.t = i * 0.01;
-        ENSURE(dyn_step(vehicle(), &sb, &cmd, &b, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) ==
+        ENSURE(dyn_step(test_vehicle(), &sb, &cmd, &b, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) ==
                DYN_OK);
     }
     ENSURE(memcmp(&sa, &sb, sizeof sa) == 0);
@@ -402,7 +388,7 @@ static int fly_mark(const char *text, const dyn_env *env0, uint64_t seed, double
         env.current_fn = gnc_current_fn;
         env.current_ctx = &m.field;
     }
-    if (gnc_pilot_init(&p, &m, vehicle(), &env, 0.01, 10, -1, &err) != 0 ||
+    if (gnc_pilot_init(&p, &m, test_vehicle(), &env, 0.01, 10, -1, &err) != 0 ||
         gnc_pilot_seed(&p, seed, 0, &err) != 0) {
         fprintf(stderr, "%s\n", err.msg);
         gnc_mission_free(&m);
@@ -418,7 +404,7 @@ static int fly_mark(const char *text, const dyn_env *env0, uint64_t seed, double
     for (long n = 0; n < steps && p.phase != GNC_PHASE_DONE; n++) {
         env.t = (double)n * 0.01;
         gnc_pilot_control(&p, (uint64_t)n, &s, &cmd);
-        if (dyn_step(vehicle(), &s, &cmd, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) != DYN_OK)
+        if (dyn_step(test_vehicle(), &s, &cmd, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL) != DYN_OK)
             break;
         gnc_event e;
         while (gnc_pilot_next_event(&p, &e)) {
