@@ -120,6 +120,22 @@ int cli_int(const char *flag, const char *text, long *out)
     return 0;
 }
 
+int cli_workers(const char *cmd, const char *text, long *workers, eng_mode *mode)
+{
+    *mode = ENG_MODE_AUTO;
+    *workers = -1;
+    if (!text || strcmp(text, "auto") == 0)
+        return 0;
+    if (cli_int("--workers", text, workers))
+        return -1;
+    if (*workers > 255) {
+        fprintf(stderr, "%s: --workers %ld: at most 255\n", cmd, *workers);
+        return -1;
+    }
+    *mode = *workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
+    return 0;
+}
+
 int cli_load_vehicle(const char *cmd, const char *path, dyn_vehicle *v)
 {
     dyn_error err;

@@ -5,6 +5,7 @@
 #ifndef AUVSIM_CLI_UTIL_H
 #define AUVSIM_CLI_UTIL_H
 
+#include "eng.h"
 #include "fio.h"
 
 #include <stdio.h>
@@ -33,6 +34,10 @@ void cli_print_usage(FILE *f, const char *usage, const cli_flag *flags, int nfla
  * number (or not a positive integer for cli_int). */
 int cli_double(const char *flag, const char *text, double *out);
 int cli_int(const char *flag, const char *text, long *out);
+/* --workers of run and mission: NULL or "auto" is the engine's choice (-1,
+ * ENG_MODE_AUTO); N, 0 to 255, is N workers, serial for 0 and the equations
+ * split otherwise. Anything else: "CMD: --workers ..." on stderr and -1. */
+int cli_workers(const char *cmd, const char *text, long *workers, eng_mode *mode);
 /* A comma-separated list "A,B[,C...]" of min to max finite numbers into
  * out[0..max) (nothing else: no blank item, no trailing comma). Returns the
  * count, or -1 printing nothing: the caller says what the list should be

@@ -217,17 +217,8 @@ static int parse_opts(int argc, char **argv, mission_opts *o, int run)
                 o->nav_s);
         return CLI_USAGE;
     }
-    o->mode = ENG_MODE_AUTO;
-    o->workers = -1;
-    if (workers_s && strcmp(workers_s, "auto") != 0) {
-        if (cli_int("--workers", workers_s, &o->workers))
-            return CLI_USAGE;
-        if (o->workers > 255) {
-            fprintf(stderr, "auvsim mission: --workers %ld: at most 255\n", o->workers);
-            return CLI_USAGE;
-        }
-        o->mode = o->workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
-    }
+    if (cli_workers("auvsim mission", workers_s, &o->workers, &o->mode))
+        return CLI_USAGE;
     o->world_given = o->world != NULL;
     if (!o->world)
         o->world = "bay";

@@ -266,17 +266,8 @@ static int run_parse_args(int argc, char **argv, run_opts *o)
             return CLI_USAGE;
         }
     }
-    o->mode = ENG_MODE_AUTO;
-    o->workers = -1;
-    if (workers_s && strcmp(workers_s, "auto") != 0) {
-        if (cli_int("--workers", workers_s, &o->workers))
-            return CLI_USAGE;
-        if (o->workers > 255) {
-            fprintf(stderr, "auvsim run: --workers %ld: at most 255\n", o->workers);
-            return CLI_USAGE;
-        }
-        o->mode = o->workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
-    }
+    if (cli_workers("auvsim run", workers_s, &o->workers, &o->mode))
+        return CLI_USAGE;
     dyn_env env = {{0, 0, 0}};
     if (current_s && parse_current(current_s, &env) != 0)
         return CLI_USAGE;
