@@ -47,18 +47,6 @@ static void pace_until(double wall)
     nanosleep(&ts, NULL);
 }
 
-/* splitmix64: the stress test's own generator (no rand()). */
-static uint64_t rng_next(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-static double rng_uniform(uint64_t *s, double lo, double hi)
-{
-    return lo + (hi - lo) * ((double)(rng_next(s) >> 11) * 0x1.0p-53);
-}
 
 enum {
     PROG_FULL_TURN,   /* full rudder and planes at full rpm */
@@ -83,22 +71,22 @@ typedef struct veh_prog {
 
 static void new_segment(veh_prog *p, const dyn_vehicle *v, double t, dyn_command *c)
 {
-    p->kind = (int)(rng_next(&p->rng) % PROG_COUNT);
-    p->seg_end = t + rng_uniform(&p->rng, 2, 20);
+    p->kind = (int)(stress_rng_next(&p->rng) % PROG_COUNT);
+    p->seg_end = t + stress_rng_uniform(&p->rng, 2, 20);
     const double fin = 20 * DYN_DEG, rpm = v->act_max[DYN_ACT_RPM];
-    const double sgn = (rng_next(&p->rng) & 1) ? 1 : -1;
+    const double sgn = (stress_rng_next(&p->rng) & 1) ? 1 : -1;
     memset(c, 0, sizeof *c);
     switch (p->kind) {
     case PROG_FULL_TURN:
         c->act[DYN_ACT_RUDDER] = sgn * fin;
-        c->act[DYN_ACT_STERN] = rng_uniform(&p->rng, -fin, fin);
-        c->act[DYN_ACT_BOW_PORT] = c->act[DYN_ACT_BOW_STBD] = rng_uniform(&p->rng, -fin, fin);
+        c->act[DYN_ACT_STERN] = stress_rng_uniform(&p->rng, -fin, fin);
+        c->act[DYN_ACT_BOW_PORT] = c->act[DYN_ACT_BOW_STBD] = stress_rng_uniform(&p->rng, -fin, fin);
         c->act[DYN_ACT_RPM] = rpm;
         break;
     case PROG_RPM_REVERSE:
         c->act[DYN_ACT_RPM] = -sgn * rpm;
-        c->act[DYN_ACT_RUDDER] = rng_uniform(&p->rng, -fin, fin);
-        p->seg_end = t + rng_uniform(&p->rng, 1, 6);
+        c->act[DYN_ACT_RUDDER] = stress_rng_uniform(&p->rng, -fin, fin);
+        p->seg_end = t + stress_rng_uniform(&p->rng, 1, 6);
         break;
     case PROG_DIVE:
         c->act[DYN_ACT_STERN] = fin;
@@ -114,17 +102,17 @@ static void new_segment(veh_prog *p, const dyn_vehicle *v, double t, dyn_command
         c->act[DYN_ACT_RPM] = rpm;
         break;
     case PROG_GRAZE:
-        c->act[DYN_ACT_RUDDER] = rng_uniform(&p->rng, -5, 5) * DYN_DEG;
-        c->act[DYN_ACT_STERN] = rng_uniform(&p->rng, -5, 5) * DYN_DEG;
-        c->act[DYN_ACT_RPM] = rng_uniform(&p->rng, 0.5, 1) * rpm;
+        c->act[DYN_ACT_RUDDER] = stress_rng_uniform(&p->rng, -5, 5) * DYN_DEG;
+        c->act[DYN_ACT_STERN] = stress_rng_uniform(&p->rng, -5, 5) * DYN_DEG;
+        c->act[DYN_ACT_RPM] = stress_rng_uniform(&p->rng, 0.5, 1) * rpm;
         break;
     case PROG_COAST:
         break;
     default: /* PROG_WILD */
         for (int a = 0; a < DYN_ACT_RPM; a++)
-            c->act[a] = rng_uniform(&p->rng, -30, 30) * DYN_DEG;
+            c->act[a] = stress_rng_uniform(&p->rng, -30, 30) * DYN_DEG;
         c->act[DYN_ACT_BOW_STBD] = c->act[DYN_ACT_BOW_PORT];
-        c->act[DYN_ACT_RPM] = rng_uniform(&p->rng, -2000, 2000);
+        c->act[DYN_ACT_RPM] = stress_rng_uniform(&p->rng, -2000, 2000);
         break;
     }
     p->energy_on = 0;
@@ -139,18 +127,18 @@ static void initial_state(const wld_world *w, const dyn_vehicle *v, uint64_t *rn
                           dyn_state *s)
 {
     *s = dyn_state_zero();
-    dyn_state_set_euler(s, 0, rng_uniform(rng, -0.2, 0.2), rng_uniform(rng, -DYN_PI, DYN_PI));
-    s->nu[0] = rng_uniform(rng, 0, 1.9);
+    dyn_state_set_euler(s, 0, stress_rng_uniform(rng, -0.2, 0.2), stress_rng_uniform(rng, -DYN_PI, DYN_PI));
+    s->nu[0] = stress_rng_uniform(rng, 0, 1.9);
     s->act[DYN_ACT_RPM] = s->nu[0] * 795.7747;
     if (s->act[DYN_ACT_RPM] > v->act_max[DYN_ACT_RPM])
         s->act[DYN_ACT_RPM] = v->act_max[DYN_ACT_RPM];
     const double half = v->p[DYN_P_L] / 2 + 0.5;
     switch (w->kind) {
     case WLD_POOL:
-        s->pos[0] = rng_uniform(rng, -DYN_POOL_LENGTH_M / 2 + half, DYN_POOL_LENGTH_M / 2 - half);
-        s->pos[1] = rng_uniform(rng, -DYN_POOL_WIDTH_M / 2 + half, DYN_POOL_WIDTH_M / 2 - half);
-        s->pos[2] = rng_uniform(rng, 0.5, DYN_POOL_DEPTH_M - 0.5);
-        dyn_state_set_euler(s, 0, 0, rng_uniform(rng, -DYN_PI, DYN_PI));
+        s->pos[0] = stress_rng_uniform(rng, -DYN_POOL_LENGTH_M / 2 + half, DYN_POOL_LENGTH_M / 2 - half);
+        s->pos[1] = stress_rng_uniform(rng, -DYN_POOL_WIDTH_M / 2 + half, DYN_POOL_WIDTH_M / 2 - half);
+        s->pos[2] = stress_rng_uniform(rng, 0.5, DYN_POOL_DEPTH_M - 0.5);
+        dyn_state_set_euler(s, 0, 0, stress_rng_uniform(rng, -DYN_PI, DYN_PI));
         break;
     case WLD_FLOOR: {
         const ter_grid *g = &w->grid;
@@ -158,22 +146,22 @@ static void initial_state(const wld_world *w, const dyn_vehicle *v, uint64_t *rn
         double depth = 50, n[3];
         int mat;
         for (int tries = 0; tries < 200; tries++) {
-            s->pos[0] = rng_uniform(rng, -ex, ex);
-            s->pos[1] = rng_uniform(rng, -ey, ey);
+            s->pos[0] = stress_rng_uniform(rng, -ex, ex);
+            s->pos[1] = stress_rng_uniform(rng, -ey, ey);
             if (wld_floor((void *)w, s->pos[0], s->pos[1], &depth, n, &mat) && depth > 5 &&
                 depth < 300)
                 break;
         }
-        if (rng_next(rng) & 1)
-            s->pos[2] = depth - rng_uniform(rng, 1.0, 12);
+        if (stress_rng_next(rng) & 1)
+            s->pos[2] = depth - stress_rng_uniform(rng, 1.0, 12);
         else
-            s->pos[2] = rng_uniform(rng, 0.5, 8);
+            s->pos[2] = stress_rng_uniform(rng, 0.5, 8);
         if (s->pos[2] < 0.5)
             s->pos[2] = 0.5;
         break;
     }
     default:
-        s->pos[2] = rng_uniform(rng, 0.5, 20);
+        s->pos[2] = stress_rng_uniform(rng, 0.5, 20);
         break;
     }
 }

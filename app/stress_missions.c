@@ -10,16 +10,17 @@
 #include <stdio.h>
 #include <string.h>
 
-static uint64_t rng_next(uint64_t *s)
+uint64_t stress_rng_next(uint64_t *s)
 {
     uint64_t z = (*s += 0x9e3779b97f4a7c15ULL);
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     return z ^ (z >> 31);
 }
-static double uni(uint64_t *s, double lo, double hi)
+
+double stress_rng_uniform(uint64_t *s, double lo, double hi)
 {
-    return lo + (hi - lo) * ((double)(rng_next(s) >> 11) * 0x1.0p-53);
+    return lo + (hi - lo) * ((double)(stress_rng_next(s) >> 11) * 0x1.0p-53);
 }
 
 /* A waypoint in the world: the pool's box, the sea within 2 km, a floor
@@ -31,20 +32,20 @@ static void waypoint(const wld_world *w, uint64_t *rng, double x0, double y0, do
     *y = y0;
     *floor = -1;
     if (w->kind == WLD_POOL) {
-        *x = uni(rng, -DYN_POOL_LENGTH_M / 2 + 4, DYN_POOL_LENGTH_M / 2 - 4);
-        *y = uni(rng, -DYN_POOL_WIDTH_M / 2 + 3, DYN_POOL_WIDTH_M / 2 - 3);
+        *x = stress_rng_uniform(rng, -DYN_POOL_LENGTH_M / 2 + 4, DYN_POOL_LENGTH_M / 2 - 4);
+        *y = stress_rng_uniform(rng, -DYN_POOL_WIDTH_M / 2 + 3, DYN_POOL_WIDTH_M / 2 - 3);
         *floor = DYN_POOL_DEPTH_M;
         return;
     }
     if (w->kind != WLD_FLOOR) {
-        *x = x0 + uni(rng, -1500, 1500);
-        *y = y0 + uni(rng, -1500, 1500);
+        *x = x0 + stress_rng_uniform(rng, -1500, 1500);
+        *y = y0 + stress_rng_uniform(rng, -1500, 1500);
         return;
     }
     const ter_grid *g = &w->grid;
     const double ex = (g->rows - 1) * g->dy * 0.45, ey = (g->cols - 1) * g->dx * 0.45;
     for (int tries = 0; tries < 200; tries++) {
-        double cx = x0 + uni(rng, -1500, 1500), cy = y0 + uni(rng, -1500, 1500), d, n[3];
+        double cx = x0 + stress_rng_uniform(rng, -1500, 1500), cy = y0 + stress_rng_uniform(rng, -1500, 1500), d, n[3];
         int mat;
         if (fabs(cx) < ex && fabs(cy) < ey && wld_floor((void *)w, cx, cy, &d, n, &mat) &&
             d > 10 && d < 300) {
@@ -65,7 +66,7 @@ int stress_mission_make(const wld_world *w, const dyn_vehicle *v, uint64_t *rng,
     dyn_state_euler(from, &phi, &th, &psi);
     const double umax = 0.9 * v->act_max[DYN_ACT_RPM] * 0.012 * 2 * DYN_PI / 60;
     const int pool = w->kind == WLD_POOL;
-    const double speed = pool ? uni(rng, 0.5, 1.0) : uni(rng, 0.8, umax);
+    const double speed = pool ? stress_rng_uniform(rng, 0.5, 1.0) : stress_rng_uniform(rng, 0.8, umax);
     len += (size_t)snprintf(text + len, sizeof text - len,
                             "# auvsim mission 1\nname stress\n"
                             "start x=%.17g y=%.17g z=%.17g phi=%.17g theta=%.17g psi=%.17g "
@@ -74,7 +75,7 @@ int stress_mission_make(const wld_world *w, const dyn_vehicle *v, uint64_t *rng,
                             from->pos[0], from->pos[1], from->pos[2], phi / DYN_DEG,
                             th / DYN_DEG, psi / DYN_DEG, from->nu[0], from->nu[1], from->nu[2],
                             speed, pool ? 3.0 : 15.0,
-                            rng_next(rng) & 1 ? "truth" : "dead-reckoning");
+                            stress_rng_next(rng) & 1 ? "truth" : "dead-reckoning");
     if (w->kind == WLD_FLOOR)
         len += (size_t)snprintf(text + len, sizeof text - len, "limits min_altitude=3\n");
     double x = from->pos[0], y = from->pos[1], planned = 0;
@@ -84,18 +85,18 @@ int stress_mission_make(const wld_world *w, const dyn_vehicle *v, uint64_t *rng,
         planned += hypot(nx - x, ny - y) / speed + 30;
         x = nx;
         y = ny;
-        if (floor > 0 && !pool && (rng_next(rng) & 1))
+        if (floor > 0 && !pool && (stress_rng_next(rng) & 1))
             len += (size_t)snprintf(text + len, sizeof text - len,
                                     "goto x=%.1f y=%.1f altitude=%.1f\n", x, y,
-                                    uni(rng, 5, 30));
+                                    stress_rng_uniform(rng, 5, 30));
         else {
             const double zmax = pool ? DYN_POOL_DEPTH_M - 0.8 : floor > 0 ? floor - 8 : 200;
             len += (size_t)snprintf(text + len, sizeof text - len, "goto x=%.1f y=%.1f z=%.2f\n",
-                                    x, y, uni(rng, pool ? 0.8 : 2, zmax > 2 ? zmax : 2));
+                                    x, y, stress_rng_uniform(rng, pool ? 0.8 : 2, zmax > 2 ? zmax : 2));
         }
-        if ((rng_next(rng) % 8) == 0 && !pool)
+        if ((stress_rng_next(rng) % 8) == 0 && !pool)
             len += (size_t)snprintf(text + len, sizeof text - len, "loiter seconds=%.0f\n",
-                                    uni(rng, 30, 300));
+                                    stress_rng_uniform(rng, 30, 300));
     }
     if (len < sizeof text - 20)
         len += (size_t)snprintf(text + len, sizeof text - len, "surface\n");
