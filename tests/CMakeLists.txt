@@ -20,7 +20,8 @@ add_executable(auvsim_tests
   test_net.c
   test_nav.c
   test_bench.c
-  harness_sim.c)
+  harness_sim.c
+  harness_ui.c)
 target_compile_definitions(auvsim_tests PRIVATE AUVSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The mosaic tests write their cells with GDAL.
 if(AUVSIM_HAVE_GDAL)

@@ -3,6 +3,7 @@
  * SDL's queue, read back by the platform file like a user's), drawing
  * headless (EGL surfaceless); the commands, files and state that result. */
 #include "harness.h"
+#include "harness_ui.h"
 #include "ui.h"
 
 #include <SDL.h>
@@ -13,29 +14,12 @@
 
 static ui_app *make_app(const char *world)
 {
-    ui_def d = ui_default_def();
-    d.world = world;
+    ui_def d = test_ui_def(world, 1280, 720); /* the default layout's size: panels side by side */
     d.bay_posts = 257;
-    d.width = 1280; /* the default layout's size: panels side by side */
-    d.height = 720;
-    d.window = false;   /* headless target, SDL events only */
-    d.threaded = false; /* ui_frame on this thread */
-    char err[512];
-    ui_app *a = ui_create(&d, err, sizeof err);
-    if (!a)
-        fprintf(stderr, "ui_create: %s\n", err);
-    return a;
+    return test_ui_create(&d);
 }
 
-static void push_key(SDL_Keycode k)
-{
-    SDL_Event e;
-    memset(&e, 0, sizeof e);
-    e.type = SDL_KEYDOWN;
-    e.key.keysym.sym = k;
-    e.key.state = SDL_PRESSED;
-    SDL_PushEvent(&e);
-}
+static void push_key(SDL_Keycode k) { test_key(k, KMOD_NONE); }
 
 /* Typed text, in SDL's 31-byte pieces. */
 static void push_text(const char *t)

@@ -6,6 +6,7 @@
  * the Mission panel's content. Runs under TSan (label threads). */
 #include "harness.h"
 #include "harness_sim.h"
+#include "harness_ui.h"
 #include "ui.h"
 #include "wld.h"
 
@@ -82,23 +83,14 @@ static int headless(const gnc_mission *m, dyn_state *fin, uint64_t *n_done)
 static ui_app *mission_app(const gnc_mission *m, eng_mode mode, int workers, const char *record,
                            double scale)
 {
-    ui_def d = ui_default_def();
-    d.world = "sea";
-    d.width = 480;
-    d.height = 600;
-    d.window = false;
-    d.threaded = false;
+    ui_def d = test_ui_def("sea", 480, 600);
     d.mode = mode;
     d.workers = workers;
     d.time_scale = scale;
     d.mission = m;
     d.record_path = record;
     d.effects = 0;
-    char err[512];
-    ui_app *a = ui_create(&d, err, sizeof err);
-    if (!a)
-        fprintf(stderr, "ui_create: %s\n", err);
-    return a;
+    return test_ui_create(&d);
 }
 
 /* Draw frames (each takes the newest report) until pred or 60 s. */
@@ -591,22 +583,15 @@ static int test_tan_cloud(void)
     static gnc_mission m;
     gnc_error ge;
     ENSURE(gnc_mission_parse(TAN, strlen(TAN), "tan.mission", &m, &ge) == 0);
-    ui_def d = ui_default_def();
-    d.world = "bay"; /* a chart to match the ranges against: the full bay (a coarser
-                        one has other depths at the canyon head) */
-    d.width = 480;
-    d.height = 600;
-    d.window = false;
-    d.threaded = false;
+    /* a chart to match the ranges against: the full bay (a coarser one has
+     * other depths at the canyon head) */
+    ui_def d = test_ui_def("bay", 480, 600);
     d.mode = ENG_MODE_SERIAL;
     d.workers = 0;
     d.time_scale = 4;
     d.mission = &m;
     d.effects = 0;
-    char err[512];
-    ui_app *a = ui_create(&d, err, sizeof err);
-    if (!a)
-        fprintf(stderr, "ui_create: %s\n", err);
+    ui_app *a = test_ui_create(&d);
     ENSURE(a);
     FRAMES_UNTIL(a, rep_of(a).pilot.nav.tan_fixes > 2 || ui_snapshot(a)->t > 30);
     const ui_mission_report r = rep_of(a);

@@ -3,6 +3,7 @@
  * threads (issue 22), driven through SDL's event queue (as a user's keys
  * and clicks arrive) or ui_handle_event, drawing headless. */
 #include "harness.h"
+#include "harness_ui.h"
 #include "ui.h"
 
 #include <SDL.h>
@@ -12,38 +13,20 @@
 
 static ui_app *app_with(const char *world, eng_mode mode, int workers, int w, int h)
 {
-    ui_def d = ui_default_def();
-    d.world = world;
+    ui_def d = test_ui_def(world, w, h);
     d.bay_posts = 257;
-    d.width = w;
-    d.height = h;
-    d.window = false;
-    d.threaded = false;
     if (mode != ENG_MODE_COUNT) {
         d.mode = mode;
         d.workers = workers;
     }
-    char err[512];
-    ui_app *a = ui_create(&d, err, sizeof err);
-    if (!a)
-        fprintf(stderr, "ui_create: %s\n", err);
-    return a;
+    return test_ui_create(&d);
 }
 
 static ui_app *app(const char *world) { return app_with(world, ENG_MODE_COUNT, 0, 1280, 720); }
 
-static void key_mod(SDL_Keycode k, Uint16 mod)
-{
-    SDL_Event e;
-    memset(&e, 0, sizeof e);
-    e.type = SDL_KEYDOWN;
-    e.key.keysym.sym = k;
-    e.key.keysym.mod = mod;
-    e.key.state = SDL_PRESSED;
-    SDL_PushEvent(&e);
-}
+static void key_mod(SDL_Keycode k, Uint16 mod) { test_key(k, mod); }
 
-static void key(SDL_Keycode k) { key_mod(k, KMOD_NONE); }
+static void key(SDL_Keycode k) { test_key(k, KMOD_NONE); }
 
 static void text(const char *t)
 {
@@ -481,21 +464,13 @@ static int test_default_six_workers(void)
 static int fly_tape(eng_mode mode, int workers, const char *tape, const char *out,
                     dyn_state *final)
 {
-    ui_def d = ui_default_def();
-    d.world = "pool";
-    d.window = false;
-    d.threaded = false;
-    d.width = 640;
-    d.height = 360;
+    ui_def d = test_ui_def("pool", 640, 360);
     d.mode = mode;
     d.workers = workers;
     d.tape_path = tape;
     d.record_path = out;
     d.time_scale = 16;
-    char err[512];
-    ui_app *a = ui_create(&d, err, sizeof err);
-    if (!a)
-        fprintf(stderr, "ui_create: %s\n", err);
+    ui_app *a = test_ui_create(&d);
     ENSURE(a);
     ENSURE(ui_frame(a) == 0);
     ENSURE(ui_pump(a)); /* the first frame is drawn: the dynamics start */
@@ -607,19 +582,10 @@ static int overlapping(const ui_app *a, int w, int h)
 
 static ui_app *app_panels(int w, int h, unsigned panels)
 {
-    ui_def d = ui_default_def();
-    d.world = "bay";
+    ui_def d = test_ui_def("bay", w, h);
     d.bay_posts = 257;
-    d.width = w;
-    d.height = h;
-    d.window = false;
-    d.threaded = false;
     d.panels = panels;
-    char err[512];
-    ui_app *a = ui_create(&d, err, sizeof err);
-    if (!a)
-        fprintf(stderr, "ui_create: %s\n", err);
-    return a;
+    return test_ui_create(&d);
 }
 
 static void resize(ui_app *a, int w, int h)

@@ -3,6 +3,7 @@
  * window manager, as issue 19 found it): F11 follows the size the window
  * really has, and the Vsync box shows the swap interval the driver has. */
 #include "harness.h"
+#include "harness_ui.h"
 #include "ui.h"
 
 #include <SDL.h>
@@ -16,28 +17,12 @@ static ui_app *window_app(void)
         fprintf(stderr, "ui_x11: no DISPLAY (ctest runs this module under xvfb-run)\n");
         return NULL;
     }
-    ui_def def = ui_default_def();
-    def.world = "pool";
-    def.width = 800;
-    def.height = 500;
-    def.window = true;
-    def.threaded = false;
-    char err[512];
-    ui_app *a = ui_create(&def, err, sizeof err);
-    if (!a)
-        fprintf(stderr, "ui_create: %s\n", err);
-    return a;
+    ui_def def = test_ui_def("pool", 800, 500);
+    def.window = true; /* a real X11 window, this module's point */
+    return test_ui_create(&def);
 }
 
-static void key(SDL_Keycode k)
-{
-    SDL_Event e;
-    memset(&e, 0, sizeof e);
-    e.type = SDL_KEYDOWN;
-    e.key.keysym.sym = k;
-    e.key.state = SDL_PRESSED;
-    SDL_PushEvent(&e);
-}
+static void key(SDL_Keycode k) { test_key(k, KMOD_NONE); }
 
 /* 10: F11 without a window manager: the window stays 800 x 500 and so do
  * the layout and the renderer; F11 again changes nothing either. */
