@@ -268,7 +268,7 @@ static int run_parse_args(int argc, char **argv, run_opts *o)
     }
     if (cli_workers("auvsim run", workers_s, &o->workers, &o->mode))
         return CLI_USAGE;
-    dyn_env env = {{0, 0, 0}};
+    dyn_env env = {.current = {0, 0, 0}};
     if (current_s && parse_current(current_s, &env) != 0)
         return CLI_USAGE;
     memcpy(o->current, env.current, sizeof o->current);
@@ -480,9 +480,8 @@ int cmd_run(int argc, char **argv)
         return CLI_BAD_INPUT;
     }
     run_out out = {csv.f, in.nevery, (uint64_t)in.nsteps, o.dt, 0, dyn_state_zero(), &in.v,
-                   &in.env, events.f, 0, {0}, 0, 0, 0, NULL};
+                   &in.env, events.f, 0, {0}, 0, 0, 0, NULL, &in.wld};
     dyn_state_euler(&in.tape.init, NULL, NULL, &out.psi_cont);
-    out.wld = &in.wld;
     rc = cli_dis_open("auvsim run", &o.dis, &in.wld, &in.v, 1, in.env.current, o.verbose,
                       &out.dis);
     if (rc) {
