@@ -5,9 +5,11 @@
  * whatever issued them, so a fault struck at the same step of the same
  * commands gives the same run bit for bit.
  *
- * The names are the mission's fault kinds (gnc_fault_kind's first eight,
- * docs/interfaces.md): a mission's faults also tell its autopilot, which
- * reacts; these are the actuators alone, for tapes and manual piloting. */
+ * The names are the mission's fin and propeller fault kinds too
+ * (gnc_fault_kind's first eight, docs/interfaces.md): this table is their
+ * one source, which gnc reads (gnc may use dynamics, never the reverse).
+ * A mission's faults also tell its autopilot, which reacts; these are the
+ * actuators alone, for tapes, the library and manual piloting. */
 #include "dyn.h"
 
 #include <stdio.h>
@@ -17,6 +19,26 @@ static const char *const kind_names[DYN_FAULT_KIND_COUNT] = {
     "rudder_jam", "stern_jam", "bow_jam", "rudder_lost",
     "stern_lost", "bow_lost",  "prop_lost", "prop_limit",
 };
+
+static const char *const sensor_names[DYN_SENSOR_FAULT_COUNT] = {
+    "depth_dropout", "depth_drift",       "compass_dropout",
+    "compass_drift", "altimeter_dropout", "sonar_dropout",
+};
+
+const char *dyn_sensor_fault_name(int i)
+{
+    return i >= 0 && i < DYN_SENSOR_FAULT_COUNT ? sensor_names[i] : "?";
+}
+
+int dyn_sensor_fault_find(const char *name)
+{
+    for (int i = 0; i < DYN_SENSOR_FAULT_COUNT; i++)
+        if (strcmp(name, sensor_names[i]) == 0)
+            return i;
+    return DYN_SENSOR_FAULT_COUNT;
+}
+
+int dyn_sensor_fault_takes_rate(int i) { return i == 1 || i == 3; }
 
 const char *dyn_fault_kind_name(int kind)
 {
@@ -98,6 +120,20 @@ void dyn_faults_apply(const dyn_faults *f, const dyn_vehicle *v, dyn_command *cm
         cmd->act[DYN_ACT_RPM] = rpm;
     if (cmd->act[DYN_ACT_RPM] < -rpm)
         cmd->act[DYN_ACT_RPM] = -rpm;
+}
+
+size_t dyn_fault_kind_list(char *buf, size_t size)
+{
+    size_t len = 0;
+    if (size)
+        buf[0] = '\0';
+    for (int k = 0; k < DYN_FAULT_KIND_COUNT && size; k++) {
+        const int n = snprintf(buf + len, size - len, "%s%s", k ? " " : "", kind_names[k]);
+        if (n < 0 || (size_t)n >= size - len)
+            break;
+        len += (size_t)n;
+    }
+    return len;
 }
 
 size_t dyn_faults_describe(const dyn_faults *f, char *buf, size_t size)

@@ -419,10 +419,292 @@ static int test_fault_key_mission(void)
     return 0;
 }
 
+/* The sensor_fault lines: the mission's sensor names (one table, in
+ * dynamics), their rates, the writer's line read back exactly, every
+ * mistake a file:line error; nothing applied by the player. */
+static int test_tape_sensor_fault_lines(void)
+{
+    for (int k = DYN_FAULT_KIND_COUNT; k < GNC_FAULT_KIND_COUNT; k++)
+        ENSURE(strcmp(dyn_sensor_fault_name(k - DYN_FAULT_KIND_COUNT),
+                      gnc_fault_kind_name((gnc_fault_kind)k)) == 0);
+    ENSURE(strcmp(gnc_fault_kind_name(GNC_FAULT_KIND_COUNT), "?") == 0);
+    static const char ok[] = "init u=1\n2 sensor_fault kind=depth_dropout\n3 sensor_fault "
+                             "kind=compass_drift rate=0.5\n3 rudder=2\n";
+    dyn_tape t;
+    dyn_error de;
+    ENSURE(dyn_tape_parse(ok, strlen(ok), "s.tape", &t, &de) == 0);
+    ENSURE(t.sensor_fault_count == 2 && t.fault_count == 0 && t.event_count == 1);
+    ENSURE(t.sensor_faults[0].kind == 0 && t.sensor_faults[0].line == 2 && t.sensor_faults[0].t == 2);
+    ENSURE(t.sensor_faults[1].kind == 3 && t.sensor_faults[1].value == 0.5 * DYN_DEG);
+    dyn_tape_player p;
+    dyn_tape_player_init(&p, &t);
+    int first = -1;
+    ENSURE(dyn_tape_player_sensor_faults(&p, 1.99, 0.01, &first) == 0);
+    ENSURE(dyn_tape_player_sensor_faults(&p, 3.0, 0.01, &first) == 2 && first == 0);
+    dyn_tape_free(&t);
+    char path[512];
+    snprintf(path, sizeof path, "%s/sensor.tape", test_tmp_dir());
+    dyn_tape_writer w;
+    const dyn_state init = dyn_state_zero();
+    ENSURE(dyn_tape_writer_open(&w, path, "v", &init, &de) == 0);
+    ENSURE(dyn_tape_writer_sensor_fault(&w, 1.5, 4, 0) == 0);
+    ENSURE(dyn_tape_writer_sensor_fault(&w, 2.5, 3, -0.25 * DYN_DEG) == 0);
+    ENSURE(dyn_tape_writer_sensor_fault(&w, 2.5, 6, 0) == -1);
+    ENSURE(dyn_tape_writer_close(&w, 4) == 0);
+    ENSURE(contains(path, "\n1.5 sensor_fault kind=altimeter_dropout\n2.5 sensor_fault "
+                          "kind=compass_drift rate=-0.25\nend 4\n"));
+    ENSURE(dyn_tape_load(path, &t, &de) == 0);
+    ENSURE(t.sensor_fault_count == 2 && t.sensor_faults[1].value == -0.25 * DYN_DEG);
+    dyn_tape_free(&t);
+    static const struct {
+        const char *line, *msg;
+    } bad[] = {
+        {"5 sensor_fault", "s.tape:3: sensor_fault: kind= is required (depth_dropout"},
+        {"5 sensor_fault kind=stern_jam", "s.tape:3: sensor_fault: kind='stern_jam': unknown"},
+        {"5 sensor_fault kind=depth_drift", "s.tape:3: sensor_fault: depth_drift needs rate="},
+        {"5 sensor_fault kind=sonar_dropout rate=1", "s.tape:3: sensor_fault: sonar_dropout takes no rate="},
+        {"5 sensor_fault kind=depth_drift rate=nan", "s.tape:3: sensor_fault: rate: 'nan' is not a finite"},
+        {"5 sensor_fault kind=depth_dropout at=3", "s.tape:3: sensor_fault: unknown key 'at'"},
+        {"1 sensor_fault kind=depth_dropout", "s.tape:3: time 1 is before 2 on line 2"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char text[200];
+        snprintf(text, sizeof text, "init u=1\n2 rudder=1\n%s\n", bad[i].line);
+        if (dyn_tape_parse(text, strlen(text), "s.tape", &t, &de) == 0 ||
+            strncmp(de.msg, bad[i].msg, strlen(bad[i].msg)) != 0) {
+            fprintf(stderr, "'%s': got '%s', want '%s...'\n", bad[i].line, de.msg, bad[i].msg);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* A survey of short lines at a time scale of 1000, the window drawing a
+ * frame only every 2 s: dozens of events come between two frames. The
+ * report keeps UI_MISSION_RECENT (64) of them, so every event reaches the
+ * window (it kept 8 and dropped the rest before any panel drew them), and
+ * the Mission panel says how many there were with none lost. */
+static const char SURVEY[] = "# auvsim mission 1\n"
+                             "start x=0 y=0 z=10 psi=0 u=1.5\n"
+                             "speed 1.5\n"
+                             "radius 4\n"
+                             "limits max_time=900\n"
+                             "survey x=20 y=0 length=15 width=90 spacing=10 heading=0 z=10\n"
+                             "surface\n";
+
+static int test_mission_events_kept(void)
+{
+    static gnc_mission m;
+    gnc_error ge;
+    ENSURE(gnc_mission_parse(SURVEY, strlen(SURVEY), "survey.mission", &m, &ge) == 0);
+    ui_def d = ui_default_def();
+    d.world = "sea";
+    d.width = 640;
+    d.height = 480;
+    d.window = false;
+    d.threaded = false;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.time_scale = 1000;
+    d.mission = &m;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    static ui_mission_report r;
+    long seen = 0, most = 0;
+    static char text[8192];
+    const double t_end = wall_s() + 120;
+    for (;;) {
+        ui_pump(a);
+        ENSURE(ui_frame(a) == 0);
+        ENSURE(ui_mission_get(a, &r));
+        const long fresh = r.events_total - seen;
+        most = fresh > most ? fresh : most;
+        /* Every event since the last frame is among those kept. */
+        ENSURE(fresh <= r.recent_count);
+        seen = r.events_total;
+        if (r.done || wall_s() > t_end)
+            break;
+        sleep_ms(2000);
+    }
+    ui_mission_panel_text(a, text, sizeof text);
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    printf("  %ld events, at most %ld between two frames\n", r.events_total, most);
+    ENSURE(r.done);
+    ENSURE(most > 8); /* more than the 8 the report kept before */
+    char want[64];
+    snprintf(want, sizeof want, "Events\t%ld (the last below)\n", r.events_total);
+    ENSURE(strstr(text, want) != NULL);
+    return 0;
+}
+
+/* Signed angles as the panels print them (roll, pitch, the fins, rates):
+ * what rounds to zero reads 0.0, never -0.0 or +0.0; a heading of -0 reads
+ * 0.0 too. */
+static int test_signed_angles(void)
+{
+    static const struct {
+        double deg;
+        int decimals;
+        const char *want;
+    } cases[] = {
+        {-0.01, 1, "0.0"}, {-0.0, 1, "0.0"},  {0.0, 1, "0.0"},   {0.04, 1, "0.0"},
+        {-0.06, 1, "-0.1"}, {3.5, 1, "+3.5"}, {-12.25, 2, "-12.25"}, {-0.004, 2, "0.00"},
+        {-0.4, 0, "0"},     {-0.6, 0, "-1"},  {90, 0, "+90"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char b[32];
+        ui_signed_deg(cases[i].deg * DYN_DEG, cases[i].decimals, b, sizeof b);
+        if (strcmp(b, cases[i].want) != 0) {
+            fprintf(stderr, "%g deg, %d decimals: '%s', want '%s'\n", cases[i].deg,
+                    cases[i].decimals, b, cases[i].want);
+            return 1;
+        }
+    }
+    char b[32];
+    snprintf(b, sizeof b, "%.1f", ui_heading_deg(-0.0));
+    ENSURE(strcmp(b, "0.0") == 0);
+    return 0;
+}
+
+/* The tape at path replayed by the engine (as `auvsim run` plays it) in
+ * `world`: the state at its end and the faults in force there. */
+static int replay_in(const char *path, const char *world, eng_mode mode, int workers,
+                     dyn_state *out, dyn_faults *faults)
+{
+    dyn_vehicle v;
+    ENSURE(default_vehicle(&v) == 0);
+    wld_world w;
+    char msg[512];
+    ENSURE(wld_open(&w, world, &v, NULL, msg, sizeof msg) == 0);
+    dyn_tape t;
+    dyn_error de;
+    if (dyn_tape_load(path, &t, &de) != 0) {
+        fprintf(stderr, "%s\n", de.msg);
+        return 1;
+    }
+    eng_sim_def d = eng_sim_default_def();
+    d.fleet.vehicle = &v;
+    d.fleet.count = 1;
+    d.fleet.mode = mode;
+    d.fleet.workers = workers;
+    d.fleet.env = w.env;
+    d.init = t.init;
+    d.init_cmd = t.init_cmd;
+    d.tape = &t;
+    d.time_scale = 0;
+    d.stop_at = dyn_tape_duration(&t);
+    eng_error ee;
+    eng_sim *s = eng_sim_create(&d, &ee);
+    ENSURE(s);
+    eng_sim_wait(s);
+    bool fresh;
+    const eng_snapshot *snap = eng_sim_snapshot(s, &fresh);
+    ENSURE(snap && !eng_sim_failure(s)[0]);
+    *out = snap->state;
+    *faults = snap->faults;
+    eng_sim_destroy(s);
+    dyn_tape_free(&t);
+    wld_close(&w);
+    return 0;
+}
+
+/* A mission flown in the window and recorded: F then 2 jams the stern
+ * planes where they are while the autopilot flies (it is told, and the
+ * bow planes take depth), then F D drops the depth gauge (the emergency
+ * plan). The tape holds the autopilot's commands, the fault line and a
+ * sensor_fault line; replayed without the mission it gives the flight bit
+ * for bit in every mode, with the same hold in force. */
+static int test_fault_key_mission_recorded(void)
+{
+    static gnc_mission m;
+    gnc_error ge;
+    ENSURE(gnc_mission_parse(DIVE, strlen(DIVE), "dive.mission", &m, &ge) == 0);
+    char tape[512];
+    snprintf(tape, sizeof tape, "%s/fault-key-mission.tape", test_tmp_dir());
+    ui_def d = ui_default_def();
+    d.world = "sea";
+    d.width = 640;
+    d.height = 480;
+    d.window = false;
+    d.threaded = false;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.time_scale = 20;
+    d.mission = &m;
+    d.record_path = tape;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    static ui_mission_report r;
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > 3);
+    press(a, 'f');
+    press(a, '2');
+    ENSURE(strstr(ui_status(a), "(on the tape)") && strstr(ui_status(a), "told to the autopilot"));
+    FRAMES_UNTIL(a, ui_snapshot(a)->faults.struck != 0);
+    const double held = ui_snapshot(a)->faults.hold[DYN_ACT_STERN];
+    FRAMES_UNTIL(a, (ui_mission_get(a, &r), event_with(&r, "fault", "stern_jam (struck from the window)")));
+    ENSURE(event_with(&r, "fault", "stern_jam (struck from the window)"));
+    const double t_struck = ui_snapshot(a)->t;
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > t_struck + 4); /* the autopilot flies on the bow planes */
+    /* Then the depth gauge (F D): the autopilot's sensors, a sensor_fault
+     * line on the tape; the emergency plan's commands are on it too. */
+    press(a, 'f');
+    press(a, 'd');
+    ENSURE(strstr(ui_status(a), "on the tape as a sensor_fault line") != NULL);
+    FRAMES_UNTIL(a, (ui_mission_get(a, &r), event_with(&r, "replan", "emergency plan")));
+    ENSURE(event_with(&r, "fault", "depth_dropout (struck from the window)"));
+    const double t_sensor = ui_snapshot(a)->t;
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > t_sensor + 2);
+    press(a, ' ');
+    FRAMES_UNTIL(a, ui_snapshot(a)->paused);
+    ENSURE(ui_snapshot(a)->paused);
+    const dyn_state flown = ui_snapshot(a)->state;
+    ENSURE(ui_snapshot(a)->cmd.act[DYN_ACT_STERN] == held);
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    ENSURE(contains(tape, " fault kind=stern_jam angle="));
+    ENSURE(contains(tape, " sensor_fault kind=depth_dropout\n"));
+    dyn_tape tp;
+    dyn_error de;
+    ENSURE(dyn_tape_load(tape, &tp, &de) == 0);
+    ENSURE(tp.sensor_fault_count == 1 && tp.sensor_faults[0].kind == 0);
+    ENSURE(tp.sensor_faults[0].t > t_struck && tp.sensor_faults[0].t <= t_sensor);
+    dyn_tape_free(&tp);
+    const struct {
+        eng_mode m;
+        int w;
+    } modes[] = {{ENG_MODE_SERIAL, 0}, {ENG_MODE_EQUATIONS, 6}, {ENG_MODE_FLEET, 2}};
+    for (size_t i = 0; i < sizeof modes / sizeof modes[0]; i++) {
+        dyn_state got;
+        dyn_faults f;
+        ENSURE(replay_in(tape, "sea", modes[i].m, modes[i].w, &got, &f) == 0);
+        ENSURE(f.struck == 1u << DYN_FAULT_STERN_JAM && f.hold[DYN_ACT_STERN] == held);
+        if (memcmp(&got, &flown, sizeof got) != 0) {
+            fprintf(stderr, "%s, %d workers: replay at x %.17g z %.17g, flown %.17g %.17g\n",
+                    eng_mode_name(modes[i].m), modes[i].w, got.pos[0], got.pos[2], flown.pos[0],
+                    flown.pos[2]);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 const test_case test_ui_faults_cases[] = {
     {"fault_key_mission", test_fault_key_mission},
     {"tape_fault_lines", test_tape_fault_lines},
     {"fault_key_recorded", test_fault_key_recorded},
     {"window_collision", test_window_collision},
+    {"fault_key_mission_recorded", test_fault_key_mission_recorded},
+    {"tape_sensor_fault_lines", test_tape_sensor_fault_lines},
+    {"mission_events_kept", test_mission_events_kept},
+    {"signed_angles", test_signed_angles},
     {NULL, NULL},
 };

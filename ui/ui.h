@@ -223,7 +223,10 @@ void ui_engine_report(const ui_app *a, char *buf, size_t size);
 /* The mission in the window (docs/pilot.md): the pilot's state published
  * with the snapshot the last frame drew, the last events, and where it
  * ended. ui_mission_get is false without a mission. */
-#define UI_MISSION_RECENT 8
+/* The events kept between two frames: at a time scale of 1000 a frame may
+ * come after dozens (a survey's legs); a report that kept 8 lost the rest
+ * before any panel drew them. */
+#define UI_MISSION_RECENT 64
 typedef struct ui_mission_report {
     gnc_pilot pilot;       /* phase, step, references, navigator, manual */
     uint64_t base;         /* mission step of the sim's step 0 (the sim restarts
@@ -275,6 +278,10 @@ double ui_heading_deg(double rad);
 /* The rudder as the panels show it: "3.0 deg port", "1.5 deg stbd", or
  * "0.0 deg" with no side when it rounds to zero. */
 void ui_rudder_text(double rad, char *buf, size_t size);
+/* A signed angle (or rate) as the panels show it: rad in degrees with
+ * `decimals` places and its sign ("+3.2", "-0.5"), and "0.0" when it
+ * rounds to zero (never "-0.0"). Returns buf. */
+const char *ui_signed_deg(double rad, int decimals, char *buf, size_t size);
 /* One line for stdout on exit: the mission's outcome, or "" without one;
  * *aborted set when it was aborted. */
 void ui_mission_summary(const ui_app *a, char *buf, size_t size, bool *aborted);
