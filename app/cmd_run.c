@@ -279,18 +279,9 @@ static int run_parse_args(int argc, char **argv, run_opts *o)
             return CLI_USAGE;
         }
     }
-    o->mode = ENG_MODE_AUTO;
-    o->workers = -1;
-    if (workers_s && strcmp(workers_s, "auto") != 0) {
-        if (cli_int("--workers", workers_s, &o->workers))
-            return CLI_USAGE;
-        if (o->workers > 255) {
-            fprintf(stderr, "auvsim run: --workers %ld: at most 255\n", o->workers);
-            return CLI_USAGE;
-        }
-        o->mode = o->workers == 0 ? ENG_MODE_SERIAL : ENG_MODE_EQUATIONS;
-    }
-    dyn_env env = {{0, 0, 0}};
+    if (cli_workers("auvsim run", workers_s, &o->workers, &o->mode))
+        return CLI_USAGE;
+    dyn_env env = {.current = {0, 0, 0}};
     if (current_s && parse_current(current_s, &env) != 0)
         return CLI_USAGE;
     memcpy(o->current, env.current, sizeof o->current);
@@ -503,9 +494,8 @@ int cmd_run(int argc, char **argv)
         return CLI_BAD_INPUT;
     }
     run_out out = {csv.f, in.nevery, (uint64_t)in.nsteps, o.dt, 0, dyn_state_zero(), &in.v,
-                   &in.env, events.f, 0, {0}, 0, 0, 0, NULL};
+                   &in.env, events.f, 0, {0}, 0, 0, 0, NULL, &in.wld};
     dyn_state_euler(&in.tape.init, NULL, NULL, &out.psi_cont);
-    out.wld = &in.wld;
     rc = cli_dis_open("auvsim run", &o.dis, &in.wld, &in.v, 1, in.env.current, o.verbose,
                       &out.dis);
     if (rc) {

@@ -4,10 +4,12 @@
  * the threaded tests: CI runs them under ThreadSanitizer. */
 #define _GNU_SOURCE /* pthread_getaffinity_np, CPU_SET */
 #include "harness.h"
+#include "harness_sim.h"
 
 #include "dyn.h"
 #include "eng.h"
 
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #include <sched.h>
@@ -16,22 +18,6 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
-
-static dyn_vehicle g_vehicle;
-
-static const dyn_vehicle *nps(void)
-{
-    static int loaded;
-    if (!loaded) {
-        dyn_error err;
-        if (dyn_vehicle_load_or_default(NULL, &g_vehicle, &err) != 0) {
-            fprintf(stderr, "%s\n", err.msg);
-            exit(1);
-        }
-        loaded = 1;
-    }
-    return &g_vehicle;
-}
 
 /* ---- queue and triple buffer ------------------------------------------- */
 
@@ -176,7 +162,7 @@ static void fleet_init(eng_fleet *f, int bad_vehicle)
 static uint64_t reference_hash(int count, int steps, double dt)
 {
     eng_fleet_def d = eng_fleet_default_def();
-    d.vehicle = nps();
+    d.vehicle = test_vehicle();
     d.count = count;
     d.mode = ENG_MODE_SERIAL;
     d.dt = dt;
@@ -187,7 +173,7 @@ static uint64_t reference_hash(int count, int steps, double dt)
     dyn_command *c = eng_fleet_commands(f);
     for (int k = 0; k < steps; k++)
         for (int i = 0; i < count; i++)
-            dyn_step(nps(), &s[i], &c[i], &d.env, dt, DYN_RK4, NULL, NULL, NULL, NULL);
+            dyn_step(test_vehicle(), &s[i], &c[i], &d.env, dt, DYN_RK4, NULL, NULL, NULL, NULL);
     uint64_t h = eng_fleet_hash(f);
     eng_fleet_destroy(f);
     return h;
@@ -202,7 +188,7 @@ static int test_fleet_modes_are_bit_identical(void)
         for (size_t w = 0; w < sizeof workers / sizeof workers[0]; w++) {
             for (int pin = 0; pin < 2; pin++) {
                 eng_fleet_def d = eng_fleet_default_def();
-                d.vehicle = nps();
+                d.vehicle = test_vehicle();
                 d.count = count;
                 d.mode = (eng_mode)mode;
                 d.workers = workers[w];
@@ -234,7 +220,7 @@ static int test_fleet_freezes_only_the_vehicle_that_blew_up(void)
     const int count = 12;
     for (int mode = ENG_MODE_SERIAL; mode < ENG_MODE_COUNT; mode++) {
         eng_fleet_def d = eng_fleet_default_def();
-        d.vehicle = nps();
+        d.vehicle = test_vehicle();
         d.count = count;
         d.mode = (eng_mode)mode;
         d.workers = 3;
@@ -262,7 +248,7 @@ static int test_auto_mode_explains_itself(void)
     int counts[] = {1, 4096};
     for (int k = 0; k < 2; k++) {
         eng_fleet_def d = eng_fleet_default_def();
-        d.vehicle = nps();
+        d.vehicle = test_vehicle();
         d.count = counts[k];
         eng_error err;
         eng_fleet *f = eng_fleet_create(&d, &err);
@@ -274,7 +260,7 @@ static int test_auto_mode_explains_itself(void)
         eng_fleet_destroy(f);
     }
     eng_fleet_def bad = eng_fleet_default_def();
-    bad.vehicle = nps();
+    bad.vehicle = test_vehicle();
     bad.count = 0;
     eng_error err;
     ENSURE(eng_fleet_create(&bad, &err) == NULL);
@@ -314,7 +300,7 @@ static int run_tape_sim(const dyn_tape *tape, eng_mode mode, int workers, bool p
                         double scale, uint64_t *hash_out)
 {
     eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = nps();
+    d.fleet.vehicle = test_vehicle();
     d.fleet.mode = mode;
     d.fleet.workers = workers;
     d.fleet.pin = pin;
@@ -348,11 +334,11 @@ static int test_sim_tape_runs_are_bit_identical(void)
     dyn_command cmd = tape.init_cmd;
     dyn_tape_player pl;
     dyn_tape_player_init(&pl, &tape);
-    dyn_env env = {{0, 0, 0}};
+    dyn_env env = {.current = {0, 0, 0}};
     uint64_t ref = dyn_state_hash(&st, 0);
     for (int n = 0; n < 1200; n++) {
         dyn_tape_player_advance(&pl, n * 0.01, 0.01, &cmd);
-        dyn_step(nps(), &st, &cmd, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
+        dyn_step(test_vehicle(), &st, &cmd, &env, 0.01, DYN_RK4, NULL, NULL, NULL, NULL);
         ref = dyn_state_hash(&st, ref);
     }
     printf("    reference per-step hash %016llx\n", (unsigned long long)ref);
@@ -383,7 +369,7 @@ static int test_sim_start_stop_many_times(void)
 {
     for (int i = 0; i < 1000; i++) {
         eng_sim_def d = eng_sim_default_def();
-        d.fleet.vehicle = nps();
+        d.fleet.vehicle = test_vehicle();
         d.fleet.mode = i % 3 == 0 ? ENG_MODE_EQUATIONS : ENG_MODE_SERIAL;
         d.fleet.workers = i % 3 == 0 ? 2 : 0;
         d.time_scale = i % 2 ? 0 : 1; /* as fast as possible, or real time */
@@ -396,14 +382,32 @@ static int test_sim_start_stop_many_times(void)
     return 0;
 }
 
+static double monotonic_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+/* Sleep ms milliseconds, the whole of them (nanosleep again after a signal). */
+static void sleep_ms(long ms)
+{
+    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
+    while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
+        ;
+}
+
+/* Wait until the simulator has published step `step`: a condition, not a
+ * time; the 60 s deadline only stops a broken run (the caller's ENSURE on
+ * the step then fails), however loaded the host. */
 static void wait_for_step(eng_sim *s, uint64_t step)
 {
-    for (int i = 0; i < 5000; i++) {
+    const double deadline = monotonic_s() + 60;
+    while (monotonic_s() < deadline) {
         const eng_snapshot *sn = eng_sim_snapshot(s, NULL);
         if (sn && sn->step >= step)
             return;
-        struct timespec ts = {0, 1000000};
-        nanosleep(&ts, NULL);
+        sleep_ms(1);
     }
 }
 
@@ -411,7 +415,7 @@ static void wait_for_step(eng_sim *s, uint64_t step)
 static int test_sim_pause_and_single_step(void)
 {
     eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = nps();
+    d.fleet.vehicle = test_vehicle();
     d.fleet.mode = ENG_MODE_SERIAL;
     d.start_paused = true;
     d.init.nu[0] = 1.5;
@@ -422,8 +426,7 @@ static int test_sim_pause_and_single_step(void)
     for (int i = 0; i < 5; i++)
         ENSURE(eng_sim_command(s, &step));
     wait_for_step(s, 5);
-    struct timespec ts = {0, 30000000};
-    nanosleep(&ts, NULL);
+    sleep_ms(30); /* a window for a wrongly taken sixth step to show */
     const eng_snapshot *sn = eng_sim_snapshot(s, NULL);
     ENSURE(sn && sn->step == 5 && sn->paused);
     ENSURE_NEAR(sn->t, 0.05, 1e-12);
@@ -437,14 +440,16 @@ static int test_sim_pause_and_single_step(void)
     wait_for_step(s, 1000);
     char msg[256];
     int edits_ok = 0, edits_refused = 0;
-    for (int i = 0; i < 200 && edits_ok + edits_refused < 2; i++) {
+    /* both edits' answers, however long a loaded host takes to give them */
+    for (const double deadline = monotonic_s() + 60;
+         edits_ok + edits_refused < 2 && monotonic_s() < deadline;) {
         while (eng_sim_message(s, msg, sizeof msg)) {
             if (strstr(msg, "re-inverted"))
                 edits_ok++;
             if (strstr(msg, "refused"))
                 edits_refused++;
         }
-        nanosleep(&ts, NULL);
+        sleep_ms(30);
     }
     ENSURE(edits_ok == 1 && edits_refused == 1);
     eng_sim_destroy(s);
@@ -457,7 +462,7 @@ static int test_sim_record_and_replay_exactly(void)
     char path[512];
     snprintf(path, sizeof path, "%s/rec.tape", test_tmp_dir());
     eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = nps();
+    d.fleet.vehicle = test_vehicle();
     d.fleet.mode = ENG_MODE_SERIAL;
     d.init = dyn_state_zero();
     d.init.pos[2] = 15;
@@ -492,7 +497,7 @@ static int test_sim_record_and_replay_exactly(void)
     ENSURE(tape.event_count == 4);
     ENSURE_NEAR(tape.events[2].t, 3.34, 1e-9); /* 3.333 acts at the step starting at 3.34 */
     eng_sim_def r = eng_sim_default_def();
-    r.fleet.vehicle = nps();
+    r.fleet.vehicle = test_vehicle();
     r.fleet.mode = ENG_MODE_EQUATIONS;
     r.fleet.workers = 3;
     r.init = tape.init;
@@ -516,7 +521,7 @@ static int test_sim_record_and_replay_exactly(void)
 static int test_sim_reports_a_blow_up(void)
 {
     eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = nps();
+    d.fleet.vehicle = test_vehicle();
     d.fleet.mode = ENG_MODE_SERIAL;
     d.init.nu[0] = 1e160;
     d.time_scale = 0;
@@ -541,25 +546,29 @@ static void hook_stall(void *user, uint64_t n, const dyn_state *s)
 {
     (void)s;
     stall_hook *h = user;
-    if (n == h->at) {
-        struct timespec ts = {h->ms / 1000, (h->ms % 1000) * 1000000L};
-        nanosleep(&ts, NULL);
-    }
+    if (n == h->at)
+        sleep_ms(h->ms);
 }
 
 /* After a stall longer than max_catch_up steps the simulator gives the time
  * up (reported) instead of spiralling; after a shorter one it catches up
- * with nothing slipped. Sim time is exact either way. */
+ * with nothing slipped. Sim time is exact either way. The hook's stall is
+ * the only one the test makes, but a loaded host adds its own: the first
+ * case's stall (25 steps) only grows with them, and the second's limit,
+ * 1000 steps (10 s) against a 10-step stall, leaves any hiccup short of
+ * 9.9 s to be caught up as well, as it should be (with a 60-step limit a
+ * 0.7 s pause of the process, SIGSTOP then SIGCONT, slipped 0.7 s and
+ * failed the check). */
 static int test_sim_stall_catches_up_or_slips(void)
 {
     for (int k = 0; k < 2; k++) {
         eng_sim_def d = eng_sim_default_def();
-        d.fleet.vehicle = nps();
+        d.fleet.vehicle = test_vehicle();
         d.fleet.mode = ENG_MODE_SERIAL;
         d.init.nu[0] = 1.5;
         d.time_scale = 1;
         d.stop_at = 0.5;
-        d.max_catch_up = k == 0 ? 10 : 60;
+        d.max_catch_up = k == 0 ? 10 : 1000;
         stall_hook h = {10, k == 0 ? 250 : 100};
         d.hook = hook_stall;
         d.hook_user = &h;
@@ -576,7 +585,7 @@ static int test_sim_stall_catches_up_or_slips(void)
         if (k == 0)
             ENSURE(sn->slipped_s > 0.1); /* 25 steps behind > 10: given up */
         else
-            ENSURE(sn->slipped_s == 0); /* 10 steps behind < 60: caught up */
+            ENSURE(sn->slipped_s == 0); /* 10 steps behind < 1000: caught up */
         eng_sim_destroy(s);
     }
     return 0;
@@ -614,7 +623,7 @@ static void *pin_restore_main(void *arg)
     cpu_set_t before;
     pthread_getaffinity_np(pthread_self(), sizeof before, &before);
     eng_fleet_def d = eng_fleet_default_def();
-    d.vehicle = nps();
+    d.vehicle = test_vehicle();
     d.count = 4;
     d.mode = ENG_MODE_FLEET;
     d.workers = 1;

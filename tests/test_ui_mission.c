@@ -5,6 +5,8 @@
  * recorded in the window that replays the flight, take-over and hand-back,
  * the Mission panel's content. Runs under TSan (label threads). */
 #include "harness.h"
+#include "harness_sim.h"
+#include "harness_ui.h"
 #include "ui.h"
 #include "wld.h"
 
@@ -60,22 +62,8 @@ static int headless(const gnc_mission *m, dyn_state *fin, uint64_t *n_done)
     ENSURE(wld_open(&w, "sea", &v, NULL, msg, sizeof msg) == 0);
     memcpy(w.env.current, m->current, sizeof m->current);
     static gnc_pilot p;
-    gnc_error ge;
-    ENSURE(gnc_pilot_init(&p, m, &v, &w.env, 0.01, 10, -1, &ge) == 0);
-    eng_fleet_def d = eng_fleet_default_def();
-    d.vehicle = &v;
-    d.count = 1;
-    d.mode = ENG_MODE_SERIAL;
-    d.workers = 0;
-    d.dt = 0.01;
-    d.env = w.env;
-    d.control = gnc_fleet_control;
-    d.control_ctx = &p;
-    eng_error ee;
-    eng_fleet *f = eng_fleet_create(&d, &ee);
+    eng_fleet *f = test_mission_fleet(&p, m, &v, &w.env);
     ENSURE(f);
-    eng_fleet_states(f)[0] = m->start;
-    eng_fleet_commands(f)[0] = m->start_cmd;
     uint64_t n = 0;
     gnc_event e;
     while (p.phase != GNC_PHASE_DONE && n < 100000) {
@@ -95,23 +83,14 @@ static int headless(const gnc_mission *m, dyn_state *fin, uint64_t *n_done)
 static ui_app *mission_app(const gnc_mission *m, eng_mode mode, int workers, const char *record,
                            double scale)
 {
-    ui_def d = ui_default_def();
-    d.world = "sea";
-    d.width = 480;
-    d.height = 600;
-    d.window = false;
-    d.threaded = false;
+    ui_def d = test_ui_def("sea", 480, 600);
     d.mode = mode;
     d.workers = workers;
     d.time_scale = scale;
     d.mission = m;
     d.record_path = record;
     d.effects = 0;
-    char err[512];
-    ui_app *a = ui_create(&d, err, sizeof err);
-    if (!a)
-        fprintf(stderr, "ui_create: %s\n", err);
-    return a;
+    return test_ui_create(&d);
 }
 
 /* Draw frames (each takes the newest report) until pred or 60 s. */
@@ -605,22 +584,15 @@ static int test_tan_cloud(void)
     static gnc_mission m;
     gnc_error ge;
     ENSURE(gnc_mission_parse(TAN, strlen(TAN), "tan.mission", &m, &ge) == 0);
-    ui_def d = ui_default_def();
-    d.world = "bay"; /* a chart to match the ranges against: the full bay (a coarser
-                        one has other depths at the canyon head) */
-    d.width = 480;
-    d.height = 600;
-    d.window = false;
-    d.threaded = false;
+    /* a chart to match the ranges against: the full bay (a coarser one has
+     * other depths at the canyon head) */
+    ui_def d = test_ui_def("bay", 480, 600);
     d.mode = ENG_MODE_SERIAL;
     d.workers = 0;
     d.time_scale = 4;
     d.mission = &m;
     d.effects = 0;
-    char err[512];
-    ui_app *a = ui_create(&d, err, sizeof err);
-    if (!a)
-        fprintf(stderr, "ui_create: %s\n", err);
+    ui_app *a = test_ui_create(&d);
     ENSURE(a);
     FRAMES_UNTIL(a, rep_of(a).pilot.nav.tan_fixes > 2 || ui_snapshot(a)->t > 30);
     const ui_mission_report r = rep_of(a);
