@@ -72,6 +72,13 @@ static int demo_parse(int argc, char **argv, demo_opts *o)
     return 0;
 }
 
+/* v as printed with `decimals` decimals, a value that rounds to zero as 0
+ * (printf shows a tiny negative fin angle as "-0.00"). */
+static double shown(double v, int decimals)
+{
+    return fabs(v) < 0.5 * pow(10, -decimals) ? 0.0 : v;
+}
+
 static void telemetry(const dyn_state *s, double t, const gnc_report *r)
 {
     const double u = sqrt(s->nu[0] * s->nu[0] + s->nu[1] * s->nu[1] + s->nu[2] * s->nu[2]);
@@ -80,7 +87,8 @@ static void telemetry(const dyn_state *s, double t, const gnc_report *r)
         snprintf(alt, sizeof alt, "%.1f", r->altitude);
     printf("%7.1f %8.1f %8.1f %7.2f %7s %7.1f %6.2f %6.0f %7.2f %7.2f %6.1f %4d\n", t, s->pos[0],
            s->pos[1], s->pos[2], alt, dyn_heading(s) / DYN_DEG, u / 0.514444, s->act[DYN_ACT_RPM],
-           s->act[DYN_ACT_RUDDER] / DYN_DEG, s->act[DYN_ACT_STERN] / DYN_DEG, r->xte, r->leg);
+           shown(s->act[DYN_ACT_RUDDER] / DYN_DEG, 2), shown(s->act[DYN_ACT_STERN] / DYN_DEG, 2),
+           shown(r->xte, 1), r->leg);
 }
 
 int cmd_demo(int argc, char **argv)

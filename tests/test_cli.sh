@@ -83,6 +83,10 @@ grep_in out "^result: PASS" "stress prints its result"
 # demo runs and prints telemetry.
 expect 0 "demo" -- "$AUVSIM" demo --seconds 60 --every 20
 grep_in out "mission (complete|stopped)" "demo flies its mission"
+# the whole mission: its last row's fin angles once printed "-0.00"
+expect 0 "demo, whole mission" -- "$AUVSIM" demo --every 600
+ok '! grep -E "(^| )-0\.0+( |$)" "$T/out" >/dev/null' "demo telemetry prints no negative zero"
+grep_in out "mission complete" "demo completes its mission"
 
 # bench dynamics --quick prints its table.
 expect 0 "bench dynamics --quick" -- "$AUVSIM" bench dynamics --quick --csv "$T/bd.csv"
