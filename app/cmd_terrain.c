@@ -188,7 +188,7 @@ static int cmd_mesh(int argc, char **argv)
     const char *terrain = NULL, *horizon = NULL, *levels = NULL, *maxres = NULL, *at = NULL,
                *heading = NULL, *fov = NULL, *cull = NULL, *obj = NULL, *morph = NULL;
     const cli_flag flags[] = {
-        {"--terrain", "W", &terrain, "bay, flat, terrain:FILE or a grid file"},
+        {"--terrain", "W", &terrain, "bay, flat, terrain:FILE, a grid file or tiles:DIR"},
         {"--horizon", "H", &horizon, "horizon in posts, a power of two"},
         {"--levels", "L", &levels, "resolution levels"},
         {"--max-res", "M", &maxres, "finest step in posts: 1, 2, 4 ... (default 1)"},
@@ -235,9 +235,35 @@ static int cmd_mesh(int argc, char **argv)
                         "and levels <= %d\n", h, l, m, TER_MAX_LEVELS);
         return CLI_USAGE;
     }
-    ter_grid g;
-    if ((rc = load_world(terrain, &g, NULL)) != CLI_OK)
-        return rc;
+    /* g: the grid the mesh is built on; whole: the terrain it belongs to.
+     * A mosaic is paged (docs/terrain.md "One mesh of a paged mosaic"): g is
+     * only the region the mesh reads, made from its cells, posts (row0,
+     * col0) on of the mosaic, with the observer (bx, by) and the camera
+     * (cx, cy) in its frame. */
+    ter_grid g, whole;
+    ter_tiles *tiles = NULL;
+    long row0 = 0, col0 = 0;
+    double bx = x, by = y, cx = x, cy = y, floor_depth = NAN;
+    const char *dir = mosaic_dir(terrain);
+    if (dir) {
+        ter_error e;
+        memset(&e, 0, sizeof e);
+        ter_tiles_region reg;
+        if (ter_tiles_open(&tiles, dir, WLD_CELL_POSTS, &whole, NULL, &e) != TER_OK ||
+            ter_tiles_mesh_region(tiles, &p, x, y, TER_MOSAIC_MAX_POSTS, &reg, &e) != TER_OK) {
+            fprintf(stderr, "%s\n", e.msg[0] ? e.msg : terrain);
+            ter_tiles_close(tiles);
+            return CLI_BAD_INPUT;
+        }
+        g = reg.grid;
+        row0 = reg.row0, col0 = reg.col0;
+        bx = reg.x, by = reg.y, cx = reg.cam_x, cy = reg.cam_y;
+        floor_depth = reg.depth;
+    } else {
+        if ((rc = load_world(terrain, &g, NULL)) != CLI_OK)
+            return rc;
+        whole = g;
+    }
     ter_mesh mesh;
     memset(&mesh, 0, sizeof mesh);
     mesh.verts = malloc(nv * sizeof *mesh.verts);
@@ -256,7 +282,7 @@ static int cmd_mesh(int argc, char **argv)
     }
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    if (ter_vtra_build(&g, &p, x, y, &mesh) != TER_OK) {
+    if (ter_vtra_build(&g, &p, bx, by, &mesh) != TER_OK) {
         fprintf(stderr, "auvsim terrain mesh: build failed\n");
         rc = CLI_BAD_INPUT;
         goto out;
@@ -264,11 +290,17 @@ static int cmd_mesh(int argc, char **argv)
     clock_gettime(CLOCK_MONOTONIC, &t1);
     double us = (t1.tv_sec - t0.tv_sec) * 1e6 + (t1.tv_nsec - t0.tv_nsec) * 1e-3;
     long formula = ter_vtra_formula(p.horizon, p.levels, p.max_res);
-    printf("terrain: %s (%d x %d posts, %.2f x %.2f m)\n", terrain, g.cols, g.rows, g.dx, g.dy);
+    printf("terrain: %s (%d x %d posts, %.2f x %.2f m)\n", terrain, whole.cols, whole.rows,
+           whole.dx, whole.dy);
+    if (tiles)
+        printf("region: %d x %d posts of the mosaic from post row %ld col %ld, made from its "
+               "cells (the mosaic is not assembled)\n",
+               g.cols, g.rows, row0, col0);
     printf("vtra: horizon %d, levels %d, max-res %d, r0 %d, morph %s\n", p.horizon, p.levels,
            p.max_res, mesh.r0, p.morph ? "on" : "off");
-    printf("observer: %.3f, %.3f m (mesh centred at post row %.2f col %.2f)%s\n", x, y, mesh.pr,
-           mesh.pc, mesh.clipped ? "; clipped: the grid is smaller than the horizon" : "");
+    printf("observer: %.3f, %.3f m (mesh centred at post row %.2f col %.2f)%s\n", x, y,
+           mesh.pr + (double)row0, mesh.pc + (double)col0,
+           mesh.clipped ? "; clipped: the grid is smaller than the horizon" : "");
     printf("vertices: %zu\n", mesh.vert_count);
     printf("triangles: %zu\n", mesh.tri_count);
     printf("formula: r0^2 (3L+1) = %ld (%s)\n", formula,
@@ -277,8 +309,8 @@ static int cmd_mesh(int argc, char **argv)
     size_t ntri = mesh.tri_count;
     const uint32_t *tris = mesh.index;
     if (cull) {
-        double fz = ter_depth_normal(&g, x, y, NULL) - 50.0;
-        ter_frustum fr = {x, y, fz, hd * TER_DEG, 0.0, fv * TER_DEG, 60 * TER_DEG, 1e12};
+        double fz = (tiles ? floor_depth : ter_depth_normal(&g, x, y, NULL)) - 50.0;
+        ter_frustum fr = {cx, cy, fz, hd * TER_DEG, 0.0, fv * TER_DEG, 60 * TER_DEG, 1e12};
         ter_cull_stats st;
         ntri = ter_cull(&mesh, true, hd * TER_DEG, fv * TER_DEG, &fr, vis, nt, &st);
         tris = vis;
@@ -309,8 +341,8 @@ static int cmd_mesh(int argc, char **argv)
             if (remap[tris[t]] == UINT32_MAX) {
                 const ter_vertex *v = mesh.verts + tris[t];
                 remap[tris[t]] = ++nout;
-                fprintf(f, "v %.3f %.3f %.3f\n", g.x0 + v->row * g.dy, g.y0 + v->col * g.dx,
-                        (double)v->z);
+                fprintf(f, "v %.3f %.3f %.3f\n", whole.x0 + (v->row + row0) * whole.dy,
+                        whole.y0 + (v->col + col0) * whole.dx, (double)v->z);
             }
         for (size_t t = 0; t < ntri; t++)
             fprintf(f, "f %u %u %u\n", remap[tris[3 * t]], remap[tris[3 * t + 1]],
@@ -330,6 +362,7 @@ out:
     free(vis);
     free(remap);
     ter_grid_free(&g);
+    ter_tiles_close(tiles); /* whole is its header: no posts */
     return rc;
 }
 

@@ -244,6 +244,30 @@ double ter_tiles_shallow_box(const ter_tiles *t, double xmin, double ymin, doubl
                              double ymax);
 /* The index's bytes (the files' entries, the coarse summary, the pyramid). */
 size_t ter_tiles_index_bytes(const ter_tiles *t);
+/* The part of the paged mosaic that one VTRA mesh reads (`auvsim terrain
+ * mesh --terrain tiles:DIR`, docs/terrain.md "One mesh of a paged
+ * mosaic"): the posts within a few outer steps of the mesh's outer block,
+ * made from the cells by the pager's cell loader, so memory grows with the
+ * horizon, not the mosaic. ter_vtra_build(&grid, p, x, y) equals the
+ * assembled mosaic's ter_vtra_build(p, at the caller's x, y) with every
+ * vertex's row and column less row0 and col0: posts, depths, gradients,
+ * normals, morph and triangles bit for bit (x, y are placed so that the
+ * builder's post coordinate of the observer is exact); the vertices' x, y
+ * (floats from the mesh's origin) to within their rounding. */
+typedef struct ter_tiles_region {
+    ter_grid grid;      /* the posts; free with ter_grid_free */
+    int row0, col0;     /* grid's post (0, 0) in the mosaic (row 0 south) */
+    double x, y;        /* the observer for ter_vtra_build, in grid's frame */
+    double cam_x, cam_y; /* the caller's (x, y) in grid's frame (the culling camera) */
+    double depth;       /* the floor at the caller's (x, y), as ter_depth_normal of the
+                           assembled mosaic gives it (n NULL), bit for bit */
+} ter_tiles_region;
+/* TER_ERR_ARG for bad params, TER_ERR_CAPACITY when the region is over
+ * max_posts, a loader error (a file gone since the open) otherwise. */
+struct ter_vtra_params; /* below, "VTRA" */
+ter_status ter_tiles_mesh_region(const ter_tiles *t, const struct ter_vtra_params *p, double x,
+                                 double y, long max_posts, ter_tiles_region *out,
+                                 ter_error *err);
 
 /* Worlds by name: "bay" (built in), "flat" (a 1025x1025 flat floor at 100 m),
  * "tiles:DIR" (ter_mosaic_load), "terrain:FILE" or a bare file path. */
@@ -523,10 +547,12 @@ typedef struct ter_pager_stats {
     long reader_waits;       /* floor reads that found their cell absent and waited for it */
     long prefetched;         /* cells queued by ter_pager_prefetch (the batch look-ahead) */
     double load_ms_ema;      /* measured per-cell load time */
-    size_t resident_bytes;   /* the cells held (loaded, or dropped and not yet freed) and the
-                                two windows, in bytes */
+    size_t resident_bytes;   /* the cells held (loaded, or dropped and not yet freed), the flat
+                                cell and the two windows once made, in bytes */
     size_t budget_bytes;     /* the most that can be: max_cells (plus the retired ones
-                                readers may still hold) and the two windows */
+                                readers may still hold), the flat cell and the two windows */
+    bool windows_allocated;  /* the two windows are made at the first ter_pager_update; a
+                                batch run (floor reads and prefetches only) never has them */
     double trigger_m;        /* horizon + speed * load time * 2 */
 } ter_pager_stats;
 

@@ -5,6 +5,7 @@
 
 #include "ter.h"
 
+#include <math.h>
 #include <stdio.h>
 
 
@@ -21,6 +22,19 @@ void ter__fix_spikes(ter_grid *g);
  * is (r, c), at fractions (tr, tc) of it: the one formula of ter_depth and
  * ter_depth_normal, so that the pager's cell reads give the same bits. */
 double ter__bilinear_at(const ter_grid *g, int r, int c, double tr, double tc, float *n);
+/* The quad (south-west post index along one axis) that ter_depth_normal()
+ * uses for the fractional post coordinate f on an axis of `posts` posts:
+ * f clamped to the axis, its last quad for its last post. The broad
+ * phases (ter_shallow.c, ter_tiles.c) bound the same quads. */
+static inline int ter__quad_of(double f, int posts)
+{
+    if (!(f >= 0))
+        f = 0;
+    if (f > posts - 1)
+        f = posts - 1;
+    int c = (int)floor(f);
+    return c > posts - 2 ? posts - 2 : c;
+}
 /* Fill err (may be NULL) with a printf-style message; returns status. */
 ter_status ter__err(ter_error *err, ter_status s, const char *fmt, ...)
 #if defined(__GNUC__)

@@ -136,6 +136,19 @@ int ter__mosaic_list(const char *dir, char ***names, int *count, int *skipped, t
 
 typedef ter__mosaic_src src;
 
+/* The listing's names and the opened cells (srcs may be NULL), closed and
+ * freed. */
+void ter__mosaic_close_all(char **names, ter__mosaic_src *srcs, int n)
+{
+    for (int i = 0; i < n; i++) {
+        if (srcs && srcs[i].ds)
+            GDALClose(srcs[i].ds);
+        free(names[i]);
+    }
+    free(names);
+    free(srcs);
+}
+
 static void one_line(char *s)
 {
     for (; *s; s++)
@@ -628,13 +641,7 @@ ter_status ter_mosaic_load(ter_grid *g, const char *dir, ter_mosaic_report *rep_
         s = build(&j, g);
         CPLPopErrorHandler();
     }
-    for (int i = 0; i < n; i++) {
-        if (srcs && srcs[i].ds)
-            GDALClose(srcs[i].ds);
-        free(names[i]);
-    }
-    free(names);
-    free(srcs);
+    ter__mosaic_close_all(names, srcs, n);
     if (s != TER_OK || !rep_out)
         ter_mosaic_report_free(rep);
     return s;

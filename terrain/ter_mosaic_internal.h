@@ -31,6 +31,9 @@ typedef struct ter__mosaic_job {
 
 /* The regular files of dir that may be cells, sorted by name. */
 int ter__mosaic_list(const char *dir, char ***names, int *count, int *skipped, ter_error *err);
+/* Closes every opened cell and frees srcs (may be NULL), names and each
+ * name: the clean-up of both the assembled and the paged mosaic. */
+void ter__mosaic_close_all(char **names, ter__mosaic_src *srcs, int n);
 /* Opens every cell (rep->cells[i].file set from names), picks the reference
  * (the first readable by name), each cell's extent and direct/reprojected. */
 ter_status ter__mosaic_open_all(ter__mosaic_job *j, int *ref);

@@ -5,7 +5,9 @@
  * at post (a (n-1), b (n-1)), normals recomputed across the seams) into a
  * back buffer. The caller's thread only queues wishes and swaps the finished
  * window in at ter_pager_update, so it never waits on a disk. Memory: at most
- * max_cells cells plus two windows.
+ * max_cells cells plus two windows, which are made at the first
+ * ter_pager_update (a batch run, which only reads floors and prefetches,
+ * never has them).
  *
  * Floor reads from other threads (the dynamics) go to the cells themselves,
  * RCU-style: every resident cell is published in a table of atomic
@@ -59,7 +61,8 @@ struct ter_pager {
     int want_ci, want_cj, want; /* window wish */
     int front_ci, front_cj, have_front;
     int back_ci, back_cj, back_state;
-    ter_grid win[2];
+    ter_grid win[2];  /* made at the first window wish (have_windows) */
+    int have_windows;
     int front; /* index of the front window in win[] */
     unsigned gen, stamp;
     ter_pager_stats st;
@@ -337,22 +340,17 @@ ter_pager *ter_pager_create(const ter_pager_desc *d, ter_error *err)
     p->d = *d;
     p->cells = calloc((size_t)d->max_cells, sizeof *p->cells);
     p->pub = calloc((size_t)d->cells_north * (size_t)d->cells_east, sizeof *p->pub);
-    int W = 3 * (d->cell_posts - 1) + 1;
     if (!p->cells || !p->pub ||
         ter_grid_flat(&p->flat, d->cell_posts, d->cell_posts, d->dx, d->dy, d->absent_depth) !=
-            TER_OK ||
-        ter_grid_create(&p->win[0], W, W, d->dx, d->dy) != TER_OK ||
-        ter_grid_create(&p->win[1], W, W, d->dx, d->dy) != TER_OK) {
-        ter_grid_free(&p->win[0]);
+            TER_OK) {
         ter_grid_free(&p->flat);
         free(p->pub);
         free(p->cells);
         free(p);
-        ter__err(err, TER_ERR_NOMEM, "pager: out of memory for %d x %d windows", W, W);
+        ter__err(err, TER_ERR_NOMEM, "pager: out of memory for %d x %d cells", d->cells_north,
+                 d->cells_east);
         return NULL;
     }
-    for (int i = 0; i < 2; i++)
-        snprintf(p->win[i].report.format, sizeof p->win[i].report.format, "mosaic window");
     pthread_mutex_init(&p->mu, NULL);
     pthread_cond_init(&p->cv, NULL);
     pthread_cond_init(&p->idle_cv, NULL);
@@ -361,8 +359,6 @@ ter_pager *ter_pager_create(const ter_pager_desc *d, ter_error *err)
     for (long i = 0; i < (long)d->cells_north * d->cells_east; i++)
         atomic_init(&p->pub[i], NULL);
     if (pthread_create(&p->th, NULL, worker, p) != 0) {
-        ter_grid_free(&p->win[0]);
-        ter_grid_free(&p->win[1]);
         ter_grid_free(&p->flat);
         free(p->pub);
         free(p->cells);
@@ -414,6 +410,29 @@ static void swap_ready(ter_pager *p)
     }
 }
 
+/* The two windows, made at the first wish for one (a window wish's only
+ * source is ter_pager_update): 0, or -1 when there is no memory for them
+ * (no window is built; the error is kept for ter_pager_error). Lock
+ * held. */
+static int make_windows(ter_pager *p)
+{
+    if (p->have_windows)
+        return 0;
+    const int W = 3 * (p->d.cell_posts - 1) + 1;
+    if (ter_grid_create(&p->win[0], W, W, p->d.dx, p->d.dy) != TER_OK ||
+        ter_grid_create(&p->win[1], W, W, p->d.dx, p->d.dy) != TER_OK) {
+        ter_grid_free(&p->win[0]);
+        ter_grid_free(&p->win[1]);
+        snprintf(p->error, sizeof p->error,
+                 "out of memory for the two %d x %d windows (no window to mesh)", W, W);
+        return -1;
+    }
+    for (int i = 0; i < 2; i++)
+        snprintf(p->win[i].report.format, sizeof p->win[i].report.format, "mosaic window");
+    p->have_windows = 1;
+    return 0;
+}
+
 static void enqueue(ter_pager *p, int ci, int cj)
 {
     for (int i = 0; i < p->nq; i++)
@@ -445,7 +464,7 @@ void ter_pager_update(ter_pager *p, double x, double y, double speed)
     double load_s = (p->st.load_ms_ema > 0 ? p->st.load_ms_ema : 50.0) * 2e-3;
     double trig = p->d.horizon_m + (speed > 0 ? speed : 0) * load_s;
     p->st.trigger_m = trig;
-    p->want = 1;
+    p->want = make_windows(p) == 0;
     p->want_ci = ci;
     p->want_cj = cj;
     for (int a = -1; a <= 1; a++)
@@ -579,11 +598,11 @@ void ter_pager_wait(ter_pager *p)
 
 /* The memory the pager holds (ter_pager_stats.resident_bytes): its cells'
  * posts, normals and flags (9 bytes a post), loaded or retired, the two
- * windows and the flat cell. Lock held. */
-static size_t cell_bytes(const ter_pager *p, long cells)
+ * windows once made (windows 1) and the flat cell. Lock held. */
+static size_t cell_bytes(const ter_pager *p, long cells, int windows)
 {
     const size_t n = (size_t)p->d.cell_posts, W = 3 * (n - 1) + 1;
-    return ((size_t)cells * n * n + 2 * W * W + n * n) * 9;
+    return ((size_t)cells * n * n + (windows ? 2 * W * W : 0) + n * n) * 9;
 }
 
 ter_pager_stats ter_pager_get_stats(ter_pager *p)
@@ -593,8 +612,9 @@ ter_pager_stats ter_pager_get_stats(ter_pager *p)
     long held = p->nretired;
     for (int i = 0; i < p->d.max_cells; i++)
         held += p->cells[i].g != NULL;
-    s.resident_bytes = cell_bytes(p, held);
-    s.budget_bytes = cell_bytes(p, (long)p->d.max_cells + MAXRETIRED);
+    s.resident_bytes = cell_bytes(p, held, p->have_windows);
+    s.windows_allocated = p->have_windows != 0;
+    s.budget_bytes = cell_bytes(p, (long)p->d.max_cells + MAXRETIRED, 1);
     pthread_mutex_unlock(&p->mu);
     return s;
 }
@@ -631,20 +651,36 @@ static void locate(const ter_pager *p, double x, double y, int *ci, int *cj, int
     *c = (int)(C - (long)*cj * (n - 1));
 }
 
-double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3])
-{
+/* A floor read where its cell is published (lock-free, RCU-style: see the
+ * top of the file): 1 and *d, or 0 when the cell is absent, with where the
+ * read lies in *q for the caller that waits for it. */
+typedef struct floor_at {
     int ci, cj, r, c;
     double tr, tc;
-    locate(p, x, y, &ci, &cj, &r, &c, &tr, &tc);
-    _Atomic(const ter_grid *) *slot = &p->pub[cell_index(p, ci, cj)];
+} floor_at;
+
+static int read_published(ter_pager *p, double x, double y, float n[3], double *d, floor_at *q)
+{
+    locate(p, x, y, &q->ci, &q->cj, &q->r, &q->c, &q->tr, &q->tc);
+    _Atomic(const ter_grid *) *slot = &p->pub[cell_index(p, q->ci, q->cj)];
     atomic_fetch_add(&p->readers, 1);
     const ter_grid *g = atomic_load(slot);
-    if (g) {
-        double d = ter__bilinear_at(g, r, c, tr, tc, n);
-        atomic_fetch_sub(&p->readers, 1);
-        return d;
-    }
+    if (g)
+        *d = ter__bilinear_at(g, q->r, q->c, q->tr, q->tc, n);
     atomic_fetch_sub(&p->readers, 1);
+    return g != NULL;
+}
+
+double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3])
+{
+    floor_at q;
+    double d;
+    if (read_published(p, x, y, n, &d, &q))
+        return d;
+    const int ci = q.ci, cj = q.cj, r = q.r, c = q.c;
+    const double tr = q.tr, tc = q.tc;
+    _Atomic(const ter_grid *) *slot = &p->pub[cell_index(p, ci, cj)];
+    const ter_grid *g;
     /* not resident: the loader loads it first; read it under the lock, in
      * which it cannot be dropped */
     pthread_mutex_lock(&p->mu);
@@ -656,7 +692,7 @@ double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3])
         pthread_cond_broadcast(&p->cv);
         pthread_cond_wait(&p->pub_cv, &p->mu);
     }
-    double d = p->d.absent_depth;
+    d = p->d.absent_depth;
     if (g)
         d = ter__bilinear_at(g, r, c, tr, tc, n);
     else if (n) /* the pager is being destroyed */
@@ -667,15 +703,9 @@ double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3])
 
 double ter_pager_depth_peek(ter_pager *p, double x, double y, float n[3])
 {
-    int ci, cj, r, c;
-    double tr, tc;
-    locate(p, x, y, &ci, &cj, &r, &c, &tr, &tc);
-    _Atomic(const ter_grid *) *slot = &p->pub[cell_index(p, ci, cj)];
-    atomic_fetch_add(&p->readers, 1);
-    const ter_grid *g = atomic_load(slot);
-    const double d = g ? ter__bilinear_at(g, r, c, tr, tc, n) : NAN;
-    atomic_fetch_sub(&p->readers, 1);
-    return d;
+    floor_at q;
+    double d;
+    return read_published(p, x, y, n, &d, &q) ? d : NAN;
 }
 
 void ter_pager_error(ter_pager *p, char *buf, size_t size)

@@ -11,6 +11,7 @@
  * the callers' margins cover). fr = (x - x0) / dy is monotone in x, so every
  * point of a box lands in a cell between the cells of its corners. */
 #include "ter.h"
+#include "ter_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -88,27 +89,16 @@ ter_status ter_shallow_build(ter_shallow *p, const ter_grid *g)
     return TER_OK;
 }
 
-/* The cell index ter_depth_normal() uses for fractional post coordinate f. */
-static int cell_of(double f, int posts)
-{
-    if (!(f >= 0))
-        f = 0;
-    if (f > posts - 1)
-        f = posts - 1;
-    int c = (int)floor(f);
-    return c > posts - 2 ? posts - 2 : c;
-}
-
 double ter_shallow_box(const ter_shallow *p, double xmin, double ymin, double xmax,
                        double ymax)
 {
     const ter_grid *g = p->g;
     if (!(isfinite(xmin) && isfinite(ymin) && isfinite(xmax) && isfinite(ymax)) || !g)
         return -INFINITY;
-    int r0 = cell_of((xmin - g->x0) / g->dy, g->rows);
-    int r1 = cell_of((xmax - g->x0) / g->dy, g->rows);
-    int c0 = cell_of((ymin - g->y0) / g->dx, g->cols);
-    int c1 = cell_of((ymax - g->y0) / g->dx, g->cols);
+    int r0 = ter__quad_of((xmin - g->x0) / g->dy, g->rows);
+    int r1 = ter__quad_of((xmax - g->x0) / g->dy, g->rows);
+    int c0 = ter__quad_of((ymin - g->y0) / g->dx, g->cols);
+    int c1 = ter__quad_of((ymax - g->y0) / g->dx, g->cols);
     if (r1 < r0) {
         const int t = r0;
         r0 = r1;

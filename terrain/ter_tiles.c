@@ -62,6 +62,14 @@ int ter_tiles_cells(const ter_tiles *t, int *north, int *east)
     *north = *east = 0;
     return 0;
 }
+ter_status ter_tiles_mesh_region(const ter_tiles *t, const ter_vtra_params *p, double x,
+                                 double y, long max_posts, ter_tiles_region *out,
+                                 ter_error *err)
+{
+    (void)t, (void)p, (void)x, (void)y, (void)max_posts;
+    memset(out, 0, sizeof *out);
+    return ter__err(err, TER_ERR_UNSUPPORTED, "a mosaic of cells needs GDAL");
+}
 
 #else
 
@@ -437,25 +445,16 @@ static ter_status build_pyramid_levels(ter_tiles *t)
     return TER_OK;
 }
 
-/* The cell index ter_depth_normal() uses for fractional post coordinate f. */
-static int quad_of(double f, int posts)
-{
-    if (!(f >= 0))
-        f = 0;
-    if (f > posts - 1)
-        f = posts - 1;
-    int c = (int)floor(f);
-    return c > posts - 2 ? posts - 2 : c;
-}
-
 double ter_tiles_shallow_box(const ter_tiles *t, double xmin, double ymin, double xmax,
                              double ymax)
 {
     if (!t || !(isfinite(xmin) && isfinite(ymin) && isfinite(xmax) && isfinite(ymax)))
         return -INFINITY;
     const ter_grid *g = &t->hdr;
-    int r0 = quad_of((xmin - g->x0) / g->dy, g->rows), r1 = quad_of((xmax - g->x0) / g->dy, g->rows);
-    int c0 = quad_of((ymin - g->y0) / g->dx, g->cols), c1 = quad_of((ymax - g->y0) / g->dx, g->cols);
+    int r0 = ter__quad_of((xmin - g->x0) / g->dy, g->rows);
+    int r1 = ter__quad_of((xmax - g->x0) / g->dy, g->rows);
+    int c0 = ter__quad_of((ymin - g->y0) / g->dx, g->cols);
+    int c1 = ter__quad_of((ymax - g->y0) / g->dx, g->cols);
     if (r1 < r0) {
         const int s = r0;
         r0 = r1, r1 = s;
@@ -546,13 +545,7 @@ static ter_status index_files(ter_tiles *t, const char *dir, ter_error *err)
     t->hdr.rows = t->R;
     s = ter__georef_from_gdal(srcs[ref].ds, t->mgt, t->C, t->R, label, &t->hdr, err);
 out:
-    for (int i = 0; i < n; i++) {
-        if (srcs && srcs[i].ds)
-            GDALClose(srcs[i].ds);
-        free(names[i]);
-    }
-    free(names);
-    free(srcs);
+    ter__mosaic_close_all(names, srcs, n);
     return s;
 }
 
@@ -768,6 +761,145 @@ ter_status ter_tiles_open(ter_tiles **out, const char *dir, int cell_posts, ter_
             rep->cell_count = 0;
     }
     *out = t;
+    return TER_OK;
+}
+
+/* ------------------------------------------------- one mesh's region */
+
+/* One axis of the region a VTRA mesh reads. The builder (ter_vtra.c)
+ * places its outer block of 2 r0 posts at step S = max_res 2^(L-1) by the
+ * observer's post coordinate f = (x - x0) / d, clamped to [r0 S, (bmax +
+ * r0) S], bmax = (n - 1) / S - (2 r0 - 1) (the whole axis when bmax < 0),
+ * at lround(f / S) - r0, and every level's block lies inside it; a
+ * vertex's stencil reaches at most 1.5 S beyond its block. So the posts
+ * from (m - r0 - 3) S to (m + r0 + 3) S, m = floor(clamped f / S), clipped
+ * to the axis, hold every post the mesh reads, and with that first post lo
+ * a multiple of S the builder places the same blocks on the region (shifted
+ * by lo / S outer steps) provided it sees the post coordinate f - lo
+ * exactly. */
+typedef struct axis_plan {
+    long lo, hi;  /* posts of the axis in the region */
+    double base;  /* the region's x0 (or y0) */
+    double coord; /* the observer for the builder, in the region's frame */
+} axis_plan;
+
+/* A value v with v / d == q exactly (the division the builder does on a
+ * frame whose origin is 0), searched from q d; 0 when none is near. */
+static int exact_metres(double q, double d, double *v)
+{
+    double c = q * d;
+    for (int k = 0; k < 64 && isfinite(c); k++) {
+        const double r = c / d;
+        if (r == q) {
+            *v = c;
+            return 1;
+        }
+        c = nextafter(c, r < q ? INFINITY : -INFINITY);
+    }
+    return 0;
+}
+
+static void plan_axis(long n, double x, double x0, double d, long S, long r0, axis_plan *a)
+{
+    const double f = (x - x0) / d; /* as ter_vtra_build computes it */
+    const long bmax = (n - 1) / S - (2 * r0 - 1);
+    a->lo = 0, a->hi = n - 1, a->base = x0, a->coord = x;
+    if (bmax < 0)
+        return; /* a clipped mesh: the whole axis, in the mosaic's own frame */
+    const double A = (double)r0 * S, B = (double)(bmax + r0) * S;
+    const double fc = f < A ? A : (f > B ? B : f);
+    const long m = (long)floor(fc / (double)S);
+    long lo = (m - r0 - 3) * S;
+    a->hi = (m + r0 + 3) * S < n - 1 ? (m + r0 + 3) * S : n - 1;
+    /* the frame: origin 0 and an observer whose quotient is exactly
+     * fc - lo (exact: lo is a whole number below fc); where no double gives
+     * that quotient the region grows by S and tries again, down to the
+     * mosaic's own frame at lo = 0 */
+    for (; lo > 0; lo -= S) {
+        double v;
+        if (exact_metres(fc - (double)lo, d, &v)) {
+            a->lo = lo, a->base = 0, a->coord = v;
+            return;
+        }
+    }
+}
+
+ter_status ter_tiles_mesh_region(const ter_tiles *t, const ter_vtra_params *p, double x,
+                                 double y, long max_posts, ter_tiles_region *out,
+                                 ter_error *err)
+{
+    memset(out, 0, sizeof *out);
+    size_t nv, nt, nb;
+    if (!t || !p || !(isfinite(x) && isfinite(y)) || ter_vtra_capacity(p, &nv, &nt, &nb) != TER_OK)
+        return ter__err(err, TER_ERR_ARG, "tiles:%s: bad mesh parameters", t ? t->dir : "");
+    const long S = (long)p->max_res << (p->levels - 1), r0 = p->horizon / S;
+    const ter_grid *h = &t->hdr;
+    axis_plan ar, ac;
+    plan_axis(t->R, x, h->x0, h->dy, S, r0, &ar);
+    plan_axis(t->C, y, h->y0, h->dx, S, r0, &ac);
+    const long rows = ar.hi - ar.lo + 1, cols = ac.hi - ac.lo + 1;
+    if ((double)rows * (double)cols > (double)max_posts)
+        return ter__err(err, TER_ERR_CAPACITY,
+                        "tiles:%s: the mesh at %g, %g reads %ld x %ld posts of the mosaic, "
+                        "beyond the limit of %ld posts (a smaller horizon or max-res)",
+                        t->dir, x, y, cols, rows, max_posts);
+    ter_grid *g = &out->grid;
+    if (ter_grid_create(g, (int)cols, (int)rows, h->dx, h->dy) != TER_OK)
+        return ter__err(err, TER_ERR_NOMEM, "tiles:%s: out of memory for %ld x %ld posts",
+                        t->dir, cols, rows);
+    /* every cell the region touches, made as the pager's loader makes it,
+     * one at a time; shared edge posts are the same in both cells */
+    const int n = t->cell_posts;
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    ter_status s = TER_OK;
+    for (long ci = ar.lo / (n - 1); ci <= ar.hi / (n - 1) && ci < t->cells_north && s == TER_OK;
+         ci++)
+        for (long cj = ac.lo / (n - 1); cj <= ac.hi / (n - 1) && cj < t->cells_east; cj++) {
+            ter_grid cell;
+            ter_error e;
+            e.msg[0] = '\0';
+            if (make_cell(t, (int)ci, (int)cj, &cell, NULL, &e) != 0) {
+                s = ter__err(err, TER_ERR_IO, "tiles:%s: cell %ld,%ld: %s", t->dir, ci, cj,
+                             e.msg[0] ? e.msg : "cannot be made");
+                break;
+            }
+            const long pr0 = ci * (n - 1), pc0 = cj * (n - 1);
+            const long r_lo = pr0 > ar.lo ? pr0 : ar.lo, r_hi = pr0 + n - 1 < ar.hi ? pr0 + n - 1 : ar.hi;
+            const long c_lo = pc0 > ac.lo ? pc0 : ac.lo, c_hi = pc0 + n - 1 < ac.hi ? pc0 + n - 1 : ac.hi;
+            for (long r = r_lo; r <= r_hi; r++) {
+                const long i = (r - pr0) * n + (c_lo - pc0), o = (r - ar.lo) * cols + (c_lo - ac.lo);
+                const size_t k = (size_t)(c_hi - c_lo + 1);
+                memcpy(g->elev + o, cell.elev + i, k * sizeof *g->elev);
+                memcpy(g->nrm + 2 * o, cell.nrm + 2 * i, 2 * k * sizeof *g->nrm);
+                memcpy(g->flags + o, cell.flags + i, k);
+            }
+            ter_grid_free(&cell);
+        }
+    CPLPopErrorHandler();
+    if (s != TER_OK) {
+        ter_grid_free(g);
+        return s;
+    }
+    g->x0 = ar.base;
+    g->y0 = ac.base;
+    g->geo = h->geo;
+    g->report = h->report;
+    snprintf(g->report.format, sizeof g->report.format, "mosaic region");
+    ter__finish_range(g);
+    out->row0 = (int)ar.lo;
+    out->col0 = (int)ac.lo;
+    out->x = ar.coord;
+    out->y = ac.coord;
+    /* the camera: the caller's point in this frame (the culling test only) */
+    out->cam_x = ar.lo == 0 ? x : ((x - h->x0) / h->dy - (double)ar.lo) * h->dy;
+    out->cam_y = ac.lo == 0 ? y : ((y - h->y0) / h->dx - (double)ac.lo) * h->dx;
+    /* the floor under the caller's point as ter_depth_normal(mosaic, x, y,
+     * NULL) gives it: the same quad and fractions (the clamped point lies in
+     * the region) */
+    double fr, fc;
+    int r, c;
+    ter_cell_coords(h, x, y, &fr, &fc, &r, &c);
+    out->depth = ter__bilinear_at(g, r - (int)ar.lo, c - (int)ac.lo, fr - r, fc - c, NULL);
     return TER_OK;
 }
 

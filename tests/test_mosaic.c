@@ -482,6 +482,111 @@ static int test_mosaic_paging_flight_within_budget(void)
     return 0;
 }
 
+/* One VTRA mesh of the paged mosaic (`terrain mesh --terrain tiles:DIR`):
+ * built on the region ter_tiles_mesh_region makes from the cells, it equals
+ * the mesh of the assembled mosaic, vertex for vertex (post, depths,
+ * gradients, normal, morph: bit for bit; x, y from the mesh's origin within
+ * a float's rounding) and triangle for triangle, at observers inside, on
+ * posts and halfway between them (lround's ties), near and beyond the
+ * edges; with morph on and off, a clipped mesh too. */
+static int same_mesh(const ter_grid *mos, ter_tiles *t, const ter_vtra_params *p, double x,
+                     double y, ter_mesh *a, ter_mesh *b, int *inner)
+{
+    ter_tiles_region reg;
+    ter_error e;
+    ENSURE(ter_tiles_mesh_region(t, p, x, y, TER_MOSAIC_MAX_POSTS, &reg, &e) == TER_OK);
+    ENSURE(reg.depth == ter_depth_normal(mos, x, y, NULL));
+    *inner = reg.row0 > 0 && reg.col0 > 0;
+    ENSURE(ter_vtra_build(mos, p, x, y, a) == TER_OK);
+    ENSURE(ter_vtra_build(&reg.grid, p, reg.x, reg.y, b) == TER_OK);
+    ENSURE(a->vert_count == b->vert_count && a->tri_count == b->tri_count);
+    ENSURE(a->block_count == b->block_count && a->clipped == b->clipped && a->r0 == b->r0);
+    ENSURE(a->pr == b->pr + reg.row0 && a->pc == b->pc + reg.col0);
+    for (size_t i = 0; i < a->vert_count; i++) {
+        const ter_vertex *u = a->verts + i, *v = b->verts + i;
+        ENSURE(u->row == v->row + reg.row0 && u->col == v->col + reg.col0);
+        ENSURE(u->z == v->z && u->z0 == v->z0 && u->z1 == v->z1 && u->morph == v->morph);
+        ENSURE(u->g0[0] == v->g0[0] && u->g0[1] == v->g0[1] && u->g1[0] == v->g1[0] &&
+               u->g1[1] == v->g1[1]);
+        ENSURE(u->nx == v->nx && u->ny == v->ny && u->nz == v->nz);
+        ENSURE(u->level == v->level && u->flags == v->flags);
+        ENSURE(u->x == v->x || nextafterf(u->x, v->x) == v->x);
+        ENSURE(u->y == v->y || nextafterf(u->y, v->y) == v->y);
+    }
+    ENSURE(memcmp(a->index, b->index, 3 * a->tri_count * sizeof *a->index) == 0);
+    for (size_t i = 0; i < a->block_count; i++) {
+        const ter_block *u = a->blocks + i, *v = b->blocks + i;
+        const int empty = u->tri_count == 0; /* bounds at their initial extremes */
+        ENSURE(u->first_tri == v->first_tri && u->tri_count == v->tri_count);
+        ENSURE(u->zmin == v->zmin && u->zmax == v->zmax);
+        ENSURE(u->rmin == v->rmin + (empty ? 0 : reg.row0) &&
+               u->rmax == v->rmax + (empty ? 0 : reg.row0));
+        ENSURE(u->cmin == v->cmin + (empty ? 0 : reg.col0) &&
+               u->cmax == v->cmax + (empty ? 0 : reg.col0));
+    }
+    /* the region is what the mesh reads, not the mosaic (unless clipped) */
+    if (!a->clipped)
+        ENSURE(reg.grid.rows < mos->rows || reg.grid.cols < mos->cols);
+    ter_grid_free(&reg.grid);
+    return 0;
+}
+
+static int test_mosaic_mesh_of_the_paged_equals_the_assembled(void)
+{
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s/mesh", test_tmp_dir());
+    ENSURE(cut(dir, -1) == 0);
+    ter_grid mos, hdr;
+    ter_error e;
+    ENSURE(ter_mosaic_load(&mos, dir, NULL, &e) == TER_OK);
+    ter_tiles *t = NULL;
+    ENSURE(ter_tiles_open(&t, dir, 65, &hdr, NULL, &e) == TER_OK);
+    ter_vtra_params ps[4] = {ter_vtra_default(), ter_vtra_default(), ter_vtra_default(),
+                             ter_vtra_default()};
+    ps[0].horizon = 16, ps[0].levels = 2, ps[0].max_res = 1;
+    ps[1].horizon = 32, ps[1].levels = 3, ps[1].max_res = 2, ps[1].morph = true;
+    ps[2].horizon = 16, ps[2].levels = 3, ps[2].max_res = 1, ps[2].morph = true;
+    ps[3].horizon = 128, ps[3].levels = 2, ps[3].max_res = 1; /* wider than the mosaic */
+    size_t nv = 0, nt = 0, nb = 0;
+    for (int k = 0; k < 4; k++) {
+        size_t v, tr, bl;
+        ENSURE(ter_vtra_capacity(&ps[k], &v, &tr, &bl) == TER_OK);
+        nv = v > nv ? v : nv, nt = tr > nt ? tr : nt, nb = bl > nb ? bl : nb;
+    }
+    ter_mesh a, b;
+    memset(&a, 0, sizeof a);
+    memset(&b, 0, sizeof b);
+    a.verts = malloc(nv * sizeof *a.verts), b.verts = malloc(nv * sizeof *b.verts);
+    a.index = malloc(3 * nt * sizeof *a.index), b.index = malloc(3 * nt * sizeof *b.index);
+    a.blocks = malloc(nb * sizeof *a.blocks), b.blocks = malloc(nb * sizeof *b.blocks);
+    ENSURE(a.verts && b.verts && a.index && b.index && a.blocks && b.blocks);
+    a.vert_cap = b.vert_cap = nv, a.tri_cap = b.tri_cap = nt, a.block_cap = b.block_cap = nb;
+    int compared = 0;
+    for (int k = 0; k < 4; k++)
+        for (int q = 0; q < 8; q++) {
+            /* post coordinates: on posts and halfway (lround's ties at
+             * every level's step: odd posts, 4 x odd, halves), anywhere,
+             * at an edge, beyond the edges */
+            static const double at[8][2] = {{53.5, 97},     {60, 100},     {81, 44.5},
+                                            {77.31, 101.77}, {131.9, 23.2}, {0, 96},
+                                            {100, 12.5},    {-40, 218}};
+            const double fr = at[q][0], fc = at[q][1];
+            const double x = mos.x0 + fr * mos.dy, y = mos.y0 + fc * mos.dx;
+            int inner = 0;
+            ENSURE(same_mesh(&mos, t, &ps[k], x, y, &a, &b, &inner) == 0);
+            compared += inner;
+        }
+    ENSURE(compared >= 8); /* regions inside the mosaic on both axes, in their own frame */
+    /* a region over the limit is refused, with the numbers */
+    ter_tiles_region reg;
+    ENSURE(ter_tiles_mesh_region(t, &ps[0], 0, 0, 100, &reg, &e) == TER_ERR_CAPACITY);
+    ENSURE(strstr(e.msg, "beyond the limit of 100 posts") != NULL && !reg.grid.elev);
+    free(a.verts), free(b.verts), free(a.index), free(b.index), free(a.blocks), free(b.blocks);
+    ter_tiles_close(t);
+    ter_grid_free(&mos);
+    return 0;
+}
+
 /* A file removed after the world was opened: its cell reads as a flat floor
  * at once (no stall), with the pager's message naming the file; the other
  * cells are still the files'. Through the world, as `run` flies it. */
@@ -550,6 +655,8 @@ const test_case test_mosaic_cases[] = {
     {"mosaic_lazy_truncated_file_is_a_gap", test_mosaic_lazy_truncated_file_is_a_gap},
     {"mosaic_paging_flight_within_budget", test_mosaic_paging_flight_within_budget},
     {"mosaic_paging_file_removed_after_open", test_mosaic_paging_file_removed_after_open},
+    {"mosaic_mesh_of_the_paged_equals_the_assembled",
+     test_mosaic_mesh_of_the_paged_equals_the_assembled},
 #endif
     {NULL, NULL},
 };
