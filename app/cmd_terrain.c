@@ -81,7 +81,8 @@ static void print_paging(const ter_tiles *t)
            "loader thread\n",
            north, east, n);
     printf("memory budget: %.1f MB (%d resident cells + %d dropped ones still being read + the "
-           "flat cell, %.1f MB each; two windows, %.1f MB) + the index %.1f KB\n",
+           "flat cell, %.1f MB each; two windows, %.1f MB, made for the first mesh window: "
+           "never in batch runs) + the index %.1f KB\n",
            ((WLD_PAGER_CELLS + TER_PAGER_RETIRED + 1) * cell + win) / 1e6, WLD_PAGER_CELLS,
            TER_PAGER_RETIRED, cell / 1e6, win / 1e6, ter_tiles_index_bytes(t) / 1e3);
 }

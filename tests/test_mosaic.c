@@ -453,6 +453,14 @@ static int test_mosaic_paging_flight_within_budget(void)
     ENSURE(p);
     const size_t budget = ter_pager_get_stats(p).budget_bytes;
     ENSURE(budget == ((size_t)(18 + 4) * 33 * 33 + 2 * 97 * 97 + 33 * 33) * 9);
+    /* the windows are made at the first update, not before: floor reads
+     * alone (a batch run) hold cells and the flat cell only */
+    ENSURE(!ter_pager_get_stats(p).windows_allocated);
+    ENSURE(ter_pager_get_stats(p).resident_bytes == (size_t)33 * 33 * 9);
+    float n0[3];
+    ENSURE(ter_pager_depth_normal(p, mos.x0, mos.y0, n0) == ter_depth_normal(&mos, mos.x0, mos.y0, n0));
+    ENSURE(!ter_pager_get_stats(p).windows_allocated);
+    ENSURE(ter_pager_get_stats(p).resident_bytes == (size_t)2 * 33 * 33 * 9);
     size_t worst = 0;
     for (int leg = 0; leg < 3; leg++)
         for (int s = 0; s <= 20; s++) {
@@ -460,6 +468,7 @@ static int test_mosaic_paging_flight_within_budget(void)
             const double f = (leg & 1 ? 20 - s : s) / 20.0;
             const double y = mos.y0 + f * (mos.cols - 1) * mos.dx;
             ter_pager_update(p, x, y, 2.0);
+            ENSURE(ter_pager_get_stats(p).windows_allocated);
             for (int q = 0; q < 9; q++) {
                 const double px = x + (q % 3 - 1) * 0.5 * mos.dy, py = y + (q / 3 - 1) * mos.dx;
                 float a[3], b[3];
@@ -636,6 +645,8 @@ static int test_mosaic_paging_file_removed_after_open(void)
     /* once resident, the same number as the waiting read */
     ENSURE(wld_depth_now(w, 0, 0) == dd && wld_depth_now(w, 0, 0) == wld_depth(w, 0, 0));
     ENSURE(isnan(wld_depth_now(w, 1e7, 0)));
+    /* a world read as a batch run reads it never makes the pager's windows */
+    ENSURE(!ter_pager_get_stats(w->pager).windows_allocated);
     wld_close(w);
     free(w);
     ter_grid_free(&mos);

@@ -213,9 +213,12 @@ int wld_pager_report(const wld_world *w, char *buf, size_t size)
                      st.resident, WLD_PAGER_CELLS, st.reader_waits);
     if (w->tiles && n > 0 && (size_t)n < size)
         n += snprintf(buf + n, size - (size_t)n,
-                      "; memory: %.1f MB of cells and windows now, budget %.1f MB, plus the "
+                      "; memory: %.1f MB of cells%s now, budget %.1f MB, plus the "
                       "index %.1f KB (cells read from the files one by one)",
-                      st.resident_bytes / 1e6, st.budget_bytes / 1e6,
+                      st.resident_bytes / 1e6,
+                      st.windows_allocated ? " and windows"
+                                           : " (no windows: made for the first mesh window)",
+                      st.budget_bytes / 1e6,
                       ter_tiles_index_bytes(w->tiles) / 1e3);
     if (n > 0 && (size_t)n < size) {
         char e[256];
