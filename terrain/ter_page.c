@@ -674,12 +674,10 @@ static int read_published(ter_pager *p, double x, double y, float n[3], double *
 double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3])
 {
     floor_at q;
-    double d;
+    double d = NAN;
     if (read_published(p, x, y, n, &d, &q))
         return d;
-    const int ci = q.ci, cj = q.cj, r = q.r, c = q.c;
-    const double tr = q.tr, tc = q.tc;
-    _Atomic(const ter_grid *) *slot = &p->pub[cell_index(p, ci, cj)];
+    _Atomic(const ter_grid *) *slot = &p->pub[cell_index(p, q.ci, q.cj)];
     const ter_grid *g;
     /* not resident: the loader loads it first; read it under the lock, in
      * which it cannot be dropped */
@@ -687,14 +685,14 @@ double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3])
     p->st.reader_waits++;
     while (!(g = atomic_load(slot)) && !p->quit) {
         p->dem = 1;
-        p->dem_i = ci;
-        p->dem_j = cj;
+        p->dem_i = q.ci;
+        p->dem_j = q.cj;
         pthread_cond_broadcast(&p->cv);
         pthread_cond_wait(&p->pub_cv, &p->mu);
     }
     d = p->d.absent_depth;
     if (g)
-        d = ter__bilinear_at(g, r, c, tr, tc, n);
+        d = ter__bilinear_at(g, q.r, q.c, q.tr, q.tc, n);
     else if (n) /* the pager is being destroyed */
         n[0] = n[1] = 0, n[2] = -1;
     pthread_mutex_unlock(&p->mu);
@@ -704,7 +702,7 @@ double ter_pager_depth_normal(ter_pager *p, double x, double y, float n[3])
 double ter_pager_depth_peek(ter_pager *p, double x, double y, float n[3])
 {
     floor_at q;
-    double d;
+    double d = NAN;
     return read_published(p, x, y, n, &d, &q) ? d : NAN;
 }
 

@@ -211,6 +211,20 @@ if awk -v nv="$nv" -v nt="$ntri" '
 expect 2 "terrain mesh with a horizon that is not a power of two" -- "$AUVSIM" terrain mesh --terrain bay --horizon 500 --levels 5 --at 0,0
 grep_in err "powers of two" "bad horizon message"
 expect 2 "terrain mesh without --at" -- "$AUVSIM" terrain mesh --terrain bay --horizon 512 --levels 5
+# terrain mesh over a paged mosaic (two ESRI ASCII files side by side): only
+# the region around the observer is made from the cells (docs/terrain.md)
+mkdir -p "$T/tiles"
+for k in 0 1; do
+  awk -v k=$k 'BEGIN { printf "ncols 40\nnrows 40\nxllcorner %d\nyllcorner 0\ncellsize 10\n", 400 * k;
+    for (r = 0; r < 40; r++) { for (c = 0; c < 40; c++) printf "%d ", -100 - (40 * k + c) % 17 - r % 5; printf "\n" } }' >"$T/tiles/t$k.asc"
+done
+if "$AUVSIM" terrain info "tiles:$T/tiles" >/dev/null 2>"$T/gdal.err" || ! grep -q "needs GDAL" "$T/gdal.err"; then
+  expect 0 "terrain mesh of a paged mosaic" -- "$AUVSIM" terrain mesh --terrain "tiles:$T/tiles" --horizon 16 --levels 2 --at 0,100 --obj "$T/tm.obj"
+  grep_in out "^region: [0-9]+ x 40 posts of the mosaic from post row 0 col [1-9][0-9]*, made from its cells" "terrain mesh of tiles:DIR reads a region"
+  grep_in out "^vertices: 448$" "terrain mesh of tiles:DIR: the whole mesh"
+  expect 1 "terrain mesh of a missing mosaic" -- "$AUVSIM" terrain mesh --terrain "tiles:$T/nosuch" --horizon 16 --levels 2 --at 0,0
+  grep_in err "tiles:.*nosuch: not a readable directory" "a missing mosaic's message"
+fi
 expect 2 "terrain unknown subcommand" -- "$AUVSIM" terrain frob
 
 # --- constraints ---
