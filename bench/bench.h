@@ -125,6 +125,11 @@ typedef struct bench_chunked {
 } bench_chunked;
 bench_chunked bench_time_chunks(void (*run)(void *ctx, long n), void *ctx, long units, long chunk,
                                 double tol);
+/* The same with the most units run `extend` x units instead of
+ * BENCH_EXTEND (1: exactly `units`, disturbed chunks and all; `bench
+ * engine` once a fleet size has spent its time budget on a busy machine). */
+bench_chunked bench_time_chunks_upto(void (*run)(void *ctx, long n), void *ctx, long units,
+                                     long chunk, double tol, int extend);
 /* bench_time_chunks' `run` for an engine fleet (an eng_fleet *): n steps. */
 void bench_fleet_steps(void *fleet, long n);
 #define BENCH_FLEET_CHUNK 500 /* steps of one vehicle: about 1-3 ms */

@@ -183,6 +183,12 @@ double bench_probe_wait(const bench_probe *p)
 bench_chunked bench_time_chunks(void (*run)(void *ctx, long n), void *ctx, long units, long chunk,
                                 double tol)
 {
+    return bench_time_chunks_upto(run, ctx, units, chunk, tol, BENCH_EXTEND);
+}
+
+bench_chunked bench_time_chunks_upto(void (*run)(void *ctx, long n), void *ctx, long units,
+                                     long chunk, double tol, int extend)
+{
     bench_chunked r = {0, 0, 0, 0, 0, 0};
     if (chunk < 1)
         chunk = 1;
@@ -190,8 +196,8 @@ bench_chunked bench_time_chunks(void (*run)(void *ctx, long n), void *ctx, long 
     long all_u = 0, clean_u = 0;
     const double w_start = wait_seconds(), t_start = bench_now();
     double w0 = w_start;
-    /* Until `units` undisturbed units, or BENCH_EXTEND x units in all. */
-    const long most = units * BENCH_EXTEND;
+    /* Until `units` undisturbed units, or `extend` x units in all. */
+    const long most = units * (extend > 1 ? extend : 1);
     for (long done = 0; clean_u < units && done < most;) {
         long n = units - clean_u < chunk ? units - clean_u : chunk;
         if (n > most - done)

@@ -3,6 +3,7 @@
  * equation workers and by fleet blocks, pinned and unpinned; the barrier's
  * cost; and whether the six-worker mode holds 1 kHz real time for one
  * vehicle, and at what CPU cost. */
+#define _GNU_SOURCE /* sched_getcpu, pthread_setaffinity_np: the serial side's core */
 #include "fio.h"
 #include "bench.h"
 
@@ -10,6 +11,8 @@
 #include "eng.h"
 
 #include <math.h>
+#include <pthread.h>
+#include <sched.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -48,6 +51,7 @@ typedef struct sample {
     double wait;        /* our threads' run delay during the timed steps, cores */
     double clean;       /* share of its steps timed in undisturbed chunks */
     int threads;
+    int cpu;            /* the core the caller ran on (start and end alike), or -1 */
     int disturbed;      /* bench_disturbed: someone else held a core it needed */
     int ok;
 } sample;
@@ -60,7 +64,7 @@ typedef struct config {
 
 #define WARM_S 0.03     /* s of warm-up steps before timing */
 #define QUICK_SAMPLE_S 0.05 /* --quick: shorter samples, fewer rounds */
-#define SAMPLE_S 0.25   /* s a sample is timed for (at least MIN_STEPS steps) */
+#define SAMPLE_S 0.15   /* s a sample is timed for (at least MIN_STEPS steps) */
 #define MIN_STEPS 3
 
 static eng_fleet *fleet_make(const dyn_vehicle *v, int count, const config *c)
@@ -87,6 +91,44 @@ static eng_fleet *fleet_make(const dyn_vehicle *v, int count, const config *c)
 
 #define CHUNK_S 0.002 /* s a chunk of steps lasts (bench_time_chunks) */
 
+/* Binds the calling thread to `core` (saving its mask in `saved`): 1 if
+ * it was bound. */
+static int pin_self(int core, cpu_set_t *saved)
+{
+    if (pthread_getaffinity_np(pthread_self(), sizeof *saved, saved) != 0)
+        return 0;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(core, &one);
+    return pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0;
+}
+
+/* The cores the serial side takes in turn. The two vCPUs of this kind of
+ * VM do not run at one speed (the host runs one of them beside other work
+ * for tens of seconds at a time), and an unpinned serial thread stays on
+ * whichever core the kernel gave it: a run's speed-ups were then the two
+ * cores' combined speed over the one core's that serial happened to sit
+ * on, which differed from run to run (and gave 2.2x on 2 cores). Serial
+ * sample k runs on core k mod n of the cores this process may use, so the
+ * two serial samples around every mode are one on each core and their
+ * geometric mean is the speed of one thread on an average core. */
+typedef struct core_list {
+    int core[CPU_SETSIZE < 64 ? CPU_SETSIZE : 64];
+    int n;
+} core_list;
+
+static core_list allowed_cores(void)
+{
+    core_list l = {{0}, 0};
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) != 0)
+        return l;
+    for (int c = 0; c < CPU_SETSIZE && l.n < (int)(sizeof l.core / sizeof l.core[0]); c++)
+        if (CPU_ISSET(c, &set))
+            l.core[l.n++] = c;
+    return l;
+}
+
 /* The timed steps in chunks of about CHUNK_S: us/step over the chunks in
  * which our threads never waited for a CPU (with no more threads than
  * CPUs), so that a sample shared with other processes still measures the
@@ -94,18 +136,29 @@ static eng_fleet *fleet_make(const dyn_vehicle *v, int count, const config *c)
  * BENCH_EXTEND times as many in all); disturbed when fewer than
  * BENCH_CLEAN_SHARE of the steps run were undisturbed. */
 static sample measure_once(const dyn_vehicle *v, int count, const config *c, long steps, int cpus,
-                           double sample_s)
+                           double sample_s, int core, int hurry)
 {
-    sample r = {0, 0, 0, 0, 0, 0, 0};
+    sample r = {0, 0, 0, 0, 0, -1, 0, 0};
+    /* The serial side on a given core (see serial_core): bound before the
+     * fleet is made, so that its warm-up and timed steps run there. */
+    cpu_set_t saved;
+    const int bound = core >= 0 && pin_self(core, &saved);
     eng_fleet *f = fleet_make(v, count, c);
-    if (!f)
+    if (!f) {
+        if (bound)
+            pthread_setaffinity_np(pthread_self(), sizeof saved, &saved);
         return r;
+    }
     const eng_barrier_stats b0 = eng_fleet_barrier_stats(f);
     r.threads = eng_fleet_threads(f);
     const int own_cpus = r.threads <= cpus;
     long chunk = (long)((double)steps * CHUNK_S / sample_s);
-    const bench_chunked t = bench_time_chunks(bench_fleet_steps, f, steps, chunk < 1 ? 1 : chunk,
-                                              own_cpus ? BENCH_CHUNK_TOL : INFINITY);
+    const int cpu0 = sched_getcpu();
+    const bench_chunked t =
+        bench_time_chunks_upto(bench_fleet_steps, f, steps, chunk < 1 ? 1 : chunk,
+                               own_cpus ? BENCH_CHUNK_TOL : INFINITY, hurry ? 1 : BENCH_EXTEND);
+    const int cpu1 = sched_getcpu();
+    r.cpu = cpu0 == cpu1 ? cpu0 : -1;
     r.us_per_step = t.per_unit * 1e6;
     r.wait = t.wait;
     r.clean = t.units > 0 ? (double)t.clean_units / (double)t.units : 0;
@@ -117,6 +170,8 @@ static sample measure_once(const dyn_vehicle *v, int count, const config *c, lon
     r.disturbed = own_cpus && r.clean < BENCH_CLEAN_SHARE;
     r.ok = 1;
     eng_fleet_destroy(f);
+    if (bound)
+        pthread_setaffinity_np(pthread_self(), sizeof saved, &saved);
     return r;
 }
 
@@ -125,7 +180,7 @@ static sample measure_once(const dyn_vehicle *v, int count, const config *c, lon
 typedef struct measure_ctx {
     const dyn_vehicle *v;
     const config *c;
-    int count, cpus;
+    int count, cpus, core, hurry;
     long steps;
     double sample_s;
     sample tried[BENCH_RETRIES + 1];
@@ -135,19 +190,35 @@ typedef struct measure_ctx {
 static bench_sample measure_cb(void *p)
 {
     measure_ctx *m = p;
-    const sample r = measure_once(m->v, m->count, m->c, m->steps, m->cpus, m->sample_s);
+    const sample r =
+        measure_once(m->v, m->count, m->c, m->steps, m->cpus, m->sample_s, m->core, m->hurry);
     if (m->ntried < BENCH_RETRIES + 1)
         m->tried[m->ntried++] = r;
     /* Of retries the one with the most undisturbed chunks is kept. */
     return (bench_sample){r.us_per_step, 1 - r.clean, r.disturbed, r.ok};
 }
 
+/* A fleet size's time budget: once its samples have taken BUDGET x their
+ * nominal time (the machine is busy: chunks run on and samples are
+ * measured again), the rest are timed once each, exactly their steps,
+ * disturbed or not (their rounds are still left out when disturbed), so
+ * that a run on a loaded machine ends in minutes and says it was loaded. */
+#define BUDGET 2.5
+
+/* hurry: this fleet size's budget is spent (counted in *hurried). */
 static sample measure(const dyn_vehicle *v, int count, const config *c, long steps, int cpus,
-                      double sample_s, bench_tally *t)
+                      double sample_s, int core, int hurry, int *hurried, bench_tally *t)
 {
     if (steps <= 0)
         return (sample){0};
-    measure_ctx m = {v, c, count, cpus, steps, sample_s, {{0}}, 0};
+    if (hurry) {
+        const sample r = measure_once(v, count, c, steps, cpus, sample_s, core, 1);
+        t->samples++;
+        (*hurried)++;
+        t->disturbed += r.ok && r.disturbed;
+        return r;
+    }
+    measure_ctx m = {v, c, count, cpus, core, 0, steps, sample_s, {{0}}, 0};
     const bench_sample kept = bench_measure(measure_cb, &m, t);
     /* The kept one's full record (barrier figures, threads). */
     for (int k = 0; k < m.ntried; k++)
@@ -177,6 +248,78 @@ static long steps_for(const dyn_vehicle *v, int count, const config *c, double s
 
 #define CONFIGS 5
 
+/* The median (and range) of every serial sample of the table. */
+static bench_spread serial_spread(sample (*ser)[CONFIGS - 1], int rounds)
+{
+    static double us[(BENCH_MAX_ROUNDS + 1) * (CONFIGS - 1)];
+    int n = 0;
+    for (int r = 0; r <= rounds; r++)
+        for (int k = 0; k < (r < rounds ? CONFIGS - 1 : 1); k++)
+            if (ser[r][k].ok)
+                us[n++] = ser[r][k].us_per_step;
+    bench_spread s = {0, 0, 0, 0, n};
+    if (n == 0)
+        return s;
+    s.median = bench_median(us, n); /* sorts */
+    s.min = us[0];
+    s.max = us[n - 1];
+    s.pct = s.median != 0 ? 100 * (s.max - s.min) / 2 / s.median : 0;
+    return s;
+}
+
+/* The serial side's speed on each core it ran on: the cores' medians and
+ * the median over adjacent pairs (sample k on one core, k + 1 on the
+ * other, a mode's sample between them) of the later core's time over the
+ * earlier one's, oriented as core b over core a. This is the asymmetry of
+ * the two vCPUs that the speed-ups would carry if serial ran on one. */
+static void print_serial_cores(sample (*ser)[CONFIGS - 1], int rounds, int count)
+{
+    static sample seq[(BENCH_MAX_ROUNDS + 1) * (CONFIGS - 1)];
+    int n = 0;
+    for (int r = 0; r <= rounds; r++)
+        for (int k = 0; k < (r < rounds ? CONFIGS - 1 : 1); k++)
+            seq[n++] = ser[r][k];
+    int ca = -1, cb = -1;
+    static double on_a[sizeof seq / sizeof seq[0]], on_b[sizeof seq / sizeof seq[0]];
+    static double pair[sizeof seq / sizeof seq[0]];
+    int na = 0, nb = 0, np = 0, moved = 0;
+    for (int i = 0; i < n; i++) {
+        if (!seq[i].ok)
+            continue;
+        if (seq[i].cpu < 0) {
+            moved++;
+            continue;
+        }
+        if (ca < 0)
+            ca = seq[i].cpu;
+        else if (cb < 0 && seq[i].cpu != ca)
+            cb = seq[i].cpu;
+        if (seq[i].cpu == ca)
+            on_a[na++] = seq[i].us_per_step;
+        else if (seq[i].cpu == cb)
+            on_b[nb++] = seq[i].us_per_step;
+        if (i > 0 && seq[i - 1].ok && seq[i - 1].cpu >= 0 && seq[i].cpu >= 0 &&
+            seq[i - 1].cpu != seq[i].cpu && !seq[i].disturbed && !seq[i - 1].disturbed)
+            pair[np++] = seq[i].cpu == cb ? seq[i].us_per_step / seq[i - 1].us_per_step
+                                          : seq[i - 1].us_per_step / seq[i].us_per_step;
+    }
+    printf("%8s serial by core: %d samples on core %d", "", na, ca);
+    if (na)
+        printf(" (median %.2f us)", bench_median(on_a, na));
+    if (cb >= 0) {
+        printf(", %d on core %d (median %.2f us)", nb, cb, bench_median(on_b, nb));
+        if (np) {
+            const bench_spread p = bench_spread_of(pair, np);
+            printf("; core %d / core %d, adjacent pairs: %.3f (%.3f..%.3f, %d pairs)", cb, ca,
+                   p.median, p.min, p.max, np);
+        }
+    }
+    if (moved)
+        printf(", %d migrated during the sample", moved);
+    printf("\n");
+    (void)count;
+}
+
 /* The fleet table for `count` vehicles. Each round runs serial before and
  * after every other configuration (S E S Ep S F S Fp, and the next round's
  * first S closes the last bracket): a mode's speed-up in a round is the
@@ -184,7 +327,7 @@ static long steps_for(const dyn_vehicle *v, int count, const config *c, double s
  * that the machine's drift within a round cancels; the figure is the median
  * of the rounds' speed-ups with its spread. */
 static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int cpus, int rounds,
-                       double sample_s, FILE *csv)
+                       double sample_s, const core_list *cores, FILE *csv)
 {
     const config cfg[CONFIGS] = {{ENG_MODE_SERIAL, false, 0},
                                  {ENG_MODE_EQUATIONS, false, 6},
@@ -199,12 +342,23 @@ static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int c
     static sample ser[BENCH_MAX_ROUNDS + 1][CONFIGS - 1];
     static sample smp[CONFIGS][BENCH_MAX_ROUNDS];
     bench_tally tally = {0, 0, 0};
+    /* Serial sample k (counted over the whole table) on core k mod n. */
+    int nser = 0, hurried = 0;
+    const double start = bench_now();
+    const double budget = BUDGET * rounds * (2 * (CONFIGS - 1)) * (sample_s + WARM_S);
+#define SERIAL_CORE() (cores->n > 1 ? cores->core[nser++ % cores->n] : -1)
+#define HURRY() (bench_now() - start > budget)
     for (int r = 0; r < rounds; r++)
         for (int c = 1; c < CONFIGS; c++) {
-            ser[r][c - 1] = measure(v, count, &cfg[0], steps[0], cpus, sample_s, &tally);
-            smp[c][r] = measure(v, count, &cfg[c], steps[c], cpus, sample_s, &tally);
+            ser[r][c - 1] = measure(v, count, &cfg[0], steps[0], cpus, sample_s, SERIAL_CORE(),
+                                    HURRY(), &hurried, &tally);
+            smp[c][r] =
+                measure(v, count, &cfg[c], steps[c], cpus, sample_s, -1, HURRY(), &hurried, &tally);
         }
-    ser[rounds][0] = measure(v, count, &cfg[0], steps[0], cpus, sample_s, &tally);
+    ser[rounds][0] = measure(v, count, &cfg[0], steps[0], cpus, sample_s, SERIAL_CORE(), HURRY(),
+                             &hurried, &tally);
+#undef SERIAL_CORE
+#undef HURRY
     for (int c = 0; c < CONFIGS; c++) {
         double us[BENCH_MAX_ROUNDS * CONFIGS], bar[BENCH_MAX_ROUNDS * CONFIGS];
         double ratio[BENCH_MAX_ROUNDS], wait[BENCH_MAX_ROUNDS * CONFIGS];
@@ -239,13 +393,23 @@ static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int c
         }
         if (n == 0 || nr == 0)
             continue;
-        const bench_spread t = bench_spread_of(us, n);
+        /* Every round's ratio, in order ('*': a side was disturbed), so that
+         * a reader can tell a drift or two clusters from noise. */
+        if (c > 0) {
+            printf("# rounds engine/%d/%s%s", count, eng_mode_name(cfg[c].mode),
+                   cfg[c].pin ? "/pinned" : "");
+            for (int i = 0; i < nr; i++)
+                printf(" %.3f%s", ratio[i], bad[i] ? "*" : "");
+            printf("\n");
+        }
+        const bench_spread t = c == 0 ? serial_spread(ser, rounds) : bench_spread_of(us, n);
         const bench_spread b = bench_spread_of(bar, n);
         const bench_spread w = bench_spread_of(wait, n);
         const bench_ratio sp = bench_ratio_of(ratio, bad, nr);
         const int threads = c == 0 ? ser[0][0].threads : smp[c][0].threads;
         printf("%8d %-10s %4s %7d %12.2f %16.0f %12.2f %8.2fx %6.1f%% %5.2f..%-5.2f %5d/%-3d%s %5.3f\n",
-               count, eng_mode_name(cfg[c].mode), cfg[c].pin ? "yes" : "no", threads, t.median,
+               count, eng_mode_name(cfg[c].mode),
+               c == 0 && cores->n > 1 ? "alt" : cfg[c].pin ? "yes" : "no", threads, t.median,
                count / (t.median * 1e-6), b.median, sp.s.median, sp.s.pct, sp.s.min, sp.s.max,
                sp.clean, sp.rounds, sp.all_used ? "!" : " ", w.median);
         if (csv)
@@ -260,8 +424,13 @@ static void fleet_rows(const dyn_vehicle *v, int count, int fleet_workers, int c
             bench_ratio_line(stdout, key, &sp);
         }
     }
+    print_serial_cores(ser, rounds, count);
     printf("%8s %d samples, %d measured again (run delay above %.2f core), %d kept disturbed\n",
            "", tally.samples, tally.retried, BENCH_WAIT_LIMIT, tally.disturbed);
+    if (hurried)
+        printf("%8s time budget (%.0f s, %.1f x nominal) spent: the last %d samples were "
+               "timed once each, disturbed or not (a busy machine)\n",
+               "", budget, BUDGET, hurried);
 }
 
 /* One vehicle at 1 kHz, real time, for `seconds`: CPU time used (all
@@ -334,7 +503,8 @@ int bench_engine(const bench_opts *o)
     const int *counts = o->quick ? quick_counts : full_counts;
     const int ncounts = o->quick ? 3 : 5;
     const double sample_s = o->quick ? QUICK_SAMPLE_S : SAMPLE_S;
-    const int rounds = o->quick ? 5 : 9;
+    const int rounds = o->quick ? 5 : 15;
+    const core_list cores = allowed_cores();
     printf("# %d rounds per fleet size, serial around every mode (S E S Ep S F S Fp, S): each "
            "sample a fresh fleet, %.0f ms of warm-up steps, then >= %d steps timed for about "
            "%.2f s; us/step and barrier us medians over the samples; speed-up: each round's "
@@ -348,14 +518,19 @@ int bench_engine(const bench_opts *o)
            rounds, WARM_S * 1e3, MIN_STEPS, sample_s, BENCH_MIN_CLEAN, BENCH_WAIT_LIMIT,
            BENCH_RETRIES);
     printf("# placement: with --pin the caller is core 0 and fleet worker k core k mod %d (one "
-           "PU each, hwloc); an unpinned fleet's threads are the kernel's to place\n\n",
-           info.cores);
+           "PU each, hwloc); an unpinned fleet's threads are the kernel's to place; the serial "
+           "side runs on the cores in turn (serial sample k on core k mod %d of those allowed), "
+           "so the two serial samples around a mode are one on each core and a speed-up is "
+           "over one thread on an average core, not on whichever core serial sat on (the two "
+           "vCPUs' speeds differ: see 'serial by core')\n",
+           info.cores, cores.n > 1 ? cores.n : 1);
+    printf("# rounds KEY: every round's speed-up in order (* a side disturbed)\n\n");
     printf("%8s %-10s %4s %7s %12s %16s %12s %9s %7s %12s %9s %5s\n", "vehicles", "mode", "pin",
            "threads", "us/step", "vehicle-steps/s", "barrier us", "speed-up", "spread",
            "least..most", "clean", "wait");
     for (int c = 0; c < ncounts; c++)
         fleet_rows(&v, counts[c], fleet_workers, (int)sysconf(_SC_NPROCESSORS_ONLN), rounds,
-                   sample_s, csv);
+                   sample_s, &cores, csv);
     printf("\nbarrier us: mean time the stepping thread waits per round (serial mode has none).\n"
            "Rounds per rk4 step: equation mode with one block of vehicles (up to 64) 4 (stage\n"
            "events), with more blocks 10 (barriers); fleet mode 2.\n");

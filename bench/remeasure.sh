@@ -118,9 +118,9 @@ else
     part frames 10 "15 min" frames --plot "$OUT/frames.png"
 fi
 if [ -x "$build/auvsim-api-bench" ] && [ -d "$build/python" ]; then
-    steps=100000
-    [ "$quick" = 1 ] && steps=20000
-    CMD="PYTHONPATH=$build/python python3 bench/api_bench.py --build $build --steps $steps --repeats 5" \
+    steps=50000
+    [ "$quick" = 1 ] && steps=10000
+    CMD="PYTHONPATH=$build/python python3 bench/api_bench.py --build $build --steps $steps --repeats 15" \
         part api 10 "1 min" api
 else
     echo "| api | \`bench/api_bench.py\` | SKIPPED | $build has no auvsim-api-bench or python/ (build the auvsim_api_bench target) | |"
