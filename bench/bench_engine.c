@@ -139,7 +139,7 @@ static sample measure_once(const dyn_vehicle *v, int count, const config *c, lon
                            double sample_s, int core, int hurry)
 {
     sample r = {0, 0, 0, 0, 0, -1, 0, 0};
-    /* The serial side on a given core (see serial_core): bound before the
+    /* The serial side on a given core (see core_list): bound before the
      * fleet is made, so that its warm-up and timed steps run there. */
     cpu_set_t saved;
     const int bound = core >= 0 && pin_self(core, &saved);
@@ -514,9 +514,9 @@ int bench_engine(const bench_opts *o)
            "used: a loaded figure); wait: the median run delay of our threads (time runnable "
            "but waiting for a CPU) as a share of the sample, in cores; a sample with no more "
            "threads than CPUs and wait above %.2f was disturbed and is measured again, up to "
-           "%d times\n",
+           "%d times, until the fleet size has taken %.1f x its nominal time (then once each)\n",
            rounds, WARM_S * 1e3, MIN_STEPS, sample_s, BENCH_MIN_CLEAN, BENCH_WAIT_LIMIT,
-           BENCH_RETRIES);
+           BENCH_RETRIES, BUDGET);
     printf("# placement: with --pin the caller is core 0 and fleet worker k core k mod %d (one "
            "PU each, hwloc); an unpinned fleet's threads are the kernel's to place; the serial "
            "side runs on the cores in turn (serial sample k on core k mod %d of those allowed), "
