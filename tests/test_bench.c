@@ -130,6 +130,25 @@ static int test_chunks_bookkeeping(void)
     return 0;
 }
 
+/* A tolerance below zero judges every chunk disturbed: the chunks run on
+ * to BENCH_EXTEND x the units, or exactly `extend` x with the _upto form
+ * (bench engine once a fleet size's time budget is spent). */
+static int test_chunks_extend_limit(void)
+{
+    long done = 0;
+    const bench_chunked all = bench_time_chunks(count_units, &done, 100, 10, -1);
+    ENSURE(done == 100 * BENCH_EXTEND && all.units == done && all.clean_units == 0);
+    ENSURE(all.clean == 0 && bench_chunked_disturbed(&all));
+    done = 0;
+    const bench_chunked once = bench_time_chunks_upto(count_units, &done, 100, 10, -1, 1);
+    ENSURE(done == 100 && once.units == 100 && once.chunks == 10 && once.clean_units == 0);
+    ENSURE(bench_chunked_disturbed(&once));
+    done = 0;
+    const bench_chunked two = bench_time_chunks_upto(count_units, &done, 100, 10, -1, 2);
+    ENSURE(done == 200 && two.chunks == 20);
+    return 0;
+}
+
 static int test_ratio_line_format(void)
 {
     const double r[3] = {1.5, 1.6, 1.7};
@@ -152,6 +171,7 @@ const test_case test_bench_cases[] = {
     {"disturbed_rule", test_disturbed_rule},
     {"measure_again_keeps_least_disturbed", test_measure_again_keeps_least_disturbed},
     {"chunks_bookkeeping", test_chunks_bookkeeping},
+    {"chunks_extend_limit", test_chunks_extend_limit},
     {"ratio_line_format", test_ratio_line_format},
     {NULL, NULL},
 };
