@@ -59,6 +59,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+#include <dirent.h>
 #include <errno.h>
 #include <unistd.h>
 
@@ -80,6 +82,21 @@ static const double thesis_fps[7][8] = {
 #define NH 7          /* horizons 16 .. 1024 */
 #define NL 8          /* levels 1 .. 8 */
 #define FRAME_CAP 600 /* measured frames per cell, at most */
+/* Frames per series (issue 15, session 6): a fixed count per cell, about
+ * this many ms of frames, at least 8; see frames_for. */
+#define TABLE_SERIES_MS 450.0
+#define TABLE_FRAMES 40
+#define FX_SERIES_MS 900.0
+#define FX_FRAMES 80
+/* The diagonal's rounds (the fps figures and the brute-force speed-ups):
+ * DIAG_ROUNDS short rounds spread over the run, each drawing the diagonal
+ * cell and the brute-force grid frame by frame in turn. */
+#define DIAG_ROUNDS 9
+/* A round during which other processes used more than this share of a
+ * core was disturbed (llvmpipe's threads want both cores). */
+#define FRAMES_OTHERS_LIMIT 0.10
+#define DIAG_SERIES_MS 900.0
+#define DIAG_FRAMES 32
 #define PATH_FRAMES 2513 /* one lap: 2 pi 3000 m / 7.5 m */
 #define TARGET_FPS 60.0
 #define CEILING_FRACTION 0.8
@@ -137,6 +154,16 @@ typedef struct cell {
     double fps, p5_ms, p95_ms;
     double cpu_ms, upload_ms, draw_ms; /* medians: mesh update (+ cull), upload, draw + finish */
     int frames;
+    /* Issue 15: frames whose threads waited for a core (run delay above
+     * BENCH_CHUNK_TOL of the frame) are left out of the medians; clean is
+     * how many were kept, disturbed set where fewer than half were clean
+     * (then every frame counts). proc_cpu_ms: the median CPU time of the
+     * whole process (llvmpipe's threads too) per frame. */
+    int clean;
+    bool disturbed;
+    double proc_cpu_ms;
+    double wait; /* the median frame's run delay, a share of the frame (in cores) */
+    double others; /* other processes' share of a core over the series' frames */
     /* auto-resolution only */
     int changes;
     double settle_s;
@@ -154,35 +181,59 @@ typedef struct table {
  * figure is the median of its rounds' ratios, with their spread. */
 typedef struct rounds_rec {
     double vt[NH][NL][BENCH_MAX_ROUNDS], st[NH][NL][BENCH_MAX_ROUNDS];
+    unsigned char bad[NH][NL][BENCH_MAX_ROUNDS]; /* a series of the round was disturbed */
     int n[NH][NL];
 } rounds_rec;
 
-/* The ceiling fraction of cell (hi, L - 1) over the rounds. */
-static bench_spread ceiling_fraction(const rounds_rec *rr, int hi, int l)
+/* The diagonal's rounds (issue 15, session 6): in each, the diagonal cell
+ * H = 16 x 2^(L-1) (VTRA, culling off) and the brute-force grid of the
+ * same horizon (the whole 2H x 2H square, uploaded once, the ceiling's
+ * L = 1) drawn frame by frame in turn on the same path positions; a fixed
+ * frame count per horizon. fps and the speed-up are per round, bad where a
+ * side had fewer than half its frames undisturbed. The rounds are spread
+ * over the run (a third after each round of the table), so the median fps
+ * is not one minute's speed of the machine. */
+typedef struct diag_rec {
+    double fps[NH][BENCH_MAX_ROUNDS], bf[NH][BENCH_MAX_ROUNDS];
+    double speedup[NH][BENCH_MAX_ROUNDS], pcpu[NH][BENCH_MAX_ROUNDS];
+    unsigned char bad[NH][BENCH_MAX_ROUNDS];
+    double wait[NH][BENCH_MAX_ROUNDS]; /* the median frame's run delay share, both series */
+    double others[NH][BENCH_MAX_ROUNDS]; /* other processes' share of a core in the round */
+    int n[NH];
+    int frames[NH], clean_frames[NH], all_frames[NH]; /* frames per series; undisturbed over all */
+    cell bf_cell[NH]; /* the brute-force series of the last round (vertices, triangles) */
+} diag_rec;
+
+/* The ceiling fraction of cell (hi, L - 1) over the rounds (the rounds with
+ * a disturbed series left out where 3 or more are clean). */
+static bench_ratio ceiling_fraction(const rounds_rec *rr, int hi, int l)
 {
     double f[BENCH_MAX_ROUNDS];
     for (int r = 0; r < rr->n[hi][l]; r++)
         f[r] = rr->vt[hi][l][r] / rr->st[hi][l][r];
-    return bench_spread_of(f, rr->n[hi][l]);
+    return bench_ratio_of(f, rr->bad[hi][l], rr->n[hi][l]);
 }
 
-/* The diagonal cell's speed-up over the brute-force grid (the ceiling's
- * L = 1 cell) of horizon hi, round by round. */
-static bench_spread brute_speedup(const rounds_rec *rr, int hi)
+/* The diagonal cell's speed-up over the brute-force grid of horizon hi,
+ * and its fps, over the diagonal's rounds. */
+static bench_ratio brute_speedup(const diag_rec *d, int hi)
 {
-    double f[BENCH_MAX_ROUNDS];
-    int n = rr->n[hi][hi] < rr->n[hi][0] ? rr->n[hi][hi] : rr->n[hi][0];
-    for (int r = 0; r < n; r++)
-        f[r] = rr->vt[hi][hi][r] / rr->st[hi][0][r];
-    return bench_spread_of(f, n);
+    return bench_ratio_of(d->speedup[hi], d->bad[hi], d->n[hi]);
+}
+
+static bench_ratio diag_fps(const diag_rec *d, int hi)
+{
+    return bench_ratio_of(d->fps[hi], d->bad[hi], d->n[hi]);
 }
 
 /* For bench/repeat.sh: every cell's fraction of the ceiling (a ratio of
- * frames interleaved one by one), the diagonal's speed-up over brute force
- * (a ratio of series seconds apart in one round) and the diagonal's fps
- * over the rounds (a figure the machine's load moves: compared all the
- * same). No sample is judged disturbed here: every round counts. */
-static void print_ratio_lines(const table *vt, const table *st, const rounds_rec *rr)
+ * frames interleaved one by one, the table's rounds), and from the
+ * diagonal's rounds the diagonal's speed-up over brute force (the two
+ * series interleaved frame by frame) and its fps (a figure the machine's
+ * speed moves: compared all the same). Frames whose threads waited for a
+ * core are left out; a round with a disturbed series is left out of the
+ * median where 3 or more rounds are clean (otherwise `loaded`). */
+static void print_ratio_lines(const table *vt, const rounds_rec *rr, const diag_rec *d)
 {
     char key[80];
     for (int hi = 0; hi < NH; hi++)
@@ -190,20 +241,17 @@ static void print_ratio_lines(const table *vt, const table *st, const rounds_rec
             const int n = rr->n[hi][L - 1];
             if (!vt->c[hi][L - 1].done || n <= 0)
                 continue;
-            const bench_ratio f = {ceiling_fraction(rr, hi, L - 1), n, n, 0};
+            const bench_ratio f = ceiling_fraction(rr, hi, L - 1);
             snprintf(key, sizeof key, "frames/%d/%d/ceiling_fraction", horizon_of(hi), L);
             bench_ratio_line(stdout, key, &f);
-            if (L != hi + 1)
+            if (L != hi + 1 || d->n[hi] <= 0)
                 continue;
-            const bench_ratio fps = {bench_spread_of(rr->vt[hi][L - 1], n), n, n, 0};
+            const bench_ratio fps = diag_fps(d, hi);
             snprintf(key, sizeof key, "frames/%d/%d/fps", horizon_of(hi), L);
             bench_figure_line(stdout, key, &fps);
-            if (st->c[hi][0].done) {
-                const bench_spread b = brute_speedup(rr, hi);
-                const bench_ratio br = {b, b.n, b.n, 0};
-                snprintf(key, sizeof key, "frames/%d/brute_speedup", horizon_of(hi));
-                bench_ratio_line(stdout, key, &br);
-            }
+            const bench_ratio br = brute_speedup(d, hi);
+            snprintf(key, sizeof key, "frames/%d/brute_speedup", horizon_of(hi));
+            bench_ratio_line(stdout, key, &br);
         }
 }
 
@@ -219,6 +267,10 @@ typedef struct series {
     int n;
     double vsum, tsum;
     double ft[FRAME_CAP], cpu[FRAME_CAP], up[FRAME_CAP], dr[FRAME_CAP]; /* ms */
+    double pc[FRAME_CAP];          /* the process's CPU time over the frame, ms */
+    double wt[FRAME_CAP];          /* our threads' run delay over the frame, a share of it */
+    double others;                 /* other processes' share of a core over the frames */
+    unsigned char bad[FRAME_CAP];  /* its threads waited for a core during the frame */
 } series;
 
 enum { MODE_VTRA, MODE_STATIC };
@@ -241,6 +293,18 @@ typedef struct bench_ctx {
     ren_scene scene;
     double hfov;
     series s[3];
+    /* How a disturbed frame or round is told (issue 15, session 6): where
+     * this process has no more threads than CPUs (threads, counted after
+     * the GL contexts were made: ours and llvmpipe's), a frame whose
+     * threads waited for a core more than BENCH_CHUNK_TOL of it; where it
+     * has more (llvmpipe's default, one thread per core, beside the main
+     * thread) its threads can wait for each other, so frames are not judged
+     * and a round is disturbed where other processes used more than
+     * FRAMES_OTHERS_LIMIT of a core during it (/proc/stat). */
+    bool judge_frames;
+    int threads, cpus;
+    /* the frame counts used (for the header): the table's, the diagonal's */
+    int nf_lo[2], nf_hi[2];
     /* progress */
     int done_units, total_units;
     double t_start;
@@ -365,6 +429,13 @@ static void gl_stop(bench_ctx *c)
 
 /* ------------------------------------------------------------ frames */
 
+static double proc_cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
 static void camera_at(bench_ctx *c, const pose *eye, const pose *look)
 {
     pose p = *look;
@@ -383,6 +454,12 @@ static double frame(bench_ctx *c, series *s, int i, bool record)
 {
     const pose *p = &flight[i % PATH_FRAMES];
     ren_make_current(s->r);
+    /* The run delay of all our threads (the main one and llvmpipe's) is
+     * read around the frame, outside its timing. */
+    bench_probe probe;
+    if (record)
+        bench_probe_start(&probe);
+    const double c0 = proc_cpu_s();
     double t0 = bench_now(), t1 = t0, t2 = t0, verts = (double)s->m->vert_count;
     if (s->mode == MODE_VTRA) {
         camera_at(c, p, p);
@@ -427,7 +504,11 @@ static double frame(bench_ctx *c, series *s, int i, bool record)
     ren_frame_end(s->r);
     ren_finish(s->r);
     double t3 = bench_now();
+    const double c3 = proc_cpu_s();
     if (record && s->n < FRAME_CAP) {
+        s->pc[s->n] = (c3 - c0) * 1e3;
+        s->wt[s->n] = bench_probe_wait(&probe);
+        s->bad[s->n] = c->judge_frames && s->wt[s->n] > BENCH_CHUNK_TOL;
         s->ft[s->n] = (t3 - t0) * 1e3;
         s->cpu[s->n] = (t1 - t0) * 1e3;
         s->up[s->n] = (t2 - t1) * 1e3;
@@ -461,11 +542,38 @@ static void series_start(bench_ctx *c, series *s, ren_ctx *r, ter_mesh *m, int m
     s->out = out;
     s->n = 0;
     s->vsum = s->tsum = 0;
+    s->others = 0;
     memset(out, 0, sizeof *out);
     out->horizon = H;
     out->levels = L;
     out->culling = cull;
     out->formula = ter_vtra_formula(H, L, 1);
+}
+
+/* The q-quantile of v[0..n-1] over the frames that were not disturbed
+ * (all of them when `all`). */
+static double quantile_kept(const double *v, const unsigned char *bad, int n, bool all, double q)
+{
+    double tmp[FRAME_CAP];
+    int k = 0;
+    for (int i = 0; i < n && i < FRAME_CAP; i++)
+        if (all || !bad[i])
+            tmp[k++] = v[i];
+    return quantile(tmp, k, q);
+}
+
+/* A frame index is disturbed when any series' frame there was, so that the
+ * interleaved series keep the same path positions. */
+static void series_join_bad(series *const *s, int ns)
+{
+    for (int i = 0; i < s[0]->n; i++) {
+        unsigned char b = 0;
+        for (int k = 0; k < ns; k++)
+            b |= i < s[k]->n ? s[k]->bad[i] : 0;
+        for (int k = 0; k < ns; k++)
+            if (i < s[k]->n)
+                s[k]->bad[i] = b;
+    }
 }
 
 static void series_finish(series *s)
@@ -474,34 +582,104 @@ static void series_finish(series *s)
     const int n = s->n;
     if (n <= 0)
         return;
+    int clean = 0;
+    for (int i = 0; i < n; i++)
+        clean += !s->bad[i];
+    /* Fewer than half the frames undisturbed: the sample measured the
+     * machine's load; every frame counts and the cell says so. */
+    const bool all = clean < BENCH_CLEAN_SHARE * n;
     e->frames = n;
+    e->clean = clean;
+    e->others = s->others;
+    e->disturbed = all || s->others > FRAMES_OTHERS_LIMIT;
     e->verts = s->vsum / n;
     e->tris = s->tsum / n;
-    e->p5_ms = quantile(s->ft, n, 0.05);
-    e->p95_ms = quantile(s->ft, n, 0.95);
-    e->fps = 1e3 / quantile(s->ft, n, 0.5);
-    e->cpu_ms = quantile(s->cpu, n, 0.5);
-    e->upload_ms = quantile(s->up, n, 0.5);
-    e->draw_ms = quantile(s->dr, n, 0.5);
+    e->p5_ms = quantile_kept(s->ft, s->bad, n, all, 0.05);
+    e->p95_ms = quantile_kept(s->ft, s->bad, n, all, 0.95);
+    e->fps = 1e3 / quantile_kept(s->ft, s->bad, n, all, 0.5);
+    e->cpu_ms = quantile_kept(s->cpu, s->bad, n, all, 0.5);
+    e->upload_ms = quantile_kept(s->up, s->bad, n, all, 0.5);
+    e->draw_ms = quantile_kept(s->dr, s->bad, n, all, 0.5);
+    e->proc_cpu_ms = quantile_kept(s->pc, s->bad, n, all, 0.5);
+    e->wait = quantile_kept(s->wt, s->bad, n, true, 0.5);
     e->done = true;
 }
 
+/* A frame's expected cost here (llvmpipe on 2 cores: about 11 ms for the
+ * 1280 x 720 fill and 50 M triangles a second), from the cell's formula
+ * alone, so that the frame counts below depend on the cell, not on the
+ * machine's speed at that minute: two runs draw the same path positions. */
+static double frame_cost_guess_ms(int H, int L)
+{
+    return 11.0 + 2.0 * (double)ter_vtra_formula(H, L, 1) * 2e-5;
+}
+
+/* Measured frames per series for a cell whose frames cost about cost_ms:
+ * about budget_ms of frames, at least 8, at most cap. */
+static int frames_for(double cost_ms, double budget_ms, int cap)
+{
+    int n = (int)(budget_ms / cost_ms + 0.5);
+    return n < 8 ? 8 : (n > cap ? cap : n);
+}
+
+/* The threads of this process that have run for more than 20 ms so far
+ * (ours and llvmpipe's rasterizers; Mesa's idle helper threads do not
+ * count), from /proc/self/task/TID/schedstat's first field; 0 where it
+ * cannot be read. */
+static int busy_threads(void)
+{
+    DIR *d = opendir("/proc/self/task");
+    if (!d)
+        return 0;
+    int n = 0;
+    for (const struct dirent *e; (e = readdir(d)) != NULL;) {
+        if (e->d_name[0] == '.')
+            continue;
+        char path[300];
+        snprintf(path, sizeof path, "/proc/self/task/%s/schedstat", e->d_name);
+        FILE *f = fopen(path, "r");
+        if (!f)
+            continue;
+        unsigned long long run = 0;
+        if (fscanf(f, "%llu", &run) == 1 && run > 20000000ull)
+            n++;
+        fclose(f);
+    }
+    closedir(d);
+    return n;
+}
+
+static void note_frames(bench_ctx *c, int which, int nf)
+{
+    if (c->nf_lo[which] == 0 || nf < c->nf_lo[which])
+        c->nf_lo[which] = nf;
+    if (nf > c->nf_hi[which])
+        c->nf_hi[which] = nf;
+}
+
 /* Run series s[0..ns-1] frame by frame in turn (the same path index for
- * each): a warm-up, then until every series has min_n frames and
- * ns * meas_s has passed, or cap_n frames. */
-static void run_interleaved(bench_ctx *c, series *const *s, int ns)
+ * each): warm_n frames unrecorded, then n_frames recorded, a fixed count
+ * (not a time), so the same path positions are measured whatever the
+ * machine's speed; then the disturbed frames are joined across series. */
+static void run_interleaved(bench_ctx *c, series *const *s, int ns, int n_frames)
 {
     const bool quick = c->o->quick;
-    const int warm_n = quick ? 2 : 3, min_n = quick ? 3 : 8, cap_n = quick ? 40 : FRAME_CAP;
-    const double warm_s = 0.25 * ns, meas_s = (quick ? 0.15 : 1.0) * ns;
+    const int warm_n = quick ? 2 : 3;
+    if (n_frames > FRAME_CAP)
+        n_frames = FRAME_CAP;
     int i = 0;
-    for (double t0 = bench_now(); i < warm_n && (i == 0 || bench_now() - t0 < warm_s); i++)
+    for (; i < warm_n; i++)
         for (int k = 0; k < ns; k++)
             frame(c, s[k], i, false);
-    for (double t0 = bench_now(); s[0]->n < cap_n && (s[0]->n < min_n || bench_now() - t0 < meas_s);
-         i++)
+    bench_probe run;
+    bench_probe_start(&run);
+    for (int j = 0; j < n_frames; j++, i++)
         for (int k = 0; k < ns; k++)
             frame(c, s[k], i, true);
+    const double others = bench_probe_others(&run);
+    for (int k = 0; k < ns; k++)
+        s[k]->others = others;
+    series_join_bad(s, ns);
 }
 
 /* A cell of the table: VTRA with culling off and on, and the static-mesh
@@ -512,6 +690,9 @@ static int measure_cell(bench_ctx *c, cell *off, cell *on, cell *stat, int H, in
         if (mesh_build(c, &c->m[k], H, L) != 0)
             return -1;
     series *s0 = &c->s[0], *s1 = &c->s[1], *s2 = &c->s[2];
+    const int nf = c->o->quick ? 8 : frames_for(frame_cost_guess_ms(H, L), TABLE_SERIES_MS,
+                                                TABLE_FRAMES);
+    note_frames(c, 0, nf);
     series_start(c, s0, c->r, &c->m[0], MODE_VTRA, false, off, H, L);
     series_start(c, s1, c->rc ? c->rc : c->r, &c->m[1], MODE_VTRA, true, on, H, L);
     series_start(c, s2, c->rs ? c->rs : c->r, &c->m[2], MODE_STATIC, false, stat, H, L);
@@ -519,19 +700,72 @@ static int measure_cell(bench_ctx *c, cell *off, cell *on, cell *stat, int H, in
         ren_make_current(c->rs);
         ren_terrain_upload(c->rs, &c->m[2], c->m[2].index, c->m[2].tri_count);
         series *const all[3] = {s0, s2, s1};
-        run_interleaved(c, all, 3);
+        run_interleaved(c, all, 3, nf);
     } else {
         series *const vt[2] = {s0, s1};
-        run_interleaved(c, vt, 2);
+        run_interleaved(c, vt, 2, nf);
         ren_terrain_upload(c->r, &c->m[2], c->m[2].index, c->m[2].tri_count);
         c->owner_r = NULL;
         series *const st[1] = {s2};
-        run_interleaved(c, st, 1);
+        run_interleaved(c, st, 1, nf);
     }
     series_finish(s0);
     series_finish(s1);
     series_finish(s2);
     ren_make_current(c->r);
+    return 0;
+}
+
+/* One of the diagonal's rounds for horizon index hi: the diagonal cell
+ * (VTRA, culling off, in the first context) and the brute-force grid (the
+ * L = 1 mesh built at the path's start, uploaded once into the ceiling's
+ * context, drawn from the start looking the way the path looks), frame by
+ * frame in turn; the frame count is fixed by the brute-force grid's size.
+ * Recorded in d's round d->n[hi]. */
+static int measure_diag(bench_ctx *c, diag_rec *d, int hi)
+{
+    const int H = horizon_of(hi), L = hi + 1;
+    if (d->n[hi] >= BENCH_MAX_ROUNDS)
+        return 0;
+    if (mesh_build(c, &c->m[0], H, L) != 0 || mesh_build(c, &c->m[2], H, 1) != 0)
+        return -1;
+    series *s0 = &c->s[0], *s2 = &c->s[2];
+    const int nf = c->o->quick ? 4 : frames_for(frame_cost_guess_ms(H, 1), DIAG_SERIES_MS,
+                                                DIAG_FRAMES);
+    note_frames(c, 1, nf);
+    cell vt, bf;
+    series_start(c, s0, c->r, &c->m[0], MODE_VTRA, false, &vt, H, L);
+    series_start(c, s2, c->rs ? c->rs : c->r, &c->m[2], MODE_STATIC, false, &bf, H, 1);
+    if (c->rs) {
+        ren_make_current(c->rs);
+        ren_terrain_upload(c->rs, &c->m[2], c->m[2].index, c->m[2].tri_count);
+        series *const both[2] = {s0, s2};
+        run_interleaved(c, both, 2, nf);
+    } else { /* one context: the two series one after the other */
+        series *const a[1] = {s0};
+        run_interleaved(c, a, 1, nf);
+        ren_terrain_upload(c->r, &c->m[2], c->m[2].index, c->m[2].tri_count);
+        c->owner_r = NULL;
+        series *const b[1] = {s2};
+        run_interleaved(c, b, 1, nf);
+    }
+    series_finish(s0);
+    series_finish(s2);
+    ren_make_current(c->r);
+    if (!vt.done || !bf.done)
+        return -1;
+    const int k = d->n[hi]++;
+    d->fps[hi][k] = vt.fps;
+    d->bf[hi][k] = bf.fps;
+    d->speedup[hi][k] = vt.fps / bf.fps;
+    d->pcpu[hi][k] = vt.proc_cpu_ms;
+    d->bad[hi][k] = vt.disturbed || bf.disturbed;
+    d->wait[hi][k] = fmax(vt.wait, bf.wait);
+    d->others[hi][k] = fmax(vt.others, bf.others);
+    d->frames[hi] = vt.frames;
+    d->clean_frames[hi] += vt.clean;
+    d->all_frames[hi] += vt.frames;
+    d->bf_cell[hi] = bf;
     return 0;
 }
 
@@ -551,7 +785,7 @@ static void measure_fx(bench_ctx *c, cell *out, cell *plain, int H, int L)
     series_start(c, s1, c->rc ? c->rc : c->r, &c->m[1], MODE_VTRA, false, out, H, L);
     s1->fx = true;
     series *const both[2] = {s0, s1};
-    run_interleaved(c, both, 2);
+    run_interleaved(c, both, 2, frames_for(frame_cost_guess_ms(H, L), FX_SERIES_MS, FX_FRAMES));
     series_finish(s0);
     series_finish(s1);
     c->owner_r = c->owner_rc = NULL;
@@ -663,7 +897,7 @@ static void print_fraction_grid(const table *vt, const rounds_rec *rr)
         printf("%-8d", horizon_of(hi));
         for (int L = 1; L <= NL; L++) {
             if (vt->c[hi][L - 1].done && rr->n[hi][L - 1] > 0) {
-                const bench_spread f = ceiling_fraction(rr, hi, L - 1);
+                const bench_spread f = ceiling_fraction(rr, hi, L - 1).s;
                 printf(" %4.0f%%+-%3.0f", 100 * f.median, 100 * (f.max - f.min) / 2);
             } else {
                 printf(" %11s", "");
@@ -691,7 +925,7 @@ static void print_cells(const char *title, const table *tab, const table *ceil_t
                    e->draw_ms);
             const cell *s = ceil_tab ? &ceil_tab->c[hi][L - 1] : NULL;
             if (s && s->done && rr->n[hi][L - 1] > 0)
-                printf(" %9.1f %6.0f%%", s->fps, 100 * ceiling_fraction(rr, hi, L - 1).median);
+                printf(" %9.1f %6.0f%%", s->fps, 100 * ceiling_fraction(rr, hi, L - 1).s.median);
             printf("\n");
         }
 }
@@ -736,7 +970,7 @@ static int write_csv(const char *path, const table *vt, const table *cu, const t
     for (int hi = 0; hi < NH; hi++)
         for (int L = 0; L < NL; L++) {
             if (vt->c[hi][L].done) {
-                const bench_spread fr = ceiling_fraction(rr, hi, L);
+                const bench_spread fr = ceiling_fraction(rr, hi, L).s;
                 csv_row(f, &vt->c[hi][L], "vtra", hi,
                         st->c[hi][L].done && rr->n[hi][L] > 0 ? st->c[hi][L].fps : 0, &fr);
             }
@@ -978,6 +1212,7 @@ static bool auto_in_run(const bench_ctx *c, int hi)
 static table vt_t, cu_t, st_t;
 static cell au[NH], fx_diag[NH], fx_plain[NH];
 static rounds_rec rounds_t;
+static diag_rec diag_t;
 
 int bench_frames(const bench_opts *o)
 {
@@ -1013,7 +1248,9 @@ int bench_frames(const bench_opts *o)
     size_t vmax = 0, tmax = 0, bmax = 0;
     for (int hi = 0; hi < NH; hi++)
         for (int L = 1; L <= NL; L++) {
-            if (!cell_in_run(&c, hi, L) && !(auto_in_run(&c, hi) && cell_allowed(hi, L)))
+            /* the brute-force grid (L = 1) of every diagonal cell too */
+            if (!cell_in_run(&c, hi, L) && !(auto_in_run(&c, hi) && cell_allowed(hi, L)) &&
+                !(L == 1 && cell_in_run(&c, hi, hi + 1)))
                 continue;
             ter_vtra_params p = ter_vtra_default();
             p.horizon = horizon_of(hi);
@@ -1049,6 +1286,7 @@ int bench_frames(const bench_opts *o)
         rc = 3;
         goto out;
     }
+
     c.scene = ren_scene_default();
     c.scene.vehicle = false;
     c.scene.pool = false;
@@ -1063,16 +1301,33 @@ int bench_frames(const bench_opts *o)
     camera_at(&c, &flight[0], &flight[0]);
     c.hfov = 2 * atan(tan(c.scene.cam.vfov / 2) * (double)c.w / (double)c.h);
 
+    /* Which threads do the work: a few untimed frames of the first cell,
+     * then count the threads that ran (see judge_frames). */
+    if (mesh_build(&c, &c.m[0], 16, 1) == 0) {
+        series *w = &c.s[0];
+        cell scratch;
+        series_start(&c, w, c.r, &c.m[0], MODE_VTRA, false, &scratch, 16, 1);
+        for (int i = 0; i < 12; i++)
+            frame(&c, w, i, false);
+    }
+    c.threads = busy_threads();
+    c.cpus = (int)sysconf(_SC_NPROCESSORS_ONLN);
+    c.judge_frames = c.threads > 0 && c.threads <= c.cpus;
+
     double alt_min = 1e9;
     for (int i = 0; i < PATH_FRAMES; i++)
         alt_min = fmin(alt_min, ter_depth(&c.g, flight[i].x, flight[i].y) - flight[i].z);
 
     const int rounds = o->quick ? 1 : 3;
+    const int diag_rounds = o->quick ? 2 : DIAG_ROUNDS;
     rounds_rec *rr = &rounds_t;
     memset(rr, 0, sizeof *rr);
+    diag_rec *dg = &diag_t;
+    memset(dg, 0, sizeof *dg);
     for (int hi = 0; hi < NH; hi++) {
         for (int L = 1; L <= NL; L++)
             c.total_units += cell_in_run(&c, hi, L) ? rounds : 0;
+        c.total_units += cell_in_run(&c, hi, hi + 1) ? diag_rounds : 0;
         c.total_units += auto_in_run(&c, hi) ? 1 : 0;
         c.total_units += cell_in_run(&c, hi, hi + 1) ? 1 : 0; /* the effects series */
     }
@@ -1081,10 +1336,13 @@ int bench_frames(const bench_opts *o)
     /* Rounds: the whole table three times, minutes apart; each cell's fps
      * are those of the round where its VTRA frames ran fastest (the least
      * disturbed by the rest of the machine), with that round's culling-on
-     * and ceiling series, which ran interleaved with it; the ratios (the
-     * fraction of the ceiling, the speed-up over brute force) are medians
-     * of every round's ratio (rounds_rec). */
-    for (int round = 0; round < rounds; round++)
+     * and ceiling series, which ran interleaved with it; the fractions of
+     * the ceiling are medians of every round's ratio (rounds_rec). After
+     * each round of the table, an equal share of the diagonal's rounds
+     * (diag_rec: the fps figures and the speed-ups over brute force), so
+     * that those are spread over the whole run. */
+    int diag_done = 0;
+    for (int round = 0; round < rounds; round++) {
         for (int hi = 0; hi < NH; hi++)
             for (int L = 1; L <= NL; L++) {
                 if (!cell_in_run(&c, hi, L))
@@ -1098,6 +1356,7 @@ int bench_frames(const bench_opts *o)
                     const int k = rr->n[hi][L - 1]++;
                     rr->vt[hi][L - 1][k] = off.fps;
                     rr->st[hi][L - 1][k] = stat.fps;
+                    rr->bad[hi][L - 1][k] = off.disturbed || stat.disturbed;
                 }
                 if (!ok)
                     fprintf(stderr, "\nauvsim bench frames: cannot build H %d L %d\n",
@@ -1109,6 +1368,19 @@ int bench_frames(const bench_opts *o)
                 }
                 c.done_units++;
             }
+        for (const int until = diag_rounds * (round + 1) / rounds; diag_done < until; diag_done++)
+            for (int hi = 0; hi < NH; hi++) {
+                if (!cell_in_run(&c, hi, hi + 1))
+                    continue;
+                snprintf(what, sizeof what, "diagonal %d/%d H %d L %d", diag_done + 1,
+                         diag_rounds, horizon_of(hi), hi + 1);
+                progress(&c, what);
+                if (measure_diag(&c, dg, hi) != 0)
+                    fprintf(stderr, "\nauvsim bench frames: cannot build the diagonal H %d\n",
+                            horizon_of(hi));
+                c.done_units++;
+            }
+    }
     for (int hi = 0; hi < NH; hi++) {
         if (!auto_in_run(&c, hi))
             continue;
@@ -1140,9 +1412,38 @@ int bench_frames(const bench_opts *o)
            "morph on\n",
            c.g.cols, c.g.rows, c.g.dx, alt_min);
     printf("# malloc: mmap_threshold 32 MiB, trim_threshold 1 GiB (mallopt); "
-           "MESA_SHADER_CACHE_DISABLE=%s; LP_NUM_THREADS=%s; run %.0f s; %d rounds: fps the best round of each cell, ratios the median of the rounds%s\n",
-           getenv("MESA_SHADER_CACHE_DISABLE"), lp ? lp : "(default)", run_s, rounds,
+           "MESA_SHADER_CACHE_DISABLE=%s; LP_NUM_THREADS=%s; run %.0f s%s\n",
+           getenv("MESA_SHADER_CACHE_DISABLE"), lp ? lp : "(default: one per core)", run_s,
            o->quick ? " (--quick: a few cells, few frames)" : "");
+    int fr_all = 0, fr_clean = 0;
+    for (int hi = 0; hi < NH; hi++) {
+        fr_all += dg->all_frames[hi];
+        fr_clean += dg->clean_frames[hi];
+    }
+    printf("# method: the table %d rounds (each cell's three series frame by frame in turn, a "
+           "fixed %d..%d frames a series by the cell's size; fps the best round, fractions of "
+           "the ceiling the median of the rounds); the diagonal %d rounds spread over the run "
+           "(%d after each round of the table: the diagonal cell and the brute-force grid frame "
+           "by frame in turn on the same path positions, %d..%d frames a series; fps and "
+           "speed-up the median of the rounds)\n",
+           rounds, c.nf_lo[0], c.nf_hi[0], diag_rounds, diag_rounds / rounds, c.nf_lo[1],
+           c.nf_hi[1]);
+    if (c.judge_frames)
+        printf("# disturbed: %d working threads (ours and llvmpipe's) on %d cores, so a frame whose "
+               "threads waited for a core more than %.0f%% of it (schedstat run delay) is left "
+               "out, and a series with fewer than half its frames clean, or a round in which "
+               "other processes used more than %.2f of a core, is disturbed; a figure uses the "
+               "rounds with no disturbed series where %d or more are, all rounds otherwise "
+               "(loaded); the diagonal kept %d of %d frames\n",
+               c.threads, c.cpus, 100 * BENCH_CHUNK_TOL, FRAMES_OTHERS_LIMIT, BENCH_MIN_CLEAN,
+               fr_clean, fr_all);
+    else
+        printf("# disturbed: %d working threads (ours and llvmpipe's) on %d cores: they wait for each "
+               "other, so no frame is judged by its run delay (wait%% says how much they waited); "
+               "a round in which other processes used more than %.2f of a core (/proc/stat) is "
+               "disturbed; a figure uses the rounds with no disturbed series where %d or more "
+               "are, all rounds otherwise (loaded)\n",
+               c.threads, c.cpus, FRAMES_OTHERS_LIMIT, BENCH_MIN_CLEAN);
 
     print_grid("Frames per second, culling off, max resolution 1; in brackets the 1990 SGI "
                "IRIS 4D/240VGX (thesis Fig 4.6)",
@@ -1158,25 +1459,39 @@ int bench_frames(const bench_opts *o)
     print_cells("Cells, culling on", cu, NULL, rr);
     print_cells("Cells, static ceiling", st, NULL, rr);
 
-    printf("\nBrute force: the whole 2H x 2H square at full resolution, uploaded once\n");
-    printf("(speedup: median over the rounds of the diagonal cell's fps / the full grid's fps "
-           "in the same round, spread half the range)\n");
-    printf("%7s %10s %10s %9s %8s %14s %9s %7s\n", "horizon", "vertices", "triangles", "fps",
-           "p95_ms", "diagonal_fps", "speedup", "spread");
+    printf("\nThe diagonal, %d rounds spread over the run: the diagonal cell (VTRA, culling off) "
+           "and the brute-force grid (the whole 2H x 2H square at full resolution, uploaded "
+           "once) frame by frame in turn on the same path positions\n",
+           diag_rounds);
+    printf("(medians over the rounds, spread half their range; clean: rounds used / run, ! "
+           "loaded; cpu_ms: the process's CPU time per diagonal frame, llvmpipe's threads too; "
+           "wait%%: the median frame's run delay, in per cent of the frame; others: other "
+           "processes' share of a core in the median round; table_fps: the table's best round)\n");
+    printf("%7s %6s %7s %10s %10s %9s %7s %8s %9s %7s %7s %8s %7s %7s %10s\n", "horizon",
+           "levels",
+           "frames", "bf_verts", "bf_tris", "bf_fps", "fps", "spread", "speedup", "spread",
+           "clean", "cpu_ms", "wait%", "others", "table_fps");
     for (int hi = 0; hi < NH; hi++) {
-        const cell *b = &st->c[hi][0];
-        if (!b->done)
+        if (dg->n[hi] <= 0)
             continue;
-        int Ld = hi + 1; /* the diagonal: H = 16 x 2^(L-1) */
-        const cell *d = &vt->c[hi][Ld - 1];
-        printf("%7d %10.0f %10.0f %9.2f %8.1f", b->horizon, b->verts, b->tris, b->fps, b->p95_ms);
-        if (d->done) {
-            const bench_spread sp = brute_speedup(rr, hi);
-            printf(" %11.1f@L%d %8.1fx %6.1f%%", d->fps, Ld, sp.median, sp.pct);
-        }
+        const bench_ratio f = diag_fps(dg, hi), sp = brute_speedup(dg, hi);
+        const bench_spread bf = bench_spread_of(dg->bf[hi], dg->n[hi]);
+        const bench_spread pc = bench_spread_of(dg->pcpu[hi], dg->n[hi]);
+        const bench_spread wt = bench_spread_of(dg->wait[hi], dg->n[hi]);
+        const bench_spread ot = bench_spread_of(dg->others[hi], dg->n[hi]);
+        const cell *b = &dg->bf_cell[hi];
+        char cl[16];
+        snprintf(cl, sizeof cl, "%d/%d%s", f.clean, f.rounds, f.all_used ? "!" : "");
+        printf("%7d %6d %7d %10.0f %10.0f %9.2f %7.1f %7.1f%% %8.2fx %6.1f%% %7s %8.2f %7.1f "
+               "%7.2f",
+               horizon_of(hi), hi + 1, dg->frames[hi], b->verts, b->tris, bf.median,
+               f.s.median, f.s.pct, sp.s.median, sp.s.pct, cl, pc.median, 100 * wt.median,
+               ot.median);
+        if (vt->c[hi][hi].done)
+            printf(" %10.1f", vt->c[hi][hi].fps);
         printf("\n");
     }
-    print_ratio_lines(vt, st, rr);
+    print_ratio_lines(vt, rr, dg);
 
     bool any_auto = false;
     for (int hi = 0; hi < NH; hi++)
@@ -1224,13 +1539,15 @@ int bench_frames(const bench_opts *o)
     double diag_min = 1e9;
     printf("  diagonal H = 16 x 2^(L-1) at %.0f fps or more:", TARGET_FPS);
     for (int hi = 0; hi < NH; hi++) {
+        /* the diagonal's rounds' median fps; the table's best round without them */
         const cell *d = &vt->c[hi][hi];
-        if (!d->done)
+        if (!d->done && dg->n[hi] <= 0)
             continue;
+        const double fps = dg->n[hi] > 0 ? diag_fps(dg, hi).s.median : d->fps;
         diag_n++;
-        diag_ok += d->fps >= TARGET_FPS;
-        diag_min = fmin(diag_min, d->fps);
-        printf(" %d/%d %.0f", d->horizon, d->levels, d->fps);
+        diag_ok += fps >= TARGET_FPS;
+        diag_min = fmin(diag_min, fps);
+        printf(" %d/%d %.0f", horizon_of(hi), hi + 1, fps);
     }
     if (diag_n)
         printf("\n    %d of %d diagonal cells meet it (slowest %.1f fps): %s\n", diag_ok, diag_n,
@@ -1242,7 +1559,7 @@ int bench_frames(const bench_opts *o)
     for (int hi = 0; hi < NH; hi++)
         for (int L = 0; L < NL; L++)
             if (vt->c[hi][L].done && st->c[hi][L].done && rr->n[hi][L] > 0) {
-                double f = ceiling_fraction(rr, hi, L).median;
+                double f = ceiling_fraction(rr, hi, L).s.median;
                 fr_v[fr_n++] = f;
                 fr_ok += f >= CEILING_FRACTION;
                 fr_min = fmin(fr_min, f);
@@ -1252,7 +1569,7 @@ int bench_frames(const bench_opts *o)
         int dn = 0;
         for (int hi = 0; hi < NH; hi++)
             if (vt->c[hi][hi].done && st->c[hi][hi].done && rr->n[hi][hi] > 0) {
-                dsum += ceiling_fraction(rr, hi, hi).median;
+                dsum += ceiling_fraction(rr, hi, hi).s.median;
                 dn++;
             }
         double med = quantile(fr_v, fr_n, 0.5);
