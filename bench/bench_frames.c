@@ -84,10 +84,10 @@ static const double thesis_fps[7][8] = {
 #define FRAME_CAP 600 /* measured frames per cell, at most */
 /* Frames per series (issue 15, session 6): a fixed count per cell, about
  * this many ms of frames, at least 8; see frames_for. */
-#define TABLE_SERIES_MS 450.0
+#define TABLE_SERIES_MS 250.0
 #define TABLE_FRAMES 40
-#define FX_SERIES_MS 900.0
-#define FX_FRAMES 80
+#define FX_SERIES_MS 600.0
+#define FX_FRAMES 48
 /* The diagonal's rounds (the fps figures and the brute-force speed-ups):
  * DIAG_ROUNDS short rounds spread over the run, each drawing the diagonal
  * cell and the brute-force grid frame by frame in turn. */
@@ -95,8 +95,11 @@ static const double thesis_fps[7][8] = {
 /* A round during which other processes used more than this share of a
  * core was disturbed (llvmpipe's threads want both cores). */
 #define FRAMES_OTHERS_LIMIT 0.10
+/* Frames over this many times frame_cost_guess_ms: a machine too busy to
+ * draw the fixed frame count in a sensible time (run_interleaved). */
+#define FRAMES_SLOW_CAP 4.0
 #define DIAG_SERIES_MS 900.0
-#define DIAG_FRAMES 32
+#define DIAG_FRAMES 24
 #define PATH_FRAMES 2513 /* one lap: 2 pi 3000 m / 7.5 m */
 #define TARGET_FPS 60.0
 #define CEILING_FRACTION 0.8
@@ -201,7 +204,7 @@ typedef struct diag_rec {
     double others[NH][BENCH_MAX_ROUNDS]; /* other processes' share of a core in the round */
     int n[NH];
     int frames[NH], clean_frames[NH], all_frames[NH]; /* frames per series; undisturbed over all */
-    cell bf_cell[NH]; /* the brute-force series of the last round (vertices, triangles) */
+    cell bf_cell[NH], vt_cell[NH]; /* the two series of the last round (vertices, triangles) */
 } diag_rec;
 
 /* The ceiling fraction of cell (hi, L - 1) over the rounds (the rounds with
@@ -660,8 +663,11 @@ static void note_frames(bench_ctx *c, int which, int nf)
 /* Run series s[0..ns-1] frame by frame in turn (the same path index for
  * each): warm_n frames unrecorded, then n_frames recorded, a fixed count
  * (not a time), so the same path positions are measured whatever the
- * machine's speed; then the disturbed frames are joined across series. */
-static void run_interleaved(bench_ctx *c, series *const *s, int ns, int n_frames)
+ * machine's speed; then the disturbed frames are joined across series.
+ * Only where the frames take over FRAMES_SLOW_CAP times cost_ms (a machine
+ * that busy: the figures are loaded) does it stop after 8 frames and
+ * that much time, so that a loaded run still ends. */
+static void run_interleaved(bench_ctx *c, series *const *s, int ns, int n_frames, double cost_ms)
 {
     const bool quick = c->o->quick;
     const int warm_n = quick ? 2 : 3;
@@ -673,7 +679,8 @@ static void run_interleaved(bench_ctx *c, series *const *s, int ns, int n_frames
             frame(c, s[k], i, false);
     bench_probe run;
     bench_probe_start(&run);
-    for (int j = 0; j < n_frames; j++, i++)
+    const double t0 = bench_now(), cap_s = FRAMES_SLOW_CAP * n_frames * ns * cost_ms * 1e-3;
+    for (int j = 0; j < n_frames && (j < 8 || bench_now() - t0 < cap_s); j++, i++)
         for (int k = 0; k < ns; k++)
             frame(c, s[k], i, true);
     const double others = bench_probe_others(&run);
@@ -690,8 +697,8 @@ static int measure_cell(bench_ctx *c, cell *off, cell *on, cell *stat, int H, in
         if (mesh_build(c, &c->m[k], H, L) != 0)
             return -1;
     series *s0 = &c->s[0], *s1 = &c->s[1], *s2 = &c->s[2];
-    const int nf = c->o->quick ? 8 : frames_for(frame_cost_guess_ms(H, L), TABLE_SERIES_MS,
-                                                TABLE_FRAMES);
+    const double cost = frame_cost_guess_ms(H, L);
+    const int nf = c->o->quick ? 8 : frames_for(cost, TABLE_SERIES_MS, TABLE_FRAMES);
     note_frames(c, 0, nf);
     series_start(c, s0, c->r, &c->m[0], MODE_VTRA, false, off, H, L);
     series_start(c, s1, c->rc ? c->rc : c->r, &c->m[1], MODE_VTRA, true, on, H, L);
@@ -700,14 +707,14 @@ static int measure_cell(bench_ctx *c, cell *off, cell *on, cell *stat, int H, in
         ren_make_current(c->rs);
         ren_terrain_upload(c->rs, &c->m[2], c->m[2].index, c->m[2].tri_count);
         series *const all[3] = {s0, s2, s1};
-        run_interleaved(c, all, 3, nf);
+        run_interleaved(c, all, 3, nf, cost);
     } else {
         series *const vt[2] = {s0, s1};
-        run_interleaved(c, vt, 2, nf);
+        run_interleaved(c, vt, 2, nf, cost);
         ren_terrain_upload(c->r, &c->m[2], c->m[2].index, c->m[2].tri_count);
         c->owner_r = NULL;
         series *const st[1] = {s2};
-        run_interleaved(c, st, 1, nf);
+        run_interleaved(c, st, 1, nf, cost);
     }
     series_finish(s0);
     series_finish(s1);
@@ -730,7 +737,9 @@ static int measure_diag(bench_ctx *c, diag_rec *d, int hi)
     if (mesh_build(c, &c->m[0], H, L) != 0 || mesh_build(c, &c->m[2], H, 1) != 0)
         return -1;
     series *s0 = &c->s[0], *s2 = &c->s[2];
-    const int nf = c->o->quick ? 4 : frames_for(frame_cost_guess_ms(H, 1), DIAG_SERIES_MS,
+    /* the pair's cost: the diagonal cell's frame and the brute-force grid's */
+    const double cost = 0.5 * (frame_cost_guess_ms(H, L) + frame_cost_guess_ms(H, 1));
+    const int nf = c->o->quick ? 3 : frames_for(frame_cost_guess_ms(H, 1), DIAG_SERIES_MS,
                                                 DIAG_FRAMES);
     note_frames(c, 1, nf);
     cell vt, bf;
@@ -740,14 +749,14 @@ static int measure_diag(bench_ctx *c, diag_rec *d, int hi)
         ren_make_current(c->rs);
         ren_terrain_upload(c->rs, &c->m[2], c->m[2].index, c->m[2].tri_count);
         series *const both[2] = {s0, s2};
-        run_interleaved(c, both, 2, nf);
+        run_interleaved(c, both, 2, nf, cost);
     } else { /* one context: the two series one after the other */
         series *const a[1] = {s0};
-        run_interleaved(c, a, 1, nf);
+        run_interleaved(c, a, 1, nf, frame_cost_guess_ms(H, L));
         ren_terrain_upload(c->r, &c->m[2], c->m[2].index, c->m[2].tri_count);
         c->owner_r = NULL;
         series *const b[1] = {s2};
-        run_interleaved(c, b, 1, nf);
+        run_interleaved(c, b, 1, nf, frame_cost_guess_ms(H, 1));
     }
     series_finish(s0);
     series_finish(s2);
@@ -766,6 +775,7 @@ static int measure_diag(bench_ctx *c, diag_rec *d, int hi)
     d->clean_frames[hi] += vt.clean;
     d->all_frames[hi] += vt.frames;
     d->bf_cell[hi] = bf;
+    d->vt_cell[hi] = vt;
     return 0;
 }
 
@@ -785,7 +795,8 @@ static void measure_fx(bench_ctx *c, cell *out, cell *plain, int H, int L)
     series_start(c, s1, c->rc ? c->rc : c->r, &c->m[1], MODE_VTRA, false, out, H, L);
     s1->fx = true;
     series *const both[2] = {s0, s1};
-    run_interleaved(c, both, 2, frames_for(frame_cost_guess_ms(H, L), FX_SERIES_MS, FX_FRAMES));
+    run_interleaved(c, both, 2, frames_for(frame_cost_guess_ms(H, L), FX_SERIES_MS, FX_FRAMES),
+                    frame_cost_guess_ms(H, L));
     series_finish(s0);
     series_finish(s1);
     c->owner_r = c->owner_rc = NULL;
@@ -955,7 +966,7 @@ static void csv_row(FILE *f, const cell *e, const char *kind, int hi, double cei
 
 static int write_csv(const char *path, const table *vt, const table *cu, const table *st,
                      const cell au[NH], const cell fx[NH], const cell fxp[NH],
-                     const rounds_rec *rr)
+                     const rounds_rec *rr, const diag_rec *dg)
 {
     fio_file out;
     if (fio_open(&out, path) != 0) {
@@ -988,6 +999,16 @@ static int write_csv(const char *path, const table *vt, const table *cu, const t
     for (int hi = 0; hi < NH; hi++)
         if (fxp[hi].done)
             csv_row(f, &fxp[hi], "vtra_plain_beside_effects", hi, 0, NULL);
+    /* The diagonal's rounds: fps the median over the rounds, the other
+     * columns the last round's; frames the frames of one round. */
+    for (int hi = 0; hi < NH; hi++)
+        if (dg->n[hi] > 0) {
+            cell d = dg->vt_cell[hi], b = dg->bf_cell[hi];
+            d.fps = diag_fps(dg, hi).s.median;
+            b.fps = bench_spread_of(dg->bf[hi], dg->n[hi]).median;
+            csv_row(f, &d, "diagonal", hi, 0, NULL);
+            csv_row(f, &b, "diagonal_brute_force", hi, 0, NULL);
+        }
     if (fio_commit(&out) != 0) {
         perror(path);
         return -1;
@@ -1581,7 +1602,7 @@ int bench_frames(const bench_opts *o)
 
     /* ---- files */
     if (o->csv_path) {
-        if (write_csv(o->csv_path, vt, cu, st, au, fx_diag, fx_plain, rr) != 0)
+        if (write_csv(o->csv_path, vt, cu, st, au, fx_diag, fx_plain, rr, dg) != 0)
             rc = 1;
         else
             printf("\nCSV: %s\n", o->csv_path);

@@ -105,7 +105,7 @@ if [ "$quick" = 1 ]; then
     part nav 10 "30 s" nav --quick
     part terrain 10 "20 s" terrain --quick
     part paging 10 "30 s" paging --quick
-    AUVSIM_FRAMES_CELLS=$diag part frames 10 "2.5 min" frames --plot "$OUT/frames.png"
+    AUVSIM_FRAMES_CELLS=$diag part frames 10 "3 min" frames --plot "$OUT/frames.png"
 else
     part dynamics 10 "25 s" dynamics
     part engine 10 "5 min" engine
@@ -115,7 +115,7 @@ else
     part nav 10 "3 min" nav
     part terrain 10 "1.5 min" terrain
     part paging 10 "1 min" paging
-    part frames 10 "15 min" frames --plot "$OUT/frames.png"
+    part frames 10 "11 min" frames --plot "$OUT/frames.png"
 fi
 if [ -x "$build/auvsim-api-bench" ] && [ -d "$build/python" ]; then
     steps=100000
