@@ -1450,20 +1450,20 @@ int bench_frames(const bench_opts *o)
            rounds, c.nf_lo[0], c.nf_hi[0], diag_rounds, diag_rounds / rounds, c.nf_lo[1],
            c.nf_hi[1]);
     if (c.judge_frames)
-        printf("# disturbed: %d working threads (ours and llvmpipe's) on %d cores, so a frame whose "
-               "threads waited for a core more than %.0f%% of it (schedstat run delay) is left "
-               "out, and a series with fewer than half its frames clean, or a round in which "
+        printf("# disturbed: %d working threads (ours and llvmpipe's) on %d cores, so a frame "
+               "whose threads waited for a core more than %.0f%% of it (schedstat run delay) is "
+               "left out, and a series with fewer than half its frames clean, or a round in which "
                "other processes used more than %.2f of a core, is disturbed; a figure uses the "
                "rounds with no disturbed series where %d or more are, all rounds otherwise "
                "(loaded); the diagonal kept %d of %d frames\n",
                c.threads, c.cpus, 100 * BENCH_CHUNK_TOL, FRAMES_OTHERS_LIMIT, BENCH_MIN_CLEAN,
                fr_clean, fr_all);
     else
-        printf("# disturbed: %d working threads (ours and llvmpipe's) on %d cores: they wait for each "
-               "other, so no frame is judged by its run delay (wait%% says how much they waited); "
-               "a round in which other processes used more than %.2f of a core (/proc/stat) is "
-               "disturbed; a figure uses the rounds with no disturbed series where %d or more "
-               "are, all rounds otherwise (loaded)\n",
+        printf("# disturbed: %d working threads (ours and llvmpipe's) on %d cores: they wait for "
+               "each other, so no frame is judged by its run delay (wait%% says how much they "
+               "waited); a round in which other processes used more than %.2f of a core "
+               "(/proc/stat) is disturbed; a figure uses the rounds with no disturbed series "
+               "where %d or more are, all rounds otherwise (loaded)\n",
                c.threads, c.cpus, FRAMES_OTHERS_LIMIT, BENCH_MIN_CLEAN);
 
     print_grid("Frames per second, culling off, max resolution 1; in brackets the 1990 SGI "
