@@ -5,8 +5,11 @@
  * brought to the observer, through the window swaps. Two ways across a
  * swap, flown in alternate rounds of the same run so that they see the
  * same machine: "rebase" (ter_vtra_rebase: the mesh carried onto the new
- * window incrementally, what the engine does) and "full" (a full build on
- * the new window, the engine before). `auvsim bench paging` prints the
+ * window incrementally, on a frame ter_vtra_swap_now picks: the finished
+ * window held back, at most TER_SWAP_HOLD frames, for one on which at most
+ * half the levels move and the loader is idle; what the engine does) and
+ * "full" (the window swapped in at once and a full build on it, the engine
+ * before). `auvsim bench paging` prints the
  * summary and the frame-time trace around every swap; --csv writes every
  * frame. `auvsim bench terrain` prints the same summary (one round each).
  * The figures follow bench/README.md's method: the two ways interleaved
@@ -115,7 +118,7 @@ typedef struct g9_frame {
  * fewer than half the frames, or none of the swap frames, are undisturbed,
  * over all of them, and the flight is `loaded`. */
 typedef struct g9_result {
-    int frames, swaps, late, loads;
+    int frames, swaps, late, loads, held; /* held: frames a finished window waited */
     int disturbed, swaps_disturbed, loaded;
     double med, p99, worst, swap_worst;         /* wall, us */
     double cmed, cworst, cswap_worst;           /* thread CPU, us */
@@ -160,13 +163,28 @@ static int g9_fly(const ter_grid *bay, const g9_conf *cf, int rebase, g9_frame *
         w = ter_pager_window(pg, &gen);
         rc = !w || ter_vtra_build(w, &p, x, y, &m) != TER_OK;
     }
-    res->swaps = res->late = 0;
+    res->swaps = res->late = res->held = 0;
+    int held = 0;
     for (int f = 0; f < frames && !rc; f++) {
         x += step;
         y += step;
         const double d0 = own_delay_s();
         double a = bench_now(), ac = cpu_now();
-        ter_pager_update(pg, x, y, step * 500);
+        if (rebase) { /* the engine's way (eng_terrain.c): the swap on a light frame */
+            ter_pager_update_held(pg, x, y, step * 500);
+            int busy = 0;
+            if (ter_pager_next_ready(pg, &busy)) {
+                if (ter_vtra_swap_now(&m, x, y, held, busy)) {
+                    ter_pager_take(pg);
+                    held = 0;
+                } else {
+                    held++;
+                    res->held++;
+                }
+            }
+        } else {
+            ter_pager_update(pg, x, y, step * 500);
+        }
         unsigned g2;
         const ter_grid *w2 = ter_pager_window(pg, &g2);
         int swapped = g2 != gen;
@@ -248,10 +266,10 @@ static int g9_fly(const ter_grid *bay, const g9_conf *cf, int rebase, g9_frame *
 static void g9_print(const char *way, const g9_result *r)
 {
     printf("%-7s %6d %5d %5d %5d %4d %5d %9.1f %9.1f %9.1f %9.1f %6.2f %9.1f %9.1f %6.2f %9.1f "
-           "%6.2f%s\n",
+           "%6.2f %5d%s\n",
            way, r->frames, r->disturbed, r->swaps, r->swaps_disturbed, r->late, r->loads, r->med,
            r->p99, r->worst, r->swap_worst, r->swap_worst / r->med, r->cmed, r->cswap_worst,
-           r->cswap_worst / r->cmed, r->cp95, r->cp95 / r->cmed, r->loaded ? " !" : "");
+           r->cswap_worst / r->cmed, r->cp95, r->cp95 / r->cmed, r->held, r->loaded ? " !" : "");
 }
 
 static void g9_head(const g9_conf *cf)
@@ -259,19 +277,22 @@ static void g9_head(const g9_conf *cf)
     printf("# G9: %d x %d mosaic of %d-post cells cut from the bay (each cell loaded by the "
            "pager's thread: a copy of posts, normals, flags), H 256 L 4, %d frames 2 ms apart, "
            "north-east at %.2f post per frame on each axis; per frame ter_pager_update plus the "
-           "mesh: an incremental update, and at a window swap the way named\n",
+           "mesh: an incremental update, and at a window swap the way named (rebase: on the "
+           "frame ter_vtra_swap_now picks, as the engine)\n",
            cf->cells, cf->cells, cf->n, cf->frames, cf->step);
     printf("# swap/med: the worst swap frame over the median frame; target <= 1.5 (wall and "
            "CPU); late: frames with the observer outside the window's centre cell\n");
+    printf("# held: frames on which a finished window waited for a light frame (rebase: "
+           "ter_vtra_swap_now, as the engine; full: swapped at once, the engine before)\n");
     printf("# cpu_p95: the 95th percentile of the frames without a swap (CPU), to show the "
            "spread a swap frame is measured against\n");
     printf("# dist, sw_d: frames and swap frames during which the frame thread waited for a CPU "
            "(its run delay over %.0f %% of the frame: another process took the core), left out "
            "of the figures; ! where too few were undisturbed (every frame used)\n",
            100 * G9_WAIT_TOL);
-    printf("%-7s %6s %5s %5s %5s %4s %5s %9s %9s %9s %9s %6s %9s %9s %6s %9s %6s\n", "way",
+    printf("%-7s %6s %5s %5s %5s %4s %5s %9s %9s %9s %9s %6s %9s %9s %6s %9s %6s %5s\n", "way",
            "frames", "dist", "swaps", "sw_d", "late", "loads", "med_us", "p99_us", "worst_us",
-           "swap_us", "swap/m", "cpu_med", "cpu_swap", "swap/m", "cpu_p95", "p95/m");
+           "swap_us", "swap/m", "cpu_med", "cpu_swap", "swap/m", "cpu_p95", "p95/m", "held");
 }
 
 /* Used by bench_terrain: one round of each way, the summary only. Returns

@@ -272,6 +272,7 @@ static void *terrain_main(void *arg)
     ter_auto_state as = {t->def.settings.vtra.horizon, t->def.settings.vtra.levels, 0, 0};
     double last_t = now_s();
     unsigned window_gen = 0;
+    int held = 0; /* frames a finished window has waited (ter_vtra_swap_now) */
     const ter_grid *grid = t->def.grid;
     for (;;) {
         pthread_mutex_lock(&t->lock);
@@ -299,7 +300,22 @@ static void *terrain_main(void *arg)
         if (!have)
             continue;
         if (t->def.pager) {
-            ter_pager_update(t->def.pager, o.x, o.y, o.speed);
+            /* G9: a finished window is swapped in on a light frame (the
+             * back buffer's mesh says which levels move), as in `auvsim
+             * bench paging` */
+            ter_pager_update_held(t->def.pager, o.x, o.y, o.speed);
+            int busy = 0;
+            if (ter_pager_next_ready(t->def.pager, &busy)) {
+                const mesh_buf *b = &t->bufs[t->back];
+                const ter_mesh *m =
+                    b->valid && b->grid_gen == window_gen ? &b->out.mesh : NULL;
+                if (ter_vtra_swap_now(m, o.x, o.y, held, busy)) {
+                    ter_pager_take(t->def.pager);
+                    held = 0;
+                } else {
+                    held++;
+                }
+            }
             unsigned gen = 0;
             const ter_grid *w = ter_pager_window(t->def.pager, &gen);
             if (!w) {

@@ -434,6 +434,20 @@ ter_status ter_vtra_update(ter_mesh *m, double x, double y, int *levels_rebuilt)
 ter_status ter_vtra_rebase(ter_mesh *m, const ter_grid *g2, long dr, long dc, double x,
                            double y, int *levels_rebuilt);
 
+/* G9: whether the pager's finished window should be swapped in on this
+ * frame (ter_pager_take, then ter_vtra_rebase), for mesh m on the current
+ * window and the observer at (x, y); held: the frames it has waited so far.
+ * The swap frame's cost is the frame's own update plus the rebase, so it
+ * waits (0) for a frame on which at most half the levels move, and while
+ * the pager's loader is busy (its copies share the caches and the memory
+ * with the frame): at most TER_SWAP_HOLD frames, and never once the mesh
+ * at (x, y) comes within one coarsest step of the current window's edge
+ * (the old window must still hold it whole); then, and for a mesh never
+ * built, 1. The mesh is a full build's on whichever window it is on, so
+ * the wait changes when, never what. */
+#define TER_SWAP_HOLD 8
+int ter_vtra_swap_now(const ter_mesh *m, double x, double y, int held, int loader_busy);
+
 /* ---------------------------------------------------------------- culling */
 
 typedef struct ter_frustum {
@@ -536,6 +550,16 @@ void ter_pager_destroy(ter_pager *p);
  * loads of cells within the trigger distance and, when the observer has
  * left the centre cell, a new 3x3 window; never blocks. */
 void ter_pager_update(ter_pager *p, double x, double y, double speed);
+/* G9, the swap without a hitch: as ter_pager_update, but a finished window
+ * is left waiting, the current one kept (valid) until ter_pager_take swaps
+ * it in. ter_pager_next_ready says whether one waits, and in *loader_busy
+ * (when non-NULL) whether the loader has work now (a load, a window or a
+ * queue), so that the caller can swap on a frame the loader leaves alone.
+ * The terrain thread (eng_terrain.c) and `auvsim bench paging` use these
+ * through ter_vtra_swap_now. Any thread that owns the window. */
+void ter_pager_update_held(ter_pager *p, double x, double y, double speed);
+int ter_pager_next_ready(ter_pager *p, int *loader_busy);
+void ter_pager_take(ter_pager *p);
 /* The look-ahead without a window (batch runs: `run`, `mission run`,
  * `stress`): queue the loads of the cells within the horizon (horizon_m) of
  * the observer's track from (x, y) over the next lead_s seconds at (vn, ve)

@@ -431,7 +431,7 @@ static void enqueue(ter_pager *p, int ci, int cj)
     }
 }
 
-void ter_pager_update(ter_pager *p, double x, double y, double speed)
+static void update(ter_pager *p, double x, double y, double speed, int swap)
 {
     const int n = p->d.cell_posts;
     const double cw_n = (n - 1) * p->d.dy, cw_e = (n - 1) * p->d.dx;
@@ -439,7 +439,8 @@ void ter_pager_update(ter_pager *p, double x, double y, double speed)
     int ci = (int)floor(fr), cj = (int)floor(fc);
     pthread_mutex_lock(&p->mu);
     p->stamp++;
-    swap_ready(p);
+    if (swap)
+        swap_ready(p);
     /* the trigger: the horizon plus the distance covered while a cell loads
      * (twice the measured load time), the thesis's "extended horizon". */
     double load_s = (p->st.load_ms_ema > 0 ? p->st.load_ms_ema : 50.0) * 2e-3;
@@ -468,6 +469,36 @@ void ter_pager_update(ter_pager *p, double x, double y, double speed)
                 enqueue(p, ti, tj);
         }
     pthread_cond_broadcast(&p->cv);
+    pthread_mutex_unlock(&p->mu);
+}
+
+void ter_pager_update(ter_pager *p, double x, double y, double speed)
+{
+    update(p, x, y, speed, 1);
+}
+
+/* G9: the terrain thread picks the frame of the swap (ter_vtra_swap_now).
+ * The front window stays while a finished one waits: the loader builds
+ * only into the back buffer, and only once it is free. */
+void ter_pager_update_held(ter_pager *p, double x, double y, double speed)
+{
+    update(p, x, y, speed, 0);
+}
+
+int ter_pager_next_ready(ter_pager *p, int *loader_busy)
+{
+    pthread_mutex_lock(&p->mu);
+    int ready = p->back_state == W_READY;
+    if (loader_busy)
+        *loader_busy = p->busy || p->nq > 0 || p->dem;
+    pthread_mutex_unlock(&p->mu);
+    return ready;
+}
+
+void ter_pager_take(ter_pager *p)
+{
+    pthread_mutex_lock(&p->mu);
+    swap_ready(p);
     pthread_mutex_unlock(&p->mu);
 }
 

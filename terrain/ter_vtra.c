@@ -1003,6 +1003,32 @@ ter_status ter_vtra_rebase(ter_mesh *m, const ter_grid *g2, long dr, long dc, do
                 : update_shifted(m, x, y, levels_rebuilt, dr, dc);
 }
 
+int ter_vtra_swap_now(const ter_mesh *m, double x, double y, int held, int loader_busy)
+{
+    const ter_grid *g = m ? m->grid : NULL;
+    if (!g || m->clipped || held >= TER_SWAP_HOLD || !(x == x) || !(y == y))
+        return 1;
+    const int L = m->p.levels;
+    int br[TER_MAX_LEVELS], bc[TER_MAX_LEVELS], clipped;
+    double pr, pc;
+    place_all(g, &m->p, m->r0, x, y, br, bc, &pr, &pc, &clipped);
+    if (clipped)
+        return 1;
+    /* the old window must still hold every level, a coarsest step to spare */
+    const long S = (long)m->p.max_res << (L - 1);
+    int moving = 0;
+    for (int k = 0; k < L; k++) {
+        const long s = (long)m->p.max_res << k, span = (2L * m->r0 - 1) * s;
+        const long r = (long)br[k] * s, c = (long)bc[k] * s;
+        if (r < S || c < S || r + span > g->rows - 1 - S || c + span > g->cols - 1 - S)
+            return 1;
+        int hole = k > 0 && (hole_lo(br, k) != hole_lo(m->br, k) ||
+                             hole_lo(bc, k) != hole_lo(m->bc, k));
+        moving += br[k] != m->br[k] || bc[k] != m->bc[k] || hole;
+    }
+    return !loader_busy && 2 * moving <= L;
+}
+
 /* ---------------------------------------------------------------- culling */
 
 static double wrap_pi(double a)

@@ -17,6 +17,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 enum { PG_N = 65, PG_CELLS = 4, PG_POSTS = PG_CELLS * (PG_N - 1) + 1 };
 #define PG_SP 50.0
@@ -113,10 +114,27 @@ static void *pg_read_main(void *arg)
     return NULL;
 }
 
+/* How a flight takes a finished window (G9): at once (ter_pager_update),
+ * on the frame ter_vtra_swap_now picks with the loader's real state (the
+ * engine's way), or held as long as the old window holds the mesh (the
+ * loader always called busy and nothing counted: the hold ends only when
+ * the observer is about to leave the old window's coverage). */
+enum { PG_SWAP_AT_ONCE, PG_SWAP_LIGHT, PG_SWAP_LAST };
+
+/* Wait for the loader without swapping a finished window in. */
+static void pg_wait_loader(ter_pager *p)
+{
+    int busy = 1;
+    while (!ter_pager_next_ready(p, &busy) && busy) {
+        struct timespec ts = {0, 200000};
+        nanosleep(&ts, NULL);
+    }
+}
+
 /* One flight from (fx0, fy0) to (fx1, fy1) in cell units of the mosaic,
- * with the mesh vp0. */
+ * with the mesh vp0, the swaps taken the way `how` says. */
 static int pg_fly(const ter_grid *src, const ter_vtra_params *vp0, double fx0, double fy0,
-                  double fx1, double fy1)
+                  double fx1, double fy1, int how)
 {
     pg_src s = {src, -1, -1, -1, -1, 0};
     ter_pager *p = pg_create(&s, 18);
@@ -133,16 +151,36 @@ static int pg_fly(const ter_grid *src, const ter_vtra_params *vp0, double fx0, d
     const ter_grid *w = NULL;
     double wx0 = 0, wy0 = 0;
     unsigned gen = 0;
-    int swaps = 0, rebased = 0, bad = 0;
+    int swaps = 0, rebased = 0, bad = 0, held = 0, holds = 0;
     const int steps = 120;
     for (int i = 0; i <= steps && !bad; i++) {
         double t = (double)i / steps;
         double x = src->x0 + (fx0 + t * (fx1 - fx0)) * cw, y = src->y0 + (fy0 + t * (fy1 - fy0)) * cw;
         atomic_store(&rd.x, x);
         atomic_store(&rd.y, y);
-        ter_pager_update(p, x, y, 3.0);
-        if (i % 10 == 0)
-            ter_pager_wait(p); /* now and then; the reads never depend on it */
+        int waiting = 0;
+        if (how == PG_SWAP_AT_ONCE) {
+            ter_pager_update(p, x, y, 3.0);
+            if (i % 10 == 0)
+                ter_pager_wait(p); /* now and then; the reads never depend on it */
+        } else {
+            ter_pager_update_held(p, x, y, 3.0);
+            if (i % 10 == 0)
+                pg_wait_loader(p);
+            int busy = 0;
+            if (ter_pager_next_ready(p, &busy)) {
+                const ter_mesh *mm = w ? &m : NULL;
+                if (how == PG_SWAP_LAST ? ter_vtra_swap_now(mm, x, y, 0, 1)
+                                        : ter_vtra_swap_now(mm, x, y, held, busy)) {
+                    ter_pager_take(p);
+                    held = 0;
+                } else {
+                    held++;
+                    holds++;
+                    waiting = 1;
+                }
+            }
+        }
         /* the floor under and around the vehicle, seams included */
         for (int q = -2; q <= 2; q++) {
             bad |= pg_same_floor(p, src, x + q * 0.37 * PG_SP, y - q * 0.61 * PG_SP);
@@ -184,6 +222,12 @@ static int pg_fly(const ter_grid *src, const ter_vtra_params *vp0, double fx0, d
             }
         ENSURE(ter_vtra_build(w, &vp, x, y, &full) == TER_OK);
         ENSURE(test_same_mesh(&m, &full) == 0);
+        /* a held swap never leaves the mesh short of the observer: the old
+         * window still holds it unclamped */
+        if (waiting) {
+            ENSURE(!m.clipped);
+            ENSURE(m.pr == (x - w->x0) / w->dy && m.pc == (y - w->y0) / w->dx);
+        }
         ter_pager_stats st = ter_pager_get_stats(p);
         ENSURE(st.resident <= 18);
     }
@@ -195,6 +239,10 @@ static int pg_fly(const ter_grid *src, const ter_vtra_params *vp0, double fx0, d
     ENSURE(atomic_load(&rd.bad) == 0);
     ter_pager_stats st = ter_pager_get_stats(p);
     ENSURE(st.loads_failed == 0 && swaps >= 2 && rebased >= 1);
+    /* held to the last: with the small mesh (far from the window's edge
+     * when a window is finished) every swap waited, and ended only because
+     * the observer neared the old window's edge */
+    ENSURE(how != PG_SWAP_LAST || vp.horizon > 16 || holds >= swaps);
     char msg[256];
     ter_pager_error(p, msg, sizeof msg);
     ENSURE(msg[0] == '\0');
@@ -216,9 +264,10 @@ static int test_paging_flights_across_4x4(void)
      * a swap), and one that stays clear of it (the rebase only shifts the
      * post indices, inside the update: the worlds' 513-post cells) */
     static const ter_vtra_params vp[2] = {{64, 3, 1, true, 0.3f}, {16, 2, 1, true, 0.3f}};
+    /* each mesh, each flight's swaps taken one of the three ways (G9) */
     for (int q = 0; q < 2; q++)
         for (int k = 0; k < 6; k++)
-            ENSURE(pg_fly(&src, &vp[q], f[k][0], f[k][1], f[k][2], f[k][3]) == 0);
+            ENSURE(pg_fly(&src, &vp[q], f[k][0], f[k][1], f[k][2], f[k][3], (k + q) % 3) == 0);
     /* outside the mosaic the floor is clamped at its edge, as for a grid */
     pg_src s = {&src, -1, -1, -1, -1, 0};
     ter_pager *p = pg_create(&s, 18);
@@ -230,6 +279,42 @@ static int test_paging_flights_across_4x4(void)
     ENSURE(st.reader_waits >= 1 && st.loads_done >= 2);
     ter_pager_destroy(p);
     ter_grid_free(&src);
+    return 0;
+}
+
+/* G9: ter_vtra_swap_now, what it decides on a mesh in the middle of its
+ * window: it waits while the loader is busy or most levels move, for at
+ * most TER_SWAP_HOLD frames, and gives up once the observer nears the
+ * window's edge; a mesh never built swaps at once. */
+static int test_paging_swap_now(void)
+{
+    ter_grid g;
+    ENSURE(pg_source(&g) == 0);
+    const ter_vtra_params vp = {64, 3, 1, true, 0.3f};
+    ter_mesh m;
+    ENSURE(test_mesh_alloc(&m, &vp) == 0);
+    const double x = g.x0 + 128.3 * PG_SP, y = g.y0 + 127.6 * PG_SP;
+    ENSURE(ter_vtra_build(&g, &vp, x, y, &m) == TER_OK && !m.clipped);
+    ENSURE(ter_vtra_swap_now(NULL, x, y, 0, 0) == 1);
+    /* nothing moves: at once, unless the loader is busy (up to the limit) */
+    ENSURE(ter_vtra_swap_now(&m, x, y, 0, 0) == 1);
+    ENSURE(ter_vtra_swap_now(&m, x, y, 0, 1) == 0);
+    ENSURE(ter_vtra_swap_now(&m, x, y, TER_SWAP_HOLD - 1, 1) == 0);
+    ENSURE(ter_vtra_swap_now(&m, x, y, TER_SWAP_HOLD, 1) == 1);
+    /* a coarsest step (4 posts) on: every level moves, so it waits */
+    const double x4 = x + 4 * PG_SP, y4 = y + 4 * PG_SP;
+    ENSURE(ter_vtra_swap_now(&m, x4, y4, 0, 0) == 0);
+    ENSURE(ter_vtra_swap_now(&m, x4, y4, TER_SWAP_HOLD, 0) == 1);
+    /* near the window's edge (the outer block within a coarsest step of
+     * it, or clamped there): it gives up, whatever else */
+    for (int e = 0; e < 4; e++) {
+        double ex = e == 0 ? g.x0 + 34 * PG_SP : (e == 1 ? g.x0 + (g.rows - 36) * PG_SP : x);
+        double ey = e == 2 ? g.y0 + 33 * PG_SP : (e == 3 ? g.y0 + (g.cols - 35) * PG_SP : y);
+        ENSURE(ter_vtra_swap_now(&m, ex, ey, 0, 1) == 1);
+    }
+    ENSURE(ter_vtra_swap_now(&m, NAN, y, 0, 1) == 1);
+    test_mesh_free(&m);
+    ter_grid_free(&g);
     return 0;
 }
 
@@ -429,6 +514,7 @@ static int test_paging_world_bay_floor_is_the_grid(void)
 const test_case test_paging_cases[] = {
     {"paging_world_bay_floor_is_the_grid", test_paging_world_bay_floor_is_the_grid},
     {"paging_flights_across_4x4", test_paging_flights_across_4x4},
+    {"paging_swap_now", test_paging_swap_now},
     {"paging_deterministic", test_paging_deterministic},
     {"paging_failed_cells_are_flat", test_paging_failed_cells_are_flat},
     {"paging_budget", test_paging_budget},
