@@ -8,6 +8,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+_Static_assert(AUV_SENSOR_FAULT_KINDS == DYN_SENSOR_FAULT_COUNT,
+               "auvsim.h's sensor fault kinds are dyn_sensor_fault_name's");
+
 struct auv_tape {
     dyn_tape tape;
 };
@@ -89,6 +92,30 @@ auv_status auv_tape_fault(const auv_tape *tape, int i, double *t, int *kind, dou
     if (i < 0 || i >= tape->tape.fault_count)
         return AUV_ERR_ARGUMENT;
     const dyn_tape_fault *f = &tape->tape.faults[i];
+    *t = f->t;
+    *kind = f->kind;
+    *value = f->value;
+    return AUV_OK;
+}
+
+const char *auv_sensor_fault_kind_name(int kind)
+{
+    return kind >= 0 && kind < AUV_SENSOR_FAULT_KINDS ? dyn_sensor_fault_name(kind) : NULL;
+}
+
+int auv_tape_sensor_fault_count(const auv_tape *tape)
+{
+    return tape ? tape->tape.sensor_fault_count : 0;
+}
+
+auv_status auv_tape_sensor_fault(const auv_tape *tape, int i, double *t, int *kind,
+                                 double *value)
+{
+    if (!tape || !t || !kind || !value)
+        return AUV_ERR_NULL;
+    if (i < 0 || i >= tape->tape.sensor_fault_count)
+        return AUV_ERR_ARGUMENT;
+    const dyn_tape_sensor_fault *f = &tape->tape.sensor_faults[i];
     *t = f->t;
     *kind = f->kind;
     *value = f->value;

@@ -366,6 +366,38 @@ AUV_API int auv_tape_fault_count(const auv_tape *tape);
 AUV_API auv_status auv_tape_fault(const auv_tape *tape, int i, double *t, int *kind,
                                   double *value);
 
+/* ------------------------------------------------------------------------
+ * Sensor faults of a recorded flight (docs/tapes.md, "Faults"): a tape's
+ * `sensor_fault` lines say what struck the autopilot's sensors in the
+ * flight it recorded (a window's fault key with --mission). They are read
+ * here so that a caller replaying the tape can report them; nothing is to
+ * be applied (a tape drives the actuators, and the autopilot's answer to
+ * the fault is in the commands that follow), as `auvsim run` reports and
+ * does not apply them.
+ * ---------------------------------------------------------------------- */
+
+/* The kinds, the names of a tape's `sensor_fault kind=` (a mission's
+ * sensor faults). */
+enum {
+    AUV_SENSOR_FAULT_DEPTH_DROPOUT,     /* no pressure depth */
+    AUV_SENSOR_FAULT_DEPTH_DRIFT,       /* the depth drifts at value m/s */
+    AUV_SENSOR_FAULT_COMPASS_DROPOUT,   /* no heading */
+    AUV_SENSOR_FAULT_COMPASS_DRIFT,     /* the heading drifts at value rad/s */
+    AUV_SENSOR_FAULT_ALTIMETER_DROPOUT, /* no altitude */
+    AUV_SENSOR_FAULT_SONAR_DROPOUT,     /* no sonar returns */
+    AUV_SENSOR_FAULT_KINDS
+};
+/* "depth_dropout" .. "sonar_dropout"; NULL when out of range. */
+AUV_API const char *auv_sensor_fault_kind_name(int kind);
+
+/* A tape's sensor_fault lines in file order (times never decrease): line i
+ * struck kind (AUV_SENSOR_FAULT_*) at t in the recorded flight, with value
+ * the drift's rate (m/s for the depth, rad/s for the compass; the tape's
+ * deg/s converted) or 0 for a dropout. */
+AUV_API int auv_tape_sensor_fault_count(const auv_tape *tape);
+AUV_API auv_status auv_tape_sensor_fault(const auv_tape *tape, int i, double *t, int *kind,
+                                         double *value);
+
 #ifdef __cplusplus
 }
 #endif

@@ -335,16 +335,26 @@ static int push_fault(dyn_tape *tape, const dyn_tape_fault *f)
     return 0;
 }
 
-/* `T fault kind=K [angle=DEG | fraction=F]` (docs/tapes.md, "Faults"):
- * the mission's fault item, struck at the line's time. */
-static int parse_fault(tape_ctx *c, int line, double t, char *p)
+/* The key=value words of a fault or sensor_fault line (`what`), each into
+ * the slot of its key among keys[] (n of them, listed in `known` for the
+ * error): a word without '=', an unknown key or a key given twice is an
+ * error; refuse(key) names keys to refuse with a reason of their own. */
+typedef struct fault_keys {
+    const char *what;                /* "fault", "sensor_fault" */
+    const char *const *keys;         /* the keys, slot i for keys[i] */
+    int n;
+    const char *known;               /* "kind angle fraction" */
+    const char *(*refuse)(const char *key); /* NULL, or why key is refused */
+} fault_keys;
+
+static int tokenise_fault(tape_ctx *c, int line, char *p, const fault_keys *fk,
+                          const char **slots)
 {
-    const char *kind = NULL, *angle = NULL, *fraction = NULL;
     for (;;) {
         while (*p == ' ' || *p == '\t')
             p++;
         if (*p == '\0')
-            break;
+            return 0;
         char *tok = p;
         while (*p && *p != ' ' && *p != '\t')
             p++;
@@ -352,30 +362,49 @@ static int parse_fault(tape_ctx *c, int line, double t, char *p)
             *p++ = '\0';
         char *eq = strchr(tok, '=');
         if (!eq) {
-            verr(c->err, c->path, line, "fault: expected key=value, found '%.40s'", tok);
+            verr(c->err, c->path, line, "%s: expected key=value, found '%.40s'", fk->what, tok);
             return -1;
         }
         *eq = '\0';
-        const char **slot = strcmp(tok, "kind") == 0       ? &kind
-                            : strcmp(tok, "angle") == 0    ? &angle
-                            : strcmp(tok, "fraction") == 0 ? &fraction
-                                                           : NULL;
-        if (!slot && (strcmp(tok, "at") == 0 || strcmp(tok, "when") == 0)) {
-            verr(c->err, c->path, line,
-                 "fault: %s= is a mission's: a tape's fault strikes at its line's time", tok);
+        int k = 0;
+        while (k < fk->n && strcmp(tok, fk->keys[k]) != 0)
+            k++;
+        const char *why = k == fk->n && fk->refuse ? fk->refuse(tok) : NULL;
+        if (why) {
+            verr(c->err, c->path, line, "%s: %s= %s", fk->what, tok, why);
             return -1;
         }
-        if (!slot) {
-            verr(c->err, c->path, line, "fault: unknown key '%.40s' (keys: kind angle fraction)",
-                 tok);
+        if (k == fk->n) {
+            verr(c->err, c->path, line, "%s: unknown key '%.40s' (keys: %s)", fk->what, tok,
+                 fk->known);
             return -1;
         }
-        if (*slot) {
-            verr(c->err, c->path, line, "fault: %s given twice", tok);
+        if (slots[k]) {
+            verr(c->err, c->path, line, "%s: %s given twice", fk->what, tok);
             return -1;
         }
-        *slot = eq + 1;
+        slots[k] = eq + 1;
     }
+}
+
+/* A tape's fault strikes at its line's time: a mission's at= and when= are refused. */
+static const char *fault_refuse(const char *key)
+{
+    return strcmp(key, "at") == 0 || strcmp(key, "when") == 0
+               ? "is a mission's: a tape's fault strikes at its line's time"
+               : NULL;
+}
+
+/* `T fault kind=K [angle=DEG | fraction=F]` (docs/tapes.md, "Faults"):
+ * the mission's fault item, struck at the line's time. */
+static int parse_fault(tape_ctx *c, int line, double t, char *p)
+{
+    static const char *const keys[] = {"kind", "angle", "fraction"};
+    static const fault_keys fk = {"fault", keys, 3, "kind angle fraction", fault_refuse};
+    const char *slots[3] = {NULL, NULL, NULL};
+    if (tokenise_fault(c, line, p, &fk, slots) != 0)
+        return -1;
+    const char *kind = slots[0], *angle = slots[1], *fraction = slots[2];
     char kinds[200];
     dyn_fault_kind_list(kinds, sizeof kinds);
     if (!kind) {
@@ -441,35 +470,12 @@ static int parse_fault(tape_ctx *c, int line, double t, char *p)
  * the autopilot's sensors in the recorded flight; carried, never applied. */
 static int parse_sensor_fault(tape_ctx *c, int line, double t, char *p)
 {
-    const char *kind = NULL, *rate = NULL;
-    for (;;) {
-        while (*p == ' ' || *p == '\t')
-            p++;
-        if (*p == '\0')
-            break;
-        char *tok = p;
-        while (*p && *p != ' ' && *p != '\t')
-            p++;
-        if (*p)
-            *p++ = '\0';
-        char *eq = strchr(tok, '=');
-        if (!eq) {
-            verr(c->err, c->path, line, "sensor_fault: expected key=value, found '%.40s'", tok);
-            return -1;
-        }
-        *eq = '\0';
-        const char **slot = strcmp(tok, "kind") == 0 ? &kind : strcmp(tok, "rate") == 0 ? &rate
-                                                                                       : NULL;
-        if (!slot) {
-            verr(c->err, c->path, line, "sensor_fault: unknown key '%.40s' (keys: kind rate)", tok);
-            return -1;
-        }
-        if (*slot) {
-            verr(c->err, c->path, line, "sensor_fault: %s given twice", tok);
-            return -1;
-        }
-        *slot = eq + 1;
-    }
+    static const char *const keys[] = {"kind", "rate"};
+    static const fault_keys fk = {"sensor_fault", keys, 2, "kind rate", NULL};
+    const char *slots[2] = {NULL, NULL};
+    if (tokenise_fault(c, line, p, &fk, slots) != 0)
+        return -1;
+    const char *kind = slots[0], *rate = slots[1];
     char kinds[200] = "";
     for (int i = 0; i < DYN_SENSOR_FAULT_COUNT; i++) {
         const size_t n = strlen(kinds);

@@ -5,6 +5,7 @@
  * forces and contacts are those of the dynamics. */
 #include "auvsim.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,6 +25,31 @@ static int failures, checks;
             printf("\n");                                                                \
         }                                                                                \
     } while (0)
+
+/* Text into a new temporary file named from the template path (its
+ * XXXXXX replaced): 0, or -1 with a message when it cannot be made. */
+static int write_temp(char *path, const char *text)
+{
+    const int fd = mkstemp(path);
+    if (fd < 0) {
+        fprintf(stderr, "mkstemp %s: %s\n", path, strerror(errno));
+        return -1;
+    }
+    FILE *f = fdopen(fd, "w");
+    if (!f) {
+        fprintf(stderr, "fdopen %s: %s\n", path, strerror(errno));
+        close(fd);
+        remove(path);
+        return -1;
+    }
+    const int bad = fputs(text, f) < 0;
+    if ((fclose(f) != 0) | bad) {
+        fprintf(stderr, "writing %s failed\n", path);
+        remove(path);
+        return -1;
+    }
+    return 0;
+}
 
 /* A call that must fail with `code` and leave a message in the sim. */
 #define EXPECT(sim, code, call)                                                          \
@@ -150,10 +176,7 @@ static void test_sizes_and_ranges(void)
 
     /* A vehicle file with an error: "file:line: message". */
     char path[] = "/tmp/auvsim_api_badXXXXXX";
-    int fd = mkstemp(path);
-    FILE *f = fdopen(fd, "w");
-    fputs("#define L 5.3\n#define W oops\n", f);
-    fclose(f);
+    CHECK(write_temp(path, "#define L 5.3\n#define W oops\n") == 0, "a temporary file");
     auv_config_init(&cfg, sizeof cfg);
     cfg.vehicle = path;
     CHECK(auv_sim_create(&cfg, &sim, &err) == AUV_ERR_PARSE && strstr(err.msg, path) &&
@@ -370,9 +393,8 @@ static void test_pacing_and_tape(void)
     CHECK(auv_tape_load("/nonexistent.tape", &tape, &err) == AUV_ERR_FILE && tape == NULL,
           "a missing tape: %s", err.msg);
     char path[] = "/tmp/auvsim_api_tapeXXXXXX";
-    FILE *f = fdopen(mkstemp(path), "w");
-    fputs("init u=1.5\n1 rudder=10\n0.5 rudder=3\n", f);
-    fclose(f);
+    CHECK(write_temp(path, "init u=1.5\n1 rudder=10\n0.5 rudder=3\n") == 0, "a temporary file");
+    FILE *f;
     CHECK(auv_tape_load(path, &tape, &err) == AUV_ERR_PARSE && strstr(err.msg, ":3:"),
           "a tape going back in time: %s", err.msg);
     f = fopen(path, "w");
@@ -402,10 +424,9 @@ static void test_pacing_and_tape(void)
 static void test_faults(void)
 {
     char path[] = "/tmp/auvsim_api_faultsXXXXXX";
-    FILE *f = fdopen(mkstemp(path), "w");
-    fputs("init u=1.5 rpm=1000\n2 fault kind=stern_jam angle=8\n3 rudder=5\n"
-          "3 fault kind=prop_limit fraction=0.25\nend 6\n", f);
-    fclose(f);
+    CHECK(write_temp(path, "init u=1.5 rpm=1000\n2 fault kind=stern_jam angle=8\n3 rudder=5\n"
+                           "3 fault kind=prop_limit fraction=0.25\nend 6\n") == 0,
+          "a temporary file");
     auv_tape *tape = NULL;
     auv_error err;
     CHECK(auv_tape_load(path, &tape, &err) == AUV_OK, "a fault tape: %s", err.msg);
@@ -494,6 +515,49 @@ static void test_faults(void)
     auv_sim_destroy(sim);
 }
 
+/* A recorded mission flight's sensor_fault lines (docs/tapes.md, "Faults"):
+ * read in file order with their kinds and rates (compass_drift's deg/s as
+ * rad/s), apart from the fault lines; bad use refused. */
+static void test_sensor_faults(void)
+{
+    char path[] = "/tmp/auvsim_api_sensorXXXXXX";
+    if (write_temp(path, "init u=1.5\n2 rudder=3\n4.5 sensor_fault kind=depth_dropout\n"
+                         "4.5 fault kind=prop_lost\n6 sensor_fault kind=compass_drift "
+                         "rate=-0.5\nend 9\n") != 0) {
+        CHECK(0, "a temporary file");
+        return;
+    }
+    auv_tape *tape = NULL;
+    auv_error err;
+    CHECK(auv_tape_load(path, &tape, &err) == AUV_OK, "a sensor fault tape: %s", err.msg);
+    remove(path);
+    if (!tape)
+        return;
+    CHECK(auv_tape_sensor_fault_count(tape) == 2 && auv_tape_sensor_fault_count(NULL) == 0,
+          "two sensor_fault lines (%d)", auv_tape_sensor_fault_count(tape));
+    CHECK(auv_tape_fault_count(tape) == 1, "and one fault line");
+    double t = -1, v = -1;
+    int kind = -1;
+    CHECK(auv_tape_sensor_fault(tape, 0, &t, &kind, &v) == AUV_OK && t == 4.5 &&
+              kind == AUV_SENSOR_FAULT_DEPTH_DROPOUT && v == 0,
+          "line 0: %g %d %g", t, kind, v);
+    CHECK(auv_tape_sensor_fault(tape, 1, &t, &kind, &v) == AUV_OK && t == 6 &&
+              kind == AUV_SENSOR_FAULT_COMPASS_DRIFT && v == -0.5 * (3.14159265358979323846 / 180.0),
+          "line 1: %g %d %.17g", t, kind, v);
+    CHECK(auv_tape_sensor_fault(tape, 2, &t, &kind, &v) == AUV_ERR_ARGUMENT &&
+              auv_tape_sensor_fault(tape, -1, &t, &kind, &v) == AUV_ERR_ARGUMENT,
+          "out of range");
+    CHECK(auv_tape_sensor_fault(NULL, 0, &t, &kind, &v) == AUV_ERR_NULL &&
+              auv_tape_sensor_fault(tape, 0, NULL, &kind, &v) == AUV_ERR_NULL,
+          "NULL refused");
+    CHECK(strcmp(auv_sensor_fault_kind_name(AUV_SENSOR_FAULT_DEPTH_DROPOUT), "depth_dropout") == 0 &&
+              strcmp(auv_sensor_fault_kind_name(AUV_SENSOR_FAULT_SONAR_DROPOUT), "sonar_dropout") == 0 &&
+              auv_sensor_fault_kind_name(AUV_SENSOR_FAULT_KINDS) == NULL &&
+              auv_sensor_fault_kind_name(-1) == NULL,
+          "the kinds' names");
+    auv_tape_free(tape);
+}
+
 int main(void)
 {
     printf("auvsim library %s (header %d.%d.%d)\n", auv_version(), AUV_VERSION_MAJOR,
@@ -505,6 +569,7 @@ int main(void)
     test_forces_contacts();
     test_pacing_and_tape();
     test_faults();
+    test_sensor_faults();
     printf("%d checks, %d failed\n", checks, failures);
     return failures ? 1 : 0;
 }

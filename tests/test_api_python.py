@@ -138,6 +138,25 @@ t = auvsim.Tape(fault_tape)
 check([(x, auvsim.FAULT_KINDS[k]) for x, k, _ in t.faults]
       == [(10, "stern_jam"), (20, "prop_limit"), (23.455, "bow_jam"), (30, "rudder_lost"),
           (33, "stern_jam"), (35, "prop_limit")], "the tape's fault lines: %r" % (t.faults,))
+check(t.sensor_faults == [], "no sensor_fault lines: %r" % (t.sensor_faults,))
+
+# A recorded mission flight's sensor_fault lines (docs/tapes.md, "Faults"):
+# read with their times, kinds and rates (compass_drift's deg/s as rad/s);
+# the fault lines beside them as before.
+sensor_tape = os.path.join(WORK, "sensor.tape")
+with open(sensor_tape, "w") as f:
+    f.write("init u=1.5\n2 rudder=3\n4.5 sensor_fault kind=depth_dropout\n"
+            "4.5 fault kind=prop_lost\n6 sensor_fault kind=compass_drift rate=-0.5\n"
+            "7 sensor_fault kind=depth_drift rate=0.02\nend 9\n")
+t2 = auvsim.Tape(sensor_tape)
+check(auvsim.SENSOR_FAULT_KINDS == ("depth_dropout", "depth_drift", "compass_dropout",
+                                    "compass_drift", "altimeter_dropout", "sonar_dropout"),
+      "SENSOR_FAULT_KINDS: %r" % (auvsim.SENSOR_FAULT_KINDS,))
+check([(x, auvsim.SENSOR_FAULT_KINDS[k], v) for x, k, v in t2.sensor_faults]
+      == [(4.5, "depth_dropout", 0.0), (6, "compass_drift", math.radians(-0.5)),
+          (7, "depth_drift", 0.02)], "Tape.sensor_faults: %r" % (t2.sensor_faults,))
+check([(x, auvsim.FAULT_KINDS[k]) for x, k, _ in t2.faults] == [(4.5, "prop_lost")],
+      "the fault line beside them: %r" % (t2.faults,))
 for world, integ in (("open", "rk4"), ("sea", "euler")):
     a = python_csv(fault_tape, 0.01, 0.01, world, integ, (0, 0, 0))
     b = cli_csv(fault_tape, 0.01, 0.01, world, integ, (0, 0, 0))

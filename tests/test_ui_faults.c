@@ -133,15 +133,16 @@ static int test_tape_fault_lines(void)
     return 0;
 }
 
-/* The tape replayed by the engine (as `auvsim run` plays it) in the pool:
- * the state at its end. */
-static int replay(const char *path, eng_mode mode, int workers, dyn_state *out)
+/* The tape at path replayed by the engine (as `auvsim run` plays it) in
+ * `world`: the state at its end and the faults in force there. */
+static int replay_in(const char *path, const char *world, eng_mode mode, int workers,
+                     dyn_state *out, dyn_faults *faults)
 {
     dyn_vehicle v;
     ENSURE(default_vehicle(&v) == 0);
     wld_world w;
     char msg[512];
-    ENSURE(wld_open(&w, "pool", &v, NULL, msg, sizeof msg) == 0);
+    ENSURE(wld_open(&w, world, &v, NULL, msg, sizeof msg) == 0);
     dyn_tape t;
     dyn_error de;
     if (dyn_tape_load(path, &t, &de) != 0) {
@@ -167,10 +168,20 @@ static int replay(const char *path, eng_mode mode, int workers, dyn_state *out)
     const eng_snapshot *snap = eng_sim_snapshot(s, &fresh);
     ENSURE(snap && !eng_sim_failure(s)[0]);
     *out = snap->state;
-    ENSURE(snap->faults.struck == 1u << DYN_FAULT_STERN_JAM);
+    *faults = snap->faults;
     eng_sim_destroy(s);
     dyn_tape_free(&t);
     wld_close(&w);
+    return 0;
+}
+
+/* The tape replayed in the pool: the state at its end, with the stern
+ * planes' jam in force there. */
+static int replay(const char *path, eng_mode mode, int workers, dyn_state *out)
+{
+    dyn_faults f;
+    ENSURE(replay_in(path, "pool", mode, workers, out, &f) == 0);
+    ENSURE(f.struck == 1u << DYN_FAULT_STERN_JAM);
     return 0;
 }
 
@@ -325,7 +336,8 @@ static int test_window_collision(void)
     d.threaded = false;
     d.mode = ENG_MODE_SERIAL;
     d.workers = 0;
-    d.time_scale = 20; /* the frames see every event (the report keeps the last 8) */
+    d.time_scale = 20; /* the frames see every event (the report keeps the last
+                          UI_MISSION_RECENT, 64) */
     d.mission = &m;
     d.effects = 0;
     char err[512];
@@ -568,48 +580,6 @@ static int test_signed_angles(void)
     char b[32];
     snprintf(b, sizeof b, "%.1f", ui_heading_deg(-0.0));
     ENSURE(strcmp(b, "0.0") == 0);
-    return 0;
-}
-
-/* The tape at path replayed by the engine (as `auvsim run` plays it) in
- * `world`: the state at its end and the faults in force there. */
-static int replay_in(const char *path, const char *world, eng_mode mode, int workers,
-                     dyn_state *out, dyn_faults *faults)
-{
-    dyn_vehicle v;
-    ENSURE(default_vehicle(&v) == 0);
-    wld_world w;
-    char msg[512];
-    ENSURE(wld_open(&w, world, &v, NULL, msg, sizeof msg) == 0);
-    dyn_tape t;
-    dyn_error de;
-    if (dyn_tape_load(path, &t, &de) != 0) {
-        fprintf(stderr, "%s\n", de.msg);
-        return 1;
-    }
-    eng_sim_def d = eng_sim_default_def();
-    d.fleet.vehicle = &v;
-    d.fleet.count = 1;
-    d.fleet.mode = mode;
-    d.fleet.workers = workers;
-    d.fleet.env = w.env;
-    d.init = t.init;
-    d.init_cmd = t.init_cmd;
-    d.tape = &t;
-    d.time_scale = 0;
-    d.stop_at = dyn_tape_duration(&t);
-    eng_error ee;
-    eng_sim *s = eng_sim_create(&d, &ee);
-    ENSURE(s);
-    eng_sim_wait(s);
-    bool fresh;
-    const eng_snapshot *snap = eng_sim_snapshot(s, &fresh);
-    ENSURE(snap && !eng_sim_failure(s)[0]);
-    *out = snap->state;
-    *faults = snap->faults;
-    eng_sim_destroy(s);
-    dyn_tape_free(&t);
-    wld_close(&w);
     return 0;
 }
 

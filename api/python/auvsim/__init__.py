@@ -34,7 +34,7 @@ except ImportError:  # pragma: no cover - depends on the machine
     _np = None
 
 __all__ = ["Sim", "Tape", "State", "Forces", "Contact", "Faults", "Error", "STATE_FIELDS",
-           "COMMAND_FIELDS", "FAULT_KINDS", "version", "unwrap", "quat_from_euler",
+           "COMMAND_FIELDS", "FAULT_KINDS", "SENSOR_FAULT_KINDS", "version", "unwrap", "quat_from_euler",
            "have_numpy"]
 
 COMMAND_LEN = 5
@@ -201,6 +201,9 @@ def _load():
         "auv_sim_clear_faults": (st, [P, ctypes.c_int]),
         "auv_tape_fault_count": (ctypes.c_int, [P]),
         "auv_tape_fault": (st, [P, ctypes.c_int, dp, ctypes.POINTER(ctypes.c_int), dp]),
+        "auv_sensor_fault_kind_name": (ctypes.c_char_p, [ctypes.c_int]),
+        "auv_tape_sensor_fault_count": (ctypes.c_int, [P]),
+        "auv_tape_sensor_fault": (st, [P, ctypes.c_int, dp, ctypes.POINTER(ctypes.c_int), dp]),
     }
     for name, (res, args) in sigs.items():
         fn = getattr(lib, name)
@@ -512,7 +515,9 @@ class Sim:
 class Tape:
     """A tape (docs/tapes.md) read by the library's own parser: .init_state,
     .init_command, .events [(t, actuator index, value)], .faults [(t, fault
-    kind index, value)], .duration."""
+    kind index, value)], .sensor_faults [(t, sensor fault kind index, rate)]
+    (what struck the recorded flight's sensors: for a replay to report, never
+    to apply), .duration."""
 
     def __init__(self, path):
         h = ctypes.c_void_p()
@@ -537,6 +542,12 @@ class Tape:
                 _lib.auv_tape_fault(h, i, ctypes.byref(t), ctypes.byref(key), ctypes.byref(value))
                 faults.append((t.value, key.value, value.value))
             self.faults = faults
+            sensor_faults = []
+            for i in range(_lib.auv_tape_sensor_fault_count(h)):
+                _lib.auv_tape_sensor_fault(h, i, ctypes.byref(t), ctypes.byref(key),
+                                           ctypes.byref(value))
+                sensor_faults.append((t.value, key.value, value.value))
+            self.sensor_faults = sensor_faults
             self.duration = _lib.auv_tape_duration(h)
         finally:
             _lib.auv_tape_free(h)
@@ -567,6 +578,17 @@ def _fault_kinds():
 
 
 FAULT_KINDS = _fault_kinds()  # "rudder_jam", ..., "prop_limit" (AUV_FAULT_*)
+
+
+def _sensor_fault_kinds():
+    names = []
+    while _lib.auv_sensor_fault_kind_name(len(names)):
+        names.append(_lib.auv_sensor_fault_kind_name(len(names)).decode())
+    return tuple(names)
+
+
+# "depth_dropout", ..., "sonar_dropout" (AUV_SENSOR_FAULT_*): a tape's sensor_fault kinds
+SENSOR_FAULT_KINDS = _sensor_fault_kinds()
 
 
 def axis_names():
