@@ -860,6 +860,19 @@ void dyn_faults_apply(const dyn_faults *f, const dyn_vehicle *v, dyn_command *cm
 /* "stern_jam 10 deg, prop_limit 50%" (empty when none); its length. */
 size_t dyn_faults_describe(const dyn_faults *f, char *buf, size_t size);
 
+/* The sensor faults struck in a flight (the window's keys, a replayed
+ * tape's sensor_fault lines): carried to the snapshot, to a tape started
+ * mid-flight and to the window's faults panel; never applied here. A drift
+ * struck again takes the later rate. */
+typedef struct dyn_sensor_faults {
+    unsigned struck;                     /* bit per kind (dyn_sensor_fault_name) */
+    double rate[DYN_SENSOR_FAULT_COUNT]; /* the drifts' (m/s; rad/s for the compass), else 0 */
+} dyn_sensor_faults;
+/* 0, or -1 for an unknown kind or a rate that is not finite. */
+int dyn_sensor_faults_strike(dyn_sensor_faults *f, int kind, double rate);
+/* "depth_dropout, compass_drift 0.5 deg/s" (empty when none); its length. */
+size_t dyn_sensor_faults_describe(const dyn_sensor_faults *f, char *buf, size_t size);
+
 /* A tape's fault line: kind strikes at the step starting at t. */
 typedef struct dyn_tape_fault {
     double t;
@@ -916,6 +929,13 @@ typedef struct dyn_tape_writer {
     double last_cmd[DYN_ACT_COUNT];
     double last_t; /* time of the last change line written (times never decrease) */
 } dyn_tape_writer;
+/* A state next to s (within an ulp or so: decimal degrees do not carry
+ * every angle's radians, nor Euler angles every quaternion's bits) that a
+ * tape's init line carries exactly: written and read back, it is itself. A
+ * sim that starts a recording from it, not from s, flies what the tape
+ * replays bit for bit. 0; 1 when none was found (out is the nearest tried);
+ * -1 (no memory). */
+int dyn_tape_init_as_read(const dyn_state *s, dyn_state *out);
 int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehicle_name,
                          const dyn_state *init, dyn_error *err);
 /* Write the commands of cmd that differ from the last written ones, at t. */

@@ -12,6 +12,7 @@
  * actuators alone, for tapes, the library and manual piloting. */
 #include "dyn.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -156,6 +157,38 @@ size_t dyn_faults_describe(const dyn_faults *f, char *buf, size_t size)
             snprintf(item, sizeof item, "%s %.0f%%", kind_names[k], f->rpm_fraction * 100);
         else
             snprintf(item, sizeof item, "%s", kind_names[k]);
+        const int n = snprintf(buf + len, size - len, "%s%s", len ? ", " : "", item);
+        if (n < 0 || (size_t)n >= size - len)
+            break;
+        len += (size_t)n;
+    }
+    return len;
+}
+
+int dyn_sensor_faults_strike(dyn_sensor_faults *f, int kind, double rate)
+{
+    if (kind < 0 || kind >= DYN_SENSOR_FAULT_COUNT || !isfinite(rate))
+        return -1;
+    f->struck |= 1u << kind;
+    f->rate[kind] = dyn_sensor_fault_takes_rate(kind) ? rate : 0;
+    return 0;
+}
+
+size_t dyn_sensor_faults_describe(const dyn_sensor_faults *f, char *buf, size_t size)
+{
+    size_t len = 0;
+    if (size)
+        buf[0] = '\0';
+    for (int k = 0; k < DYN_SENSOR_FAULT_COUNT && size; k++) {
+        if (!(f->struck & (1u << k)))
+            continue;
+        char item[64];
+        if (!dyn_sensor_fault_takes_rate(k))
+            snprintf(item, sizeof item, "%s", sensor_names[k]);
+        else if (strcmp(sensor_names[k], "compass_drift") == 0)
+            snprintf(item, sizeof item, "%s %g deg/s", sensor_names[k], f->rate[k] / DYN_DEG);
+        else
+            snprintf(item, sizeof item, "%s %g m/s", sensor_names[k], f->rate[k]);
         const int n = snprintf(buf + len, size - len, "%s%s", len ? ", " : "", item);
         if (n < 0 || (size_t)n >= size - len)
             break;

@@ -29,17 +29,19 @@
 enum {
     K_RUDDER, K_STERN, K_BOW_PORT, K_BOW_STBD, K_RPM, K_BOW,
     K_X, K_Y, K_Z, K_PHI, K_THETA, K_PSI, K_U, K_V, K_W, K_P, K_Q, K_R,
+    K_QW, K_QX, K_QY, K_QZ, /* the attitude's quaternion, exactly (init only) */
     K_COUNT
 };
 static const char *const key_names[K_COUNT] = {
     "rudder", "stern", "bow_port", "bow_stbd", "rpm", "bow",
-    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"};
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+    "qw", "qx", "qy", "qz"};
 /* Keys allowed on change lines: the actuators (and bow = both bow planes). */
 static int key_is_command(int k) { return k <= K_BOW; }
 /* Keys in degrees (or deg/s) in the file. */
 static int key_is_angle(int k)
 {
-    return k <= K_BOW_STBD || k == K_BOW || (k >= K_PHI && k <= K_PSI) || k >= K_P;
+    return k <= K_BOW_STBD || k == K_BOW || (k >= K_PHI && k <= K_PSI) || (k >= K_P && k <= K_R);
 }
 
 static void verr(dyn_error *err, const char *path, int line, const char *fmt, ...)
@@ -201,6 +203,8 @@ static int state_out_of_range(tape_ctx *c, int line, int k, const char *key, con
 {
     double lim;
     const char *unit, *name;
+    if (k >= K_QW)
+        return 0; /* a quaternion: its norm is checked with the four (parse_init) */
     if (k >= K_X && k <= K_Z)
         lim = DYN_TAPE_MAX_POS, unit = "m", name = "DYN_TAPE_MAX_POS";
     else if (k >= K_PHI && k <= K_PSI)
@@ -258,8 +262,8 @@ static int parse_pairs(tape_ctx *c, int line, char *p, int commands_only, double
             else
                 verr(c->err, c->path, line, "unknown key '%.40s' (keys: %s)", tok,
                      commands_only ? "rudder stern bow_port bow_stbd bow rpm"
-                                   : "x y z phi theta psi u v w p q r rudder stern bow_port "
-                                     "bow_stbd bow rpm");
+                                   : "x y z phi theta psi qw qx qy qz u v w p q r rudder stern "
+                                     "bow_port bow_stbd bow rpm");
             return -1;
         }
         if (commands_only && !key_is_command(k)) {
@@ -295,6 +299,45 @@ static int parse_pairs(tape_ctx *c, int line, char *p, int commands_only, double
     }
 }
 
+/* qw qx qy qz on the init line: the attitude exactly (a tape recorded
+ * mid-flight: Euler angles in decimal degrees do not give back the
+ * quaternion's bits, and the replay would not be the flight's). All four or
+ * none; a unit quaternion; phi theta psi, when given too, the same
+ * attitude. s has the Euler angles' attitude; it gets the quaternion's. */
+static int init_quaternion(tape_ctx *c, int line, const double vals[K_COUNT],
+                           const int set[K_COUNT], dyn_state *s)
+{
+    const int n = set[K_QW] + set[K_QX] + set[K_QY] + set[K_QZ];
+    if (n == 0)
+        return 0;
+    if (n != 4) {
+        verr(c->err, c->path, line, "init: qw qx qy qz come together (the attitude's quaternion)");
+        return -1;
+    }
+    const double q[4] = {vals[K_QW], vals[K_QX], vals[K_QY], vals[K_QZ]};
+    const double norm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(fabs(norm - 1) <= 1e-9)) {
+        verr(c->err, c->path, line, "init: qw qx qy qz is not a unit quaternion (its norm is %.9g)",
+             norm);
+        return -1;
+    }
+    if (set[K_PHI] || set[K_THETA] || set[K_PSI]) {
+        double same = 0, opposite = 0; /* q and -q are one attitude */
+        for (int i = 0; i < 4; i++) {
+            same = fmax(same, fabs(s->quat[i] - q[i]));
+            opposite = fmax(opposite, fabs(s->quat[i] + q[i]));
+        }
+        if (!(fmin(same, opposite) <= 1e-9)) {
+            verr(c->err, c->path, line, "init: phi theta psi and qw qx qy qz are not the same "
+                 "attitude");
+            return -1;
+        }
+    }
+    for (int i = 0; i < 4; i++)
+        s->quat[i] = q[i];
+    return 0;
+}
+
 static int parse_init(tape_ctx *c, int line, char *rest)
 {
     double vals[K_COUNT] = {0};
@@ -315,6 +358,8 @@ static int parse_init(tape_ctx *c, int line, char *rest)
         s.act[a] = vals[a] * DEG;
     s.act[DYN_ACT_RPM] = vals[K_RPM];
     dyn_state_set_euler(&s, vals[K_PHI] * DEG, vals[K_THETA] * DEG, vals[K_PSI] * DEG);
+    if (init_quaternion(c, line, vals, set, &s) != 0)
+        return -1;
     c->tape->init = s;
     for (int a = 0; a < DYN_ACT_COUNT; a++)
         c->tape->init_cmd.act[a] = s.act[a];
@@ -876,19 +921,17 @@ static int put_pair(FILE *f, const char *key, double v, int angle)
     return fprintf(f, " %s=%s", key, num) < 0 ? -1 : 0;
 }
 
-int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehicle_name,
-                         const dyn_state *init, dyn_error *err)
+/* An angle (rad) as the parser reads back what format_degrees writes. */
+static double degrees_as_read(double rad)
 {
-    memset(w, 0, sizeof *w);
-    if (fio_open(&w->out, path) != 0) {
-        verr(err, path, 0, "cannot create: %s", strerror(errno));
-        return -1;
-    }
-    FILE *f = w->out.f;
-    int bad = 0;
-    bad |= fprintf(f, "# auvsim tape 1\n# vehicle: %s\n# recorded by auvsim %s\n",
-                   vehicle_name && vehicle_name[0] ? vehicle_name : "(unnamed)",
-                   AUVSIM_VERSION) < 0;
+    char num[40];
+    format_degrees(rad, num, sizeof num);
+    return strtod(num, NULL) * DEG;
+}
+
+/* `init key=value ...` for state s, and its newline. */
+static int write_init_line(FILE *f, const dyn_state *init)
+{
     double phi, theta, psi;
     dyn_state_euler(init, &phi, &theta, &psi);
     /* Values in SI (radians); put_pair writes angles in degrees. */
@@ -903,15 +946,82 @@ int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehic
     v[K_PSI] = psi;
     for (int i = 0; i < 6; i++)
         v[K_U + i] = init->nu[i];
+    /* The Euler angles as written may read back as another quaternion (a
+     * state met mid-flight): then the quaternion's own bits too, so that
+     * the replay starts from the very attitude recorded. */
+    dyn_state back = *init;
+    dyn_state_set_euler(&back, degrees_as_read(phi), degrees_as_read(theta),
+                        degrees_as_read(psi));
+    const int exact = memcmp(back.quat, init->quat, sizeof back.quat) == 0;
+    for (int i = 0; i < 4 && !exact; i++)
+        v[K_QW + i] = init->quat[i];
     /* The state first, then the actuators, as interfaces.md lists them. */
-    static const int order[] = {K_X,   K_Y, K_Z, K_PHI, K_THETA,  K_PSI,    K_U,
-                                K_V,   K_W, K_P, K_Q,   K_R,      K_RUDDER, K_STERN,
+    static const int order[] = {K_X,      K_Y,     K_Z,        K_PHI,      K_THETA, K_PSI,
+                                K_QW,     K_QX,    K_QY,       K_QZ,       K_U,     K_V,
+                                K_W,      K_P,     K_Q,        K_R,        K_RUDDER, K_STERN,
                                 K_BOW_PORT, K_BOW_STBD, K_RPM};
-    bad |= fputs("init", f) < 0;
+    int bad = fputs("init", f) < 0;
     for (size_t i = 0; i < sizeof order / sizeof order[0]; i++)
-        if (v[order[i]] != 0)
+        if (v[order[i]] != 0 || (order[i] >= K_QW && !exact))
             bad |= put_pair(f, key_names[order[i]], v[order[i]], key_is_angle(order[i]));
     bad |= fputs("\n", f) < 0;
+    return bad;
+}
+
+/* One write and read of the init line. */
+static int init_read_back(const dyn_state *s, dyn_state *out)
+{
+    char buf[1024];
+    FILE *f = fmemopen(buf, sizeof buf, "w");
+    if (!f)
+        return -1;
+    const int bad = write_init_line(f, s);
+    const long len = ftell(f);
+    if (fclose(f) != 0 || bad || len <= 0 || (size_t)len >= sizeof buf)
+        return -1;
+    dyn_tape t;
+    dyn_error err;
+    if (dyn_tape_parse(buf, (size_t)len, "(init line)", &t, &err) != 0)
+        return -1;
+    *out = t.init;
+    dyn_tape_free(&t);
+    return 0;
+}
+
+int dyn_tape_init_as_read(const dyn_state *s, dyn_state *out)
+{
+    /* Each angle read back is read back as itself (format_degrees finds
+     * its decimal) and the attitude is exact (qw qx qy qz when the Euler
+     * angles are not): once, and a second read to be sure. */
+    dyn_state cur = *s;
+    for (int i = 0; i < 16; i++) {
+        dyn_state next;
+        if (init_read_back(&cur, &next) != 0)
+            return -1;
+        if (memcmp(&next, &cur, sizeof cur) == 0) {
+            *out = cur;
+            return 0;
+        }
+        cur = next;
+    }
+    *out = cur;
+    return 1;
+}
+
+int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehicle_name,
+                         const dyn_state *init, dyn_error *err)
+{
+    memset(w, 0, sizeof *w);
+    if (fio_open(&w->out, path) != 0) {
+        verr(err, path, 0, "cannot create: %s", strerror(errno));
+        return -1;
+    }
+    FILE *f = w->out.f;
+    int bad = 0;
+    bad |= fprintf(f, "# auvsim tape 1\n# vehicle: %s\n# recorded by auvsim %s\n",
+                   vehicle_name && vehicle_name[0] ? vehicle_name : "(unnamed)",
+                   AUVSIM_VERSION) < 0;
+    bad |= write_init_line(f, init);
     bad |= fflush(f) != 0;
     for (int a = 0; a < DYN_ACT_COUNT; a++)
         w->last_cmd[a] = init->act[a];

@@ -250,6 +250,8 @@ typedef struct eng_snapshot {
     dyn_forces forces;      /* at the start of the step: parts, tau, nu_dot */
     dyn_command cmd;        /* commands in force (the faults' holds included) */
     dyn_faults faults;      /* the actuator faults in force (tape lines, keys) */
+    dyn_sensor_faults sensor_faults; /* the autopilot's sensors' faults struck (keys, a
+                                        replay's sensor_fault lines): shown, never applied */
     bool paused;
     bool frozen;            /* the vehicle blew up and is held */
     double time_scale;      /* 0: as fast as possible */
@@ -299,6 +301,10 @@ typedef struct eng_sim_def {
     /* The actuator faults in force at the start (a sim restarted mid-flight
      * keeps them; the recorder writes them at t = 0). Zero: none. */
     dyn_faults init_faults;
+    /* The sensor faults struck before the start (ENG_CMD_SENSOR_FAULT's, a
+     * replay's): carried on, and written at t = 0 as sensor_fault lines, so
+     * that a tape started mid-flight says the sensor was failed. */
+    dyn_sensor_faults init_sensor_faults;
     const char *record_path; /* record every applied command to this tape, or NULL */
     const char *vehicle_name; /* for the recorder's header comment */
     double stop_at;        /* stop stepping at this sim time (<= 0: never) */

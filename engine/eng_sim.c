@@ -54,6 +54,7 @@ struct eng_sim {
 
     dyn_tape_player player;
     dyn_faults faults; /* the actuator faults in force (dynamics thread) */
+    dyn_sensor_faults sensor_faults; /* the sensor faults struck (dynamics thread) */
     dyn_tape_writer writer;
     bool recording;
     dyn_command recorded;
@@ -181,6 +182,7 @@ static void publish(eng_sim *s, uint64_t n, bool paused, const pacing *pc)
     o->forces = eng_fleet_forces(s->fleet)[0];
     o->cmd = eng_fleet_commands(s->fleet)[0];
     o->faults = s->faults;
+    o->sensor_faults = s->sensor_faults;
     o->paused = paused;
     o->frozen = eng_fleet_frozen_reason(s->fleet, 0) != NULL;
     o->time_scale = pc->scale;
@@ -236,10 +238,15 @@ static void strike_live_fault(eng_sim *s, double t, int kind, double value)
     }
 }
 
-/* A sensor fault struck on the controller's sensors (a key in the window):
- * the dynamics has nothing to hold, but the tape says what happened. */
+/* A sensor fault struck on the controller's sensors (a key in the window, a
+ * replayed tape's line): the dynamics has nothing to hold, but the snapshot
+ * shows it and the tape says what happened. */
 static void record_sensor_fault(eng_sim *s, double t, int kind, double value)
 {
+    if (dyn_sensor_faults_strike(&s->sensor_faults, kind, value) != 0) {
+        post(s, "ignored a sensor fault with kind %d, value %g", kind, value);
+        return;
+    }
     if (s->recording && dyn_tape_writer_sensor_fault(&s->writer, t, kind, value) != 0) {
         fail(s, "recorder: cannot write to %s: recording stopped", s->def.record_path);
         s->recording = false;
@@ -266,7 +273,7 @@ static void apply_faults(eng_sim *s, double t, dyn_command *cmds)
         /* A replay being recorded keeps the tape's sensor_fault lines too. */
         int first = 0;
         const int n = dyn_tape_player_sensor_faults(&s->player, t, s->def.fleet.dt, &first);
-        for (int i = first; i < first + n && s->recording; i++)
+        for (int i = first; i < first + n; i++)
             record_sensor_fault(s, t, s->def.tape->sensor_faults[i].kind,
                                 s->def.tape->sensor_faults[i].value);
     }
@@ -296,6 +303,16 @@ static int record_init_faults(dyn_tape_writer *w, const dyn_faults *f)
         bad |= dyn_tape_writer_fault(w, 0, DYN_FAULT_PROP_LOST, 0);
     else if (f->rpm_fraction < 1)
         bad |= dyn_tape_writer_fault(w, 0, DYN_FAULT_PROP_LIMIT, f->rpm_fraction);
+    return bad ? -1 : 0;
+}
+
+/* The sensor faults a restarted sim starts with, as sensor_fault lines at t = 0. */
+static int record_init_sensor_faults(dyn_tape_writer *w, const dyn_sensor_faults *f)
+{
+    int bad = 0;
+    for (int k = 0; k < DYN_SENSOR_FAULT_COUNT; k++)
+        if (f->struck & (1u << k))
+            bad |= dyn_tape_writer_sensor_fault(w, 0, k, f->rate[k]);
     return bad ? -1 : 0;
 }
 
@@ -550,6 +567,7 @@ eng_sim *eng_sim_create(const eng_sim_def *def, eng_error *err)
     s->faults = def->init_faults;
     if (!s->faults.struck)
         dyn_faults_init(&s->faults);
+    s->sensor_faults = def->init_sensor_faults;
     if (def->record_path) {
         dyn_error derr;
         if (dyn_tape_writer_open(&s->writer, def->record_path,
@@ -562,7 +580,8 @@ eng_sim *eng_sim_create(const eng_sim_def *def, eng_error *err)
             return NULL;
         }
         s->recording = true;
-        if (record_init_faults(&s->writer, &s->faults) != 0) {
+        if (record_init_faults(&s->writer, &s->faults) != 0 ||
+            record_init_sensor_faults(&s->writer, &s->sensor_faults) != 0) {
             snprintf(err->msg, sizeof err->msg, "%s: cannot write its fault lines",
                      def->record_path);
             fio_abort(&s->writer.out); /* no half-written tape */

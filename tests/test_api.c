@@ -42,8 +42,9 @@ static int write_temp(char *path, const char *text)
         remove(path);
         return -1;
     }
-    const int bad = fputs(text, f) < 0;
-    if ((fclose(f) != 0) | bad) {
+    const int written = fputs(text, f) >= 0;
+    const int closed = fclose(f) == 0;
+    if (!written || !closed) {
         fprintf(stderr, "writing %s failed\n", path);
         remove(path);
         return -1;

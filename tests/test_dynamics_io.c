@@ -884,8 +884,22 @@ static int test_tape_errors(void)
     ENSURE(expect_tape_error("init u=2\n5 ruder=3\n",
                              "t.tape:2: unknown key 'ruder' (did you mean 'rudder'?)") == 0);
     ENSURE(expect_tape_error("init speed=2\n", "t.tape:1: unknown key 'speed' (keys: x y z phi "
-                                               "theta psi u v w p q r rudder stern bow_port "
-                                               "bow_stbd bow rpm)") == 0);
+                                               "theta psi qw qx qy qz u v w p q r rudder stern "
+                                               "bow_port bow_stbd bow rpm)") == 0);
+    /* The attitude's quaternion (a tape recorded mid-flight): all four, a
+     * unit one, the same attitude as phi theta psi when both are given. */
+    ENSURE(expect_tape_error("init u=2 qw=1\n",
+                             "t.tape:1: init: qw qx qy qz come together (the attitude's "
+                             "quaternion)") == 0);
+    ENSURE(expect_tape_error("init qw=1 qx=0.1 qy=0 qz=0\n",
+                             "t.tape:1: init: qw qx qy qz is not a unit quaternion (its norm is "
+                             "1.00498756)") == 0);
+    ENSURE(expect_tape_error("init psi=90 qw=1 qx=0 qy=0 qz=0\n",
+                             "t.tape:1: init: phi theta psi and qw qx qy qz are not the same "
+                             "attitude") == 0);
+    ENSURE(tape_text("init psi=180 qw=0 qx=0 qy=0 qz=-1\n") == 0); /* -q is q's attitude */
+    ENSURE(g_tape.init.quat[0] == 0 && g_tape.init.quat[3] == -1);
+    dyn_tape_free(&g_tape);
     ENSURE(expect_tape_error("init u=2 tetha=4\n",
                              "t.tape:1: unknown key 'tetha' (did you mean 'theta'?)") == 0);
     ENSURE(expect_tape_error("init u=fast\n", "t.tape:1: u: 'fast' is not a number") == 0);
@@ -1074,6 +1088,59 @@ static int test_tape_writer_round_trip(void)
     return 0;
 }
 
+/* A state met mid-flight (an attitude, rates and fin states that no decimal
+ * degrees give back exactly): dyn_tape_init_as_read moves it by at most a
+ * few ulps to one that a tape's init line carries exactly (the attitude as
+ * qw qx qy qz when its Euler angles do not give it back), so that a
+ * recording started from it replays bit for bit (the window's Record); a
+ * level state at rest is `init` alone. */
+static int test_tape_init_as_read(void)
+{
+    char path[512];
+    tmp_path(path, sizeof path, "mid.tape");
+    int moved = 0, with_q = 0;
+    for (int k = 0; k < 40; k++) {
+        dyn_state s = dyn_state_zero();
+        const double q[4] = {0.9 + 0.005 * k, 0.1 - 0.0007 * k, -0.2 + 0.0003 * k, 0.3};
+        const double qn = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        for (int i = 0; i < 4; i++)
+            s.quat[i] = q[i] / qn;
+        s.pos[2] = 7.123456789 + k;
+        for (int i = 0; i < 6; i++)
+            s.nu[i] = 0.0123456789 * (i + 1) * (k + 1) / 7.0;
+        for (int a = 0; a < DYN_ACT_RPM; a++)
+            s.act[a] = 0.00123456789 * (a + 1) * (k + 3) / 3.0;
+        s.act[DYN_ACT_RPM] = 1234.56789 + k;
+        dyn_state r;
+        ENSURE(dyn_tape_init_as_read(&s, &r) == 0);
+        moved += memcmp(&r, &s, sizeof s) != 0;
+        const double *a = (const double *)&s, *b = (const double *)&r;
+        for (size_t i = 0; i < sizeof s / sizeof *a; i++)
+            ENSURE(fabs(a[i] - b[i]) <= 1e-15 * fmax(1, fabs(a[i])));
+        dyn_tape_writer w;
+        ENSURE(dyn_tape_writer_open(&w, path, "v", &r, &g_err) == 0);
+        ENSURE(dyn_tape_writer_close(&w, 1) == 0);
+        char *text = read_all(path, NULL);
+        ENSURE(text);
+        with_q += strstr(text, " qw=") != NULL;
+        free(text);
+        ENSURE(dyn_tape_load(path, &g_tape, &g_err) == 0);
+        const int same = memcmp(&g_tape.init, &r, sizeof r) == 0;
+        dyn_tape_free(&g_tape);
+        ENSURE(same);
+    }
+    ENSURE(moved > 0); /* the states written as they were would not have read back */
+    ENSURE(with_q > 0); /* attitudes that their Euler angles do not give back */
+    dyn_state rest = dyn_state_zero();
+    dyn_tape_writer w;
+    ENSURE(dyn_tape_writer_open(&w, path, "v", &rest, &g_err) == 0);
+    ENSURE(dyn_tape_writer_close(&w, 1) == 0);
+    char *text = read_all(path, NULL);
+    ENSURE(text && strstr(text, "\ninit\nend 1\n") != NULL);
+    free(text);
+    return 0;
+}
+
 static int test_tape_push_grows(void)
 {
     dyn_tape t;
@@ -1116,6 +1183,7 @@ const test_case test_dynamics_io_cases[] = {
     {"tape_errors", test_tape_errors},
     {"tape_player_timing", test_tape_player_timing},
     {"tape_writer_round_trip", test_tape_writer_round_trip},
+    {"tape_init_as_read", test_tape_init_as_read},
     {"tape_push_grows", test_tape_push_grows},
     {NULL, NULL},
 };

@@ -136,7 +136,7 @@ static int test_tape_fault_lines(void)
 /* The tape at path replayed by the engine (as `auvsim run` plays it) in
  * `world`: the state at its end and the faults in force there. */
 static int replay_in(const char *path, const char *world, eng_mode mode, int workers,
-                     dyn_state *out, dyn_faults *faults)
+                     dyn_state *out, dyn_faults *faults, dyn_sensor_faults *sensor)
 {
     dyn_vehicle v;
     ENSURE(default_vehicle(&v) == 0);
@@ -169,6 +169,8 @@ static int replay_in(const char *path, const char *world, eng_mode mode, int wor
     ENSURE(snap && !eng_sim_failure(s)[0]);
     *out = snap->state;
     *faults = snap->faults;
+    if (sensor)
+        *sensor = snap->sensor_faults;
     eng_sim_destroy(s);
     dyn_tape_free(&t);
     wld_close(&w);
@@ -180,7 +182,7 @@ static int replay_in(const char *path, const char *world, eng_mode mode, int wor
 static int replay(const char *path, eng_mode mode, int workers, dyn_state *out)
 {
     dyn_faults f;
-    ENSURE(replay_in(path, "pool", mode, workers, out, &f) == 0);
+    ENSURE(replay_in(path, "pool", mode, workers, out, &f, NULL) == 0);
     ENSURE(f.struck == 1u << DYN_FAULT_STERN_JAM);
     return 0;
 }
@@ -655,7 +657,7 @@ static int test_fault_key_mission_recorded(void)
     for (size_t i = 0; i < sizeof modes / sizeof modes[0]; i++) {
         dyn_state got;
         dyn_faults f;
-        ENSURE(replay_in(tape, "sea", modes[i].m, modes[i].w, &got, &f) == 0);
+        ENSURE(replay_in(tape, "sea", modes[i].m, modes[i].w, &got, &f, NULL) == 0);
         ENSURE(f.struck == 1u << DYN_FAULT_STERN_JAM && f.hold[DYN_ACT_STERN] == held);
         if (memcmp(&got, &flown, sizeof got) != 0) {
             fprintf(stderr, "%s, %d workers: replay at x %.17g z %.17g, flown %.17g %.17g\n",
@@ -664,6 +666,166 @@ static int test_fault_key_mission_recorded(void)
             return 1;
         }
     }
+    return 0;
+}
+
+/* A mission flown in the window and recorded, a fin jammed (F 2) and the
+ * depth gauge dropped (F D); then Stop and Record again: the new tape
+ * starts with both in force, the jam as a fault line and the gauge as a
+ * sensor_fault line at 0 (it had neither sensor_fault line before), and it
+ * replays the flight since the second Record bit for bit, with the same
+ * faults in force at its end. */
+static int test_record_keeps_sensor_faults(void)
+{
+    static gnc_mission m;
+    gnc_error ge;
+    ENSURE(gnc_mission_parse(DIVE, strlen(DIVE), "dive.mission", &m, &ge) == 0);
+    char tape[512];
+    snprintf(tape, sizeof tape, "%s/record-again.tape", test_tmp_dir());
+    ui_def d = ui_default_def();
+    d.world = "sea";
+    d.width = 640;
+    d.height = 480;
+    d.window = false;
+    d.threaded = false;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.time_scale = 20;
+    d.mission = &m;
+    d.record_path = tape;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > 2);
+    press(a, 'f');
+    press(a, '2');
+    FRAMES_UNTIL(a, ui_snapshot(a)->faults.struck != 0);
+    press(a, 'f');
+    press(a, 'd');
+    FRAMES_UNTIL(a, ui_snapshot(a)->sensor_faults.struck != 0);
+    ENSURE(ui_snapshot(a)->sensor_faults.struck == 1u << 0); /* depth_dropout */
+    char text[1024];
+    ui_faults_text(a, text, sizeof text);
+    ENSURE(strstr(text, "FAULTS  stern_jam ") && strstr(text, "SENSOR FAULTS  depth_dropout\n"));
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > 4);
+    press(a, 'r'); /* Stop: the first tape closed */
+    ENSURE(strstr(ui_status(a), "recorded ") != NULL);
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > 0.5);
+    press(a, 'r'); /* Record: a new tape, over the first */
+    ENSURE(strstr(ui_status(a), "recording to ") != NULL);
+    const dyn_state from = ui_snapshot(a)->state; /* the state the new tape starts from */
+    const double held = ui_snapshot(a)->faults.hold[DYN_ACT_STERN];
+    FRAMES_UNTIL(a, ui_snapshot(a)->t > 2);
+    press(a, ' ');
+    FRAMES_UNTIL(a, ui_snapshot(a)->paused);
+    ENSURE(ui_snapshot(a)->paused);
+    const dyn_state flown = ui_snapshot(a)->state;
+    ENSURE(ui_snapshot(a)->sensor_faults.struck == 1u << 0);
+    ui_destroy(a);
+    gnc_mission_free(&m);
+    if (!contains(tape, "\n0 fault kind=stern_jam angle=") ||
+        !contains(tape, "\n0 sensor_fault kind=depth_dropout\n")) {
+        fprintf(stderr, "%s does not start with the faults in force\n", tape);
+        return 1;
+    }
+    dyn_tape tp;
+    dyn_error de;
+    ENSURE(dyn_tape_load(tape, &tp, &de) == 0);
+    ENSURE(tp.sensor_fault_count == 1 && tp.sensor_faults[0].t == 0);
+    /* Its init line is that state, bit for bit (the quaternion's too). */
+    ENSURE(memcmp(&tp.init, &from, sizeof from) == 0);
+    dyn_tape_free(&tp);
+    dyn_state got;
+    dyn_faults f;
+    dyn_sensor_faults sf;
+    ENSURE(replay_in(tape, "sea", ENG_MODE_SERIAL, 0, &got, &f, &sf) == 0);
+    ENSURE(f.struck == 1u << DYN_FAULT_STERN_JAM && f.hold[DYN_ACT_STERN] == held);
+    ENSURE(sf.struck == 1u << 0);
+    if (memcmp(&got, &flown, sizeof got) != 0) {
+        const double *g = (const double *)&got, *w = (const double *)&flown;
+        for (size_t i = 0; i < sizeof got / sizeof *g; i++)
+            if (memcmp(&g[i], &w[i], sizeof *g) != 0)
+                fprintf(stderr, "state[%zu]: replay %.17g, flown %.17g\n", i, g[i], w[i]);
+        return 1;
+    }
+    return 0;
+}
+
+/* A tape with a sensor_fault line at 1.5 s played in the window (pilot
+ * --tape, and Play again): the status line and the faults panel show it
+ * once the replay reaches it and not before, marked as recorded and not
+ * applied; and nothing is applied (the tape without the line ends in the
+ * same state, bit for bit). */
+static const char SENSOR_TAPE[] = "init u=1.5 rpm=600\n1 rudder=3\n"
+                                  "1.5 sensor_fault kind=compass_drift rate=0.5\n"
+                                  "2 stern=-2\nend 2.5\n";
+
+static int test_replay_shows_sensor_faults(void)
+{
+    char tape[512], plain[512];
+    snprintf(tape, sizeof tape, "%s/replay-sensor.tape", test_tmp_dir());
+    snprintf(plain, sizeof plain, "%s/replay-plain.tape", test_tmp_dir());
+    FILE *f = fopen(tape, "w");
+    ENSURE(f && fputs(SENSOR_TAPE, f) >= 0 && fclose(f) == 0);
+    f = fopen(plain, "w");
+    ENSURE(f && fputs("init u=1.5 rpm=600\n1 rudder=3\n2 stern=-2\nend 2.5\n", f) >= 0 &&
+           fclose(f) == 0);
+    ui_def d = ui_default_def();
+    d.world = "pool";
+    d.width = 640;
+    d.height = 480;
+    d.window = false;
+    d.threaded = false;
+    d.mode = ENG_MODE_SERIAL;
+    d.workers = 0;
+    d.time_scale = 2;
+    d.tape_path = tape;
+    d.effects = 0;
+    char err[512];
+    ui_app *a = ui_create(&d, err, sizeof err);
+    if (!a)
+        fprintf(stderr, "ui_create: %s\n", err);
+    ENSURE(a);
+    char text[1024];
+    for (int round = 0; round < 2; round++) {
+        ENSURE(ui_playing(a));
+        FRAMES_UNTIL(a, ui_snapshot(a)->t > 0.5);
+        const eng_snapshot *s = ui_snapshot(a);
+        ENSURE(s->t < 1.5 && s->sensor_faults.struck == 0);
+        ui_faults_text(a, text, sizeof text);
+        ENSURE(strstr(text, "SENSOR") == NULL);
+        FRAMES_UNTIL(a, ui_snapshot(a)->sensor_faults.struck != 0);
+        s = ui_snapshot(a);
+        ENSURE(s->sensor_faults.struck == 1u << 3 && s->t >= 1.5 - 1e-9); /* compass_drift */
+        ENSURE(s->sensor_faults.rate[3] == 0.5 * DYN_DEG);
+        if (!strstr(ui_status(a), "tape: sensor fault compass_drift at ") ||
+            !strstr(ui_status(a), "not applied")) {
+            fprintf(stderr, "status: '%s'\n", ui_status(a));
+            return 1;
+        }
+        ui_faults_text(a, text, sizeof text);
+        if (!strstr(text, "SENSOR FAULTS  compass_drift 0.5 deg/s  (recorded; not applied")) {
+            fprintf(stderr, "faults panel: '%s'\n", text);
+            return 1;
+        }
+        ENSURE(ui_snapshot(a)->faults.struck == 0); /* nothing held */
+        if (round == 0) {
+            press(a, 'p'); /* the window's Play: from the start again */
+            ENSURE(strstr(ui_status(a), "playing ") != NULL);
+            ENSURE(ui_snapshot(a)->sensor_faults.struck == 0);
+        }
+    }
+    ui_destroy(a);
+    dyn_state with, without;
+    dyn_faults fw, fo;
+    dyn_sensor_faults sw, so;
+    ENSURE(replay_in(tape, "pool", ENG_MODE_SERIAL, 0, &with, &fw, &sw) == 0);
+    ENSURE(replay_in(plain, "pool", ENG_MODE_SERIAL, 0, &without, &fo, &so) == 0);
+    ENSURE(sw.struck == 1u << 3 && so.struck == 0);
+    ENSURE(memcmp(&with, &without, sizeof with) == 0);
     return 0;
 }
 
@@ -676,5 +838,7 @@ const test_case test_ui_faults_cases[] = {
     {"tape_sensor_fault_lines", test_tape_sensor_fault_lines},
     {"mission_events_kept", test_mission_events_kept},
     {"signed_angles", test_signed_angles},
+    {"record_keeps_sensor_faults", test_record_keeps_sensor_faults},
+    {"replay_shows_sensor_faults", test_replay_shows_sensor_faults},
     {NULL, NULL},
 };

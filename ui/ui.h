@@ -203,6 +203,10 @@ int ui_row_find(const ui_app *a, ui_panel_id p, const char *name);
  * snapshot the last frame drew. */
 const char *ui_status(const ui_app *a);
 const eng_snapshot *ui_snapshot(const ui_app *a);
+/* The faults panel's lines as drawn above the status bar (ui_faults.c):
+ * the actuator faults in force, then the sensor faults struck (a replay's
+ * marked as recorded, not applied); empty when none. */
+void ui_faults_text(const ui_app *a, char *buf, size_t size);
 /* Commands the UI has sent since create (for tests and the frames panel). */
 unsigned long ui_commands_sent(const ui_app *a);
 /* The DIS link (NULL without --dis) and the other entities the last frame

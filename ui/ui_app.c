@@ -141,8 +141,10 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     d.record_path = record;
     /* The faults struck go on in a sim restarted from the state drawn (and
      * onto its tape); a tape's replay starts with the tape's own. */
-    if (!tape)
+    if (!tape) {
         d.init_faults = a->snap.faults;
+        d.init_sensor_faults = a->snap.sensor_faults;
+    }
     /* A replay ends with its tape: the sim stops there and the UI says so
      * (ui_pump), instead of flying on under PLAY for ever. */
     if (tape) {
@@ -178,6 +180,8 @@ static int restart_sim(ui_app *a, const dyn_state *init, const dyn_command *cmd,
     a->def_dt = d.fleet.dt;
     snapshot_from_state(a, init, cmd);
     a->snap.faults = d.init_faults;
+    a->snap.sensor_faults = d.init_sensor_faults;
+    a->sensor_seen = d.init_sensor_faults.struck;
     pthread_mutex_unlock(&a->lock);
     eng_sim_destroy(old);
     ui_dis_sim_started(a, &d);
@@ -258,8 +262,19 @@ static void do_record(ui_app *a, bool on)
         default_record_path(a);
     dyn_state from = a->snap.state;
     zero_below_resolution(&from);
+    /* Recording: from the state the tape's init line reads back as (an ulp
+     * or so away: decimal degrees, Euler angles), so that the flight from
+     * here is the tape's replay bit for bit. */
+    const int exact = on ? dyn_tape_init_as_read(&from, &from) : 0;
+    if (exact < 0) {
+        status(a, "out of memory: not recording");
+        return;
+    }
     if (restart_sim(a, &from, &a->cmd, NULL, on ? a->record_path : NULL) == 0)
-        status(a, on ? "recording to %s" : "recorded %s", a->record_path);
+        status(a, on ? "recording to %s%s" : "recorded %s%s", a->record_path,
+               exact ? " (its init line does not carry this state's every bit: a replay may "
+                       "differ in the last bits)"
+                     : "");
 }
 
 static void do_stop(ui_app *a)
@@ -1363,8 +1378,10 @@ int ui_frame(ui_app *a)
             a->snap.t >= a->tape_end_t - 1e-6 * a->def_dt)
             a->tape_ended = true;
     }
-    if (fresh)
+    if (fresh) {
         constraint_status(a);
+        ui_faults_note(a);
+    }
     const eng_snapshot snap = a->snap;
     const ren_view view = a->view;
     const ren_orbit orbit = a->orbit;

@@ -6,6 +6,14 @@
  * strikes it at the same step. The faults in force come back with every
  * snapshot and are shown above the status bar.
  *
+ * A sensor fault (with a mission) goes to the autopilot and, as an
+ * ENG_CMD_SENSOR_FAULT, to the sim, which applies nothing but carries it
+ * in its snapshots, onto a tape started later (its line at 0) and onto the
+ * tape being recorded (its line now). A replay shows the tape's
+ * sensor_fault lines as it reaches them, on the status line and in the
+ * faults panel, and applies none: the autopilot's answer is in the
+ * tape's commands.
+ *
  * Main thread for the keys, render thread for the drawing; both with the
  * app's lock held (ui_handle_event, ui_panels_draw). */
 #include "ui_internal.h"
@@ -60,13 +68,17 @@ static void strike_sensor(ui_app *a, int kind)
         snprintf(a->status, sizeof a->status, "command queue full: fault %s not struck", name);
         return;
     }
-    /* The tape's record of it: a sensor_fault line, which a replay reports
-     * (the autopilot's answer is in the commands that follow). */
+    /* The sim's record of it: in its snapshots (the faults panel), and on
+     * the tape as a sensor_fault line, now or at the start of a tape begun
+     * later, which a replay reports (the autopilot's answer is in the
+     * commands that follow). */
     const eng_cmd c = {ENG_CMD_SENSOR_FAULT, kind - DYN_FAULT_KIND_COUNT, 0, -1.0};
-    const bool noted = a->recording && a->sim && eng_sim_command(a->sim, &c);
+    const bool noted = a->sim && eng_sim_command(a->sim, &c);
     snprintf(a->status, sizeof a->status, "fault %s: told to the autopilot%s", name,
-             noted ? " (on the tape as a sensor_fault line)"
-             : a->recording ? " (the tape's queue was full: no sensor_fault line)" : "");
+             noted ? (a->recording ? " (on the tape as a sensor_fault line)" : "")
+             : a->recording ? " (the tape's queue was full: no sensor_fault line)"
+                            : " (the sim's queue was full: not in the faults panel nor on a "
+                              "tape recorded later)");
 }
 
 void ui_faults_strike(ui_app *a, int kind)
@@ -120,6 +132,58 @@ bool ui_faults_key(ui_app *a, int k)
     return k == UI_KEY_ESCAPE || k == 'f';
 }
 
+/* The faults panel's line i (0: the actuators', 1: the sensors'), or false
+ * when it has nothing to show. */
+static bool faults_line(const ui_app *a, int i, char *line, size_t size)
+{
+    char buf[300];
+    if (i == 0) {
+        if (!a->snap.faults.struck || dyn_faults_describe(&a->snap.faults, buf, sizeof buf) == 0)
+            return false;
+        snprintf(line, size, "FAULTS  %s", buf);
+        return true;
+    }
+    const dyn_sensor_faults *sf = &a->snap.sensor_faults;
+    if (!sf->struck || dyn_sensor_faults_describe(sf, buf, sizeof buf) == 0)
+        return false;
+    /* A replay's are the recorded flight's: shown, never applied. */
+    snprintf(line, size, "SENSOR FAULTS  %s%s", buf,
+             a->playing ? "  (recorded; not applied: the autopilot's answer is on the tape)" : "");
+    return true;
+}
+
+void ui_faults_text(const ui_app *a, char *buf, size_t size)
+{
+    size_t len = 0;
+    if (size)
+        buf[0] = '\0';
+    for (int i = 0; i < 2 && len + 1 < size; i++) {
+        char line[400];
+        if (!faults_line(a, i, line, sizeof line))
+            continue;
+        const int n = snprintf(buf + len, size - len, "%s\n", line);
+        if (n < 0)
+            break;
+        len += (size_t)n < size - len ? (size_t)n : size - len - 1;
+    }
+}
+
+void ui_faults_note(ui_app *a)
+{
+    const dyn_sensor_faults *sf = &a->snap.sensor_faults;
+    const unsigned fresh = sf->struck & ~a->sensor_seen;
+    a->sensor_seen = sf->struck;
+    if (!fresh || !a->playing)
+        return; /* a key's was said when it was struck */
+    int k = 0;
+    while (!(fresh & (1u << k)))
+        k++;
+    snprintf(a->status, sizeof a->status,
+             "tape: sensor fault %s at %.2f s in the recorded flight (shown, not applied: the "
+             "autopilot's answer is in the commands)",
+             dyn_sensor_fault_name(k), a->snap.t);
+}
+
 void ui_faults_draw(ui_app *a)
 {
     ren_ctx *r = a->ren;
@@ -128,9 +192,10 @@ void ui_faults_draw(ui_app *a)
     const float lh = (float)a->line_h;
     float y = (float)(a->height - ui_status_h(a)) - lh - 4;
     char buf[300];
-    if (a->snap.faults.struck && dyn_faults_describe(&a->snap.faults, buf, sizeof buf) > 0) {
-        char line[340];
-        snprintf(line, sizeof line, "FAULTS  %s", buf);
+    for (int i = 0; i < 2; i++) { /* the actuators' lowest, as before */
+        char line[400];
+        if (!faults_line(a, i, line, sizeof line))
+            continue;
         const float w = ren_text_width(r, line) + 12;
         ren_2d_rect(r, 0, y, w, lh + 4, bg);
         ren_2d_text(r, 6, y + 2, line, fg);

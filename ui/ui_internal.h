@@ -111,6 +111,7 @@ struct ui_app {
     bool paused;
     bool recording, playing;
     bool fault_armed;       /* F was pressed: a digit strikes a fault (ui_faults.c) */
+    unsigned sensor_seen;   /* render thread: the sensor faults already on the status line */
     char record_path[512];
     char tape_path[512];
     unsigned long commands_sent;
@@ -244,6 +245,9 @@ int ui_kv_cut(const ui_app *a, const char *text, float w, char *keys, size_t siz
 bool ui_faults_key(ui_app *a, int k);
 void ui_faults_strike(ui_app *a, int kind);
 void ui_faults_draw(ui_app *a);
+/* After a fresh snapshot (render thread, lock held): a sensor fault that
+ * the replay (or a key) just struck goes on the status line. */
+void ui_faults_note(ui_app *a);
 
 /* ui_panels.c */
 int ui_panel_rows(const ui_app *a, ui_panel_id p, ui_row *rows);
