@@ -801,13 +801,13 @@ static int test_replay_shows_sensor_faults(void)
         s = ui_snapshot(a);
         ENSURE(s->sensor_faults.struck == 1u << 3 && s->t >= 1.5 - 1e-9); /* compass_drift */
         ENSURE(s->sensor_faults.rate[3] == 0.5 * DYN_DEG);
-        if (!strstr(ui_status(a), "tape: sensor fault compass_drift at ") ||
-            !strstr(ui_status(a), "not applied")) {
+        if (!strstr(ui_status(a), "tape line 3: sensor fault compass_drift at 1.5 s of the "
+                                  "recorded flight (shown, not applied)")) {
             fprintf(stderr, "status: '%s'\n", ui_status(a));
             return 1;
         }
         ui_faults_text(a, text, sizeof text);
-        if (!strstr(text, "SENSOR FAULTS  compass_drift 0.5 deg/s  (recorded; not applied")) {
+        if (!strstr(text, "SENSOR FAULTS  compass_drift 0.5 deg/s  (recorded, not applied)\n")) {
             fprintf(stderr, "faults panel: '%s'\n", text);
             return 1;
         }

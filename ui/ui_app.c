@@ -300,20 +300,35 @@ static void do_play(ui_app *a)
     }
     if (a->recording)
         do_stop(a);
+    dyn_tape fresh;
+    dyn_error err;
+    if (dyn_tape_load(path, &fresh, &err) != 0) {
+        status(a, "%s", err.msg);
+        return; /* what flies, flies on (a replay, with its tape) */
+    }
+    if (a->playing) {
+        /* A replay's sim reads a->tape as it steps: stopped before the
+         * tape it reads is freed. */
+        eng_sim *old = a->sim;
+        a->sim = NULL;
+        a->playing = false;
+        eng_sim_destroy(old);
+    }
     if (a->have_tape)
         dyn_tape_free(&a->tape);
-    a->have_tape = false;
-    dyn_error err;
-    if (dyn_tape_load(path, &a->tape, &err) != 0) {
-        status(a, "%s", err.msg);
-        return;
-    }
+    a->tape = fresh;
     a->have_tape = true;
     a->paused = false; /* Play plays, also after a replay ended paused */
     if (restart_sim(a, &a->tape.init, &a->tape.init_cmd, &a->tape, NULL) == 0) {
         if (a->ren)
             ren_trail_clear(a->ren);
         status(a, "playing %s at x%g", path, a->time_scale);
+    } else if (!a->sim) {
+        /* The replay stopped above: fly on from where it was (its message kept). */
+        char why[sizeof a->status];
+        memcpy(why, a->status, sizeof why);
+        restart_sim(a, &a->snap.state, &a->snap.cmd, NULL, NULL);
+        memcpy(a->status, why, sizeof why);
     }
 }
 

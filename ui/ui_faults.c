@@ -148,7 +148,7 @@ static bool faults_line(const ui_app *a, int i, char *line, size_t size)
         return false;
     /* A replay's are the recorded flight's: shown, never applied. */
     snprintf(line, size, "SENSOR FAULTS  %s%s", buf,
-             a->playing ? "  (recorded; not applied: the autopilot's answer is on the tape)" : "");
+             a->playing ? "  (recorded, not applied)" : "");
     return true;
 }
 
@@ -178,10 +178,23 @@ void ui_faults_note(ui_app *a)
     int k = 0;
     while (!(fresh & (1u << k)))
         k++;
-    snprintf(a->status, sizeof a->status,
-             "tape: sensor fault %s at %.2f s in the recorded flight (shown, not applied: the "
-             "autopilot's answer is in the commands)",
-             dyn_sensor_fault_name(k), a->snap.t);
+    /* The tape's line that struck it: the last of its kind reached. */
+    const dyn_tape_sensor_fault *line = NULL;
+    for (int i = 0; a->have_tape && i < a->tape.sensor_fault_count; i++) {
+        const dyn_tape_sensor_fault *f = &a->tape.sensor_faults[i];
+        if (f->t > a->snap.t + 1e-6 * a->def_dt)
+            break;
+        if (f->kind == k)
+            line = f;
+    }
+    if (line)
+        snprintf(a->status, sizeof a->status,
+                 "tape line %d: sensor fault %s at %g s of the recorded flight (shown, not applied)",
+                 line->line, dyn_sensor_fault_name(k), line->t);
+    else
+        snprintf(a->status, sizeof a->status,
+                 "tape: sensor fault %s by %.2f s of the recorded flight (shown, not applied)",
+                 dyn_sensor_fault_name(k), a->snap.t);
 }
 
 void ui_faults_draw(ui_app *a)
