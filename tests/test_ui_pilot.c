@@ -141,8 +141,20 @@ static int test_playback_ends(void)
     ui_pump(a);
     char *tape = slurp(path);
     ENSURE(tape);
-    ENSURE(strstr(tape, "00000000") == NULL); /* shortest decimals */
-    ENSURE(strstr(tape, "99999999") == NULL);
+    /* The init line's qw qx qy qz (an attitude its Euler angles do not give
+     * back) are a quaternion's exact bits, long by nature (qw=0.99999997...):
+     * the shortest decimals are checked on the rest. */
+    char *rest = strdup(tape);
+    ENSURE(rest);
+    static const char *const qkeys[] = {" qw=", " qx=", " qy=", " qz="};
+    for (int i = 0; i < 4; i++) {
+        char *q = strstr(rest, qkeys[i]);
+        for (char *c = q ? q + 1 : NULL; c && *c && *c != ' ' && *c != '\n'; c++)
+            *c = ' ';
+    }
+    const int noisy = strstr(rest, "00000000") || strstr(rest, "99999999");
+    free(rest);
+    ENSURE(!noisy); /* shortest decimals */
     const char *init = strstr(tape, "\ninit");
     ENSURE(init);
     const char *eol = strchr(init + 1, '\n');
