@@ -29,17 +29,19 @@
 enum {
     K_RUDDER, K_STERN, K_BOW_PORT, K_BOW_STBD, K_RPM, K_BOW,
     K_X, K_Y, K_Z, K_PHI, K_THETA, K_PSI, K_U, K_V, K_W, K_P, K_Q, K_R,
+    K_QW, K_QX, K_QY, K_QZ, /* the attitude's quaternion, exactly (init only) */
     K_COUNT
 };
 static const char *const key_names[K_COUNT] = {
     "rudder", "stern", "bow_port", "bow_stbd", "rpm", "bow",
-    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"};
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+    "qw", "qx", "qy", "qz"};
 /* Keys allowed on change lines: the actuators (and bow = both bow planes). */
 static int key_is_command(int k) { return k <= K_BOW; }
 /* Keys in degrees (or deg/s) in the file. */
 static int key_is_angle(int k)
 {
-    return k <= K_BOW_STBD || k == K_BOW || (k >= K_PHI && k <= K_PSI) || k >= K_P;
+    return k <= K_BOW_STBD || k == K_BOW || (k >= K_PHI && k <= K_PSI) || (k >= K_P && k <= K_R);
 }
 
 static void verr(dyn_error *err, const char *path, int line, const char *fmt, ...)
@@ -201,6 +203,8 @@ static int state_out_of_range(tape_ctx *c, int line, int k, const char *key, con
 {
     double lim;
     const char *unit, *name;
+    if (k >= K_QW)
+        return 0; /* a quaternion: its norm is checked with the four (parse_init) */
     if (k >= K_X && k <= K_Z)
         lim = DYN_TAPE_MAX_POS, unit = "m", name = "DYN_TAPE_MAX_POS";
     else if (k >= K_PHI && k <= K_PSI)
@@ -258,8 +262,8 @@ static int parse_pairs(tape_ctx *c, int line, char *p, int commands_only, double
             else
                 verr(c->err, c->path, line, "unknown key '%.40s' (keys: %s)", tok,
                      commands_only ? "rudder stern bow_port bow_stbd bow rpm"
-                                   : "x y z phi theta psi u v w p q r rudder stern bow_port "
-                                     "bow_stbd bow rpm");
+                                   : "x y z phi theta psi qw qx qy qz u v w p q r rudder stern "
+                                     "bow_port bow_stbd bow rpm");
             return -1;
         }
         if (commands_only && !key_is_command(k)) {
@@ -295,6 +299,45 @@ static int parse_pairs(tape_ctx *c, int line, char *p, int commands_only, double
     }
 }
 
+/* qw qx qy qz on the init line: the attitude exactly (a tape recorded
+ * mid-flight: Euler angles in decimal degrees do not give back the
+ * quaternion's bits, and the replay would not be the flight's). All four or
+ * none; a unit quaternion; phi theta psi, when given too, the same
+ * attitude. s has the Euler angles' attitude; it gets the quaternion's. */
+static int init_quaternion(tape_ctx *c, int line, const double vals[K_COUNT],
+                           const int set[K_COUNT], dyn_state *s)
+{
+    const int n = set[K_QW] + set[K_QX] + set[K_QY] + set[K_QZ];
+    if (n == 0)
+        return 0;
+    if (n != 4) {
+        verr(c->err, c->path, line, "init: qw qx qy qz come together (the attitude's quaternion)");
+        return -1;
+    }
+    const double q[4] = {vals[K_QW], vals[K_QX], vals[K_QY], vals[K_QZ]};
+    const double norm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(fabs(norm - 1) <= 1e-9)) {
+        verr(c->err, c->path, line, "init: qw qx qy qz is not a unit quaternion (its norm is %.9g)",
+             norm);
+        return -1;
+    }
+    if (set[K_PHI] || set[K_THETA] || set[K_PSI]) {
+        double same = 0, opposite = 0; /* q and -q are one attitude */
+        for (int i = 0; i < 4; i++) {
+            same = fmax(same, fabs(s->quat[i] - q[i]));
+            opposite = fmax(opposite, fabs(s->quat[i] + q[i]));
+        }
+        if (!(fmin(same, opposite) <= 1e-9)) {
+            verr(c->err, c->path, line, "init: phi theta psi and qw qx qy qz are not the same "
+                 "attitude");
+            return -1;
+        }
+    }
+    for (int i = 0; i < 4; i++)
+        s->quat[i] = q[i];
+    return 0;
+}
+
 static int parse_init(tape_ctx *c, int line, char *rest)
 {
     double vals[K_COUNT] = {0};
@@ -315,6 +358,8 @@ static int parse_init(tape_ctx *c, int line, char *rest)
         s.act[a] = vals[a] * DEG;
     s.act[DYN_ACT_RPM] = vals[K_RPM];
     dyn_state_set_euler(&s, vals[K_PHI] * DEG, vals[K_THETA] * DEG, vals[K_PSI] * DEG);
+    if (init_quaternion(c, line, vals, set, &s) != 0)
+        return -1;
     c->tape->init = s;
     for (int a = 0; a < DYN_ACT_COUNT; a++)
         c->tape->init_cmd.act[a] = s.act[a];
@@ -335,16 +380,26 @@ static int push_fault(dyn_tape *tape, const dyn_tape_fault *f)
     return 0;
 }
 
-/* `T fault kind=K [angle=DEG | fraction=F]` (docs/tapes.md, "Faults"):
- * the mission's fault item, struck at the line's time. */
-static int parse_fault(tape_ctx *c, int line, double t, char *p)
+/* The key=value words of a fault or sensor_fault line (`what`), each into
+ * the slot of its key among keys[] (n of them, listed in `known` for the
+ * error): a word without '=', an unknown key or a key given twice is an
+ * error; refuse(key) names keys to refuse with a reason of their own. */
+typedef struct fault_keys {
+    const char *what;                /* "fault", "sensor_fault" */
+    const char *const *keys;         /* the keys, slot i for keys[i] */
+    int n;
+    const char *known;               /* "kind angle fraction" */
+    const char *(*refuse)(const char *key); /* NULL, or why key is refused */
+} fault_keys;
+
+static int tokenise_fault(tape_ctx *c, int line, char *p, const fault_keys *fk,
+                          const char **slots)
 {
-    const char *kind = NULL, *angle = NULL, *fraction = NULL;
     for (;;) {
         while (*p == ' ' || *p == '\t')
             p++;
         if (*p == '\0')
-            break;
+            return 0;
         char *tok = p;
         while (*p && *p != ' ' && *p != '\t')
             p++;
@@ -352,30 +407,49 @@ static int parse_fault(tape_ctx *c, int line, double t, char *p)
             *p++ = '\0';
         char *eq = strchr(tok, '=');
         if (!eq) {
-            verr(c->err, c->path, line, "fault: expected key=value, found '%.40s'", tok);
+            verr(c->err, c->path, line, "%s: expected key=value, found '%.40s'", fk->what, tok);
             return -1;
         }
         *eq = '\0';
-        const char **slot = strcmp(tok, "kind") == 0       ? &kind
-                            : strcmp(tok, "angle") == 0    ? &angle
-                            : strcmp(tok, "fraction") == 0 ? &fraction
-                                                           : NULL;
-        if (!slot && (strcmp(tok, "at") == 0 || strcmp(tok, "when") == 0)) {
-            verr(c->err, c->path, line,
-                 "fault: %s= is a mission's: a tape's fault strikes at its line's time", tok);
+        int k = 0;
+        while (k < fk->n && strcmp(tok, fk->keys[k]) != 0)
+            k++;
+        const char *why = k == fk->n && fk->refuse ? fk->refuse(tok) : NULL;
+        if (why) {
+            verr(c->err, c->path, line, "%s: %s= %s", fk->what, tok, why);
             return -1;
         }
-        if (!slot) {
-            verr(c->err, c->path, line, "fault: unknown key '%.40s' (keys: kind angle fraction)",
-                 tok);
+        if (k == fk->n) {
+            verr(c->err, c->path, line, "%s: unknown key '%.40s' (keys: %s)", fk->what, tok,
+                 fk->known);
             return -1;
         }
-        if (*slot) {
-            verr(c->err, c->path, line, "fault: %s given twice", tok);
+        if (slots[k]) {
+            verr(c->err, c->path, line, "%s: %s given twice", fk->what, tok);
             return -1;
         }
-        *slot = eq + 1;
+        slots[k] = eq + 1;
     }
+}
+
+/* A tape's fault strikes at its line's time: a mission's at= and when= are refused. */
+static const char *fault_refuse(const char *key)
+{
+    return strcmp(key, "at") == 0 || strcmp(key, "when") == 0
+               ? "is a mission's: a tape's fault strikes at its line's time"
+               : NULL;
+}
+
+/* `T fault kind=K [angle=DEG | fraction=F]` (docs/tapes.md, "Faults"):
+ * the mission's fault item, struck at the line's time. */
+static int parse_fault(tape_ctx *c, int line, double t, char *p)
+{
+    static const char *const keys[] = {"kind", "angle", "fraction"};
+    static const fault_keys fk = {"fault", keys, 3, "kind angle fraction", fault_refuse};
+    const char *slots[3] = {NULL, NULL, NULL};
+    if (tokenise_fault(c, line, p, &fk, slots) != 0)
+        return -1;
+    const char *kind = slots[0], *angle = slots[1], *fraction = slots[2];
     char kinds[200];
     dyn_fault_kind_list(kinds, sizeof kinds);
     if (!kind) {
@@ -441,35 +515,12 @@ static int parse_fault(tape_ctx *c, int line, double t, char *p)
  * the autopilot's sensors in the recorded flight; carried, never applied. */
 static int parse_sensor_fault(tape_ctx *c, int line, double t, char *p)
 {
-    const char *kind = NULL, *rate = NULL;
-    for (;;) {
-        while (*p == ' ' || *p == '\t')
-            p++;
-        if (*p == '\0')
-            break;
-        char *tok = p;
-        while (*p && *p != ' ' && *p != '\t')
-            p++;
-        if (*p)
-            *p++ = '\0';
-        char *eq = strchr(tok, '=');
-        if (!eq) {
-            verr(c->err, c->path, line, "sensor_fault: expected key=value, found '%.40s'", tok);
-            return -1;
-        }
-        *eq = '\0';
-        const char **slot = strcmp(tok, "kind") == 0 ? &kind : strcmp(tok, "rate") == 0 ? &rate
-                                                                                       : NULL;
-        if (!slot) {
-            verr(c->err, c->path, line, "sensor_fault: unknown key '%.40s' (keys: kind rate)", tok);
-            return -1;
-        }
-        if (*slot) {
-            verr(c->err, c->path, line, "sensor_fault: %s given twice", tok);
-            return -1;
-        }
-        *slot = eq + 1;
-    }
+    static const char *const keys[] = {"kind", "rate"};
+    static const fault_keys fk = {"sensor_fault", keys, 2, "kind rate", NULL};
+    const char *slots[2] = {NULL, NULL};
+    if (tokenise_fault(c, line, p, &fk, slots) != 0)
+        return -1;
+    const char *kind = slots[0], *rate = slots[1];
     char kinds[200] = "";
     for (int i = 0; i < DYN_SENSOR_FAULT_COUNT; i++) {
         const size_t n = strlen(kinds);
@@ -870,19 +921,17 @@ static int put_pair(FILE *f, const char *key, double v, int angle)
     return fprintf(f, " %s=%s", key, num) < 0 ? -1 : 0;
 }
 
-int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehicle_name,
-                         const dyn_state *init, dyn_error *err)
+/* An angle (rad) as the parser reads back what format_degrees writes. */
+static double degrees_as_read(double rad)
 {
-    memset(w, 0, sizeof *w);
-    if (fio_open(&w->out, path) != 0) {
-        verr(err, path, 0, "cannot create: %s", strerror(errno));
-        return -1;
-    }
-    FILE *f = w->out.f;
-    int bad = 0;
-    bad |= fprintf(f, "# auvsim tape 1\n# vehicle: %s\n# recorded by auvsim %s\n",
-                   vehicle_name && vehicle_name[0] ? vehicle_name : "(unnamed)",
-                   AUVSIM_VERSION) < 0;
+    char num[40];
+    format_degrees(rad, num, sizeof num);
+    return strtod(num, NULL) * DEG;
+}
+
+/* `init key=value ...` for state s, and its newline. */
+static int write_init_line(FILE *f, const dyn_state *init)
+{
     double phi, theta, psi;
     dyn_state_euler(init, &phi, &theta, &psi);
     /* Values in SI (radians); put_pair writes angles in degrees. */
@@ -897,15 +946,82 @@ int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehic
     v[K_PSI] = psi;
     for (int i = 0; i < 6; i++)
         v[K_U + i] = init->nu[i];
+    /* The Euler angles as written may read back as another quaternion (a
+     * state met mid-flight): then the quaternion's own bits too, so that
+     * the replay starts from the very attitude recorded. */
+    dyn_state back = *init;
+    dyn_state_set_euler(&back, degrees_as_read(phi), degrees_as_read(theta),
+                        degrees_as_read(psi));
+    const int exact = memcmp(back.quat, init->quat, sizeof back.quat) == 0;
+    for (int i = 0; i < 4 && !exact; i++)
+        v[K_QW + i] = init->quat[i];
     /* The state first, then the actuators, as interfaces.md lists them. */
-    static const int order[] = {K_X,   K_Y, K_Z, K_PHI, K_THETA,  K_PSI,    K_U,
-                                K_V,   K_W, K_P, K_Q,   K_R,      K_RUDDER, K_STERN,
+    static const int order[] = {K_X,      K_Y,     K_Z,        K_PHI,      K_THETA, K_PSI,
+                                K_QW,     K_QX,    K_QY,       K_QZ,       K_U,     K_V,
+                                K_W,      K_P,     K_Q,        K_R,        K_RUDDER, K_STERN,
                                 K_BOW_PORT, K_BOW_STBD, K_RPM};
-    bad |= fputs("init", f) < 0;
+    int bad = fputs("init", f) < 0;
     for (size_t i = 0; i < sizeof order / sizeof order[0]; i++)
-        if (v[order[i]] != 0)
+        if (v[order[i]] != 0 || (order[i] >= K_QW && !exact))
             bad |= put_pair(f, key_names[order[i]], v[order[i]], key_is_angle(order[i]));
     bad |= fputs("\n", f) < 0;
+    return bad;
+}
+
+/* One write and read of the init line. */
+static int init_read_back(const dyn_state *s, dyn_state *out)
+{
+    char buf[1024];
+    FILE *f = fmemopen(buf, sizeof buf, "w");
+    if (!f)
+        return -1;
+    const int bad = write_init_line(f, s);
+    const long len = ftell(f);
+    if (fclose(f) != 0 || bad || len <= 0 || (size_t)len >= sizeof buf)
+        return -1;
+    dyn_tape t;
+    dyn_error err;
+    if (dyn_tape_parse(buf, (size_t)len, "(init line)", &t, &err) != 0)
+        return -1;
+    *out = t.init;
+    dyn_tape_free(&t);
+    return 0;
+}
+
+int dyn_tape_init_as_read(const dyn_state *s, dyn_state *out)
+{
+    /* Each angle read back is read back as itself (format_degrees finds
+     * its decimal) and the attitude is exact (qw qx qy qz when the Euler
+     * angles are not): once, and a second read to be sure. */
+    dyn_state cur = *s;
+    for (int i = 0; i < 16; i++) {
+        dyn_state next;
+        if (init_read_back(&cur, &next) != 0)
+            return -1;
+        if (memcmp(&next, &cur, sizeof cur) == 0) {
+            *out = cur;
+            return 0;
+        }
+        cur = next;
+    }
+    *out = cur;
+    return 1;
+}
+
+int dyn_tape_writer_open(dyn_tape_writer *w, const char *path, const char *vehicle_name,
+                         const dyn_state *init, dyn_error *err)
+{
+    memset(w, 0, sizeof *w);
+    if (fio_open(&w->out, path) != 0) {
+        verr(err, path, 0, "cannot create: %s", strerror(errno));
+        return -1;
+    }
+    FILE *f = w->out.f;
+    int bad = 0;
+    bad |= fprintf(f, "# auvsim tape 1\n# vehicle: %s\n# recorded by auvsim %s\n",
+                   vehicle_name && vehicle_name[0] ? vehicle_name : "(unnamed)",
+                   AUVSIM_VERSION) < 0;
+    bad |= write_init_line(f, init);
     bad |= fflush(f) != 0;
     for (int a = 0; a < DYN_ACT_COUNT; a++)
         w->last_cmd[a] = init->act[a];
