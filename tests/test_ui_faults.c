@@ -631,7 +631,15 @@ static int test_fault_key_mission_recorded(void)
     press(a, 'f');
     press(a, 'd');
     ENSURE(strstr(ui_status(a), "on the tape as a sensor_fault line") != NULL);
-    FRAMES_UNTIL(a, (ui_mission_get(a, &r), event_with(&r, "replan", "emergency plan")));
+    /* Both events are waited for: under load one frame can fly seconds of
+     * mission time, so the replan may be seen on the frame that logs the fault. */
+    FRAMES_UNTIL(a, (ui_mission_get(a, &r),
+                     event_with(&r, "replan", "emergency plan") &&
+                         event_with(&r, "fault", "depth_dropout (struck from the window)")));
+    if (!event_with(&r, "fault", "depth_dropout (struck from the window)")) {
+        for (int i = 0; i < r.recent_count; i++)
+            fprintf(stderr, "event %d: %s %s\n", i, r.recent[i].kind, r.recent[i].detail);
+    }
     ENSURE(event_with(&r, "fault", "depth_dropout (struck from the window)"));
     const double t_sensor = ui_snapshot(a)->t;
     FRAMES_UNTIL(a, ui_snapshot(a)->t > t_sensor + 2);

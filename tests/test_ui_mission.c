@@ -277,13 +277,29 @@ static int test_take_over_hand_back(void)
     }
     ui_mission_panel_text(a, text, sizeof text);
     ENSURE(strstr(text, "Phase\tmanual") != NULL);
-    /* Hand back: the autopilot has the commands again, on the same leg. */
-    const int step_before = r.pilot.step;
+    /* Hand back: the autopilot has the commands again, on the leg the
+     * mission had reached. Guidance runs on while the pilot flies, so a leg
+     * may end by hand: how much mission time that is depends on the frames
+     * (time_scale 4 under load), so the leg is compared with the one the
+     * hand_back event names and the one just before it, never a fixed one. */
+    const ui_mission_report rb = rep_of(a);
     press(a, 'a');
     FRAMES_UNTIL(a, !rep_of(a).pilot.manual);
     r = rep_of(a);
     ENSURE(!r.pilot.manual && has_event(&r, "hand_back"));
-    ENSURE(r.pilot.phase == GNC_PHASE_RUNNING && r.pilot.step == step_before);
+    const gnc_event *hb = NULL;
+    for (int i = 0; i < r.recent_count; i++)
+        if (strcmp(r.recent[i].kind, "hand_back") == 0)
+            hb = &r.recent[i];
+    ENSURE(hb != NULL);
+    if (r.pilot.phase != GNC_PHASE_RUNNING || r.pilot.step < rb.pilot.step ||
+        r.pilot.step < 0 || hb->leg != m.steps[r.pilot.step].line ||
+        !strstr(hb->detail, "on the current leg")) {
+        fprintf(stderr, "hand back: phase %d step %d (before %d, line %d), event line %d: %s\n",
+                (int)r.pilot.phase, r.pilot.step, rb.pilot.step,
+                r.pilot.step >= 0 ? m.steps[r.pilot.step].line : 0, hb->leg, hb->detail);
+        return 1;
+    }
     const uint64_t s1 = r.step;
     FRAMES_UNTIL(a, rep_of(a).step > s1 + 50);
     ENSURE(ui_snapshot(a)->cmd.act[DYN_ACT_RUDDER] != rud);
