@@ -508,8 +508,14 @@ int ter_pager_next_ready(ter_pager *p, int *loader_busy)
 {
     pthread_mutex_lock(&p->mu);
     int ready = p->back_state == W_READY;
+    /* a window wanted and not yet made is the loader's work too (it may not
+     * have woken for it yet); never the case while one is ready */
+    int window_pending = p->want && (p->back_state == W_BUILDING ||
+                                     (p->back_state == W_FREE &&
+                                      !(p->have_front && p->front_ci == p->want_ci &&
+                                        p->front_cj == p->want_cj)));
     if (loader_busy)
-        *loader_busy = p->busy || p->nq > 0 || p->dem;
+        *loader_busy = p->busy || p->nq > 0 || p->dem || window_pending;
     pthread_mutex_unlock(&p->mu);
     return ready;
 }

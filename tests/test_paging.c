@@ -165,7 +165,10 @@ static int pg_fly(const ter_grid *src, const ter_vtra_params *vp0, double fx0, d
                 ter_pager_wait(p); /* now and then; the reads never depend on it */
         } else {
             ter_pager_update_held(p, x, y, 3.0);
-            if (i % 10 == 0)
+            /* held to the last: every window as soon as the pager can make
+             * it, so that which swaps wait does not depend on the loader's
+             * speed (a sanitizer build's is a tenth) */
+            if (i % 10 == 0 || how == PG_SWAP_LAST)
                 pg_wait_loader(p);
             int busy = 0;
             if (ter_pager_next_ready(p, &busy)) {
